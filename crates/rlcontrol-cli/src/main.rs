@@ -1,0 +1,3 @@
+//! The `rlcontrol` command-line tool.
+
+fn main() {}

@@ -1,0 +1,185 @@
+//! Exhaustive policy search.
+//!
+//! Every one of the `|U|^|X|` deterministic policies is scored by its K-step discounted returns
+//! from every initial state, `R^h_K(x_0) = Σ_{k<K} γ^k r_{k+1}` (expected returns for a
+//! stochastic model, computed exactly by K backups of the policy), with K from the horizon
+//! formula `K = ⌈log_γ(ε_MC (1−γ) / ‖ρ‖∞)⌉`, so `|R^h_K − V^h|` is at most `ε_MC`. The policy
+//! with the largest sum of returns over all states is kept (ties to the first in enumeration
+//! order, where state 0 is the fastest-changing digit). Cost: `3 K |U|^|X| |X|` evaluations.
+
+use rayon::prelude::*;
+
+use super::{Parallelism, Termination};
+use crate::error::{Error, Result};
+use crate::eval::horizon;
+use crate::mdp::FiniteMdp;
+
+/// Settings of exhaustive policy search.
+///
+/// ```
+/// use rlcontrol::dp::PolicySearch;
+/// let robot = rlcontrol::systems::cleaning_robot();
+/// let result = PolicySearch::default().solve(&robot).unwrap();
+/// assert_eq!((result.horizon, result.evaluations), (10, 11520));
+/// assert_eq!(&result.policy[1..5], &[0, 1, 1, 1]);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PolicySearch {
+    /// `ε_MC`: the accuracy of the K-step returns.
+    pub accuracy: f64,
+    /// A horizon to use instead of the formula's.
+    pub horizon: Option<usize>,
+    /// The largest number of policies the search accepts.
+    pub max_policies: u64,
+    /// Rayon or one thread.
+    pub parallelism: Parallelism,
+}
+
+impl Default for PolicySearch {
+    fn default() -> Self {
+        PolicySearch {
+            accuracy: 0.01,
+            horizon: None,
+            max_policies: 1 << 24,
+            parallelism: Parallelism::Rayon,
+        }
+    }
+}
+
+/// What policy search returns.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PolicySearchResult {
+    /// The best policy (action indices).
+    pub policy: Vec<usize>,
+    /// Its K-step returns from every state.
+    pub returns: Vec<f64>,
+    /// The horizon K.
+    pub horizon: usize,
+    /// Number of policies scored, `|U|^|X|`.
+    pub policies: u64,
+    /// The notes' cost: `3 K |U|^|X| |X|`.
+    pub evaluations: u64,
+    /// Always [`Termination::Converged`]: the search is complete.
+    pub termination: Termination,
+}
+
+impl PolicySearch {
+    /// Scores every policy of `mdp`.
+    pub fn solve(&self, mdp: &FiniteMdp) -> Result<PolicySearchResult> {
+        let (states, actions) = (mdp.num_states(), mdp.num_actions());
+        let horizon = match self.horizon {
+            Some(k) => k,
+            None => horizon(mdp.gamma(), self.accuracy, mdp.reward_bound())?,
+        };
+        let count = (actions as u64)
+            .checked_pow(states as u32)
+            .filter(|&n| n <= self.max_policies);
+        let Some(count) = count else {
+            return Err(Error::TooLarge {
+                what: "exhaustive policy search".into(),
+                detail: format!(
+                    "{actions}^{states} policies exceed the limit of {}",
+                    self.max_policies
+                ),
+            });
+        };
+        let score = |buffers: &mut Buffers, index: u64| {
+            decode(index, actions, &mut buffers.policy);
+            k_step_returns(
+                mdp,
+                &buffers.policy,
+                horizon,
+                &mut buffers.value,
+                &mut buffers.next,
+            );
+            (buffers.value.iter().sum::<f64>(), index)
+        };
+        let better = |a: (f64, u64), b: (f64, u64)| {
+            if b.0 > a.0 || (b.0 == a.0 && b.1 < a.1) {
+                b
+            } else {
+                a
+            }
+        };
+        let init = || Buffers::new(states);
+        let worst = (f64::NEG_INFINITY, u64::MAX);
+        let (_, best) = match self.parallelism {
+            Parallelism::Rayon => (0..count)
+                .into_par_iter()
+                .map_init(init, score)
+                .reduce(|| worst, better),
+            Parallelism::Sequential => {
+                let mut buffers = init();
+                (0..count)
+                    .map(|i| score(&mut buffers, i))
+                    .fold(worst, better)
+            }
+        };
+        let mut buffers = init();
+        decode(best, actions, &mut buffers.policy);
+        k_step_returns(
+            mdp,
+            &buffers.policy,
+            horizon,
+            &mut buffers.value,
+            &mut buffers.next,
+        );
+        Ok(PolicySearchResult {
+            policy: buffers.policy,
+            returns: buffers.value,
+            horizon,
+            policies: count,
+            evaluations: 3 * horizon as u64 * count * states as u64,
+            termination: Termination::Converged,
+        })
+    }
+}
+
+struct Buffers {
+    policy: Vec<usize>,
+    value: Vec<f64>,
+    next: Vec<f64>,
+}
+
+impl Buffers {
+    fn new(states: usize) -> Self {
+        Buffers {
+            policy: vec![0; states],
+            value: vec![0.0; states],
+            next: vec![0.0; states],
+        }
+    }
+}
+
+/// Policy number `index` in base `|U|`, state 0 the least significant digit.
+fn decode(mut index: u64, actions: usize, policy: &mut [usize]) {
+    for action in policy.iter_mut() {
+        *action = (index % actions as u64) as usize;
+        index /= actions as u64;
+    }
+}
+
+/// `value ← R^h_K` by K backups `R_{k+1}(x) = r̄(x,h(x)) + γ Σ f̃ R_k(x')` from `R_0 = 0`.
+fn k_step_returns(
+    mdp: &FiniteMdp,
+    policy: &[usize],
+    horizon: usize,
+    value: &mut Vec<f64>,
+    next: &mut Vec<f64>,
+) {
+    value.iter_mut().for_each(|v| *v = 0.0);
+    let gamma = mdp.gamma();
+    for _ in 0..horizon {
+        for (x, out) in next.iter_mut().enumerate() {
+            let row = mdp.row(x, policy[x]);
+            let expected: f64 = row
+                .next
+                .iter()
+                .zip(row.probability)
+                .map(|(&n, &p)| p * value[n as usize])
+                .sum();
+            *out = mdp.expected_reward(x, policy[x]) + gamma * expected;
+        }
+        std::mem::swap(value, next);
+    }
+}

@@ -1,0 +1,211 @@
+//! The one error type of the library.
+//!
+//! Every fallible public function returns [`Result`]. Each variant carries what is needed to name
+//! the problem in one line (the offending state and action, the setting and its value, the file),
+//! so the command-line tool can print `error: <message>` and exit without a panic.
+
+use std::fmt;
+
+/// Result of the library's fallible functions.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Everything that can go wrong in the library.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A finite MDP failed validation; the inner error names the state/action.
+    #[error("invalid model: {0}")]
+    InvalidModel(#[from] ModelError),
+    /// A solver or system setting is out of its domain.
+    #[error("invalid setting {name} = {value}: {expected}")]
+    InvalidSetting {
+        /// The setting's name, as the user spells it (`gamma`, `tolerance`, ...).
+        name: String,
+        /// The value that was given.
+        value: String,
+        /// What would have been accepted.
+        expected: String,
+    },
+    /// A name (system, algorithm, parameter) that is not known.
+    #[error("unknown {kind} '{name}' (known: {known})")]
+    UnknownName {
+        /// What kind of name it is (`system`, `parameter of forest`, ...).
+        kind: String,
+        /// The name that was given.
+        name: String,
+        /// The accepted names, comma separated.
+        known: String,
+    },
+    /// The content of a file or text does not have the expected form.
+    #[error("{0}")]
+    Format(String),
+    /// A problem found while reading a file: the path and the inner problem.
+    #[error("{path}: {source}")]
+    InFile {
+        /// The file.
+        path: String,
+        /// What is wrong with it.
+        source: Box<Error>,
+    },
+    /// The operating system refused an operation on a file.
+    #[error("cannot {action} {path}: {message}")]
+    Io {
+        /// `read`, `write`, `open`, ...
+        action: String,
+        /// The file.
+        path: String,
+        /// The operating system's message.
+        message: String,
+    },
+    /// A linear system could not be solved.
+    #[error("singular linear system: {0}")]
+    Singular(String),
+    /// The requested computation exceeds a size limit.
+    #[error("{what} is too large: {detail}")]
+    TooLarge {
+        /// What is too large.
+        what: String,
+        /// The size and the limit.
+        detail: String,
+    },
+    /// The operation does not apply to the given problem.
+    #[error("{0}")]
+    Unsupported(String),
+}
+
+impl Error {
+    /// An [`Error::InvalidSetting`] from its parts.
+    pub fn setting(name: &str, value: impl fmt::Display, expected: &str) -> Self {
+        Error::InvalidSetting {
+            name: name.to_string(),
+            value: value.to_string(),
+            expected: expected.to_string(),
+        }
+    }
+
+    /// Wraps this error with the file it was found in.
+    pub fn in_file(self, path: impl AsRef<std::path::Path>) -> Self {
+        Error::InFile {
+            path: path.as_ref().display().to_string(),
+            source: Box::new(self),
+        }
+    }
+
+    /// An [`Error::Io`] from an operating-system error.
+    pub fn io(action: &str, path: impl AsRef<std::path::Path>, error: &std::io::Error) -> Self {
+        Error::Io {
+            action: action.to_string(),
+            path: path.as_ref().display().to_string(),
+            message: error.to_string(),
+        }
+    }
+}
+
+/// Why a finite MDP is not valid. Every variant names the offending state and action.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ModelError {
+    /// The model has no states.
+    #[error("the model has no states")]
+    NoStates,
+    /// The model has no actions.
+    #[error("the model has no actions")]
+    NoActions,
+    /// The number of states does not fit the 32-bit state indices of the tables.
+    #[error("{states} states exceed the limit of {limit}")]
+    TooManyStates {
+        /// Requested number of states.
+        states: usize,
+        /// Largest supported number of states.
+        limit: usize,
+    },
+    /// The discount factor is outside `[0, 1)`.
+    #[error("gamma = {gamma} is outside [0, 1)")]
+    InvalidGamma {
+        /// The offending discount factor.
+        gamma: f64,
+    },
+    /// A state-action pair has no successor.
+    #[error("state {state}, action {action}: no transitions")]
+    EmptyRow {
+        /// State index.
+        state: usize,
+        /// Action index.
+        action: usize,
+    },
+    /// A successor index is not a state of the model.
+    #[error(
+        "state {state}, action {action}: next state {next} is out of range (the model has {states} states)"
+    )]
+    NextStateOutOfRange {
+        /// State index.
+        state: usize,
+        /// Action index.
+        action: usize,
+        /// The offending successor.
+        next: usize,
+        /// Number of states of the model.
+        states: usize,
+    },
+    /// A transition probability is negative, NaN or infinite.
+    #[error(
+        "state {state}, action {action}: probability of next state {next} is {probability}, not in [0, 1]"
+    )]
+    InvalidProbability {
+        /// State index.
+        state: usize,
+        /// Action index.
+        action: usize,
+        /// Successor index.
+        next: usize,
+        /// The offending value.
+        probability: f64,
+    },
+    /// The probabilities of a row do not sum to 1 within the tolerance.
+    #[error(
+        "state {state}, action {action}: probabilities sum to {sum}, not 1 (tolerance {tolerance:e})"
+    )]
+    RowNotStochastic {
+        /// State index.
+        state: usize,
+        /// Action index.
+        action: usize,
+        /// The sum of the row.
+        sum: f64,
+        /// The accepted distance to 1.
+        tolerance: f64,
+    },
+    /// A reward is NaN or infinite.
+    #[error("state {state}, action {action}: reward of next state {next} is {reward}, not finite")]
+    NonFiniteReward {
+        /// State index.
+        state: usize,
+        /// Action index.
+        action: usize,
+        /// Successor index.
+        next: usize,
+        /// The offending value.
+        reward: f64,
+    },
+    /// A state declared terminal can be left or earns a non-zero reward.
+    #[error("state {state} is terminal but action {action} leaves it or earns a non-zero reward")]
+    TerminalNotAbsorbing {
+        /// The terminal state.
+        state: usize,
+        /// The action whose row is not a zero-reward self-loop.
+        action: usize,
+    },
+    /// A state index given outside the transition table (terminal or initial state) is out of range.
+    #[error("{what} {state} is out of range (the model has {states} states)")]
+    StateOutOfRange {
+        /// Which list held it (`terminal state`, `initial state`).
+        what: String,
+        /// The offending index.
+        state: usize,
+        /// Number of states of the model.
+        states: usize,
+    },
+    /// The arrays of the compressed table do not fit together.
+    #[error("malformed transition table: {0}")]
+    Malformed(String),
+}

@@ -1,0 +1,60 @@
+//! Reading and writing finite MDPs: MDPToolbox-layout `.npz` and a sparse JSON format.
+//!
+//! [`read_mdp`] picks the reader from the file extension. Every error names the file and what
+//! is wrong with it (a missing array, a wrong shape, a row whose probabilities do not sum to 1).
+
+mod json;
+mod npz;
+
+use std::path::Path;
+
+pub use json::{parse_json, read_json, to_json, write_json};
+pub use npz::{MAX_DENSE_STATES, read_npz, read_npz_from, write_npz};
+
+use crate::error::{Error, Result};
+use crate::mdp::FiniteMdp;
+
+/// Whether `path` names a file format that [`read_mdp`] reads (`.npz` or `.json`).
+pub fn is_mdp_file(path: &str) -> bool {
+    let lower = path.to_ascii_lowercase();
+    lower.ends_with(".npz") || lower.ends_with(".json")
+}
+
+/// Reads a finite MDP from a `.npz` or `.json` file; `gamma` overrides the file's discount.
+pub fn read_mdp(path: impl AsRef<Path>, gamma: Option<f64>) -> Result<FiniteMdp> {
+    let path = path.as_ref();
+    let lower = path.to_string_lossy().to_ascii_lowercase();
+    if lower.ends_with(".npz") {
+        read_npz(path, gamma)
+    } else if lower.ends_with(".json") {
+        read_json(path, gamma)
+    } else {
+        Err(Error::Format(format!(
+            "{}: unknown file type (expected .npz or .json)",
+            path.display()
+        )))
+    }
+}
+
+/// Writes a finite MDP to a `.npz` or `.json` file, refusing to overwrite an existing file.
+pub fn write_mdp(mdp: &FiniteMdp, path: impl AsRef<Path>) -> Result<()> {
+    let path = path.as_ref();
+    if path.exists() {
+        return Err(Error::Io {
+            action: "write".into(),
+            path: path.display().to_string(),
+            message: "the file exists (it is not overwritten)".into(),
+        });
+    }
+    let lower = path.to_string_lossy().to_ascii_lowercase();
+    if lower.ends_with(".npz") {
+        write_npz(mdp, path)
+    } else if lower.ends_with(".json") {
+        write_json(mdp, path)
+    } else {
+        Err(Error::Format(format!(
+            "{}: unknown file type (expected .npz or .json)",
+            path.display()
+        )))
+    }
+}

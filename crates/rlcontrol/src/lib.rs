@@ -1,0 +1,39 @@
+//! # rlcontrol
+//!
+//! Reinforcement learning and dynamic programming for control: exact dynamic programming on
+//! finite MDPs, and the systems (cleaning robot, gridworld, DC motor, pendulum swing-up, ...)
+//! that the literature uses to teach and compare the methods.
+//!
+//! The layout puts problems on one side and solvers on the other:
+//!
+//! - [`mdp`]: spaces, [`mdp::Transition`], the [`mdp::System`] trait, the tabulated
+//!   [`mdp::FiniteMdp`] and the online [`mdp::Environment`];
+//! - [`systems`]: the built-in problems and the `name:key=value` catalog;
+//! - [`files`]: finite MDPs from `.npz` (MDPToolbox layout) and JSON files;
+//! - [`tabular`]: Q-tables and greedy policies;
+//! - [`dp`]: Q-iteration, policy evaluation and iteration, policy search, optimistic planning;
+//! - [`eval`]: returns, horizons and rollouts; [`observe`]: progress reports from solvers.
+//!
+//! ```
+//! use rlcontrol::dp::QIteration;
+//! use rlcontrol::systems::cleaning_robot;
+//!
+//! let robot = cleaning_robot(); // γ = 0.5
+//! let result = QIteration::default().solve(&robot).unwrap();
+//! assert_eq!(result.q.state_values(), vec![0.0, 1.0, 1.25, 2.5, 5.0, 0.0]);
+//! assert_eq!(result.q.greedy_policy()[1..5], [0, 1, 1, 1]); // left in 1, right elsewhere
+//! ```
+
+#![deny(missing_docs)]
+
+pub mod dp;
+pub mod error;
+pub mod eval;
+pub mod files;
+pub mod mdp;
+pub mod observe;
+pub mod random;
+pub mod systems;
+pub mod tabular;
+
+pub use error::{Error, ModelError, Result};

@@ -1,0 +1,21 @@
+//! The problem side: spaces, transitions, the [`System`] trait, tabulated finite MDPs and the
+//! online [`Environment`].
+//!
+//! Terminal states are never left and earn 0; a transition that reaches one is *terminated*.
+//! A transition cut by a step limit is *truncated* and still bootstraps.
+
+mod discrete_actions;
+mod environment;
+mod finite;
+mod space;
+mod system;
+mod transition;
+
+pub use discrete_actions::DiscreteActions;
+pub use environment::Environment;
+pub use finite::{
+    ActionLabel, FiniteMdp, FiniteMdpBuilder, PROBABILITY_TOLERANCE, Row, TransitionTable,
+};
+pub use space::{BoxSpace, Space};
+pub use system::{Step, System};
+pub use transition::Transition;

@@ -1,0 +1,396 @@
+//! The catalog of built-in systems and the `name:key=value,...` syntax that selects one.
+//!
+//! `forest:states=100000,p=0.1` is the forest problem with 100000 states and fire probability
+//! 0.1, every other parameter at its default. [`SYSTEMS`] lists each system with its
+//! parameters and defaults (what `rlcontrol list` prints); [`build_system`] parses a
+//! specification and builds the system.
+
+use std::collections::BTreeMap;
+
+use crate::error::{Error, Result};
+use crate::mdp::FiniteMdp;
+
+use super::{
+    DYNA_MAZE, DcMotor, Gridworld, Pendulum, cleaning_robot, forest, random_mdp,
+    stochastic_cleaning_robot_with,
+};
+
+/// A parameter of a built-in system.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Parameter {
+    /// Its key in `name:key=value`.
+    pub name: &'static str,
+    /// Its default, written as it would be given.
+    pub default: &'static str,
+    /// What it sets.
+    pub description: &'static str,
+}
+
+/// Whether a system has finitely many states (solvable by exact DP) or a continuous state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SystemKind {
+    /// A finite MDP.
+    Finite,
+    /// A continuous-state system.
+    Continuous,
+}
+
+/// A built-in system: its name, a one-line summary and its parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SystemInfo {
+    /// Its name on the command line.
+    pub name: &'static str,
+    /// One line on what it is.
+    pub summary: &'static str,
+    /// Finite or continuous.
+    pub kind: SystemKind,
+    /// Its parameters with defaults.
+    pub parameters: &'static [Parameter],
+}
+
+const fn p(name: &'static str, default: &'static str, description: &'static str) -> Parameter {
+    Parameter {
+        name,
+        default,
+        description,
+    }
+}
+
+/// Every built-in system.
+pub const SYSTEMS: &[SystemInfo] = &[
+    SystemInfo {
+        name: "cleaning-robot",
+        summary: "deterministic cleaning robot: 6 states, actions -1/+1, terminal 0 and 5",
+        kind: SystemKind::Finite,
+        parameters: &[p("gamma", "0.5", "discount factor")],
+    },
+    SystemInfo {
+        name: "stochastic-cleaning-robot",
+        summary: "cleaning robot whose moves succeed with 0.8, stay with 0.15, reverse with 0.05",
+        kind: SystemKind::Finite,
+        parameters: &[
+            p("gamma", "0.5", "discount factor"),
+            p(
+                "success",
+                "0.8",
+                "probability that the intended move happens",
+            ),
+            p("stay", "0.15", "probability of staying (the rest reverses)"),
+        ],
+    },
+    SystemInfo {
+        name: "gridworld",
+        summary: "maze from a text map (S start, G goal, # wall, . free); actions up/down/right/left",
+        kind: SystemKind::Finite,
+        parameters: &[
+            p(
+                "map",
+                "dyna-maze",
+                "map file, or dyna-maze for the built-in 9x6 maze",
+            ),
+            p(
+                "size",
+                "0",
+                "if not 0: an open size x size room instead of the map",
+            ),
+            p("reward", "1", "reward on reaching a goal"),
+            p("gamma", "0.95", "discount factor"),
+        ],
+    },
+    SystemInfo {
+        name: "forest",
+        summary: "MDPToolbox's forest management: wait/cut, fire burns the forest",
+        kind: SystemKind::Finite,
+        parameters: &[
+            p("states", "3", "number of age classes S"),
+            p("r1", "4", "reward of waiting in the oldest state"),
+            p("r2", "2", "reward of cutting in the oldest state"),
+            p("p", "0.1", "fire probability"),
+            p("gamma", "0.9", "discount factor"),
+        ],
+    },
+    SystemInfo {
+        name: "random",
+        summary: "random sparse MDP: uniform successors, random probabilities, rewards in [0,1)",
+        kind: SystemKind::Finite,
+        parameters: &[
+            p("states", "1000", "number of states"),
+            p("actions", "4", "number of actions"),
+            p(
+                "successors",
+                "8",
+                "distinct next states per state-action pair",
+            ),
+            p("seed", "0", "seed of the generator"),
+            p("gamma", "0.95", "discount factor"),
+        ],
+    },
+    SystemInfo {
+        name: "dc-motor",
+        summary: "DC motor, Ts = 5 ms, state (angle, velocity), voltage in [-10, 10]",
+        kind: SystemKind::Continuous,
+        parameters: &[
+            p("gamma", "0.95", "discount factor"),
+            p(
+                "model",
+                "rounded",
+                "rounded (the literature's A, B) or exact (zero-order hold)",
+            ),
+        ],
+    },
+    SystemInfo {
+        name: "pendulum",
+        summary: "inverted-pendulum swing-up, Ts = 5 ms, RK4, voltage in [-3, 3]",
+        kind: SystemKind::Continuous,
+        parameters: &[
+            p("gamma", "0.98", "discount factor"),
+            p("substeps", "1", "RK4 steps per sampling period"),
+        ],
+    },
+];
+
+/// A built system, ready for the solvers that fit its kind.
+#[derive(Debug, Clone)]
+pub enum BuiltSystem {
+    /// A finite MDP (name of the built-in system, the model).
+    Finite(String, FiniteMdp),
+    /// The DC motor.
+    DcMotor(DcMotor),
+    /// The pendulum swing-up.
+    Pendulum(Pendulum),
+}
+
+impl BuiltSystem {
+    /// The finite MDP, or an error saying that `what` needs one.
+    pub fn into_finite(self, what: &str) -> Result<FiniteMdp> {
+        match self {
+            BuiltSystem::Finite(_, mdp) => Ok(mdp),
+            BuiltSystem::DcMotor(_) => Err(continuous("dc-motor", what)),
+            BuiltSystem::Pendulum(_) => Err(continuous("pendulum", what)),
+        }
+    }
+}
+
+fn continuous(name: &str, what: &str) -> Error {
+    Error::Unsupported(format!(
+        "{name} has a continuous state; {what} needs a finite MDP (a built-in finite system or a .npz/.json file)"
+    ))
+}
+
+/// The catalog entry of `name`.
+pub fn system_info(name: &str) -> Result<&'static SystemInfo> {
+    SYSTEMS
+        .iter()
+        .find(|s| s.name == name)
+        .ok_or_else(|| Error::UnknownName {
+            kind: "system".into(),
+            name: name.into(),
+            known: SYSTEMS
+                .iter()
+                .map(|s| s.name)
+                .collect::<Vec<_>>()
+                .join(", "),
+        })
+}
+
+/// Parameter values of one specification, defaults filled in.
+struct Values {
+    system: &'static str,
+    values: BTreeMap<&'static str, String>,
+}
+
+impl Values {
+    fn text(&self, key: &str) -> &str {
+        &self.values[key]
+    }
+
+    fn number(&self, key: &str) -> Result<f64> {
+        let text = self.text(key);
+        text.parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| {
+                Error::setting(&format!("{}: {key}", self.system), text, "a finite number")
+            })
+    }
+
+    fn count(&self, key: &str) -> Result<usize> {
+        let text = self.text(key);
+        text.parse::<usize>().map_err(|_| {
+            Error::setting(
+                &format!("{}: {key}", self.system),
+                text,
+                "a non-negative integer",
+            )
+        })
+    }
+}
+
+/// Splits `name:key=value,...` and checks every key against the catalog.
+fn parse(spec: &str) -> Result<Values> {
+    let (name, rest) = match spec.split_once(':') {
+        Some((name, rest)) => (name.trim(), rest),
+        None => (spec.trim(), ""),
+    };
+    let info = system_info(name)?;
+    let mut values: BTreeMap<&'static str, String> = info
+        .parameters
+        .iter()
+        .map(|p| (p.name, p.default.to_string()))
+        .collect();
+    for item in rest.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let (key, value) = item.split_once('=').ok_or_else(|| {
+            Error::Format(format!("'{item}' in '{spec}' is not of the form key=value"))
+        })?;
+        let key = key.trim();
+        let parameter = info
+            .parameters
+            .iter()
+            .find(|p| p.name == key)
+            .ok_or_else(|| Error::UnknownName {
+                kind: format!("parameter of {name}"),
+                name: key.into(),
+                known: info
+                    .parameters
+                    .iter()
+                    .map(|p| p.name)
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })?;
+        values.insert(parameter.name, value.trim().to_string());
+    }
+    Ok(Values {
+        system: info.name,
+        values,
+    })
+}
+
+/// Builds the system that `spec` (`name` or `name:key=value,...`) names.
+///
+/// ```
+/// use rlcontrol::systems::{BuiltSystem, build_system};
+/// let BuiltSystem::Finite(_, mdp) = build_system("forest:states=10,p=0.2").unwrap() else {
+///     unreachable!()
+/// };
+/// assert_eq!(mdp.num_states(), 10);
+/// assert!(build_system("forest:trees=3").is_err());
+/// assert!(build_system("no-such-system").is_err());
+/// ```
+pub fn build_system(spec: &str) -> Result<BuiltSystem> {
+    let v = parse(spec)?;
+    let finite = |mdp: FiniteMdp| Ok(BuiltSystem::Finite(v.system.to_string(), mdp));
+    match v.system {
+        "cleaning-robot" => finite(cleaning_robot().with_gamma(v.number("gamma")?)?),
+        "stochastic-cleaning-robot" => finite(stochastic_cleaning_robot_with(
+            v.number("success")?,
+            v.number("stay")?,
+            v.number("gamma")?,
+        )?),
+        "gridworld" => {
+            let size = v.count("size")?;
+            let world = if size > 0 {
+                Gridworld::open_room(size)?
+            } else if v.text("map") == "dyna-maze" {
+                Gridworld::parse(DYNA_MAZE)?
+            } else {
+                Gridworld::from_file(v.text("map"))?
+            };
+            finite(world.to_mdp(v.number("reward")?, v.number("gamma")?)?)
+        }
+        "forest" => finite(forest(
+            v.count("states")?,
+            v.number("r1")?,
+            v.number("r2")?,
+            v.number("p")?,
+            v.number("gamma")?,
+        )?),
+        "random" => finite(random_mdp(
+            v.count("states")?,
+            v.count("actions")?,
+            v.count("successors")?,
+            v.text("seed").parse().map_err(|_| {
+                Error::setting("random: seed", v.text("seed"), "a non-negative integer")
+            })?,
+            v.number("gamma")?,
+        )?),
+        "dc-motor" => {
+            let mut motor = match v.text("model") {
+                "rounded" => DcMotor::default(),
+                "exact" => DcMotor::exact(),
+                other => {
+                    return Err(Error::setting("dc-motor: model", other, "rounded or exact"));
+                }
+            };
+            motor.gamma = checked_gamma(v.number("gamma")?)?;
+            Ok(BuiltSystem::DcMotor(motor))
+        }
+        "pendulum" => {
+            let substeps = v.count("substeps")?;
+            if substeps == 0 {
+                return Err(Error::setting("pendulum: substeps", 0, "at least 1"));
+            }
+            Ok(BuiltSystem::Pendulum(Pendulum {
+                gamma: checked_gamma(v.number("gamma")?)?,
+                substeps,
+                ..Pendulum::default()
+            }))
+        }
+        other => unreachable!("catalog entry {other} without a builder"),
+    }
+}
+
+fn checked_gamma(gamma: f64) -> Result<f64> {
+    if (0.0..1.0).contains(&gamma) {
+        Ok(gamma)
+    } else {
+        Err(crate::error::ModelError::InvalidGamma { gamma }.into())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_catalog_entry_builds_with_its_defaults() {
+        for info in SYSTEMS {
+            let built = build_system(info.name).unwrap();
+            assert_eq!(
+                matches!(built, BuiltSystem::Finite(..)),
+                info.kind == SystemKind::Finite,
+                "{}",
+                info.name
+            );
+        }
+    }
+
+    #[test]
+    fn errors_name_the_problem() {
+        let unknown = build_system("forrest").unwrap_err().to_string();
+        assert!(unknown.contains("unknown system 'forrest'") && unknown.contains("forest"));
+        let key = build_system("forest:trees=2").unwrap_err().to_string();
+        assert!(key.contains("parameter of forest 'trees'"), "{key}");
+        let value = build_system("forest:p=often").unwrap_err().to_string();
+        assert!(value.contains("forest: p = often"), "{value}");
+        assert!(build_system("cleaning-robot:gamma=1").is_err());
+        assert!(build_system("dc-motor:gamma=1.5").is_err());
+        assert!(build_system("forest:states").is_err());
+    }
+
+    #[test]
+    fn parameters_reach_the_model() {
+        let mdp = build_system("random:states=50,actions=3,successors=2,seed=9")
+            .unwrap()
+            .into_finite("test")
+            .unwrap();
+        assert_eq!(
+            (mdp.num_states(), mdp.num_actions(), mdp.num_entries()),
+            (50, 3, 300)
+        );
+        let err = build_system("dc-motor")
+            .unwrap()
+            .into_finite("solve")
+            .unwrap_err();
+        assert!(err.to_string().contains("continuous state"));
+    }
+}

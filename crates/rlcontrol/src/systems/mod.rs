@@ -1,0 +1,23 @@
+//! The built-in problems (SPEC §2): finite MDPs (cleaning robot, gridworld, forest, random)
+//! and continuous-state systems (DC motor, pendulum swing-up), plus the catalog that builds
+//! them from `name:key=value,...` specifications.
+
+mod catalog;
+mod cleaning_robot;
+mod dc_motor;
+mod forest;
+mod gridworld;
+mod pendulum;
+mod random_mdp;
+
+pub use catalog::{
+    BuiltSystem, Parameter, SYSTEMS, SystemInfo, SystemKind, build_system, system_info,
+};
+pub use cleaning_robot::{
+    CLEANING_ROBOT_GAMMA, cleaning_robot, stochastic_cleaning_robot, stochastic_cleaning_robot_with,
+};
+pub use dc_motor::{DcMotor, MotorState};
+pub use forest::{FOREST_DEFAULTS, forest};
+pub use gridworld::{DYNA_MAZE, GRIDWORLD_GAMMA, Gridworld};
+pub use pendulum::{Pendulum, PendulumState, wrap_angle};
+pub use random_mdp::{BLOCK, random_mdp};

@@ -1,0 +1,160 @@
+//! [`QTable`]: a Q-function over finite states and actions, stored row-major.
+
+use serde::Serialize;
+
+use super::{QFunction, first_argmax};
+
+/// `Q(x, u)` for `x < states`, `u < actions`, stored as one row of action values per state.
+///
+/// ```
+/// use rlcontrol::tabular::QTable;
+/// let q = QTable::from_rows(&[[0.0, 1.0], [2.0, 2.0]]);
+/// assert_eq!(q.greedy_policy(), vec![1, 0]); // ties go to the first action
+/// assert_eq!(q.state_values(), vec![1.0, 2.0]);
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct QTable {
+    states: usize,
+    actions: usize,
+    values: Vec<f64>,
+}
+
+impl QTable {
+    /// The table `Q ≡ 0`.
+    pub fn zeros(states: usize, actions: usize) -> Self {
+        QTable {
+            states,
+            actions,
+            values: vec![0.0; states * actions],
+        }
+    }
+
+    /// A table from its row-major values; `values.len()` must be `states · actions`.
+    pub fn from_values(states: usize, actions: usize, values: Vec<f64>) -> crate::Result<Self> {
+        if values.len() != states * actions {
+            return Err(crate::Error::Format(format!(
+                "{} Q-values for {states} states × {actions} actions",
+                values.len()
+            )));
+        }
+        Ok(QTable {
+            states,
+            actions,
+            values,
+        })
+    }
+
+    /// A table from one array of action values per state.
+    pub fn from_rows<const A: usize>(rows: &[[f64; A]]) -> Self {
+        QTable {
+            states: rows.len(),
+            actions: A,
+            values: rows.iter().flatten().copied().collect(),
+        }
+    }
+
+    /// Number of states.
+    pub fn num_states(&self) -> usize {
+        self.states
+    }
+
+    /// Number of actions.
+    pub fn num_actions(&self) -> usize {
+        self.actions
+    }
+
+    /// `Q(state, action)`.
+    pub fn get(&self, state: usize, action: usize) -> f64 {
+        self.values[state * self.actions + action]
+    }
+
+    /// Sets `Q(state, action)`.
+    pub fn set(&mut self, state: usize, action: usize, value: f64) {
+        self.values[state * self.actions + action] = value;
+    }
+
+    /// The action values of `state`.
+    pub fn row(&self, state: usize) -> &[f64] {
+        &self.values[state * self.actions..(state + 1) * self.actions]
+    }
+
+    /// The action values of `state`, mutable.
+    pub fn row_mut(&mut self, state: usize) -> &mut [f64] {
+        &mut self.values[state * self.actions..(state + 1) * self.actions]
+    }
+
+    /// All values, row-major.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// All values, row-major, mutable.
+    pub fn values_mut(&mut self) -> &mut [f64] {
+        &mut self.values
+    }
+
+    /// The rows as vectors (for serialization as an array over states of arrays over actions).
+    pub fn to_rows(&self) -> Vec<Vec<f64>> {
+        self.values
+            .chunks(self.actions.max(1))
+            .map(<[f64]>::to_vec)
+            .collect()
+    }
+
+    /// `h(x) = argmax_u Q(x,u)`, ties to the first action.
+    pub fn greedy_action(&self, state: usize) -> usize {
+        first_argmax(self.row(state))
+    }
+
+    /// `max_u Q(x,u)`.
+    pub fn max(&self, state: usize) -> f64 {
+        self.row(state)
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// The greedy policy of every state, ties to the first action.
+    pub fn greedy_policy(&self) -> Vec<usize> {
+        (0..self.states).map(|x| self.greedy_action(x)).collect()
+    }
+
+    /// `V(x) = max_u Q(x,u)` for every state.
+    pub fn state_values(&self) -> Vec<f64> {
+        (0..self.states).map(|x| self.max(x)).collect()
+    }
+
+    /// `V^h(x) = Q(x, h(x))` for every state.
+    pub fn policy_values(&self, policy: &[usize]) -> Vec<f64> {
+        policy
+            .iter()
+            .enumerate()
+            .map(|(x, &u)| self.get(x, u))
+            .collect()
+    }
+
+    /// `‖self − other‖∞`; tables must have the same shape.
+    pub fn max_distance(&self, other: &QTable) -> f64 {
+        debug_assert_eq!((self.states, self.actions), (other.states, other.actions));
+        self.values
+            .iter()
+            .zip(&other.values)
+            .fold(0.0, |m, (a, b)| f64::max(m, (a - b).abs()))
+    }
+
+    /// Whether every action of `state` has the same value (the greedy action is arbitrary).
+    pub fn all_tied(&self, state: usize) -> bool {
+        let row = self.row(state);
+        row.iter().all(|&v| v == row[0])
+    }
+}
+
+impl QFunction<usize> for QTable {
+    fn num_actions(&self) -> usize {
+        self.actions
+    }
+
+    fn values(&self, state: &usize, out: &mut [f64]) {
+        out.copy_from_slice(self.row(*state));
+    }
+}
