@@ -1,3 +1,102 @@
-//! The `rlcontrol` command-line tool.
+//! The `rlcontrol` command-line tool: solve finite MDPs by dynamic programming, plan online
+//! on deterministic systems, and reproduce the literature's reference results.
 
-fn main() {}
+mod commands;
+mod format;
+mod progress;
+mod target;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+/// Reinforcement learning and dynamic programming for control.
+#[derive(Debug, Parser)]
+#[command(name = "rlcontrol", version, about, long_about = None)]
+struct Cli {
+    /// Worker threads for parallel sweeps (default: one per core). Results do not depend on it.
+    #[arg(long, global = true, value_name = "T")]
+    threads: Option<usize>,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// List the built-in systems (with their parameters and defaults) and the algorithms.
+    List {
+        /// Print one JSON object instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Solve a finite MDP by exact dynamic programming.
+    ///
+    /// TARGET is a built-in system, optionally with parameters (`forest:states=1000,p=0.1`),
+    /// or a `.npz` (MDPToolbox layout) or `.json` file.
+    Solve(commands::solve::SolveArgs),
+    /// Control a deterministic system online with optimistic planning.
+    Plan(commands::plan::PlanArgs),
+    /// Run every reference result and compare it with the literature's value.
+    Reproduce(commands::reproduce::ReproduceArgs),
+    /// Write a built-in finite system to a `.npz` or `.json` file (a template for your own).
+    Export {
+        /// The built-in finite system, e.g. `forest:states=5`.
+        system: String,
+        /// The file to write (`.npz` or `.json`); an existing file is never overwritten.
+        output: String,
+    },
+}
+
+/// The exact DP algorithms of `solve`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Algorithm {
+    /// Q-iteration (Alg. 3.1/3.2).
+    QIteration,
+    /// Policy iteration with iterative or exact policy evaluation (Alg. 3.3–3.5).
+    PolicyIteration,
+    /// Exhaustive search over all deterministic policies with K-step returns.
+    PolicySearch,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    if let Some(threads) = cli.threads {
+        if let Err(e) = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build_global()
+        {
+            eprintln!("error: cannot start {threads} threads: {e}");
+            return ExitCode::FAILURE;
+        }
+    }
+    let outcome = match cli.command {
+        Command::List { json } => commands::list::run(json),
+        Command::Solve(args) => commands::solve::run(&args),
+        Command::Plan(args) => commands::plan::run(&args),
+        Command::Reproduce(args) => commands::reproduce::run(&args),
+        Command::Export { system, output } => commands::export::run(&system, &output),
+    };
+    match outcome {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {}", one_line(&e));
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// The error and its causes on one line; a cause already spelled out by the message that
+/// wraps it is not repeated.
+fn one_line(error: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in error.chain() {
+        let cause = cause.to_string();
+        if !text.contains(&cause) {
+            if !text.is_empty() {
+                text.push_str(": ");
+            }
+            text.push_str(&cause);
+        }
+    }
+    text.lines().map(str::trim).collect::<Vec<_>>().join(" ")
+}

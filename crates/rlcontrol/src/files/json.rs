@@ -157,7 +157,24 @@ pub fn to_json(mdp: &FiniteMdp) -> String {
             }),
         transitions,
     };
-    serde_json::to_string_pretty(&file).expect("the MDP serializes")
+    // Header keys pretty-printed, then one transition per line.
+    let mut header = serde_json::to_value(&file).expect("the MDP serializes");
+    let transitions = header
+        .as_object_mut()
+        .and_then(|o| o.remove("transitions"))
+        .expect("the file object has transitions");
+    let header = serde_json::to_string_pretty(&header).expect("the header serializes");
+    let lines: Vec<String> = transitions
+        .as_array()
+        .expect("transitions are an array")
+        .iter()
+        .map(|t| format!("    {t}"))
+        .collect();
+    let body = header.trim_end().trim_end_matches('}').trim_end();
+    format!(
+        "{body},\n  \"transitions\": [\n{}\n  ]\n}}\n",
+        lines.join(",\n")
+    )
 }
 
 /// Writes `mdp` in the sparse JSON format.

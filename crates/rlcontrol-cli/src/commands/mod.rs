@@ -1,0 +1,7 @@
+//! One module per subcommand.
+
+pub mod export;
+pub mod list;
+pub mod plan;
+pub mod reproduce;
+pub mod solve;

@@ -1,0 +1,434 @@
+//! `rlcontrol solve`: exact dynamic programming on a finite MDP.
+
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::Result;
+use clap::{Args, ValueEnum};
+use rlcontrol::dp::{
+    EvaluationMethod, PolicyEvaluation, PolicyIteration, PolicySearch, QIteration, StoppingRule,
+};
+use rlcontrol::mdp::FiniteMdp;
+use rlcontrol::tabular::QTable;
+use serde_json::{Map, Value, json};
+
+use crate::Algorithm;
+use crate::format::{
+    LONG_ROWS, Table, WIDE_STATES, action_json, greedy_cell, number, q_cell, state_header,
+};
+use crate::progress::Spinner;
+use crate::target::{FiniteTarget, finite_target};
+
+/// Options of `solve`.
+#[derive(Debug, Args)]
+pub struct SolveArgs {
+    /// A built-in finite system (`cleaning-robot`, `forest:states=1000`, ...) or a .npz/.json file.
+    pub target: String,
+    /// The algorithm.
+    #[arg(long, value_enum, default_value = "q-iteration")]
+    pub algorithm: Algorithm,
+    /// Discount factor, overriding the system's or the file's.
+    #[arg(long)]
+    pub gamma: Option<f64>,
+    /// Stopping tolerance: ε_QI for Q-iteration, ε_PE of each evaluation for policy iteration,
+    /// the return accuracy ε_MC for policy search (defaults 1e-9, 1e-9, 0.01).
+    #[arg(long)]
+    pub tolerance: Option<f64>,
+    /// Iteration limit (Q-iteration iterations or policy-iteration improvements).
+    #[arg(long)]
+    pub max_iterations: Option<usize>,
+    /// Q-iteration's stopping rule: the residual itself, or the guaranteed distance to Q*
+    /// (γ/(1−γ) times the residual).
+    #[arg(long, value_enum, default_value = "residual")]
+    pub stopping: Stopping,
+    /// Policy evaluation inside policy iteration.
+    #[arg(long, value_enum, default_value = "iterative")]
+    pub evaluation: Evaluation,
+    /// Initial policy of policy iteration: one action index per state, or one index for all.
+    #[arg(long, value_delimiter = ',', value_name = "U,U,...")]
+    pub initial_policy: Option<Vec<usize>>,
+    /// Horizon K of policy search (default: from the accuracy by the horizon formula).
+    #[arg(long)]
+    pub horizon: Option<usize>,
+    /// Print every iterate (Q-iteration) or every evaluated policy (policy iteration).
+    #[arg(long)]
+    pub trace: bool,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Stopping rules of Q-iteration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Stopping {
+    /// ‖Q_{ℓ+1} − Q_ℓ‖∞ ≤ tolerance.
+    Residual,
+    /// γ/(1−γ) ‖Q_{ℓ+1} − Q_ℓ‖∞ ≤ tolerance, guaranteeing ‖Q − Q*‖∞ ≤ tolerance.
+    Distance,
+}
+
+/// Policy evaluation methods.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Evaluation {
+    /// Sweeps until the residual is below the tolerance.
+    Iterative,
+    /// A sparse LU solve of (I − γ P_h) V = r_h.
+    Exact,
+}
+
+pub fn run(args: &SolveArgs) -> Result<ExitCode> {
+    let target = finite_target(&args.target, args.gamma, "solve")?;
+    let report = match args.algorithm {
+        Algorithm::QIteration => q_iteration(args, &target)?,
+        Algorithm::PolicyIteration => policy_iteration(args, &target)?,
+        Algorithm::PolicySearch => policy_search(args, &target)?,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string(&Value::Object(report.json))?);
+    } else {
+        print!("{}", report.text);
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// What a solve prints: text for people and the JSON fields.
+struct Report {
+    text: String,
+    json: Map<String, Value>,
+}
+
+fn header(target: &FiniteTarget, algorithm: &str) -> Report {
+    let mdp = &target.mdp;
+    let kind = if mdp.is_deterministic() {
+        "deterministic"
+    } else {
+        "stochastic"
+    };
+    let text = format!(
+        "{}: {} states, {} actions, {} transitions, gamma = {}, {kind}\n",
+        target.name,
+        mdp.num_states(),
+        mdp.num_actions(),
+        mdp.num_entries(),
+        mdp.gamma()
+    );
+    let mut json = Map::new();
+    json.insert("system".into(), json!(target.name));
+    json.insert("algorithm".into(), json!(algorithm));
+    json.insert("states".into(), json!(mdp.num_states()));
+    json.insert("actions".into(), json!(mdp.num_actions()));
+    json.insert("transitions".into(), json!(mdp.num_entries()));
+    json.insert("gamma".into(), json!(mdp.gamma()));
+    json.insert("deterministic".into(), json!(mdp.is_deterministic()));
+    if target.built_in || mdp.action_labels().is_some() {
+        let labels: Vec<Value> = (0..mdp.num_actions())
+            .map(|u| action_json(mdp, u))
+            .collect();
+        json.insert("action_labels".into(), json!(labels));
+    }
+    Report { text, json }
+}
+
+/// Adds `q`, `v`, `policy` and `policy_indices` to the JSON fields.
+fn insert_solution(json: &mut Map<String, Value>, mdp: &FiniteMdp, q: &QTable, policy: &[usize]) {
+    json.insert("q".into(), json!(q.to_rows()));
+    json.insert("v".into(), json!(q.policy_values(policy)));
+    let labels: Vec<Value> = policy.iter().map(|&u| action_json(mdp, u)).collect();
+    json.insert("policy".into(), json!(labels));
+    json.insert("policy_indices".into(), json!(policy));
+}
+
+/// The table of a solution: rows of Q-tables (`label`, Q), then `h` and `V`.
+fn solution_table(
+    mdp: &FiniteMdp,
+    rows: &[(String, &QTable)],
+    final_q: &QTable,
+    policy: &[usize],
+    policy_label: &str,
+    value_label: &str,
+) -> String {
+    let values = final_q.policy_values(policy);
+    if mdp.num_states() <= WIDE_STATES {
+        let mut table = Table::new(state_header(mdp, ""));
+        for (label, q) in rows {
+            let mut cells = vec![label.clone()];
+            cells.extend((0..mdp.num_states()).map(|x| q_cell(q, x)));
+            table.row(cells);
+        }
+        let mut h = vec![policy_label.to_string()];
+        h.extend((0..mdp.num_states()).map(|x| greedy_cell(mdp, final_q, x, policy[x])));
+        table.row(h);
+        let mut v = vec![value_label.to_string()];
+        v.extend(values.iter().map(|v| number(*v)));
+        table.row(v);
+        let actions: Vec<String> = (0..mdp.num_actions())
+            .map(|u| mdp.action_label(u))
+            .collect();
+        format!(
+            "cells are Q(x,{})\n{}",
+            actions.join(");Q(x,"),
+            table.render()
+        )
+    } else {
+        let mut header = vec!["state".to_string()];
+        header.extend((0..mdp.num_actions()).map(|u| format!("Q(x,{})", mdp.action_label(u))));
+        header.push(format!("{policy_label}(x)"));
+        header.push(format!("{value_label}(x)"));
+        let mut table = Table::new(header);
+        for x in 0..mdp.num_states().min(LONG_ROWS) {
+            let mut cells = vec![mdp.state_name(x)];
+            cells.extend(final_q.row(x).iter().map(|v| number(*v)));
+            cells.push(greedy_cell(mdp, final_q, x, policy[x]));
+            cells.push(number(values[x]));
+            table.row(cells);
+        }
+        let mut text = table.render();
+        if mdp.num_states() > LONG_ROWS {
+            text.push_str(&format!(
+                "... {} more states (--json prints all)\n",
+                mdp.num_states() - LONG_ROWS
+            ));
+        }
+        text
+    }
+}
+
+fn residual_lines(residuals: &[f64]) -> String {
+    let mut table = Table::new(vec!["iteration".into(), "residual".into()]);
+    for (i, r) in residuals.iter().enumerate() {
+        table.row(vec![(i + 1).to_string(), number(*r)]);
+    }
+    table.render()
+}
+
+fn q_iteration(args: &SolveArgs, target: &FiniteTarget) -> Result<Report> {
+    let mdp = &target.mdp;
+    let defaults = QIteration::default();
+    let solver = QIteration {
+        tolerance: args.tolerance.unwrap_or(defaults.tolerance),
+        stopping: match args.stopping {
+            Stopping::Residual => StoppingRule::Residual,
+            Stopping::Distance => StoppingRule::DistanceToOptimum,
+        },
+        max_iterations: args.max_iterations.unwrap_or(defaults.max_iterations),
+        record_iterates: args.trace && mdp.num_states() <= WIDE_STATES,
+        ..defaults
+    };
+    let start = Instant::now();
+    let mut spinner = Spinner::new("residual");
+    let q0 = QTable::zeros(mdp.num_states(), mdp.num_actions());
+    let result = solver.solve_from(mdp, q0, &mut spinner)?;
+    spinner.finish();
+    let seconds = start.elapsed().as_secs_f64();
+    let policy = result.q.greedy_policy();
+
+    let mut report = header(target, "q-iteration");
+    report.text.push_str(&format!(
+        "Q-iteration: {} after {} iterations (last residual {}, tolerance {}, guaranteed ‖Q − Q*‖∞ ≤ {})\n",
+        result.termination,
+        result.iterations,
+        number(result.residuals.last().copied().unwrap_or(0.0)),
+        number(solver.tolerance),
+        number(result.error_bound),
+    ));
+    let rows: Vec<(String, &QTable)> = if result.iterates.is_empty() {
+        vec![(format!("Q{}", result.iterations), &result.q)]
+    } else {
+        result
+            .iterates
+            .iter()
+            .enumerate()
+            .map(|(i, q)| (format!("Q{}", i + 1), q))
+            .collect()
+    };
+    if args.trace && result.iterates.is_empty() {
+        report.text.push_str(&residual_lines(&result.residuals));
+    }
+    report
+        .text
+        .push_str(&solution_table(mdp, &rows, &result.q, &policy, "h", "V"));
+    report.text.push_str(&format!(
+        "cost: {} function evaluations (L |X||U| (2+|U|)); {seconds:.3} s\n",
+        result.evaluations
+    ));
+
+    let json = &mut report.json;
+    insert_solution(json, mdp, &result.q, &policy);
+    json.insert("iterations".into(), json!(result.iterations));
+    json.insert("evaluations".into(), json!(result.evaluations));
+    json.insert("termination".into(), json!(result.termination));
+    json.insert("residuals".into(), json!(result.residuals));
+    json.insert("error_bound".into(), json!(result.error_bound));
+    json.insert("tolerance".into(), json!(solver.tolerance));
+    json.insert("seconds".into(), json!(seconds));
+    if args.trace {
+        let iterates: Vec<_> = result.iterates.iter().map(QTable::to_rows).collect();
+        json.insert("iterates".into(), json!(iterates));
+    }
+    Ok(report)
+}
+
+fn initial_policy(args: &SolveArgs, mdp: &FiniteMdp) -> Option<Vec<usize>> {
+    args.initial_policy.as_ref().map(|p| {
+        if p.len() == 1 {
+            vec![p[0]; mdp.num_states()]
+        } else {
+            p.clone()
+        }
+    })
+}
+
+fn policy_iteration(args: &SolveArgs, target: &FiniteTarget) -> Result<Report> {
+    let mdp = &target.mdp;
+    let tolerance = args.tolerance.unwrap_or(1e-9);
+    let evaluation = match args.evaluation {
+        Evaluation::Iterative => EvaluationMethod::Iterative {
+            tolerance,
+            max_sweeps: 1_000_000,
+        },
+        Evaluation::Exact => EvaluationMethod::Exact,
+    };
+    let solver = PolicyIteration {
+        evaluation,
+        max_iterations: args.max_iterations.unwrap_or(0),
+        initial_policy: initial_policy(args, mdp),
+        record_q: args.trace && mdp.num_states() <= WIDE_STATES,
+        ..PolicyIteration::default()
+    };
+    let start = Instant::now();
+    let mut spinner = Spinner::new("changed actions");
+    let result = solver.solve_with(mdp, &mut spinner)?;
+    spinner.finish();
+    let seconds = start.elapsed().as_secs_f64();
+
+    let mut report = header(target, "policy-iteration");
+    let sweeps: Vec<String> = result
+        .evaluation_sweeps
+        .iter()
+        .map(usize::to_string)
+        .collect();
+    let method = match args.evaluation {
+        Evaluation::Iterative => format!("iterative evaluation to {}", number(tolerance)),
+        Evaluation::Exact => "exact evaluation".into(),
+    };
+    report.text.push_str(&format!(
+        "policy iteration ({method}): {} after {} policies; evaluation sweeps {}\n",
+        result.termination,
+        result.iterations,
+        if sweeps.is_empty() {
+            "-".into()
+        } else {
+            sweeps.join(", ")
+        }
+    ));
+    let labels: Vec<String> = (0..result.q_history.len())
+        .map(|k| format!("Q^h{k} ({} sweeps)", result.evaluation_sweeps[k]))
+        .collect();
+    if !result.q_history.is_empty() {
+        // Each evaluated policy, then its Q-function.
+        let mut table = Table::new(state_header(mdp, ""));
+        for (k, (q, label)) in result.q_history.iter().zip(&labels).enumerate() {
+            let mut h = vec![format!("h{k}")];
+            h.extend(result.policies[k].iter().map(|&u| mdp.action_label(u)));
+            table.row(h);
+            let mut cells = vec![label.clone()];
+            cells.extend((0..mdp.num_states()).map(|x| q_cell(q, x)));
+            table.row(cells);
+        }
+        report.text.push_str(&table.render());
+        report.text.push_str("final:\n");
+    }
+    report.text.push_str(&solution_table(
+        mdp,
+        &[("Q^h".to_string(), &result.q)],
+        &result.q,
+        &result.policy,
+        "h",
+        "V",
+    ));
+    report.text.push_str(&format!(
+        "cost: {} function evaluations (sweeps × 4|X||U| + improvements × |X||U|); {seconds:.3} s\n",
+        result.evaluations
+    ));
+
+    let json = &mut report.json;
+    insert_solution(json, mdp, &result.q, &result.policy);
+    json.insert("iterations".into(), json!(result.iterations));
+    json.insert("evaluations".into(), json!(result.evaluations));
+    json.insert("termination".into(), json!(result.termination));
+    json.insert("residuals".into(), json!(result.residuals));
+    json.insert("evaluation_sweeps".into(), json!(result.evaluation_sweeps));
+    json.insert("policy_changes".into(), json!(result.policy_changes));
+    let policies: Vec<Vec<Value>> = result
+        .policies
+        .iter()
+        .map(|h| h.iter().map(|&u| action_json(mdp, u)).collect())
+        .collect();
+    json.insert("policies".into(), json!(policies));
+    json.insert("seconds".into(), json!(seconds));
+    if args.trace {
+        let history: Vec<_> = result.q_history.iter().map(QTable::to_rows).collect();
+        json.insert("q_history".into(), json!(history));
+    }
+    Ok(report)
+}
+
+fn policy_search(args: &SolveArgs, target: &FiniteTarget) -> Result<Report> {
+    let mdp = &target.mdp;
+    let defaults = PolicySearch::default();
+    let solver = PolicySearch {
+        accuracy: args.tolerance.unwrap_or(defaults.accuracy),
+        horizon: args.horizon,
+        ..defaults
+    };
+    let start = Instant::now();
+    let result = solver.solve(mdp)?;
+    // Q_K^h(x,u) = r̄(x,u) + γ Σ f̃ R^h_{K−1}(x'): K policy backups from 0, so that
+    // Q_K^h(x, h(x)) is the K-step return the search scored.
+    let q = if result.horizon == 0 {
+        QTable::zeros(mdp.num_states(), mdp.num_actions())
+    } else {
+        PolicyEvaluation {
+            method: EvaluationMethod::Iterative {
+                tolerance: 0.0,
+                max_sweeps: result.horizon,
+            },
+            ..PolicyEvaluation::default()
+        }
+        .evaluate(mdp, &result.policy)?
+        .q
+    };
+    let seconds = start.elapsed().as_secs_f64();
+
+    let mut report = header(target, "policy-search");
+    report.text.push_str(&format!(
+        "policy search: {} policies scored by {}-step returns (accuracy {})\n",
+        result.policies,
+        result.horizon,
+        number(solver.accuracy)
+    ));
+    report.text.push_str(&solution_table(
+        mdp,
+        &[(format!("Q_K (K={})", result.horizon), &q)],
+        &q,
+        &result.policy,
+        "h",
+        "R_K",
+    ));
+    report.text.push_str(&format!(
+        "cost: {} function evaluations (3 K |U|^|X| |X|); {seconds:.3} s\n",
+        result.evaluations
+    ));
+
+    let json = &mut report.json;
+    insert_solution(json, mdp, &q, &result.policy);
+    json.insert("returns".into(), json!(result.returns));
+    json.insert("horizon".into(), json!(result.horizon));
+    json.insert("iterations".into(), json!(result.policies));
+    json.insert("policies_evaluated".into(), json!(result.policies));
+    json.insert("evaluations".into(), json!(result.evaluations));
+    json.insert("termination".into(), json!(result.termination));
+    json.insert("residuals".into(), json!(Vec::<f64>::new()));
+    json.insert("seconds".into(), json!(seconds));
+    Ok(report)
+}

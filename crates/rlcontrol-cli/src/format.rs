@@ -1,0 +1,134 @@
+//! Text output: compact numbers, aligned tables, action labels.
+
+use rlcontrol::mdp::{ActionLabel, FiniteMdp};
+use rlcontrol::tabular::QTable;
+
+/// A number as the literature prints it: `1`, `0.625`, `1.25`, at most six decimals, small
+/// magnitudes in scientific notation.
+pub fn number(v: f64) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    if !v.is_finite() {
+        return v.to_string();
+    }
+    if v.abs() < 1e-3 || v.abs() >= 1e9 {
+        return format!("{v:.3e}");
+    }
+    let text = format!("{v:.6}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    if text == "-0" {
+        "0".into()
+    } else {
+        text.into()
+    }
+}
+
+/// Rows of cells printed with aligned columns.
+pub struct Table {
+    rows: Vec<Vec<String>>,
+}
+
+impl Table {
+    /// A table whose first row is `header`.
+    pub fn new(header: Vec<String>) -> Self {
+        Table { rows: vec![header] }
+    }
+
+    /// Appends a row.
+    pub fn row(&mut self, cells: Vec<String>) {
+        self.rows.push(cells);
+    }
+
+    /// The aligned text, one line per row, a rule under the header.
+    pub fn render(&self) -> String {
+        let columns = self.rows.iter().map(Vec::len).max().unwrap_or(0);
+        let widths: Vec<usize> = (0..columns)
+            .map(|c| {
+                self.rows
+                    .iter()
+                    .filter_map(|r| r.get(c))
+                    .map(|s| s.chars().count())
+                    .max()
+                    .unwrap_or(0)
+            })
+            .collect();
+        let mut out = String::new();
+        for (i, row) in self.rows.iter().enumerate() {
+            let line: Vec<String> = row
+                .iter()
+                .enumerate()
+                .map(|(c, cell)| format!("{cell:<width$}", width = widths[c]))
+                .collect();
+            out.push_str(line.join("  ").trim_end());
+            out.push('\n');
+            if i == 0 {
+                let rule: Vec<String> = widths.iter().map(|w| "-".repeat(*w)).collect();
+                out.push_str(&rule.join("  "));
+                out.push('\n');
+            }
+        }
+        out
+    }
+}
+
+/// The JSON value of an action: its label (number or name) when the model has labels, else
+/// its index.
+pub fn action_json(mdp: &FiniteMdp, action: usize) -> serde_json::Value {
+    match mdp.action_labels() {
+        Some(labels) => match &labels[action] {
+            ActionLabel::Value(v) => serde_json::json!(v),
+            ActionLabel::Name(n) => serde_json::json!(n),
+        },
+        None => serde_json::json!(action),
+    }
+}
+
+/// The greedy action of `state` for display: `any` when all actions tie.
+pub fn greedy_cell(mdp: &FiniteMdp, q: &QTable, state: usize, action: usize) -> String {
+    if mdp.num_actions() > 1 && q.all_tied(state) {
+        "any".into()
+    } else {
+        mdp.action_label(action)
+    }
+}
+
+/// States at most this many are printed as columns (the literature's layout).
+pub const WIDE_STATES: usize = 12;
+
+/// States printed in the long (one row per state) layout before eliding the rest.
+pub const LONG_ROWS: usize = 30;
+
+/// The Q-table cell of `state`: `Q(x,u_1);Q(x,u_2);…`.
+pub fn q_cell(q: &QTable, state: usize) -> String {
+    q.row(state)
+        .iter()
+        .map(|v| number(*v))
+        .collect::<Vec<_>>()
+        .join(";")
+}
+
+/// Header of the wide layout: `x=0`, `x=1`, … (state names when the model has them).
+pub fn state_header(mdp: &FiniteMdp, first: &str) -> Vec<String> {
+    let mut header = vec![first.to_string()];
+    header.extend((0..mdp.num_states()).map(|x| match mdp.state_names() {
+        Some(_) => mdp.state_name(x),
+        None => format!("x={x}"),
+    }));
+    header
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_print_like_the_tables() {
+        assert_eq!(number(0.625), "0.625");
+        assert_eq!(number(5.0), "5");
+        assert_eq!(number(-0.0), "0");
+        assert_eq!(number(26.244000000000014), "26.244");
+        assert_eq!(number(1e-9), "1.000e-9");
+        assert_eq!(number(-1.5), "-1.5");
+    }
+}
