@@ -9,7 +9,7 @@ mod npz;
 use std::path::Path;
 
 pub use json::{parse_json, read_json, to_json, write_json};
-pub use npz::{MAX_DENSE_STATES, read_npz, read_npz_from, write_npz};
+pub use npz::{MAX_DENSE_STATES, SINGLE_PRECISION_TOLERANCE, read_npz, read_npz_from, write_npz};
 
 use crate::error::{Error, Result};
 use crate::mdp::FiniteMdp;

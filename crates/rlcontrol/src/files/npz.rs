@@ -7,6 +7,8 @@
 //!
 //! Arrays may be float64, float32 or integer, and compressed (`np.savez_compressed`) or not.
 //! Zero entries of `P` are dropped, so the model is stored sparsely whatever the file holds.
+//! A float32 `P` cannot sum to 1 within the model's 1e-9 tolerance, so its rows are accepted
+//! within [`SINGLE_PRECISION_TOLERANCE`] and renormalized to sum to 1 in double precision.
 
 use std::fs::File;
 use std::io::{Read, Seek};
@@ -17,6 +19,9 @@ use ndarray_npy::{NpzReader, NpzWriter, ReadNpyError, ReadNpzError};
 
 use crate::error::{Error, Result};
 use crate::mdp::{FiniteMdp, TransitionTable};
+
+/// How far the rows of a float32 `P` may sum from 1 before renormalization.
+pub const SINGLE_PRECISION_TOLERANCE: f64 = 1e-5;
 
 /// Largest number of states [`write_npz`] writes as dense `(A, S, S)` arrays.
 pub const MAX_DENSE_STATES: usize = 4096;
@@ -49,10 +54,10 @@ pub fn read_npz_from<R: Read + Seek>(reader: R, gamma: Option<f64>) -> Result<Fi
             )));
         }
     }
-    let p = read_array(&mut npz, "P")?;
-    let r = read_array(&mut npz, "R")?;
+    let (p, p_single) = read_array(&mut npz, "P")?;
+    let (r, _) = read_array(&mut npz, "R")?;
     let file_gamma = if has("gamma") {
-        let g = read_array(&mut npz, "gamma")?;
+        let (g, _) = read_array(&mut npz, "gamma")?;
         if g.len() != 1 {
             return Err(Error::Format(format!(
                 "'gamma' has {} elements; expected a scalar",
@@ -64,7 +69,7 @@ pub fn read_npz_from<R: Read + Seek>(reader: R, gamma: Option<f64>) -> Result<Fi
         None
     };
     let terminal: Vec<usize> = if has("terminal") {
-        let t = read_array(&mut npz, "terminal")?;
+        let (t, _) = read_array(&mut npz, "terminal")?;
         t.iter()
             .map(|&v| {
                 if v >= 0.0 && v.fract() == 0.0 {
@@ -82,19 +87,35 @@ pub fn read_npz_from<R: Read + Seek>(reader: R, gamma: Option<f64>) -> Result<Fi
     let gamma = gamma.or(file_gamma).ok_or_else(|| {
         Error::Format("the file has no 'gamma' array; give the discount factor (--gamma)".into())
     })?;
-    let table = table_from_dense(&p, &r)?;
+    let mut table = table_from_dense(&p, &r)?;
+    if p_single {
+        renormalize_rows(&mut table);
+    }
     FiniteMdp::new(table, gamma)?.with_terminal_states(&terminal)
 }
 
-/// Reads array `name` as float64, converting from float32 and integer types.
-fn read_array<R: Read + Seek>(npz: &mut NpzReader<R>, name: &str) -> Result<ArrayD<f64>> {
+/// Rescales every row whose probabilities sum to 1 within single-precision rounding so that it
+/// sums to 1 in double precision; other rows are left for validation to report.
+fn renormalize_rows(table: &mut TransitionTable) {
+    for r in 0..table.row_start.len() - 1 {
+        let row = &mut table.probability[table.row_start[r]..table.row_start[r + 1]];
+        let sum: f64 = row.iter().sum();
+        if sum > 0.0 && (sum - 1.0).abs() <= SINGLE_PRECISION_TOLERANCE && sum != 1.0 {
+            row.iter_mut().for_each(|p| *p /= sum);
+        }
+    }
+}
+
+/// Reads array `name` as float64, converting from float32 and integer types; the flag says
+/// whether the file held float32 values.
+fn read_array<R: Read + Seek>(npz: &mut NpzReader<R>, name: &str) -> Result<(ArrayD<f64>, bool)> {
     let describe = |e: ReadNpzError| Error::Format(format!("cannot read array '{name}' ({e})"));
     let wrong_type =
         |e: &ReadNpzError| matches!(e, ReadNpzError::Npy(ReadNpyError::WrongDescriptor(_)));
     macro_rules! attempt {
         ($t:ty) => {
             match npz.by_name::<ndarray::OwnedRepr<$t>, IxDyn>(name) {
-                Ok(a) => return Ok(a.mapv(|v| v as f64)),
+                Ok(a) => return Ok((a.mapv(|v| v as f64), stringify!($t) == "f32")),
                 Err(e) if wrong_type(&e) => {}
                 Err(e) => return Err(describe(e)),
             }
@@ -106,7 +127,7 @@ fn read_array<R: Read + Seek>(npz: &mut NpzReader<R>, name: &str) -> Result<Arra
     attempt!(i32);
     attempt!(u8);
     match npz.by_name::<ndarray::OwnedRepr<bool>, IxDyn>(name) {
-        Ok(a) => Ok(a.mapv(|v| if v { 1.0 } else { 0.0 })),
+        Ok(a) => Ok((a.mapv(|v| if v { 1.0 } else { 0.0 }), false)),
         Err(e) => Err(describe(e)),
     }
 }

@@ -1,0 +1,273 @@
+//! End-to-end tests of the `rlcontrol` binary: outputs people and scripts rely on, and the
+//! one-line errors of bad input.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn rlcontrol(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rlcontrol"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn json(args: &[&str]) -> Value {
+    let out = rlcontrol(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("stdout is one JSON object")
+}
+
+/// Runs a command that must fail; returns its one-line error.
+fn failure(args: &[&str]) -> String {
+    let out = rlcontrol(args);
+    assert!(!out.status.success(), "{args:?} succeeded");
+    let stderr = String::from_utf8_lossy(&out.stderr).trim().to_string();
+    assert_eq!(
+        stderr.lines().count(),
+        1,
+        "{args:?}: not one line: {stderr}"
+    );
+    assert!(stderr.starts_with("error: "), "{stderr}");
+    assert!(
+        out.stdout.is_empty(),
+        "{args:?} printed to stdout on failure"
+    );
+    stderr
+}
+
+#[test]
+fn reproduce_passes_every_check() {
+    let out = rlcontrol(&["reproduce"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}");
+    assert!(!text.contains("FAIL"), "{text}");
+    let report = json(&["reproduce", "--json"]);
+    assert_eq!(report["failed"], 0);
+    assert!(report["passed"].as_u64().unwrap() >= 20);
+}
+
+#[test]
+fn solve_json_has_the_documented_fields() {
+    let v = json(&["solve", "cleaning-robot", "--json"]);
+    assert_eq!(v["iterations"], 5);
+    assert_eq!(v["evaluations"], 240);
+    assert_eq!(v["termination"], "converged");
+    assert_eq!(
+        v["policy"],
+        serde_json::json!([-1.0, -1.0, 1.0, 1.0, 1.0, -1.0])
+    );
+    assert_eq!(v["v"], serde_json::json!([0.0, 1.0, 1.25, 2.5, 5.0, 0.0]));
+    assert_eq!(v["q"][3], serde_json::json!([0.625, 2.5]));
+    assert_eq!(v["residuals"].as_array().unwrap().len(), 5);
+
+    let pi = json(&[
+        "solve",
+        "cleaning-robot",
+        "--algorithm",
+        "policy-iteration",
+        "--tolerance",
+        "0",
+        "--json",
+    ]);
+    assert_eq!(pi["evaluation_sweeps"], serde_json::json!([6, 5, 4, 5]));
+    assert_eq!(pi["evaluations"], 1008);
+
+    let ps = json(&[
+        "solve",
+        "cleaning-robot",
+        "--algorithm",
+        "policy-search",
+        "--json",
+    ]);
+    assert_eq!(
+        (ps["horizon"].clone(), ps["evaluations"].clone()),
+        (10.into(), 11520.into())
+    );
+    assert_eq!(ps["v"][4], 5.0);
+}
+
+#[test]
+fn the_human_table_prints_every_iterate() {
+    let out = rlcontrol(&["solve", "cleaning-robot", "--trace"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    for row in [
+        "Q1  0;0  1;0      0;0       0;0        0;5     0;0",
+        "Q3  0;0  1;0.25   0.5;1.25  0.25;2.5   1.25;5  0;0",
+        "h   any  -1       +1        +1         +1      any",
+    ] {
+        assert!(text.contains(row), "missing {row:?} in\n{text}");
+    }
+}
+
+#[test]
+fn gridworld_and_forest_policies_are_named() {
+    let v = json(&["solve", "gridworld", "--json"]);
+    let names = ["up", "down", "right", "left"];
+    assert!(
+        v["policy"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|a| names.contains(&a.as_str().unwrap()))
+    );
+    let f = json(&[
+        "solve",
+        "forest:states=3",
+        "--algorithm",
+        "policy-iteration",
+        "--json",
+    ]);
+    assert_eq!(f["policy"], serde_json::json!(["wait", "wait", "wait"]));
+}
+
+#[test]
+fn plan_drives_the_robot_to_the_terminal_state() {
+    let v = json(&[
+        "plan",
+        "cleaning-robot",
+        "--expansions",
+        "10",
+        "--steps",
+        "20",
+        "--json",
+    ]);
+    assert_eq!(v["terminated"], true);
+    assert_eq!(v["discounted_return"], 1.25);
+    assert_eq!(v["final_state"], 5);
+    let motor = json(&[
+        "plan",
+        "dc-motor",
+        "--expansions",
+        "5",
+        "--steps",
+        "3",
+        "--json",
+    ]);
+    assert_eq!(motor["trajectory"].as_array().unwrap().len(), 3);
+    assert_eq!(
+        motor["trajectory"][0]["state"],
+        serde_json::json!([-std::f64::consts::PI, 0.0])
+    );
+}
+
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("rlcontrol-cli-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn write_npz(path: &Path, p: ndarray::Array3<f64>, r: ndarray::Array2<f64>) {
+    let mut npz = ndarray_npy::NpzWriter::new(std::fs::File::create(path).unwrap());
+    npz.add_array("P", &p).unwrap();
+    npz.add_array("R", &r).unwrap();
+    npz.finish().unwrap();
+}
+
+#[test]
+fn a_user_npz_is_solved_and_a_bad_one_rejected() {
+    let dir = temp_dir("npz");
+    // Two states, two actions: action 1 moves to the other state; being in state 1 pays 1.
+    let p =
+        ndarray::Array3::from_shape_vec((2, 2, 2), vec![1.0, 0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0])
+            .unwrap();
+    let r = ndarray::arr2(&[[0.0, 0.0], [1.0, 1.0]]);
+    let good = dir.join("good.npz");
+    write_npz(&good, p.clone(), r.clone());
+    let v = json(&["solve", good.to_str().unwrap(), "--gamma", "0.5", "--json"]);
+    assert_eq!(v["policy"], serde_json::json!([1, 0]));
+    assert!((v["v"][1].as_f64().unwrap() - 2.0).abs() < 1e-8);
+
+    let mut not_stochastic = p;
+    not_stochastic[[1, 0, 1]] = 0.9;
+    let bad = dir.join("bad.npz");
+    write_npz(&bad, not_stochastic, r);
+    let err = failure(&["solve", bad.to_str().unwrap(), "--gamma", "0.5"]);
+    assert!(
+        err.contains("bad.npz") && err.contains("state 0, action 1") && err.contains("sum"),
+        "{err}"
+    );
+    let err = failure(&["solve", good.to_str().unwrap()]);
+    assert!(err.contains("gamma"), "{err}");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn bad_input_gets_a_one_line_error() {
+    assert!(failure(&["solve", "cleaning-robot", "--gamma", "1"]).contains("gamma = 1"));
+    assert!(failure(&["solve", "no-such-system"]).contains("unknown system 'no-such-system'"));
+    assert!(failure(&["solve", "forest:trees=4"]).contains("parameter of forest 'trees'"));
+    assert!(failure(&["solve", "dc-motor"]).contains("continuous state"));
+    assert!(
+        failure(&[
+            "solve",
+            "random:states=30,actions=2",
+            "--algorithm",
+            "policy-search"
+        ])
+        .contains("too large")
+    );
+    assert!(failure(&["plan", "stochastic-cleaning-robot"]).contains("deterministic"));
+    assert!(
+        failure(&["solve", "/nonexistent/model.npz", "--gamma", "0.9"]).contains("cannot open")
+    );
+
+    let dir = temp_dir("json");
+    let malformed = dir.join("malformed.json");
+    std::fs::write(
+        &malformed,
+        "{\"states\": 2, \"actions\": 1, \"transitions\": [",
+    )
+    .unwrap();
+    let err = failure(&["solve", malformed.to_str().unwrap(), "--gamma", "0.9"]);
+    assert!(
+        err.contains("malformed.json") && err.contains("line"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn export_never_overwrites() {
+    let dir = temp_dir("export");
+    let path = dir.join("robot.json");
+    std::fs::write(&path, "precious").unwrap();
+    let err = failure(&["export", "cleaning-robot", path.to_str().unwrap()]);
+    assert!(err.contains("exists"), "{err}");
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), "precious");
+    let fresh = dir.join("fresh.json");
+    assert!(
+        rlcontrol(&["export", "cleaning-robot", fresh.to_str().unwrap()])
+            .status
+            .success()
+    );
+    let v = json(&["solve", fresh.to_str().unwrap(), "--json"]);
+    assert_eq!(v["v"], serde_json::json!([0.0, 1.0, 1.25, 2.5, 5.0, 0.0]));
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn list_names_every_system() {
+    let v = json(&["list", "--json"]);
+    let names: Vec<&str> = v["systems"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["name"].as_str().unwrap())
+        .collect();
+    for name in [
+        "cleaning-robot",
+        "gridworld",
+        "forest",
+        "random",
+        "dc-motor",
+        "pendulum",
+    ] {
+        assert!(names.contains(&name), "{name}");
+    }
+}
