@@ -37,3 +37,8 @@ pub mod systems;
 pub mod tabular;
 
 pub use error::{Error, ModelError, Result};
+
+/// The README's Rust examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeDoctests;

@@ -639,6 +639,7 @@ fn assert_round_trip(mdp: &FiniteMdp) {
         );
     }
     assert_eq!(back.terminal_states(), mdp.terminal_states());
+    assert_eq!(back.initial_states(), mdp.initial_states());
     assert_eq!(back.state_names(), mdp.state_names());
     assert_eq!(back.action_labels(), mdp.action_labels());
     assert_eq!(to_json(&back), text);
@@ -669,6 +670,20 @@ fn json_round_trips_through_a_file() {
     let back = read_mdp(&path, None).unwrap();
     assert_eq!(rows(&back), rows(&robot));
     assert_eq!(back.action_labels(), robot.action_labels());
+}
+
+#[test]
+fn npz_round_trip_keeps_the_start_cell_of_a_gridworld() {
+    let dir = Scratch::new("npz-initial");
+    let path = dir.file("grid.npz");
+    let BuiltSystem::Finite(_, grid) = build_system("gridworld").unwrap() else {
+        panic!("gridworld is a finite MDP")
+    };
+    assert_eq!(grid.initial_states().len(), 1);
+    write_mdp(&grid, &path).unwrap();
+    let back = read_mdp(&path, None).unwrap();
+    assert_eq!(back.initial_states(), grid.initial_states());
+    assert_eq!(back.terminal_states(), grid.terminal_states());
 }
 
 /// Replaces `from` by `to` in the small model (which must contain `from`).

@@ -16,8 +16,9 @@
 //! }
 //! ```
 //!
-//! `gamma`, `terminal`, `state_names` and `action_names` are optional (`gamma` must then be
-//! given separately); `action_values` (numbers) may replace `action_names`. In a transition,
+//! `gamma`, `terminal`, `initial_states` (where episodes start; default: the non-terminal
+//! states), `state_names` and `action_names` are optional (`gamma` must then be given
+//! separately); `action_values` (numbers) may replace `action_names`. In a transition,
 //! `probability` defaults to 1. Every state-action pair needs at least one transition; the
 //! probabilities of each pair must sum to 1. Unknown keys are rejected, so a misspelt key is an
 //! error rather than silently ignored.
@@ -38,6 +39,8 @@ struct MdpFile {
     gamma: Option<f64>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     terminal: Vec<usize>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    initial_states: Option<Vec<usize>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     state_names: Option<Vec<String>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -94,6 +97,9 @@ pub fn parse_json(text: &str, gamma: Option<f64>) -> Result<FiniteMdp> {
         builder.transition(t.state, t.action, t.next, t.probability, t.reward);
     }
     let mut mdp = builder.build(gamma)?.with_terminal_states(&file.terminal)?;
+    if let Some(initial) = file.initial_states {
+        mdp = mdp.with_initial_states(initial)?;
+    }
     if let Some(names) = file.state_names {
         mdp = mdp.with_state_names(names)?;
     }
@@ -141,6 +147,7 @@ pub fn to_json(mdp: &FiniteMdp) -> String {
         terminal: (0..mdp.num_states())
             .filter(|&x| mdp.terminal_states()[x])
             .collect(),
+        initial_states: Some(mdp.initial_states().to_vec()),
         state_names: mdp.state_names().map(<[String]>::to_vec),
         action_names: labels
             .filter(|l| l.iter().any(|a| matches!(a, ActionLabel::Name(_))))

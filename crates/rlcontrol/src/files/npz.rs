@@ -4,6 +4,7 @@
 //! - `R`: rewards, shape `(S, A)` (`R[s, a]`), `(A, S, S)` (`R[a, s, s']`) or `(S,)` (`R[s]`).
 //! - optional `gamma`: the discount factor, a scalar or one-element array.
 //! - optional `terminal`: indices of terminal states (each must be a zero-reward self-loop).
+//! - optional `initial`: indices of the states episodes start in (default: non-terminal ones).
 //!
 //! Arrays may be float64, float32 or integer, and compressed (`np.savez_compressed`) or not.
 //! Zero entries of `P` are dropped, so the model is stored sparsely whatever the file holds.
@@ -68,22 +69,26 @@ pub fn read_npz_from<R: Read + Seek>(reader: R, gamma: Option<f64>) -> Result<Fi
     } else {
         None
     };
-    let terminal: Vec<usize> = if has("terminal") {
-        let (t, _) = read_array(&mut npz, "terminal")?;
+    let mut state_list = |name: &str| -> Result<Option<Vec<usize>>> {
+        if !has(name) {
+            return Ok(None);
+        }
+        let (t, _) = read_array(&mut npz, name)?;
         t.iter()
             .map(|&v| {
                 if v >= 0.0 && v.fract() == 0.0 {
                     Ok(v as usize)
                 } else {
                     Err(Error::Format(format!(
-                        "'terminal' holds {v}, not a state index"
+                        "'{name}' holds {v}, not a state index"
                     )))
                 }
             })
-            .collect::<Result<_>>()?
-    } else {
-        Vec::new()
+            .collect::<Result<Vec<_>>>()
+            .map(Some)
     };
+    let terminal = state_list("terminal")?.unwrap_or_default();
+    let initial = state_list("initial")?;
     let gamma = gamma.or(file_gamma).ok_or_else(|| {
         Error::Format("the file has no 'gamma' array; give the discount factor (--gamma)".into())
     })?;
@@ -91,7 +96,11 @@ pub fn read_npz_from<R: Read + Seek>(reader: R, gamma: Option<f64>) -> Result<Fi
     if p_single {
         renormalize_rows(&mut table);
     }
-    FiniteMdp::new(table, gamma)?.with_terminal_states(&terminal)
+    let mdp = FiniteMdp::new(table, gamma)?.with_terminal_states(&terminal)?;
+    match initial {
+        Some(initial) => mdp.with_initial_states(initial),
+        None => Ok(mdp),
+    }
 }
 
 /// Rescales every row whose probabilities sum to 1 within single-precision rounding so that it
@@ -193,7 +202,7 @@ fn table_from_dense(p: &ArrayD<f64>, r: &ArrayD<f64>) -> Result<TransitionTable>
 }
 
 /// Writes `mdp` as an MDPToolbox-layout `.npz` (dense `P` and `R` of shape `(A, S, S)`, plus
-/// `gamma` and `terminal`). Refuses models above [`MAX_DENSE_STATES`] states, whose dense
+/// `gamma`, `terminal` and `initial`). Refuses models above [`MAX_DENSE_STATES`] states, whose dense
 /// arrays would not be practical; use the JSON format for those.
 pub fn write_npz(mdp: &FiniteMdp, path: impl AsRef<Path>) -> Result<()> {
     let path = path.as_ref();
@@ -222,6 +231,7 @@ pub fn write_npz(mdp: &FiniteMdp, path: impl AsRef<Path>) -> Result<()> {
             }
         }
     }
+    let initial: ndarray::Array1<i64> = mdp.initial_states().iter().map(|&x| x as i64).collect();
     let terminal: ndarray::Array1<i64> = mdp
         .terminal_states()
         .iter()
@@ -236,6 +246,7 @@ pub fn write_npz(mdp: &FiniteMdp, path: impl AsRef<Path>) -> Result<()> {
         npz.add_array("R", &r)?;
         npz.add_array("gamma", &ndarray::arr0(mdp.gamma()))?;
         npz.add_array("terminal", &terminal)?;
+        npz.add_array("initial", &initial)?;
         npz.finish()?;
         Ok(())
     };
