@@ -47,6 +47,10 @@ pub struct SolveArgs {
     /// Initial policy of policy iteration: one action index per state, or one index for all.
     #[arg(long, value_delimiter = ',', value_name = "U,U,...")]
     pub initial_policy: Option<Vec<usize>>,
+    /// Start each iterative policy evaluation from the previous Q^h instead of 0 (fewer sweeps
+    /// on large problems; the notes' sweep counts assume a start from 0).
+    #[arg(long)]
+    pub warm_start: bool,
     /// Horizon K of policy search (default: from the accuracy by the horizon formula).
     #[arg(long)]
     pub horizon: Option<usize>,
@@ -293,6 +297,7 @@ fn policy_iteration(args: &SolveArgs, target: &FiniteTarget) -> Result<Report> {
         max_iterations: args.max_iterations.unwrap_or(0),
         initial_policy: initial_policy(args, mdp),
         record_q: args.trace && mdp.num_states() <= WIDE_STATES,
+        warm_start: args.warm_start,
         ..PolicyIteration::default()
     };
     let start = Instant::now();
