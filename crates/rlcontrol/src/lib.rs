@@ -31,11 +31,13 @@ pub mod error;
 pub mod eval;
 pub mod explore;
 pub mod files;
+pub mod learning;
 pub mod mdp;
 pub mod observe;
 pub mod random;
 pub mod systems;
 pub mod tabular;
+pub mod td;
 
 pub use error::{Error, ModelError, Result};
 

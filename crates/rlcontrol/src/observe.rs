@@ -1,4 +1,4 @@
-//! Observers: how solvers report progress without printing.
+//! Observers: how solvers and learning runs report progress without printing.
 //!
 //! A solver calls the [`Observer`] methods as it runs; every method has a no-op default, so an
 //! observer implements only what it needs. Progress bars, convergence traces and CSV writers
@@ -10,6 +10,16 @@ pub trait Observer {
     /// (`‖Q_ℓ − Q_{ℓ−1}‖∞` for Q-iteration, the analogous quantity elsewhere).
     fn on_iteration(&mut self, iteration: usize, residual: f64) {
         let _ = (iteration, residual);
+    }
+
+    /// Step `step` (from 0) of the current trial of a learning run earned `reward`.
+    fn on_step(&mut self, step: usize, reward: f64) {
+        let _ = (step, reward);
+    }
+
+    /// A trial of a learning run ended.
+    fn on_trial_end(&mut self, summary: &crate::learning::TrialSummary) {
+        let _ = summary;
     }
 }
 

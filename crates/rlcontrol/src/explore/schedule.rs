@@ -5,8 +5,9 @@
 //! concerned, counted from 0 before the current one) to a value:
 //!
 //! - `Constant`: `c`;
-//! - `Inverse`: `c / (1 + k)^p` — with `p = 1` and `per = Visit` the sample average
-//!   `α = 1/N(x,u)`; `1/2 < p ≤ 1` satisfies the stochastic-approximation conditions;
+//! - `Inverse`: `c / (1 + k/s)^p` — with `p = 1`, `s = 1` and `per = Visit` the sample
+//!   average `α = 1/N(x,u)`; `1/2 < p ≤ 1` satisfies the stochastic-approximation conditions,
+//!   and the scale `s` (default 1) delays the decay (search, then converge);
 //! - `Exponential`: `max(minimum, c · d^k)`, e.g. `α = ε = 1` multiplied by 0.99 at the end of
 //!   every trial is `Exponential { initial: 1, decay: 0.99, per: Trial }`.
 
@@ -54,7 +55,7 @@ impl Counts {
 /// use rlcontrol::explore::{Counter, Counts, Schedule};
 /// let alpha = Schedule::Exponential { initial: 1.0, decay: 0.99, minimum: 0.0, per: Counter::Trial };
 /// assert_eq!(alpha.value(Counts { trials: 2, ..Counts::default() }), 0.99 * 0.99);
-/// let average = Schedule::Inverse { initial: 1.0, power: 1.0, per: Counter::Visit };
+/// let average = Schedule::Inverse { initial: 1.0, power: 1.0, scale: 1.0, per: Counter::Visit };
 /// assert_eq!(average.value(Counts { visits: 3, ..Counts::default() }), 0.25);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -65,13 +66,16 @@ pub enum Schedule {
         /// The value `c`.
         value: f64,
     },
-    /// `c / (1 + k)^p`.
+    /// `c / (1 + k/s)^p`.
     Inverse {
         /// The value `c` at `k = 0`.
         initial: f64,
         /// The power `p > 0`.
         #[serde(default = "one")]
         power: f64,
+        /// The scale `s > 0` of the count.
+        #[serde(default = "one")]
+        scale: f64,
         /// What `k` counts.
         #[serde(default)]
         per: Counter,
@@ -108,9 +112,10 @@ impl Schedule {
             Schedule::Inverse {
                 initial,
                 power,
+                scale,
                 per,
             } => {
-                let k = counts.get(per) as f64;
+                let k = counts.get(per) as f64 / scale;
                 if power == 1.0 {
                     initial / (1.0 + k)
                 } else {
@@ -157,12 +162,20 @@ impl Schedule {
                     return bad("value", value, &range);
                 }
             }
-            Schedule::Inverse { initial, power, .. } => {
+            Schedule::Inverse {
+                initial,
+                power,
+                scale,
+                ..
+            } => {
                 if !(initial.is_finite() && (low..=high).contains(&initial)) {
                     return bad("initial", initial, &range);
                 }
                 if !(power.is_finite() && power > 0.0) {
                     return bad("power", power, "a finite number > 0");
+                }
+                if !(scale.is_finite() && scale > 0.0) {
+                    return bad("scale", scale, "a finite number > 0");
                 }
             }
             Schedule::Exponential {
