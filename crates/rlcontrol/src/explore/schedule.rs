@@ -214,9 +214,17 @@ mod tests {
         let inverse = Schedule::Inverse {
             initial: 2.0,
             power: 0.5,
+            scale: 1.0,
             per: Counter::Step,
         };
         assert_eq!(inverse.value(counts(3)), 1.0);
+        let slow = Schedule::Inverse {
+            initial: 1.0,
+            power: 1.0,
+            scale: 100.0,
+            per: Counter::Visit,
+        };
+        assert_eq!(slow.value(counts(300)), 0.25);
         let floor = Schedule::Exponential {
             initial: 1.0,
             decay: 0.5,
