@@ -32,6 +32,7 @@ pub mod eval;
 pub mod explore;
 pub mod files;
 pub mod learning;
+pub mod mc;
 pub mod mdp;
 pub mod observe;
 pub mod random;
