@@ -1,5 +1,5 @@
 //! Online learning: the [`Agent`] trait every online learner implements and [`run_trials`],
-//! the one loop that drives any agent on any [`Environment`].
+//! the one loop that drives any agent on any [`Environment`](crate::mdp::Environment).
 //!
 //! The loop never learns across a reset: a trial ends when a transition is *terminated*
 //! (terminal state, nothing to bootstrap) or *truncated* (step limit; the learner still
