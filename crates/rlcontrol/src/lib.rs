@@ -29,6 +29,7 @@
 pub mod dp;
 pub mod error;
 pub mod eval;
+pub mod experiment;
 pub mod explore;
 pub mod files;
 pub mod learning;

@@ -21,3 +21,23 @@ pub trait TabularAgent: Agent<usize, usize> {
     /// The current Q-function estimate.
     fn q(&self) -> &QTable;
 }
+
+impl<X, U, A: Agent<X, U> + ?Sized> Agent<X, U> for Box<A> {
+    fn act(&mut self, state: &X) -> U {
+        (**self).act(state)
+    }
+
+    fn observe(&mut self, transition: &Transition<X, U>) {
+        (**self).observe(transition)
+    }
+
+    fn end_trial(&mut self) {
+        (**self).end_trial()
+    }
+}
+
+impl<A: TabularAgent + ?Sized> TabularAgent for Box<A> {
+    fn q(&self) -> &QTable {
+        (**self).q()
+    }
+}

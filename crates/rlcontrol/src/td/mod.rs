@@ -7,12 +7,14 @@
 
 mod core;
 mod dyna;
+mod logged;
 mod q_learning;
 mod replay;
 mod sarsa;
 mod traces;
 
 pub use dyna::{DynaAgent, DynaModel, DynaQ};
+pub use logged::{LoggedLearning, LoggedRule};
 pub use q_learning::{QLearning, QLearningAgent};
 pub use replay::{ExperienceReplay, ReplayAgent, ReplayOrder, ReplayRule, ReplayUnit, ReplayWhen};
 pub use sarsa::{ExpectedSarsa, ExpectedSarsaAgent, Sarsa, SarsaAgent};
