@@ -1,8 +1,10 @@
 //! The `rlcontrol` command-line tool: solve finite MDPs by dynamic programming, plan online
-//! on deterministic systems, and reproduce the literature's reference results.
+//! on deterministic systems, learn by reinforcement learning, run experiments, and reproduce
+//! the literature's reference results.
 
 mod commands;
 mod format;
+mod plot;
 mod progress;
 mod target;
 
@@ -36,6 +38,11 @@ enum Command {
     Solve(commands::solve::SolveArgs),
     /// Control a deterministic system online with optimistic planning.
     Plan(commands::plan::PlanArgs),
+    /// Run an experiment file: seeded runs in parallel, curves with 95% confidence intervals
+    /// written as CSV, JSON and plots.
+    Run(commands::run::RunArgs),
+    /// One learning run on a finite system, or learning from logged transitions.
+    Learn(commands::learn::LearnArgs),
     /// Run every reference result and compare it with the literature's value.
     Reproduce(commands::reproduce::ReproduceArgs),
     /// Write a built-in finite system to a `.npz` or `.json` file (a template for your own).
@@ -73,6 +80,8 @@ fn main() -> ExitCode {
         Command::List { json } => commands::list::run(json),
         Command::Solve(args) => commands::solve::run(&args),
         Command::Plan(args) => commands::plan::run(&args),
+        Command::Run(args) => commands::run::run(&args),
+        Command::Learn(args) => commands::learn::run(&args),
         Command::Reproduce(args) => commands::reproduce::run(&args),
         Command::Export { system, output } => commands::export::run(&system, &output),
     };

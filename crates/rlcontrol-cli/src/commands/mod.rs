@@ -1,7 +1,9 @@
 //! One module per subcommand.
 
 pub mod export;
+pub mod learn;
 pub mod list;
 pub mod plan;
 pub mod reproduce;
+pub mod run;
 pub mod solve;

@@ -28,11 +28,11 @@ pub struct SolveArgs {
     #[arg(long, value_enum, default_value = "q-iteration")]
     pub algorithm: Algorithm,
     /// Discount factor, overriding the system's or the file's.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub gamma: Option<f64>,
     /// Stopping tolerance: ε_QI for Q-iteration, ε_PE of each evaluation for policy iteration,
     /// the return accuracy ε_MC for policy search (defaults 1e-9, 1e-9, 0.01).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub tolerance: Option<f64>,
     /// Iteration limit (Q-iteration iterations or policy-iteration improvements).
     #[arg(long)]

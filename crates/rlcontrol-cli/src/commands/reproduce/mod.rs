@@ -3,6 +3,7 @@
 //! Each section module returns a list of [`Check`]s; this module runs them, prints a table
 //! (or JSON) and exits non-zero when any check fails.
 
+mod classical_rl;
 mod exact_dp;
 
 use std::process::ExitCode;
@@ -38,6 +39,9 @@ pub struct Check {
     pub reference: String,
     /// Whether they agree.
     pub pass: bool,
+    /// An exact reference (a mismatch is an error) or a statistical figure of the literature
+    /// (a stochastic experiment whose exact outcome depends on the random numbers).
+    pub exact: bool,
 }
 
 impl Check {
@@ -54,6 +58,7 @@ impl Check {
             pass: computed == reference,
             computed,
             reference: reference.to_string(),
+            exact: true,
         }
     }
 
@@ -71,6 +76,30 @@ impl Check {
             computed,
             reference,
             pass,
+            exact: true,
+        }
+    }
+
+    /// A comparison with a statistical figure of the literature.
+    pub fn statistical(
+        section: &'static str,
+        name: impl Into<String>,
+        computed: String,
+        reference: String,
+        matches: bool,
+    ) -> Self {
+        Check {
+            exact: false,
+            ..Check::new(section, name, computed, reference, matches)
+        }
+    }
+
+    fn verdict(&self) -> &'static str {
+        match (self.exact, self.pass) {
+            (true, true) => "pass",
+            (true, false) => "FAIL",
+            (false, true) => "matches",
+            (false, false) => "differs",
         }
     }
 }
@@ -79,7 +108,13 @@ impl Check {
 type Section = (&'static str, fn() -> Result<Vec<Check>>);
 
 /// Every section, in SPEC order.
-const SECTIONS: &[Section] = &[("§1, §3 exact dynamic programming", exact_dp::checks)];
+const SECTIONS: &[Section] = &[
+    ("§1, §3 exact dynamic programming", exact_dp::checks),
+    (
+        "§4-§6 classical reinforcement learning",
+        classical_rl::checks,
+    ),
+];
 
 pub fn run(args: &ReproduceArgs) -> Result<ExitCode> {
     let start = Instant::now();
@@ -100,13 +135,18 @@ pub fn run(args: &ReproduceArgs) -> Result<ExitCode> {
             args.section.as_deref().unwrap_or("")
         );
     }
-    let passed = checks.iter().filter(|c| c.pass).count();
+    let exact = checks.iter().filter(|c| c.exact).count();
+    let passed = checks.iter().filter(|c| c.exact && c.pass).count();
+    let statistical = checks.len() - exact;
+    let matching = checks.iter().filter(|c| !c.exact && c.pass).count();
     let seconds = start.elapsed().as_secs_f64();
     if args.json {
         let out = serde_json::json!({
             "checks": checks,
             "passed": passed,
-            "failed": checks.len() - passed,
+            "failed": exact - passed,
+            "statistical_matching": matching,
+            "statistical_differing": statistical - matching,
             "seconds": seconds,
         });
         println!("{}", serde_json::to_string_pretty(&out)?);
@@ -124,13 +164,19 @@ pub fn run(args: &ReproduceArgs) -> Result<ExitCode> {
                 c.name.clone(),
                 c.computed.clone(),
                 c.reference.clone(),
-                if c.pass { "pass".into() } else { "FAIL".into() },
+                c.verdict().into(),
             ]);
         }
         print!("{}", table.render());
-        println!("{passed} of {} checks pass ({seconds:.2} s)", checks.len());
+        println!("{passed} of {exact} exact checks pass ({seconds:.2} s)");
+        if statistical > 0 {
+            println!(
+                "{matching} of {statistical} statistical comparisons match the literature's figures \
+                 (stochastic experiments; they do not change the exit status)"
+            );
+        }
     }
-    Ok(if passed == checks.len() {
+    Ok(if passed == exact {
         ExitCode::SUCCESS
     } else {
         ExitCode::FAILURE

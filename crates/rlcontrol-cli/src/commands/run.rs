@@ -1,0 +1,292 @@
+//! `rlcontrol run`: an experiment file → seeded parallel runs → CSV, JSON summary and plots.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use rlcontrol::experiment::{
+    ExperimentConfig, ExperimentResult, METRICS, PlotFormat, run_experiment,
+};
+use serde_json::{Value, json};
+
+use crate::format::{Table, number};
+use crate::plot::{LineChart, Series, write_line_chart};
+use crate::progress::step_bar;
+use crate::target::finite_target;
+
+/// Options of `run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The experiment file (TOML), e.g. experiments/q_learning_cleaning_robot.toml.
+    pub experiment: PathBuf,
+    /// Number of runs, overriding the file's.
+    #[arg(long)]
+    pub runs: Option<usize>,
+    /// Trials per run, overriding the file's.
+    #[arg(long)]
+    pub trials: Option<usize>,
+    /// Master seed, overriding the file's.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Output directory (default: the file's `output.directory`, else out/<file stem>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Replace result files left by an earlier run in the output directory.
+    #[arg(long)]
+    pub overwrite: bool,
+    /// Print the summary as one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Human names of the metrics, for plots.
+fn metric_label(metric: &str) -> &'static str {
+    match metric {
+        "q_error" => "‖Q − Q*‖∞",
+        "wrong_actions" => "states with a non-optimal greedy action",
+        "return" => "discounted return of the trial",
+        _ => "steps of the trial",
+    }
+}
+
+pub fn run(args: &RunArgs) -> Result<ExitCode> {
+    let mut config = ExperimentConfig::from_file(&args.experiment)?;
+    if let Some(runs) = args.runs {
+        config.runs = runs;
+    }
+    if let Some(trials) = args.trials {
+        config.trials = trials;
+    }
+    if let Some(seed) = args.seed {
+        config.seed = seed;
+    }
+    config.check()?;
+    let target = finite_target(&config.system, config.gamma, "an experiment")
+        .with_context(|| format!("{}: system", args.experiment.display()))?;
+    let directory = match (&args.out, &config.output.directory) {
+        (Some(dir), _) => dir.clone(),
+        (None, Some(dir)) => PathBuf::from(dir),
+        (None, None) => {
+            let stem = args
+                .experiment
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "experiment".into());
+            PathBuf::from("out").join(stem)
+        }
+    };
+    let files = output_files(&config, &directory);
+    if !args.overwrite {
+        if let Some(existing) = files.iter().find(|f| f.exists()) {
+            bail!(
+                "{} exists; pass --overwrite to replace the results in {}, or choose another --out",
+                existing.display(),
+                directory.display()
+            );
+        }
+    }
+
+    let start = Instant::now();
+    let bar = step_bar((config.runs * config.trials) as u64, "trials");
+    let result = run_experiment(&config, &target.mdp, &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    let seconds = start.elapsed().as_secs_f64();
+
+    std::fs::create_dir_all(&directory)
+        .with_context(|| format!("cannot create {}", directory.display()))?;
+    write_runs_csv(&result, &directory.join("runs.csv"))?;
+    write_aggregate_csv(&result, &directory.join("aggregate.csv"))?;
+    let summary = summary_json(&config, &target.mdp, &result, seconds, &directory);
+    std::fs::write(
+        directory.join("summary.json"),
+        serde_json::to_string_pretty(&summary)? + "\n",
+    )
+    .with_context(|| format!("cannot write {}", directory.join("summary.json").display()))?;
+    for metric in METRICS {
+        for format in &config.output.plots {
+            let path = directory.join(format!("{metric}.{}", extension(*format)));
+            write_line_chart(&chart(&config, &result, metric), &path)?;
+        }
+    }
+
+    if args.json {
+        println!("{}", serde_json::to_string(&summary)?);
+    } else {
+        print!("{}", summary_text(&config, &result, seconds, &files));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn extension(format: PlotFormat) -> &'static str {
+    match format {
+        PlotFormat::Svg => "svg",
+        PlotFormat::Png => "png",
+    }
+}
+
+/// Every file a run writes, checked before anything is computed.
+fn output_files(config: &ExperimentConfig, directory: &Path) -> Vec<PathBuf> {
+    let mut files = vec![
+        directory.join("runs.csv"),
+        directory.join("aggregate.csv"),
+        directory.join("summary.json"),
+    ];
+    for metric in METRICS {
+        for format in &config.output.plots {
+            files.push(directory.join(format!("{metric}.{}", extension(*format))));
+        }
+    }
+    files
+}
+
+fn write_runs_csv(result: &ExperimentResult, path: &Path) -> Result<()> {
+    let mut writer =
+        csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
+    let mut header = vec!["run".to_string(), "seed".into(), "trial".into()];
+    header.extend(METRICS.iter().map(|m| m.to_string()));
+    writer.write_record(&header)?;
+    for run in &result.runs {
+        for t in 0..run.steps.len() {
+            let mut record = vec![
+                run.run.to_string(),
+                run.seed.to_string(),
+                (t + 1).to_string(),
+            ];
+            record.extend(METRICS.iter().map(|m| format!("{:?}", run.metric(m)[t])));
+            writer.write_record(&record)?;
+        }
+    }
+    writer.flush()?;
+    Ok(())
+}
+
+fn write_aggregate_csv(result: &ExperimentResult, path: &Path) -> Result<()> {
+    let mut writer =
+        csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
+    let mut header = vec!["trial".to_string()];
+    for m in METRICS {
+        header.extend([
+            format!("{m}_mean"),
+            format!("{m}_lower"),
+            format!("{m}_upper"),
+        ]);
+    }
+    writer.write_record(&header)?;
+    let trials = result.aggregate[0].len();
+    for t in 0..trials {
+        let mut record = vec![(t + 1).to_string()];
+        for curve in &result.aggregate {
+            let m = curve[t];
+            record.extend([m.mean, m.lower, m.upper].map(|v| format!("{v:?}")));
+        }
+        writer.write_record(&record)?;
+    }
+    writer.flush()?;
+    Ok(())
+}
+
+fn chart(config: &ExperimentConfig, result: &ExperimentResult, metric: &str) -> LineChart {
+    let index = METRICS.iter().position(|m| *m == metric).unwrap_or(0);
+    let curve = &result.aggregate[index];
+    let x: Vec<f64> = (1..=curve.len()).map(|t| t as f64).collect();
+    LineChart {
+        title: config.title(),
+        x_label: "trial".into(),
+        y_label: metric_label(metric).into(),
+        series: vec![Series {
+            label: format!("mean of {} runs, 95% CI", config.runs),
+            x,
+            mean: curve.iter().map(|m| m.mean).collect(),
+            band: Some((
+                curve.iter().map(|m| m.lower).collect(),
+                curve.iter().map(|m| m.upper).collect(),
+            )),
+        }],
+        log_y: false,
+    }
+}
+
+fn summary_json(
+    config: &ExperimentConfig,
+    mdp: &rlcontrol::mdp::FiniteMdp,
+    result: &ExperimentResult,
+    seconds: f64,
+    directory: &Path,
+) -> Value {
+    let last = |i: usize| result.aggregate[i].last().copied();
+    let finals: serde_json::Map<String, Value> = METRICS
+        .iter()
+        .enumerate()
+        .map(|(i, m)| (m.to_string(), json!(last(i))))
+        .collect();
+    json!({
+        "experiment": config.title(),
+        "system": config.system,
+        "algorithm": config.algorithm,
+        "gamma": mdp.gamma(),
+        "runs": config.runs,
+        "trials": config.trials,
+        "seed": config.seed,
+        "max_steps": config.max_steps,
+        "final": finals,
+        "optimality": result.optimality,
+        "total_steps": result.total_steps,
+        "seconds": seconds,
+        "steps_per_second": result.total_steps as f64 / seconds.max(1e-12),
+        "q_star": result.q_star.to_rows(),
+        "output": directory.display().to_string(),
+    })
+}
+
+fn summary_text(
+    config: &ExperimentConfig,
+    result: &ExperimentResult,
+    seconds: f64,
+    files: &[PathBuf],
+) -> String {
+    let mut text = format!(
+        "{}: {} runs × {} trials, seed {}, {} steps in {seconds:.2} s\n",
+        config.title(),
+        config.runs,
+        config.trials,
+        config.seed,
+        result.total_steps
+    );
+    let mut table = Table::new(vec![
+        "metric after the last trial".into(),
+        "mean".into(),
+        "95% CI".into(),
+    ]);
+    for (i, metric) in METRICS.iter().enumerate() {
+        if let Some(m) = result.aggregate[i].last() {
+            table.row(vec![
+                metric_label(metric).into(),
+                number(m.mean),
+                format!("[{}, {}]", number(m.lower), number(m.upper)),
+            ]);
+        }
+    }
+    text.push_str(&table.render());
+    let o = &result.optimality;
+    let optional = |v: Option<usize>| v.map_or("never".to_string(), |t| t.to_string());
+    text.push_str(&format!(
+        "optimal policy: {} of {} runs at the end; mean curve of wrong actions reaches 0 at trial {}\n",
+        o.runs_optimal_at_end,
+        config.runs,
+        optional(o.mean_curve_optimal_at)
+    ));
+    text.push_str(&format!(
+        "first optimal trial: max over runs {}; stays optimal from trial {} on average (runs that end optimal)\n",
+        optional(o.max_first_optimal),
+        o.mean_optimal_from
+            .map_or("-".to_string(), |m| format!("{m:.1}"))
+    ));
+    text.push_str("wrote:");
+    for f in files {
+        text.push_str(&format!(" {}", f.display()));
+    }
+    text.push('\n');
+    text
+}

@@ -1,0 +1,271 @@
+//! End-to-end tests of `run` and `learn`.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn rlcontrol(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rlcontrol"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn success(args: &[&str]) -> String {
+    let out = rlcontrol(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn failure(args: &[&str]) -> String {
+    let out = rlcontrol(args);
+    assert!(!out.status.success(), "{args:?} succeeded");
+    let stderr = String::from_utf8_lossy(&out.stderr).trim().to_string();
+    assert_eq!(stderr.lines().count(), 1, "not one line: {stderr}");
+    stderr
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir =
+        std::env::temp_dir().join(format!("rlcontrol-learning-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn experiment(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../experiments")
+        .join(name)
+        .to_string_lossy()
+        .into_owned()
+}
+
+#[test]
+fn an_experiment_gives_identical_csvs_on_one_and_two_threads() {
+    let dir = scratch("threads");
+    let file = experiment("q_lambda_cleaning_robot.toml");
+    let one = dir.join("one");
+    let two = dir.join("two");
+    success(&[
+        "--threads",
+        "1",
+        "run",
+        &file,
+        "--out",
+        one.to_str().unwrap(),
+    ]);
+    success(&[
+        "--threads",
+        "2",
+        "run",
+        &file,
+        "--out",
+        two.to_str().unwrap(),
+    ]);
+    for name in ["runs.csv", "aggregate.csv"] {
+        let a = std::fs::read(one.join(name)).unwrap();
+        let b = std::fs::read(two.join(name)).unwrap();
+        assert!(!a.is_empty());
+        assert_eq!(a, b, "{name} differs between 1 and 2 threads");
+    }
+    for plot in [
+        "q_error.svg",
+        "q_error.png",
+        "wrong_actions.svg",
+        "return.png",
+    ] {
+        assert!(
+            std::fs::metadata(one.join(plot)).unwrap().len() > 0,
+            "{plot}"
+        );
+    }
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(one.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["runs"], 30);
+    assert_eq!(summary["optimality"]["runs_optimal_at_end"], 30);
+    // A second run into the same directory refuses to overwrite.
+    let err = failure(&["run", &file, "--out", one.to_str().unwrap()]);
+    assert!(
+        err.contains("exists") && err.contains("--overwrite"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn config_errors_name_the_file_and_the_key() {
+    let dir = scratch("config");
+    let text = std::fs::read_to_string(experiment("q_learning_cleaning_robot.toml")).unwrap();
+    let bad = dir.join("typo.toml");
+    std::fs::write(&bad, text.replace("trials = 50", "trails = 50")).unwrap();
+    let err = failure(&["run", bad.to_str().unwrap()]);
+    assert!(err.contains("typo.toml") && err.contains("trails"), "{err}");
+    std::fs::write(
+        &bad,
+        text.replace(
+            "decay = 0.99, per = \"trial\" }\nexploration",
+            "decay = 1.5, per = \"trial\" }\nexploration",
+        ),
+    )
+    .unwrap();
+    let err = failure(&[
+        "run",
+        bad.to_str().unwrap(),
+        "--out",
+        dir.join("o").to_str().unwrap(),
+    ]);
+    assert!(err.contains("alpha decay") && err.contains("1.5"), "{err}");
+    std::fs::write(
+        &bad,
+        text.replace("kind = \"q-learning\"", "kind = \"q-learnin\""),
+    )
+    .unwrap();
+    let err = failure(&["run", bad.to_str().unwrap()]);
+    assert!(err.contains("q-learnin") && err.contains("line"), "{err}");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn a_saved_q_table_acts_like_the_learned_one() {
+    let dir = scratch("save");
+    let saved = dir.join("q.json");
+    let out = success(&[
+        "learn",
+        "cleaning-robot",
+        "--algorithm",
+        "q-learning",
+        "--alpha",
+        "0.5",
+        "--epsilon",
+        "0.5",
+        "--trials",
+        "200",
+        "--save",
+        saved.to_str().unwrap(),
+        "--json",
+    ]);
+    let learned: Value = serde_json::from_str(&out).unwrap();
+    let q = rlcontrol::files::read_q_table(&saved).unwrap();
+    let from_file: Vec<usize> = q.greedy_policy();
+    let online: Vec<usize> = serde_json::from_value(learned["policy_indices"].clone()).unwrap();
+    assert_eq!(from_file, online);
+    assert_eq!(serde_json::to_value(q.to_rows()).unwrap(), learned["q"]);
+    let err = failure(&[
+        "learn",
+        "cleaning-robot",
+        "--algorithm",
+        "sarsa",
+        "--save",
+        saved.to_str().unwrap(),
+    ]);
+    assert!(err.contains("exists"), "{err}");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn learning_from_logged_transitions() {
+    let dir = scratch("logged");
+    let log = dir.join("log.csv");
+    std::fs::write(
+        &log,
+        "state,action,reward,next_state,terminated,episode_end\n0,0,0,1,0,0\n1,1,1,2,1,1\n0,0,0,1,0,0\n1,1,1,2,1,1\n",
+    )
+    .unwrap();
+    let out = success(&[
+        "learn",
+        "--transitions",
+        log.to_str().unwrap(),
+        "--states",
+        "3",
+        "--actions",
+        "2",
+        "--algorithm",
+        "q-learning",
+        "--alpha",
+        "0.5",
+        "--gamma",
+        "0.9",
+        "--json",
+    ]);
+    let v: Value = serde_json::from_str(&out).unwrap();
+    // Pass 1: Q(0,0) = 0, Q(1,1) = 0.5; pass 2: Q(0,0) = 0.5·0.9·0.5 = 0.225, Q(1,1) = 0.75.
+    assert_eq!(v["q"][0][0], 0.225);
+    assert_eq!(v["q"][1][1], 0.75);
+    let err = failure(&[
+        "learn",
+        "--transitions",
+        log.to_str().unwrap(),
+        "--states",
+        "1",
+        "--actions",
+        "2",
+        "--algorithm",
+        "q-learning",
+        "--alpha",
+        "0.5",
+        "--gamma",
+        "0.9",
+    ]);
+    assert!(err.contains("log.csv") && err.contains("row 1"), "{err}");
+    let err = failure(&[
+        "learn",
+        "--transitions",
+        log.to_str().unwrap(),
+        "--states",
+        "3",
+        "--actions",
+        "2",
+        "--algorithm",
+        "q-learning",
+        "--alpha",
+        "0.5",
+    ]);
+    assert!(err.contains("--gamma"), "{err}");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn learn_rejects_flags_that_do_not_apply() {
+    assert!(
+        failure(&[
+            "learn",
+            "cleaning-robot",
+            "--algorithm",
+            "q-learning",
+            "--lambda",
+            "0.5"
+        ])
+        .contains("--lambda")
+    );
+    assert!(
+        failure(&[
+            "learn",
+            "cleaning-robot",
+            "--algorithm",
+            "q-lambda",
+            "--lambda",
+            "1.5"
+        ])
+        .contains("lambda")
+    );
+    assert!(
+        failure(&[
+            "learn",
+            "cleaning-robot",
+            "--algorithm",
+            "q-learning",
+            "--alpha",
+            "-1"
+        ])
+        .contains("alpha")
+    );
+    assert!(
+        failure(&["learn", "cleaning-robot", "--algorithm", "nope"]).contains("unknown algorithm")
+    );
+}
