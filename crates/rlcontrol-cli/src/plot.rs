@@ -10,9 +10,6 @@
 //! glyphs' left side bearings), so combining marks such as the dot of `α̇` (α + U+0307) land
 //! beside their letter rather than above it; SVG text is laid out by the viewer.
 
-// Used by the experiment commands being written; until they call it, nothing does.
-#![allow(dead_code)]
-
 use std::fmt::Display;
 use std::ops::Range;
 use std::path::Path;

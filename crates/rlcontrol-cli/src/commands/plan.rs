@@ -11,6 +11,7 @@ use rlcontrol::systems::BuiltSystem;
 use serde_json::{Value, json};
 
 use crate::format::{Table, action_json, number};
+use crate::plot::{TimeSeries, write_time_series};
 use crate::progress::step_bar;
 use crate::target::any_system;
 
@@ -39,9 +40,23 @@ pub struct PlanArgs {
     /// (default: the system's test state, e.g. -3.14159,0).
     #[arg(long, allow_hyphen_values = true, value_name = "X")]
     pub initial: Option<String>,
+    /// Also plot the trajectory (states, action and reward against time) to this .svg or .png.
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<std::path::PathBuf>,
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
+}
+
+/// How states are shown: as text, as JSON, and as numbers for the trajectory plot.
+struct StateView<'a, X> {
+    text: &'a dyn Fn(&X) -> String,
+    json: &'a dyn Fn(&X) -> Value,
+    /// Plot panel names of the state components, and the components.
+    panels: &'a [&'a str],
+    components: &'a dyn Fn(&X) -> Vec<f64>,
+    /// Time between steps (s), or 1 for finite systems (the axis is then the step).
+    sampling_time: f64,
 }
 
 pub fn run(args: &PlanArgs) -> Result<ExitCode> {
@@ -65,8 +80,13 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
             let labels: Vec<Value> = (0..mdp.num_actions())
                 .map(|u| action_json(&mdp, u))
                 .collect();
-            let show_state = |x: &usize| mdp.state_name(*x);
-            let state_json = |x: &usize| json!(x);
+            let view = StateView {
+                text: &|x: &usize| mdp.state_name(*x),
+                json: &|x: &usize| json!(x),
+                panels: &["state"],
+                components: &|x: &usize| vec![*x as f64],
+                sampling_time: 1.0,
+            };
             plan(
                 args,
                 &name,
@@ -74,8 +94,7 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
                 initial,
                 args.steps.unwrap_or(100),
                 &labels,
-                &show_state,
-                &state_json,
+                &view,
             )
         }
         BuiltSystem::DcMotor(motor) => {
@@ -83,20 +102,24 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
                 .actions
                 .clone()
                 .unwrap_or_else(|| vec![-10.0, 0.0, 10.0]);
+            let ts = motor.sampling_time;
             continuous(
                 args,
                 "dc-motor",
                 DiscreteActions::new(motor, voltages)?,
                 160,
+                ts,
             )
         }
         BuiltSystem::Pendulum(pendulum) => {
             let voltages = args.actions.clone().unwrap_or_else(|| vec![-3.0, 0.0, 3.0]);
+            let ts = pendulum.sampling_time;
             continuous(
                 args,
                 "pendulum",
                 DiscreteActions::new(pendulum, voltages)?,
                 600,
+                ts,
             )
         }
     }
@@ -107,6 +130,7 @@ fn continuous<S>(
     name: &str,
     system: DiscreteActions<S>,
     default_steps: usize,
+    sampling_time: f64,
 ) -> Result<ExitCode>
 where
     S: System<State = [f64; 2], Action = f64>,
@@ -132,21 +156,17 @@ where
         bail!("--actions: {bad} is not a finite voltage");
     }
     let labels: Vec<Value> = system.actions().iter().map(|u| json!(u)).collect();
-    let show_state = |x: &[f64; 2]| format!("({}, {})", number(x[0]), number(x[1]));
-    let state_json = |x: &[f64; 2]| json!(x);
-    plan(
-        args,
-        name,
-        &system,
-        initial,
-        args.steps.unwrap_or(default_steps),
-        &labels,
-        &show_state,
-        &state_json,
-    )
+    let view = StateView {
+        text: &|x: &[f64; 2]| format!("({}, {})", number(x[0]), number(x[1])),
+        json: &|x: &[f64; 2]| json!(x),
+        panels: &["α (rad)", "α̇ (rad/s)"],
+        components: &|x: &[f64; 2]| x.to_vec(),
+        sampling_time,
+    };
+    let steps = args.steps.unwrap_or(default_steps);
+    plan(args, name, &system, initial, steps, &labels, &view)
 }
 
-#[allow(clippy::too_many_arguments)]
 fn plan<S: System<Action = usize>>(
     args: &PlanArgs,
     name: &str,
@@ -154,9 +174,9 @@ fn plan<S: System<Action = usize>>(
     initial: S::State,
     steps: usize,
     labels: &[Value],
-    show_state: &dyn Fn(&S::State) -> String,
-    state_json: &dyn Fn(&S::State) -> Value,
+    view: &StateView<S::State>,
 ) -> Result<ExitCode> {
+    let (show_state, state_json) = (view.text, view.json);
     let planner = OptimisticPlanning {
         expansions: args.expansions,
     };
@@ -193,6 +213,9 @@ fn plan<S: System<Action = usize>>(
         Value::String(s) => s.clone(),
         other => other.to_string(),
     };
+    if let Some(path) = &args.plot {
+        write_time_series(&trajectory_plot(name, &trajectory, labels, view), path)?;
+    }
     if args.json {
         let steps_json: Vec<Value> = trajectory
             .iter()
@@ -260,4 +283,42 @@ fn plan<S: System<Action = usize>>(
         evaluations
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// The trajectory as stacked panels: each state component, the action value and the reward.
+fn trajectory_plot<X>(
+    name: &str,
+    trajectory: &[PlannedStep<X>],
+    labels: &[Value],
+    view: &StateView<X>,
+) -> TimeSeries {
+    let time: Vec<f64> = (0..trajectory.len())
+        .map(|k| k as f64 * view.sampling_time)
+        .collect();
+    let components: Vec<Vec<f64>> = trajectory
+        .iter()
+        .map(|s| (view.components)(&s.state))
+        .collect();
+    let mut panels: Vec<(String, Vec<f64>)> = view
+        .panels
+        .iter()
+        .enumerate()
+        .map(|(i, panel)| (panel.to_string(), components.iter().map(|c| c[i]).collect()))
+        .collect();
+    let action = |u: usize| labels[u].as_f64().unwrap_or(u as f64);
+    panels.push((
+        "u".into(),
+        trajectory.iter().map(|s| action(s.action)).collect(),
+    ));
+    panels.push(("r".into(), trajectory.iter().map(|s| s.reward).collect()));
+    TimeSeries {
+        title: format!("optimistic planning on {name}"),
+        time,
+        time_label: if view.sampling_time == 1.0 {
+            "step".into()
+        } else {
+            "t (s)".into()
+        },
+        panels,
+    }
 }

@@ -16,6 +16,7 @@ use crate::Algorithm;
 use crate::format::{
     LONG_ROWS, Table, WIDE_STATES, action_json, greedy_cell, number, q_cell, state_header,
 };
+use crate::plot::{HeatMap, LineChart, Series, write_heat_map, write_line_chart};
 use crate::progress::Spinner;
 use crate::target::{FiniteTarget, finite_target};
 
@@ -57,6 +58,10 @@ pub struct SolveArgs {
     /// Print every iterate (Q-iteration) or every evaluated policy (policy iteration).
     #[arg(long)]
     pub trace: bool,
+    /// Also plot V: a heat map over the cells for gridworlds, V(x) against x otherwise
+    /// (.svg or .png).
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<std::path::PathBuf>,
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
@@ -87,12 +92,70 @@ pub fn run(args: &SolveArgs) -> Result<ExitCode> {
         Algorithm::PolicyIteration => policy_iteration(args, &target)?,
         Algorithm::PolicySearch => policy_search(args, &target)?,
     };
+    if let Some(path) = &args.plot {
+        let values: Vec<f64> = serde_json::from_value(report.json["v"].clone())?;
+        write_value_plot(&target, &values, path)?;
+    }
     if args.json {
         println!("{}", serde_json::to_string(&Value::Object(report.json))?);
     } else {
         print!("{}", report.text);
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Grid coordinates `(row, column)` of every state when all state names have that form.
+fn grid_cells(mdp: &FiniteMdp) -> Option<Vec<(usize, usize)>> {
+    let names = mdp.state_names()?;
+    names
+        .iter()
+        .map(|name| {
+            let inner = name.strip_prefix('(')?.strip_suffix(')')?;
+            let (row, column) = inner.split_once(',')?;
+            Some((row.trim().parse().ok()?, column.trim().parse().ok()?))
+        })
+        .collect()
+}
+
+/// Plots V: on the grid for mazes (cells without a state are left empty), else against x.
+fn write_value_plot(target: &FiniteTarget, values: &[f64], path: &std::path::Path) -> Result<()> {
+    let mdp = &target.mdp;
+    let title = format!("V of {}", target.name);
+    if let Some(cells) = grid_cells(mdp) {
+        let rows = cells.iter().map(|c| c.0).max().unwrap_or(0) + 1;
+        let columns = cells.iter().map(|c| c.1).max().unwrap_or(0) + 1;
+        let mut grid = vec![vec![f64::NAN; columns]; rows];
+        for (&(r, c), &v) in cells.iter().zip(values) {
+            grid[rows - 1 - r][c] = v;
+        }
+        return write_heat_map(
+            &HeatMap {
+                title,
+                x_label: "column".into(),
+                y_label: "row (from the bottom)".into(),
+                x: (0..columns).map(|c| c as f64).collect(),
+                y: (0..rows).map(|r| r as f64).collect(),
+                values: grid,
+                colorbar_label: "V(x)".into(),
+            },
+            path,
+        );
+    }
+    write_line_chart(
+        &LineChart {
+            title,
+            x_label: "state x".into(),
+            y_label: "V(x)".into(),
+            series: vec![Series {
+                label: "V".into(),
+                x: (0..values.len()).map(|x| x as f64).collect(),
+                mean: values.to_vec(),
+                band: None,
+            }],
+            log_y: false,
+        },
+        path,
+    )
 }
 
 /// What a solve prints: text for people and the JSON fields.
