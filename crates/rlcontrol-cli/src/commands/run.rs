@@ -19,8 +19,10 @@ use crate::target::finite_target;
 /// Options of `run`.
 #[derive(Debug, Args)]
 pub struct RunArgs {
-    /// The experiment file (TOML), e.g. experiments/q_learning_cleaning_robot.toml.
-    pub experiment: PathBuf,
+    /// Experiment files (TOML), e.g. experiments/q_learning_cleaning_robot.toml. With several,
+    /// each writes into its own subdirectory and comparison plots put their curves together.
+    #[arg(required = true)]
+    pub experiments: Vec<PathBuf>,
     /// Number of runs, overriding the file's.
     #[arg(long)]
     pub runs: Option<usize>,
@@ -30,7 +32,8 @@ pub struct RunArgs {
     /// Master seed, overriding the file's.
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Output directory (default: the file's `output.directory`, else out/<file stem>).
+    /// Output directory (default: the file's `output.directory`, else out/<file stem>; with
+    /// several files, <DIR>/<file stem> for each).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Replace result files left by an earlier run in the output directory.
@@ -51,8 +54,22 @@ fn metric_label(metric: &str) -> &'static str {
     }
 }
 
-pub fn run(args: &RunArgs) -> Result<ExitCode> {
-    let mut config = ExperimentConfig::from_file(&args.experiment)?;
+/// One experiment file, prepared: its settings, the model and where its results go.
+struct Prepared {
+    path: PathBuf,
+    config: ExperimentConfig,
+    target: crate::target::FiniteTarget,
+    directory: PathBuf,
+}
+
+fn stem(path: &Path) -> String {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "experiment".into())
+}
+
+fn prepare(args: &RunArgs, path: &Path, several: bool) -> Result<Prepared> {
+    let mut config = ExperimentConfig::from_file(path)?;
     if let Some(runs) = args.runs {
         config.runs = runs;
     }
@@ -64,59 +81,155 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     }
     config.check()?;
     let target = finite_target(&config.system, config.gamma, "an experiment")
-        .with_context(|| format!("{}: system", args.experiment.display()))?;
+        .with_context(|| format!("{}: system", path.display()))?;
     let directory = match (&args.out, &config.output.directory) {
+        (Some(dir), _) if several => dir.join(stem(path)),
         (Some(dir), _) => dir.clone(),
         (None, Some(dir)) => PathBuf::from(dir),
-        (None, None) => {
-            let stem = args
-                .experiment
-                .file_stem()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_else(|| "experiment".into());
-            PathBuf::from("out").join(stem)
-        }
+        (None, None) => PathBuf::from("out").join(stem(path)),
     };
-    let files = output_files(&config, &directory);
+    Ok(Prepared {
+        path: path.to_path_buf(),
+        config,
+        target,
+        directory,
+    })
+}
+
+pub fn run(args: &RunArgs) -> Result<ExitCode> {
+    let several = args.experiments.len() > 1;
+    let prepared: Vec<Prepared> = args
+        .experiments
+        .iter()
+        .map(|path| prepare(args, path, several))
+        .collect::<Result<_>>()?;
+    let comparison_dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out"));
+    // Every file is checked before any work starts: nothing is overwritten unasked.
+    let mut files: Vec<PathBuf> = prepared
+        .iter()
+        .flat_map(|p| output_files(&p.config, &p.directory))
+        .collect();
+    if several {
+        files.extend(comparison_files(&comparison_dir));
+    }
     if !args.overwrite {
         if let Some(existing) = files.iter().find(|f| f.exists()) {
             bail!(
-                "{} exists; pass --overwrite to replace the results in {}, or choose another --out",
-                existing.display(),
-                directory.display()
+                "{} exists; pass --overwrite to replace earlier results, or choose another --out",
+                existing.display()
             );
         }
     }
-
-    let start = Instant::now();
-    let bar = step_bar((config.runs * config.trials) as u64, "trials");
-    let result = run_experiment(&config, &target.mdp, &|| bar.inc(1))?;
+    let total: usize = prepared
+        .iter()
+        .map(|p| p.config.runs * p.config.trials)
+        .sum();
+    let bar = step_bar(total as u64, "trials");
+    let mut outcomes = Vec::with_capacity(prepared.len());
+    for p in &prepared {
+        let start = Instant::now();
+        let result = run_experiment(&p.config, &p.target.mdp, &|| bar.inc(1))
+            .with_context(|| p.path.display().to_string())?;
+        let seconds = start.elapsed().as_secs_f64();
+        write_results(p, &result, seconds)?;
+        outcomes.push((result, seconds));
+    }
     bar.finish_and_clear();
-    let seconds = start.elapsed().as_secs_f64();
-
-    std::fs::create_dir_all(&directory)
-        .with_context(|| format!("cannot create {}", directory.display()))?;
-    write_runs_csv(&result, &directory.join("runs.csv"))?;
-    write_aggregate_csv(&result, &directory.join("aggregate.csv"))?;
-    let summary = summary_json(&config, &target.mdp, &result, seconds, &directory);
-    std::fs::write(
-        directory.join("summary.json"),
-        serde_json::to_string_pretty(&summary)? + "\n",
-    )
-    .with_context(|| format!("cannot write {}", directory.join("summary.json").display()))?;
-    for metric in METRICS {
-        for format in &config.output.plots {
-            let path = directory.join(format!("{metric}.{}", extension(*format)));
-            write_line_chart(&chart(&config, &result, metric), &path)?;
+    if several {
+        write_comparison(&prepared, &outcomes, &comparison_dir)?;
+    }
+    if args.json {
+        let summaries: Vec<Value> = prepared
+            .iter()
+            .zip(&outcomes)
+            .map(|(p, (result, seconds))| {
+                summary_json(&p.config, &p.target.mdp, result, *seconds, &p.directory)
+            })
+            .collect();
+        let out = if several {
+            json!(summaries)
+        } else {
+            summaries[0].clone()
+        };
+        println!("{}", serde_json::to_string(&out)?);
+    } else {
+        for (p, (result, seconds)) in prepared.iter().zip(&outcomes) {
+            print!(
+                "{}",
+                summary_text(
+                    &p.config,
+                    result,
+                    *seconds,
+                    &output_files(&p.config, &p.directory)
+                )
+            );
+        }
+        if several {
+            println!("comparison plots in {}", comparison_dir.display());
         }
     }
-
-    if args.json {
-        println!("{}", serde_json::to_string(&summary)?);
-    } else {
-        print!("{}", summary_text(&config, &result, seconds, &files));
-    }
     Ok(ExitCode::SUCCESS)
+}
+
+fn write_results(p: &Prepared, result: &ExperimentResult, seconds: f64) -> Result<()> {
+    let directory = &p.directory;
+    std::fs::create_dir_all(directory)
+        .with_context(|| format!("cannot create {}", directory.display()))?;
+    write_runs_csv(result, &directory.join("runs.csv"))?;
+    write_aggregate_csv(result, &directory.join("aggregate.csv"))?;
+    let summary = summary_json(&p.config, &p.target.mdp, result, seconds, directory);
+    let path = directory.join("summary.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&summary)? + "\n")
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    for metric in METRICS {
+        for format in &p.config.output.plots {
+            let path = directory.join(format!("{metric}.{}", extension(*format)));
+            write_line_chart(&chart(&p.config, result, metric), &path)?;
+        }
+    }
+    Ok(())
+}
+
+fn comparison_files(directory: &Path) -> Vec<PathBuf> {
+    METRICS
+        .iter()
+        .flat_map(|m| ["svg", "png"].map(|e| directory.join(format!("comparison-{m}.{e}"))))
+        .collect()
+}
+
+/// One chart per metric with the mean curve and band of every experiment.
+fn write_comparison(
+    prepared: &[Prepared],
+    outcomes: &[(ExperimentResult, f64)],
+    directory: &Path,
+) -> Result<()> {
+    std::fs::create_dir_all(directory)
+        .with_context(|| format!("cannot create {}", directory.display()))?;
+    for metric in METRICS {
+        let series = prepared
+            .iter()
+            .zip(outcomes)
+            .map(|(p, (result, _))| {
+                let mut one = chart(&p.config, result, metric).series.remove(0);
+                one.label = p.config.title();
+                one
+            })
+            .collect();
+        let chart = LineChart {
+            title: format!("{} (mean, 95% CI)", metric_label(metric)),
+            x_label: "trial".into(),
+            y_label: metric_label(metric).into(),
+            series,
+            log_y: false,
+        };
+        for path in comparison_files(directory).iter().filter(|f| {
+            f.file_stem()
+                .is_some_and(|s| s.to_string_lossy() == format!("comparison-{metric}"))
+        }) {
+            write_line_chart(&chart, path)?;
+        }
+    }
+    Ok(())
 }
 
 fn extension(format: PlotFormat) -> &'static str {
