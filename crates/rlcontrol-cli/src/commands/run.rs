@@ -32,8 +32,8 @@ pub struct RunArgs {
     /// Master seed, overriding the file's.
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Output directory (default: the file's `output.directory`, else out/<file stem>; with
-    /// several files, <DIR>/<file stem> for each).
+    /// Output directory (default: the file's `output.directory`, else out/STEM where STEM is
+    /// the file name without extension; with several files, DIR/STEM for each).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Replace result files left by an earlier run in the output directory.
