@@ -26,6 +26,7 @@
 
 #![deny(missing_docs)]
 
+pub mod approx;
 pub mod dp;
 pub mod error;
 pub mod eval;

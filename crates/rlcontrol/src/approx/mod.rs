@@ -1,0 +1,70 @@
+//! Function approximation (SPEC §7): sparse basis functions over continuous states, the
+//! discrete-action Q approximator, least squares, and the nonparametric regressors.
+//!
+//! - [`Features`]: a state `x ∈ R^D` ↦ a sparse vector `φ(x) ∈ R^N` (triangular/pyramidal BFs,
+//!   normalized Gaussian RBFs, tile coding, polynomial and Fourier bases).
+//! - [`LinearQ`]: the discrete-action approximator of Eq. 7.5, `Q̂(x, u_j) = φ(x)ᵀ θ_j`, i.e.
+//!   `φ(x, u_j)` is zero except block `j`, which holds `φ(x)`; `n = N·M` parameters.
+//! - [`QApproximator`] / [`QRegressor`]: the interface the batch algorithms use, implemented by
+//!   linear approximators, local linear regression and extremely randomized trees.
+
+pub mod basis;
+mod features;
+pub mod least_squares;
+mod linear_q;
+pub mod nonparametric;
+
+pub use features::{Features, SparseFeatures};
+pub use linear_q::LinearQ;
+
+use crate::error::Result;
+
+/// Q-values of a state for every discrete action, from any approximator.
+///
+/// `Scratch` holds what one evaluation needs (a feature vector, a neighbour list), so that
+/// evaluating in a loop allocates nothing: keep one per thread and pass it in.
+pub trait QApproximator: Send + Sync {
+    /// Per-evaluation buffers.
+    type Scratch: Default + Send;
+
+    /// Number of discrete actions `M`.
+    fn num_actions(&self) -> usize;
+
+    /// Writes `Q̂(x, u_j)` for every action `j` into `out` (`out.len() == M`).
+    fn q_values(&self, x: &[f64], scratch: &mut Self::Scratch, out: &mut [f64]);
+}
+
+/// A set of `(x_i, u_i)` inputs: states (row-major, `dimension` values each) and action indices.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct StateActions {
+    /// State dimension `D`.
+    pub dimension: usize,
+    /// `x_1, …, x_n`, row-major.
+    pub states: Vec<f64>,
+    /// `u_1, …, u_n` as indices of the discrete actions.
+    pub actions: Vec<usize>,
+}
+
+impl StateActions {
+    /// Number of pairs.
+    pub fn len(&self) -> usize {
+        self.actions.len()
+    }
+
+    /// Whether there are no pairs.
+    pub fn is_empty(&self) -> bool {
+        self.actions.is_empty()
+    }
+
+    /// The state of pair `i`.
+    pub fn state(&self, i: usize) -> &[f64] {
+        &self.states[i * self.dimension..(i + 1) * self.dimension]
+    }
+}
+
+/// A Q approximator that can be fitted to targets: `Q̂(x_i, u_i) ≈ q_i` — the regression step
+/// of fitted Q-iteration.
+pub trait QRegressor: QApproximator {
+    /// Fits the approximator to `targets[i]` at `inputs` pair `i`.
+    fn fit(&mut self, inputs: &StateActions, targets: &[f64]) -> Result<()>;
+}
