@@ -37,6 +37,7 @@ pub mod learning;
 pub mod mc;
 pub mod mdp;
 pub mod observe;
+pub mod offline;
 pub mod random;
 pub mod systems;
 pub mod tabular;

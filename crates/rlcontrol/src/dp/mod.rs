@@ -35,6 +35,10 @@ pub enum Termination {
     Converged,
     /// The iteration limit was reached first.
     IterationLimit,
+    /// The iterates cycle between nearby solutions (a limit cycle); the result says the period.
+    Oscillating,
+    /// The iterates became non-finite or grew without bound.
+    Diverged,
 }
 
 impl std::fmt::Display for Termination {
@@ -42,6 +46,8 @@ impl std::fmt::Display for Termination {
         f.write_str(match self {
             Termination::Converged => "converged",
             Termination::IterationLimit => "iteration limit",
+            Termination::Oscillating => "oscillating",
+            Termination::Diverged => "diverged",
         })
     }
 }

@@ -1,0 +1,15 @@
+//! Offline approximate RL and DP (SPEC §8): fuzzy Q-iteration (model-based), fitted
+//! Q-iteration with any regressor, LSTD-Q and least-squares policy iteration, and the
+//! transition samples they learn from.
+
+mod fitted_q_iteration;
+mod fuzzy_q_iteration;
+mod lspi;
+mod lstdq;
+mod samples;
+
+pub use fitted_q_iteration::{FittedQIteration, FittedQResult};
+pub use fuzzy_q_iteration::{FuzzyQIteration, FuzzyQResult};
+pub use lspi::{InitialPolicy, Lspi, LspiResult};
+pub use lstdq::LstdqProblem;
+pub use samples::{Samples, VectorState, action_count, state_box};

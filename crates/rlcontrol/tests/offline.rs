@@ -1,0 +1,319 @@
+//! Exact references of the batch methods (SPEC §8): on finite MDPs embedded as 1-D
+//! continuous systems, with one-hot (tabular) features, the approximate methods must equal the
+//! tabular ones.
+
+use rlcontrol::approx::{Features, QApproximator, QRegressor, SparseFeatures, StateActions};
+use rlcontrol::dp::{EvaluationMethod, PolicyEvaluation, PolicyIteration, QIteration, Termination};
+use rlcontrol::mdp::{BoxSpace, FiniteMdp, Space, Step, System};
+use rlcontrol::offline::{
+    FittedQIteration, FuzzyQIteration, InitialPolicy, Lspi, LstdqProblem, Samples,
+};
+use rlcontrol::random::Rng;
+use rlcontrol::systems::{cleaning_robot, stochastic_cleaning_robot};
+use rlcontrol::tabular::QTable;
+
+/// A finite MDP seen as a system with the 1-D state `[x]`, `x ∈ {0, …, |X|−1}`.
+struct Embedded(FiniteMdp);
+
+impl System for Embedded {
+    type State = [f64; 1];
+    type Action = usize;
+
+    fn state_space(&self) -> Space {
+        Space::Box(BoxSpace::new(
+            vec![0.0],
+            vec![(self.0.num_states() - 1) as f64],
+        ))
+    }
+    fn action_space(&self) -> Space {
+        self.0.action_space()
+    }
+    fn step(&self, x: &[f64; 1], u: &usize, rng: &mut Rng) -> Step<[f64; 1]> {
+        let s = self.0.step(&(x[0] as usize), u, rng);
+        Step {
+            next_state: [s.next_state as f64],
+            reward: s.reward,
+            terminated: s.terminated,
+        }
+    }
+    fn is_deterministic(&self) -> bool {
+        self.0.is_deterministic()
+    }
+    fn is_terminal(&self, x: &[f64; 1]) -> bool {
+        self.0.terminal_states()[x[0] as usize]
+    }
+    fn gamma(&self) -> f64 {
+        self.0.gamma()
+    }
+    fn initial_state(&self, rng: &mut Rng) -> [f64; 1] {
+        [self.0.initial_state(rng) as f64]
+    }
+    fn test_state(&self) -> [f64; 1] {
+        [self.0.test_state() as f64]
+    }
+    fn reward_range(&self) -> (f64, f64) {
+        self.0.reward_range()
+    }
+}
+
+/// One-hot features of the embedded states: φ_k(x) = 1 for k = x (also interpolating, with
+/// the integer states as centres).
+#[derive(Clone)]
+struct OneHot(usize);
+
+impl Features for OneHot {
+    fn len(&self) -> usize {
+        self.0
+    }
+    fn dimension(&self) -> usize {
+        1
+    }
+    fn eval(&self, x: &[f64], out: &mut SparseFeatures) {
+        out.clear();
+        out.push((x[0].round() as usize).min(self.0 - 1), 1.0);
+    }
+}
+
+/// Every (x, u, x') of `mdp` as samples, each repeated in proportion to its probability
+/// (`copies` per unit of probability), so the samples' empirical distribution is the model's.
+fn exhaustive_samples(mdp: &FiniteMdp, copies: f64) -> Samples {
+    let mut samples = Samples {
+        dimension: 1,
+        ..Samples::default()
+    };
+    for x in 0..mdp.num_states() {
+        for u in 0..mdp.num_actions() {
+            let row = mdp.row(x, u);
+            for ((&next, &p), &r) in row.next.iter().zip(row.probability).zip(row.reward) {
+                let count = (p * copies).round() as usize;
+                assert!(
+                    ((count as f64) - p * copies).abs() < 1e-9,
+                    "probability {p} is not a multiple of 1/{copies}"
+                );
+                for _ in 0..count {
+                    samples.push(
+                        &[x as f64],
+                        u,
+                        r,
+                        &[next as f64],
+                        mdp.terminal_states()[next as usize],
+                    );
+                }
+            }
+        }
+    }
+    samples
+}
+
+fn as_table(theta: &[f64], states: usize, actions: usize) -> QTable {
+    // LinearQ layout θ[j·N + i] → Q(i, j).
+    let mut q = QTable::zeros(states, actions);
+    for j in 0..actions {
+        for i in 0..states {
+            q.set(i, j, theta[j * states + i]);
+        }
+    }
+    q
+}
+
+#[test]
+fn fuzzy_q_iteration_on_the_robot_grid_is_q_iteration() {
+    let robot = cleaning_robot();
+    let centres: Vec<f64> = (0..6).map(|x| x as f64).collect();
+    let fuzzy = FuzzyQIteration {
+        tolerance: 0.0,
+        max_iterations: 100,
+    }
+    .solve(&Embedded(robot.clone()), OneHot(6), &centres)
+    .unwrap();
+    let exact = QIteration {
+        tolerance: 0.0,
+        ..QIteration::default()
+    }
+    .solve(&robot)
+    .unwrap();
+    assert_eq!(fuzzy.termination, Termination::Converged);
+    assert_eq!(fuzzy.iterations, exact.iterations);
+    assert_eq!(fuzzy.residuals, exact.residuals);
+    assert_eq!(as_table(&fuzzy.q.theta, 6, 2), exact.q);
+}
+
+#[test]
+fn lstdq_with_one_hot_features_is_exact_policy_evaluation() {
+    let robot = stochastic_cleaning_robot();
+    // Probabilities 0.8 / 0.15 / 0.05: 20 copies per unit reproduce them exactly.
+    let samples = exhaustive_samples(&robot, 20.0);
+    let problem = LstdqProblem::new(&OneHot(6), 2, robot.gamma(), &samples).unwrap();
+    for policy in [
+        [0usize, 0, 0, 0, 0, 0],
+        [0, 0, 1, 1, 1, 0],
+        [1, 1, 0, 1, 0, 1],
+    ] {
+        let next_actions: Vec<usize> = (0..samples.len())
+            .map(|i| policy[samples.next_state(i)[0] as usize])
+            .collect();
+        let theta = problem.evaluate(&next_actions, 0.0).unwrap();
+        let exact = PolicyEvaluation {
+            method: EvaluationMethod::Exact,
+            ..Default::default()
+        }
+        .evaluate(&robot, &policy)
+        .unwrap()
+        .q;
+        let lstdq = as_table(&theta, 6, 2);
+        assert!(
+            lstdq.max_distance(&exact) < 1e-12,
+            "policy {policy:?}: {}",
+            lstdq.max_distance(&exact)
+        );
+    }
+}
+
+#[test]
+fn lspi_with_one_hot_features_reaches_the_optimal_policy() {
+    let robot = stochastic_cleaning_robot();
+    let samples = exhaustive_samples(&robot, 20.0);
+    let result = Lspi {
+        initial_policy: InitialPolicy::Constant(0),
+        ..Lspi::default()
+    }
+    .solve(OneHot(6), 2, robot.gamma(), &samples)
+    .unwrap();
+    assert_eq!(result.termination, Termination::Converged);
+    let q = as_table(&result.q.theta, 6, 2);
+    let optimal = PolicyIteration {
+        evaluation: EvaluationMethod::Exact,
+        ..Default::default()
+    }
+    .solve(&robot)
+    .unwrap();
+    assert_eq!(&q.greedy_policy()[1..5], &optimal.policy[1..5]);
+    assert!(q.max_distance(&optimal.q) < 1e-10);
+}
+
+#[test]
+fn a_singular_lstdq_system_is_an_error_unless_a_ridge_is_set() {
+    let robot = cleaning_robot();
+    // Only action 0 is ever sampled: the block of action 1 is all zero.
+    let mut samples = Samples {
+        dimension: 1,
+        ..Samples::default()
+    };
+    for x in 1..5 {
+        samples.push(
+            &[x as f64],
+            0,
+            if x == 1 { 1.0 } else { 0.0 },
+            &[(x - 1) as f64],
+            x == 1,
+        );
+    }
+    let problem = LstdqProblem::new(&OneHot(6), 2, 0.5, &samples).unwrap();
+    let err = problem.evaluate(&vec![0; samples.len()], 0.0).unwrap_err();
+    assert!(
+        matches!(err, rlcontrol::Error::Singular(_)) && err.to_string().contains("ridge"),
+        "{err}"
+    );
+    assert!(problem.evaluate(&vec![0; samples.len()], 1e-6).is_ok());
+}
+
+/// A tabular regressor: Q(x, u) is the mean of the targets of the samples at (x, u).
+struct Tabular {
+    q: QTable,
+}
+
+impl QApproximator for Tabular {
+    type Scratch = ();
+    fn num_actions(&self) -> usize {
+        self.q.num_actions()
+    }
+    fn q_values(&self, x: &[f64], _: &mut (), out: &mut [f64]) {
+        out.copy_from_slice(self.q.row(x[0].round() as usize));
+    }
+}
+
+impl QRegressor for Tabular {
+    fn fit(&mut self, inputs: &StateActions, targets: &[f64]) -> rlcontrol::Result<()> {
+        let mut sums = QTable::zeros(self.q.num_states(), self.q.num_actions());
+        let mut counts = QTable::zeros(self.q.num_states(), self.q.num_actions());
+        for (i, &t) in targets.iter().enumerate() {
+            let (x, u) = (inputs.state(i)[0].round() as usize, inputs.actions[i]);
+            sums.set(x, u, sums.get(x, u) + t);
+            counts.set(x, u, counts.get(x, u) + 1.0);
+        }
+        for x in 0..self.q.num_states() {
+            for u in 0..self.q.num_actions() {
+                if counts.get(x, u) > 0.0 {
+                    self.q.set(x, u, sums.get(x, u) / counts.get(x, u));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+#[test]
+fn fitted_q_iteration_with_a_tabular_regressor_is_q_iteration() {
+    let robot = cleaning_robot();
+    let samples = exhaustive_samples(&robot, 1.0);
+    let fitted = FittedQIteration {
+        tolerance: 0.0,
+        max_iterations: 100,
+        oscillation_window: 0,
+    }
+    .solve(
+        Tabular {
+            q: QTable::zeros(6, 2),
+        },
+        robot.gamma(),
+        &samples,
+    )
+    .unwrap();
+    let exact = QIteration {
+        tolerance: 0.0,
+        ..QIteration::default()
+    }
+    .solve(&robot)
+    .unwrap();
+    assert_eq!(fitted.termination, Termination::Converged);
+    assert_eq!(fitted.q.q, exact.q);
+    assert_eq!(fitted.iterations, exact.iterations);
+}
+
+#[test]
+fn fitted_q_iteration_reports_a_limit_cycle() {
+    // A regressor that alternates between two fits: the targets cycle with period 2.
+    struct Flip {
+        phase: bool,
+    }
+    impl QApproximator for Flip {
+        type Scratch = ();
+        fn num_actions(&self) -> usize {
+            1
+        }
+        fn q_values(&self, _: &[f64], _: &mut (), out: &mut [f64]) {
+            out[0] = if self.phase { 1.0 } else { 0.0 };
+        }
+    }
+    impl QRegressor for Flip {
+        fn fit(&mut self, _: &StateActions, _: &[f64]) -> rlcontrol::Result<()> {
+            self.phase = !self.phase;
+            Ok(())
+        }
+    }
+    let mut samples = Samples {
+        dimension: 1,
+        ..Samples::default()
+    };
+    samples.push(&[0.0], 0, 0.0, &[0.0], false);
+    let result = FittedQIteration {
+        tolerance: 1e-3,
+        max_iterations: 50,
+        oscillation_window: 5,
+    }
+    .solve(Flip { phase: true }, 0.5, &samples)
+    .unwrap();
+    assert_eq!(result.termination, Termination::Oscillating);
+    assert_eq!(result.period, Some(2));
+    assert_eq!(result.amplitude, Some(0.5));
+}
