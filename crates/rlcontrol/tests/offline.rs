@@ -193,8 +193,7 @@ fn lspi_with_one_hot_features_reaches_the_optimal_policy() {
 
 #[test]
 fn a_singular_lstdq_system_is_an_error_unless_a_ridge_is_set() {
-    let robot = cleaning_robot();
-    // Only action 0 is ever sampled: the block of action 1 is all zero.
+    // Cleaning-robot moves to the left; only action 0 is ever sampled: the block of action 1 is all zero.
     let mut samples = Samples {
         dimension: 1,
         ..Samples::default()
