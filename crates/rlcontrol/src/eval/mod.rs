@@ -1,11 +1,14 @@
-//! Evaluation: returns, horizons, rollouts of a policy, distances to the optimum, and
-//! statistics across runs (mean and 95% confidence interval).
+//! Evaluation: returns, horizons, rollouts of a policy, greedy policies of approximate
+//! Q-functions, distances to the optimum, and statistics across runs (mean and 95%
+//! confidence interval).
 
+mod greedy;
 mod metrics;
 mod returns;
 mod rollout;
 mod statistics;
 
+pub use greedy::{greedy_action, greedy_return, greedy_trajectory, mean_greedy_return};
 pub use metrics::{q_error, wrong_actions};
 pub use returns::{discounted_return, gamma_for_settling, horizon};
 pub use rollout::{Trajectory, rollout};

@@ -117,6 +117,95 @@ impl DcMotor {
 
     /// Number of steps of the standard test trajectory (0.8 s).
     pub const TEST_STEPS: usize = 160;
+
+    /// The discounted LQR of the linear model without saturations: maximizing
+    /// `Σ γ^k r_{k+1}` with `r = −xᵀ Q_rew x − R_rew u²` gives `u = −K x` and `V(x) = −xᵀ P x`,
+    /// where `P` solves the discounted Riccati equation
+    /// `P = Q + γ AᵀPA − γ² AᵀPB (R + γ BᵀPB)⁻¹ BᵀPA` and `K = γ (R + γ BᵀPB)⁻¹ BᵀPA`.
+    /// Solved by iterating the equation from `P = Q` to a relative change below 1e-14.
+    ///
+    /// ```
+    /// let lqr = rlcontrol::systems::DcMotor::default().discounted_lqr().unwrap();
+    /// assert!(lqr.gain[0] > 0.0 && lqr.gain[1] > 0.0); // pushes α and α̇ back to 0
+    /// ```
+    pub fn discounted_lqr(&self) -> crate::Result<Lqr> {
+        let (a, b, g) = (self.a, self.b, self.gamma);
+        let q = [[self.state_weight[0], 0.0], [0.0, self.state_weight[1]]];
+        let r = self.input_weight;
+        let mut p = q;
+        for _ in 0..100_000 {
+            // PA, PB.
+            let pa = mul(&p, &a);
+            let pb = [
+                p[0][0] * b[0] + p[0][1] * b[1],
+                p[1][0] * b[0] + p[1][1] * b[1],
+            ];
+            let s = r + g * (b[0] * pb[0] + b[1] * pb[1]);
+            // BᵀPA (a row vector).
+            let bpa = [
+                b[0] * pa[0][0] + b[1] * pa[1][0],
+                b[0] * pa[0][1] + b[1] * pa[1][1],
+            ];
+            let ata = mul(&transpose(&a), &pa);
+            let mut next = [[0.0; 2]; 2];
+            for i in 0..2 {
+                for j in 0..2 {
+                    next[i][j] = q[i][j] + g * ata[i][j] - g * g * bpa[i] * bpa[j] / s;
+                }
+            }
+            let change = (0..4)
+                .map(|k| (next[k / 2][k % 2] - p[k / 2][k % 2]).abs())
+                .fold(0.0, f64::max);
+            let scale = (0..4).map(|k| next[k / 2][k % 2].abs()).fold(0.0, f64::max);
+            p = next;
+            if !scale.is_finite() {
+                break;
+            }
+            if change <= 1e-14 * scale {
+                let gain = [g * bpa[0] / s, g * bpa[1] / s];
+                return Ok(Lqr { gain, cost: p });
+            }
+        }
+        Err(crate::Error::Unsupported(
+            "the discounted Riccati iteration did not converge".into(),
+        ))
+    }
+}
+
+/// A discounted LQR solution: `u = −K x`, cost-to-go `xᵀ P x` (the value is `−xᵀ P x`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lqr {
+    /// The gain `K`.
+    pub gain: [f64; 2],
+    /// The cost matrix `P`.
+    pub cost: [[f64; 2]; 2],
+}
+
+impl Lqr {
+    /// `u = −K x`, saturated to `±max`.
+    pub fn action(&self, x: &[f64; 2], max: f64) -> f64 {
+        (-(self.gain[0] * x[0] + self.gain[1] * x[1])).clamp(-max, max)
+    }
+
+    /// The unconstrained optimal value `−xᵀ P x`.
+    pub fn value(&self, x: &[f64; 2]) -> f64 {
+        let p = &self.cost;
+        -(x[0] * (p[0][0] * x[0] + p[0][1] * x[1]) + x[1] * (p[1][0] * x[0] + p[1][1] * x[1]))
+    }
+}
+
+fn mul(a: &[[f64; 2]; 2], b: &[[f64; 2]; 2]) -> [[f64; 2]; 2] {
+    let mut c = [[0.0; 2]; 2];
+    for i in 0..2 {
+        for j in 0..2 {
+            c[i][j] = a[i][0] * b[0][j] + a[i][1] * b[1][j];
+        }
+    }
+    c
+}
+
+fn transpose(a: &[[f64; 2]; 2]) -> [[f64; 2]; 2] {
+    [[a[0][0], a[1][0]], [a[0][1], a[1][1]]]
 }
 
 impl System for DcMotor {
@@ -203,6 +292,33 @@ mod tests {
         assert_eq!(step.next_state, [PI, 16.0 * PI]);
         assert_eq!(step.reward, motor.reward(&[PI, 16.0 * PI], 10.0));
         assert_eq!(motor.reward_range().0, step.reward);
+    }
+
+    #[test]
+    fn lqr_value_matches_a_simulated_return() {
+        // Unsaturated linear dynamics from a small state: the closed loop's discounted cost
+        // equals xᵀPx, and no perturbed gain does better.
+        let motor = DcMotor::default();
+        let lqr = motor.discounted_lqr().unwrap();
+        let simulate = |gain: [f64; 2]| {
+            let mut x = [0.1, 0.0];
+            let (mut total, mut discount) = (0.0, 1.0);
+            for _ in 0..5000 {
+                let u = -(gain[0] * x[0] + gain[1] * x[1]);
+                total += discount * motor.reward(&x, u);
+                discount *= motor.gamma;
+                x = [
+                    motor.a[0][0] * x[0] + motor.a[0][1] * x[1] + motor.b[0] * u,
+                    motor.a[1][0] * x[0] + motor.a[1][1] * x[1] + motor.b[1] * u,
+                ];
+            }
+            total
+        };
+        let optimal = simulate(lqr.gain);
+        assert!((optimal - lqr.value(&[0.1, 0.0])).abs() < 1e-9 * optimal.abs());
+        for (dk0, dk1) in [(0.1, 0.0), (-0.1, 0.0), (0.0, 0.01), (0.0, -0.01)] {
+            assert!(simulate([lqr.gain[0] + dk0, lqr.gain[1] + dk1]) < optimal);
+        }
     }
 
     #[test]

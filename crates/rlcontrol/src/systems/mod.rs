@@ -16,7 +16,7 @@ pub use catalog::{
 pub use cleaning_robot::{
     CLEANING_ROBOT_GAMMA, cleaning_robot, stochastic_cleaning_robot, stochastic_cleaning_robot_with,
 };
-pub use dc_motor::{DcMotor, MotorState};
+pub use dc_motor::{DcMotor, Lqr, MotorState};
 pub use forest::{FOREST_DEFAULTS, forest};
 pub use gridworld::{DYNA_MAZE, GRIDWORLD_GAMMA, Gridworld};
 pub use pendulum::{Pendulum, PendulumState, wrap_angle};
