@@ -6,6 +6,7 @@
 mod json;
 mod npz;
 mod q_table;
+mod samples;
 mod transitions;
 
 use std::path::Path;
@@ -13,6 +14,7 @@ use std::path::Path;
 pub use json::{parse_json, read_json, to_json, write_json};
 pub use npz::{MAX_DENSE_STATES, SINGLE_PRECISION_TOLERANCE, read_npz, read_npz_from, write_npz};
 pub use q_table::{read_q_table, write_q_table};
+pub use samples::{read_samples, write_samples};
 pub use transitions::{LoggedTransition, read_transitions, write_transitions_csv};
 
 use crate::error::{Error, Result};
