@@ -44,7 +44,10 @@ impl SparseFeatures {
 
     /// The entries as `(index, value)` pairs.
     pub fn iter(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
-        self.indices.iter().copied().zip(self.values.iter().copied())
+        self.indices
+            .iter()
+            .copied()
+            .zip(self.values.iter().copied())
     }
 
     /// The dense vector of length `len`.

@@ -8,12 +8,14 @@
 //! - [`QApproximator`] / [`QRegressor`]: the interface the batch algorithms use, implemented by
 //!   linear approximators, local linear regression and extremely randomized trees.
 
+mod any;
 pub mod basis;
 mod features;
 pub mod least_squares;
 mod linear_q;
 pub mod nonparametric;
 
+pub use any::{AnyFeatures, BasisSpec};
 pub use features::{Features, SparseFeatures};
 pub use linear_q::LinearQ;
 
@@ -67,4 +69,20 @@ impl StateActions {
 pub trait QRegressor: QApproximator {
     /// Fits the approximator to `targets[i]` at `inputs` pair `i`.
     fn fit(&mut self, inputs: &StateActions, targets: &[f64]) -> Result<()>;
+}
+
+/// A regressor whose predictions are linear in the fitted targets: `Q̂(x, u) = Σ_k w_k q_{i_k}`
+/// with weights that depend on the query and the inputs but not on the targets (local linear
+/// regression, kernel averagers). Fitted Q-iteration then computes the weights of every next
+/// state once and iterates on the targets alone.
+pub trait LinearSmoother: QRegressor {
+    /// The weights `(i_k, w_k)` of the prediction at `(x, u_j)`, `i_k` indexing the inputs of
+    /// the last fit.
+    fn smoother_weights(
+        &self,
+        x: &[f64],
+        action: usize,
+        scratch: &mut Self::Scratch,
+        out: &mut Vec<(u32, f64)>,
+    );
 }

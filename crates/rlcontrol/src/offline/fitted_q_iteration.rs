@@ -4,12 +4,13 @@
 //! `max_i |q_i^{ℓ+1} − q_i^ℓ| ≤ ε`; when the targets instead come back within `ε` of those of
 //! an earlier iteration, the iterates cycle between nearby solutions and the run stops as
 //! oscillating, with the period and the amplitude (the largest change between consecutive
-//! iterations of the cycle).
+//! iterations of the cycle). Targets beyond `10 (max |r| + 1)/(1−γ)` (far above every true
+//! Q-value) stop the run as diverged, keeping the last iterate within the bound.
 
 use rayon::prelude::*;
 
 use super::Samples;
-use crate::approx::{QApproximator, QRegressor, StateActions};
+use crate::approx::{LinearSmoother, QApproximator, QRegressor, StateActions};
 use crate::dp::Termination;
 use crate::error::{Error, Result};
 
@@ -106,9 +107,10 @@ impl FittedQIteration {
         let mut result_residuals = Vec::new();
         let (mut termination, mut period, mut amplitude) =
             (Termination::IterationLimit, None, None);
+        let bound = divergence_bound(samples, gamma);
         while result_residuals.len() < self.max_iterations {
             targets(&regressor, gamma, samples, &mut current);
-            if current.iter().any(|v| !v.is_finite()) {
+            if diverged(&current, bound) {
                 termination = Termination::Diverged;
                 break;
             }
@@ -135,6 +137,110 @@ impl FittedQIteration {
             amplitude,
         })
     }
+}
+
+impl FittedQIteration {
+    /// Fitted Q-iteration for a [`LinearSmoother`] (local linear regression): the same
+    /// iterates as [`FittedQIteration::solve`] up to rounding, but after the first fit the
+    /// smoother weights of every `(x'_i, u')` are computed once, and each iteration is
+    /// `q_i ← r_i + γ max_u' Σ_k w_k q_{i_k}` — `K·|U|` multiply-adds per sample. The memory
+    /// keeps the samples; only its values change (the LLR variant of Alg. 8.2).
+    pub fn solve_smoother<R: LinearSmoother>(
+        &self,
+        mut regressor: R,
+        gamma: f64,
+        samples: &Samples,
+    ) -> Result<FittedQResult<R>> {
+        self.check(gamma)?;
+        let actions = regressor.num_actions();
+        samples.check(actions)?;
+        let inputs = StateActions {
+            dimension: samples.dimension,
+            states: samples.states.clone(),
+            actions: samples.actions.clone(),
+        };
+        let n = samples.len();
+        // Q̂_0 = 0: the first targets are the rewards.
+        let mut current = samples.rewards.clone();
+        regressor.fit(&inputs, &current)?;
+        let mut tracker = Tracker::new(self.oscillation_window, n);
+        let mut residuals = vec![tracker.push(&current, self.tolerance).residual];
+        // Smoother weights of every (x'_i, u'), flattened: offsets per (i, u').
+        let weights: Vec<Vec<(u32, f64)>> = (0..n * actions)
+            .into_par_iter()
+            .map_init(
+                || (R::Scratch::default(), Vec::new()),
+                |(scratch, out), pair| {
+                    let (i, u) = (pair / actions, pair % actions);
+                    if samples.terminal[i] {
+                        return Vec::new();
+                    }
+                    regressor.smoother_weights(samples.next_state(i), u, scratch, out);
+                    out.clone()
+                },
+            )
+            .collect();
+        let mut next = vec![0.0; n];
+        let bound = divergence_bound(samples, gamma);
+        let (mut termination, mut period, mut amplitude) =
+            (Termination::IterationLimit, None, None);
+        if residuals[0] <= self.tolerance {
+            termination = Termination::Converged;
+        }
+        while termination == Termination::IterationLimit && residuals.len() < self.max_iterations {
+            let previous = &current;
+            next.par_iter_mut().enumerate().for_each(|(i, slot)| {
+                *slot = if samples.terminal[i] {
+                    samples.rewards[i]
+                } else {
+                    let best = (0..actions)
+                        .map(|u| {
+                            weights[i * actions + u]
+                                .iter()
+                                .map(|&(k, w)| w * previous[k as usize])
+                                .sum::<f64>()
+                        })
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    samples.rewards[i] + gamma * best
+                };
+            });
+            if diverged(&next, bound) {
+                termination = Termination::Diverged;
+                break;
+            }
+            std::mem::swap(&mut current, &mut next);
+            let verdict = tracker.push(&current, self.tolerance);
+            residuals.push(verdict.residual);
+            if verdict.residual <= self.tolerance {
+                termination = Termination::Converged;
+            } else if let Some((p, a)) = verdict.cycle {
+                termination = Termination::Oscillating;
+                period = Some(p);
+                amplitude = Some(a);
+            }
+        }
+        regressor.fit(&inputs, &current)?;
+        Ok(FittedQResult {
+            q: regressor,
+            iterations: residuals.len(),
+            residuals,
+            termination,
+            period,
+            amplitude,
+        })
+    }
+}
+
+/// `10 (max |r| + 1) / (1 − γ)`, well above `max |r| / (1 − γ)`, which bounds every true
+/// Q-value: iterates beyond it are diverging (an approximator that extrapolates can amplify
+/// the targets).
+fn divergence_bound(samples: &Samples, gamma: f64) -> f64 {
+    let largest = samples.rewards.iter().fold(0.0f64, |m, r| m.max(r.abs()));
+    10.0 * (largest + 1.0) / (1.0 - gamma)
+}
+
+fn diverged(values: &[f64], bound: f64) -> bool {
+    values.iter().any(|v| v.is_nan() || v.abs() > bound)
 }
 
 /// The outcome of comparing a new iterate with the earlier ones.
