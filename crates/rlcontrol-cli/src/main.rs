@@ -41,6 +41,9 @@ enum Command {
     /// Run an experiment file: seeded runs in parallel, curves with 95% confidence intervals
     /// written as CSV, JSON and plots.
     Run(commands::run::RunArgs),
+    /// Offline approximate DP/RL on a continuous system: fuzzy Q-iteration, fitted
+    /// Q-iteration, LSPI.
+    Fit(commands::fit::FitArgs),
     /// One learning run on a finite system, or learning from logged transitions.
     Learn(commands::learn::LearnArgs),
     /// Run every reference result and compare it with the literature's value.
@@ -82,6 +85,7 @@ fn main() -> ExitCode {
         Command::Plan(args) => commands::plan::run(&args),
         Command::Run(args) => commands::run::run(&args),
         Command::Learn(args) => commands::learn::run(&args),
+        Command::Fit(args) => commands::fit::run(&args),
         Command::Reproduce(args) => commands::reproduce::run(&args),
         Command::Export { system, output } => commands::export::run(&system, &output),
     };

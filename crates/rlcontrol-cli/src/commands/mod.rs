@@ -1,6 +1,7 @@
 //! One module per subcommand.
 
 pub mod export;
+pub mod fit;
 pub mod learn;
 pub mod list;
 pub mod plan;

@@ -1,5 +1,5 @@
-//! [`AnyFeatures`]: every basis behind one type, for code (configuration files, the command
-//! line) that picks the basis at run time.
+//! [`ApproximatorSpec`] and [`AnyFeatures`]: approximators chosen by name at run time
+//! (configuration files, the command line), every basis behind one type.
 
 use serde::{Deserialize, Serialize};
 
@@ -7,10 +7,11 @@ use super::basis::{FourierBasis, PolynomialBasis, RbfGrid, TileCoding, Triangula
 use super::{Features, SparseFeatures};
 use crate::error::Result;
 
-/// A basis chosen by name, with its settings over a state box.
+/// An approximator chosen by name with its settings: a linear basis (over the state box) or a
+/// nonparametric regressor.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
-pub enum BasisSpec {
+pub enum ApproximatorSpec {
     /// Pyramidal BFs on a uniform grid of `centres[d]` centres per dimension.
     Triangular {
         /// Centres per dimension.
@@ -41,31 +42,95 @@ pub enum BasisSpec {
         /// The order.
         order: usize,
     },
+    /// Local linear regression with `neighbours` nearest neighbours; `weights` scale the
+    /// distance (default: the state box scaled to `[−1, 1]^D`).
+    Llr {
+        /// K.
+        #[serde(default = "ten")]
+        neighbours: usize,
+        /// The diagonal of `W`.
+        #[serde(default)]
+        weights: Option<Vec<f64>>,
+    },
+    /// Extremely randomized trees, one ensemble per action.
+    ExtraTrees {
+        /// Ensemble size.
+        #[serde(default = "fifty")]
+        trees: usize,
+        /// Minimum samples to split a node.
+        #[serde(default = "two")]
+        min_split: usize,
+        /// Attributes tried per split (default: all).
+        #[serde(default)]
+        attributes: Option<usize>,
+        /// Seed of the randomization.
+        #[serde(default)]
+        seed: u64,
+    },
 }
 
 fn one() -> f64 {
     1.0
 }
 
-impl BasisSpec {
-    /// Builds the basis over the box `[low, high]`.
+fn two() -> usize {
+    2
+}
+
+fn ten() -> usize {
+    10
+}
+
+fn fifty() -> usize {
+    50
+}
+
+impl ApproximatorSpec {
+    /// The approximator's name in files and on the command line.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ApproximatorSpec::Triangular { .. } => "triangular",
+            ApproximatorSpec::Rbf { .. } => "rbf",
+            ApproximatorSpec::Tiles { .. } => "tiles",
+            ApproximatorSpec::Polynomial { .. } => "polynomial",
+            ApproximatorSpec::Fourier { .. } => "fourier",
+            ApproximatorSpec::Llr { .. } => "llr",
+            ApproximatorSpec::ExtraTrees { .. } => "extra-trees",
+        }
+    }
+
+    /// Whether it is a linear basis (usable by LSPI and fuzzy Q-iteration).
+    pub fn is_linear(&self) -> bool {
+        !matches!(
+            self,
+            ApproximatorSpec::Llr { .. } | ApproximatorSpec::ExtraTrees { .. }
+        )
+    }
+
+    /// Builds the linear basis over the box `[low, high]`; an error for the nonparametric ones.
     pub fn build(&self, low: &[f64], high: &[f64]) -> Result<AnyFeatures> {
         Ok(match self {
-            BasisSpec::Triangular { centres } => {
+            ApproximatorSpec::Triangular { centres } => {
                 AnyFeatures::Triangular(TriangularGrid::uniform(low, high, centres)?)
             }
-            BasisSpec::Rbf {
+            ApproximatorSpec::Rbf {
                 centres,
                 width_factor,
             } => AnyFeatures::Rbf(RbfGrid::uniform(low, high, centres, *width_factor)?),
-            BasisSpec::Tiles { tiles, tilings } => {
+            ApproximatorSpec::Tiles { tiles, tilings } => {
                 AnyFeatures::Tiles(TileCoding::new(low, high, tiles, *tilings)?)
             }
-            BasisSpec::Polynomial { degree } => {
+            ApproximatorSpec::Polynomial { degree } => {
                 AnyFeatures::Polynomial(PolynomialBasis::new(low, high, *degree)?)
             }
-            BasisSpec::Fourier { order } => {
+            ApproximatorSpec::Fourier { order } => {
                 AnyFeatures::Fourier(FourierBasis::new(low, high, *order)?)
+            }
+            other => {
+                return Err(crate::Error::Unsupported(format!(
+                    "{} is not a linear basis",
+                    other.name()
+                )));
             }
         })
     }

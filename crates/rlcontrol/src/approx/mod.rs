@@ -15,7 +15,7 @@ pub mod least_squares;
 mod linear_q;
 pub mod nonparametric;
 
-pub use any::{AnyFeatures, BasisSpec};
+pub use any::{AnyFeatures, ApproximatorSpec};
 pub use features::{Features, SparseFeatures};
 pub use linear_q::LinearQ;
 

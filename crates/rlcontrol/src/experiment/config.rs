@@ -45,6 +45,22 @@ fn default_plots() -> Vec<PlotFormat> {
     vec![PlotFormat::Svg, PlotFormat::Png]
 }
 
+/// Deserializes TOML text; an error names the line, column and key (one line).
+pub fn parse_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T> {
+    toml::from_str(text).map_err(|e| {
+        let place = e
+            .span()
+            .map(|span| {
+                let before = &text[..span.start.min(text.len())];
+                let line = before.matches('\n').count() + 1;
+                let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+                format!("line {line}, column {column}: ")
+            })
+            .unwrap_or_default();
+        Error::Format(format!("{place}{}", e.message().trim().replace('\n', " ")))
+    })
+}
+
 /// What an experiment writes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -115,18 +131,7 @@ impl ExperimentConfig {
     /// assert!(err.to_string().contains("trails"), "{err}");
     /// ```
     pub fn from_toml(text: &str) -> Result<Self> {
-        let config: ExperimentConfig = toml::from_str(text).map_err(|e| {
-            let place = e
-                .span()
-                .map(|span| {
-                    let before = &text[..span.start.min(text.len())];
-                    let line = before.matches('\n').count() + 1;
-                    let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
-                    format!("line {line}, column {column}: ")
-                })
-                .unwrap_or_default();
-            Error::Format(format!("{place}{}", e.message().trim().replace('\n', " ")))
-        })?;
+        let config: ExperimentConfig = parse_toml(text)?;
         config.check()?;
         Ok(config)
     }

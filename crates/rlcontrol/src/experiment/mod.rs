@@ -9,7 +9,7 @@ mod config;
 mod runner;
 
 pub use algorithm::{TABULAR_ALGORITHMS, TabularAlgorithm};
-pub use config::{ExperimentConfig, OutputConfig, PlotFormat};
+pub use config::{ExperimentConfig, OutputConfig, PlotFormat, parse_toml};
 pub use runner::{
     ExperimentResult, METRICS, OPTIMAL_ACTION_TOLERANCE, Optimality, RunCurves, run_experiment,
 };

@@ -2,12 +2,16 @@
 //! Q-iteration with any regressor, LSTD-Q and least-squares policy iteration, and the
 //! transition samples they learn from.
 
+mod fit;
 mod fitted_q_iteration;
 mod fuzzy_q_iteration;
 mod lspi;
 mod lstdq;
 mod samples;
 
+pub use fit::{
+    FitAlgorithm, FitConfig, FitOutcome, FittedQ, FittedScratch, SampleSpec, collect_samples, fit,
+};
 pub use fitted_q_iteration::{FittedQIteration, FittedQResult};
 pub use fuzzy_q_iteration::{FuzzyQIteration, FuzzyQResult};
 pub use lspi::{InitialPolicy, Lspi, LspiResult};

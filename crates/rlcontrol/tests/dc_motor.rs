@@ -1,0 +1,106 @@
+//! Every policy learned offline on the DC motor drives `x0 = [−π, 0]` near 0 within 0.8 s,
+//! with a return close to the fuzzy-Q-iteration reference (SPEC §8).
+
+use std::f64::consts::PI;
+
+use rlcontrol::approx::basis::{RbfGrid, TriangularGrid};
+use rlcontrol::approx::nonparametric::{Llr, LlrSettings};
+use rlcontrol::approx::{Features, QApproximator};
+use rlcontrol::dp::Termination;
+use rlcontrol::eval::{greedy_return, greedy_trajectory};
+use rlcontrol::mdp::{DiscreteActions, System};
+use rlcontrol::offline::{FittedQIteration, FuzzyQIteration, InitialPolicy, Lspi, Samples};
+use rlcontrol::systems::DcMotor;
+
+/// Returns are measured over 300 steps; learned policies must be within this fraction of the
+/// reference return (the reference is near-optimal, so they are at most this much worse).
+const MARGIN: f64 = 0.02;
+
+fn motor() -> DiscreteActions<DcMotor> {
+    DiscreteActions::new(DcMotor::default(), vec![-10.0, -5.0, 0.0, 5.0, 10.0]).unwrap()
+}
+
+fn reference(system: &DiscreteActions<DcMotor>) -> f64 {
+    let grid = TriangularGrid::uniform(&[-PI, -16.0 * PI], &[PI, 16.0 * PI], &[101, 51]).unwrap();
+    let centres: Vec<f64> = (0..grid.len()).flat_map(|i| grid.centre(i)).collect();
+    let result = FuzzyQIteration {
+        tolerance: 1e-8,
+        max_iterations: 10_000,
+    }
+    .solve(system, grid, &centres)
+    .unwrap();
+    assert_eq!(result.termination, Termination::Converged);
+    check_policy("fuzzy Q-iteration", system, &result.q, None)
+}
+
+/// Asserts the greedy trajectory from [−π, 0] is near 0 after 0.8 s; returns its return.
+fn check_policy<Q: QApproximator>(
+    name: &str,
+    system: &DiscreteActions<DcMotor>,
+    q: &Q,
+    reference: Option<f64>,
+) -> f64 {
+    let trajectory = greedy_trajectory(system, q, [-PI, 0.0], DcMotor::TEST_STEPS);
+    let end = trajectory.states[DcMotor::TEST_STEPS];
+    assert!(
+        end[0].abs() < 0.2 && end[1].abs() < 0.5,
+        "{name}: after 0.8 s the state is {end:?}"
+    );
+    let value = greedy_return(system, q, [-PI, 0.0], 300);
+    if let Some(reference) = reference {
+        assert!(
+            value >= reference * (1.0 + MARGIN),
+            "{name}: return {value} vs reference {reference}"
+        );
+        println!("{name}: return {value:.3}, reference {reference:.3}");
+    }
+    value
+}
+
+#[test]
+fn learned_policies_reach_the_reference() {
+    let system = motor();
+    let reference = reference(&system);
+    let samples = Samples::uniform(&system, 15_000, 1).unwrap();
+
+    let rbf = RbfGrid::uniform(&[-PI, -16.0 * PI], &[PI, 16.0 * PI], &[15, 9], 1.0).unwrap();
+    let lspi = Lspi {
+        initial_policy: InitialPolicy::Constant(0),
+        ..Lspi::default()
+    }
+    .solve(rbf, 5, system.gamma(), &samples)
+    .unwrap();
+    assert_eq!(lspi.termination, Termination::Converged);
+    check_policy("LSPI", &system, &lspi.q, Some(reference));
+
+    let llr = Llr::new(LlrSettings::new(10, vec![1.0 / PI, 1.0 / (16.0 * PI)], 5)).unwrap();
+    let fitted = FittedQIteration {
+        tolerance: 1e-3,
+        max_iterations: 500,
+        oscillation_window: 10,
+    }
+    .solve_smoother(llr, system.gamma(), &samples)
+    .unwrap();
+    assert_eq!(fitted.termination, Termination::Converged);
+    check_policy("fitted QI with LLR", &system, &fitted.q, Some(reference));
+}
+
+#[test]
+fn the_llr_shortcut_follows_the_generic_fitted_q_iteration() {
+    let system = motor();
+    let samples = Samples::uniform(&system, 2000, 4).unwrap();
+    let llr = || Llr::new(LlrSettings::new(8, vec![1.0 / PI, 1.0 / (16.0 * PI)], 5)).unwrap();
+    let settings = FittedQIteration {
+        tolerance: 1e-3,
+        max_iterations: 30,
+        oscillation_window: 0,
+    };
+    let fast = settings
+        .solve_smoother(llr(), system.gamma(), &samples)
+        .unwrap();
+    let generic = settings.solve(llr(), system.gamma(), &samples).unwrap();
+    assert_eq!(fast.iterations, generic.iterations);
+    for (a, b) in fast.residuals.iter().zip(&generic.residuals) {
+        assert!((a - b).abs() <= 1e-9 * b.abs().max(1.0), "{a} vs {b}");
+    }
+}
