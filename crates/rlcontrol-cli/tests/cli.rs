@@ -41,15 +41,20 @@ fn failure(args: &[&str]) -> String {
     stderr
 }
 
+/// The exact DP and classical-RL sections; the whole command (with the DC-motor fits, slow
+/// in a debug build) runs in `.ci/run` as `cargo run --release -- reproduce`.
 #[test]
 fn reproduce_passes_every_check() {
-    let out = rlcontrol(&["reproduce"]);
+    let out = rlcontrol(&["reproduce", "--section", "1"]);
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{text}");
     assert!(!text.contains("FAIL"), "{text}");
-    let report = json(&["reproduce", "--json"]);
+    let report = json(&["reproduce", "--section", "4", "--json"]);
     assert_eq!(report["failed"], 0);
-    assert!(report["passed"].as_u64().unwrap() >= 20);
+    assert!(report["statistical_matching"].as_u64().unwrap() >= 1);
+    let exact = json(&["reproduce", "--section", "1", "--json"]);
+    assert!(exact["passed"].as_u64().unwrap() >= 20);
+    assert_eq!(exact["failed"], 0);
 }
 
 #[test]

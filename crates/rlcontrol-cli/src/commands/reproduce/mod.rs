@@ -3,6 +3,7 @@
 //! Each section module returns a list of [`Check`]s; this module runs them, prints a table
 //! (or JSON) and exits non-zero when any check fails.
 
+mod approximation;
 mod classical_rl;
 mod exact_dp;
 
@@ -113,6 +114,10 @@ const SECTIONS: &[Section] = &[
     (
         "§4-§6 classical reinforcement learning",
         classical_rl::checks,
+    ),
+    (
+        "§7-§8 function approximation and offline approximate RL",
+        approximation::checks,
     ),
 ];
 
