@@ -316,3 +316,29 @@ fn fitted_q_iteration_reports_a_limit_cycle() {
     assert_eq!(result.period, Some(2));
     assert_eq!(result.amplitude, Some(0.5));
 }
+
+#[test]
+fn approximate_policy_iteration_with_a_tabular_regressor_finds_h_star() {
+    use rlcontrol::offline::ApproximatePolicyIteration;
+    let robot = cleaning_robot();
+    let samples = exhaustive_samples(&robot, 1.0);
+    let result = ApproximatePolicyIteration {
+        tolerance: 0.0,
+        ..Default::default()
+    }
+    .solve(
+        Tabular {
+            q: QTable::zeros(6, 2),
+        },
+        robot.gamma(),
+        &samples,
+    )
+    .unwrap();
+    assert_eq!(result.termination, Termination::Converged);
+    let exact = QIteration::default().solve(&robot).unwrap().q;
+    assert_eq!(
+        &result.q.q.greedy_policy()[1..5],
+        &exact.greedy_policy()[1..5]
+    );
+    assert_eq!(result.q.q, exact);
+}
