@@ -38,6 +38,7 @@ pub mod mc;
 pub mod mdp;
 pub mod observe;
 pub mod offline;
+pub mod online;
 pub mod random;
 pub mod systems;
 pub mod tabular;

@@ -2,77 +2,15 @@
 //! continuous systems, with one-hot (tabular) features, the approximate methods must equal the
 //! tabular ones.
 
-use rlcontrol::approx::{Features, QApproximator, QRegressor, SparseFeatures, StateActions};
+use rlcontrol::approx::basis::OneHot;
+use rlcontrol::approx::{QApproximator, QRegressor, StateActions};
 use rlcontrol::dp::{EvaluationMethod, PolicyEvaluation, PolicyIteration, QIteration, Termination};
-use rlcontrol::mdp::{BoxSpace, FiniteMdp, Space, Step, System};
+use rlcontrol::mdp::{Embedded, FiniteMdp};
 use rlcontrol::offline::{
     FittedQIteration, FuzzyQIteration, InitialPolicy, Lspi, LstdqProblem, Samples,
 };
-use rlcontrol::random::Rng;
 use rlcontrol::systems::{cleaning_robot, stochastic_cleaning_robot};
 use rlcontrol::tabular::QTable;
-
-/// A finite MDP seen as a system with the 1-D state `[x]`, `x ∈ {0, …, |X|−1}`.
-struct Embedded(FiniteMdp);
-
-impl System for Embedded {
-    type State = [f64; 1];
-    type Action = usize;
-
-    fn state_space(&self) -> Space {
-        Space::Box(BoxSpace::new(
-            vec![0.0],
-            vec![(self.0.num_states() - 1) as f64],
-        ))
-    }
-    fn action_space(&self) -> Space {
-        self.0.action_space()
-    }
-    fn step(&self, x: &[f64; 1], u: &usize, rng: &mut Rng) -> Step<[f64; 1]> {
-        let s = self.0.step(&(x[0] as usize), u, rng);
-        Step {
-            next_state: [s.next_state as f64],
-            reward: s.reward,
-            terminated: s.terminated,
-        }
-    }
-    fn is_deterministic(&self) -> bool {
-        self.0.is_deterministic()
-    }
-    fn is_terminal(&self, x: &[f64; 1]) -> bool {
-        self.0.terminal_states()[x[0] as usize]
-    }
-    fn gamma(&self) -> f64 {
-        self.0.gamma()
-    }
-    fn initial_state(&self, rng: &mut Rng) -> [f64; 1] {
-        [self.0.initial_state(rng) as f64]
-    }
-    fn test_state(&self) -> [f64; 1] {
-        [self.0.test_state() as f64]
-    }
-    fn reward_range(&self) -> (f64, f64) {
-        self.0.reward_range()
-    }
-}
-
-/// One-hot features of the embedded states: φ_k(x) = 1 for k = x (also interpolating, with
-/// the integer states as centres).
-#[derive(Clone)]
-struct OneHot(usize);
-
-impl Features for OneHot {
-    fn len(&self) -> usize {
-        self.0
-    }
-    fn dimension(&self) -> usize {
-        1
-    }
-    fn eval(&self, x: &[f64], out: &mut SparseFeatures) {
-        out.clear();
-        out.push((x[0].round() as usize).min(self.0 - 1), 1.0);
-    }
-}
 
 /// Every (x, u, x') of `mdp` as samples, each repeated in proportion to its probability
 /// (`copies` per unit of probability), so the samples' empirical distribution is the model's.
@@ -124,7 +62,7 @@ fn fuzzy_q_iteration_on_the_robot_grid_is_q_iteration() {
         tolerance: 0.0,
         max_iterations: 100,
     }
-    .solve(&Embedded(robot.clone()), OneHot(6), &centres)
+    .solve(&Embedded(robot.clone()), OneHot::new(6), &centres)
     .unwrap();
     let exact = QIteration {
         tolerance: 0.0,
@@ -143,7 +81,7 @@ fn lstdq_with_one_hot_features_is_exact_policy_evaluation() {
     let robot = stochastic_cleaning_robot();
     // Probabilities 0.8 / 0.15 / 0.05: 20 copies per unit reproduce them exactly.
     let samples = exhaustive_samples(&robot, 20.0);
-    let problem = LstdqProblem::new(&OneHot(6), 2, robot.gamma(), &samples).unwrap();
+    let problem = LstdqProblem::new(&OneHot::new(6), 2, robot.gamma(), &samples).unwrap();
     for policy in [
         [0usize, 0, 0, 0, 0, 0],
         [0, 0, 1, 1, 1, 0],
@@ -177,7 +115,7 @@ fn lspi_with_one_hot_features_reaches_the_optimal_policy() {
         initial_policy: InitialPolicy::Constant(0),
         ..Lspi::default()
     }
-    .solve(OneHot(6), 2, robot.gamma(), &samples)
+    .solve(OneHot::new(6), 2, robot.gamma(), &samples)
     .unwrap();
     assert_eq!(result.termination, Termination::Converged);
     let q = as_table(&result.q.theta, 6, 2);
@@ -207,7 +145,7 @@ fn a_singular_lstdq_system_is_an_error_unless_a_ridge_is_set() {
             x == 1,
         );
     }
-    let problem = LstdqProblem::new(&OneHot(6), 2, 0.5, &samples).unwrap();
+    let problem = LstdqProblem::new(&OneHot::new(6), 2, 0.5, &samples).unwrap();
     let err = problem.evaluate(&vec![0; samples.len()], 0.0).unwrap_err();
     assert!(
         matches!(err, rlcontrol::Error::Singular(_)) && err.to_string().contains("ridge"),

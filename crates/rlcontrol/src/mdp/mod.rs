@@ -5,6 +5,7 @@
 //! A transition cut by a step limit is *truncated* and still bootstraps.
 
 mod discrete_actions;
+mod embedded;
 mod environment;
 mod finite;
 mod space;
@@ -12,6 +13,7 @@ mod system;
 mod transition;
 
 pub use discrete_actions::DiscreteActions;
+pub use embedded::Embedded;
 pub use environment::Environment;
 pub use finite::{
     ActionLabel, FiniteMdp, FiniteMdpBuilder, PROBABILITY_TOLERANCE, Row, TransitionTable,

@@ -68,6 +68,18 @@ impl SparseTraces {
         }
     }
 
+    /// Adds `value` to the trace of `pair` (`e ← e + value`): the trace vector over the
+    /// parameters of an approximator, `e ← γλ e + φ(x,u)`.
+    pub fn add(&mut self, pair: usize, value: f64) {
+        match self.slot[pair] {
+            NONE => {
+                self.slot[pair] = self.entries.len() as u32;
+                self.entries.push((pair as u32, value));
+            }
+            i => self.entries[i as usize].1 += value,
+        }
+    }
+
     /// Multiplies every trace by `factor`, dropping those that fall below the threshold.
     pub fn decay(&mut self, factor: f64) {
         let mut i = 0;

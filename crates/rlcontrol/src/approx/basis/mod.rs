@@ -19,6 +19,7 @@
 
 mod fourier;
 mod grid;
+mod one_hot;
 mod polynomial;
 mod rbf;
 mod tiles;
@@ -26,6 +27,7 @@ mod triangular;
 
 pub use fourier::FourierBasis;
 pub use grid::{CentreGrid, MAX_BASIS_FUNCTIONS};
+pub use one_hot::OneHot;
 pub use polynomial::PolynomialBasis;
 pub use rbf::RbfGrid;
 pub use tiles::{TileCoding, TileOffsets};

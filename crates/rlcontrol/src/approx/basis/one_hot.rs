@@ -1,0 +1,44 @@
+//! [`OneHot`]: tabular features of integer-valued 1-D states.
+
+use crate::approx::{Features, SparseFeatures};
+
+/// `φ_k(x) = 1` for `k = round(x)` (clamped to `0 … n−1`), 0 otherwise: a table as a linear
+/// approximator. With the integer states as centres it is also interpolating, so fuzzy
+/// Q-iteration, LSTD-Q and the approximate TD methods on an [`Embedded`](crate::mdp::Embedded)
+/// finite MDP reduce to their tabular counterparts.
+///
+/// ```
+/// use rlcontrol::approx::{Features, SparseFeatures, basis::OneHot};
+/// let mut phi = SparseFeatures::default();
+/// OneHot::new(6).eval(&[3.0], &mut phi);
+/// assert_eq!((phi.indices.as_slice(), phi.values.as_slice()), (&[3][..], &[1.0][..]));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct OneHot {
+    states: usize,
+}
+
+impl OneHot {
+    /// One-hot features over `states` states (at least 1).
+    pub fn new(states: usize) -> Self {
+        OneHot {
+            states: states.max(1),
+        }
+    }
+}
+
+impl Features for OneHot {
+    fn len(&self) -> usize {
+        self.states
+    }
+
+    fn dimension(&self) -> usize {
+        1
+    }
+
+    fn eval(&self, x: &[f64], out: &mut SparseFeatures) {
+        out.clear();
+        let k = x[0].round().clamp(0.0, (self.states - 1) as f64) as usize;
+        out.push(k, 1.0);
+    }
+}

@@ -1,0 +1,1 @@
+//! Actor-critic (Alg. 9.3).

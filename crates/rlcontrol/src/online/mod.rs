@@ -1,0 +1,7 @@
+//! Online approximate RL (SPEC §9): learning control on continuous-state systems while
+//! interacting with them.
+
+pub mod actor_critic;
+mod approximate_td;
+
+pub use approximate_td::{ApproximateRule, ApproximateTd, ApproximateTdAgent};
