@@ -3,5 +3,7 @@
 
 pub mod actor_critic;
 mod approximate_td;
+mod online_lspi;
 
 pub use approximate_td::{ApproximateRule, ApproximateTd, ApproximateTdAgent};
+pub use online_lspi::{OnlineLspi, OnlineLspiAgent};

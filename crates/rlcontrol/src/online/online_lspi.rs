@@ -1,0 +1,194 @@
+//! Online LSPI (optimistic, SPEC §9): the LSTD-Q statistics `A`, `b` are updated at every step
+//! with the transition just observed, `A += φ(x,u) [φ(x,u) − γ φ(x', h(x'))]ᵀ`,
+//! `b += φ(x,u) r` (`h` the current greedy policy; no `γ φ(x', ·)` term when `x'` is
+//! terminal), and every `K` steps the policy is improved by solving
+//! `(A/n + ridge·I) θ = b/n`; actions are chosen ε-greedily on `φ(x,u)ᵀθ`. `A` and `b` are never
+//! reset, so older samples keep the policies of their time (the optimistic variant of the
+//! batch method).
+
+use faer::Mat;
+use faer::linalg::solvers::Solve;
+use serde::{Deserialize, Serialize};
+
+use crate::approx::{Features, LinearQ, QApproximator, SparseFeatures};
+use crate::error::{Error, Result};
+use crate::explore::{Counts, Exploration};
+use crate::learning::Agent;
+use crate::mdp::Transition;
+use crate::offline::VectorState;
+use crate::random::{Rng, seeded};
+use crate::tabular::first_argmax;
+
+fn interval() -> usize {
+    100
+}
+
+fn ridge() -> f64 {
+    1e-6
+}
+
+/// Settings of online LSPI.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OnlineLspi {
+    /// How actions are chosen (ε-greedy with a decaying ε in the literature).
+    pub exploration: Exploration,
+    /// `K`: steps between policy improvements.
+    #[serde(default = "interval")]
+    pub improvement_interval: usize,
+    /// Ridge term added to `A/n` (keeps early solves, with few samples, well posed).
+    #[serde(default = "ridge")]
+    pub ridge: f64,
+}
+
+impl OnlineLspi {
+    /// A learner over `features` × `actions` discrete actions with discount `gamma`, its
+    /// generator seeded by `seed`, from `θ = 0`.
+    pub fn agent<F: Features>(
+        &self,
+        features: F,
+        actions: usize,
+        gamma: f64,
+        seed: u64,
+    ) -> Result<OnlineLspiAgent<F>> {
+        self.exploration.check()?;
+        if self.improvement_interval == 0 {
+            return Err(Error::setting("improvement_interval", 0, "at least 1 step"));
+        }
+        if !(self.ridge.is_finite() && self.ridge >= 0.0) {
+            return Err(Error::setting("ridge", self.ridge, "a finite number ≥ 0"));
+        }
+        if !(gamma.is_finite() && (0.0..1.0).contains(&gamma)) {
+            return Err(Error::setting("gamma", gamma, "a number in [0, 1)"));
+        }
+        if actions == 0 {
+            return Err(Error::setting("actions", 0, "at least 1"));
+        }
+        let n = features.len() * actions;
+        if n > 8192 {
+            return Err(Error::TooLarge {
+                what: "online LSPI".into(),
+                detail: format!("{n} parameters (the dense A matrix is n × n; at most 8192)"),
+            });
+        }
+        Ok(OnlineLspiAgent {
+            q: LinearQ::zeros(features, actions),
+            settings: *self,
+            gamma,
+            a: Mat::zeros(n, n),
+            b: vec![0.0; n],
+            samples: 0,
+            steps: 0,
+            trials: 0,
+            improvements: 0,
+            failed_solves: 0,
+            rng: seeded(seed),
+            phi: SparseFeatures::default(),
+            phi_next: SparseFeatures::default(),
+            values: vec![0.0; actions],
+        })
+    }
+}
+
+/// A running online-LSPI learner.
+#[derive(Debug, Clone)]
+pub struct OnlineLspiAgent<F> {
+    q: LinearQ<F>,
+    settings: OnlineLspi,
+    gamma: f64,
+    a: Mat<f64>,
+    b: Vec<f64>,
+    samples: u64,
+    steps: u64,
+    trials: u64,
+    improvements: usize,
+    failed_solves: usize,
+    rng: Rng,
+    phi: SparseFeatures,
+    phi_next: SparseFeatures,
+    values: Vec<f64>,
+}
+
+impl<F: Features> OnlineLspiAgent<F> {
+    /// The current approximator.
+    pub fn q(&self) -> &LinearQ<F> {
+        &self.q
+    }
+
+    /// Policy improvements performed.
+    pub fn improvements(&self) -> usize {
+        self.improvements
+    }
+
+    /// Improvements skipped because `A` was singular.
+    pub fn failed_solves(&self) -> usize {
+        self.failed_solves
+    }
+
+    /// Solves `(A/n + ridge·I) θ = b/n` and installs θ (a singular system keeps the old θ).
+    pub fn improve(&mut self) {
+        let n = self.q.theta.len();
+        let scale = 1.0 / self.samples.max(1) as f64;
+        let mut a = Mat::<f64>::from_fn(n, n, |i, j| self.a[(i, j)] * scale);
+        for i in 0..n {
+            a[(i, i)] += self.settings.ridge;
+        }
+        let lu = a.partial_piv_lu();
+        let rhs = faer::Col::<f64>::from_fn(n, |i| self.b[i] * scale);
+        let theta = lu.solve(&rhs);
+        if (0..n).all(|i| theta[i].is_finite()) {
+            for i in 0..n {
+                self.q.theta[i] = theta[i];
+            }
+            self.improvements += 1;
+        } else {
+            self.failed_solves += 1;
+        }
+    }
+}
+
+impl<X: VectorState, F: Features> Agent<X, usize> for OnlineLspiAgent<F> {
+    fn act(&mut self, state: &X) -> usize {
+        self.q
+            .q_values(state.as_slice(), &mut self.phi, &mut self.values);
+        let counts = Counts {
+            steps: self.steps,
+            trials: self.trials,
+            visits: 0,
+        };
+        self.settings
+            .exploration
+            .choose(&self.values, counts, &mut self.rng)
+            .action
+    }
+
+    fn observe(&mut self, t: &Transition<X, usize>) {
+        let (x, next) = (t.state.as_slice(), t.next_state.as_slice());
+        self.q.state_action_features(x, t.action, &mut self.phi);
+        if !t.terminated {
+            self.q.q_values(next, &mut self.phi_next, &mut self.values);
+            let h = first_argmax(&self.values);
+            self.q.state_action_features(next, h, &mut self.phi_next);
+        } else {
+            self.phi_next.clear();
+        }
+        for (i, v) in self.phi.iter() {
+            self.b[i] += v * t.reward;
+            for (j, w) in self.phi.iter() {
+                self.a[(i, j)] += v * w;
+            }
+            for (j, w) in self.phi_next.iter() {
+                self.a[(i, j)] -= self.gamma * v * w;
+            }
+        }
+        self.samples += 1;
+        self.steps += 1;
+        if self.steps % self.settings.improvement_interval as u64 == 0 {
+            self.improve();
+        }
+    }
+
+    fn end_trial(&mut self) {
+        self.trials += 1;
+    }
+}
