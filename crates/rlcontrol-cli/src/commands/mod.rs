@@ -7,4 +7,5 @@ pub mod list;
 pub mod plan;
 pub mod reproduce;
 pub mod run;
+pub mod run_control;
 pub mod solve;

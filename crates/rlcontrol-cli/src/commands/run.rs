@@ -98,6 +98,40 @@ fn prepare(args: &RunArgs, path: &Path, several: bool) -> Result<Prepared> {
 
 pub fn run(args: &RunArgs) -> Result<ExitCode> {
     let several = args.experiments.len() > 1;
+    let control: Vec<bool> = args
+        .experiments
+        .iter()
+        .map(|p| {
+            std::fs::read_to_string(p)
+                .map(|t| super::run_control::is_control_experiment(&t))
+                .unwrap_or(false)
+        })
+        .collect();
+    if control.iter().any(|&c| c) {
+        if !control.iter().all(|&c| c) {
+            bail!(
+                "give either tabular experiments or online experiments on continuous systems, not both"
+            );
+        }
+        let mut summaries = Vec::new();
+        for path in &args.experiments {
+            let directory = match &args.out {
+                Some(dir) if several => dir.join(stem(path)),
+                Some(dir) => dir.clone(),
+                None => PathBuf::from("out").join(stem(path)),
+            };
+            summaries.push(super::run_control::run_one(args, path, &directory)?);
+        }
+        if args.json {
+            let out = if several {
+                json!(summaries)
+            } else {
+                summaries.remove(0)
+            };
+            println!("{}", serde_json::to_string(&out)?);
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
     let prepared: Vec<Prepared> = args
         .experiments
         .iter()

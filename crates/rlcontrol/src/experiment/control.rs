@@ -304,8 +304,42 @@ pub struct ControlRun {
     pub reached_at_trial: Option<usize>,
     /// Environment steps taken up to and including that trial.
     pub reached_at_step: Option<u64>,
-    /// The learned policy's state after the evaluation rollout from the test state.
-    pub final_state: Vec<f64>,
+    /// The greedy trajectory of the final policy from the test state: states (row-major,
+    /// one more than the actions), applied action values and rewards.
+    pub trajectory: TrajectoryRecord,
+}
+
+/// A trajectory as flat numbers.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct TrajectoryRecord {
+    /// State dimension.
+    pub dimension: usize,
+    /// `x_0 … x_K`, row-major.
+    pub states: Vec<f64>,
+    /// `u_0 … u_{K−1}` as action values.
+    pub actions: Vec<f64>,
+    /// `r_1 … r_K`.
+    pub rewards: Vec<f64>,
+}
+
+impl TrajectoryRecord {
+    fn of<X: VectorState>(trajectory: &crate::eval::Trajectory<X, f64>) -> Self {
+        TrajectoryRecord {
+            dimension: trajectory.states.first().map_or(0, |x| x.as_slice().len()),
+            states: trajectory
+                .states
+                .iter()
+                .flat_map(|x| x.as_slice().to_vec())
+                .collect(),
+            actions: trajectory.actions.clone(),
+            rewards: trajectory.rewards.clone(),
+        }
+    }
+
+    /// The last state.
+    pub fn final_state(&self) -> &[f64] {
+        &self.states[self.states.len() - self.dimension..]
+    }
 }
 
 /// What an online experiment produced.
@@ -459,7 +493,7 @@ where
         steps: Vec::with_capacity(trials),
         reached_at_trial: None,
         reached_at_step: None,
-        final_state: Vec::new(),
+        trajectory: TrajectoryRecord::default(),
     };
     let mut steps_so_far = 0u64;
     let mut record =
@@ -498,11 +532,7 @@ where
                 config.evaluation_steps,
                 &mut seeded(0),
             );
-            curves.final_state = trajectory
-                .states
-                .last()
-                .map(|x| x.as_slice().to_vec())
-                .unwrap_or_default();
+            curves.trajectory = TrajectoryRecord::of(&trajectory);
         }
         OnlineAlgorithm::OnlineLspi(settings) => {
             let mut agent = settings.agent(features.clone(), actions, gamma, agent_seed)?;
@@ -519,7 +549,7 @@ where
                     Flow::Continue
                 },
             );
-            curves.final_state = final_state(discrete, agent.q(), x0, config.evaluation_steps);
+            curves.trajectory = greedy_record(discrete, agent.q(), x0, config.evaluation_steps);
         }
         other => {
             let td = other.td().expect("the remaining algorithms are TD methods");
@@ -537,23 +567,31 @@ where
                     Flow::Continue
                 },
             );
-            curves.final_state = final_state(discrete, agent.q(), x0, config.evaluation_steps);
+            curves.trajectory = greedy_record(discrete, agent.q(), x0, config.evaluation_steps);
         }
     }
     Ok(curves)
 }
 
-fn final_state<S, Q>(system: &DiscreteActions<S>, q: &Q, x0: S::State, steps: usize) -> Vec<f64>
+fn greedy_record<S, Q>(
+    system: &DiscreteActions<S>,
+    q: &Q,
+    x0: S::State,
+    steps: usize,
+) -> TrajectoryRecord
 where
     S: System<Action = f64>,
     S::State: VectorState,
     Q: crate::approx::QApproximator,
 {
-    crate::eval::greedy_trajectory(system, q, x0, steps)
-        .states
-        .last()
-        .map(|x| x.as_slice().to_vec())
-        .unwrap_or_default()
+    let t = crate::eval::greedy_trajectory(system, q, x0, steps);
+    let values = crate::eval::Trajectory {
+        states: t.states,
+        actions: t.actions.iter().map(|&u| system.actions()[u]).collect(),
+        rewards: t.rewards,
+        terminated: t.terminated,
+    };
+    TrajectoryRecord::of(&values)
 }
 
 /// The discounted return of the actor's noise-free policy from `x0`.

@@ -13,7 +13,7 @@ pub use algorithm::{TABULAR_ALGORITHMS, TabularAlgorithm};
 pub use config::{ExperimentConfig, OutputConfig, PlotFormat, parse_toml};
 pub use control::{
     ControlExperimentConfig, ControlResult, ControlRun, OnlineAlgorithm, ReferenceSpec,
-    run_control_experiment,
+    TrajectoryRecord, run_control_experiment,
 };
 pub use runner::{
     ExperimentResult, METRICS, OPTIMAL_ACTION_TOLERANCE, Optimality, RunCurves, run_experiment,
