@@ -46,6 +46,7 @@ fn hand_settings(actor: [f64; 2], critic: [f64; 2]) -> ActorCritic {
         sigma: Schedule::constant(0.0),
         action_low: -1.0,
         action_high: 1.0,
+        clip_actor_output: false,
         initial_actor: Some(actor.to_vec()),
         initial_critic: Some(critic.to_vec()),
     }
@@ -165,6 +166,7 @@ fn motor_settings(alpha_actor: f64, alpha_critic: f64, sigma: f64) -> ActorCriti
         sigma: Schedule::constant(sigma),
         action_low: -DcMotor::default().max_voltage,
         action_high: DcMotor::default().max_voltage,
+        clip_actor_output: false,
         initial_actor: None,
         initial_critic: None,
     }
@@ -195,6 +197,7 @@ fn nothing_changes_without_learning_rates_or_noise() {
         .collect();
     let critic: Vec<f64> = (0..rbfs.len()).map(|i| -(i as f64) * 3.0).collect();
     let settings = ActorCritic {
+        clip_actor_output: false,
         initial_actor: Some(actor.clone()),
         initial_critic: Some(critic.clone()),
         ..motor_settings(0.0, 0.0, 0.0)
@@ -336,6 +339,7 @@ fn bad_settings_name_the_setting() {
         (good.clone(), f64::NAN, "gamma"),
         (
             ActorCritic {
+                clip_actor_output: false,
                 initial_actor: Some(vec![0.0; 3]),
                 ..good.clone()
             },

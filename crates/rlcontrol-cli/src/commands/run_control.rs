@@ -71,12 +71,17 @@ pub fn run_one(args: &RunArgs, path: &Path, directory: &Path) -> Result<Value> {
     let (result, sampling_time) = match build_system(&config.system)? {
         BuiltSystem::DcMotor(motor) => {
             let ts = motor.sampling_time;
-            (run_control_experiment(&config, &motor, &|| bar.inc(1)), ts)
+            let evaluation = rlcontrol::systems::DcMotor::evaluation_states();
+            (
+                run_control_experiment(&config, &motor, &evaluation, &|| bar.inc(1)),
+                ts,
+            )
         }
         BuiltSystem::Pendulum(pendulum) => {
             let ts = pendulum.sampling_time;
+            let evaluation = rlcontrol::systems::Pendulum::evaluation_states();
             (
-                run_control_experiment(&config, &pendulum, &|| bar.inc(1)),
+                run_control_experiment(&config, &pendulum, &evaluation, &|| bar.inc(1)),
                 ts,
             )
         }
@@ -187,6 +192,7 @@ fn summary(
         "steps_to_reach": result.steps_to_reach,
         "reached_at_trial": runs.iter().map(|r| r.reached_at_trial).collect::<Vec<_>>(),
         "final_states": runs.iter().map(|r| r.trajectory.final_state().to_vec()).collect::<Vec<_>>(),
+        "mean_return": runs.iter().map(|r| r.mean_return).sum::<f64>() / runs.len().max(1) as f64,
         "total_steps": result.total_steps,
         "seconds": seconds,
         "output": dir.display().to_string(),

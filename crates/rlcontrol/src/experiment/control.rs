@@ -304,6 +304,9 @@ pub struct ControlRun {
     pub reached_at_trial: Option<usize>,
     /// Environment steps taken up to and including that trial.
     pub reached_at_step: Option<u64>,
+    /// Mean greedy return of the final policy over the evaluation states given to the runner
+    /// (NaN when none were given).
+    pub mean_return: f64,
     /// The greedy trajectory of the final policy from the test state: states (row-major,
     /// one more than the actions), applied action values and rewards.
     pub trajectory: TrajectoryRecord,
@@ -390,10 +393,13 @@ where
     }
 }
 
-/// Runs `config` on the continuous `system`; `on_trial` is called after every trial.
+/// Runs `config` on the continuous `system`; `on_trial` is called after every trial. The final
+/// policy of each run is also evaluated from every state of `evaluation` (e.g.
+/// `DcMotor::evaluation_states()`).
 pub fn run_control_experiment<S>(
     config: &ControlExperimentConfig,
     system: &S,
+    evaluation: &[S::State],
     on_trial: &(dyn Fn() + Sync),
 ) -> Result<ControlResult>
 where
@@ -412,24 +418,19 @@ where
         },
     )?;
     let reference = reference(config, &discrete)?;
-    // Validate the settings once before the runs.
-    one_run(
+    let context = RunContext {
         config,
         system,
-        &discrete,
-        &features,
+        discrete: &discrete,
+        features: &features,
         reference,
-        0,
-        &|| {},
-        true,
-    )?;
+        evaluation,
+    };
+    // Validate the settings once before the runs.
+    one_run(&context, 0, &|| {}, true)?;
     let runs: Vec<ControlRun> = (0..config.runs)
         .into_par_iter()
-        .map(|run| {
-            one_run(
-                config, system, &discrete, &features, reference, run, on_trial, false,
-            )
-        })
+        .map(|run| one_run(&context, run, on_trial, false))
         .collect::<Result<_>>()?;
     let trials = config.trials;
     let curve = |pick: &dyn Fn(&ControlRun) -> &Vec<f64>| -> Vec<MeanInterval> {
@@ -464,13 +465,25 @@ where
     })
 }
 
-#[allow(clippy::too_many_arguments)]
-fn one_run<S>(
-    config: &ControlExperimentConfig,
-    system: &S,
-    discrete: &DiscreteActions<S>,
-    features: &AnyFeatures,
+/// What every run of an experiment shares.
+struct RunContext<'a, S: System> {
+    config: &'a ControlExperimentConfig,
+    system: &'a S,
+    discrete: &'a DiscreteActions<S>,
+    features: &'a AnyFeatures,
     reference: f64,
+    evaluation: &'a [S::State],
+}
+
+fn mean<T>(items: &[T], value: impl Fn(&T) -> f64) -> f64 {
+    if items.is_empty() {
+        return f64::NAN;
+    }
+    items.iter().map(value).sum::<f64>() / items.len() as f64
+}
+
+fn one_run<S>(
+    context: &RunContext<S>,
     run: usize,
     on_trial: &(dyn Fn() + Sync),
     check_only: bool,
@@ -479,6 +492,14 @@ where
     S: System<Action = f64> + Clone,
     S::State: VectorState,
 {
+    let RunContext {
+        config,
+        system,
+        discrete,
+        features,
+        reference,
+        evaluation,
+    } = *context;
     let seed = derive_seed(config.seed, run as u64);
     let (agent_seed, env_seed) = (derive_seed(seed, 1), derive_seed(seed, 0));
     let gamma = system.gamma();
@@ -493,6 +514,7 @@ where
         steps: Vec::with_capacity(trials),
         reached_at_trial: None,
         reached_at_step: None,
+        mean_return: f64::NAN,
         trajectory: TrajectoryRecord::default(),
     };
     let mut steps_so_far = 0u64;
@@ -533,6 +555,9 @@ where
                 &mut seeded(0),
             );
             curves.trajectory = TrajectoryRecord::of(&trajectory);
+            curves.mean_return = mean(evaluation, |x| {
+                actor_return(system, &agent, x.clone(), config.evaluation_steps)
+            });
         }
         OnlineAlgorithm::OnlineLspi(settings) => {
             let mut agent = settings.agent(features.clone(), actions, gamma, agent_seed)?;
@@ -550,6 +575,9 @@ where
                 },
             );
             curves.trajectory = greedy_record(discrete, agent.q(), x0, config.evaluation_steps);
+            curves.mean_return = mean(evaluation, |x| {
+                greedy_return(discrete, agent.q(), x.clone(), config.evaluation_steps)
+            });
         }
         other => {
             let td = other.td().expect("the remaining algorithms are TD methods");
@@ -568,6 +596,9 @@ where
                 },
             );
             curves.trajectory = greedy_record(discrete, agent.q(), x0, config.evaluation_steps);
+            curves.mean_return = mean(evaluation, |x| {
+                greedy_return(discrete, agent.q(), x.clone(), config.evaluation_steps)
+            });
         }
     }
     Ok(curves)

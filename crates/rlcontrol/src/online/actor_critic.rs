@@ -35,6 +35,7 @@
 //!     sigma: Schedule::constant(2.0),
 //!     action_low: -motor.max_voltage,
 //!     action_high: motor.max_voltage,
+//!     clip_actor_output: false,
 //!     initial_actor: None,
 //!     initial_critic: None,
 //! };
@@ -80,6 +81,12 @@ pub struct ActorCritic {
     pub action_low: f64,
     /// Upper bound of the applied action (the system's, e.g. `max_voltage`).
     pub action_high: f64,
+    /// Use the saturated actor output in the actor update, `[u − sat(ĥ(x))]`, instead of
+    /// `[u − ĥ(x)]` (off by default: the notes' rule). With the notes' rule an actor output far
+    /// beyond the bounds makes `u − ĥ` grow with `ĥ` and can run away; with this option the
+    /// term is bounded by the action range.
+    #[serde(default)]
+    pub clip_actor_output: bool,
     /// Initial actor parameters `ϑ_0` (one per actor feature); zeros when absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub initial_actor: Option<Vec<f64>>,
@@ -181,6 +188,7 @@ impl ActorCritic {
             sigma: self.sigma,
             low: self.action_low,
             high: self.action_high,
+            clip_actor_output: self.clip_actor_output,
             gamma,
             rng: seeded(seed),
             steps: 0,
@@ -263,6 +271,7 @@ pub struct ActorCriticAgent<F, G> {
     sigma: Schedule,
     low: f64,
     high: f64,
+    clip_actor_output: bool,
     gamma: f64,
     rng: Rng,
     steps: u64,
@@ -409,6 +418,11 @@ impl<F: Features, G: Features> ActorCriticAgent<F, G> {
         // Actor: ∇ĥ(x) = φ_A(x); ĥ(x) with ϑ before the update.
         let phi_a = self.actor_phi.eval(&self.actor_features, x);
         let h = phi_a.dot(&self.actor, 0);
+        let h = if self.clip_actor_output {
+            h.clamp(self.low, self.high)
+        } else {
+            h
+        };
         let actor_step = alpha_actor * (u - h) * delta;
         if actor_step != 0.0 {
             for (i, v) in phi_a.iter() {
