@@ -269,3 +269,63 @@ fn learn_rejects_flags_that_do_not_apply() {
         failure(&["learn", "cleaning-robot", "--algorithm", "nope"]).contains("unknown algorithm")
     );
 }
+
+#[test]
+fn online_learning_on_continuous_systems() {
+    let out = success(&[
+        "learn",
+        "dc-motor",
+        "--algorithm",
+        "approx-q-learning",
+        "--trials",
+        "10",
+        "--max-steps",
+        "100",
+        "--json",
+    ]);
+    let v: Value = serde_json::from_str(&out).unwrap();
+    for key in [
+        "return_from_x0",
+        "mean_return",
+        "seconds",
+        "trials",
+        "steps",
+        "reference",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    assert_eq!(v["steps"], 1000);
+    assert!(v["return_from_x0"].as_f64().unwrap() < 0.0);
+    let err = failure(&["learn", "pendulum", "--algorithm", "q-learning"]);
+    assert!(err.contains("unknown algorithm"), "{err}");
+
+    let dir = scratch("online");
+    let file = experiment("online_dc_motor_approx_sarsa.toml");
+    let out = dir.join("sarsa");
+    success(&[
+        "run",
+        &file,
+        "--runs",
+        "2",
+        "--trials",
+        "5",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["runs"], 2);
+    assert!(summary["reference"].as_f64().unwrap() < -400.0);
+    for name in [
+        "runs.csv",
+        "aggregate.csv",
+        "greedy_return.svg",
+        "trajectory.png",
+    ] {
+        assert!(
+            std::fs::metadata(out.join(name)).unwrap().len() > 0,
+            "{name}"
+        );
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}

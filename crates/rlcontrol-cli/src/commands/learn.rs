@@ -59,9 +59,23 @@ pub struct LearnArgs {
     /// Number of trials.
     #[arg(long, default_value_t = 100)]
     pub trials: usize,
-    /// Step limit of a trial.
-    #[arg(long, default_value_t = 1000)]
-    pub max_steps: usize,
+    /// Step limit of a trial (default: 1000; 300 for the DC motor, 600 for the pendulum).
+    #[arg(long)]
+    pub max_steps: Option<usize>,
+    /// Basis of the approximate learners on continuous systems: triangular (default), rbf,
+    /// tiles, polynomial, fourier.
+    #[arg(long)]
+    pub approximator: Option<String>,
+    /// Grid centres per dimension of the basis (default 15,15; 21,21 for the pendulum).
+    #[arg(long, value_delimiter = ',')]
+    pub centres: Option<Vec<usize>>,
+    /// Discrete action values of the approximate learners on continuous systems (default
+    /// -10,-5,0,5,10 V for the DC motor, -3,0,3 V for the pendulum).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    pub action_values: Option<Vec<f64>>,
+    /// Exploration σ of actor-critic (default 1).
+    #[arg(long, allow_negative_numbers = true)]
+    pub sigma: Option<f64>,
     /// Seed of the run.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -180,6 +194,10 @@ pub fn run(args: &LearnArgs) -> Result<ExitCode> {
     let Some(system) = &args.system else {
         bail!("give a system to learn on, or --transitions FILE with --states and --actions");
     };
+    let kind = system.split(':').next().unwrap_or_default();
+    if kind == "dc-motor" || kind == "pendulum" {
+        return continuous(args, system, kind);
+    }
     let target = finite_target(system, args.gamma, "learn")?;
     refuse_existing(args.save.as_ref())?;
     let config = ExperimentConfig {
@@ -189,7 +207,7 @@ pub fn run(args: &LearnArgs) -> Result<ExitCode> {
         runs: 1,
         trials: args.trials,
         seed: args.seed,
-        max_steps: args.max_steps,
+        max_steps: args.max_steps.unwrap_or(1000),
         algorithm: algorithm(args)?,
         output: Default::default(),
     };
@@ -357,6 +375,166 @@ fn from_transitions(args: &LearnArgs, path: &PathBuf) -> Result<ExitCode> {
         print!("{}", table.render());
         if let Some(save) = &args.save {
             println!("saved Q to {}", save.display());
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// One online learning run on the DC motor or the pendulum (an online experiment with one run).
+fn continuous(args: &LearnArgs, system: &str, kind: &str) -> Result<ExitCode> {
+    let pendulum = kind == "pendulum";
+    let actions = args.action_values.clone().unwrap_or_else(|| {
+        if pendulum {
+            vec![-3.0, 0.0, 3.0]
+        } else {
+            vec![-10.0, -5.0, 0.0, 5.0, 10.0]
+        }
+    });
+    let algorithm = args.algorithm.as_str();
+    let mut settings = Map::new();
+    settings.insert("kind".into(), json!(algorithm));
+    let epsilon = || {
+        json!({
+            "kind": "epsilon-greedy",
+            "epsilon": schedule(args.epsilon.unwrap_or(1.0), Some(args.epsilon_decay.unwrap_or(0.995))),
+            "random_ties": args.random_ties,
+        })
+    };
+    match algorithm {
+        "approx-q-learning" | "approx-sarsa" | "approx-q-lambda" | "approx-replay" => {
+            settings.insert(
+                "alpha".into(),
+                schedule(
+                    args.alpha.unwrap_or(0.2),
+                    Some(args.alpha_decay.unwrap_or(0.995)),
+                ),
+            );
+            settings.insert("exploration".into(), epsilon());
+            if algorithm == "approx-q-lambda" {
+                settings.insert("lambda".into(), json!(args.lambda.unwrap_or(0.5)));
+            }
+            if algorithm == "approx-replay" {
+                settings.insert("replays".into(), json!(args.replays.unwrap_or(10)));
+            }
+        }
+        "online-lspi" => {
+            settings.insert("exploration".into(), epsilon());
+        }
+        "actor-critic" => {
+            let bound = if pendulum { 3.0 } else { 10.0 };
+            settings.insert(
+                "alpha_actor".into(),
+                schedule(args.alpha.unwrap_or(0.01), args.alpha_decay),
+            );
+            settings.insert(
+                "alpha_critic".into(),
+                json!({"kind": "constant", "value": 0.2}),
+            );
+            settings.insert("sigma".into(), schedule(args.sigma.unwrap_or(1.0), None));
+            settings.insert("action_low".into(), json!(-bound));
+            settings.insert("action_high".into(), json!(bound));
+            settings.insert("clip_actor_output".into(), json!(true));
+        }
+        other => bail!(
+            "unknown algorithm '{other}' for {kind} (known: approx-q-learning, approx-sarsa, approx-q-lambda, approx-replay, online-lspi, actor-critic)"
+        ),
+    }
+    let basis = args.approximator.clone().unwrap_or_else(|| {
+        if algorithm == "online-lspi" || algorithm == "actor-critic" {
+            "rbf".into()
+        } else {
+            "triangular".into()
+        }
+    });
+    let centres = args
+        .centres
+        .clone()
+        .unwrap_or_else(|| match (pendulum, basis.as_str()) {
+            (_, "rbf") if pendulum => vec![11, 11],
+            (_, "rbf") => vec![9, 9],
+            (true, _) => vec![21, 21],
+            (false, _) => vec![15, 15],
+        });
+    let steps = args.max_steps.unwrap_or(if pendulum { 600 } else { 300 });
+    let config = json!({
+        "system": system,
+        "actions": actions,
+        "runs": 1,
+        "trials": args.trials,
+        "max_steps": steps,
+        "seed": args.seed,
+        "evaluation_steps": if pendulum { 600 } else { 300 },
+        "algorithm": Value::Object(settings),
+        "approximator": {"kind": basis, "centres": centres},
+    });
+    let config: rlcontrol::experiment::ControlExperimentConfig =
+        serde_json::from_value(config).map_err(|e| anyhow!("{algorithm}: {e}"))?;
+    config.check()?;
+    let start = Instant::now();
+    let bar = step_bar(args.trials as u64, "trials");
+    let result = match rlcontrol::systems::build_system(system)? {
+        rlcontrol::systems::BuiltSystem::DcMotor(motor) => {
+            rlcontrol::experiment::run_control_experiment(
+                &config,
+                &motor,
+                &rlcontrol::systems::DcMotor::evaluation_states(),
+                &|| bar.inc(1),
+            )
+        }
+        rlcontrol::systems::BuiltSystem::Pendulum(p) => {
+            rlcontrol::experiment::run_control_experiment(
+                &config,
+                &p,
+                &rlcontrol::systems::Pendulum::evaluation_states(),
+                &|| bar.inc(1),
+            )
+        }
+        rlcontrol::systems::BuiltSystem::Finite(name, _) => {
+            bail!("{name} is not a continuous system")
+        }
+    }?;
+    bar.finish_and_clear();
+    let seconds = start.elapsed().as_secs_f64();
+    let run = &result.runs[0];
+    let final_return = run.greedy_return.last().copied().unwrap_or(f64::NAN);
+    if args.json {
+        let out = json!({
+            "system": system,
+            "algorithm": config.algorithm,
+            "approximator": config.approximator,
+            "actions": config.actions,
+            "seed": args.seed,
+            "trials": args.trials,
+            "steps": result.total_steps,
+            "return_from_x0": final_return,
+            "mean_return": run.mean_return,
+            "reference": result.reference,
+            "reached_at_trial": run.reached_at_trial,
+            "greedy_returns": run.greedy_return,
+            "final_state": run.trajectory.final_state(),
+            "seconds": seconds,
+        });
+        println!("{}", serde_json::to_string(&out)?);
+    } else {
+        println!(
+            "{algorithm} on {system}: {} trials, {} steps in {seconds:.2} s (seed {})",
+            args.trials, result.total_steps, args.seed
+        );
+        println!(
+            "greedy return from x0 {} (reference {}); mean return over the evaluation set {}",
+            number(final_return),
+            number(result.reference),
+            number(run.mean_return)
+        );
+        let end = run.trajectory.final_state();
+        println!(
+            "state after the evaluation rollout from x0: ({}, {})",
+            number(end[0]),
+            number(end[1])
+        );
+        match run.reached_at_trial {
+            Some(t) => println!("first within 5% of the reference at trial {t}"),
+            None => println!("never within 5% of the reference"),
         }
     }
     Ok(ExitCode::SUCCESS)

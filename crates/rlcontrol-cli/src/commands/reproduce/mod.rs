@@ -6,6 +6,7 @@
 mod approximation;
 mod classical_rl;
 mod exact_dp;
+mod online;
 
 use std::process::ExitCode;
 use std::time::Instant;
@@ -119,6 +120,7 @@ const SECTIONS: &[Section] = &[
         "§7-§8 function approximation and offline approximate RL",
         approximation::checks,
     ),
+    ("§9 online approximate RL", online::checks),
 ];
 
 pub fn run(args: &ReproduceArgs) -> Result<ExitCode> {

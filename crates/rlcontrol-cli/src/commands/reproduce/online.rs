@@ -1,0 +1,123 @@
+//! SPEC §9: every online approximate learner on the DC motor and on the pendulum swing-up,
+//! from the files of `experiments/`, against the fuzzy-Q-iteration reference. Statistical:
+//! the outcome depends on the runs' random numbers.
+
+use anyhow::Result;
+use rlcontrol::experiment::{ControlExperimentConfig, ControlResult, run_control_experiment};
+use rlcontrol::systems::{DcMotor, Pendulum};
+
+use super::Check;
+use crate::format::number;
+
+const SECTION: &str = "§9 online approximate RL";
+
+macro_rules! experiment {
+    ($file:literal) => {
+        (
+            $file,
+            include_str!(concat!("../../../../../experiments/", $file)),
+        )
+    };
+}
+
+const FILES: &[(&str, &str)] = &[
+    experiment!("online_dc_motor_approx_q_learning.toml"),
+    experiment!("online_dc_motor_approx_sarsa.toml"),
+    experiment!("online_dc_motor_approx_q_lambda.toml"),
+    experiment!("online_dc_motor_approx_replay.toml"),
+    experiment!("online_dc_motor_online_lspi.toml"),
+    experiment!("online_dc_motor_actor_critic.toml"),
+    experiment!("online_pendulum_approx_q_learning.toml"),
+    experiment!("online_pendulum_approx_sarsa.toml"),
+    experiment!("online_pendulum_approx_q_lambda.toml"),
+    experiment!("online_pendulum_approx_replay.toml"),
+    experiment!("online_pendulum_online_lspi.toml"),
+    experiment!("online_pendulum_actor_critic.toml"),
+];
+
+fn describe(
+    config: &ControlExperimentConfig,
+    result: &ControlResult,
+    pendulum: bool,
+) -> (String, bool) {
+    let last = result.greedy_return.last().map_or(f64::NAN, |m| m.mean);
+    let gap = (last - result.reference) / result.reference.abs() * 100.0;
+    let reach = match &result.trials_to_reach {
+        Some(t) => format!(
+            "first within {:.0}% at trial {}",
+            config.within * 100.0,
+            number(t.mean)
+        ),
+        None => format!("never within {:.0}%", config.within * 100.0),
+    };
+    let near = last >= result.reference * (1.0 + config.within);
+    if !pendulum {
+        return (
+            format!(
+                "final {} ({gap:+.1}%), {reach} ({}/{} runs)",
+                number(last),
+                result.runs_reaching,
+                config.runs
+            ),
+            near,
+        );
+    }
+    let upright = result
+        .runs
+        .iter()
+        .filter(|r| r.trajectory.final_state()[0].abs() < 0.2)
+        .count();
+    let swung = result
+        .runs
+        .iter()
+        .filter(|r| r.trajectory.final_state()[0].abs() < std::f64::consts::FRAC_PI_2)
+        .count();
+    (
+        format!(
+            "final {} ({gap:+.1}%), {reach}; swung up {swung}/{n}, upright (|a| < 0.2) after 3 s {upright}/{n}",
+            number(last),
+            n = config.runs
+        ),
+        near && upright == config.runs,
+    )
+}
+
+pub fn checks() -> Result<Vec<Check>> {
+    let mut checks = Vec::new();
+    for (file, text) in FILES {
+        let config = ControlExperimentConfig::from_toml(text)?;
+        let pendulum = config.system.starts_with("pendulum");
+        let result = if pendulum {
+            run_control_experiment(
+                &config,
+                &Pendulum::default(),
+                &Pendulum::evaluation_states(),
+                &|| {},
+            )?
+        } else {
+            run_control_experiment(
+                &config,
+                &DcMotor::default(),
+                &DcMotor::evaluation_states(),
+                &|| {},
+            )?
+        };
+        let (computed, matches) = describe(&config, &result, pendulum);
+        let reference = if pendulum {
+            format!(
+                "near the reference {}, swings up and stabilizes",
+                number(result.reference)
+            )
+        } else {
+            format!("near the reference {}", number(result.reference))
+        };
+        checks.push(Check::statistical(
+            SECTION,
+            file.trim_end_matches(".toml").to_string(),
+            computed,
+            reference,
+            matches,
+        ));
+    }
+    Ok(checks)
+}

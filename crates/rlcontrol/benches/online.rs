@@ -1,0 +1,70 @@
+//! Environment steps per second of the online approximate learners on the pendulum swing-up:
+//! approximate Q-learning with normalized RBFs (11 × 11 × 3 actions) and actor-critic with the
+//! same RBFs for actor and critic; 20 trials of 600 steps each.
+//!
+//! Run with `cargo bench -p rlcontrol --bench online`.
+
+use std::f64::consts::PI;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use rlcontrol::approx::basis::RbfGrid;
+use rlcontrol::explore::{Exploration, Schedule};
+use rlcontrol::learning::{Flow, run_trials};
+use rlcontrol::mdp::{DiscreteActions, Environment};
+use rlcontrol::observe::NoObserver;
+use rlcontrol::online::actor_critic::ActorCritic;
+use rlcontrol::online::{ApproximateRule, ApproximateTd};
+use rlcontrol::systems::Pendulum;
+
+const TRIALS: usize = 20;
+const STEPS: usize = 600;
+
+fn online(c: &mut Criterion) {
+    let rbf = RbfGrid::uniform(&[-PI, -15.0 * PI], &[PI, 15.0 * PI], &[11, 11], 1.0).unwrap();
+    let pendulum = Pendulum::default();
+    let mut group = c.benchmark_group("pendulum");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements((TRIALS * STEPS) as u64));
+
+    let td = ApproximateTd {
+        alpha: Schedule::constant(0.1),
+        exploration: Exploration::epsilon_greedy(Schedule::constant(0.1)),
+        rule: ApproximateRule::QLearning,
+    };
+    let discrete = DiscreteActions::new(pendulum.clone(), vec![-3.0, 0.0, 3.0]).unwrap();
+    group.bench_function("approx_q_learning/rbf_11x11", |b| {
+        b.iter(|| {
+            let mut agent = td.agent(rbf.clone(), 3, pendulum.gamma, 1).unwrap();
+            let mut env = Environment::new(discrete.clone(), STEPS, 2);
+            run_trials(&mut env, &mut agent, TRIALS, &mut NoObserver, |_, _| {
+                Flow::Continue
+            })
+        })
+    });
+
+    let actor_critic = ActorCritic {
+        alpha_actor: Schedule::constant(0.005),
+        alpha_critic: Schedule::constant(0.2),
+        sigma: Schedule::constant(0.5),
+        action_low: -3.0,
+        action_high: 3.0,
+        clip_actor_output: true,
+        initial_actor: None,
+        initial_critic: None,
+    };
+    group.bench_function("actor_critic/rbf_11x11", |b| {
+        b.iter(|| {
+            let mut agent = actor_critic
+                .agent(rbf.clone(), rbf.clone(), pendulum.gamma, 1)
+                .unwrap();
+            let mut env = Environment::new(pendulum.clone(), STEPS, 2);
+            run_trials(&mut env, &mut agent, TRIALS, &mut NoObserver, |_, _| {
+                Flow::Continue
+            })
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, online);
+criterion_main!(benches);
