@@ -225,7 +225,10 @@ fn optimistic_planning_picks_h_star_in_every_state() {
     let robot = cleaning_robot();
     let h_star = [LEFT, RIGHT, RIGHT, RIGHT];
     for expansions in [6, 10, 20, 50] {
-        let planner = OptimisticPlanning { expansions };
+        let planner = OptimisticPlanning {
+            expansions,
+            hold: 1,
+        };
         for (x, &h) in (1..5).zip(&h_star) {
             let decision = planner.decide(&robot, &x).unwrap();
             assert_eq!(
@@ -242,9 +245,12 @@ fn optimistic_planning_lower_bounds_approach_q_star() {
     // the optimal paths are in the tree.
     let robot = cleaning_robot();
     let q_star = QIteration::default().solve(&robot).unwrap().q;
-    let decision = OptimisticPlanning { expansions: 50 }
-        .decide(&robot, &2)
-        .unwrap();
+    let decision = OptimisticPlanning {
+        expansions: 50,
+        hold: 1,
+    }
+    .decide(&robot, &2)
+    .unwrap();
     for u in [LEFT, RIGHT] {
         assert!(decision.values[u] <= q_star.get(2, u) / 5.0 + 1e-15);
         assert!((decision.values[u] - q_star.get(2, u) / 5.0).abs() < 1e-12);
@@ -253,9 +259,12 @@ fn optimistic_planning_lower_bounds_approach_q_star() {
 
 #[test]
 fn optimistic_planning_controls_the_robot_to_the_big_reward() {
-    let trajectory = OptimisticPlanning { expansions: 10 }
-        .control(&cleaning_robot(), 2, 20)
-        .unwrap();
+    let trajectory = OptimisticPlanning {
+        expansions: 10,
+        hold: 1,
+    }
+    .control(&cleaning_robot(), 2, 20)
+    .unwrap();
     let states: Vec<usize> = trajectory.steps.iter().map(|s| s.state).collect();
     assert_eq!(states, vec![2, 3, 4]);
     assert_eq!(trajectory.final_state, 5);

@@ -40,6 +40,10 @@ pub struct PlanArgs {
     /// (default: the system's test state, e.g. -3.14159,0).
     #[arg(long, allow_hyphen_values = true, value_name = "X")]
     pub initial: Option<String>,
+    /// Steps each action is held, in the look-ahead tree and when applied (1: Alg. 3.6;
+    /// more gives slow systems such as the pendulum a longer look-ahead).
+    #[arg(long, default_value_t = 1)]
+    pub hold: usize,
     /// Also plot the trajectory (states, action and reward against time) to this .svg or .png.
     #[arg(long, value_name = "FILE")]
     pub plot: Option<std::path::PathBuf>,
@@ -179,6 +183,7 @@ fn plan<S: System<Action = usize>>(
     let (show_state, state_json) = (view.text, view.json);
     let planner = OptimisticPlanning {
         expansions: args.expansions,
+        hold: args.hold,
     };
     let start = Instant::now();
     // Plan step by step so the progress bar can follow; the planner itself is stateless.
@@ -188,12 +193,14 @@ fn plan<S: System<Action = usize>>(
     let mut terminated = system.is_terminal(&state);
     let mut evaluations = 0;
     while trajectory.len() < steps && !terminated {
-        let one = planner.control(system, state.clone(), 1)?;
+        // One decision, applied for `hold` steps.
+        let chunk = planner.hold.max(1).min(steps - trajectory.len());
+        let one = planner.control(system, state.clone(), chunk)?;
         evaluations += one.evaluations;
         terminated = one.terminated;
         state = one.final_state;
+        bar.inc(one.steps.len() as u64);
         trajectory.extend(one.steps);
-        bar.inc(1);
     }
     bar.finish_and_clear();
     let seconds = start.elapsed().as_secs_f64();

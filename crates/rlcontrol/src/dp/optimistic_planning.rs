@@ -11,6 +11,11 @@
 //! V-values are the exact value of staying there (rescaled reward 0 forever, which is 0 when
 //! the smallest reward is 0). If the descent reaches a terminal node, the best path is known
 //! exactly and planning stops early.
+//!
+//! With `hold > 1` every edge of the tree applies its action for `hold` steps (edge reward
+//! `Σ_{k<hold} γ^k r_k`, discount `γ^hold` to the child), and the controller applies each
+//! chosen action for `hold` steps: a deeper look-ahead in time for the same number of
+//! expansions, which slow systems such as the pendulum swing-up need. `hold = 1` is Alg. 3.6.
 
 use super::Termination;
 use crate::error::{Error, Result};
@@ -23,7 +28,7 @@ use crate::tabular::first_argmax;
 /// ```
 /// use rlcontrol::dp::OptimisticPlanning;
 /// let robot = rlcontrol::systems::cleaning_robot();
-/// let planner = OptimisticPlanning { expansions: 20 };
+/// let planner = OptimisticPlanning { expansions: 20, hold: 1 };
 /// assert_eq!(planner.decide(&robot, &2).unwrap().action, 1); // go right towards 5
 /// assert_eq!(planner.decide(&robot, &1).unwrap().action, 0); // take the 1 on the left
 /// ```
@@ -31,6 +36,8 @@ use crate::tabular::first_argmax;
 pub struct OptimisticPlanning {
     /// Number of expansions `n` per decision.
     pub expansions: usize,
+    /// Steps each action is held, in the tree and when applied (1: Alg. 3.6).
+    pub hold: usize,
 }
 
 /// One decision of the planner.
@@ -96,6 +103,9 @@ impl OptimisticPlanning {
         if self.expansions == 0 {
             return Err(Error::setting("expansions", 0, "at least 1"));
         }
+        if self.hold == 0 {
+            return Err(Error::setting("hold", 0, "at least 1 step"));
+        }
         if !system.is_deterministic() {
             return Err(Error::Unsupported(
                 "optimistic planning needs a deterministic system".into(),
@@ -137,6 +147,9 @@ impl OptimisticPlanning {
         };
         let terminal_value = rescale(0.0) / (1.0 - gamma);
         let leaf_bound = 1.0 / (1.0 - gamma);
+        let hold = self.hold.max(1);
+        // The discount from a node to its children.
+        let edge_discount = gamma.powi(hold as i32);
         let mut rng = seeded(0); // deterministic systems ignore it
         let root_terminal = system.is_terminal(state);
         let mut nodes = Vec::with_capacity(self.expansions * actions + 1);
@@ -164,7 +177,7 @@ impl OptimisticPlanning {
                 let first = nodes[i].children;
                 for (u, score) in scores.iter_mut().enumerate() {
                     let c = &nodes[first + u];
-                    *score = c.reward + gamma * c.b;
+                    *score = c.reward + edge_discount * c.b;
                 }
                 i = first + first_argmax(&scores);
             }
@@ -173,17 +186,32 @@ impl OptimisticPlanning {
             }
             let first = nodes.len();
             for u in 0..actions {
-                let step = system.step(&nodes[i].state, &u, &mut rng);
-                let terminal = step.terminated || system.is_terminal(&step.next_state);
+                // Apply u for `hold` steps; the edge reward is their discounted sum.
+                let mut state = nodes[i].state.clone();
+                let (mut reward, mut discount, mut terminal) = (0.0, 1.0, false);
+                for _ in 0..hold {
+                    let step = system.step(&state, &u, &mut rng);
+                    reward += discount * rescale(step.reward);
+                    discount *= gamma;
+                    state = step.next_state;
+                    if step.terminated || system.is_terminal(&state) {
+                        terminal = true;
+                        break;
+                    }
+                }
+                if terminal {
+                    // The terminal continuation, exactly, inside the edge reward.
+                    reward += discount * terminal_value;
+                }
                 nodes.push(Node {
-                    state: step.next_state,
-                    reward: rescale(step.reward),
+                    state,
+                    reward,
                     terminal,
                     parent: i,
                     children: 0,
                     depth: nodes[i].depth + 1,
-                    b: if terminal { terminal_value } else { leaf_bound },
-                    v: if terminal { terminal_value } else { 0.0 },
+                    b: if terminal { 0.0 } else { leaf_bound },
+                    v: 0.0,
                 });
             }
             nodes[i].children = first;
@@ -195,8 +223,8 @@ impl OptimisticPlanning {
                 let first = nodes[j].children;
                 let (mut b, mut v) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
                 for c in &nodes[first..first + actions] {
-                    b = b.max(c.reward + gamma * c.b);
-                    v = v.max(c.reward + gamma * c.v);
+                    b = b.max(c.reward + edge_discount * c.b);
+                    v = v.max(c.reward + edge_discount * c.v);
                 }
                 nodes[j].b = b;
                 nodes[j].v = v;
@@ -210,7 +238,7 @@ impl OptimisticPlanning {
             0 => vec![0.0; actions],
             first => nodes[first..first + actions]
                 .iter()
-                .map(|c| c.reward + gamma * c.v)
+                .map(|c| c.reward + edge_discount * c.v)
                 .collect(),
         };
         PlanDecision {
@@ -218,7 +246,7 @@ impl OptimisticPlanning {
             values,
             expansions,
             depth,
-            evaluations: 2 * (nodes.len() as u64 - 1),
+            evaluations: 2 * hold as u64 * (nodes.len() as u64 - 1),
         }
     }
 
@@ -242,16 +270,21 @@ impl OptimisticPlanning {
         while trajectory.len() < steps && !terminated {
             let decision = self.grow(system, &state, actions);
             evaluations += decision.evaluations;
-            let step = system.step(&state, &decision.action, &mut rng);
-            discounted_return += discount * step.reward;
-            discount *= gamma;
-            terminated = step.terminated || system.is_terminal(&step.next_state);
-            trajectory.push(PlannedStep {
-                state: std::mem::replace(&mut state, step.next_state),
-                action: decision.action,
-                reward: step.reward,
-                decision,
-            });
+            for _ in 0..self.hold.max(1) {
+                if trajectory.len() >= steps || terminated {
+                    break;
+                }
+                let step = system.step(&state, &decision.action, &mut rng);
+                discounted_return += discount * step.reward;
+                discount *= gamma;
+                terminated = step.terminated || system.is_terminal(&step.next_state);
+                trajectory.push(PlannedStep {
+                    state: std::mem::replace(&mut state, step.next_state),
+                    action: decision.action,
+                    reward: step.reward,
+                    decision: decision.clone(),
+                });
+            }
         }
         Ok(PlannedTrajectory {
             steps: trajectory,

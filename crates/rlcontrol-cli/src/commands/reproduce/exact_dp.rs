@@ -212,7 +212,10 @@ pub fn checks() -> Result<Vec<Check>> {
     ));
 
     // §3 optimistic planning chooses h* in every non-terminal state.
-    let planner = OptimisticPlanning { expansions: 10 };
+    let planner = OptimisticPlanning {
+        expansions: 10,
+        hold: 1,
+    };
     let actions: Vec<usize> = (0..6)
         .map(|x| planner.decide(&robot, &x).map(|d| d.action))
         .collect::<Result<_, _>>()?;

@@ -82,8 +82,51 @@ fn describe(
     )
 }
 
+/// The two near-optimal references of the pendulum agree: fuzzy Q-iteration on a 101 × 101 grid
+/// and optimistic planning holding each action for 10 steps, n = 1000 expansions.
+fn pendulum_references(checks: &mut Vec<Check>) -> Result<()> {
+    use rlcontrol::approx::Features;
+    use rlcontrol::approx::basis::TriangularGrid;
+    use rlcontrol::dp::OptimisticPlanning;
+    use rlcontrol::mdp::{DiscreteActions, System};
+    use rlcontrol::offline::FuzzyQIteration;
+    let pendulum = DiscreteActions::new(Pendulum::default(), vec![-3.0, 0.0, 3.0])?;
+    let pi = std::f64::consts::PI;
+    let grid = TriangularGrid::uniform(&[-pi, -15.0 * pi], &[pi, 15.0 * pi], &[101, 101])?;
+    let centres: Vec<f64> = (0..grid.len()).flat_map(|i| grid.centre(i)).collect();
+    let fuzzy = FuzzyQIteration {
+        tolerance: 1e-8,
+        max_iterations: 100_000,
+    }
+    .solve(&pendulum, grid, &centres)?;
+    let fuzzy_return =
+        rlcontrol::eval::greedy_return(&pendulum, &fuzzy.q, pendulum.test_state(), 600);
+    let planned = OptimisticPlanning {
+        expansions: 1000,
+        hold: 10,
+    }
+    .control(&pendulum, pendulum.test_state(), 600)?;
+    let end = planned.final_state;
+    checks.push(Check::new(
+        SECTION,
+        "pendulum references: OP (hold 10, n = 1000) vs fuzzy QI 101x101",
+        format!(
+            "OP {} (ends at ({}, {})), fuzzy QI {}",
+            number(planned.discounted_return),
+            number(end[0]),
+            number(end[1]),
+            number(fuzzy_return)
+        ),
+        "the two near-optimal references agree within 1%, OP swings up".into(),
+        (planned.discounted_return - fuzzy_return).abs() <= 0.01 * fuzzy_return.abs()
+            && end[0].abs() < std::f64::consts::FRAC_PI_2,
+    ));
+    Ok(())
+}
+
 pub fn checks() -> Result<Vec<Check>> {
     let mut checks = Vec::new();
+    pendulum_references(&mut checks)?;
     for (file, text) in FILES {
         let config = ControlExperimentConfig::from_toml(text)?;
         let pendulum = config.system.starts_with("pendulum");
