@@ -61,6 +61,12 @@ pub fn parse_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T> {
     })
 }
 
+/// Reads `path` and deserializes it as TOML; errors name the file, line, column and key.
+pub fn read_toml<T: serde::de::DeserializeOwned>(path: &std::path::Path) -> Result<T> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io("read", path, &e))?;
+    parse_toml(&text).map_err(|e| e.in_file(path))
+}
+
 /// What an experiment writes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -139,8 +145,9 @@ impl ExperimentConfig {
     /// Reads and parses an experiment file.
     pub fn from_file(path: impl AsRef<std::path::Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io("read", path, &e))?;
-        Self::from_toml(&text).map_err(|e| e.in_file(path))
+        let config: Self = read_toml(path)?;
+        config.check().map_err(|e| e.in_file(path))?;
+        Ok(config)
     }
 
     /// Checks the counts (the learner's settings are checked when its agent is built).

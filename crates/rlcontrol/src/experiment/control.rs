@@ -30,7 +30,7 @@ use crate::approx::{AnyFeatures, ApproximatorSpec, Features};
 use crate::error::{Error, Result};
 use crate::eval::{MeanInterval, greedy_return, mean_interval, rollout};
 use crate::explore::{Exploration, Schedule};
-use crate::learning::{Flow, run_trials};
+use crate::learning::{Flow, TrialSummary, run_trials};
 use crate::mdp::{DiscreteActions, Environment, System};
 use crate::observe::NoObserver;
 use crate::offline::{FuzzyQIteration, VectorState, state_box};
@@ -242,8 +242,9 @@ impl ControlExperimentConfig {
     /// Reads and parses an experiment file.
     pub fn from_file(path: impl AsRef<std::path::Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io("read", path, &e))?;
-        Self::from_toml(&text).map_err(|e| e.in_file(path))
+        let config: Self = super::config::read_toml(path)?;
+        config.check().map_err(|e| e.in_file(path))?;
+        Ok(config)
     }
 
     /// Checks the counts and the action list.
@@ -495,10 +496,10 @@ where
     let RunContext {
         config,
         system,
-        discrete,
         features,
         reference,
         evaluation,
+        ..
     } = *context;
     let seed = derive_seed(config.seed, run as u64);
     let (agent_seed, env_seed) = (derive_seed(seed, 1), derive_seed(seed, 0));
@@ -561,47 +562,62 @@ where
         }
         OnlineAlgorithm::OnlineLspi(settings) => {
             let mut agent = settings.agent(features.clone(), actions, gamma, agent_seed)?;
-            let mut env = Environment::new(discrete.clone(), config.max_steps, env_seed);
-            run_trials(
-                &mut env,
-                &mut agent,
-                trials,
-                &mut NoObserver,
-                |summary, agent| {
-                    let value =
-                        greedy_return(discrete, agent.q(), x0.clone(), config.evaluation_steps);
-                    record(&mut curves, summary, value);
-                    Flow::Continue
-                },
-            );
-            curves.trajectory = greedy_record(discrete, agent.q(), x0, config.evaluation_steps);
-            curves.mean_return = mean(evaluation, |x| {
-                greedy_return(discrete, agent.q(), x.clone(), config.evaluation_steps)
-            });
+            let on_trial = &mut |summary: &TrialSummary, value| record(&mut curves, summary, value);
+            let (trajectory, mean_return) =
+                drive_q_agent(context, &mut agent, |a| a.q(), env_seed, trials, on_trial);
+            curves.trajectory = trajectory;
+            curves.mean_return = mean_return;
         }
         other => {
             let td = other.td().expect("the remaining algorithms are TD methods");
             let mut agent = td.agent(features.clone(), actions, gamma, agent_seed)?;
-            let mut env = Environment::new(discrete.clone(), config.max_steps, env_seed);
-            run_trials(
-                &mut env,
-                &mut agent,
-                trials,
-                &mut NoObserver,
-                |summary, agent| {
-                    let value =
-                        greedy_return(discrete, agent.q(), x0.clone(), config.evaluation_steps);
-                    record(&mut curves, summary, value);
-                    Flow::Continue
-                },
-            );
-            curves.trajectory = greedy_record(discrete, agent.q(), x0, config.evaluation_steps);
-            curves.mean_return = mean(evaluation, |x| {
-                greedy_return(discrete, agent.q(), x.clone(), config.evaluation_steps)
-            });
+            let on_trial = &mut |summary: &TrialSummary, value| record(&mut curves, summary, value);
+            let (trajectory, mean_return) =
+                drive_q_agent(context, &mut agent, |a| a.q(), env_seed, trials, on_trial);
+            curves.trajectory = trajectory;
+            curves.mean_return = mean_return;
         }
     }
     Ok(curves)
+}
+
+/// Runs a Q-based agent on the discrete-action system, evaluating its greedy policy after
+/// every trial; returns the final greedy trajectory and mean return over the evaluation set.
+fn drive_q_agent<S, A>(
+    context: &RunContext<S>,
+    agent: &mut A,
+    q: impl Fn(&A) -> &crate::approx::LinearQ<AnyFeatures>,
+    env_seed: u64,
+    trials: usize,
+    on_trial: &mut dyn FnMut(&TrialSummary, f64),
+) -> (TrajectoryRecord, f64)
+where
+    S: System<Action = f64> + Clone,
+    S::State: VectorState,
+    A: crate::learning::Agent<S::State, usize>,
+{
+    let (config, discrete) = (context.config, context.discrete);
+    let x0 = discrete.test_state();
+    let steps = config.evaluation_steps;
+    let mut env = Environment::new(discrete.clone(), config.max_steps, env_seed);
+    run_trials(
+        &mut env,
+        agent,
+        trials,
+        &mut NoObserver,
+        |summary, agent| {
+            on_trial(
+                summary,
+                greedy_return(discrete, q(agent), x0.clone(), steps),
+            );
+            Flow::Continue
+        },
+    );
+    let trajectory = greedy_record(discrete, q(agent), x0, steps);
+    let mean_return = mean(context.evaluation, |x| {
+        greedy_return(discrete, q(agent), x.clone(), steps)
+    });
+    (trajectory, mean_return)
 }
 
 fn greedy_record<S, Q>(
