@@ -705,3 +705,34 @@ fn least_squares_fit_settings_read_from_toml() {
     assert_eq!(fit.singular_fallback, Some(1e-10));
     assert!(toml::from_str::<LeastSquaresFit>("rige = 0.5").is_err());
 }
+
+#[test]
+fn factored_least_squares_equals_the_plain_fit() {
+    use rlcontrol::approx::basis::TriangularGrid;
+    use rlcontrol::approx::least_squares::FactoredLinearQ;
+    use rlcontrol::approx::{LinearQ, QRegressor, StateActions};
+    let grid = TriangularGrid::uniform(&[-1.0, -1.0], &[1.0, 1.0], &[5, 4]).unwrap();
+    let mut rng = rlcontrol::random::seeded(3);
+    use rand::RngExt;
+    let mut inputs = StateActions {
+        dimension: 2,
+        ..StateActions::default()
+    };
+    for _ in 0..300 {
+        inputs.states.push(rng.random_range(-1.0..1.0));
+        inputs.states.push(rng.random_range(-1.0..1.0));
+        inputs.actions.push(rng.random_range(0..3));
+    }
+    let mut plain = LinearQ::zeros(grid.clone(), 3);
+    let mut factored = FactoredLinearQ::new(LinearQ::zeros(grid, 3));
+    for round in 0..3 {
+        let targets: Vec<f64> = (0..300)
+            .map(|i| (i as f64 * 0.37 + round as f64).sin())
+            .collect();
+        plain.fit(&inputs, &targets).unwrap();
+        factored.fit(&inputs, &targets).unwrap();
+        for (a, b) in plain.theta.iter().zip(&factored.q.theta) {
+            assert!((a - b).abs() < 1e-7, "round {round}: {a} vs {b}");
+        }
+    }
+}

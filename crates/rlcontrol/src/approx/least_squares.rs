@@ -12,7 +12,7 @@ use faer::linalg::solvers::{Solve, SolveLstsq};
 use faer::{Mat, MatRef, Side};
 use serde::{Deserialize, Serialize};
 
-use super::{Features, LinearQ, QRegressor, SparseFeatures, StateActions};
+use super::{Features, LinearQ, QApproximator, QRegressor, SparseFeatures, StateActions};
 use crate::error::{Error, Result};
 
 /// `θ = argmin ‖Φθ − g‖² + λ‖θ‖²` for the design matrix `Φ` (`design`, one row `φ(x_i)ᵀ` per
@@ -438,5 +438,133 @@ mod tests {
         assert!(err.to_string().contains("ridge"), "{err}");
         let err = least_squares(design.as_ref(), &[1.0, f64::NAN], 0.0).unwrap_err();
         assert!(err.to_string().contains("targets[1]"), "{err}");
+    }
+}
+
+/// A linear discrete-action approximator whose least-squares fits reuse one factorization
+/// while the inputs stay the same, as in fitted Q-iteration, where only the targets change.
+///
+/// The first fit on a set of inputs factors, per action `j`, the regularized normal matrix
+/// `Φ_jᵀ Φ_j + ε I` (Cholesky, `ε = 1e-10 · trace / N`, which keeps BFs that no sample
+/// activates at exactly 0 and a rank-deficient block solvable); every later fit on the same
+/// inputs costs `nnz(Φ_j)` for `Φ_jᵀ q_j` and two triangular solves, instead of a new QR.
+/// The solutions equal [`LeastSquaresFit`]'s up to that tiny ridge.
+#[derive(Debug, Clone)]
+pub struct FactoredLinearQ<F> {
+    /// The approximator; `θ` holds the last fit.
+    pub q: LinearQ<F>,
+    inputs: Option<StateActions>,
+    /// Per action: the sample indices, their sparse features and the factorization.
+    blocks: Vec<FactoredBlock>,
+}
+
+#[derive(Debug, Clone)]
+struct FactoredBlock {
+    members: Vec<usize>,
+    start: Vec<usize>,
+    index: Vec<usize>,
+    value: Vec<f64>,
+    factor: Option<faer::linalg::solvers::Llt<f64>>,
+}
+
+impl<F: Features> FactoredLinearQ<F> {
+    /// Wraps `q` (its θ is kept until the first fit).
+    pub fn new(q: LinearQ<F>) -> Self {
+        FactoredLinearQ {
+            q,
+            inputs: None,
+            blocks: Vec::new(),
+        }
+    }
+
+    fn factor(&mut self, inputs: &StateActions) -> Result<()> {
+        let n = self.q.features.len();
+        let mut phi = SparseFeatures::default();
+        let mut blocks = Vec::with_capacity(self.q.actions);
+        for j in 0..self.q.actions {
+            let members: Vec<usize> = (0..inputs.len())
+                .filter(|&i| inputs.actions[i] == j)
+                .collect();
+            let mut block = FactoredBlock {
+                members,
+                start: vec![0],
+                index: Vec::new(),
+                value: Vec::new(),
+                factor: None,
+            };
+            let mut normal = Mat::<f64>::zeros(n, n);
+            for &i in &block.members {
+                self.q.features.eval(inputs.state(i), &mut phi);
+                for (a, va) in phi.iter() {
+                    for (b, vb) in phi.iter() {
+                        normal[(a, b)] += va * vb;
+                    }
+                }
+                block.index.extend_from_slice(&phi.indices);
+                block.value.extend_from_slice(&phi.values);
+                block.start.push(block.index.len());
+            }
+            if !block.members.is_empty() {
+                let trace: f64 = (0..n).map(|k| normal[(k, k)]).sum();
+                let ridge = 1e-10 * trace.max(f64::MIN_POSITIVE) / n as f64;
+                for k in 0..n {
+                    normal[(k, k)] += ridge;
+                }
+                block.factor = Some(normal.llt(Side::Lower).map_err(|_| {
+                    Error::Singular(format!(
+                        "the normal matrix of action {j} is not positive definite"
+                    ))
+                })?);
+            }
+            blocks.push(block);
+        }
+        self.blocks = blocks;
+        self.inputs = Some(inputs.clone());
+        Ok(())
+    }
+}
+
+impl<F: Features> QApproximator for FactoredLinearQ<F> {
+    type Scratch = SparseFeatures;
+
+    fn num_actions(&self) -> usize {
+        self.q.actions
+    }
+
+    fn q_values(&self, x: &[f64], scratch: &mut SparseFeatures, out: &mut [f64]) {
+        self.q.q_values(x, scratch, out)
+    }
+}
+
+impl<F: Features> QRegressor for FactoredLinearQ<F> {
+    fn fit(&mut self, inputs: &StateActions, targets: &[f64]) -> Result<()> {
+        if targets.len() != inputs.len() {
+            return Err(Error::setting(
+                "targets",
+                format!("{} values", targets.len()),
+                &format!("one per input ({})", inputs.len()),
+            ));
+        }
+        if self.inputs.as_ref() != Some(inputs) {
+            self.factor(inputs)?;
+        }
+        let n = self.q.features.len();
+        for (j, block) in self.blocks.iter().enumerate() {
+            let Some(factor) = &block.factor else {
+                continue;
+            };
+            // Φ_jᵀ q_j from the sparse rows.
+            let mut rhs = faer::Col::<f64>::zeros(n);
+            for (r, &i) in block.members.iter().enumerate() {
+                for k in block.start[r]..block.start[r + 1] {
+                    rhs[block.index[k]] += block.value[k] * targets[i];
+                }
+            }
+            let theta = factor.solve(&rhs);
+            for k in 0..n {
+                self.q.theta[j * n + k] = theta[k];
+            }
+        }
+        Ok(())
     }
 }

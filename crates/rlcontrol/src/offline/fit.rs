@@ -22,6 +22,7 @@ use serde::{Deserialize, Serialize};
 use super::{
     FittedQIteration, FuzzyQIteration, InitialPolicy, Lspi, Samples, VectorState, state_box,
 };
+use crate::approx::least_squares::FactoredLinearQ;
 use crate::approx::nonparametric::{ExtraTrees, ExtraTreesSettings, Llr, LlrScratch, LlrSettings};
 use crate::approx::{
     AnyFeatures, ApproximatorSpec, Features, LinearQ, QApproximator, SparseFeatures,
@@ -419,10 +420,11 @@ where
                 }
                 linear => {
                     let features = linear.build(&low, &high)?;
-                    let r = settings.solve(LinearQ::zeros(features, actions), gamma, &samples)?;
+                    let regressor = FactoredLinearQ::new(LinearQ::zeros(features, actions));
+                    let r = settings.solve(regressor, gamma, &samples)?;
                     let (q, rest) = split(r);
-                    let parameters = Some(q.num_parameters());
-                    Ok(outcome(FittedQ::Linear(q), rest, parameters))
+                    let parameters = Some(q.q.num_parameters());
+                    Ok(outcome(FittedQ::Linear(q.q), rest, parameters))
                 }
             }
         }
