@@ -72,9 +72,31 @@ fn describe(
         .iter()
         .filter(|r| r.trajectory.final_state()[0].abs() < std::f64::consts::FRAC_PI_2)
         .count();
+    // How fast: the first time the evaluation trajectory comes within 0.2 rad of upright.
+    let times: Vec<f64> = result
+        .runs
+        .iter()
+        .filter_map(|r| {
+            let d = r.trajectory.dimension.max(1);
+            r.trajectory
+                .states
+                .chunks(d)
+                .position(|x| x[0].abs() < 0.2)
+                .map(|k| k as f64 * Pendulum::default().sampling_time)
+        })
+        .collect();
+    let speed = if times.is_empty() {
+        "never within 0.2 rad of upright".to_string()
+    } else {
+        format!(
+            "first within 0.2 rad of upright after {:.2} s on average ({} runs)",
+            times.iter().sum::<f64>() / times.len() as f64,
+            times.len()
+        )
+    };
     (
         format!(
-            "final {} ({gap:+.1}%), {reach}; swung up {swung}/{n}, upright (|a| < 0.2) after 3 s {upright}/{n}",
+            "final {} ({gap:+.1}%), {reach}; swung up {swung}/{n}, {speed}, upright after 3 s {upright}/{n}",
             number(last),
             n = config.runs
         ),
