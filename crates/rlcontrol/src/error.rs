@@ -39,6 +39,10 @@ pub enum Error {
     /// The content of a file or text does not have the expected form.
     #[error("{0}")]
     Format(String),
+    /// Arrays or tables whose shapes do not fit together (a Q-table for another model, samples
+    /// whose arrays differ in length).
+    #[error("{0}")]
+    Shape(String),
     /// A problem found while reading a file: the path and the inner problem.
     #[error("{path}: {source}")]
     InFile {
@@ -48,14 +52,15 @@ pub enum Error {
         source: Box<Error>,
     },
     /// The operating system refused an operation on a file.
-    #[error("cannot {action} {path}: {message}")]
+    #[error("cannot {action} {path}: {source}")]
     Io {
         /// `read`, `write`, `open`, ...
         action: String,
         /// The file.
         path: String,
-        /// The operating system's message.
-        message: String,
+        /// The operating system's error.
+        #[source]
+        source: IoSource,
     },
     /// A linear system could not be solved.
     #[error("singular linear system: {0}")]
@@ -92,12 +97,53 @@ impl Error {
     }
 
     /// An [`Error::Io`] from an operating-system error.
-    pub fn io(action: &str, path: impl AsRef<std::path::Path>, error: &std::io::Error) -> Self {
+    pub fn io(action: &str, path: impl AsRef<std::path::Path>, error: std::io::Error) -> Self {
         Error::Io {
             action: action.to_string(),
             path: path.as_ref().display().to_string(),
-            message: error.to_string(),
+            source: IoSource(std::sync::Arc::new(error)),
         }
+    }
+
+    /// An [`Error::Io`] of kind `kind` with a message of the library's (a file that exists and
+    /// is not overwritten, a write that a library reports as text).
+    pub fn io_message(
+        action: &str,
+        path: impl AsRef<std::path::Path>,
+        kind: std::io::ErrorKind,
+        message: impl fmt::Display,
+    ) -> Self {
+        Error::io(action, path, std::io::Error::new(kind, message.to_string()))
+    }
+}
+
+/// The operating-system error inside an [`Error::Io`], shared so that errors stay `Clone`;
+/// two are equal when their kinds and messages are.
+#[derive(Debug, Clone)]
+pub struct IoSource(pub std::sync::Arc<std::io::Error>);
+
+impl IoSource {
+    /// The kind of the operating-system error.
+    pub fn kind(&self) -> std::io::ErrorKind {
+        self.0.kind()
+    }
+}
+
+impl PartialEq for IoSource {
+    fn eq(&self, other: &Self) -> bool {
+        self.0.kind() == other.0.kind() && self.0.to_string() == other.0.to_string()
+    }
+}
+
+impl fmt::Display for IoSource {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        self.0.fmt(f)
+    }
+}
+
+impl std::error::Error for IoSource {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        Some(&*self.0)
     }
 }
 

@@ -27,6 +27,7 @@
 #![deny(missing_docs)]
 
 pub mod approx;
+pub mod data;
 pub mod dp;
 pub mod error;
 pub mod eval;
@@ -36,15 +37,35 @@ pub mod files;
 pub mod learning;
 pub mod mc;
 pub mod mdp;
+pub mod numeric;
 pub mod observe;
 pub mod offline;
 pub mod online;
 pub mod random;
+pub mod solver;
 pub mod systems;
 pub mod tabular;
 pub mod td;
+pub mod validate;
 
 pub use error::{Error, ModelError, Result};
+pub use solver::{Solver, Termination};
+
+/// The names most programs need: `use rlcontrol::prelude::*;`.
+pub mod prelude {
+    pub use crate::approx::{Features, LinearQ, QApproximator, QRegressor};
+    pub use crate::data::{Samples, SamplesRef, VectorState};
+    pub use crate::dp::{OptimisticPlanning, PolicyEvaluation, PolicyIteration, PolicySearch, QIteration};
+    pub use crate::error::{Error, Result};
+    pub use crate::explore::{Exploration, Schedule};
+    pub use crate::learning::{Agent, TabularAgent};
+    pub use crate::mdp::{DiscreteActions, Environment, FiniteMdp, System, Transition};
+    pub use crate::observe::{NoObserver, Observer, TrialSummary};
+    pub use crate::offline::{FittedQIteration, FuzzyQIteration, Lspi};
+    pub use crate::solver::{Parallelism, Solver, Termination};
+    pub use crate::tabular::QTable;
+    pub use crate::validate::Settings;
+}
 
 /// The README's Rust examples, compiled and run as doctests.
 #[cfg(doctest)]

@@ -1,25 +1,152 @@
-//! Observers: how solvers and learning runs report progress without printing.
+//! Observers: how solvers and learning runs report progress without printing, and how a
+//! caller stops them.
 //!
-//! A solver calls the [`Observer`] methods as it runs; every method has a no-op default, so an
-//! observer implements only what it needs. Progress bars, convergence traces and CSV writers
-//! are observers; solvers themselves never print.
+//! A solver calls the [`Observer`] methods as it runs; every method has a default that ignores
+//! the report and lets the run go on, so an observer implements only what it needs. Each
+//! method returns a [`ControlFlow`]: `Break` stops the solver after the iteration, step or
+//! trial just reported, and the result says [`Termination::Stopped`](crate::solver::Termination).
+//! Progress bars, convergence traces, CSV writers, time budgets ([`Deadline`]) and Ctrl-C
+//! handling ([`StopFlag`]) are observers; solvers themselves never print. Two observers run
+//! side by side as a pair `(a, b)`.
 
-/// Receives progress reports from solvers.
+use std::ops::ControlFlow;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use serde::Serialize;
+
+/// What happened in one trial (episode) of a learning run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[non_exhaustive]
+pub struct TrialSummary {
+    /// Index of the trial, from 0.
+    pub trial: usize,
+    /// Steps taken.
+    pub steps: usize,
+    /// Sum of the rewards.
+    pub total_reward: f64,
+    /// `Σ_k γ^k r_{k+1}` from the initial state of the trial.
+    pub discounted_return: f64,
+    /// The trial ended in a terminal state.
+    pub terminated: bool,
+    /// The trial was cut by the step limit.
+    pub truncated: bool,
+}
+
+impl TrialSummary {
+    /// The summary of trial `trial` before its first step (from a terminal state if
+    /// `terminated`).
+    pub fn start(trial: usize, terminated: bool) -> Self {
+        TrialSummary {
+            trial,
+            steps: 0,
+            total_reward: 0.0,
+            discounted_return: 0.0,
+            terminated,
+            truncated: false,
+        }
+    }
+}
+
+/// Receives progress reports from solvers and may stop them.
 pub trait Observer {
     /// Iteration `iteration` (from 1) of an iterative solver ended with `residual`
     /// (`‖Q_ℓ − Q_{ℓ−1}‖∞` for Q-iteration, the analogous quantity elsewhere).
-    fn on_iteration(&mut self, iteration: usize, residual: f64) {
+    fn on_iteration(&mut self, iteration: usize, residual: f64) -> ControlFlow<()> {
         let _ = (iteration, residual);
+        ControlFlow::Continue(())
+    }
+
+    /// Inner iteration `iteration` (from 1) of a nested solver ended with `residual`: a sweep
+    /// of the policy evaluation inside policy iteration, a fitted evaluation sweep inside
+    /// approximate policy iteration. Lets an observer stop a long outer iteration.
+    fn on_inner_iteration(&mut self, iteration: usize, residual: f64) -> ControlFlow<()> {
+        let _ = (iteration, residual);
+        ControlFlow::Continue(())
     }
 
     /// Step `step` (from 0) of the current trial of a learning run earned `reward`.
-    fn on_step(&mut self, step: usize, reward: f64) {
+    fn on_step(&mut self, step: usize, reward: f64) -> ControlFlow<()> {
         let _ = (step, reward);
+        ControlFlow::Continue(())
     }
 
     /// A trial of a learning run ended.
-    fn on_trial_end(&mut self, summary: &crate::learning::TrialSummary) {
+    fn on_trial_end(&mut self, summary: &TrialSummary) -> ControlFlow<()> {
         let _ = summary;
+        ControlFlow::Continue(())
+    }
+}
+
+impl<O: Observer + ?Sized> Observer for &mut O {
+    fn on_iteration(&mut self, iteration: usize, residual: f64) -> ControlFlow<()> {
+        (**self).on_iteration(iteration, residual)
+    }
+
+    fn on_inner_iteration(&mut self, iteration: usize, residual: f64) -> ControlFlow<()> {
+        (**self).on_inner_iteration(iteration, residual)
+    }
+
+    fn on_step(&mut self, step: usize, reward: f64) -> ControlFlow<()> {
+        (**self).on_step(step, reward)
+    }
+
+    fn on_trial_end(&mut self, summary: &TrialSummary) -> ControlFlow<()> {
+        (**self).on_trial_end(summary)
+    }
+}
+
+impl<O: Observer + ?Sized> Observer for Box<O> {
+    fn on_iteration(&mut self, iteration: usize, residual: f64) -> ControlFlow<()> {
+        (**self).on_iteration(iteration, residual)
+    }
+
+    fn on_inner_iteration(&mut self, iteration: usize, residual: f64) -> ControlFlow<()> {
+        (**self).on_inner_iteration(iteration, residual)
+    }
+
+    fn on_step(&mut self, step: usize, reward: f64) -> ControlFlow<()> {
+        (**self).on_step(step, reward)
+    }
+
+    fn on_trial_end(&mut self, summary: &TrialSummary) -> ControlFlow<()> {
+        (**self).on_trial_end(summary)
+    }
+}
+
+/// Both observers see every report; the run stops when either asks.
+impl<A: Observer, B: Observer> Observer for (A, B) {
+    fn on_iteration(&mut self, iteration: usize, residual: f64) -> ControlFlow<()> {
+        let first = self.0.on_iteration(iteration, residual);
+        let second = self.1.on_iteration(iteration, residual);
+        either(first, second)
+    }
+
+    fn on_inner_iteration(&mut self, iteration: usize, residual: f64) -> ControlFlow<()> {
+        let first = self.0.on_inner_iteration(iteration, residual);
+        let second = self.1.on_inner_iteration(iteration, residual);
+        either(first, second)
+    }
+
+    fn on_step(&mut self, step: usize, reward: f64) -> ControlFlow<()> {
+        let first = self.0.on_step(step, reward);
+        let second = self.1.on_step(step, reward);
+        either(first, second)
+    }
+
+    fn on_trial_end(&mut self, summary: &TrialSummary) -> ControlFlow<()> {
+        let first = self.0.on_trial_end(summary);
+        let second = self.1.on_trial_end(summary);
+        either(first, second)
+    }
+}
+
+fn either(a: ControlFlow<()>, b: ControlFlow<()>) -> ControlFlow<()> {
+    if a.is_break() || b.is_break() {
+        ControlFlow::Break(())
+    } else {
+        ControlFlow::Continue(())
     }
 }
 
@@ -37,7 +164,114 @@ pub struct IterationLog {
 }
 
 impl Observer for IterationLog {
-    fn on_iteration(&mut self, iteration: usize, residual: f64) {
+    fn on_iteration(&mut self, iteration: usize, residual: f64) -> ControlFlow<()> {
         self.iterations.push((iteration, residual));
+        ControlFlow::Continue(())
+    }
+}
+
+/// Stops the run once a shared flag is set — from a Ctrl-C handler, another thread, or a
+/// Python signal check. Checked at every report, so a run stops within one step or iteration.
+///
+/// ```
+/// use rlcontrol::observe::{Observer, StopFlag};
+/// let flag = StopFlag::new();
+/// let mut observer = flag.clone();
+/// assert!(observer.on_iteration(1, 0.5).is_continue());
+/// flag.stop();
+/// assert!(observer.on_iteration(2, 0.25).is_break());
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct StopFlag(Arc<AtomicBool>);
+
+impl StopFlag {
+    /// A flag that is not set.
+    pub fn new() -> Self {
+        StopFlag::default()
+    }
+
+    /// Sets the flag: every observer sharing it stops its run.
+    pub fn stop(&self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether the flag is set.
+    pub fn is_stopped(&self) -> bool {
+        self.0.load(Ordering::Relaxed)
+    }
+
+    fn flow(&self) -> ControlFlow<()> {
+        if self.is_stopped() {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    }
+}
+
+impl Observer for StopFlag {
+    fn on_iteration(&mut self, _: usize, _: f64) -> ControlFlow<()> {
+        self.flow()
+    }
+
+    fn on_inner_iteration(&mut self, _: usize, _: f64) -> ControlFlow<()> {
+        self.flow()
+    }
+
+    fn on_step(&mut self, _: usize, _: f64) -> ControlFlow<()> {
+        self.flow()
+    }
+
+    fn on_trial_end(&mut self, _: &TrialSummary) -> ControlFlow<()> {
+        self.flow()
+    }
+}
+
+/// Stops the run once a time budget is spent (checked at every iteration and trial, and every
+/// 1024 steps).
+#[derive(Debug, Clone, Copy)]
+pub struct Deadline {
+    end: Instant,
+    steps: u32,
+}
+
+impl Deadline {
+    /// A budget of `budget` from now.
+    pub fn after(budget: Duration) -> Self {
+        Deadline {
+            end: Instant::now() + budget,
+            steps: 0,
+        }
+    }
+
+    fn flow(&self) -> ControlFlow<()> {
+        if Instant::now() >= self.end {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    }
+}
+
+impl Observer for Deadline {
+    fn on_iteration(&mut self, _: usize, _: f64) -> ControlFlow<()> {
+        self.flow()
+    }
+
+    fn on_inner_iteration(&mut self, _: usize, _: f64) -> ControlFlow<()> {
+        self.flow()
+    }
+
+    fn on_step(&mut self, _: usize, _: f64) -> ControlFlow<()> {
+        self.steps = self.steps.wrapping_add(1);
+        if self.steps % 1024 == 0 {
+            self.flow()
+        } else {
+            ControlFlow::Continue(())
+        }
+    }
+
+    fn on_trial_end(&mut self, _: &TrialSummary) -> ControlFlow<()> {
+        self.flow()
     }
 }

@@ -76,3 +76,11 @@ pub trait Features: Send + Sync {
     /// Clears `out` and writes the nonzero entries of `φ(x)` (`x.len() == D`).
     fn eval(&self, x: &[f64], out: &mut SparseFeatures);
 }
+
+/// Interpolating basis functions: `φ_k(c_i) = 1` if `k = i` and 0 otherwise at the centres
+/// `c_i`, `φ_k ≥ 0` and `Σ_k φ_k(x) = 1` everywhere (pyramidal BFs, one-hot features). Their
+/// parameters are values at the centres, which fuzzy Q-iteration relies on.
+pub trait Interpolating: Features {
+    /// Writes the centre `c_i` of basis function `i` into `out` (`out.len() == D`).
+    fn centre_into(&self, i: usize, out: &mut [f64]);
+}

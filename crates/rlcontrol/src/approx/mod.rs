@@ -16,7 +16,7 @@ mod linear_q;
 pub mod nonparametric;
 
 pub use any::{AnyFeatures, ApproximatorSpec};
-pub use features::{Features, SparseFeatures};
+pub use features::{Features, Interpolating, SparseFeatures};
 pub use linear_q::LinearQ;
 
 use crate::error::Result;
@@ -66,23 +66,32 @@ impl StateActions {
 
 /// A Q approximator that can be fitted to targets: `Q̂(x_i, u_i) ≈ q_i` — the regression step
 /// of fitted Q-iteration.
+///
+/// A regressor whose predictions are linear in the fitted targets, `Q̂(x, u) = Σ_k w_k q_{i_k}`
+/// with weights that depend on the query and the inputs but not on the targets (local linear
+/// regression, kernel averagers), also provides [`QRegressor::smoother_weights`]; fitted
+/// Q-iteration then computes the weights of every next state once and iterates on the targets
+/// alone.
 pub trait QRegressor: QApproximator {
     /// Fits the approximator to `targets[i]` at `inputs` pair `i`.
     fn fit(&mut self, inputs: &StateActions, targets: &[f64]) -> Result<()>;
-}
 
-/// A regressor whose predictions are linear in the fitted targets: `Q̂(x, u) = Σ_k w_k q_{i_k}`
-/// with weights that depend on the query and the inputs but not on the targets (local linear
-/// regression, kernel averagers). Fitted Q-iteration then computes the weights of every next
-/// state once and iterates on the targets alone.
-pub trait LinearSmoother: QRegressor {
-    /// The weights `(i_k, w_k)` of the prediction at `(x, u_j)`, `i_k` indexing the inputs of
-    /// the last fit.
+    /// Whether the predictions are linear in the targets of the last fit (then
+    /// [`QRegressor::smoother_weights`] gives their weights). `false` by default.
+    fn is_linear_smoother(&self) -> bool {
+        false
+    }
+
+    /// For a linear smoother: writes the weights `(i_k, w_k)` of the prediction at `(x, u_j)`,
+    /// `i_k` indexing the inputs of the last fit. The default writes nothing.
     fn smoother_weights(
         &self,
         x: &[f64],
         action: usize,
         scratch: &mut Self::Scratch,
         out: &mut Vec<(u32, f64)>,
-    );
+    ) {
+        let _ = (x, action, scratch);
+        out.clear();
+    }
 }

@@ -8,13 +8,17 @@
 //! probabilities; `V_new` is produced in the same pass for the next sweep. For a deterministic
 //! model (one entry of probability 1 per row) this is exactly `ρ(x,u) + γ V_old(f(x,u))`.
 //!
+//! A third backup serves fuzzy Q-iteration, whose rows interpolate between states with
+//! weights `φ_k(f(x,u))`: `Q_new(x,u) = r̄(x,u) + γ max_u' Σ_x' f̃(x,u,x') Q_old(x',u')`, the
+//! maximum of the interpolated action values (not the interpolation of the maxima).
+//!
 //! States are split into blocks of [`BLOCK_STATES`]; blocks run on rayon's pool or in order.
 //! Each block is computed the same way in both cases, and the residual is a maximum, so the
 //! result is bit-identical whatever the number of threads.
 
 use rayon::prelude::*;
 
-use super::Parallelism;
+use crate::solver::Parallelism;
 use crate::error::{Error, Result};
 use crate::mdp::FiniteMdp;
 use crate::tabular::QTable;
@@ -29,6 +33,8 @@ pub(crate) enum Backup<'a> {
     Optimal,
     /// `V(x') = Q(x', h(x'))`.
     Policy(&'a [usize]),
+    /// `max_u' Σ_x' f̃(x,u,x') Q(x',u')` in place of `Σ_x' f̃ V(x')` (fuzzy Q-iteration).
+    Interpolated,
 }
 
 /// Buffers of a run of sweeps: the current and the next `Q` and `V`.
@@ -65,7 +71,8 @@ impl Sweeper {
         let a = mdp.actions;
         let (v, q) = (&self.v, &self.q);
         let block = |(index, ((q_next, v_next), q_old)): BlockArgs| {
-            sweep_block(mdp, index * BLOCK_STATES, v, q_old, q_next, v_next, backup)
+            let old = Old { q_all: q, q: q_old, v };
+            sweep_block(mdp, index * BLOCK_STATES, old, q_next, v_next, backup)
         };
         let residual = match parallelism {
             Parallelism::Rayon => self
@@ -97,8 +104,48 @@ type BlockArgs<'a> = (usize, ((&'a mut [f64], &'a mut [f64]), &'a [f64]));
 #[inline]
 fn select(row: &[f64], state: usize, backup: Backup) -> f64 {
     match backup {
-        Backup::Optimal => row.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        Backup::Optimal | Backup::Interpolated => {
+            row.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+        }
         Backup::Policy(policy) => row[policy[state]],
+    }
+}
+
+/// The previous iterate as a block of a sweep reads it: all of `Q`, the block's rows, all of `V`.
+#[derive(Clone, Copy)]
+struct Old<'a> {
+    q_all: &'a [f64],
+    q: &'a [f64],
+    v: &'a [f64],
+}
+
+/// `Σ_x' f̃(x,u,x') V(x')` of row `r`, or `max_u' Σ_x' f̃(x,u,x') Q(x',u')` when interpolating.
+#[inline]
+fn successor_value(mdp: &FiniteMdp, r: usize, old: Old<'_>, backup: Backup) -> f64 {
+    let (start, end) = (mdp.row_start[r], mdp.row_start[r + 1]);
+    let entries = mdp.next[start..end]
+        .iter()
+        .zip(&mdp.probability[start..end]);
+    match backup {
+        Backup::Interpolated => {
+            let a = mdp.actions;
+            let mut best = f64::NEG_INFINITY;
+            for u in 0..a {
+                let mut value = 0.0;
+                for (&next, &p) in entries.clone() {
+                    value += p * old.q_all[next as usize * a + u];
+                }
+                best = best.max(value);
+            }
+            best
+        }
+        Backup::Optimal | Backup::Policy(_) => {
+            let mut expected = 0.0;
+            for (&next, &p) in entries {
+                expected += p * old.v[next as usize];
+            }
+            expected
+        }
     }
 }
 
@@ -106,8 +153,7 @@ fn select(row: &[f64], state: usize, backup: Backup) -> f64 {
 fn sweep_block(
     mdp: &FiniteMdp,
     first: usize,
-    v: &[f64],
-    q_old: &[f64],
+    old: Old<'_>,
     q_next: &mut [f64],
     v_next: &mut [f64],
     backup: Backup,
@@ -117,21 +163,14 @@ fn sweep_block(
     let mut residual: f64 = 0.0;
     for (i, ((row_next, row_old), v_out)) in q_next
         .chunks_exact_mut(a)
-        .zip(q_old.chunks_exact(a))
+        .zip(old.q.chunks_exact(a))
         .zip(v_next.iter_mut())
         .enumerate()
     {
         let x = first + i;
         for (u, (q_out, &q_prev)) in row_next.iter_mut().zip(row_old).enumerate() {
             let r = x * a + u;
-            let (start, end) = (mdp.row_start[r], mdp.row_start[r + 1]);
-            let mut expected = 0.0;
-            for (&next, &p) in mdp.next[start..end]
-                .iter()
-                .zip(&mdp.probability[start..end])
-            {
-                expected += p * v[next as usize];
-            }
+            let expected = successor_value(mdp, r, old, backup);
             let value = mdp.expected_reward[r] + gamma * expected;
             residual = residual.max((value - q_prev).abs());
             *q_out = value;
@@ -165,7 +204,7 @@ pub fn bellman_policy(mdp: &FiniteMdp, q: &QTable, policy: &[usize]) -> Result<Q
 /// Checks that `q` has the shape of `mdp`'s table.
 pub(crate) fn check_shape(mdp: &FiniteMdp, q: &QTable) -> Result<()> {
     if (q.num_states(), q.num_actions()) != (mdp.states, mdp.actions) {
-        return Err(Error::Format(format!(
+        return Err(Error::Shape(format!(
             "a Q-table of {} states × {} actions for a model of {} × {}",
             q.num_states(),
             q.num_actions(),

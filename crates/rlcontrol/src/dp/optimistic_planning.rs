@@ -17,27 +17,65 @@
 //! chosen action for `hold` steps: a deeper look-ahead in time for the same number of
 //! expansions, which slow systems such as the pendulum swing-up need. `hold = 1` is Alg. 3.6.
 
-use super::Termination;
+use serde::{Deserialize, Serialize};
+
 use crate::error::{Error, Result};
 use crate::mdp::{Space, System};
+use crate::numeric::first_argmax;
+use crate::observe::Observer;
 use crate::random::seeded;
-use crate::tabular::first_argmax;
+use crate::solver::{Solver, Termination};
+use crate::validate::{self, Settings};
 
-/// Settings of optimistic planning.
+/// Settings of optimistic planning (Alg. 3.6): at every step, `n` expansions of the b-greedy
+/// leaf, then `u = argmax_u [ρ(x_0,u) + γ V(f(x_0,u))]`.
 ///
 /// ```
-/// use rlcontrol::dp::OptimisticPlanning;
+/// use rlcontrol::prelude::*;
+/// use rlcontrol::dp::ClosedLoop;
 /// let robot = rlcontrol::systems::cleaning_robot();
 /// let planner = OptimisticPlanning { expansions: 20, hold: 1 };
 /// assert_eq!(planner.decide(&robot, &2).unwrap().action, 1); // go right towards 5
 /// assert_eq!(planner.decide(&robot, &1).unwrap().action, 0); // take the 1 on the left
+/// let run = planner.solve(&ClosedLoop { system: &robot, initial: 2, steps: 10 }).unwrap();
+/// assert_eq!((run.steps.len(), run.final_state, run.terminated), (3, 5, true));
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct OptimisticPlanning {
-    /// Number of expansions `n` per decision.
+    /// Number of expansions `n` per decision (≥ 1).
     pub expansions: usize,
-    /// Steps each action is held, in the tree and when applied (1: Alg. 3.6).
+    /// Steps each action is held, in the tree and when applied (≥ 1; 1 is Alg. 3.6).
     pub hold: usize,
+}
+
+impl Default for OptimisticPlanning {
+    fn default() -> Self {
+        OptimisticPlanning {
+            expansions: 100,
+            hold: 1,
+        }
+    }
+}
+
+impl Settings for OptimisticPlanning {
+    fn check(&self) -> Result<()> {
+        validate::at_least("expansions", self.expansions, 1)?;
+        validate::at_least("hold", self.hold, 1)?;
+        Ok(())
+    }
+}
+
+/// The problem of receding-horizon control: a deterministic system with discrete actions,
+/// the state to start from and the number of steps to take.
+#[derive(Debug, Clone)]
+pub struct ClosedLoop<'a, S: System> {
+    /// The system (the planner's model and the controlled plant).
+    pub system: &'a S,
+    /// The initial state `x_0`.
+    pub initial: S::State,
+    /// Steps to take at most (fewer when a terminal state is reached).
+    pub steps: usize,
 }
 
 /// One decision of the planner.
@@ -70,6 +108,7 @@ pub struct PlannedStep<X> {
 
 /// The trajectory of receding-horizon control.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct PlannedTrajectory<X> {
     /// The steps taken.
     pub steps: Vec<PlannedStep<X>>,
@@ -81,7 +120,8 @@ pub struct PlannedTrajectory<X> {
     pub terminated: bool,
     /// Total cost of all decisions.
     pub evaluations: u64,
-    /// Always [`Termination::Converged`] (the requested steps were taken or a terminal state reached).
+    /// [`Termination::Converged`] when the requested steps were taken or a terminal state was
+    /// reached, [`Termination::Stopped`] when the observer stopped the run.
     pub termination: Termination,
 }
 
@@ -99,13 +139,8 @@ struct Node<X> {
 }
 
 impl OptimisticPlanning {
-    fn check<S: System<Action = usize>>(&self, system: &S) -> Result<usize> {
-        if self.expansions == 0 {
-            return Err(Error::setting("expansions", 0, "at least 1"));
-        }
-        if self.hold == 0 {
-            return Err(Error::setting("hold", 0, "at least 1 step"));
-        }
+    fn check_system<S: System<Action = usize>>(&self, system: &S) -> Result<usize> {
+        self.check()?;
         if !system.is_deterministic() {
             return Err(Error::Unsupported(
                 "optimistic planning needs a deterministic system".into(),
@@ -125,7 +160,7 @@ impl OptimisticPlanning {
         system: &S,
         state: &S::State,
     ) -> Result<PlanDecision> {
-        let actions = self.check(system)?;
+        let actions = self.check_system(system)?;
         Ok(self.grow(system, state, actions))
     }
 
@@ -249,28 +284,39 @@ impl OptimisticPlanning {
             evaluations: 2 * hold as u64 * (nodes.len() as u64 - 1),
         }
     }
+}
 
-    /// Receding-horizon control: plans and applies one action per step, for at most `steps`
-    /// steps from `initial`, stopping early at a terminal state.
-    pub fn control<S: System<Action = usize>>(
+impl<S: System<Action = usize>> Solver<ClosedLoop<'_, S>> for OptimisticPlanning {
+    type Output = PlannedTrajectory<S::State>;
+
+    /// Receding-horizon control: plans and applies one action per step (or per `hold` steps),
+    /// for at most `steps` steps from `initial`, stopping early at a terminal state. Every
+    /// applied step is reported as a step of one trial.
+    fn solve_observed(
         &self,
-        system: &S,
-        initial: S::State,
-        steps: usize,
+        problem: &ClosedLoop<'_, S>,
+        observer: &mut dyn Observer,
     ) -> Result<PlannedTrajectory<S::State>> {
-        let actions = self.check(system)?;
+        let ClosedLoop {
+            system,
+            initial,
+            steps,
+        } = problem;
+        let (system, steps) = (*system, *steps);
+        let actions = self.check_system(system)?;
         let gamma = system.gamma();
         let mut rng = seeded(0);
-        let mut state = initial;
-        let mut trajectory = Vec::with_capacity(steps);
+        let mut state = initial.clone();
+        let mut trajectory = Vec::with_capacity(steps.min(1 << 20));
         let mut discounted_return = 0.0;
         let mut discount = 1.0;
         let mut evaluations = 0;
         let mut terminated = system.is_terminal(&state);
-        while trajectory.len() < steps && !terminated {
+        let mut termination = Termination::Converged;
+        'control: while trajectory.len() < steps && !terminated {
             let decision = self.grow(system, &state, actions);
             evaluations += decision.evaluations;
-            for _ in 0..self.hold.max(1) {
+            for _ in 0..self.hold {
                 if trajectory.len() >= steps || terminated {
                     break;
                 }
@@ -278,12 +324,20 @@ impl OptimisticPlanning {
                 discounted_return += discount * step.reward;
                 discount *= gamma;
                 terminated = step.terminated || system.is_terminal(&step.next_state);
+                let reward = step.reward;
                 trajectory.push(PlannedStep {
                     state: std::mem::replace(&mut state, step.next_state),
                     action: decision.action,
-                    reward: step.reward,
+                    reward,
                     decision: decision.clone(),
                 });
+                if observer
+                    .on_step(trajectory.len() - 1, reward)
+                    .is_break()
+                {
+                    termination = Termination::Stopped;
+                    break 'control;
+                }
             }
         }
         Ok(PlannedTrajectory {
@@ -292,7 +346,7 @@ impl OptimisticPlanning {
             discounted_return,
             terminated,
             evaluations,
-            termination: Termination::Converged,
+            termination,
         })
     }
 }

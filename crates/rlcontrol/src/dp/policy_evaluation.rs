@@ -8,21 +8,25 @@
 
 use faer::linalg::solvers::Solve;
 use faer::sparse::{SparseColMat, Triplet};
+use serde::{Deserialize, Serialize};
 
-use super::bellman::{Backup, Sweeper, check_policy, check_shape};
-use super::{Parallelism, Termination, check_limit, check_tolerance};
+use super::bellman::{Backup, Sweeper, check_policy};
 use crate::error::{Error, Result};
 use crate::mdp::FiniteMdp;
+use crate::observe::Observer;
+use crate::solver::{Parallelism, Solver, Termination};
 use crate::tabular::QTable;
+use crate::validate::{self, Checked, Settings};
 
 /// How a policy is evaluated.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum EvaluationMethod {
     /// Sweeps of the policy's Bellman operator until the residual is at most `tolerance`.
     Iterative {
-        /// `ε_PE`.
+        /// `ε_PE` (≥ 0).
         tolerance: f64,
-        /// Sweep limit.
+        /// Sweep limit (≥ 1).
         max_sweeps: usize,
     },
     /// One sparse linear solve.
@@ -38,26 +42,60 @@ impl Default for EvaluationMethod {
     }
 }
 
-/// Settings of policy evaluation.
+impl EvaluationMethod {
+    fn check(&self) -> Result<()> {
+        if let EvaluationMethod::Iterative {
+            tolerance,
+            max_sweeps,
+        } = *self
+        {
+            validate::tolerance("evaluation tolerance", tolerance)?;
+            validate::at_least("max_sweeps", max_sweeps, 1)?;
+        }
+        Ok(())
+    }
+}
+
+/// The problem of policy evaluation: a finite MDP and a deterministic policy on it (one action
+/// index per state).
+#[derive(Debug, Clone, Copy)]
+pub struct FixedPolicy<'a> {
+    /// The model.
+    pub mdp: &'a FiniteMdp,
+    /// `h(x)` for every state `x`.
+    pub policy: &'a [usize],
+}
+
+/// Settings of policy evaluation (Alg. 3.4/3.5, or the linear solve):
+/// `Q^h_{τ+1}(x,u) = Σ_x' f̃(x,u,x') [ρ̃(x,u,x') + γ Q^h_τ(x', h(x'))]`.
 ///
 /// ```
-/// use rlcontrol::dp::{EvaluationMethod, PolicyEvaluation};
+/// use rlcontrol::prelude::*;
+/// use rlcontrol::dp::{EvaluationMethod, FixedPolicy};
 /// let robot = rlcontrol::systems::cleaning_robot();
 /// let always_left = vec![0; 6];
 /// let exact = PolicyEvaluation { method: EvaluationMethod::Exact, ..Default::default() };
-/// let q = exact.evaluate(&robot, &always_left).unwrap().q;
+/// let q = exact.solve(&FixedPolicy { mdp: &robot, policy: &always_left }).unwrap().q;
 /// assert_eq!(q.row(4), &[0.125, 5.0]);
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct PolicyEvaluation {
     /// Iterative or exact.
     pub method: EvaluationMethod,
-    /// Rayon or one thread (iterative sweeps).
+    /// Rayon or one thread (iterative sweeps; the results are the same).
     pub parallelism: Parallelism,
+}
+
+impl Settings for PolicyEvaluation {
+    fn check(&self) -> Result<()> {
+        self.method.check()
+    }
 }
 
 /// What policy evaluation returns.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct PolicyEvaluationResult {
     /// `Q^h`.
     pub q: QTable,
@@ -67,68 +105,76 @@ pub struct PolicyEvaluationResult {
     pub residuals: Vec<f64>,
     /// The notes' cost, `4 |X||U|` per sweep (the exact method counts `|X||U|` for forming `Q`).
     pub evaluations: u64,
-    /// Converged or stopped by the sweep limit.
+    /// Converged, stopped by the sweep limit or by the observer.
     pub termination: Termination,
 }
 
-impl PolicyEvaluation {
-    /// Evaluates `policy` (one action index per state) from `Q^h_0 = 0`.
-    pub fn evaluate(&self, mdp: &FiniteMdp, policy: &[usize]) -> Result<PolicyEvaluationResult> {
-        self.evaluate_from(
+impl Solver<FixedPolicy<'_>> for PolicyEvaluation {
+    type Output = PolicyEvaluationResult;
+
+    /// Evaluates the policy from `Q^h_0 = 0`, reporting every sweep of the iterative method.
+    fn solve_observed(
+        &self,
+        problem: &FixedPolicy<'_>,
+        observer: &mut dyn Observer,
+    ) -> Result<PolicyEvaluationResult> {
+        let settings = self.checked()?;
+        check_policy(problem.mdp, problem.policy)?;
+        let zero = vec![0.0; problem.mdp.num_states() * problem.mdp.num_actions()];
+        evaluate(settings, problem.mdp, problem.policy, zero, &mut |sweep, residual| {
+            observer.on_iteration(sweep, residual)
+        })
+    }
+}
+
+/// Evaluates a checked `policy`, the iterative sweeps starting from `q0` (row-major; ignored by
+/// the exact method); `report` sees every sweep and may stop the evaluation.
+pub(crate) fn evaluate(
+    settings: Checked<'_, PolicyEvaluation>,
+    mdp: &FiniteMdp,
+    policy: &[usize],
+    q0: Vec<f64>,
+    report: &mut dyn FnMut(usize, f64) -> std::ops::ControlFlow<()>,
+) -> Result<PolicyEvaluationResult> {
+    match settings.method {
+        EvaluationMethod::Iterative {
+            tolerance,
+            max_sweeps,
+        } => Ok(iterative(
             mdp,
             policy,
-            QTable::zeros(mdp.num_states(), mdp.num_actions()),
-        )
-    }
-
-    /// Evaluates `policy` starting the iterative sweeps from `q0` (ignored by the exact method).
-    pub fn evaluate_from(
-        &self,
-        mdp: &FiniteMdp,
-        policy: &[usize],
-        q0: QTable,
-    ) -> Result<PolicyEvaluationResult> {
-        check_policy(mdp, policy)?;
-        check_shape(mdp, &q0)?;
-        match self.method {
-            EvaluationMethod::Iterative {
-                tolerance,
-                max_sweeps,
-            } => {
-                check_tolerance("evaluation tolerance", tolerance)?;
-                check_limit("max_sweeps", max_sweeps)?;
-                Ok(iterative(
-                    mdp,
-                    policy,
-                    q0,
-                    tolerance,
-                    max_sweeps,
-                    self.parallelism,
-                ))
-            }
-            EvaluationMethod::Exact => exact(mdp, policy),
-        }
+            q0,
+            (tolerance, max_sweeps),
+            settings.parallelism,
+            report,
+        )),
+        EvaluationMethod::Exact => exact(mdp, policy),
     }
 }
 
 fn iterative(
     mdp: &FiniteMdp,
     policy: &[usize],
-    q0: QTable,
-    tolerance: f64,
-    max_sweeps: usize,
+    q0: Vec<f64>,
+    (tolerance, max_sweeps): (f64, usize),
     parallelism: Parallelism,
+    report: &mut dyn FnMut(usize, f64) -> std::ops::ControlFlow<()>,
 ) -> PolicyEvaluationResult {
     let (states, actions) = (mdp.num_states(), mdp.num_actions());
     let backup = Backup::Policy(policy);
-    let mut sweeper = Sweeper::new(mdp, q0.values().to_vec(), backup);
+    let mut sweeper = Sweeper::new(mdp, q0, backup);
     let mut residuals = Vec::new();
     let mut termination = Termination::IterationLimit;
     while residuals.len() < max_sweeps {
         let residual = sweeper.sweep(mdp, backup, parallelism);
         residuals.push(residual);
+        let flow = report(residuals.len(), residual);
         if residual <= tolerance {
             termination = Termination::Converged;
+            break;
+        }
+        if flow.is_break() {
+            termination = Termination::Stopped;
             break;
         }
     }

@@ -6,17 +6,24 @@
 //! the first best action; keeping it stops the method from cycling among equally good
 //! policies. Cost: `4 |X||U|` per evaluation sweep plus `|X||U|` per improvement.
 
+use serde::{Deserialize, Serialize};
+
 use super::bellman::check_policy;
-use super::{EvaluationMethod, Parallelism, PolicyEvaluation, Termination, check_limit};
+use super::policy_evaluation::evaluate;
+use super::{EvaluationMethod, PolicyEvaluation};
 use crate::error::{Error, Result};
 use crate::mdp::FiniteMdp;
-use crate::observe::{NoObserver, Observer};
+use crate::observe::Observer;
+use crate::solver::{Parallelism, Solver, Termination};
 use crate::tabular::QTable;
+use crate::validate::{self, Settings};
 
-/// Settings of policy iteration.
+/// Settings of policy iteration (Alg. 3.3): evaluate `Q^{h_ℓ}`, then
+/// `h_{ℓ+1}(x) ∈ argmax_u Q^{h_ℓ}(x,u)`, until the policy is stable.
 ///
 /// ```
-/// use rlcontrol::dp::{EvaluationMethod, PolicyIteration};
+/// use rlcontrol::prelude::*;
+/// use rlcontrol::dp::EvaluationMethod;
 /// let robot = rlcontrol::systems::cleaning_robot();
 /// let exact_sweeps = EvaluationMethod::Iterative { tolerance: 0.0, max_sweeps: 1000 };
 /// let result = PolicyIteration { evaluation: exact_sweeps, ..Default::default() }
@@ -26,11 +33,12 @@ use crate::tabular::QTable;
 /// assert_eq!(result.evaluations, 1008);
 /// assert_eq!(result.policy, vec![0, 0, 1, 1, 1, 0]);
 /// ```
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct PolicyIteration {
     /// How each policy is evaluated.
     pub evaluation: EvaluationMethod,
-    /// Limit on the number of evaluated policies (0 means 1000).
+    /// Limit on the number of evaluated policies (≥ 1).
     pub max_iterations: usize,
     /// `h_0`; `None` is the constant policy of action 0.
     pub initial_policy: Option<Vec<usize>>,
@@ -41,12 +49,47 @@ pub struct PolicyIteration {
     pub warm_start: bool,
     /// Keep `Q^{h_ℓ}` of every iteration in the result.
     pub record_q: bool,
-    /// Rayon or one thread.
+    /// Rayon or one thread (the results are the same).
     pub parallelism: Parallelism,
+}
+
+impl Default for PolicyIteration {
+    fn default() -> Self {
+        PolicyIteration {
+            evaluation: EvaluationMethod::default(),
+            max_iterations: 1000,
+            initial_policy: None,
+            tie_tolerance: None,
+            warm_start: false,
+            record_q: false,
+            parallelism: Parallelism::Rayon,
+        }
+    }
+}
+
+impl Settings for PolicyIteration {
+    fn check(&self) -> Result<()> {
+        self.evaluator().check()?;
+        validate::at_least("max_iterations", self.max_iterations, 1)?;
+        if let Some(t) = self.tie_tolerance {
+            validate::tolerance("tie_tolerance", t)?;
+        }
+        Ok(())
+    }
+}
+
+impl PolicyIteration {
+    fn evaluator(&self) -> PolicyEvaluation {
+        PolicyEvaluation {
+            method: self.evaluation,
+            parallelism: self.parallelism,
+        }
+    }
 }
 
 /// What policy iteration returns.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct PolicyIterationResult {
     /// `Q^h` of the final policy.
     pub q: QTable,
@@ -64,46 +107,31 @@ pub struct PolicyIterationResult {
     pub policy_changes: Vec<usize>,
     /// The notes' cost: evaluation sweeps × `4|X||U|` + improvements × `|X||U|`.
     pub evaluations: u64,
-    /// Converged (policy stable) or iteration limit.
+    /// Converged (policy stable), iteration limit, or stopped by the observer.
     pub termination: Termination,
     /// `Q^{h_ℓ}` of every iteration when [`PolicyIteration::record_q`] is set.
     pub q_history: Vec<QTable>,
 }
 
-impl PolicyIteration {
-    /// Runs policy iteration.
-    pub fn solve(&self, mdp: &FiniteMdp) -> Result<PolicyIterationResult> {
-        self.solve_with(mdp, &mut NoObserver)
-    }
+impl Solver<FiniteMdp> for PolicyIteration {
+    type Output = PolicyIterationResult;
 
     /// Runs policy iteration, reporting each iteration (with the number of changed actions as
-    /// its residual) to `observer`.
-    pub fn solve_with(
+    /// its residual) and each evaluation sweep (as an inner iteration).
+    fn solve_observed(
         &self,
         mdp: &FiniteMdp,
         observer: &mut dyn Observer,
     ) -> Result<PolicyIterationResult> {
+        let settings = self.checked()?;
         let (states, actions) = (mdp.num_states(), mdp.num_actions());
-        let max_iterations = if self.max_iterations == 0 {
-            1000
-        } else {
-            self.max_iterations
-        };
-        check_limit("max_iterations", max_iterations)?;
-        let mut policy = self
+        let mut policy = settings
             .initial_policy
             .clone()
             .unwrap_or_else(|| vec![0; states]);
         check_policy(mdp, &policy)?;
-        if let Some(t) = self.tie_tolerance {
-            if !(t.is_finite() && t >= 0.0) {
-                return Err(Error::setting("tie_tolerance", t, "a finite number ≥ 0"));
-            }
-        }
-        let evaluator = PolicyEvaluation {
-            method: self.evaluation,
-            parallelism: self.parallelism,
-        };
+        let evaluator = settings.evaluator();
+        let evaluator = evaluator.checked()?;
         let gamma = mdp.gamma();
         let mut q = QTable::zeros(states, actions);
         let mut result = PolicyIterationResult {
@@ -118,29 +146,38 @@ impl PolicyIteration {
             termination: Termination::IterationLimit,
             q_history: Vec::new(),
         };
-        while result.iterations < max_iterations {
-            let start = if self.warm_start {
-                q.clone()
+        while result.iterations < settings.max_iterations {
+            let start = if settings.warm_start {
+                q.values().to_vec()
             } else {
-                QTable::zeros(states, actions)
+                vec![0.0; states * actions]
             };
-            let evaluated = evaluator.evaluate_from(mdp, &policy, start)?;
-            if evaluated.termination == Termination::IterationLimit {
-                return Err(Error::Unsupported(format!(
-                    "policy evaluation of iteration {} did not converge within its sweep limit",
-                    result.iterations + 1
-                )));
+            let evaluated = evaluate(evaluator, mdp, &policy, start, &mut |sweep, residual| {
+                observer.on_inner_iteration(sweep, residual)
+            })?;
+            match evaluated.termination {
+                Termination::Stopped => {
+                    result.termination = Termination::Stopped;
+                    break;
+                }
+                Termination::IterationLimit => {
+                    return Err(Error::Unsupported(format!(
+                        "policy evaluation of iteration {} did not converge within its sweep limit",
+                        result.iterations + 1
+                    )));
+                }
+                _ => {}
             }
             result.residuals.push(evaluated.q.max_distance(&q));
             q = evaluated.q;
             result.evaluation_sweeps.push(evaluated.sweeps);
             result.evaluations += evaluated.evaluations + (states * actions) as u64;
             result.policies.push(policy.clone());
-            if self.record_q {
+            if settings.record_q {
                 result.q_history.push(q.clone());
             }
             result.iterations += 1;
-            let tie = self.tie_tolerance.unwrap_or_else(|| match self.evaluation {
+            let tie = settings.tie_tolerance.unwrap_or_else(|| match settings.evaluation {
                 EvaluationMethod::Iterative { tolerance, .. } => {
                     2.0 * gamma * tolerance / (1.0 - gamma)
                 }
@@ -150,9 +187,13 @@ impl PolicyIteration {
             });
             let changes = improve(&q, &mut policy, tie);
             result.policy_changes.push(changes);
-            observer.on_iteration(result.iterations, changes as f64);
+            let flow = observer.on_iteration(result.iterations, changes as f64);
             if changes == 0 {
                 result.termination = Termination::Converged;
+                break;
+            }
+            if flow.is_break() {
+                result.termination = Termination::Stopped;
                 break;
             }
         }

@@ -8,24 +8,32 @@
 //! order, where state 0 is the fastest-changing digit). Cost: `3 K |U|^|X| |X|` evaluations.
 
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
-use super::{Parallelism, Termination};
 use crate::error::{Error, Result};
 use crate::eval::horizon;
 use crate::mdp::FiniteMdp;
+use crate::observe::Observer;
+use crate::solver::{Parallelism, Solver, Termination};
+use crate::validate::{self, Settings};
 
-/// Settings of exhaustive policy search.
+/// Policies scored between two reports to the observer.
+const POLICIES_PER_REPORT: u64 = 1 << 16;
+
+/// Settings of exhaustive policy search: every deterministic policy `h` scored by
+/// `Σ_x R^h_K(x)`, the best kept.
 ///
 /// ```
-/// use rlcontrol::dp::PolicySearch;
+/// use rlcontrol::prelude::*;
 /// let robot = rlcontrol::systems::cleaning_robot();
 /// let result = PolicySearch::default().solve(&robot).unwrap();
 /// assert_eq!((result.horizon, result.evaluations), (10, 11520));
 /// assert_eq!(&result.policy[1..5], &[0, 1, 1, 1]);
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct PolicySearch {
-    /// `ε_MC`: the accuracy of the K-step returns.
+    /// `ε_MC` (> 0): the accuracy of the K-step returns.
     pub accuracy: f64,
     /// A horizon to use instead of the formula's.
     pub horizon: Option<usize>,
@@ -46,8 +54,17 @@ impl Default for PolicySearch {
     }
 }
 
+impl Settings for PolicySearch {
+    fn check(&self) -> Result<()> {
+        validate::positive("accuracy", self.accuracy)?;
+        validate::at_least("max_policies", self.max_policies as usize, 1)?;
+        Ok(())
+    }
+}
+
 /// What policy search returns.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct PolicySearchResult {
     /// The best policy (action indices).
     pub policy: Vec<usize>,
@@ -55,31 +72,40 @@ pub struct PolicySearchResult {
     pub returns: Vec<f64>,
     /// The horizon K.
     pub horizon: usize,
-    /// Number of policies scored, `|U|^|X|`.
+    /// Number of policies scored: `|U|^|X|` unless stopped.
     pub policies: u64,
-    /// The notes' cost: `3 K |U|^|X| |X|`.
+    /// The notes' cost: `3 K |U|^|X| |X|` (for the policies scored).
     pub evaluations: u64,
-    /// Always [`Termination::Converged`]: the search is complete.
+    /// [`Termination::Converged`] when every policy was scored; [`Termination::Stopped`] when
+    /// the observer stopped the search (the best of the policies scored so far is returned).
     pub termination: Termination,
 }
 
-impl PolicySearch {
-    /// Scores every policy of `mdp`.
-    pub fn solve(&self, mdp: &FiniteMdp) -> Result<PolicySearchResult> {
+impl Solver<FiniteMdp> for PolicySearch {
+    type Output = PolicySearchResult;
+
+    /// Scores every policy of `mdp`, reporting after every block of 65536 policies (the
+    /// iteration is the block, the residual the best score so far).
+    fn solve_observed(
+        &self,
+        mdp: &FiniteMdp,
+        observer: &mut dyn Observer,
+    ) -> Result<PolicySearchResult> {
+        let settings = self.checked()?;
         let (states, actions) = (mdp.num_states(), mdp.num_actions());
-        let horizon = match self.horizon {
+        let horizon = match settings.horizon {
             Some(k) => k,
-            None => horizon(mdp.gamma(), self.accuracy, mdp.reward_bound())?,
+            None => horizon(mdp.gamma(), settings.accuracy, mdp.reward_bound())?,
         };
         let count = (actions as u64)
             .checked_pow(states as u32)
-            .filter(|&n| n <= self.max_policies);
+            .filter(|&n| n <= settings.max_policies);
         let Some(count) = count else {
             return Err(Error::TooLarge {
                 what: "exhaustive policy search".into(),
                 detail: format!(
                     "{actions}^{states} policies exceed the limit of {}",
-                    self.max_policies
+                    settings.max_policies
                 ),
             });
         };
@@ -103,18 +129,36 @@ impl PolicySearch {
         };
         let init = || Buffers::new(states);
         let worst = (f64::NEG_INFINITY, u64::MAX);
-        let (_, best) = match self.parallelism {
-            Parallelism::Rayon => (0..count)
-                .into_par_iter()
-                .map_init(init, score)
-                .reduce(|| worst, better),
-            Parallelism::Sequential => {
-                let mut buffers = init();
-                (0..count)
-                    .map(|i| score(&mut buffers, i))
-                    .fold(worst, better)
+        // The best of all blocks is the best overall: `better` is associative and commutative
+        // (largest score, ties to the smallest index), so blocks change nothing in the result.
+        let mut best_so_far = worst;
+        let mut scored = 0;
+        let mut termination = Termination::Converged;
+        while scored < count {
+            let block = scored..(scored + POLICIES_PER_REPORT).min(count);
+            let block_best = match settings.parallelism {
+                Parallelism::Rayon => block
+                    .clone()
+                    .into_par_iter()
+                    .map_init(init, score)
+                    .reduce(|| worst, better),
+                Parallelism::Sequential => {
+                    let mut buffers = init();
+                    block
+                        .clone()
+                        .map(|i| score(&mut buffers, i))
+                        .fold(worst, better)
+                }
+            };
+            best_so_far = better(best_so_far, block_best);
+            scored = block.end;
+            let report = (scored / POLICIES_PER_REPORT) as usize;
+            if scored < count && observer.on_iteration(report, best_so_far.0).is_break() {
+                termination = Termination::Stopped;
+                break;
             }
-        };
+        }
+        let (_, best) = best_so_far;
         let mut buffers = init();
         decode(best, actions, &mut buffers.policy);
         k_step_returns(
@@ -128,9 +172,9 @@ impl PolicySearch {
             policy: buffers.policy,
             returns: buffers.value,
             horizon,
-            policies: count,
-            evaluations: 3 * horizon as u64 * count * states as u64,
-            termination: Termination::Converged,
+            policies: scored,
+            evaluations: 3 * horizon as u64 * scored * states as u64,
+            termination,
         })
     }
 }

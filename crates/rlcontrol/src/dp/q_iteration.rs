@@ -4,15 +4,19 @@
 //! `‖Q_{ℓ+1} − Q_ℓ‖∞ ≤ ε_QI`. The mapping is a γ-contraction, so the iterates converge to `Q*`
 //! and `‖Q_{ℓ+1} − Q*‖∞ ≤ γ/(1−γ) ‖Q_{ℓ+1} − Q_ℓ‖∞`. Cost: `L |X||U| (2+|U|)` evaluations.
 
-use super::bellman::{Backup, Sweeper, check_shape};
-use super::{Parallelism, Termination, check_limit, check_tolerance};
+use serde::{Deserialize, Serialize};
+
+use super::bellman::{Backup, Sweeper};
 use crate::error::Result;
 use crate::mdp::FiniteMdp;
-use crate::observe::{NoObserver, Observer};
+use crate::observe::Observer;
+use crate::solver::{Parallelism, Solver, Termination};
 use crate::tabular::QTable;
+use crate::validate::{self, Checked, Settings};
 
 /// When Q-iteration stops.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum StoppingRule {
     /// `‖Q_{ℓ+1} − Q_ℓ‖∞ ≤ ε` (exact equality allowed with `ε = 0`).
     #[default]
@@ -21,27 +25,29 @@ pub enum StoppingRule {
     DistanceToOptimum,
 }
 
-/// Settings of Q-iteration.
+/// Settings of Q-iteration (Alg. 3.1/3.2):
+/// `Q_{ℓ+1}(x,u) = Σ_x' f̃(x,u,x') [ρ̃(x,u,x') + γ max_u' Q_ℓ(x',u')]` from `Q_0 = 0`.
 ///
 /// ```
-/// use rlcontrol::dp::QIteration;
+/// use rlcontrol::prelude::*;
 /// let robot = rlcontrol::systems::cleaning_robot();
 /// let result = QIteration { tolerance: 0.0, ..QIteration::default() }.solve(&robot).unwrap();
 /// assert_eq!(result.iterations, 5);
 /// assert_eq!(result.evaluations, 240);
 /// assert_eq!(result.q.row(1), &[1.0, 0.625]);
 /// ```
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct QIteration {
-    /// `ε_QI` of the stopping rule.
+    /// `ε_QI` of the stopping rule (≥ 0).
     pub tolerance: f64,
     /// Which quantity is compared with the tolerance.
     pub stopping: StoppingRule,
-    /// Iteration limit `L_max`.
+    /// Iteration limit `L_max` (≥ 1).
     pub max_iterations: usize,
     /// Keep every iterate `Q_1, …, Q_L` in the result.
     pub record_iterates: bool,
-    /// Rayon or one thread.
+    /// Rayon or one thread (the results are the same).
     pub parallelism: Parallelism,
 }
 
@@ -57,8 +63,17 @@ impl Default for QIteration {
     }
 }
 
+impl Settings for QIteration {
+    fn check(&self) -> Result<()> {
+        validate::tolerance("tolerance", self.tolerance)?;
+        validate::at_least("max_iterations", self.max_iterations, 1)?;
+        Ok(())
+    }
+}
+
 /// What Q-iteration returns.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct QIterationResult {
     /// The last iterate `Q_L`.
     pub q: QTable,
@@ -70,68 +85,100 @@ pub struct QIterationResult {
     pub error_bound: f64,
     /// The notes' cost: `L |X||U| (2+|U|)` function evaluations.
     pub evaluations: u64,
-    /// Converged or stopped by the iteration limit.
+    /// Converged, stopped by the iteration limit or by the observer.
     pub termination: Termination,
     /// `Q_1, …, Q_L` when [`QIteration::record_iterates`] is set.
     pub iterates: Vec<QTable>,
 }
 
-impl QIteration {
-    /// Runs Q-iteration from `Q_0 = 0`.
-    pub fn solve(&self, mdp: &FiniteMdp) -> Result<QIterationResult> {
-        self.solve_from(
-            mdp,
-            QTable::zeros(mdp.num_states(), mdp.num_actions()),
-            &mut NoObserver,
-        )
-    }
+impl Solver<FiniteMdp> for QIteration {
+    type Output = QIterationResult;
 
-    /// Runs Q-iteration from `q0`, reporting each iteration to `observer`.
-    pub fn solve_from(
+    /// Runs Q-iteration from `Q_0 = 0`, reporting `(ℓ, ‖Q_ℓ − Q_{ℓ−1}‖∞)` after every
+    /// iteration.
+    fn solve_observed(
         &self,
         mdp: &FiniteMdp,
-        q0: QTable,
         observer: &mut dyn Observer,
     ) -> Result<QIterationResult> {
-        check_tolerance("tolerance", self.tolerance)?;
-        check_limit("max_iterations", self.max_iterations)?;
-        check_shape(mdp, &q0)?;
+        let settings = self.checked()?;
         let (states, actions) = (mdp.num_states(), mdp.num_actions());
-        let gamma = mdp.gamma();
-        let bound_factor = if gamma > 0.0 {
-            gamma / (1.0 - gamma)
-        } else {
-            0.0
-        };
-        let mut sweeper = Sweeper::new(mdp, q0.values().to_vec(), Backup::Optimal);
-        let mut residuals = Vec::new();
-        let mut iterates = Vec::new();
-        let mut termination = Termination::IterationLimit;
-        while residuals.len() < self.max_iterations {
-            let residual = sweeper.sweep(mdp, Backup::Optimal, self.parallelism);
-            residuals.push(residual);
-            observer.on_iteration(residuals.len(), residual);
-            if self.record_iterates {
-                iterates.push(QTable::from_values(states, actions, sweeper.q.clone())?);
-            }
-            let measured = match self.stopping {
-                StoppingRule::Residual => residual,
-                StoppingRule::DistanceToOptimum => bound_factor * residual,
-            };
-            if measured <= self.tolerance {
-                termination = Termination::Converged;
-                break;
-            }
-        }
-        let iterations = residuals.len();
+        let run = iterate(settings, mdp, Backup::Optimal, observer);
+        let bound_factor = error_bound_factor(mdp.gamma());
+        let iterations = run.residuals.len();
         Ok(QIterationResult {
-            q: QTable::from_values(states, actions, sweeper.q)?,
+            q: QTable::from_values(states, actions, run.q)?,
             iterations,
-            error_bound: bound_factor * residuals.last().copied().unwrap_or(0.0),
-            residuals,
+            error_bound: bound_factor * run.residuals.last().copied().unwrap_or(0.0),
+            residuals: run.residuals,
             evaluations: (iterations * states * actions * (2 + actions)) as u64,
-            termination,
-            iterates,
+            termination: run.termination,
+            iterates: run
+                .iterates
+                .into_iter()
+                .map(|q| QTable::from_values(states, actions, q))
+                .collect::<Result<_>>()?,
         })
+    }
+}
+
+/// `γ/(1−γ)`, the factor from the last residual to the guaranteed distance to the fixed point.
+fn error_bound_factor(gamma: f64) -> f64 {
+    if gamma > 0.0 {
+        gamma / (1.0 - gamma)
+    } else {
+        0.0
+    }
+}
+
+/// What the iteration loop produced: the last iterate (row-major), the residuals, how it ended
+/// and, when recorded, every iterate.
+pub(crate) struct Iterated {
+    pub(crate) q: Vec<f64>,
+    pub(crate) residuals: Vec<f64>,
+    pub(crate) termination: Termination,
+    pub(crate) iterates: Vec<Vec<f64>>,
+}
+
+/// The loop of Q-iteration with the sweep `backup` (optimal, or interpolated for fuzzy
+/// Q-iteration) from `Q_0 = 0`: sweeps until the stopping rule holds, the limit is reached or
+/// the observer stops it.
+pub(crate) fn iterate(
+    settings: Checked<'_, QIteration>,
+    mdp: &FiniteMdp,
+    backup: Backup<'_>,
+    observer: &mut dyn Observer,
+) -> Iterated {
+    let bound_factor = error_bound_factor(mdp.gamma());
+    let q0 = vec![0.0; mdp.num_states() * mdp.num_actions()];
+    let mut sweeper = Sweeper::new(mdp, q0, backup);
+    let mut residuals = Vec::new();
+    let mut iterates = Vec::new();
+    let mut termination = Termination::IterationLimit;
+    while residuals.len() < settings.max_iterations {
+        let residual = sweeper.sweep(mdp, backup, settings.parallelism);
+        residuals.push(residual);
+        let flow = observer.on_iteration(residuals.len(), residual);
+        if settings.record_iterates {
+            iterates.push(sweeper.q.clone());
+        }
+        let measured = match settings.stopping {
+            StoppingRule::Residual => residual,
+            StoppingRule::DistanceToOptimum => bound_factor * residual,
+        };
+        if measured <= settings.tolerance {
+            termination = Termination::Converged;
+            break;
+        }
+        if flow.is_break() {
+            termination = Termination::Stopped;
+            break;
+        }
+    }
+    Iterated {
+        q: sweeper.q,
+        residuals,
+        termination,
+        iterates,
     }
 }

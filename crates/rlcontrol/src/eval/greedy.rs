@@ -7,9 +7,9 @@ use rayon::prelude::*;
 use super::{Trajectory, rollout};
 use crate::approx::QApproximator;
 use crate::mdp::System;
-use crate::offline::VectorState;
+use crate::data::VectorState;
 use crate::random::seeded;
-use crate::tabular::first_argmax;
+use crate::numeric::first_argmax;
 
 /// The greedy action of `q` at `x`; `scratch` and `values` (`|U|` long) are reused buffers.
 pub fn greedy_action<Q: QApproximator>(

@@ -131,7 +131,7 @@ pub fn greedy(values: &[f64], random_ties: bool, rng: &mut Rng) -> Choice {
             .nth(pick)
             .map_or(0, |(u, _)| u)
     } else {
-        crate::tabular::first_argmax(values)
+        crate::numeric::first_argmax(values)
     };
     Choice {
         action,

@@ -68,7 +68,7 @@ fn one() -> f64 {
 /// Reads the sparse JSON format from a file. `gamma` overrides the file's `gamma`.
 pub fn read_json(path: impl AsRef<Path>, gamma: Option<f64>) -> Result<FiniteMdp> {
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io("read", path, &e))?;
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io("read", path, e))?;
     parse_json(&text, gamma).map_err(|e| e.in_file(path))
 }
 
@@ -187,5 +187,5 @@ pub fn to_json(mdp: &FiniteMdp) -> String {
 /// Writes `mdp` in the sparse JSON format.
 pub fn write_json(mdp: &FiniteMdp, path: impl AsRef<Path>) -> Result<()> {
     let path = path.as_ref();
-    std::fs::write(path, to_json(mdp)).map_err(|e| Error::io("write", path, &e))
+    std::fs::write(path, to_json(mdp)).map_err(|e| Error::io("write", path, e))
 }

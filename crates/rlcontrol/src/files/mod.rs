@@ -15,7 +15,7 @@ pub use json::{parse_json, read_json, to_json, write_json};
 pub use npz::{MAX_DENSE_STATES, SINGLE_PRECISION_TOLERANCE, read_npz, read_npz_from, write_npz};
 pub use q_table::{read_q_table, write_q_table};
 pub use samples::{read_samples, write_samples};
-pub use transitions::{LoggedTransition, read_transitions, write_transitions_csv};
+pub use transitions::{read_transitions, write_transitions_csv};
 
 use crate::error::{Error, Result};
 use crate::mdp::FiniteMdp;
@@ -46,11 +46,12 @@ pub fn read_mdp(path: impl AsRef<Path>, gamma: Option<f64>) -> Result<FiniteMdp>
 pub fn write_mdp(mdp: &FiniteMdp, path: impl AsRef<Path>) -> Result<()> {
     let path = path.as_ref();
     if path.exists() {
-        return Err(Error::Io {
-            action: "write".into(),
-            path: path.display().to_string(),
-            message: "the file exists (it is not overwritten)".into(),
-        });
+        return Err(Error::io_message(
+            "write",
+            path,
+            std::io::ErrorKind::AlreadyExists,
+            "the file exists (it is not overwritten)",
+            ));
     }
     let lower = path.to_string_lossy().to_ascii_lowercase();
     if lower.ends_with(".npz") {

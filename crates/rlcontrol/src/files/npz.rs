@@ -31,7 +31,7 @@ pub const MAX_DENSE_STATES: usize = 4096;
 /// must be given. Errors name the file and the problem.
 pub fn read_npz(path: impl AsRef<Path>, gamma: Option<f64>) -> Result<FiniteMdp> {
     let path = path.as_ref();
-    let file = File::open(path).map_err(|e| Error::io("open", path, &e))?;
+    let file = File::open(path).map_err(|e| Error::io("open", path, e))?;
     read_npz_from(file, gamma).map_err(|e| e.in_file(path))
 }
 
@@ -250,9 +250,10 @@ pub fn write_npz(mdp: &FiniteMdp, path: impl AsRef<Path>) -> Result<()> {
         npz.finish()?;
         Ok(())
     };
-    write().map_err(|e| Error::Io {
-        action: "write".into(),
-        path: path.display().to_string(),
-        message: e.to_string(),
-    })
+    write().map_err(|e| Error::io_message(
+        "write",
+        path,
+        std::io::ErrorKind::Other,
+        e,
+        ))
 }

@@ -209,11 +209,11 @@ pub fn read_q_table(path: impl AsRef<Path>) -> Result<QTable> {
     let path = path.as_ref();
     match format_of(path)? {
         Format::Json => {
-            let text = std::fs::read_to_string(path).map_err(|e| Error::io("read", path, &e))?;
+            let text = std::fs::read_to_string(path).map_err(|e| Error::io("read", path, e))?;
             parse_json_text(&text).map_err(|e| e.in_file(path))
         }
         Format::Npz => {
-            let file = File::open(path).map_err(|e| Error::io("open", path, &e))?;
+            let file = File::open(path).map_err(|e| Error::io("open", path, e))?;
             read_npz_from(file).map_err(|e| e.in_file(path))
         }
     }

@@ -21,7 +21,7 @@ use ndarray::{Array1, Array2};
 use ndarray_npy::{NpzReader, NpzWriter};
 
 use crate::error::{Error, Result};
-use crate::offline::Samples;
+use crate::data::Samples;
 
 fn action_index(value: f64, actions: &[f64]) -> Option<usize> {
     actions
@@ -137,7 +137,7 @@ fn read_csv(path: &Path, actions: &[f64]) -> Result<Samples> {
 }
 
 fn read_npz(path: &Path, actions: &[f64]) -> Result<Samples> {
-    let file = File::open(path).map_err(|e| Error::io("open", path, &e))?;
+    let file = File::open(path).map_err(|e| Error::io("open", path, e))?;
     let mut npz =
         NpzReader::new(file).map_err(|e| Error::Format(format!("not a .npz archive ({e})")))?;
     fn matrix<R: std::io::Read + std::io::Seek>(
@@ -207,20 +207,22 @@ fn read_npz(path: &Path, actions: &[f64]) -> Result<Samples> {
 pub fn write_samples(path: impl AsRef<Path>, samples: &Samples, actions: &[f64]) -> Result<()> {
     let path = path.as_ref();
     if path.exists() {
-        return Err(Error::Io {
-            action: "write".into(),
-            path: path.display().to_string(),
-            message: "the file exists (it is not overwritten)".into(),
-        });
+        return Err(Error::io_message(
+            "write",
+            path,
+            std::io::ErrorKind::AlreadyExists,
+            "the file exists (it is not overwritten)",
+            ));
     }
     samples.check(actions.len())?;
     let (n, d) = (samples.len(), samples.dimension);
     let lower = path.to_string_lossy().to_ascii_lowercase();
-    let failed = |e: &dyn std::fmt::Display| Error::Io {
-        action: "write".into(),
-        path: path.display().to_string(),
-        message: e.to_string(),
-    };
+    let failed = |e: &dyn std::fmt::Display| Error::io_message(
+        "write",
+        path,
+        std::io::ErrorKind::Other,
+        e,
+        );
     if lower.ends_with(".csv") {
         let mut writer = csv::Writer::from_path(path).map_err(|e| failed(&e))?;
         let mut header: Vec<String> = (0..d).map(|k| format!("x{k}")).collect();
@@ -249,7 +251,7 @@ pub fn write_samples(path: impl AsRef<Path>, samples: &Samples, actions: &[f64])
         let u: Array1<f64> = samples.actions.iter().map(|&a| actions[a]).collect();
         let r = Array1::from(samples.rewards.clone());
         let terminal = Array1::from(samples.terminal.clone());
-        let file = File::create(path).map_err(|e| Error::io("create", path, &e))?;
+        let file = File::create(path).map_err(|e| Error::io("create", path, e))?;
         let mut npz = NpzWriter::new_compressed(file);
         npz.add_array("x", &x).map_err(|e| failed(&e))?;
         npz.add_array("u", &u).map_err(|e| failed(&e))?;

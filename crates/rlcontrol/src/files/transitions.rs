@@ -74,27 +74,8 @@ use std::path::Path;
 use ndarray::IxDyn;
 use ndarray_npy::{NpzReader, ReadNpyError, ReadNpzError};
 
+use crate::data::LoggedTransition;
 use crate::error::{Error, Result};
-
-/// One recorded transition of a finite MDP.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LoggedTransition {
-    /// The state `x_k`.
-    pub state: usize,
-    /// The action `u_k` applied in `state`.
-    pub action: usize,
-    /// The reward `r_{k+1}`.
-    pub reward: f64,
-    /// The state `x_{k+1}` reached.
-    pub next_state: usize,
-    /// `next_state` is terminal: nothing is learned beyond it and its value is 0.
-    pub terminated: bool,
-    /// The episode ends with this transition (always true when `terminated`; also true when the
-    /// episode was cut without reaching a terminal state).
-    pub episode_end: bool,
-    /// The action applied in `next_state`, when it was recorded.
-    pub next_action: Option<usize>,
-}
 
 /// The required columns, in the order of the written files and of the checks.
 const REQUIRED: [&str; 6] = [
@@ -378,10 +359,10 @@ pub fn read_transitions(
         );
     };
     let result = if npz {
-        let file = File::open(path).map_err(|e| Error::io("open", path, &e))?;
+        let file = File::open(path).map_err(|e| Error::io("open", path, e))?;
         read_transitions_npz(file, states, actions)
     } else {
-        let bytes = std::fs::read(path).map_err(|e| Error::io("read", path, &e))?;
+        let bytes = std::fs::read(path).map_err(|e| Error::io("read", path, e))?;
         parse_transitions_csv(&bytes, states, actions)
     };
     result.map_err(|e| e.in_file(path))
@@ -725,13 +706,14 @@ pub(super) fn create_new_file(path: &Path) -> Result<File> {
         .open(path)
         .map_err(|e| {
             if e.kind() == std::io::ErrorKind::AlreadyExists {
-                Error::Io {
-                    action: "write".into(),
-                    path: path.display().to_string(),
-                    message: "the file exists (it is not overwritten)".into(),
-                }
+                Error::io_message(
+                    "write",
+                    path,
+                    std::io::ErrorKind::AlreadyExists,
+                    "the file exists (it is not overwritten)",
+                    )
             } else {
-                Error::io("create", path, &e)
+                Error::io("create", path, e)
             }
         })
 }
@@ -745,7 +727,7 @@ pub(super) fn write_new_file(
     let file = create_new_file(path)?;
     write(file).map_err(|e| {
         let _ = std::fs::remove_file(path);
-        Error::io("write", path, &e)
+        Error::io("write", path, e)
     })
 }
 

@@ -9,4 +9,4 @@ mod agent;
 mod run;
 
 pub use agent::{Agent, TabularAgent};
-pub use run::{Flow, TrialSummary, run_trials};
+pub use run::{Trials, run_trials};

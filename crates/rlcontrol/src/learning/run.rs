@@ -1,35 +1,23 @@
 //! [`run_trials`]: the learning loop.
 
-use serde::Serialize;
+use std::ops::ControlFlow;
 
 use super::Agent;
 use crate::mdp::{Environment, System};
-use crate::observe::Observer;
+use crate::observe::{Observer, TrialSummary};
+use crate::solver::Termination;
 
-/// What happened in one trial.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct TrialSummary {
-    /// Index of the trial, from 0.
-    pub trial: usize,
-    /// Steps taken.
-    pub steps: usize,
-    /// Sum of the rewards.
-    pub total_reward: f64,
-    /// `Σ_k γ^k r_{k+1}` from the initial state of the trial.
-    pub discounted_return: f64,
-    /// The trial ended in a terminal state.
-    pub terminated: bool,
-    /// The trial was cut by the step limit.
-    pub truncated: bool,
-}
-
-/// Whether the loop goes on after a trial.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Flow {
-    /// Run the next trial.
-    Continue,
-    /// Stop now (early stopping).
-    Stop,
+/// What [`run_trials`] returns: one summary per trial run and how the loop ended.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct Trials {
+    /// The trials run, in order (the last one cut short when the loop was stopped during it).
+    pub summaries: Vec<TrialSummary>,
+    /// Environment steps taken over all trials.
+    pub steps: u64,
+    /// [`Termination::IterationLimit`] when every requested trial ran,
+    /// [`Termination::Stopped`] when the observer or `after_trial` stopped the loop.
+    pub termination: Termination,
 }
 
 /// Runs `trials` trials of `agent` on `env`.
@@ -37,14 +25,17 @@ pub enum Flow {
 /// Each trial resets the environment (its initial-state distribution), then repeats
 /// `act → step → observe` until the transition is terminated or truncated, and calls
 /// `agent.end_trial()`. The observer sees every step and every trial; `after_trial` may
-/// inspect the agent (for metrics) and stop early. Returns the summaries of the trials run.
+/// inspect the agent (for metrics). Either may stop the loop by returning
+/// [`ControlFlow::Break`]: after the step (the trial then ends there, `end_trial` is still
+/// called) or after the trial.
 ///
 /// ```
 /// use rlcontrol::explore::{Exploration, Schedule};
-/// use rlcontrol::learning::{Flow, run_trials};
+/// use rlcontrol::learning::run_trials;
 /// use rlcontrol::mdp::Environment;
 /// use rlcontrol::observe::NoObserver;
 /// use rlcontrol::td::QLearning;
+/// use std::ops::ControlFlow;
 ///
 /// let robot = rlcontrol::systems::cleaning_robot();
 /// let learner = QLearning {
@@ -54,39 +45,39 @@ pub enum Flow {
 /// };
 /// let mut agent = learner.agent(&robot, 7).unwrap();
 /// let mut env = Environment::new(robot, 100, 8);
-/// let trials = run_trials(&mut env, &mut agent, 20, &mut NoObserver, |_, _| Flow::Continue);
-/// assert_eq!(trials.len(), 20);
-/// assert!(trials.iter().all(|t| t.terminated));
+/// let run = run_trials(&mut env, &mut agent, 20, &mut NoObserver, |_, _| ControlFlow::Continue(()));
+/// assert_eq!(run.summaries.len(), 20);
+/// assert!(run.summaries.iter().all(|t| t.terminated));
 /// ```
 pub fn run_trials<S, A>(
     env: &mut Environment<S>,
     agent: &mut A,
     trials: usize,
     observer: &mut dyn Observer,
-    mut after_trial: impl FnMut(&TrialSummary, &A) -> Flow,
-) -> Vec<TrialSummary>
+    mut after_trial: impl FnMut(&TrialSummary, &A) -> ControlFlow<()>,
+) -> Trials
 where
     S: System,
-    A: Agent<S::State, S::Action>,
+    A: Agent<S::State, S::Action> + ?Sized,
 {
     let gamma = env.system().gamma();
-    let mut summaries = Vec::with_capacity(trials);
+    let mut run = Trials {
+        summaries: Vec::with_capacity(trials.min(1 << 20)),
+        steps: 0,
+        termination: Termination::IterationLimit,
+    };
     for trial in 0..trials {
         let mut state = env.reset();
-        let mut summary = TrialSummary {
-            trial,
-            steps: 0,
-            total_reward: 0.0,
-            discounted_return: 0.0,
-            terminated: env.system().is_terminal(&state),
-            truncated: false,
-        };
+        let mut summary = TrialSummary::start(trial, env.system().is_terminal(&state));
         let mut discount = 1.0;
+        let mut stopped = false;
         while !summary.terminated && !summary.truncated {
             let action = agent.act(&state);
             let transition = env.step(action);
             agent.observe(&transition);
-            observer.on_step(summary.steps, transition.reward);
+            stopped = observer
+                .on_step(summary.steps, transition.reward)
+                .is_break();
             summary.steps += 1;
             summary.total_reward += transition.reward;
             summary.discounted_return += discount * transition.reward;
@@ -94,13 +85,19 @@ where
             summary.terminated = transition.terminated;
             summary.truncated = transition.truncated;
             state = transition.next_state;
+            if stopped {
+                break;
+            }
         }
         agent.end_trial();
-        observer.on_trial_end(&summary);
-        summaries.push(summary);
-        if after_trial(&summary, agent) == Flow::Stop {
+        run.steps += summary.steps as u64;
+        run.summaries.push(summary);
+        stopped |= observer.on_trial_end(&summary).is_break();
+        stopped |= after_trial(&summary, agent).is_break();
+        if stopped {
+            run.termination = Termination::Stopped;
             break;
         }
     }
-    summaries
+    run
 }

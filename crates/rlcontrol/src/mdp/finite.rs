@@ -237,6 +237,15 @@ impl FiniteMdp {
         })
     }
 
+    /// Replaces the expected reward of every row by the given value, for tables whose entries
+    /// of a row all share one reward: `Σ_x' f̃ ρ̃` is then that reward mathematically, and
+    /// this keeps it exact instead of rounded by the sum.
+    pub(crate) fn with_exact_expected_rewards(mut self, expected: Vec<f64>) -> Self {
+        debug_assert_eq!(expected.len(), self.expected_reward.len());
+        self.expected_reward = expected;
+        self
+    }
+
     /// Declares `terminal` states: each must be a zero-reward self-loop under every action.
     /// The initial states become the non-terminal ones (all states if every state is terminal),
     /// and the test state the first of them.

@@ -19,5 +19,5 @@ pub use finite::{
     ActionLabel, FiniteMdp, FiniteMdpBuilder, PROBABILITY_TOLERANCE, Row, TransitionTable,
 };
 pub use space::{BoxSpace, Space};
-pub use system::{Step, System};
+pub use system::{Step, System, action_count, state_box};
 pub use transition::Transition;

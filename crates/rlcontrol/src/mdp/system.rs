@@ -1,5 +1,6 @@
 //! The [`System`] trait: a simulation model of a controlled process.
 
+use crate::error::{Error, Result};
 use crate::random::Rng;
 
 use super::Space;
@@ -59,4 +60,25 @@ pub trait System: Send + Sync {
 
     /// Bounds `(min, max)` of the reward; `max(|min|, |max|)` is `‖ρ‖∞`.
     fn reward_range(&self) -> (f64, f64);
+}
+
+/// The bounds `(low, high)` of a system's box-shaped state space; an error for a discrete one.
+pub fn state_box<S: System>(system: &S) -> Result<(Vec<f64>, Vec<f64>)> {
+    match system.state_space() {
+        Space::Box(b) => Ok((b.low, b.high)),
+        Space::Discrete { .. } => Err(Error::Unsupported(
+            "the approximate methods need a continuous (box) state space".into(),
+        )),
+    }
+}
+
+/// The number of discrete actions of a system; an error for a continuous action space.
+pub fn action_count<S: System>(system: &S) -> Result<usize> {
+    match system.action_space() {
+        Space::Discrete { n } if n > 0 => Ok(n),
+        _ => Err(Error::Unsupported(
+            "the batch methods need a finite action set (wrap the system in DiscreteActions)"
+                .into(),
+        )),
+    }
 }

@@ -8,21 +8,155 @@
 //! changing, or when they come back to an earlier set of actions (an oscillation).
 
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
-use super::Samples;
-use crate::approx::{QRegressor, StateActions};
-use crate::dp::Termination;
-use crate::error::{Error, Result};
-use crate::tabular::first_argmax;
+use super::batch::{Batch, NextValue, Tracker, divergence_bound, diverged, sample_targets};
+use crate::approx::QRegressor;
+use crate::error::Result;
+use crate::numeric::first_argmax;
+use crate::observe::Observer;
+use crate::solver::{Solver, Termination};
+use crate::validate::{self, Settings};
 
-/// Settings of approximate policy iteration with fitted policy evaluation.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ApproximatePolicyIteration {
-    /// `ε` of each fitted policy evaluation.
+/// Settings of fitted policy evaluation: `q_i = r_i + γ Q̂(x'_i, h(x'_i))`, then `Q̂` fitted to
+/// `(x_i, u_i) ↦ q_i`, until the targets change by at most `tolerance`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FittedPolicyEvaluation {
+    /// `ε` (≥ 0) on the change of the targets.
     pub tolerance: f64,
-    /// Fitted sweeps per evaluation, at most.
+    /// Fitted sweeps, at most (≥ 1).
     pub max_sweeps: usize,
-    /// Policy improvements, at most.
+}
+
+impl Default for FittedPolicyEvaluation {
+    fn default() -> Self {
+        FittedPolicyEvaluation {
+            tolerance: 1e-3,
+            max_sweeps: 500,
+        }
+    }
+}
+
+impl Settings for FittedPolicyEvaluation {
+    fn check(&self) -> Result<()> {
+        validate::tolerance("tolerance", self.tolerance)?;
+        validate::at_least("max_sweeps", self.max_sweeps, 1)?;
+        Ok(())
+    }
+}
+
+/// The problem of fitted policy evaluation: a batch and the evaluated policy at the samples'
+/// next states, `next_actions[i] = h(x'_i)`.
+#[derive(Debug, Clone)]
+pub struct BatchPolicy<'a, R> {
+    /// The samples, discount and regressor.
+    pub batch: Batch<'a, R>,
+    /// `h(x'_i)` for every sample.
+    pub next_actions: &'a [usize],
+}
+
+/// What fitted policy evaluation returns.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct FittedEvaluationResult<R> {
+    /// `Q̂^h`, the last fit.
+    pub q: R,
+    /// Fitted sweeps performed.
+    pub sweeps: usize,
+    /// `max_i |q_i^τ − q_i^{τ−1}|` per sweep.
+    pub residuals: Vec<f64>,
+    /// Converged, diverged, sweep limit, or stopped by the observer.
+    pub termination: Termination,
+}
+
+impl<R: QRegressor + Clone> Solver<BatchPolicy<'_, R>> for FittedPolicyEvaluation {
+    type Output = FittedEvaluationResult<R>;
+
+    /// Evaluates the policy from the problem's regressor, reporting every sweep.
+    fn solve_observed(
+        &self,
+        problem: &BatchPolicy<'_, R>,
+        observer: &mut dyn Observer,
+    ) -> Result<FittedEvaluationResult<R>> {
+        self.check()?;
+        let batch = &problem.batch;
+        let mut regressor = batch.approximator.clone();
+        let actions = regressor.num_actions();
+        batch.check(actions)?;
+        if problem.next_actions.len() != batch.samples.len() {
+            return Err(crate::Error::Shape(format!(
+                "{} next actions for {} samples",
+                problem.next_actions.len(),
+                batch.samples.len()
+            )));
+        }
+        if let Some(&u) = problem.next_actions.iter().find(|&&u| u >= actions) {
+            validate::index("next action", u, actions, "action")?;
+        }
+        let inputs = batch.inputs();
+        let next = NextValue::Policy(problem.next_actions);
+        let (sweeps, residuals, termination) = evaluate_fitted(
+            self,
+            &mut regressor,
+            batch,
+            &inputs,
+            next,
+            &mut |sweep, residual| observer.on_iteration(sweep, residual),
+        )?;
+        Ok(FittedEvaluationResult {
+            q: regressor,
+            sweeps,
+            residuals,
+            termination,
+        })
+    }
+}
+
+/// The sweeps of fitted policy evaluation on checked settings and inputs; `report` sees every
+/// sweep and may stop the evaluation.
+fn evaluate_fitted<R: QRegressor>(
+    settings: &FittedPolicyEvaluation,
+    regressor: &mut R,
+    batch: &Batch<'_, R>,
+    inputs: &crate::approx::StateActions,
+    next: NextValue<'_>,
+    report: &mut dyn FnMut(usize, f64) -> std::ops::ControlFlow<()>,
+) -> Result<(usize, Vec<f64>, Termination)> {
+    let samples = batch.samples;
+    let mut tracker = Tracker::new(0, samples.len(), settings.tolerance);
+    let mut current = vec![0.0; samples.len()];
+    let mut residuals = Vec::new();
+    let bound = divergence_bound(samples.rewards, batch.gamma);
+    while residuals.len() < settings.max_sweeps {
+        sample_targets(&*regressor, batch.gamma, samples, next, &mut current);
+        if diverged(&current, bound) {
+            return Ok((residuals.len(), residuals, Termination::Diverged));
+        }
+        regressor.fit(inputs, &current)?;
+        let verdict = tracker.push(&current);
+        residuals.push(verdict.residual);
+        let flow = report(residuals.len(), verdict.residual);
+        if let Some(ending) = verdict.ending {
+            return Ok((residuals.len(), residuals, ending));
+        }
+        if flow.is_break() {
+            return Ok((residuals.len(), residuals, Termination::Stopped));
+        }
+    }
+    Ok((residuals.len(), residuals, Termination::IterationLimit))
+}
+
+/// Settings of approximate policy iteration with fitted policy evaluation (Alg. 8.3):
+/// evaluate `Q̂^{h_k}` by fitted policy evaluation, then `h_{k+1}(x) = argmax_u Q̂^{h_k}(x,u)`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ApproximatePolicyIteration {
+    /// `ε` (≥ 0) of each fitted policy evaluation.
+    pub tolerance: f64,
+    /// Fitted sweeps per evaluation, at most (≥ 1).
+    pub max_sweeps: usize,
+    /// Policy improvements, at most (≥ 1).
     pub max_iterations: usize,
     /// The action of the constant initial policy `h_0`.
     pub initial_action: usize,
@@ -39,8 +173,26 @@ impl Default for ApproximatePolicyIteration {
     }
 }
 
+impl Settings for ApproximatePolicyIteration {
+    fn check(&self) -> Result<()> {
+        self.evaluation().check()?;
+        validate::at_least("max_iterations", self.max_iterations, 1)?;
+        Ok(())
+    }
+}
+
+impl ApproximatePolicyIteration {
+    fn evaluation(&self) -> FittedPolicyEvaluation {
+        FittedPolicyEvaluation {
+            tolerance: self.tolerance,
+            max_sweeps: self.max_sweeps,
+        }
+    }
+}
+
 /// What approximate policy iteration returns.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct ApproximatePolicyIterationResult<R> {
     /// `Q̂` of the last evaluated policy.
     pub q: R,
@@ -50,111 +202,57 @@ pub struct ApproximatePolicyIterationResult<R> {
     pub evaluation_sweeps: Vec<usize>,
     /// Samples whose greedy next action changed after each evaluation.
     pub policy_changes: Vec<usize>,
-    /// Converged (policy stable), oscillating or iteration limit.
+    /// Converged (policy stable), oscillating (a policy cycle), diverged (an evaluation
+    /// diverged), iteration limit, or stopped by the observer.
     pub termination: Termination,
-    /// The period of the policy cycle, when oscillating.
-    pub period: Option<usize>,
 }
 
-/// Fitted policy evaluation of the policy giving `next_actions[i] = h(x'_i)`: sweeps
-/// `q_i = r_i + γ Q̂(x'_i, h(x'_i))` and refits until the targets change by at most
-/// `tolerance`. Returns the number of sweeps and whether it converged.
-pub fn fitted_policy_evaluation<R: QRegressor>(
-    regressor: &mut R,
-    next_actions: &[usize],
-    gamma: f64,
-    samples: &Samples,
-    tolerance: f64,
-    max_sweeps: usize,
-) -> Result<(usize, bool)> {
-    let inputs = StateActions {
-        dimension: samples.dimension,
-        states: samples.states.clone(),
-        actions: samples.actions.clone(),
-    };
-    let actions = regressor.num_actions();
-    let mut previous = vec![0.0; samples.len()];
-    let mut current = vec![0.0; samples.len()];
-    for sweep in 1..=max_sweeps {
-        let q = &*regressor;
-        current.par_iter_mut().enumerate().for_each_init(
-            || (R::Scratch::default(), vec![0.0; actions]),
-            |(scratch, values), (i, slot)| {
-                *slot = if samples.terminal[i] {
-                    samples.rewards[i]
-                } else {
-                    q.q_values(samples.next_state(i), scratch, values);
-                    samples.rewards[i] + gamma * values[next_actions[i]]
-                };
-            },
-        );
-        if current.iter().any(|v| !v.is_finite()) {
-            return Err(Error::Unsupported(
-                "fitted policy evaluation diverged".into(),
-            ));
-        }
-        regressor.fit(&inputs, &current)?;
-        let change = current
-            .iter()
-            .zip(&previous)
-            .fold(0.0, |m, (a, b)| f64::max(m, (a - b).abs()));
-        if change <= tolerance {
-            return Ok((sweep, true));
-        }
-        std::mem::swap(&mut previous, &mut current);
-    }
-    Ok((max_sweeps, false))
-}
+impl<R: QRegressor + Clone> Solver<Batch<'_, R>> for ApproximatePolicyIteration {
+    type Output = ApproximatePolicyIterationResult<R>;
 
-impl ApproximatePolicyIteration {
-    /// Runs approximate policy iteration from `h_0 ≡ initial_action` with `regressor`.
-    pub fn solve<R: QRegressor>(
+    /// Runs approximate policy iteration from `h_0 ≡ initial_action`, reporting every policy
+    /// (with the number of changed next actions as the residual) and every fitted sweep (as an
+    /// inner iteration).
+    fn solve_observed(
         &self,
-        mut regressor: R,
-        gamma: f64,
-        samples: &Samples,
+        problem: &Batch<'_, R>,
+        observer: &mut dyn Observer,
     ) -> Result<ApproximatePolicyIterationResult<R>> {
+        let settings = self.checked()?;
+        let mut regressor = problem.approximator.clone();
         let actions = regressor.num_actions();
-        samples.check(actions)?;
-        if self.initial_action >= actions {
-            return Err(Error::setting(
-                "initial_action",
-                self.initial_action,
-                "an action index",
-            ));
-        }
-        if self.max_iterations == 0 || self.max_sweeps == 0 {
-            return Err(Error::setting("max_iterations", 0, "at least 1"));
-        }
-        if !(self.tolerance.is_finite() && self.tolerance >= 0.0) {
-            return Err(Error::setting(
-                "tolerance",
-                self.tolerance,
-                "a finite number ≥ 0",
-            ));
-        }
+        problem.check(actions)?;
+        validate::index("initial_action", settings.initial_action, actions, "action")?;
+        let samples = problem.samples;
+        let inputs = problem.inputs();
+        let evaluation = settings.evaluation();
         let n = samples.len();
-        let mut next_actions = vec![self.initial_action; n];
-        let mut history: Vec<Vec<usize>> = Vec::new();
+        let mut next_actions = vec![settings.initial_action; n];
+        // Policies at the next states, compared exactly (tolerance 0) to detect a cycle.
+        let mut policies = Tracker::new(settings.max_iterations + 1, n, 0.0);
+        policies.start(&as_values(&next_actions));
         let mut result = ApproximatePolicyIterationResult {
             q: (),
             iterations: 0,
             evaluation_sweeps: Vec::new(),
             policy_changes: Vec::new(),
             termination: Termination::IterationLimit,
-            period: None,
         };
-        while result.iterations < self.max_iterations {
-            let (sweeps, _) = fitted_policy_evaluation(
+        while result.iterations < settings.max_iterations {
+            let (sweeps, _, ending) = evaluate_fitted(
+                &evaluation,
                 &mut regressor,
-                &next_actions,
-                gamma,
-                samples,
-                self.tolerance,
-                self.max_sweeps,
+                problem,
+                &inputs,
+                NextValue::Policy(&next_actions),
+                &mut |sweep, residual| observer.on_inner_iteration(sweep, residual),
             )?;
             result.iterations += 1;
             result.evaluation_sweeps.push(sweeps);
+            if matches!(ending, Termination::Diverged | Termination::Stopped) {
+                result.termination = ending;
+                break;
+            }
             // Greedy improvement on demand, at the next states only.
             let q = &regressor;
             let improved: Vec<usize> = (0..n)
@@ -173,19 +271,25 @@ impl ApproximatePolicyIteration {
                 .filter(|(a, b)| a != b)
                 .count();
             result.policy_changes.push(changes);
-            history.push(std::mem::replace(&mut next_actions, improved));
-            if changes == 0 {
-                result.termination = Termination::Converged;
+            next_actions = improved;
+            let verdict = policies.push(&as_values(&next_actions));
+            let flow = observer.on_iteration(result.iterations, changes as f64);
+            if let Some(ending) = verdict.ending {
+                result.termination = match ending {
+                    // The amplitude of a policy cycle: the most next actions changed within it.
+                    Termination::Oscillating { period, .. } => Termination::Oscillating {
+                        period,
+                        amplitude: result.policy_changes.iter().rev().take(period).fold(
+                            0.0,
+                            |m: f64, &c| m.max(c as f64),
+                        ),
+                    },
+                    other => other,
+                };
                 break;
             }
-            if let Some(back) = history
-                .iter()
-                .rev()
-                .skip(1)
-                .position(|old| *old == next_actions)
-            {
-                result.termination = Termination::Oscillating;
-                result.period = Some(back + 2);
+            if flow.is_break() {
+                result.termination = Termination::Stopped;
                 break;
             }
         }
@@ -195,7 +299,10 @@ impl ApproximatePolicyIteration {
             evaluation_sweeps: result.evaluation_sweeps,
             policy_changes: result.policy_changes,
             termination: result.termination,
-            period: result.period,
         })
     }
+}
+
+fn as_values(actions: &[usize]) -> Vec<f64> {
+    actions.iter().map(|&u| u as f64).collect()
 }

@@ -6,23 +6,38 @@
 //! oscillating, with the period and the amplitude (the largest change between consecutive
 //! iterations of the cycle). Targets beyond `10 (max |r| + 1)/(1−γ)` (far above every true
 //! Q-value) stop the run as diverged, keeping the last iterate within the bound.
+//!
+//! For a regressor linear in its targets (local linear regression), the smoother weights of
+//! every `(x'_i, u')` are computed once after the first fit and each iteration is
+//! `q_i ← r_i + γ max_u' Σ_k w_k q_{i_k}` — `K·|U|` multiply-adds per sample; the memory keeps
+//! the samples and only its values change (the LLR variant of Alg. 8.2). The iterates are those
+//! of the generic loop up to rounding.
 
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
-use super::Samples;
-use crate::approx::{LinearSmoother, QApproximator, QRegressor, StateActions};
-use crate::dp::Termination;
-use crate::error::{Error, Result};
+use super::batch::{Batch, NextValue, Tracker, divergence_bound, diverged, sample_targets};
+use crate::approx::QRegressor;
+use crate::error::Result;
+use crate::numeric::max;
+use crate::observe::Observer;
+use crate::solver::{Solver, Termination};
+use crate::validate::{self, Settings};
 
-/// Settings of fitted Q-iteration.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Settings of fitted Q-iteration (Alg. 8.2): `q_i = r_i + γ max_u' Q̂_ℓ(x'_i, u')`, then
+/// `Q̂_{ℓ+1}` fitted to `(x_i, u_i) ↦ q_i`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct FittedQIteration {
-    /// `ε` on the change of the targets.
+    /// `ε` (≥ 0) on the change of the targets.
     pub tolerance: f64,
-    /// Iteration limit.
+    /// Iteration limit (≥ 1).
     pub max_iterations: usize,
     /// How many earlier iterations are compared to detect a limit cycle (0: none).
     pub oscillation_window: usize,
+    /// With a regressor linear in its targets (LLR), iterate on precomputed smoother weights
+    /// instead of refitting (the same iterates up to rounding, much faster).
+    pub smoother_shortcut: bool,
 }
 
 impl Default for FittedQIteration {
@@ -31,12 +46,22 @@ impl Default for FittedQIteration {
             tolerance: 1e-3,
             max_iterations: 500,
             oscillation_window: 10,
+            smoother_shortcut: true,
         }
+    }
+}
+
+impl Settings for FittedQIteration {
+    fn check(&self) -> Result<()> {
+        validate::tolerance("tolerance", self.tolerance)?;
+        validate::at_least("max_iterations", self.max_iterations, 1)?;
+        Ok(())
     }
 }
 
 /// What fitted Q-iteration returns.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct FittedQResult<R> {
     /// The last fitted approximator.
     pub q: R,
@@ -44,270 +69,149 @@ pub struct FittedQResult<R> {
     pub iterations: usize,
     /// `max_i |q_i^{ℓ} − q_i^{ℓ−1}|` per iteration.
     pub residuals: Vec<f64>,
-    /// Converged, oscillating, diverged or iteration limit.
+    /// Converged, oscillating (with period and amplitude), diverged, iteration limit or
+    /// stopped by the observer.
     pub termination: Termination,
-    /// The period of the limit cycle, when oscillating.
-    pub period: Option<usize>,
-    /// The amplitude of the limit cycle (largest change between consecutive iterations in it).
-    pub amplitude: Option<f64>,
 }
 
-/// `r_i + γ max_u' Q̂(x'_i, u')` (0 bootstrap at terminal states), in parallel over samples.
-pub(crate) fn targets<R: QApproximator>(q: &R, gamma: f64, samples: &Samples, out: &mut [f64]) {
-    let actions = q.num_actions();
-    out.par_iter_mut().enumerate().for_each_init(
-        || (R::Scratch::default(), vec![0.0; actions]),
-        |(scratch, values), (i, slot)| {
-            *slot = if samples.terminal[i] {
-                samples.rewards[i]
-            } else {
-                q.q_values(samples.next_state(i), scratch, values);
-                let best = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                samples.rewards[i] + gamma * best
-            };
-        },
-    );
-}
+impl<R: QRegressor + Clone> Solver<Batch<'_, R>> for FittedQIteration {
+    type Output = FittedQResult<R>;
 
-impl FittedQIteration {
-    fn check(&self, gamma: f64) -> Result<()> {
-        if !(self.tolerance.is_finite() && self.tolerance >= 0.0) {
-            return Err(Error::setting(
-                "tolerance",
-                self.tolerance,
-                "a finite number ≥ 0",
-            ));
-        }
-        if self.max_iterations == 0 {
-            return Err(Error::setting("max_iterations", 0, "at least 1"));
-        }
-        if !(gamma.is_finite() && (0.0..1.0).contains(&gamma)) {
-            return Err(Error::setting("gamma", gamma, "a number in [0, 1)"));
-        }
-        Ok(())
-    }
-
-    /// Runs fitted Q-iteration from `Q̂_0 = regressor` (usually 0) on `samples`.
-    pub fn solve<R: QRegressor>(
+    /// Runs fitted Q-iteration from `Q̂_0` = the problem's approximator (usually 0), reporting
+    /// the residual of every iteration.
+    fn solve_observed(
         &self,
-        mut regressor: R,
-        gamma: f64,
-        samples: &Samples,
+        problem: &Batch<'_, R>,
+        observer: &mut dyn Observer,
     ) -> Result<FittedQResult<R>> {
-        self.check(gamma)?;
-        samples.check(regressor.num_actions())?;
-        let inputs = StateActions {
-            dimension: samples.dimension,
-            states: samples.states.clone(),
-            actions: samples.actions.clone(),
-        };
+        let settings = self.checked()?;
+        let regressor = problem.approximator.clone();
+        problem.check(regressor.num_actions())?;
+        if settings.smoother_shortcut && regressor.is_linear_smoother() {
+            return smoother(&settings, regressor, problem, observer);
+        }
+        let samples = problem.samples;
+        let mut regressor = regressor;
+        let inputs = problem.inputs();
         let n = samples.len();
-        let mut history = Tracker::new(self.oscillation_window, n);
+        let mut tracker = Tracker::new(settings.oscillation_window, n, settings.tolerance);
         let mut current = vec![0.0; n];
-        let mut result_residuals = Vec::new();
-        let (mut termination, mut period, mut amplitude) =
-            (Termination::IterationLimit, None, None);
-        let bound = divergence_bound(samples, gamma);
-        while result_residuals.len() < self.max_iterations {
-            targets(&regressor, gamma, samples, &mut current);
+        let mut residuals = Vec::new();
+        let mut termination = Termination::IterationLimit;
+        let bound = divergence_bound(samples.rewards, problem.gamma);
+        while residuals.len() < settings.max_iterations {
+            sample_targets(
+                &regressor,
+                problem.gamma,
+                samples,
+                NextValue::Greedy,
+                &mut current,
+            );
             if diverged(&current, bound) {
                 termination = Termination::Diverged;
                 break;
             }
             regressor.fit(&inputs, &current)?;
-            let verdict = history.push(&current, self.tolerance);
-            result_residuals.push(verdict.residual);
-            if verdict.residual <= self.tolerance {
-                termination = Termination::Converged;
-                break;
-            }
-            if let Some((p, a)) = verdict.cycle {
-                termination = Termination::Oscillating;
-                period = Some(p);
-                amplitude = Some(a);
-                break;
-            }
-        }
-        Ok(FittedQResult {
-            q: regressor,
-            iterations: result_residuals.len(),
-            residuals: result_residuals,
-            termination,
-            period,
-            amplitude,
-        })
-    }
-}
-
-impl FittedQIteration {
-    /// Fitted Q-iteration for a [`LinearSmoother`] (local linear regression): the same
-    /// iterates as [`FittedQIteration::solve`] up to rounding, but after the first fit the
-    /// smoother weights of every `(x'_i, u')` are computed once, and each iteration is
-    /// `q_i ← r_i + γ max_u' Σ_k w_k q_{i_k}` — `K·|U|` multiply-adds per sample. The memory
-    /// keeps the samples; only its values change (the LLR variant of Alg. 8.2).
-    pub fn solve_smoother<R: LinearSmoother>(
-        &self,
-        mut regressor: R,
-        gamma: f64,
-        samples: &Samples,
-    ) -> Result<FittedQResult<R>> {
-        self.check(gamma)?;
-        let actions = regressor.num_actions();
-        samples.check(actions)?;
-        let inputs = StateActions {
-            dimension: samples.dimension,
-            states: samples.states.clone(),
-            actions: samples.actions.clone(),
-        };
-        let n = samples.len();
-        // Q̂_0 = 0: the first targets are the rewards.
-        let mut current = samples.rewards.clone();
-        regressor.fit(&inputs, &current)?;
-        let mut tracker = Tracker::new(self.oscillation_window, n);
-        let mut residuals = vec![tracker.push(&current, self.tolerance).residual];
-        // Smoother weights of every (x'_i, u'), flattened: offsets per (i, u').
-        let weights: Vec<Vec<(u32, f64)>> = (0..n * actions)
-            .into_par_iter()
-            .map_init(
-                || (R::Scratch::default(), Vec::new()),
-                |(scratch, out), pair| {
-                    let (i, u) = (pair / actions, pair % actions);
-                    if samples.terminal[i] {
-                        return Vec::new();
-                    }
-                    regressor.smoother_weights(samples.next_state(i), u, scratch, out);
-                    out.clone()
-                },
-            )
-            .collect();
-        let mut next = vec![0.0; n];
-        let bound = divergence_bound(samples, gamma);
-        let (mut termination, mut period, mut amplitude) =
-            (Termination::IterationLimit, None, None);
-        if residuals[0] <= self.tolerance {
-            termination = Termination::Converged;
-        }
-        while termination == Termination::IterationLimit && residuals.len() < self.max_iterations {
-            let previous = &current;
-            next.par_iter_mut().enumerate().for_each(|(i, slot)| {
-                *slot = if samples.terminal[i] {
-                    samples.rewards[i]
-                } else {
-                    let best = (0..actions)
-                        .map(|u| {
-                            weights[i * actions + u]
-                                .iter()
-                                .map(|&(k, w)| w * previous[k as usize])
-                                .sum::<f64>()
-                        })
-                        .fold(f64::NEG_INFINITY, f64::max);
-                    samples.rewards[i] + gamma * best
-                };
-            });
-            if diverged(&next, bound) {
-                termination = Termination::Diverged;
-                break;
-            }
-            std::mem::swap(&mut current, &mut next);
-            let verdict = tracker.push(&current, self.tolerance);
+            let verdict = tracker.push(&current);
             residuals.push(verdict.residual);
-            if verdict.residual <= self.tolerance {
-                termination = Termination::Converged;
-            } else if let Some((p, a)) = verdict.cycle {
-                termination = Termination::Oscillating;
-                period = Some(p);
-                amplitude = Some(a);
+            let flow = observer.on_iteration(residuals.len(), verdict.residual);
+            if let Some(ending) = verdict.ending {
+                termination = ending;
+                break;
+            }
+            if flow.is_break() {
+                termination = Termination::Stopped;
+                break;
             }
         }
-        regressor.fit(&inputs, &current)?;
         Ok(FittedQResult {
             q: regressor,
             iterations: residuals.len(),
             residuals,
             termination,
-            period,
-            amplitude,
         })
     }
 }
 
-/// `10 (max |r| + 1) / (1 − γ)`, well above `max |r| / (1 − γ)`, which bounds every true
-/// Q-value: iterates beyond it are diverging (an approximator that extrapolates can amplify
-/// the targets).
-fn divergence_bound(samples: &Samples, gamma: f64) -> f64 {
-    let largest = samples.rewards.iter().fold(0.0f64, |m, r| m.max(r.abs()));
-    10.0 * (largest + 1.0) / (1.0 - gamma)
-}
-
-fn diverged(values: &[f64], bound: f64) -> bool {
-    values.iter().any(|v| v.is_nan() || v.abs() > bound)
-}
-
-/// The outcome of comparing a new iterate with the earlier ones.
-pub(crate) struct Verdict {
-    /// Distance to the previous iterate (∞ for the first, against 0 → its max norm).
-    pub(crate) residual: f64,
-    /// `(period, amplitude)` when the iterate is within tolerance of an earlier one.
-    pub(crate) cycle: Option<(usize, f64)>,
-}
-
-/// The last few iterates (targets or parameters), to detect convergence and limit cycles.
-pub(crate) struct Tracker {
-    window: usize,
-    past: std::collections::VecDeque<Vec<f64>>,
-    steps: std::collections::VecDeque<f64>,
-    size: usize,
-}
-
-impl Tracker {
-    pub(crate) fn new(window: usize, size: usize) -> Self {
-        Tracker {
-            window,
-            past: std::collections::VecDeque::new(),
-            steps: std::collections::VecDeque::new(),
-            size,
-        }
+/// Fitted Q-iteration on the smoother weights of a regressor linear in its targets.
+fn smoother<R: QRegressor>(
+    settings: &FittedQIteration,
+    mut regressor: R,
+    problem: &Batch<'_, R>,
+    observer: &mut dyn Observer,
+) -> Result<FittedQResult<R>> {
+    let (samples, gamma) = (problem.samples, problem.gamma);
+    let actions = regressor.num_actions();
+    let inputs = problem.inputs();
+    let n = samples.len();
+    // Q̂_0 = 0: the first targets are the rewards.
+    let mut current = samples.rewards.to_vec();
+    regressor.fit(&inputs, &current)?;
+    let mut tracker = Tracker::new(settings.oscillation_window, n, settings.tolerance);
+    let first = tracker.push(&current);
+    let mut residuals = vec![first.residual];
+    let mut termination = match first.ending {
+        Some(Termination::Converged) => Termination::Converged,
+        _ => Termination::IterationLimit,
+    };
+    if observer.on_iteration(1, first.residual).is_break() && !termination.is_converged() {
+        termination = Termination::Stopped;
     }
-
-    pub(crate) fn push(&mut self, iterate: &[f64], tolerance: f64) -> Verdict {
-        let zero;
-        let previous = match self.past.back() {
-            Some(p) => p.as_slice(),
-            None => {
-                zero = vec![0.0; self.size];
-                zero.as_slice()
-            }
-        };
-        let residual = distance(iterate, previous);
-        // Earlier iterates, most recent first, skipping the previous one.
-        let cycle = self
-            .past
-            .iter()
-            .rev()
-            .skip(1)
-            .position(|old| distance(old, iterate) <= tolerance)
-            .map(|back| {
-                let period = back + 2;
-                let amplitude = self
-                    .steps
-                    .iter()
-                    .rev()
-                    .take(period - 1)
-                    .fold(residual, |m, &s| m.max(s));
-                (period, amplitude)
+    // Smoother weights of every (x'_i, u'), one list per (i, u').
+    let weights: Vec<Vec<(u32, f64)>> = (0..n * actions)
+        .into_par_iter()
+        .map_init(
+            || (R::Scratch::default(), Vec::new()),
+            |(scratch, out), pair| {
+                let (i, u) = (pair / actions, pair % actions);
+                if samples.terminal[i] {
+                    return Vec::new();
+                }
+                regressor.smoother_weights(samples.next_state(i), u, scratch, out);
+                out.clone()
+            },
+        )
+        .collect();
+    let mut next = vec![0.0; n];
+    let bound = divergence_bound(samples.rewards, gamma);
+    while termination == Termination::IterationLimit && residuals.len() < settings.max_iterations
+    {
+        let previous = &current;
+        next.par_iter_mut()
+            .enumerate()
+            .for_each_init(Vec::new, |values, (i, slot)| {
+                *slot = if samples.terminal[i] {
+                    samples.rewards[i]
+                } else {
+                    values.clear();
+                    values.extend((0..actions).map(|u| {
+                        weights[i * actions + u]
+                            .iter()
+                            .map(|&(k, w)| w * previous[k as usize])
+                            .sum::<f64>()
+                    }));
+                    samples.rewards[i] + gamma * max(values)
+                };
             });
-        self.past.push_back(iterate.to_vec());
-        self.steps.push_back(residual);
-        while self.past.len() > self.window.max(1) {
-            self.past.pop_front();
-            self.steps.pop_front();
+        if diverged(&next, bound) {
+            termination = Termination::Diverged;
+            break;
         }
-        Verdict { residual, cycle }
+        std::mem::swap(&mut current, &mut next);
+        let verdict = tracker.push(&current);
+        residuals.push(verdict.residual);
+        let flow = observer.on_iteration(residuals.len(), verdict.residual);
+        if let Some(ending) = verdict.ending {
+            termination = ending;
+        } else if flow.is_break() {
+            termination = Termination::Stopped;
+        }
     }
-}
-
-fn distance(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .fold(0.0, |m, (x, y)| f64::max(m, (x - y).abs()))
+    regressor.fit(&inputs, &current)?;
+    Ok(FittedQResult {
+        q: regressor,
+        iterations: residuals.len(),
+        residuals,
+        termination,
+    })
 }

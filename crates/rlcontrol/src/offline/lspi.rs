@@ -4,28 +4,36 @@
 //! (`‖θ_{k+1} − θ_k‖∞ ≤ ε`) or the policy stops changing on the samples; a return to an
 //! earlier parameter vector is reported as an oscillation.
 
-use super::{LstdqProblem, Samples};
+use serde::{Deserialize, Serialize};
+
+use super::LstdqProblem;
+use super::batch::{Batch, Tracker};
 use crate::approx::{Features, LinearQ};
-use crate::dp::Termination;
-use crate::error::{Error, Result};
+use crate::error::Result;
+use crate::observe::Observer;
+use crate::solver::{Solver, Termination};
+use crate::validate::{self, Settings};
 
 /// The policy LSPI starts from.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(tag = "kind", content = "action", rename_all = "kebab-case")]
 pub enum InitialPolicy {
     /// The same action everywhere (the literature starts at an end of the action range).
     Constant(usize),
-    /// Greedy in these parameters.
-    Greedy(Vec<f64>),
+    /// Greedy in the parameters θ of the problem's approximator.
+    Greedy,
 }
 
-/// Settings of LSPI.
-#[derive(Debug, Clone, PartialEq)]
+/// Settings of LSPI (Alg. 8.4): `θ_{k+1}` solves `(A/n_s + ridge·I) θ = b/n_s` for `h_k`
+/// (LSTD-Q), `h_{k+1}(x) = argmax_u φ(x,u)ᵀ θ_{k+1}`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct Lspi {
-    /// Ridge term added to `A/n_s` (0 for none; reported in the result).
+    /// Ridge term (≥ 0) added to `A/n_s` (0 for none; reported in the result).
     pub ridge: f64,
-    /// `ε`: stop when `‖θ_{k+1} − θ_k‖∞ ≤ ε`.
+    /// `ε` (≥ 0): stop when `‖θ_{k+1} − θ_k‖∞ ≤ ε`.
     pub tolerance: f64,
-    /// Iteration limit.
+    /// Iteration limit (≥ 1).
     pub max_iterations: usize,
     /// `h_0`.
     pub initial_policy: InitialPolicy,
@@ -42,114 +50,100 @@ impl Default for Lspi {
     }
 }
 
+impl Settings for Lspi {
+    fn check(&self) -> Result<()> {
+        validate::tolerance("ridge", self.ridge)?;
+        validate::tolerance("tolerance", self.tolerance)?;
+        validate::at_least("max_iterations", self.max_iterations, 1)?;
+        Ok(())
+    }
+}
+
 /// What LSPI returns.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct LspiResult<F> {
     /// The final approximator `Q̂(x,u) = φ(x,u)ᵀ θ`.
     pub q: LinearQ<F>,
     /// Policy evaluations performed.
     pub iterations: usize,
-    /// `‖θ_{k+1} − θ_k‖∞` per iteration (the first against θ = 0).
+    /// `‖θ_{k+1} − θ_k‖∞` per iteration (the first against the initial θ).
     pub residuals: Vec<f64>,
     /// Samples whose greedy next action changed, per iteration.
     pub policy_changes: Vec<usize>,
-    /// Converged, oscillating or iteration limit.
+    /// Converged, oscillating, iteration limit, or stopped by the observer.
     pub termination: Termination,
-    /// The period of the oscillation, when oscillating.
-    pub period: Option<usize>,
     /// The ridge term used.
     pub ridge: f64,
 }
 
-impl Lspi {
-    /// Runs LSPI with `features` × `actions` discrete actions on `samples`, discount `gamma`.
-    pub fn solve<F: Features + Clone>(
-        &self,
-        features: F,
-        actions: usize,
-        gamma: f64,
-        samples: &Samples,
-    ) -> Result<LspiResult<F>> {
-        let problem = LstdqProblem::new(&features, actions, gamma, samples)?;
-        self.solve_problem(&problem, features, actions)
-    }
+impl<F: Features + Clone> Solver<Batch<'_, LinearQ<F>>> for Lspi {
+    type Output = LspiResult<F>;
 
-    /// Runs LSPI on precomputed LSTD-Q data.
-    pub fn solve_problem<F: Features + Clone>(
+    /// Runs LSPI with the problem's basis and discrete actions, reporting `‖θ_{k+1} − θ_k‖∞`
+    /// after every policy evaluation.
+    fn solve_observed(
         &self,
-        problem: &LstdqProblem,
-        features: F,
-        actions: usize,
+        problem: &Batch<'_, LinearQ<F>>,
+        observer: &mut dyn Observer,
     ) -> Result<LspiResult<F>> {
-        if self.max_iterations == 0 {
-            return Err(Error::setting("max_iterations", 0, "at least 1"));
-        }
-        if !(self.tolerance.is_finite() && self.tolerance >= 0.0) {
-            return Err(Error::setting(
-                "tolerance",
-                self.tolerance,
-                "a finite number ≥ 0",
-            ));
-        }
-        let n = problem.num_parameters();
-        let samples = problem.num_samples();
+        let settings = self.checked()?;
+        let template = &problem.approximator;
+        let lstdq = LstdqProblem::new(
+            &template.features,
+            template.actions,
+            problem.gamma,
+            problem.samples,
+        )?;
+        let n = lstdq.num_parameters();
+        let samples = lstdq.num_samples();
         let mut next_actions = vec![0; samples];
         let mut theta = vec![0.0; n];
-        match &self.initial_policy {
-            InitialPolicy::Constant(u) if *u < actions => next_actions.fill(*u),
+        match settings.initial_policy {
             InitialPolicy::Constant(u) => {
-                return Err(Error::setting("initial policy", u, "an action index"));
+                validate::index("initial policy", u, template.actions, "action")?;
+                next_actions.fill(u);
             }
-            InitialPolicy::Greedy(t) if t.len() == n => {
-                theta = t.clone();
-                problem.greedy_next_actions(&theta, &mut next_actions);
-            }
-            InitialPolicy::Greedy(t) => {
-                return Err(Error::setting(
-                    "initial parameters",
-                    format!("{} values", t.len()),
-                    &format!("{n} values"),
-                ));
+            InitialPolicy::Greedy => {
+                theta.clone_from(&template.theta);
+                lstdq.greedy_next_actions(&theta, &mut next_actions);
             }
         }
-        let mut history: Vec<Vec<f64>> = Vec::new();
+        // θ iterates, to detect convergence and a return to an earlier θ (a limit cycle).
+        let mut tracker = Tracker::new(settings.max_iterations + 1, n, settings.tolerance);
+        tracker.start(&theta);
         let mut result = LspiResult {
-            q: LinearQ::zeros(features, actions),
+            q: template.clone(),
             iterations: 0,
             residuals: Vec::new(),
             policy_changes: Vec::new(),
             termination: Termination::IterationLimit,
-            period: None,
-            ridge: self.ridge,
+            ridge: settings.ridge,
         };
         let mut greedy = vec![0; samples];
-        while result.iterations < self.max_iterations {
-            let next = problem.evaluate(&next_actions, self.ridge)?;
+        while result.iterations < settings.max_iterations {
+            theta = lstdq.evaluate(&next_actions, settings.ridge)?;
             result.iterations += 1;
-            let residual = max_distance(&next, &theta);
-            result.residuals.push(residual);
-            problem.greedy_next_actions(&next, &mut greedy);
+            let verdict = tracker.push(&theta);
+            result.residuals.push(verdict.residual);
+            lstdq.greedy_next_actions(&theta, &mut greedy);
             let changes = greedy
                 .iter()
                 .zip(&next_actions)
                 .filter(|(a, b)| a != b)
                 .count();
             result.policy_changes.push(changes);
-            history.push(theta);
-            theta = next;
-            if residual <= self.tolerance || changes == 0 {
+            let flow = observer.on_iteration(result.iterations, verdict.residual);
+            if changes == 0 {
                 result.termination = Termination::Converged;
                 break;
             }
-            // A limit cycle: θ comes back close to an earlier iterate.
-            if let Some(back) = history
-                .iter()
-                .rev()
-                .skip(1)
-                .position(|old| max_distance(old, &theta) <= self.tolerance)
-            {
-                result.termination = Termination::Oscillating;
-                result.period = Some(back + 2);
+            if let Some(ending) = verdict.ending {
+                result.termination = ending;
+                break;
+            }
+            if flow.is_break() {
+                result.termination = Termination::Stopped;
                 break;
             }
             std::mem::swap(&mut next_actions, &mut greedy);
@@ -157,10 +151,4 @@ impl Lspi {
         result.q.theta = theta;
         Ok(result)
     }
-}
-
-fn max_distance(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .fold(0.0, |m, (x, y)| f64::max(m, (x - y).abs()))
 }

@@ -18,9 +18,10 @@
 use faer::linalg::solvers::Solve;
 use faer::{Accum, Mat, Par};
 
-use super::Samples;
 use crate::approx::{Features, SparseFeatures};
+use crate::data::SamplesRef;
 use crate::error::{Error, Result};
+use crate::validate;
 
 /// Rows of sparse feature vectors in compressed form.
 #[derive(Debug, Clone, Default)]
@@ -31,7 +32,7 @@ struct FeatureRows {
 }
 
 impl FeatureRows {
-    fn of<F: Features>(features: &F, rows: usize, state: impl Fn(usize) -> Vec<f64>) -> Self {
+    fn of<'s, F: Features>(features: &F, rows: usize, state: impl Fn(usize) -> &'s [f64]) -> Self {
         let mut out = FeatureRows {
             start: Vec::with_capacity(rows + 1),
             ..FeatureRows::default()
@@ -39,7 +40,7 @@ impl FeatureRows {
         let mut phi = SparseFeatures::default();
         out.start.push(0);
         for i in 0..rows {
-            features.eval(&state(i), &mut phi);
+            features.eval(state(i), &mut phi);
             out.index.extend_from_slice(&phi.indices);
             out.value.extend_from_slice(&phi.values);
             out.start.push(out.index.len());
@@ -92,15 +93,16 @@ struct DenseBlocks {
 
 impl LstdqProblem {
     /// Computes the features of the samples for `actions` discrete actions and discount `gamma`.
-    pub fn new<F: Features>(
+    pub fn new<'s, F: Features>(
         features: &F,
         actions: usize,
         gamma: f64,
-        samples: &Samples,
+        samples: impl Into<SamplesRef<'s>>,
     ) -> Result<Self> {
+        let samples = samples.into();
         samples.check(actions)?;
         if samples.dimension != features.dimension() {
-            return Err(Error::Format(format!(
+            return Err(Error::Shape(format!(
                 "samples of dimension {} for features of dimension {}",
                 samples.dimension,
                 features.dimension()
@@ -109,24 +111,22 @@ impl LstdqProblem {
         if samples.is_empty() {
             return Err(Error::Format("no samples".into()));
         }
-        if !(gamma.is_finite() && (0.0..1.0).contains(&gamma)) {
-            return Err(Error::setting("gamma", gamma, "a number in [0, 1)"));
-        }
+        validate::gamma("gamma", gamma)?;
         let n = samples.len();
         let basis = features.len();
-        let phi = FeatureRows::of(features, n, |i| samples.state(i).to_vec());
-        let phi_next = FeatureRows::of(features, n, |i| samples.next_state(i).to_vec());
+        let phi = FeatureRows::of(features, n, |i| samples.state(i));
+        let phi_next = FeatureRows::of(features, n, |i| samples.next_state(i));
         let mut problem = LstdqProblem {
             basis,
             actions,
             gamma,
             samples: n,
-            sample_actions: samples.actions.clone(),
-            terminal: samples.terminal.clone(),
+            sample_actions: samples.actions.to_vec(),
+            terminal: samples.terminal.to_vec(),
             phi,
             phi_next,
             dense: None,
-            rewards: samples.rewards.clone(),
+            rewards: samples.rewards.to_vec(),
         };
         if problem.phi.average_nonzeros() * 4.0 >= basis as f64 && basis <= 4096 {
             problem.dense = Some(problem.dense_blocks());
@@ -275,7 +275,7 @@ impl LstdqProblem {
     /// `(A/n_s + ridge·I) θ = b/n_s`. A singular system (with `ridge = 0`) is an error.
     pub fn evaluate(&self, next_actions: &[usize], ridge: f64) -> Result<Vec<f64>> {
         if next_actions.len() != self.samples {
-            return Err(Error::Format(format!(
+            return Err(Error::Shape(format!(
                 "{} next actions for {} samples",
                 next_actions.len(),
                 self.samples
@@ -284,9 +284,7 @@ impl LstdqProblem {
         if let Some(&u) = next_actions.iter().find(|&&u| u >= self.actions) {
             return Err(Error::Format(format!("next action {u} out of range")));
         }
-        if !(ridge.is_finite() && ridge >= 0.0) {
-            return Err(Error::setting("ridge", ridge, "a finite number ≥ 0"));
-        }
+        validate::tolerance("ridge", ridge)?;
         let (mut a, b) = self.system(next_actions);
         let n = self.num_parameters();
         for i in 0..n {

@@ -55,7 +55,7 @@ use crate::error::{Error, Result};
 use crate::explore::{Counter, Counts, Schedule};
 use crate::learning::Agent;
 use crate::mdp::Transition;
-use crate::offline::VectorState;
+use crate::data::VectorState;
 use crate::random::{Rng, seeded};
 
 /// Settings of actor-critic (Alg. 9.3) with a linear actor and a linear critic.

@@ -1,9 +1,8 @@
-//! Online approximate RL (SPEC §9): learning control on continuous-state systems while
-//! interacting with them.
+//! Online approximate RL beyond the TD rules (which [`td`](crate::td) implements for tables
+//! and approximators alike): actor-critic with a continuous action (Alg. 9.3) and online LSPI.
 
 pub mod actor_critic;
-mod approximate_td;
 mod online_lspi;
 
-pub use approximate_td::{ApproximateRule, ApproximateTd, ApproximateTdAgent};
+pub use actor_critic::{ActorCritic, ActorCriticAgent};
 pub use online_lspi::{OnlineLspi, OnlineLspiAgent};

@@ -15,9 +15,9 @@ use crate::error::{Error, Result};
 use crate::explore::{Counts, Exploration};
 use crate::learning::Agent;
 use crate::mdp::Transition;
-use crate::offline::VectorState;
+use crate::data::VectorState;
 use crate::random::{Rng, seeded};
-use crate::tabular::first_argmax;
+use crate::numeric::first_argmax;
 
 fn interval() -> usize {
     100

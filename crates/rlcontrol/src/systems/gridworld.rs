@@ -117,7 +117,7 @@ impl Gridworld {
     /// Reads and parses a map file.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io("read", path, &e))?;
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io("read", path, e))?;
         Self::parse(&text).map_err(|e| e.in_file(path))
     }
 

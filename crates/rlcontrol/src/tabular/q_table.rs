@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use super::{QFunction, first_argmax};
+use crate::numeric::first_argmax;
 
 /// `Q(x, u)` for `x < states`, `u < actions`, stored as one row of action values per state.
 ///
@@ -146,15 +146,5 @@ impl QTable {
     pub fn all_tied(&self, state: usize) -> bool {
         let row = self.row(state);
         row.iter().all(|&v| v == row[0])
-    }
-}
-
-impl QFunction<usize> for QTable {
-    fn num_actions(&self) -> usize {
-        self.actions
-    }
-
-    fn values(&self, state: &usize, out: &mut [f64]) {
-        out.copy_from_slice(self.row(*state));
     }
 }

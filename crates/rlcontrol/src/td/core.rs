@@ -1,133 +1,160 @@
-//! State shared by the tabular TD learners: the Q-table, the counters the schedules read,
-//! exploration, and the seeded generator.
+//! What every TD learner shares: the action-value function, the counters the schedules read,
+//! exploration, the seeded generator and the buffers of one step — and the one-step update
+//! `θ ← θ + α δ ∇_θ Q(x,u)` with `δ = target − Q(x,u)`.
 
+use crate::approx::SparseFeatures;
 use crate::error::Result;
 use crate::explore::{Choice, Counts, Exploration, Schedule};
-use crate::mdp::FiniteMdp;
 use crate::random::{Rng, seeded};
-use crate::tabular::QTable;
+use crate::validate;
 
-/// Q-table, counters and exploration of a tabular learner.
+use super::ActionValues;
+
+/// Action values, counters, exploration and buffers of a TD learner.
 #[derive(Debug, Clone)]
-pub(crate) struct TabularCore {
-    pub(crate) q: QTable,
+pub(crate) struct TdCore<Q: ActionValues> {
+    pub(crate) q: Q,
     pub(crate) gamma: f64,
     alpha: Schedule,
     pub(crate) exploration: Exploration,
+    /// Visits per state-action pair (empty when states are not countable).
     pair_visits: Vec<u64>,
+    /// Visits per state (empty when states are not countable).
     state_visits: Vec<u64>,
     pub(crate) steps: u64,
     pub(crate) trials: u64,
     pub(crate) rng: Rng,
+    /// `Q(x, ·)` of the last evaluation.
+    pub(crate) values: Vec<f64>,
+    pub(crate) scratch: Q::Scratch,
+    /// `∇_θ Q(x, u)` of the last update.
+    pub(crate) gradient: SparseFeatures,
 }
 
-impl TabularCore {
+impl<Q: ActionValues> TdCore<Q> {
+    /// Validates the schedules and γ; the learner starts from `q`.
     pub(crate) fn new(
-        mdp: &FiniteMdp,
+        q: Q,
+        gamma: f64,
         alpha: Schedule,
         exploration: Exploration,
-        initial_q: f64,
         seed: u64,
     ) -> Result<Self> {
         alpha.check("alpha", 0.0, 1.0)?;
         exploration.check()?;
-        if !initial_q.is_finite() {
-            return Err(crate::Error::setting(
-                "initial_q",
-                initial_q,
-                "a finite number",
-            ));
-        }
-        let (states, actions) = (mdp.num_states(), mdp.num_actions());
-        let mut q = QTable::zeros(states, actions);
-        // Terminal states keep Q = 0: nothing is ever learned there.
-        for x in (0..states).filter(|&x| !mdp.terminal_states()[x]) {
-            q.row_mut(x).fill(initial_q);
-        }
-        Ok(TabularCore {
-            q,
-            gamma: mdp.gamma(),
-            alpha,
-            exploration,
+        validate::gamma("gamma", gamma)?;
+        validate::at_least("actions", q.num_actions(), 1)?;
+        let (states, actions) = (q.num_states(), q.num_actions());
+        Ok(TdCore {
+            values: vec![0.0; actions],
+            scratch: Q::Scratch::default(),
+            gradient: SparseFeatures::default(),
             pair_visits: vec![0; states * actions],
             state_visits: vec![0; states],
+            q,
+            gamma,
+            alpha,
+            exploration,
             steps: 0,
             trials: 0,
             rng: seeded(seed),
         })
     }
 
-    /// The exploring choice in `state`; counts the visit of the state.
-    pub(crate) fn choose(&mut self, state: usize) -> Choice {
+    fn state_visits(&self, x: &Q::State) -> u64 {
+        self.q.state_index(x).map_or(0, |i| self.state_visits[i])
+    }
+
+    fn pair(&self, x: &Q::State, u: usize) -> Option<usize> {
+        self.q
+            .state_index(x)
+            .map(|i| i * self.q.num_actions() + u)
+    }
+
+    /// The exploring choice in `x`; counts the visit of the state.
+    pub(crate) fn choose(&mut self, x: &Q::State) -> Choice {
         let counts = Counts {
             steps: self.steps,
             trials: self.trials,
-            visits: self.state_visits[state],
+            visits: self.state_visits(x),
         };
-        self.state_visits[state] += 1;
-        self.exploration
-            .choose(self.q.row(state), counts, &mut self.rng)
+        if let Some(i) = self.q.state_index(x) {
+            self.state_visits[i] += 1;
+        }
+        self.q.values(x, &mut self.scratch, &mut self.values);
+        self.exploration.choose(&self.values, counts, &mut self.rng)
     }
 
-    /// The counts the next decision in `state` will use (after the current step).
-    pub(crate) fn next_counts(&self, state: usize) -> Counts {
+    /// The counts the next decision in `x` will use (after the current step).
+    pub(crate) fn next_counts(&self, x: &Q::State) -> Counts {
         Counts {
             steps: self.steps + 1,
             trials: self.trials,
-            visits: self.state_visits[state],
+            visits: self.state_visits(x),
         }
     }
 
-    /// `α` for an update of `(state, action)`; counts the visit of the pair.
-    pub(crate) fn alpha(&mut self, state: usize, action: usize) -> f64 {
-        let pair = state * self.q.num_actions() + action;
-        let value = self.alpha.value(Counts {
-            steps: self.steps,
-            trials: self.trials,
-            visits: self.pair_visits[pair],
-        });
-        self.pair_visits[pair] += 1;
+    /// `α` for an update of `(x, u)`; counts the visit of the pair.
+    pub(crate) fn alpha(&mut self, x: &Q::State, u: usize) -> f64 {
+        let value = self.alpha_peek(x, u);
+        if let Some(pair) = self.pair(x, u) {
+            self.pair_visits[pair] += 1;
+        }
         value
     }
 
-    /// `α` at the current counts without counting a visit (for replayed or simulated updates).
-    pub(crate) fn alpha_peek(&self, state: usize, action: usize) -> f64 {
-        let pair = state * self.q.num_actions() + action;
+    /// `α` at the current counts without counting a visit (replayed or simulated updates).
+    pub(crate) fn alpha_peek(&self, x: &Q::State, u: usize) -> f64 {
         self.alpha.value(Counts {
             steps: self.steps,
             trials: self.trials,
-            visits: self.pair_visits[pair],
+            visits: self.pair(x, u).map_or(0, |pair| self.pair_visits[pair]),
         })
     }
 
     /// `r + γ max_u' Q(x', u')`, with 0 bootstrap when `x'` is terminal.
-    pub(crate) fn max_target(&self, reward: f64, next: usize, terminated: bool) -> f64 {
+    pub(crate) fn max_target(&mut self, reward: f64, next: &Q::State, terminated: bool) -> f64 {
         if terminated {
             reward
         } else {
-            reward + self.gamma * self.q.max(next)
+            reward
+                + self.gamma
+                    * self
+                        .q
+                        .max_value(next, &mut self.scratch, &mut self.values)
         }
     }
 
-    /// `r + γ Q(x', u')`, with 0 bootstrap when `x'` is terminal (`next_action` is then unused).
+    /// `r + γ Q(x', u')`, with 0 bootstrap when `x'` is terminal or `u'` unknown.
     pub(crate) fn action_target(
-        &self,
+        &mut self,
         reward: f64,
-        next: usize,
+        next: &Q::State,
         next_action: Option<usize>,
         terminated: bool,
     ) -> f64 {
         match next_action {
-            Some(u) if !terminated => reward + self.gamma * self.q.get(next, u),
+            Some(u) if !terminated => {
+                reward + self.gamma * self.q.value(next, u, &mut self.scratch)
+            }
             _ => reward,
         }
     }
 
-    /// `Q(x,u) += α (target − Q(x,u))`; returns the TD error `δ = target − Q(x,u)`.
-    pub(crate) fn update(&mut self, state: usize, action: usize, alpha: f64, target: f64) -> f64 {
-        let current = self.q.get(state, action);
-        let delta = target - current;
-        self.q.set(state, action, current + alpha * delta);
+    /// `δ = target − Q(x, u)`; leaves `∇_θ Q(x, u)` in `self.gradient`.
+    pub(crate) fn error(&mut self, x: &Q::State, u: usize, target: f64) -> f64 {
+        let delta = target - self.q.value(x, u, &mut self.scratch);
+        self.q.gradient(x, u, &mut self.gradient);
+        delta
+    }
+
+    /// `θ ← θ + α δ ∇_θ Q(x,u)`; returns `δ`.
+    pub(crate) fn update(&mut self, x: &Q::State, u: usize, alpha: f64, target: f64) -> f64 {
+        let delta = self.error(x, u, target);
+        let theta = self.q.parameters_mut();
+        for (i, g) in self.gradient.iter() {
+            theta[i] += alpha * delta * g;
+        }
         delta
     }
 }

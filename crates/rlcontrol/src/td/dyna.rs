@@ -9,12 +9,14 @@
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
-use super::core::TabularCore;
+use super::core::TdCore;
+use super::q_learning::{default_alpha, default_exploration, initial_table};
 use crate::error::Result;
 use crate::explore::{Exploration, Schedule};
 use crate::learning::{Agent, TabularAgent};
 use crate::mdp::{FiniteMdp, Transition};
 use crate::tabular::QTable;
+use crate::validate::{self, Settings};
 
 /// The kind of model Dyna-Q learns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -27,15 +29,23 @@ pub enum DynaModel {
     Stochastic,
 }
 
-/// Settings of Dyna-Q.
+fn default_planning_steps() -> usize {
+    10
+}
+
+/// Settings of Dyna-Q (Alg. 6.4): Q-learning on each real transition, then `N` Q-learning
+/// updates on transitions drawn from the learned model.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DynaQ {
     /// Learning-rate schedule (simulated updates use the current value without counting visits).
+    #[serde(default = "default_alpha")]
     pub alpha: Schedule,
     /// How actions are chosen.
+    #[serde(default = "default_exploration")]
     pub exploration: Exploration,
     /// `N`: simulated updates per real step.
+    #[serde(default = "default_planning_steps")]
     pub planning_steps: usize,
     /// Deterministic or stochastic model.
     #[serde(default)]
@@ -54,11 +64,34 @@ struct Outcome {
     terminated: bool,
 }
 
+impl Default for DynaQ {
+    fn default() -> Self {
+        DynaQ {
+            alpha: default_alpha(),
+            exploration: default_exploration(),
+            planning_steps: default_planning_steps(),
+            model: DynaModel::default(),
+            initial_q: 0.0,
+        }
+    }
+}
+
+impl Settings for DynaQ {
+    fn check(&self) -> Result<()> {
+        self.alpha.check("alpha", 0.0, 1.0)?;
+        self.exploration.check()?;
+        validate::finite("initial_q", self.initial_q)?;
+        Ok(())
+    }
+}
+
 impl DynaQ {
     /// A learner for `mdp` with its generator seeded by `seed`.
     pub fn agent(&self, mdp: &FiniteMdp, seed: u64) -> Result<DynaAgent> {
+        self.check()?;
+        let q = initial_table(mdp, self.initial_q)?;
         Ok(DynaAgent {
-            core: TabularCore::new(mdp, self.alpha, self.exploration, self.initial_q, seed)?,
+            core: TdCore::new(q, mdp.gamma(), self.alpha, self.exploration, seed)?,
             settings: *self,
             outcomes: vec![Vec::new(); mdp.num_states() * mdp.num_actions()],
             observed: Vec::new(),
@@ -69,7 +102,7 @@ impl DynaQ {
 /// A running Dyna-Q learner.
 #[derive(Debug, Clone)]
 pub struct DynaAgent {
-    core: TabularCore,
+    core: TdCore<QTable>,
     settings: DynaQ,
     /// Model: outcomes per pair.
     outcomes: Vec<Vec<Outcome>>,
@@ -146,24 +179,26 @@ impl DynaAgent {
             };
             let (state, action) = (pair / actions, pair % actions);
             let reward = outcome.reward_sum / outcome.count as f64;
-            let alpha = self.core.alpha_peek(state, action);
+            let alpha = self.core.alpha_peek(&state, action);
             let target = self
                 .core
-                .max_target(reward, outcome.next, outcome.terminated);
-            self.core.update(state, action, alpha, target);
+                .max_target(reward, &outcome.next, outcome.terminated);
+            self.core.update(&state, action, alpha, target);
         }
     }
 }
 
 impl Agent<usize, usize> for DynaAgent {
     fn act(&mut self, state: &usize) -> usize {
-        self.core.choose(*state).action
+        self.core.choose(state).action
     }
 
     fn observe(&mut self, t: &Transition<usize, usize>) {
-        let alpha = self.core.alpha(t.state, t.action);
-        let target = self.core.max_target(t.reward, t.next_state, t.terminated);
-        self.core.update(t.state, t.action, alpha, target);
+        let alpha = self.core.alpha(&t.state, t.action);
+        let target = self
+            .core
+            .max_target(t.reward, &t.next_state, t.terminated);
+        self.core.update(&t.state, t.action, alpha, target);
         self.core.steps += 1;
         self.record(t);
         self.plan();

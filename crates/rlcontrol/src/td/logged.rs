@@ -1,5 +1,7 @@
 //! Learning from recorded transitions: a logged sequence is fed through a TD update once, in
-//! the given order — what a control engineer does with data recorded on a plant.
+//! the given order — what a control engineer does with data recorded on a plant. The updates
+//! are those of the online learners ([`QLearning`], [`Sarsa`], ...), fed with the logged
+//! next actions instead of chosen ones, so a log of an online run gives its Q bit for bit.
 //!
 //! - Q-learning: `Q(x,u) += α [r + γ max_u' Q(x',u') − Q(x,u)]`.
 //! - SARSA: `Q(x,u) += α [r + γ Q(x',u') − Q(x,u)]` with `u'` the row's `next_action` where
@@ -13,10 +15,13 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{SparseTraces, TRACE_THRESHOLD, TraceKind};
+use super::{ExpectedSarsa, QLambda, QLearning, Sarsa, SarsaLambda, TraceKind};
+use crate::data::LoggedTransition;
 use crate::error::{Error, Result};
-use crate::files::LoggedTransition;
+use crate::explore::{Choice, Counts, Exploration, Schedule, is_greedy};
+use crate::mdp::Transition;
 use crate::tabular::QTable;
+use crate::validate::{self, Settings};
 
 /// The update fed with the logged data.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -49,11 +54,21 @@ pub struct LoggedLearning {
     pub epsilon: f64,
 }
 
+impl Settings for LoggedLearning {
+    fn check(&self) -> Result<()> {
+        validate::unit_interval("alpha", self.alpha)?;
+        validate::unit_interval("lambda", self.lambda)?;
+        validate::unit_interval("epsilon", self.epsilon)?;
+        validate::gamma("gamma", self.gamma)?;
+        Ok(())
+    }
+}
+
 impl LoggedLearning {
     /// Feeds `log` (for `states` × `actions`) through the update once, from `Q = 0`.
     ///
     /// ```
-    /// use rlcontrol::files::LoggedTransition;
+    /// use rlcontrol::data::LoggedTransition;
     /// use rlcontrol::td::{LoggedLearning, LoggedRule};
     /// let step = |x, u, r, next, end| LoggedTransition {
     ///     state: x, action: u, reward: r, next_state: next,
@@ -68,18 +83,121 @@ impl LoggedLearning {
     /// ```
     pub fn learn(&self, log: &[LoggedTransition], states: usize, actions: usize) -> Result<QTable> {
         self.check()?;
-        let mut q = QTable::zeros(states, actions);
-        let mut traces = SparseTraces::new(states * actions, TRACE_THRESHOLD);
-        let mut episode_start = true;
+        let next_actions = self.next_actions(log, states, actions)?;
+        let q = QTable::zeros(states, actions);
+        let alpha = Schedule::constant(self.alpha);
+        // The policy whose expectation expected SARSA takes; the other rules choose nothing.
+        let exploration = Exploration::epsilon_greedy(Schedule::constant(self.epsilon));
+        let transitions = log.iter().map(|t| Transition {
+            state: t.state,
+            action: t.action,
+            reward: t.reward,
+            next_state: t.next_state,
+            terminated: t.terminated,
+            truncated: t.episode_end && !t.terminated,
+        });
+        let steps = transitions.zip(next_actions);
+        match self.rule {
+            LoggedRule::QLearning => {
+                let settings = QLearning {
+                    alpha,
+                    exploration,
+                    initial_q: 0.0,
+                };
+                let mut agent = settings.agent_with(q, self.gamma, 0)?;
+                for (t, _) in steps {
+                    agent.learn(&borrowed(&t));
+                }
+                Ok(agent.core.q)
+            }
+            LoggedRule::Sarsa => {
+                let settings = Sarsa {
+                    alpha,
+                    exploration,
+                    initial_q: 0.0,
+                };
+                let mut agent = settings.agent_with(q, self.gamma, 0)?;
+                for (t, next) in steps {
+                    agent.learn(&borrowed(&t), next);
+                }
+                Ok(agent.core.q)
+            }
+            LoggedRule::ExpectedSarsa => {
+                let settings = ExpectedSarsa {
+                    alpha,
+                    exploration,
+                    initial_q: 0.0,
+                };
+                let mut agent = settings.agent_with(q, self.gamma, 0)?;
+                for (t, _) in steps {
+                    agent.learn(&borrowed(&t), Counts::default());
+                }
+                Ok(agent.core.q)
+            }
+            LoggedRule::QLambda => {
+                let settings = QLambda {
+                    alpha,
+                    exploration,
+                    lambda: self.lambda,
+                    traces: Some(TraceKind::Replacing),
+                    watkins_reset: Some(true),
+                    ..QLambda::default()
+                };
+                let mut agent = settings.agent_with(q, self.gamma, 0)?;
+                for (t, next) in steps {
+                    agent.learn(&borrowed(&t));
+                    if !t.episode_ends() {
+                        // The logged next action cuts the traces when it is not greedy.
+                        let row = agent.q().row(t.next_state);
+                        let choice = match next {
+                            Some(u) => Choice {
+                                action: u,
+                                greedy: is_greedy(row, u),
+                            },
+                            None => Choice {
+                                action: 0,
+                                greedy: true,
+                            },
+                        };
+                        agent.continue_with(&t.next_state, choice);
+                    }
+                }
+                Ok(agent.q().clone())
+            }
+            LoggedRule::SarsaLambda => {
+                let settings = SarsaLambda {
+                    alpha,
+                    exploration,
+                    lambda: self.lambda,
+                    traces: Some(TraceKind::Replacing),
+                    ..SarsaLambda::default()
+                };
+                let mut agent = settings.agent_with(q, self.gamma, 0)?;
+                for (t, next) in steps {
+                    agent.learn(&borrowed(&t), next);
+                }
+                Ok(agent.q().clone())
+            }
+        }
+    }
+
+    /// Checks every row against the sizes and finds the action applied in each next state:
+    /// the row's `next_action`, else the next row's action within the episode. SARSA-type
+    /// rules need it wherever the next state is not terminal.
+    fn next_actions(
+        &self,
+        log: &[LoggedTransition],
+        states: usize,
+        actions: usize,
+    ) -> Result<Vec<Option<usize>>> {
+        let sarsa = matches!(self.rule, LoggedRule::Sarsa | LoggedRule::SarsaLambda);
+        let mut next_actions = Vec::with_capacity(log.len());
         for (i, t) in log.iter().enumerate() {
             if t.state >= states || t.next_state >= states || t.action >= actions {
                 return Err(Error::Format(format!(
                     "row {}: state, next state or action outside {states} states × {actions} actions",
                     i + 1
                 )));
-            }
-            if episode_start {
-                traces.clear();
             }
             let next_action = match t.next_action {
                 Some(u) => Some(u),
@@ -92,71 +210,25 @@ impl LoggedLearning {
                     i + 1
                 )));
             }
-            let bootstrap = if t.terminated {
-                0.0
-            } else {
-                match self.rule {
-                    LoggedRule::QLearning | LoggedRule::QLambda => q.max(t.next_state),
-                    LoggedRule::ExpectedSarsa => {
-                        let row = q.row(t.next_state);
-                        let mean = row.iter().sum::<f64>() / actions as f64;
-                        self.epsilon * mean + (1.0 - self.epsilon) * q.max(t.next_state)
-                    }
-                    LoggedRule::Sarsa | LoggedRule::SarsaLambda => match next_action {
-                        Some(u) => q.get(t.next_state, u),
-                        None => {
-                            return Err(Error::Format(format!(
-                                "row {}: SARSA needs the next action of a transition that ends its episode without termination (give next_action)",
-                                i + 1
-                            )));
-                        }
-                    },
-                }
-            };
-            let target = t.reward + self.gamma * bootstrap;
-            let current = q.get(t.state, t.action);
-            let delta = target - current;
-            match self.rule {
-                LoggedRule::QLearning | LoggedRule::Sarsa | LoggedRule::ExpectedSarsa => {
-                    q.set(t.state, t.action, current + self.alpha * delta);
-                }
-                LoggedRule::QLambda | LoggedRule::SarsaLambda => {
-                    traces.visit(t.state * actions + t.action, TraceKind::Replacing);
-                    let values = q.values_mut();
-                    for &(pair, e) in traces.entries() {
-                        values[pair as usize] += self.alpha * delta * e;
-                    }
-                    let cut = self.rule == LoggedRule::QLambda
-                        && next_action.is_some_and(|u| {
-                            let row = q.row(t.next_state);
-                            row.iter().any(|&v| v > row[u])
-                        });
-                    if cut || t.episode_end {
-                        traces.clear();
-                    } else {
-                        traces.decay(self.gamma * self.lambda);
-                    }
-                }
+            if sarsa && !t.terminated && next_action.is_none() {
+                return Err(Error::Format(format!(
+                    "row {}: SARSA needs the next action of a transition that ends its episode without termination (give next_action)",
+                    i + 1
+                )));
             }
-            episode_start = t.episode_end;
+            next_actions.push(next_action);
         }
-        Ok(q)
+        Ok(next_actions)
     }
+}
 
-    fn check(&self) -> Result<()> {
-        let unit = |name: &str, v: f64| {
-            if v.is_finite() && (0.0..=1.0).contains(&v) {
-                Ok(())
-            } else {
-                Err(Error::setting(name, v, "a number in [0, 1]"))
-            }
-        };
-        unit("alpha", self.alpha)?;
-        unit("lambda", self.lambda)?;
-        unit("epsilon", self.epsilon)?;
-        if !(self.gamma.is_finite() && (0.0..1.0).contains(&self.gamma)) {
-            return Err(Error::setting("gamma", self.gamma, "a number in [0, 1)"));
-        }
-        Ok(())
+fn borrowed(t: &Transition<usize, usize>) -> Transition<&usize, usize> {
+    Transition {
+        state: &t.state,
+        action: t.action,
+        reward: t.reward,
+        next_state: &t.next_state,
+        terminated: t.terminated,
+        truncated: t.truncated,
     }
 }

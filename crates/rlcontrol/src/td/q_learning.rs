@@ -1,53 +1,137 @@
-//! Q-learning (Alg. 5.1): `Q(x_k,u_k) += α_k [r_{k+1} + γ max_u' Q(x_{k+1},u') − Q(x_k,u_k)]`,
-//! off-policy, with the bootstrap term 0 when `x_{k+1}` is terminal.
+//! Q-learning (Alg. 5.1; approximate, Alg. 9.1):
+//! `Q(x_k,u_k) += α_k [r_{k+1} + γ max_u' Q(x_{k+1},u') − Q(x_k,u_k)]`, off-policy, with the
+//! bootstrap term 0 when `x_{k+1}` is terminal. With an approximator the update moves θ along
+//! `∇_θ Q(x_k,u_k)` ([`ActionValues`]).
+
+use std::borrow::Borrow;
 
 use serde::{Deserialize, Serialize};
 
-use super::core::TabularCore;
+use super::ActionValues;
+use super::core::TdCore;
 use crate::error::Result;
 use crate::explore::{Exploration, Schedule};
 use crate::learning::{Agent, TabularAgent};
 use crate::mdp::{FiniteMdp, Transition};
 use crate::tabular::QTable;
+use crate::validate::{self, Settings};
 
-/// Settings of Q-learning.
+pub(crate) fn default_alpha() -> Schedule {
+    Schedule::constant(0.1)
+}
+
+pub(crate) fn default_exploration() -> Exploration {
+    Exploration::epsilon_greedy(Schedule::constant(0.1))
+}
+
+/// The Q-table a tabular learner starts from: `initial_q` in non-terminal states, 0 in
+/// terminal ones (nothing is ever learned there).
+pub(crate) fn initial_table(mdp: &FiniteMdp, initial_q: f64) -> Result<QTable> {
+    validate::finite("initial_q", initial_q)?;
+    let mut q = QTable::zeros(mdp.num_states(), mdp.num_actions());
+    for x in (0..mdp.num_states()).filter(|&x| !mdp.terminal_states()[x]) {
+        q.row_mut(x).fill(initial_q);
+    }
+    Ok(q)
+}
+
+/// The transition with its states seen as the action-value function's states.
+pub(crate) fn view<X: Borrow<S>, S: ?Sized>(t: &Transition<X, usize>) -> Transition<&S, usize> {
+    Transition {
+        state: t.state.borrow(),
+        action: t.action,
+        reward: t.reward,
+        next_state: t.next_state.borrow(),
+        terminated: t.terminated,
+        truncated: t.truncated,
+    }
+}
+
+/// Settings of Q-learning (Alg. 5.1, 9.1):
+/// `Q(x,u) += α [r + γ max_u' Q(x',u') − Q(x,u)]`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct QLearning {
-    /// Learning-rate schedule `α_k` (per-pair visits for `Visit`).
+    /// Learning-rate schedule `α_k ∈ [0, 1]` (per-pair visits for `Visit`).
+    #[serde(default = "default_alpha")]
     pub alpha: Schedule,
     /// How actions are chosen.
+    #[serde(default = "default_exploration")]
     pub exploration: Exploration,
-    /// Initial value of `Q` in non-terminal states.
+    /// Initial value of `Q` in non-terminal states (tables; an approximator starts from its θ).
     #[serde(default)]
     pub initial_q: f64,
 }
 
+impl Default for QLearning {
+    fn default() -> Self {
+        QLearning {
+            alpha: default_alpha(),
+            exploration: default_exploration(),
+            initial_q: 0.0,
+        }
+    }
+}
+
+impl Settings for QLearning {
+    fn check(&self) -> Result<()> {
+        self.alpha.check("alpha", 0.0, 1.0)?;
+        self.exploration.check()?;
+        validate::finite("initial_q", self.initial_q)?;
+        Ok(())
+    }
+}
+
 impl QLearning {
-    /// A learner for `mdp` with its generator seeded by `seed`.
+    /// A tabular learner for `mdp` with its generator seeded by `seed`.
     pub fn agent(&self, mdp: &FiniteMdp, seed: u64) -> Result<QLearningAgent> {
+        self.agent_with(initial_table(mdp, self.initial_q)?, mdp.gamma(), seed)
+    }
+
+    /// A learner updating `q` (a Q-table or a linear approximator) with discount `gamma`.
+    pub fn agent_with<Q: ActionValues>(
+        &self,
+        q: Q,
+        gamma: f64,
+        seed: u64,
+    ) -> Result<QLearningAgent<Q>> {
+        self.check()?;
         Ok(QLearningAgent {
-            core: TabularCore::new(mdp, self.alpha, self.exploration, self.initial_q, seed)?,
+            core: TdCore::new(q, gamma, self.alpha, self.exploration, seed)?,
         })
     }
 }
 
 /// A running Q-learner.
 #[derive(Debug, Clone)]
-pub struct QLearningAgent {
-    pub(crate) core: TabularCore,
+pub struct QLearningAgent<Q: ActionValues = QTable> {
+    pub(crate) core: TdCore<Q>,
 }
 
-impl Agent<usize, usize> for QLearningAgent {
-    fn act(&mut self, state: &usize) -> usize {
-        self.core.choose(*state).action
+impl<Q: ActionValues> QLearningAgent<Q> {
+    /// The current action-value function.
+    pub fn q(&self) -> &Q {
+        &self.core.q
     }
 
-    fn observe(&mut self, t: &Transition<usize, usize>) {
+    /// The Q-learning update of one transition.
+    pub(crate) fn learn(&mut self, t: &Transition<&Q::State, usize>) {
         let alpha = self.core.alpha(t.state, t.action);
-        let target = self.core.max_target(t.reward, t.next_state, t.terminated);
+        let target = self
+            .core
+            .max_target(t.reward, t.next_state, t.terminated);
         self.core.update(t.state, t.action, alpha, target);
         self.core.steps += 1;
+    }
+}
+
+impl<Q: ActionValues, X: Borrow<Q::State>> Agent<X, usize> for QLearningAgent<Q> {
+    fn act(&mut self, state: &X) -> usize {
+        self.core.choose(state.borrow()).action
+    }
+
+    fn observe(&mut self, t: &Transition<X, usize>) {
+        self.learn(&view(t));
     }
 
     fn end_trial(&mut self) {

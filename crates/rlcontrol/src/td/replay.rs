@@ -1,4 +1,5 @@
-//! Experience replay (Alg. 6.3) for Q-learning and SARSA.
+//! Experience replay (Alg. 6.3; approximate ER Q-learning, Alg. 10.2) for Q-learning and
+//! SARSA, on a table or an approximator.
 //!
 //! Every transition is stored; after each normal update (or only at trial ends) `N` stored
 //! samples are replayed with the same update rule: single samples (random: `N` drawn
@@ -8,17 +9,22 @@
 //! `capacity` samples; when full, the oldest sample is evicted (and trials lose their oldest
 //! samples with it). With `N = 0` the learner is exactly plain Q-learning or SARSA.
 
+use std::borrow::Borrow;
 use std::collections::VecDeque;
 
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
-use super::core::TabularCore;
-use crate::error::{Error, Result};
+use super::ActionValues;
+use super::core::TdCore;
+use super::q_learning::{default_alpha, default_exploration, initial_table, view};
+use super::sarsa::Pending;
+use crate::error::Result;
 use crate::explore::{Exploration, Schedule};
 use crate::learning::{Agent, TabularAgent};
 use crate::mdp::{FiniteMdp, Transition};
 use crate::tabular::QTable;
+use crate::validate::{self, Settings};
 
 /// The update rule that is replayed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -70,18 +76,25 @@ fn default_capacity() -> usize {
     100_000
 }
 
-/// Settings of experience-replay Q-learning or SARSA.
+fn default_replays() -> usize {
+    10
+}
+
+/// Settings of experience-replay Q-learning or SARSA (Alg. 6.3, 10.2).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ExperienceReplay {
     /// Learning-rate schedule (replayed updates use the current value without counting visits).
+    #[serde(default = "default_alpha")]
     pub alpha: Schedule,
     /// How actions are chosen.
+    #[serde(default = "default_exploration")]
     pub exploration: Exploration,
     /// Q-learning or SARSA updates.
     #[serde(default)]
     pub rule: ReplayRule,
     /// `N`: samples or trials per replay.
+    #[serde(default = "default_replays")]
     pub replays: usize,
     /// Samples or whole trials.
     #[serde(default)]
@@ -92,79 +105,180 @@ pub struct ExperienceReplay {
     /// After every step or at trial ends.
     #[serde(default)]
     pub when: ReplayWhen,
-    /// Most samples kept; the oldest is evicted first.
+    /// Most samples kept (≥ 1); the oldest is evicted first.
     #[serde(default = "default_capacity")]
     pub capacity: usize,
-    /// Initial value of `Q` in non-terminal states.
+    /// Initial value of `Q` in non-terminal states (tables).
     #[serde(default)]
     pub initial_q: f64,
 }
 
-impl ExperienceReplay {
-    /// A learner for `mdp` with its generator seeded by `seed`.
-    pub fn agent(&self, mdp: &FiniteMdp, seed: u64) -> Result<ReplayAgent> {
-        if self.capacity == 0 {
-            return Err(Error::setting("capacity", 0, "at least 1 sample"));
+impl Default for ExperienceReplay {
+    fn default() -> Self {
+        ExperienceReplay {
+            alpha: default_alpha(),
+            exploration: default_exploration(),
+            rule: ReplayRule::default(),
+            replays: default_replays(),
+            unit: ReplayUnit::default(),
+            order: ReplayOrder::default(),
+            when: ReplayWhen::default(),
+            capacity: default_capacity(),
+            initial_q: 0.0,
         }
+    }
+}
+
+impl Settings for ExperienceReplay {
+    fn check(&self) -> Result<()> {
+        self.alpha.check("alpha", 0.0, 1.0)?;
+        self.exploration.check()?;
+        validate::at_least("capacity", self.capacity, 1)?;
+        validate::finite("initial_q", self.initial_q)?;
+        Ok(())
+    }
+}
+
+impl ExperienceReplay {
+    /// A tabular learner for `mdp` with its generator seeded by `seed`.
+    pub fn agent(&self, mdp: &FiniteMdp, seed: u64) -> Result<ReplayAgent> {
+        self.agent_with(initial_table(mdp, self.initial_q)?, mdp.gamma(), seed)
+    }
+
+    /// A learner updating `q` (a Q-table or a linear approximator) with discount `gamma`.
+    pub fn agent_with<Q: ActionValues>(
+        &self,
+        q: Q,
+        gamma: f64,
+        seed: u64,
+    ) -> Result<ReplayAgent<Q>> {
+        self.check()?;
+        let width = q.state_width();
         Ok(ReplayAgent {
-            core: TabularCore::new(mdp, self.alpha, self.exploration, self.initial_q, seed)?,
+            buffer: Buffer::new(width, self.capacity),
+            core: TdCore::new(q, gamma, self.alpha, self.exploration, seed)?,
             settings: *self,
-            buffer: VecDeque::with_capacity(self.capacity.min(1 << 20)),
-            evicted: 0,
             trials: VecDeque::new(),
             trial_start: 0,
-            pending: None,
+            pending: Pending::default(),
         })
     }
 }
 
-/// One stored transition.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Sample {
-    state: usize,
-    action: usize,
-    reward: f64,
-    next_state: usize,
-    terminated: bool,
-    next_action: Option<usize>,
+/// The stored samples in flat arrays (states as reals), the oldest overwritten when full;
+/// sample `i` (global index, counted since the start) is kept while `i ≥ evicted`.
+#[derive(Debug, Clone)]
+struct Buffer {
+    width: usize,
+    capacity: usize,
+    states: Vec<f64>,
+    next_states: Vec<f64>,
+    actions: Vec<usize>,
+    rewards: Vec<f64>,
+    terminated: Vec<bool>,
+    next_actions: Vec<Option<usize>>,
+    /// Samples evicted so far.
+    evicted: usize,
+}
+
+impl Buffer {
+    fn new(width: usize, capacity: usize) -> Self {
+        Buffer {
+            width,
+            capacity,
+            states: Vec::new(),
+            next_states: Vec::new(),
+            actions: Vec::new(),
+            rewards: Vec::new(),
+            terminated: Vec::new(),
+            next_actions: Vec::new(),
+            evicted: 0,
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.actions.len()
+    }
+
+    /// The slot of global sample `i`.
+    fn slot(&self, i: usize) -> usize {
+        i % self.capacity
+    }
+
+    /// Stores a sample; returns whether the oldest was evicted.
+    fn push<Q: ActionValues>(
+        &mut self,
+        q: &Q,
+        t: &Transition<&Q::State, usize>,
+        next_action: Option<usize>,
+    ) -> bool {
+        let w = self.width;
+        let full = self.len() == self.capacity;
+        let slot = if full {
+            self.evicted += 1;
+            self.slot(self.evicted + self.capacity - 1)
+        } else {
+            self.states.resize(self.states.len() + w, 0.0);
+            self.next_states.resize(self.next_states.len() + w, 0.0);
+            self.actions.push(0);
+            self.rewards.push(0.0);
+            self.terminated.push(false);
+            self.next_actions.push(None);
+            self.len() - 1
+        };
+        q.store_state(t.state, &mut self.states[slot * w..(slot + 1) * w]);
+        q.store_state(t.next_state, &mut self.next_states[slot * w..(slot + 1) * w]);
+        self.actions[slot] = t.action;
+        self.rewards[slot] = t.reward;
+        self.terminated[slot] = t.terminated;
+        self.next_actions[slot] = next_action;
+        full
+    }
 }
 
 /// A running experience-replay learner.
 #[derive(Debug, Clone)]
-pub struct ReplayAgent {
-    core: TabularCore,
+pub struct ReplayAgent<Q: ActionValues = QTable> {
+    core: TdCore<Q>,
     settings: ExperienceReplay,
-    buffer: VecDeque<Sample>,
-    /// Samples evicted so far: sample `i` (global index) is at `buffer[i − evicted]`.
-    evicted: usize,
+    buffer: Buffer,
     /// Completed trials as global `[start, end)` ranges.
     trials: VecDeque<(usize, usize)>,
     /// Global index where the current trial started.
     trial_start: usize,
-    pending: Option<(usize, usize)>,
+    pending: Pending<Q::State>,
 }
 
-impl ReplayAgent {
+impl<Q: ActionValues> ReplayAgent<Q> {
     /// Number of stored samples.
     pub fn stored(&self) -> usize {
         self.buffer.len()
     }
 
-    fn learn(&mut self, s: &Sample, alpha: f64) {
-        let target = match self.settings.rule {
-            ReplayRule::QLearning => self.core.max_target(s.reward, s.next_state, s.terminated),
-            ReplayRule::Sarsa => {
-                self.core
-                    .action_target(s.reward, s.next_state, s.next_action, s.terminated)
-            }
-        };
-        self.core.update(s.state, s.action, alpha, target);
+    /// The current action-value function.
+    pub fn q(&self) -> &Q {
+        &self.core.q
     }
 
+    /// Replays global sample `index` with the current learning rate (no visit counted).
     fn replay_global(&mut self, index: usize) {
-        let s = self.buffer[index - self.evicted];
-        let alpha = self.core.alpha_peek(s.state, s.action);
-        self.learn(&s, alpha);
+        let (buffer, core, rule) = (&self.buffer, &mut self.core, self.settings.rule);
+        let slot = buffer.slot(index);
+        let w = buffer.width;
+        Q::with_stored(&buffer.states[slot * w..(slot + 1) * w], |state| {
+            Q::with_stored(&buffer.next_states[slot * w..(slot + 1) * w], |next_state| {
+                let t = Transition {
+                    state,
+                    action: buffer.actions[slot],
+                    reward: buffer.rewards[slot],
+                    next_state,
+                    terminated: buffer.terminated[slot],
+                    truncated: false,
+                };
+                let alpha = core.alpha_peek(state, t.action);
+                learn(core, rule, &t, buffer.next_actions[slot], alpha);
+            })
+        });
     }
 
     fn replay_range(&mut self, start: usize, end: usize) {
@@ -182,10 +296,10 @@ impl ReplayAgent {
 
     fn replay(&mut self) {
         let n = self.settings.replays;
-        if n == 0 || self.buffer.is_empty() {
+        if n == 0 || self.buffer.len() == 0 {
             return;
         }
-        let (first, end) = (self.evicted, self.evicted + self.buffer.len());
+        let (first, end) = (self.buffer.evicted, self.buffer.evicted + self.buffer.len());
         match self.settings.unit {
             ReplayUnit::Samples => match self.settings.order {
                 ReplayOrder::Random => {
@@ -209,68 +323,74 @@ impl ReplayAgent {
         }
     }
 
-    fn store(&mut self, sample: Sample) {
-        if self.buffer.len() == self.settings.capacity {
-            self.buffer.pop_front();
-            self.evicted += 1;
+    fn store(&mut self, t: &Transition<&Q::State, usize>, next_action: Option<usize>) {
+        if self.buffer.push(&self.core.q, t, next_action) {
             while let Some(&(_, stop)) = self.trials.front() {
-                if stop <= self.evicted {
+                if stop <= self.buffer.evicted {
                     self.trials.pop_front();
                 } else {
                     break;
                 }
             }
         }
-        self.buffer.push_back(sample);
     }
 }
 
-impl Agent<usize, usize> for ReplayAgent {
-    fn act(&mut self, state: &usize) -> usize {
-        match self.pending.take() {
-            Some((x, u)) if x == *state => u,
-            _ => self.core.choose(*state).action,
+/// The rule's update of one sample with learning rate `alpha`.
+fn learn<Q: ActionValues>(
+    core: &mut TdCore<Q>,
+    rule: ReplayRule,
+    t: &Transition<&Q::State, usize>,
+    next_action: Option<usize>,
+    alpha: f64,
+) {
+    let target = match rule {
+        ReplayRule::QLearning => core.max_target(t.reward, t.next_state, t.terminated),
+        ReplayRule::Sarsa => core.action_target(t.reward, t.next_state, next_action, t.terminated),
+    };
+    core.update(t.state, t.action, alpha, target);
+}
+
+impl<Q: ActionValues, X: Borrow<Q::State>> Agent<X, usize> for ReplayAgent<Q> {
+    fn act(&mut self, state: &X) -> usize {
+        let state = state.borrow();
+        match self.pending.take(state) {
+            Some(u) => u,
+            None => self.core.choose(state).action,
         }
     }
 
-    fn observe(&mut self, t: &Transition<usize, usize>) {
+    fn observe(&mut self, t: &Transition<X, usize>) {
+        let t = view(t);
         let next_action = match self.settings.rule {
             ReplayRule::Sarsa if !t.terminated => Some(self.core.choose(t.next_state).action),
             _ => None,
         };
-        let sample = Sample {
-            state: t.state,
-            action: t.action,
-            reward: t.reward,
-            next_state: t.next_state,
-            terminated: t.terminated,
-            next_action,
-        };
         let alpha = self.core.alpha(t.state, t.action);
-        self.learn(&sample, alpha);
+        learn(&mut self.core, self.settings.rule, &t, next_action, alpha);
         self.core.steps += 1;
-        self.store(sample);
-        self.pending = match next_action {
-            Some(u) if !t.truncated => Some((t.next_state, u)),
-            _ => None,
-        };
+        self.store(&t, next_action);
+        match next_action {
+            Some(u) if !t.truncated => self.pending.set(t.next_state, u),
+            _ => self.pending.clear(),
+        }
         if self.settings.when == ReplayWhen::EveryStep {
             self.replay();
         }
     }
 
     fn end_trial(&mut self) {
-        let end = self.evicted + self.buffer.len();
+        let end = self.buffer.evicted + self.buffer.len();
         if end > self.trial_start {
             self.trials
-                .push_back((self.trial_start.max(self.evicted), end));
+                .push_back((self.trial_start.max(self.buffer.evicted), end));
         }
         self.trial_start = end;
         if self.settings.when == ReplayWhen::TrialEnd {
             self.replay();
         }
         self.core.trials += 1;
-        self.pending = None;
+        self.pending.clear();
     }
 }
 

@@ -1,76 +1,171 @@
-//! SARSA (Alg. 5.2) and expected SARSA.
+//! SARSA (Alg. 5.2; approximate, Alg. 9.2) and expected SARSA.
 //!
 //! SARSA: `Q(x_k,u_k) += α_k [r_{k+1} + γ Q(x_{k+1},u_{k+1}) − Q(x_k,u_k)]`, where `u_{k+1}`
 //! is chosen (by the exploring policy) before the update and then applied: on-policy.
 //! Expected SARSA replaces `Q(x_{k+1},u_{k+1})` by its expectation under the exploring policy,
 //! `Σ_u' π(u'|x_{k+1}) Q(x_{k+1},u')`. A terminal `x_{k+1}` bootstraps 0.
 
+use std::borrow::Borrow;
+
 use serde::{Deserialize, Serialize};
 
-use super::core::TabularCore;
+use super::ActionValues;
+use super::core::TdCore;
+use super::q_learning::{default_alpha, default_exploration, initial_table, view};
 use crate::error::Result;
 use crate::explore::{Counts, Exploration, Schedule, boltzmann_probabilities};
 use crate::learning::{Agent, TabularAgent};
 use crate::mdp::{FiniteMdp, Transition};
 use crate::tabular::QTable;
+use crate::validate::{self, Settings};
 
-/// Settings of SARSA.
+/// Settings of SARSA (Alg. 5.2, 9.2): `Q(x,u) += α [r + γ Q(x',u') − Q(x,u)]` with `u'`
+/// chosen before the update.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Sarsa {
-    /// Learning-rate schedule.
+    /// Learning-rate schedule `α_k ∈ [0, 1]`.
+    #[serde(default = "default_alpha")]
     pub alpha: Schedule,
     /// How actions are chosen.
+    #[serde(default = "default_exploration")]
     pub exploration: Exploration,
-    /// Initial value of `Q` in non-terminal states.
+    /// Initial value of `Q` in non-terminal states (tables).
     #[serde(default)]
     pub initial_q: f64,
 }
 
+impl Default for Sarsa {
+    fn default() -> Self {
+        Sarsa {
+            alpha: default_alpha(),
+            exploration: default_exploration(),
+            initial_q: 0.0,
+        }
+    }
+}
+
+impl Settings for Sarsa {
+    fn check(&self) -> Result<()> {
+        self.alpha.check("alpha", 0.0, 1.0)?;
+        self.exploration.check()?;
+        validate::finite("initial_q", self.initial_q)?;
+        Ok(())
+    }
+}
+
 impl Sarsa {
-    /// A learner for `mdp` with its generator seeded by `seed`.
+    /// A tabular learner for `mdp` with its generator seeded by `seed`.
     pub fn agent(&self, mdp: &FiniteMdp, seed: u64) -> Result<SarsaAgent> {
+        self.agent_with(initial_table(mdp, self.initial_q)?, mdp.gamma(), seed)
+    }
+
+    /// A learner updating `q` (a Q-table or a linear approximator) with discount `gamma`.
+    pub fn agent_with<Q: ActionValues>(
+        &self,
+        q: Q,
+        gamma: f64,
+        seed: u64,
+    ) -> Result<SarsaAgent<Q>> {
+        self.check()?;
         Ok(SarsaAgent {
-            core: TabularCore::new(mdp, self.alpha, self.exploration, self.initial_q, seed)?,
-            pending: None,
+            core: TdCore::new(q, gamma, self.alpha, self.exploration, seed)?,
+            pending: Pending::default(),
         })
+    }
+}
+
+/// The action chosen for the next state during the last update (SARSA, Q(λ)): the next
+/// `act` in that state returns it.
+#[derive(Debug, Clone)]
+pub(crate) struct Pending<S: ?Sized + ToOwned> {
+    state: Option<S::Owned>,
+    action: usize,
+}
+
+impl<S: ?Sized + ToOwned> Default for Pending<S> {
+    fn default() -> Self {
+        Pending {
+            state: None,
+            action: 0,
+        }
+    }
+}
+
+impl<S: ?Sized + ToOwned + PartialEq> Pending<S> {
+    /// Remembers `action` for `state` (reusing the stored state's allocation).
+    pub(crate) fn set(&mut self, state: &S, action: usize) {
+        match &mut self.state {
+            Some(stored) => state.clone_into(stored),
+            None => self.state = Some(state.to_owned()),
+        }
+        self.action = action;
+    }
+
+    /// Forgets the pending action.
+    pub(crate) fn clear(&mut self) {
+        self.state = None;
+    }
+
+    /// The pending action if it was chosen for `state`; forgets it either way.
+    pub(crate) fn take(&mut self, state: &S) -> Option<usize> {
+        let hit = self
+            .state
+            .as_ref()
+            .is_some_and(|stored| stored.borrow() == state);
+        self.state = None;
+        hit.then_some(self.action)
     }
 }
 
 /// A running SARSA learner.
 #[derive(Debug, Clone)]
-pub struct SarsaAgent {
-    pub(crate) core: TabularCore,
-    /// `(x_{k+1}, u_{k+1})` chosen during the last update.
-    pub(crate) pending: Option<(usize, usize)>,
+pub struct SarsaAgent<Q: ActionValues = QTable> {
+    pub(crate) core: TdCore<Q>,
+    pending: Pending<Q::State>,
 }
 
-impl Agent<usize, usize> for SarsaAgent {
-    fn act(&mut self, state: &usize) -> usize {
-        match self.pending.take() {
-            Some((x, u)) if x == *state => u,
-            _ => self.core.choose(*state).action,
+impl<Q: ActionValues> SarsaAgent<Q> {
+    /// The current action-value function.
+    pub fn q(&self) -> &Q {
+        &self.core.q
+    }
+
+    /// The SARSA update of one transition with the next action `u'` (`None` at a terminal
+    /// next state).
+    pub(crate) fn learn(&mut self, t: &Transition<&Q::State, usize>, next_action: Option<usize>) {
+        let alpha = self.core.alpha(t.state, t.action);
+        let target =
+            self.core
+                .action_target(t.reward, t.next_state, next_action, t.terminated);
+        self.core.update(t.state, t.action, alpha, target);
+        self.core.steps += 1;
+    }
+}
+
+impl<Q: ActionValues, X: Borrow<Q::State>> Agent<X, usize> for SarsaAgent<Q> {
+    fn act(&mut self, state: &X) -> usize {
+        let state = state.borrow();
+        match self.pending.take(state) {
+            Some(u) => u,
+            None => self.core.choose(state).action,
         }
     }
 
-    fn observe(&mut self, t: &Transition<usize, usize>) {
+    fn observe(&mut self, t: &Transition<X, usize>) {
+        let t = view(t);
         // u_{k+1} is chosen before the update (also on truncation, to bootstrap from it).
         let next_action = (!t.terminated).then(|| self.core.choose(t.next_state).action);
-        let alpha = self.core.alpha(t.state, t.action);
-        let target = self
-            .core
-            .action_target(t.reward, t.next_state, next_action, t.terminated);
-        self.core.update(t.state, t.action, alpha, target);
-        self.core.steps += 1;
-        self.pending = match next_action {
-            Some(u) if !t.truncated => Some((t.next_state, u)),
-            _ => None,
-        };
+        self.learn(&t, next_action);
+        match next_action {
+            Some(u) if !t.truncated => self.pending.set(t.next_state, u),
+            _ => self.pending.clear(),
+        }
     }
 
     fn end_trial(&mut self) {
         self.core.trials += 1;
-        self.pending = None;
+        self.pending.clear();
     }
 }
 
@@ -80,34 +175,68 @@ impl TabularAgent for SarsaAgent {
     }
 }
 
-/// Settings of expected SARSA.
+/// Settings of expected SARSA: `Q(x,u) += α [r + γ Σ_u' π(u'|x') Q(x',u') − Q(x,u)]` under
+/// the exploring policy `π`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ExpectedSarsa {
-    /// Learning-rate schedule.
+    /// Learning-rate schedule `α_k ∈ [0, 1]`.
+    #[serde(default = "default_alpha")]
     pub alpha: Schedule,
     /// How actions are chosen; the expectation is taken under this policy.
+    #[serde(default = "default_exploration")]
     pub exploration: Exploration,
-    /// Initial value of `Q` in non-terminal states.
+    /// Initial value of `Q` in non-terminal states (tables).
     #[serde(default)]
     pub initial_q: f64,
 }
 
+impl Default for ExpectedSarsa {
+    fn default() -> Self {
+        ExpectedSarsa {
+            alpha: default_alpha(),
+            exploration: default_exploration(),
+            initial_q: 0.0,
+        }
+    }
+}
+
+impl Settings for ExpectedSarsa {
+    fn check(&self) -> Result<()> {
+        self.alpha.check("alpha", 0.0, 1.0)?;
+        self.exploration.check()?;
+        validate::finite("initial_q", self.initial_q)?;
+        Ok(())
+    }
+}
+
 impl ExpectedSarsa {
-    /// A learner for `mdp` with its generator seeded by `seed`.
+    /// A tabular learner for `mdp` with its generator seeded by `seed`.
     pub fn agent(&self, mdp: &FiniteMdp, seed: u64) -> Result<ExpectedSarsaAgent> {
+        self.agent_with(initial_table(mdp, self.initial_q)?, mdp.gamma(), seed)
+    }
+
+    /// A learner updating `q` (a Q-table or a linear approximator) with discount `gamma`.
+    pub fn agent_with<Q: ActionValues>(
+        &self,
+        q: Q,
+        gamma: f64,
+        seed: u64,
+    ) -> Result<ExpectedSarsaAgent<Q>> {
+        self.check()?;
+        let actions = q.num_actions();
         Ok(ExpectedSarsaAgent {
-            core: TabularCore::new(mdp, self.alpha, self.exploration, self.initial_q, seed)?,
-            scratch: vec![0.0; mdp.num_actions()],
+            core: TdCore::new(q, gamma, self.alpha, self.exploration, seed)?,
+            probabilities: vec![0.0; actions],
         })
     }
 }
 
 /// A running expected-SARSA learner.
 #[derive(Debug, Clone)]
-pub struct ExpectedSarsaAgent {
-    pub(crate) core: TabularCore,
-    scratch: Vec<f64>,
+pub struct ExpectedSarsaAgent<Q: ActionValues = QTable> {
+    pub(crate) core: TdCore<Q>,
+    probabilities: Vec<f64>,
 }
 
 /// `Σ_u π(u|x) Q(x,u)` of the exploring policy at `counts`; `scratch` holds `|U|` values.
@@ -132,36 +261,45 @@ pub(crate) fn expected_value(
     }
 }
 
-impl ExpectedSarsaAgent {
-    /// The expected-SARSA update of one transition (shared with learning from logged data).
-    pub(crate) fn learn(&mut self, t: &Transition<usize, usize>, counts_next: Counts) {
+impl<Q: ActionValues> ExpectedSarsaAgent<Q> {
+    /// The current action-value function.
+    pub fn q(&self) -> &Q {
+        &self.core.q
+    }
+
+    /// The expected-SARSA update of one transition, the expectation under the exploring
+    /// policy at `counts_next` (shared with learning from logged data).
+    pub(crate) fn learn(&mut self, t: &Transition<&Q::State, usize>, counts_next: Counts) {
         let alpha = self.core.alpha(t.state, t.action);
         let target = if t.terminated {
             t.reward
         } else {
-            let values = self.core.q.row(t.next_state);
+            let core = &mut self.core;
+            core.q
+                .values(t.next_state, &mut core.scratch, &mut core.values);
             let expected = expected_value(
-                &self.core.exploration,
-                values,
+                &core.exploration,
+                &core.values,
                 counts_next,
-                &mut self.scratch,
+                &mut self.probabilities,
             );
-            t.reward + self.core.gamma * expected
+            t.reward + core.gamma * expected
         };
         self.core.update(t.state, t.action, alpha, target);
         self.core.steps += 1;
     }
 }
 
-impl Agent<usize, usize> for ExpectedSarsaAgent {
-    fn act(&mut self, state: &usize) -> usize {
-        self.core.choose(*state).action
+impl<Q: ActionValues, X: Borrow<Q::State>> Agent<X, usize> for ExpectedSarsaAgent<Q> {
+    fn act(&mut self, state: &X) -> usize {
+        self.core.choose(state.borrow()).action
     }
 
-    fn observe(&mut self, t: &Transition<usize, usize>) {
+    fn observe(&mut self, t: &Transition<X, usize>) {
+        let t = view(t);
         // The expectation is under the policy of the next decision in x_{k+1}.
         let counts = self.core.next_counts(t.next_state);
-        self.learn(t, counts);
+        self.learn(&t, counts);
     }
 
     fn end_trial(&mut self) {

@@ -1,21 +1,28 @@
-//! Eligibility traces: Q(λ) (Alg. 6.1) and SARSA(λ) (Alg. 6.2).
+//! Eligibility traces: Q(λ) (Alg. 6.1; approximate, Alg. 10.1) and SARSA(λ) (Alg. 6.2).
 //!
 //! Each step computes the TD error `δ` (Q-learning's for Q(λ), SARSA's for SARSA(λ)), sets
-//! the trace of the current pair (`e ← 1` replacing, `e ← e + 1` accumulating), updates every
-//! pair by `Q(x,u) += α δ e(x,u)`, then decays all traces by `γλ`. Watkins' Q(λ) instead
-//! clears all traces when the next action is exploratory (not greedy); the reset is optional.
-//! Traces are cleared at the start of each episode. Only traces above a threshold are kept,
-//! in a sparse list, so a step costs the number of live traces, never `|X||U|`. With `λ = 0`
-//! the methods are exactly Q-learning and SARSA.
+//! the trace of the current pair or parameters (`e ← ∇_θ Q(x,u)` replacing — `e ← 1` on a
+//! table —, `e ← e + ∇_θ Q(x,u)` accumulating — `e ← γλe + φ(x,u)` with an approximator),
+//! updates the parameters by `θ += α δ e`, then decays all traces by `γλ`. Watkins' Q(λ)
+//! instead clears all traces when the next action is exploratory (not greedy); the reset is
+//! optional. Traces are cleared at the start of each episode. Only traces above a threshold
+//! are kept, in a sparse list, so a step costs the number of live traces, never the number
+//! of parameters. With `λ = 0` the methods are exactly Q-learning and SARSA.
+
+use std::borrow::Borrow;
 
 use serde::{Deserialize, Serialize};
 
-use super::core::TabularCore;
-use crate::error::{Error, Result};
-use crate::explore::{Exploration, Schedule};
+use super::ActionValues;
+use super::core::TdCore;
+use super::q_learning::{default_alpha, default_exploration, initial_table, view};
+use super::sarsa::Pending;
+use crate::error::Result;
+use crate::explore::{Choice, Exploration, Schedule};
 use crate::learning::{Agent, TabularAgent};
 use crate::mdp::{FiniteMdp, Transition};
 use crate::tabular::QTable;
+use crate::validate::{self, Settings};
 
 /// How the trace of the visited pair is set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -53,30 +60,31 @@ impl SparseTraces {
 
     /// Sets the trace of `pair` (replacing: to 1; accumulating: adds 1).
     pub fn visit(&mut self, pair: usize, kind: TraceKind) {
-        match self.slot[pair] {
-            NONE => {
-                self.slot[pair] = self.entries.len() as u32;
-                self.entries.push((pair as u32, 1.0));
-            }
-            i => {
-                let e = &mut self.entries[i as usize].1;
-                *e = match kind {
-                    TraceKind::Replacing => 1.0,
-                    TraceKind::Accumulating => *e + 1.0,
-                };
-            }
-        }
+        self.mark(pair, 1.0, kind);
     }
 
     /// Adds `value` to the trace of `pair` (`e ← e + value`): the trace vector over the
     /// parameters of an approximator, `e ← γλ e + φ(x,u)`.
     pub fn add(&mut self, pair: usize, value: f64) {
-        match self.slot[pair] {
+        self.mark(pair, value, TraceKind::Accumulating);
+    }
+
+    /// Marks parameter `index` with the gradient entry `value`: `e ← value` (replacing) or
+    /// `e ← e + value` (accumulating). With a table's gradient (`value = 1`) this is
+    /// [`SparseTraces::visit`].
+    pub fn mark(&mut self, index: usize, value: f64, kind: TraceKind) {
+        match self.slot[index] {
             NONE => {
-                self.slot[pair] = self.entries.len() as u32;
-                self.entries.push((pair as u32, value));
+                self.slot[index] = self.entries.len() as u32;
+                self.entries.push((index as u32, value));
             }
-            i => self.entries[i as usize].1 += value,
+            i => {
+                let e = &mut self.entries[i as usize].1;
+                *e = match kind {
+                    TraceKind::Replacing => value,
+                    TraceKind::Accumulating => *e + value,
+                };
+            }
         }
     }
 
@@ -120,17 +128,9 @@ impl SparseTraces {
     }
 }
 
-fn check_lambda(lambda: f64, threshold: f64) -> Result<()> {
-    if !(lambda.is_finite() && (0.0..=1.0).contains(&lambda)) {
-        return Err(Error::setting("lambda", lambda, "a number in [0, 1]"));
-    }
-    if !(threshold.is_finite() && threshold >= 0.0) {
-        return Err(Error::setting(
-            "trace_threshold",
-            threshold,
-            "a finite number ≥ 0",
-        ));
-    }
+fn check_traces(lambda: f64, threshold: f64) -> Result<()> {
+    validate::unit_interval("lambda", lambda)?;
+    validate::tolerance("trace_threshold", threshold)?;
     Ok(())
 }
 
@@ -138,107 +138,198 @@ fn default_threshold() -> f64 {
     TRACE_THRESHOLD
 }
 
-fn yes() -> bool {
-    true
+fn default_lambda() -> f64 {
+    0.9
 }
 
-/// Settings of Watkins' Q(λ).
+/// Traces over the parameters of `q` and the state of a trial in progress.
+#[derive(Debug, Clone)]
+struct TraceState<S: ?Sized + ToOwned> {
+    traces: SparseTraces,
+    kind: TraceKind,
+    decay: f64,
+    pending: Pending<S>,
+}
+
+impl<S: ?Sized + ToOwned + PartialEq> TraceState<S> {
+    fn new<Q: ActionValues<State = S>>(
+        q: &Q,
+        kind: Option<TraceKind>,
+        gamma: f64,
+        lambda: f64,
+        threshold: f64,
+    ) -> Self {
+        TraceState {
+            traces: SparseTraces::new(q.parameters().len(), threshold),
+            kind: kind.unwrap_or_else(|| q.default_traces()),
+            decay: gamma * lambda,
+            pending: Pending::default(),
+        }
+    }
+
+    /// Marks the gradient of the visited pair and applies `θ += α δ e`.
+    fn apply<Q: ActionValues<State = S>>(&mut self, core: &mut TdCore<Q>, alpha: f64, delta: f64) {
+        for (i, g) in core.gradient.iter() {
+            self.traces.mark(i, g, self.kind);
+        }
+        let theta = core.q.parameters_mut();
+        for &(i, e) in self.traces.entries() {
+            theta[i as usize] += alpha * delta * e;
+        }
+    }
+
+    fn end_episode(&mut self) {
+        self.traces.clear();
+        self.pending.clear();
+    }
+}
+
+/// Settings of Watkins' Q(λ) (Alg. 6.1; approximate, Alg. 10.1): Q-learning's
+/// `δ = r + γ max_u' Q(x',u') − Q(x,u)`, `θ += α δ e`, traces decayed by `γλ`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct QLambda {
-    /// Learning-rate schedule.
+    /// Learning-rate schedule `α_k ∈ [0, 1]`.
+    #[serde(default = "default_alpha")]
     pub alpha: Schedule,
     /// How actions are chosen.
+    #[serde(default = "default_exploration")]
     pub exploration: Exploration,
     /// Trace decay `λ ∈ [0, 1]`.
+    #[serde(default = "default_lambda")]
     pub lambda: f64,
-    /// Replacing (the notes' choice) or accumulating traces.
+    /// Replacing or accumulating traces; `None`: the literature's choice for the function —
+    /// replacing on a table (Alg. 6.1), accumulating with an approximator (Alg. 10.1).
     #[serde(default)]
-    pub traces: TraceKind,
-    /// Clear the traces after an exploratory action (Watkins).
-    #[serde(default = "yes")]
-    pub watkins_reset: bool,
-    /// Traces below this are dropped.
+    pub traces: Option<TraceKind>,
+    /// Clear the traces after an exploratory action (Watkins); `None`: yes.
+    #[serde(default)]
+    pub watkins_reset: Option<bool>,
+    /// Traces below this (≥ 0) are dropped.
     #[serde(default = "default_threshold")]
     pub trace_threshold: f64,
-    /// Initial value of `Q` in non-terminal states.
+    /// Initial value of `Q` in non-terminal states (tables).
     #[serde(default)]
     pub initial_q: f64,
 }
 
+impl Default for QLambda {
+    fn default() -> Self {
+        QLambda {
+            alpha: default_alpha(),
+            exploration: default_exploration(),
+            lambda: default_lambda(),
+            traces: None,
+            watkins_reset: None,
+            trace_threshold: TRACE_THRESHOLD,
+            initial_q: 0.0,
+        }
+    }
+}
+
+impl Settings for QLambda {
+    fn check(&self) -> Result<()> {
+        self.alpha.check("alpha", 0.0, 1.0)?;
+        self.exploration.check()?;
+        check_traces(self.lambda, self.trace_threshold)?;
+        validate::finite("initial_q", self.initial_q)?;
+        Ok(())
+    }
+}
+
 impl QLambda {
-    /// A learner for `mdp` with its generator seeded by `seed`.
+    /// A tabular learner for `mdp` with its generator seeded by `seed`.
     pub fn agent(&self, mdp: &FiniteMdp, seed: u64) -> Result<QLambdaAgent> {
-        check_lambda(self.lambda, self.trace_threshold)?;
+        self.agent_with(initial_table(mdp, self.initial_q)?, mdp.gamma(), seed)
+    }
+
+    /// A learner updating `q` (a Q-table or a linear approximator) with discount `gamma`.
+    pub fn agent_with<Q: ActionValues>(
+        &self,
+        q: Q,
+        gamma: f64,
+        seed: u64,
+    ) -> Result<QLambdaAgent<Q>> {
+        self.check()?;
+        let traces = TraceState::new(&q, self.traces, gamma, self.lambda, self.trace_threshold);
         Ok(QLambdaAgent {
-            core: TabularCore::new(mdp, self.alpha, self.exploration, self.initial_q, seed)?,
-            traces: SparseTraces::new(mdp.num_states() * mdp.num_actions(), self.trace_threshold),
-            settings: *self,
-            pending: None,
+            core: TdCore::new(q, gamma, self.alpha, self.exploration, seed)?,
+            traces,
+            watkins_reset: self.watkins_reset.unwrap_or(true),
         })
     }
 }
 
 /// A running Q(λ) learner.
 #[derive(Debug, Clone)]
-pub struct QLambdaAgent {
-    core: TabularCore,
-    traces: SparseTraces,
-    settings: QLambda,
-    pending: Option<(usize, usize)>,
+pub struct QLambdaAgent<Q: ActionValues = QTable> {
+    core: TdCore<Q>,
+    traces: TraceState<Q::State>,
+    watkins_reset: bool,
 }
 
-impl QLambdaAgent {
+impl<Q: ActionValues> QLambdaAgent<Q> {
     /// The current traces.
     pub fn traces(&self) -> &SparseTraces {
-        &self.traces
-    }
-}
-
-/// `Q += α δ e` for every live trace.
-fn apply(core: &mut TabularCore, traces: &SparseTraces, alpha: f64, delta: f64) {
-    let values = core.q.values_mut();
-    for &(pair, e) in traces.entries() {
-        values[pair as usize] += alpha * delta * e;
-    }
-}
-
-impl Agent<usize, usize> for QLambdaAgent {
-    fn act(&mut self, state: &usize) -> usize {
-        match self.pending.take() {
-            Some((x, u)) if x == *state => u,
-            _ => self.core.choose(*state).action,
-        }
+        &self.traces.traces
     }
 
-    fn observe(&mut self, t: &Transition<usize, usize>) {
-        let actions = self.core.q.num_actions();
+    /// The current action-value function.
+    pub fn q(&self) -> &Q {
+        &self.core.q
+    }
+
+    /// The update of one transition (Q-learning's error, all traces); at the end of an
+    /// episode the traces are cleared.
+    pub(crate) fn learn(&mut self, t: &Transition<&Q::State, usize>) {
         let alpha = self.core.alpha(t.state, t.action);
-        let target = self.core.max_target(t.reward, t.next_state, t.terminated);
-        let delta = target - self.core.q.get(t.state, t.action);
-        self.traces
-            .visit(t.state * actions + t.action, self.settings.traces);
-        apply(&mut self.core, &self.traces, alpha, delta);
+        let target = self
+            .core
+            .max_target(t.reward, t.next_state, t.terminated);
+        let delta = self.core.error(t.state, t.action, target);
+        self.traces.apply(&mut self.core, alpha, delta);
         self.core.steps += 1;
         if t.episode_ends() {
-            self.traces.clear();
-            self.pending = None;
-            return;
+            self.traces.end_episode();
         }
-        // The next action is chosen after the update, as Q-learning would choose it.
-        let choice = self.core.choose(t.next_state);
-        self.pending = Some((t.next_state, choice.action));
-        if self.settings.watkins_reset && !choice.greedy {
-            self.traces.clear();
+    }
+
+    /// After the update of a transition that did not end the episode: `next` is the action
+    /// applied in the next state; exploratory (not greedy) it cuts the traces (Watkins),
+    /// otherwise they decay by `γλ`.
+    pub(crate) fn continue_with(&mut self, next_state: &Q::State, next: Choice) {
+        self.traces.pending.set(next_state, next.action);
+        if self.watkins_reset && !next.greedy {
+            self.traces.traces.clear();
         } else {
-            self.traces.decay(self.core.gamma * self.settings.lambda);
+            let decay = self.traces.decay;
+            self.traces.traces.decay(decay);
+        }
+    }
+}
+
+impl<Q: ActionValues, X: Borrow<Q::State>> Agent<X, usize> for QLambdaAgent<Q> {
+    fn act(&mut self, state: &X) -> usize {
+        let state = state.borrow();
+        match self.traces.pending.take(state) {
+            Some(u) => u,
+            None => self.core.choose(state).action,
+        }
+    }
+
+    fn observe(&mut self, t: &Transition<X, usize>) {
+        let t = view(t);
+        self.learn(&t);
+        if !t.episode_ends() {
+            // The next action is chosen after the update, as Q-learning would choose it.
+            let choice = self.core.choose(t.next_state);
+            self.continue_with(t.next_state, choice);
         }
     }
 
     fn end_trial(&mut self) {
         self.core.trials += 1;
-        self.traces.clear();
-        self.pending = None;
+        self.traces.end_episode();
     }
 }
 
@@ -248,89 +339,136 @@ impl TabularAgent for QLambdaAgent {
     }
 }
 
-/// Settings of SARSA(λ).
+/// Settings of SARSA(λ) (Alg. 6.2): SARSA's `δ = r + γ Q(x',u') − Q(x,u)`, `θ += α δ e`,
+/// traces decayed by `γλ`, no reset.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SarsaLambda {
-    /// Learning-rate schedule.
+    /// Learning-rate schedule `α_k ∈ [0, 1]`.
+    #[serde(default = "default_alpha")]
     pub alpha: Schedule,
     /// How actions are chosen.
+    #[serde(default = "default_exploration")]
     pub exploration: Exploration,
     /// Trace decay `λ ∈ [0, 1]`.
+    #[serde(default = "default_lambda")]
     pub lambda: f64,
-    /// Replacing (the notes' choice) or accumulating traces.
+    /// Replacing or accumulating traces; `None`: replacing on a table, accumulating with an
+    /// approximator.
     #[serde(default)]
-    pub traces: TraceKind,
-    /// Traces below this are dropped.
+    pub traces: Option<TraceKind>,
+    /// Traces below this (≥ 0) are dropped.
     #[serde(default = "default_threshold")]
     pub trace_threshold: f64,
-    /// Initial value of `Q` in non-terminal states.
+    /// Initial value of `Q` in non-terminal states (tables).
     #[serde(default)]
     pub initial_q: f64,
 }
 
+impl Default for SarsaLambda {
+    fn default() -> Self {
+        SarsaLambda {
+            alpha: default_alpha(),
+            exploration: default_exploration(),
+            lambda: default_lambda(),
+            traces: None,
+            trace_threshold: TRACE_THRESHOLD,
+            initial_q: 0.0,
+        }
+    }
+}
+
+impl Settings for SarsaLambda {
+    fn check(&self) -> Result<()> {
+        self.alpha.check("alpha", 0.0, 1.0)?;
+        self.exploration.check()?;
+        check_traces(self.lambda, self.trace_threshold)?;
+        validate::finite("initial_q", self.initial_q)?;
+        Ok(())
+    }
+}
+
 impl SarsaLambda {
-    /// A learner for `mdp` with its generator seeded by `seed`.
+    /// A tabular learner for `mdp` with its generator seeded by `seed`.
     pub fn agent(&self, mdp: &FiniteMdp, seed: u64) -> Result<SarsaLambdaAgent> {
-        check_lambda(self.lambda, self.trace_threshold)?;
+        self.agent_with(initial_table(mdp, self.initial_q)?, mdp.gamma(), seed)
+    }
+
+    /// A learner updating `q` (a Q-table or a linear approximator) with discount `gamma`.
+    pub fn agent_with<Q: ActionValues>(
+        &self,
+        q: Q,
+        gamma: f64,
+        seed: u64,
+    ) -> Result<SarsaLambdaAgent<Q>> {
+        self.check()?;
+        let traces = TraceState::new(&q, self.traces, gamma, self.lambda, self.trace_threshold);
         Ok(SarsaLambdaAgent {
-            core: TabularCore::new(mdp, self.alpha, self.exploration, self.initial_q, seed)?,
-            traces: SparseTraces::new(mdp.num_states() * mdp.num_actions(), self.trace_threshold),
-            settings: *self,
-            pending: None,
+            core: TdCore::new(q, gamma, self.alpha, self.exploration, seed)?,
+            traces,
         })
     }
 }
 
 /// A running SARSA(λ) learner.
 #[derive(Debug, Clone)]
-pub struct SarsaLambdaAgent {
-    core: TabularCore,
-    traces: SparseTraces,
-    settings: SarsaLambda,
-    pending: Option<(usize, usize)>,
+pub struct SarsaLambdaAgent<Q: ActionValues = QTable> {
+    core: TdCore<Q>,
+    traces: TraceState<Q::State>,
 }
 
-impl SarsaLambdaAgent {
+impl<Q: ActionValues> SarsaLambdaAgent<Q> {
     /// The current traces.
     pub fn traces(&self) -> &SparseTraces {
-        &self.traces
+        &self.traces.traces
+    }
+
+    /// The current action-value function.
+    pub fn q(&self) -> &Q {
+        &self.core.q
+    }
+
+    /// The update of one transition with the next action `u'` (`None` at a terminal next
+    /// state); at the end of an episode the traces are cleared, otherwise they decay.
+    pub(crate) fn learn(&mut self, t: &Transition<&Q::State, usize>, next_action: Option<usize>) {
+        let alpha = self.core.alpha(t.state, t.action);
+        let target =
+            self.core
+                .action_target(t.reward, t.next_state, next_action, t.terminated);
+        let delta = self.core.error(t.state, t.action, target);
+        self.traces.apply(&mut self.core, alpha, delta);
+        self.core.steps += 1;
+        if t.episode_ends() {
+            self.traces.end_episode();
+        } else {
+            let decay = self.traces.decay;
+            self.traces.traces.decay(decay);
+            match next_action {
+                Some(u) => self.traces.pending.set(t.next_state, u),
+                None => self.traces.pending.clear(),
+            }
+        }
     }
 }
 
-impl Agent<usize, usize> for SarsaLambdaAgent {
-    fn act(&mut self, state: &usize) -> usize {
-        match self.pending.take() {
-            Some((x, u)) if x == *state => u,
-            _ => self.core.choose(*state).action,
+impl<Q: ActionValues, X: Borrow<Q::State>> Agent<X, usize> for SarsaLambdaAgent<Q> {
+    fn act(&mut self, state: &X) -> usize {
+        let state = state.borrow();
+        match self.traces.pending.take(state) {
+            Some(u) => u,
+            None => self.core.choose(state).action,
         }
     }
 
-    fn observe(&mut self, t: &Transition<usize, usize>) {
-        let actions = self.core.q.num_actions();
+    fn observe(&mut self, t: &Transition<X, usize>) {
+        let t = view(t);
         let next_action = (!t.terminated).then(|| self.core.choose(t.next_state).action);
-        let alpha = self.core.alpha(t.state, t.action);
-        let target = self
-            .core
-            .action_target(t.reward, t.next_state, next_action, t.terminated);
-        let delta = target - self.core.q.get(t.state, t.action);
-        self.traces
-            .visit(t.state * actions + t.action, self.settings.traces);
-        apply(&mut self.core, &self.traces, alpha, delta);
-        self.core.steps += 1;
-        if t.episode_ends() {
-            self.traces.clear();
-            self.pending = None;
-        } else {
-            self.traces.decay(self.core.gamma * self.settings.lambda);
-            self.pending = next_action.map(|u| (t.next_state, u));
-        }
+        self.learn(&t, next_action);
     }
 
     fn end_trial(&mut self) {
         self.core.trials += 1;
-        self.traces.clear();
-        self.pending = None;
+        self.traces.end_episode();
     }
 }
 

@@ -1,6 +1,6 @@
 //! [`OneHot`]: tabular features of integer-valued 1-D states.
 
-use crate::approx::{Features, SparseFeatures};
+use crate::approx::{Features, Interpolating, SparseFeatures};
 
 /// `φ_k(x) = 1` for `k = round(x)` (clamped to `0 … n−1`), 0 otherwise: a table as a linear
 /// approximator. With the integer states as centres it is also interpolating, so fuzzy
@@ -40,5 +40,12 @@ impl Features for OneHot {
         out.clear();
         let k = x[0].round().clamp(0.0, (self.states - 1) as f64) as usize;
         out.push(k, 1.0);
+    }
+}
+
+impl Interpolating for OneHot {
+    /// The centre of `φ_i` is the state `i`.
+    fn centre_into(&self, i: usize, out: &mut [f64]) {
+        out[0] = i as f64;
     }
 }

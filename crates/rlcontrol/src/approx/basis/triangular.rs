@@ -2,7 +2,7 @@
 //! of centres (SPEC §7), i.e. multilinear interpolation between the centres.
 
 use super::grid::CentreGrid;
-use crate::approx::{Features, SparseFeatures};
+use crate::approx::{Features, Interpolating, SparseFeatures};
 use crate::error::Result;
 
 /// Pyramidal basis functions on a [`CentreGrid`]: `φ_i(x) = Π_d τ_{d,k_d}(x_d)` for the grid
@@ -77,6 +77,12 @@ impl TriangularGrid {
 
     /// Writes the centre of BF `i` into `out` without allocating; panics if `i ≥ N`.
     pub fn centre_into(&self, i: usize, out: &mut [f64]) {
+        self.grid.centre_into(i, out);
+    }
+}
+
+impl Interpolating for TriangularGrid {
+    fn centre_into(&self, i: usize, out: &mut [f64]) {
         self.grid.centre_into(i, out);
     }
 }

@@ -361,7 +361,14 @@ impl QApproximator for Llr {
     }
 }
 
-impl crate::approx::LinearSmoother for Llr {
+impl QRegressor for Llr {
+    /// Replaces the memory with `(x_i, u_i, q_i)` and builds one k-d tree per action (in
+    /// parallel on rayon; the trees do not depend on the thread count). When `inputs` equal
+    /// those of the memory, only the values are replaced, as by [`Llr::set_values`].
+    fn is_linear_smoother(&self) -> bool {
+        true
+    }
+
     fn smoother_weights(
         &self,
         x: &[f64],
@@ -371,12 +378,7 @@ impl crate::approx::LinearSmoother for Llr {
     ) {
         self.query_weights(x, action, scratch, out);
     }
-}
 
-impl QRegressor for Llr {
-    /// Replaces the memory with `(x_i, u_i, q_i)` and builds one k-d tree per action (in
-    /// parallel on rayon; the trees do not depend on the thread count). When `inputs` equal
-    /// those of the memory, only the values are replaced, as by [`Llr::set_values`].
     fn fit(&mut self, inputs: &StateActions, targets: &[f64]) -> Result<()> {
         self.check_inputs(inputs, targets)?;
         if *inputs == self.inputs {

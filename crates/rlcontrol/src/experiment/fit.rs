@@ -188,7 +188,7 @@ impl FitConfig {
     /// Reads and parses a fit file.
     pub fn from_file(path: impl AsRef<std::path::Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io("read", path, &e))?;
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io("read", path, e))?;
         Self::from_toml(&text).map_err(|e| e.in_file(path))
     }
 

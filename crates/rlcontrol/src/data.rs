@@ -1,0 +1,215 @@
+//! Data shared by every layer: states as vectors of reals ([`VectorState`]), batches of
+//! transition samples ([`Samples`] and its borrowed view [`SamplesRef`]) and transitions logged
+//! on a finite plant ([`LoggedTransition`]).
+
+use crate::error::{Error, Result};
+
+/// A state stored as `D` reals: what the approximate methods need from a system's state type.
+pub trait VectorState: Clone + Send + Sync {
+    /// The coordinates.
+    fn as_slice(&self) -> &[f64];
+    /// The state with these coordinates (`x.len()` equals the dimension).
+    fn from_slice(x: &[f64]) -> Self;
+}
+
+impl<const D: usize> VectorState for [f64; D] {
+    fn as_slice(&self) -> &[f64] {
+        self
+    }
+
+    fn from_slice(x: &[f64]) -> Self {
+        let mut state = [0.0; D];
+        state.copy_from_slice(x);
+        state
+    }
+}
+
+/// A batch of transition samples; states are row-major with `dimension` values each, actions
+/// are indices into a discrete action list.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Samples {
+    /// State dimension `D`.
+    pub dimension: usize,
+    /// `x_i`, row-major.
+    pub states: Vec<f64>,
+    /// `u_i` as action indices.
+    pub actions: Vec<usize>,
+    /// `r_i`.
+    pub rewards: Vec<f64>,
+    /// `x'_i`, row-major.
+    pub next_states: Vec<f64>,
+    /// Whether `x'_i` is terminal (it then bootstraps 0).
+    pub terminal: Vec<bool>,
+}
+
+impl Samples {
+    /// An empty batch of states of dimension `dimension`.
+    pub fn with_dimension(dimension: usize) -> Self {
+        Samples {
+            dimension,
+            ..Samples::default()
+        }
+    }
+
+    /// The borrowed view the algorithms read.
+    pub fn view(&self) -> SamplesRef<'_> {
+        SamplesRef {
+            dimension: self.dimension,
+            states: &self.states,
+            actions: &self.actions,
+            rewards: &self.rewards,
+            next_states: &self.next_states,
+            terminal: &self.terminal,
+        }
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.actions.len()
+    }
+
+    /// Whether there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.actions.is_empty()
+    }
+
+    /// `x_i`.
+    pub fn state(&self, i: usize) -> &[f64] {
+        self.view().state(i)
+    }
+
+    /// `x'_i`.
+    pub fn next_state(&self, i: usize) -> &[f64] {
+        self.view().next_state(i)
+    }
+
+    /// Appends a sample.
+    pub fn push(&mut self, x: &[f64], u: usize, r: f64, next: &[f64], terminal: bool) {
+        self.states.extend_from_slice(x);
+        self.actions.push(u);
+        self.rewards.push(r);
+        self.next_states.extend_from_slice(next);
+        self.terminal.push(terminal);
+    }
+
+    /// Checks the shapes and values against `actions` discrete actions.
+    pub fn check(&self, actions: usize) -> Result<()> {
+        self.view().check(actions)
+    }
+}
+
+impl<'a> From<&'a Samples> for SamplesRef<'a> {
+    fn from(samples: &'a Samples) -> Self {
+        samples.view()
+    }
+}
+
+/// A borrowed batch of transition samples (arrays owned elsewhere, e.g. by numpy): the form the
+/// batch algorithms read. Same layout as [`Samples`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SamplesRef<'a> {
+    /// State dimension `D`.
+    pub dimension: usize,
+    /// `x_i`, row-major.
+    pub states: &'a [f64],
+    /// `u_i` as action indices.
+    pub actions: &'a [usize],
+    /// `r_i`.
+    pub rewards: &'a [f64],
+    /// `x'_i`, row-major.
+    pub next_states: &'a [f64],
+    /// Whether `x'_i` is terminal (it then bootstraps 0).
+    pub terminal: &'a [bool],
+}
+
+impl<'a> SamplesRef<'a> {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.actions.len()
+    }
+
+    /// Whether there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.actions.is_empty()
+    }
+
+    /// `x_i`.
+    pub fn state(&self, i: usize) -> &'a [f64] {
+        &self.states[i * self.dimension..(i + 1) * self.dimension]
+    }
+
+    /// `x'_i`.
+    pub fn next_state(&self, i: usize) -> &'a [f64] {
+        &self.next_states[i * self.dimension..(i + 1) * self.dimension]
+    }
+
+    /// An owned copy.
+    pub fn to_owned(&self) -> Samples {
+        Samples {
+            dimension: self.dimension,
+            states: self.states.to_vec(),
+            actions: self.actions.to_vec(),
+            rewards: self.rewards.to_vec(),
+            next_states: self.next_states.to_vec(),
+            terminal: self.terminal.to_vec(),
+        }
+    }
+
+    /// Checks the shapes and values against `actions` discrete actions: matching lengths, a
+    /// dimension of at least 1, action indices below `actions`, finite numbers.
+    pub fn check(&self, actions: usize) -> Result<()> {
+        let n = self.len();
+        let d = self.dimension;
+        if d == 0 {
+            return Err(Error::Shape("samples of dimension 0".into()));
+        }
+        if self.states.len() != n * d
+            || self.next_states.len() != n * d
+            || self.rewards.len() != n
+            || self.terminal.len() != n
+        {
+            return Err(Error::Shape(format!(
+                "{n} actions, {} states, {} next states, {} rewards, {} terminal flags for dimension {d}",
+                self.states.len(),
+                self.next_states.len(),
+                self.rewards.len(),
+                self.terminal.len()
+            )));
+        }
+        for i in 0..n {
+            if self.actions[i] >= actions {
+                return Err(Error::Format(format!(
+                    "sample {i}: action {} out of range ({actions} actions)",
+                    self.actions[i]
+                )));
+            }
+            let finite = self.rewards[i].is_finite()
+                && self.state(i).iter().all(|v| v.is_finite())
+                && self.next_state(i).iter().all(|v| v.is_finite());
+            if !finite {
+                return Err(Error::Format(format!("sample {i}: a value is not finite")));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One recorded transition of a finite MDP (a row of a plant log).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoggedTransition {
+    /// The state `x_k`.
+    pub state: usize,
+    /// The action `u_k` applied in `state`.
+    pub action: usize,
+    /// The reward `r_{k+1}`.
+    pub reward: f64,
+    /// The state `x_{k+1}` reached.
+    pub next_state: usize,
+    /// `next_state` is terminal: nothing is learned beyond it and its value is 0.
+    pub terminated: bool,
+    /// The episode ends with this transition (always true when `terminated`; also true when the
+    /// episode was cut without reaching a terminal state).
+    pub episode_end: bool,
+    /// The action applied in `next_state`, when it was recorded.
+    pub next_action: Option<usize>,
+}

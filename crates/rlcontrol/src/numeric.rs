@@ -1,0 +1,38 @@
+//! Small numeric helpers shared by every layer: the first argmax, max-norm distances.
+
+/// Index of the first maximum of `values` (0 for an empty slice): ties go to the first.
+///
+/// ```
+/// assert_eq!(rlcontrol::numeric::first_argmax(&[1.0, 3.0, 3.0]), 1);
+/// ```
+pub fn first_argmax(values: &[f64]) -> usize {
+    let mut best = 0;
+    for (i, &v) in values.iter().enumerate().skip(1) {
+        if v > values[best] {
+            best = i;
+        }
+    }
+    best
+}
+
+/// `max_i |a_i − b_i|`, the max-norm distance of two vectors of the same length (0 when empty).
+///
+/// ```
+/// assert_eq!(rlcontrol::numeric::max_distance(&[1.0, 2.0], &[1.5, -1.0]), 3.0);
+/// ```
+pub fn max_distance(a: &[f64], b: &[f64]) -> f64 {
+    debug_assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .fold(0.0, |m, (x, y)| f64::max(m, (x - y).abs()))
+}
+
+/// `max_i |a_i|` (0 when empty).
+pub fn max_abs(a: &[f64]) -> f64 {
+    a.iter().fold(0.0, |m, x| f64::max(m, x.abs()))
+}
+
+/// `max_i a_i` (`−∞` when empty).
+pub fn max(a: &[f64]) -> f64 {
+    a.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+}

@@ -1,0 +1,117 @@
+//! Settings are validated once, before any work, by one helper per kind of setting.
+//!
+//! Every solver's settings implement [`Settings`]: [`Settings::check`] returns an
+//! [`Error::InvalidSetting`] naming the setting, the value and what is accepted, and
+//! [`Settings::checked`] wraps the settings in [`Checked`], the form the algorithms run on. The
+//! helpers below ([`gamma`], [`tolerance`], [`at_least`], ...) are the only places where a kind
+//! of setting is checked, so every solver rejects the same values with the same words.
+//!
+//! ```
+//! use rlcontrol::prelude::*;
+//! let bad = QIteration { tolerance: -1.0, ..QIteration::default() };
+//! let message = bad.check().unwrap_err().to_string();
+//! assert!(message.contains("tolerance") && message.contains("≥ 0"), "{message}");
+//! ```
+
+use std::ops::Deref;
+
+use crate::error::{Error, Result};
+
+/// Settings of a solver, validated once before use.
+pub trait Settings {
+    /// Checks every setting; the error names the first invalid one.
+    fn check(&self) -> Result<()>;
+
+    /// The settings in their checked form.
+    fn checked(&self) -> Result<Checked<'_, Self>> {
+        self.check()?;
+        Ok(Checked(self))
+    }
+}
+
+/// Settings that passed [`Settings::check`]; the algorithms run on this form only.
+#[derive(Debug)]
+pub struct Checked<'a, S: ?Sized>(&'a S);
+
+impl<S: ?Sized> Clone for Checked<'_, S> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<S: ?Sized> Copy for Checked<'_, S> {}
+
+impl<S: ?Sized> Deref for Checked<'_, S> {
+    type Target = S;
+
+    fn deref(&self) -> &S {
+        self.0
+    }
+}
+
+/// A discount factor `γ ∈ [0, 1)`.
+pub fn gamma(name: &str, value: f64) -> Result<f64> {
+    if value.is_finite() && (0.0..1.0).contains(&value) {
+        Ok(value)
+    } else {
+        Err(Error::setting(name, value, "a number in [0, 1)"))
+    }
+}
+
+/// A tolerance (or any quantity that must be a finite number ≥ 0).
+pub fn tolerance(name: &str, value: f64) -> Result<f64> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(Error::setting(name, value, "a finite number ≥ 0"))
+    }
+}
+
+/// A finite number > 0.
+pub fn positive(name: &str, value: f64) -> Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(Error::setting(name, value, "a finite number > 0"))
+    }
+}
+
+/// A probability, fraction or rate in `[0, 1]`.
+pub fn unit_interval(name: &str, value: f64) -> Result<f64> {
+    if value.is_finite() && (0.0..=1.0).contains(&value) {
+        Ok(value)
+    } else {
+        Err(Error::setting(name, value, "a number in [0, 1]"))
+    }
+}
+
+/// Any finite number.
+pub fn finite(name: &str, value: f64) -> Result<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(Error::setting(name, value, "a finite number"))
+    }
+}
+
+/// A count or limit of at least `minimum` (`max_iterations`, `runs`, `trials`, ...).
+pub fn at_least(name: &str, value: usize, minimum: usize) -> Result<usize> {
+    if value >= minimum {
+        Ok(value)
+    } else {
+        Err(Error::setting(name, value, &format!("at least {minimum}")))
+    }
+}
+
+/// An index below `count` (an action, a state).
+pub fn index(name: &str, value: usize, count: usize, what: &str) -> Result<usize> {
+    if value < count {
+        Ok(value)
+    } else {
+        Err(Error::setting(
+            name,
+            value,
+            &format!("an {what} index below {count}"),
+        ))
+    }
+}
