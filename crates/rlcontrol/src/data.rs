@@ -5,7 +5,7 @@
 use crate::error::{Error, Result};
 
 /// A state stored as `D` reals: what the approximate methods need from a system's state type.
-pub trait VectorState: Clone + Send + Sync {
+pub trait VectorState: Clone + Send + Sync + std::borrow::Borrow<[f64]> {
     /// The coordinates.
     fn as_slice(&self) -> &[f64];
     /// The state with these coordinates (`x.len()` equals the dimension).

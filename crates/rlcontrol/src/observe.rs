@@ -4,7 +4,7 @@
 //! A solver calls the [`Observer`] methods as it runs; every method has a default that ignores
 //! the report and lets the run go on, so an observer implements only what it needs. Each
 //! method returns a [`ControlFlow`]: `Break` stops the solver after the iteration, step or
-//! trial just reported, and the result says [`Termination::Stopped`](crate::solver::Termination).
+//! trial just reported, and the result says `Termination::Stopped`.
 //! Progress bars, convergence traces, CSV writers, time budgets ([`Deadline`]) and Ctrl-C
 //! handling ([`StopFlag`]) are observers; solvers themselves never print. Two observers run
 //! side by side as a pair `(a, b)`.

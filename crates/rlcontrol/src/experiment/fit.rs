@@ -1,6 +1,6 @@
 //! One offline fit described by a configuration file: a continuous system with discrete
 //! actions, an algorithm (fuzzy Q-iteration, fitted Q-iteration, LSPI), an approximator and
-//! the samples.
+//! the samples; the fitted Q-function is evaluated by greedy rollouts.
 //!
 //! ```toml
 //! name = "LSPI, DC motor (Ex. 8.2)"
@@ -19,89 +19,51 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{
-    FittedQIteration, FuzzyQIteration, InitialPolicy, Lspi, Samples, VectorState, state_box,
-};
+use super::control::TrajectoryRecord;
 use crate::approx::least_squares::FactoredLinearQ;
 use crate::approx::nonparametric::{ExtraTrees, ExtraTreesSettings, Llr, LlrScratch, LlrSettings};
-use crate::approx::{
-    AnyFeatures, ApproximatorSpec, Features, LinearQ, QApproximator, SparseFeatures,
-};
-use crate::dp::Termination;
+use crate::approx::{AnyFeatures, ApproximatorSpec, LinearQ, QApproximator, SparseFeatures};
+use crate::data::{Samples, VectorState};
 use crate::error::{Error, Result};
-use crate::mdp::System;
+use crate::eval::{Trajectory, greedy_return, greedy_trajectory, mean_greedy_return};
+use crate::mdp::{DiscreteActions, System, action_count, state_box};
+use crate::observe::Observer;
+use crate::offline::{Batch, FittedQIteration, FuzzyQIteration, Lspi, ModelBased};
+use crate::solver::{Solver, Termination};
+use crate::systems::{BuiltSystem, ContinuousPreset, build_system};
+use crate::validate::{self, Settings};
 
-/// The batch algorithm and its settings.
+/// The batch algorithm and its settings, selected by `kind`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum FitAlgorithm {
     /// Fuzzy Q-iteration (Alg. 8.1) with a triangular basis; uses the model, not samples.
-    FuzzyQIteration {
-        /// `ε_QI`.
-        #[serde(default = "tolerance_fuzzy")]
-        tolerance: f64,
-        /// Iteration limit.
-        #[serde(default = "iterations_fuzzy")]
-        max_iterations: usize,
-    },
+    FuzzyQIteration(FuzzyQIteration),
     /// Fitted Q-iteration (Alg. 8.2) with any approximator.
-    FittedQIteration {
-        /// `ε` on the change of the targets.
-        #[serde(default = "tolerance_fitted")]
-        tolerance: f64,
-        /// Iteration limit.
-        #[serde(default = "iterations_fitted")]
-        max_iterations: usize,
-        /// Earlier iterations compared to detect a limit cycle.
-        #[serde(default = "window")]
-        oscillation_window: usize,
-    },
+    FittedQIteration(FittedQIteration),
     /// LSPI (Alg. 8.4) with a linear basis.
-    Lspi {
-        /// Ridge term of LSTD-Q.
-        #[serde(default)]
-        ridge: f64,
-        /// `ε` on the change of θ.
-        #[serde(default = "tolerance_lspi")]
-        tolerance: f64,
-        /// Iteration limit.
-        #[serde(default = "iterations_lspi")]
-        max_iterations: usize,
-        /// The action of the constant initial policy.
-        #[serde(default)]
-        initial_action: usize,
-    },
+    Lspi(Lspi),
 }
 
-fn tolerance_fuzzy() -> f64 {
-    1e-6
-}
-fn iterations_fuzzy() -> usize {
-    10_000
-}
-fn tolerance_fitted() -> f64 {
-    1e-3
-}
-fn iterations_fitted() -> usize {
-    500
-}
-fn window() -> usize {
-    10
-}
-fn tolerance_lspi() -> f64 {
-    1e-6
-}
-fn iterations_lspi() -> usize {
-    100
-}
+/// The names of the fit algorithms, as written in fit files and on the command line.
+pub const FIT_ALGORITHMS: &[&str] = &["fuzzy-q-iteration", "fitted-q-iteration", "lspi"];
 
 impl FitAlgorithm {
     /// The algorithm's name.
     pub fn name(&self) -> &'static str {
         match self {
-            FitAlgorithm::FuzzyQIteration { .. } => "fuzzy-q-iteration",
-            FitAlgorithm::FittedQIteration { .. } => "fitted-q-iteration",
-            FitAlgorithm::Lspi { .. } => "lspi",
+            FitAlgorithm::FuzzyQIteration(_) => "fuzzy-q-iteration",
+            FitAlgorithm::FittedQIteration(_) => "fitted-q-iteration",
+            FitAlgorithm::Lspi(_) => "lspi",
+        }
+    }
+
+    /// The settings, checked.
+    pub fn check(&self) -> Result<()> {
+        match self {
+            FitAlgorithm::FuzzyQIteration(s) => s.check(),
+            FitAlgorithm::FittedQIteration(s) => s.check(),
+            FitAlgorithm::Lspi(s) => s.check(),
         }
     }
 }
@@ -144,6 +106,25 @@ impl Default for SampleSpec {
     }
 }
 
+impl SampleSpec {
+    /// The samples this describes for `system` with its discrete actions `actions`.
+    pub fn collect<S>(&self, system: &S, actions: &[f64]) -> Result<Samples>
+    where
+        S: System<Action = usize>,
+        S::State: VectorState,
+    {
+        match self {
+            SampleSpec::Uniform { count, seed } => Samples::uniform(system, *count, *seed),
+            SampleSpec::Trajectories {
+                count,
+                length,
+                seed,
+            } => Samples::trajectories(system, *count, *length, *seed),
+            SampleSpec::File { path } => crate::files::read_samples(path, actions),
+        }
+    }
+}
+
 fn evaluation_steps() -> usize {
     300
 }
@@ -151,47 +132,57 @@ fn evaluation_steps() -> usize {
 /// A complete offline fit.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct FitConfig {
+pub struct FitExperiment {
     /// A title.
     #[serde(default)]
     pub name: Option<String>,
     /// The continuous system (`dc-motor`, `pendulum`, with `:key=value` parameters).
     pub system: String,
-    /// The discrete action values.
+    /// The discrete action values (finite, at least one).
     pub actions: Vec<f64>,
     /// The algorithm.
     pub algorithm: FitAlgorithm,
     /// The approximator.
     pub approximator: ApproximatorSpec,
-    /// The samples (ignored by fuzzy Q-iteration).
+    /// The samples (not used by fuzzy Q-iteration).
     #[serde(default)]
     pub samples: SampleSpec,
-    /// Steps of the greedy rollouts that measure the returns (at least 300 by default).
+    /// Steps (≥ 1) of the greedy rollouts that measure the returns.
     #[serde(default = "evaluation_steps")]
     pub evaluation_steps: usize,
 }
 
-impl FitConfig {
-    /// Parses a fit from TOML text; errors give the line, column and key.
-    pub fn from_toml(text: &str) -> Result<Self> {
-        let config: FitConfig = crate::experiment::parse_toml(text)?;
-        if config.actions.is_empty() || config.actions.iter().any(|a| !a.is_finite()) {
+impl Settings for FitExperiment {
+    fn check(&self) -> Result<()> {
+        if self.actions.is_empty() || self.actions.iter().any(|a| !a.is_finite()) {
             return Err(Error::setting(
                 "actions",
-                format!("{:?}", config.actions),
+                format!("{:?}", self.actions),
                 "finite action values, at least one",
             ));
         }
-        Ok(config)
+        validate::at_least("evaluation_steps", self.evaluation_steps, 1)?;
+        match (&self.algorithm, &self.approximator) {
+            (FitAlgorithm::FuzzyQIteration(_), ApproximatorSpec::Triangular { .. }) => {}
+            (FitAlgorithm::FuzzyQIteration(_), other) => {
+                return Err(Error::Unsupported(format!(
+                    "fuzzy Q-iteration needs the triangular basis, not {}",
+                    other.name()
+                )));
+            }
+            (FitAlgorithm::Lspi(_), other) if !other.is_linear() => {
+                return Err(Error::Unsupported(format!(
+                    "LSPI needs a linear basis, not {}",
+                    other.name()
+                )));
+            }
+            _ => {}
+        }
+        self.algorithm.check()
     }
+}
 
-    /// Reads and parses a fit file.
-    pub fn from_file(path: impl AsRef<std::path::Path>) -> Result<Self> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io("read", path, e))?;
-        Self::from_toml(&text).map_err(|e| e.in_file(path))
-    }
-
+impl FitExperiment {
     /// The title: `name`, or the algorithm and approximator.
     pub fn title(&self) -> String {
         self.name.clone().unwrap_or_else(|| {
@@ -201,6 +192,63 @@ impl FitConfig {
                 self.approximator.name(),
                 self.system
             )
+        })
+    }
+
+    /// Runs the fit on its own system and evaluates the greedy policy from the test state and
+    /// over the system's evaluation set.
+    pub fn run(&self, observer: &mut dyn Observer) -> Result<FitResult> {
+        self.check()?;
+        match build_system(&self.system)? {
+            BuiltSystem::DcMotor(motor) => {
+                let preset = motor.preset();
+                self.run_on(&DiscreteActions::new(motor, self.actions.clone())?, &preset, observer)
+            }
+            BuiltSystem::Pendulum(pendulum) => {
+                let preset = pendulum.preset();
+                self.run_on(
+                    &DiscreteActions::new(pendulum, self.actions.clone())?,
+                    &preset,
+                    observer,
+                )
+            }
+            BuiltSystem::Finite(name, _) => Err(Error::Unsupported(format!(
+                "{name} is a finite MDP; fit works on continuous systems (dc-motor, pendulum); use solve for finite MDPs"
+            ))),
+        }
+    }
+
+    fn run_on<S>(
+        &self,
+        system: &DiscreteActions<S>,
+        preset: &ContinuousPreset,
+        observer: &mut dyn Observer,
+    ) -> Result<FitResult>
+    where
+        S: System<State = [f64; 2], Action = f64>,
+    {
+        let start = std::time::Instant::now();
+        let fitted = self.solve_observed(system, observer)?;
+        let fit_seconds = start.elapsed().as_secs_f64();
+        let x0 = system.test_state();
+        let steps = self.evaluation_steps;
+        let return_from_x0 = greedy_return(system, &fitted.q, x0, steps);
+        let mean_return = mean_greedy_return(system, &fitted.q, &preset.evaluation_states, steps);
+        let test = greedy_trajectory(system, &fitted.q, x0, preset.test_steps);
+        let test = Trajectory {
+            actions: test.actions.iter().map(|&u| self.actions[u]).collect(),
+            states: test.states,
+            rewards: test.rewards,
+            terminated: test.terminated,
+        };
+        Ok(FitResult {
+            return_from_x0,
+            mean_return,
+            evaluation_states: preset.evaluation_states.len(),
+            test_trajectory: TrajectoryRecord::of(&test),
+            sampling_time: preset.sampling_time,
+            fit_seconds,
+            ..fitted
         })
     }
 }
@@ -245,203 +293,146 @@ impl QApproximator for FittedQ {
 
 /// What a fit returns.
 #[derive(Debug, Clone)]
-pub struct FitOutcome {
+#[non_exhaustive]
+pub struct FitResult {
     /// The fitted Q-function.
     pub q: FittedQ,
     /// Iterations performed.
     pub iterations: usize,
     /// The residual of each iteration (change of θ or of the targets).
     pub residuals: Vec<f64>,
-    /// How it ended.
+    /// How it ended (an oscillation with its period and amplitude).
     pub termination: Termination,
-    /// The period of a limit cycle.
-    pub period: Option<usize>,
-    /// The amplitude of a limit cycle.
-    pub amplitude: Option<f64>,
     /// The ridge term (LSPI).
     pub ridge: Option<f64>,
-    /// Number of samples used (0 for fuzzy Q-iteration).
-    pub samples: usize,
+    /// The samples used (empty for fuzzy Q-iteration).
+    pub samples: Samples,
     /// Number of parameters of a linear approximator.
     pub parameters: Option<usize>,
+    /// Discounted return of the greedy policy from the test state over `evaluation_steps`
+    /// steps (NaN until evaluated).
+    pub return_from_x0: f64,
+    /// Its mean over the evaluation set (NaN until evaluated).
+    pub mean_return: f64,
+    /// Size of the evaluation set.
+    pub evaluation_states: usize,
+    /// The greedy trajectory from the test state over the preset's test steps (action values).
+    pub test_trajectory: TrajectoryRecord,
+    /// The sampling time of the system, for time axes.
+    pub sampling_time: f64,
+    /// Seconds the fit took (without the evaluation).
+    pub fit_seconds: f64,
 }
 
-/// The samples `spec` describes for `system` with its discrete actions `actions`.
-pub fn collect_samples<S>(spec: &SampleSpec, system: &S, actions: &[f64]) -> Result<Samples>
-where
-    S: System<Action = usize>,
-    S::State: VectorState,
-{
-    match spec {
-        SampleSpec::Uniform { count, seed } => Samples::uniform(system, *count, *seed),
-        SampleSpec::Trajectories {
-            count,
-            length,
-            seed,
-        } => Samples::trajectories(system, *count, *length, *seed),
-        SampleSpec::File { path } => crate::files::read_samples(path, actions),
-    }
-}
-
-/// Runs the fit of `config` on `system` (a continuous system restricted to the configured
-/// discrete actions, e.g. a `DiscreteActions`).
-pub fn fit<S>(config: &FitConfig, system: &S) -> Result<FitOutcome>
-where
-    S: System<Action = usize>,
-    S::State: VectorState,
-{
-    let (low, high) = state_box(system)?;
-    let actions = super::action_count(system)?;
-    let gamma = system.gamma();
-    match &config.algorithm {
-        FitAlgorithm::FuzzyQIteration {
-            tolerance,
-            max_iterations,
-        } => {
-            let features = match &config.approximator {
-                spec @ ApproximatorSpec::Triangular { .. } => spec.build(&low, &high)?,
-                other => {
-                    return Err(Error::Unsupported(format!(
-                        "fuzzy Q-iteration needs the triangular basis, not {}",
-                        other.name()
-                    )));
-                }
-            };
-            let AnyFeatures::Triangular(grid) = &features else {
-                unreachable!("built from a triangular spec")
-            };
-            let centres: Vec<f64> = (0..grid.len()).flat_map(|i| grid.centre(i)).collect();
-            let result = FuzzyQIteration {
-                tolerance: *tolerance,
-                max_iterations: *max_iterations,
-            }
-            .solve(system, features, &centres)?;
-            let parameters = Some(result.q.num_parameters());
-            Ok(FitOutcome {
-                q: FittedQ::Linear(result.q),
-                iterations: result.iterations,
-                residuals: result.residuals,
-                termination: result.termination,
-                period: None,
-                amplitude: None,
-                ridge: None,
-                samples: 0,
-                parameters,
-            })
-        }
-        FitAlgorithm::Lspi {
+impl FitResult {
+    fn fitted(
+        q: FittedQ,
+        (iterations, residuals, termination): (usize, Vec<f64>, Termination),
+        samples: Samples,
+        parameters: Option<usize>,
+        ridge: Option<f64>,
+    ) -> Self {
+        FitResult {
+            q,
+            iterations,
+            residuals,
+            termination,
             ridge,
-            tolerance,
-            max_iterations,
-            initial_action,
-        } => {
-            if !config.approximator.is_linear() {
-                return Err(Error::Unsupported(format!(
-                    "LSPI needs a linear basis, not {}",
-                    config.approximator.name()
-                )));
-            }
-            let features = config.approximator.build(&low, &high)?;
-            let samples = collect_samples(&config.samples, system, &config.actions)?;
-            let result = Lspi {
-                ridge: *ridge,
-                tolerance: *tolerance,
-                max_iterations: *max_iterations,
-                initial_policy: InitialPolicy::Constant(*initial_action),
-            }
-            .solve(features, actions, gamma, &samples)?;
-            let parameters = Some(result.q.num_parameters());
-            Ok(FitOutcome {
-                q: FittedQ::Linear(result.q),
-                iterations: result.iterations,
-                residuals: result.residuals,
-                termination: result.termination,
-                period: result.period,
-                amplitude: None,
-                ridge: Some(result.ridge),
-                samples: samples.len(),
-                parameters,
-            })
-        }
-        FitAlgorithm::FittedQIteration {
-            tolerance,
-            max_iterations,
-            oscillation_window,
-        } => {
-            let settings = FittedQIteration {
-                tolerance: *tolerance,
-                max_iterations: *max_iterations,
-                oscillation_window: *oscillation_window,
-            };
-            let samples = collect_samples(&config.samples, system, &config.actions)?;
-            let outcome = |q: FittedQ, r: super::FittedQResult<()>, parameters| FitOutcome {
-                q,
-                iterations: r.iterations,
-                residuals: r.residuals,
-                termination: r.termination,
-                period: r.period,
-                amplitude: r.amplitude,
-                ridge: None,
-                samples: samples.len(),
-                parameters,
-            };
-            match &config.approximator {
-                ApproximatorSpec::Llr {
-                    neighbours,
-                    weights,
-                } => {
-                    let weights = weights.clone().unwrap_or_else(|| {
-                        low.iter()
-                            .zip(&high)
-                            .map(|(l, h)| if h > l { 2.0 / (h - l) } else { 1.0 })
-                            .collect()
-                    });
-                    let llr = Llr::new(LlrSettings::new(*neighbours, weights, actions))?;
-                    let r = settings.solve_smoother(llr, gamma, &samples)?;
-                    let (q, rest) = split(r);
-                    Ok(outcome(FittedQ::Llr(q), rest, None))
-                }
-                ApproximatorSpec::ExtraTrees {
-                    trees,
-                    min_split,
-                    attributes,
-                    seed,
-                } => {
-                    let trees_settings = ExtraTreesSettings {
-                        trees: *trees,
-                        min_split: *min_split,
-                        attributes: *attributes,
-                        seed: *seed,
-                    };
-                    let forest = ExtraTrees::new(trees_settings, low.len(), actions)?;
-                    let r = settings.solve(forest, gamma, &samples)?;
-                    let (q, rest) = split(r);
-                    Ok(outcome(FittedQ::Trees(q), rest, None))
-                }
-                linear => {
-                    let features = linear.build(&low, &high)?;
-                    let regressor = FactoredLinearQ::new(LinearQ::zeros(features, actions));
-                    let r = settings.solve(regressor, gamma, &samples)?;
-                    let (q, rest) = split(r);
-                    let parameters = Some(q.q.num_parameters());
-                    Ok(outcome(FittedQ::Linear(q.q), rest, parameters))
-                }
-            }
+            samples,
+            parameters,
+            return_from_x0: f64::NAN,
+            mean_return: f64::NAN,
+            evaluation_states: 0,
+            test_trajectory: TrajectoryRecord::default(),
+            sampling_time: f64::NAN,
+            fit_seconds: f64::NAN,
         }
     }
 }
 
-/// The approximator and the rest of a fitted-QI result.
-fn split<R>(r: super::FittedQResult<R>) -> (R, super::FittedQResult<()>) {
-    (
-        r.q,
-        super::FittedQResult {
-            q: (),
-            iterations: r.iterations,
-            residuals: r.residuals,
-            termination: r.termination,
-            period: r.period,
-            amplitude: r.amplitude,
-        },
-    )
+impl<S> Solver<S> for FitExperiment
+where
+    S: System<Action = usize>,
+    S::State: VectorState,
+{
+    type Output = FitResult;
+
+    /// Fits on `system` (a continuous system restricted to the experiment's discrete actions),
+    /// reporting every iteration of the algorithm; the result is not evaluated.
+    fn solve_observed(&self, system: &S, observer: &mut dyn Observer) -> Result<FitResult> {
+        self.check()?;
+        let (low, high) = state_box(system)?;
+        let actions = action_count(system)?;
+        let gamma = system.gamma();
+        match &self.algorithm {
+            FitAlgorithm::FuzzyQIteration(settings) => {
+                let features = self.approximator.build(&low, &high)?;
+                let AnyFeatures::Triangular(grid) = features else {
+                    unreachable!("checked: a triangular basis")
+                };
+                let r = settings.solve_observed(&ModelBased { system, basis: grid }, observer)?;
+                let q = LinearQ {
+                    features: AnyFeatures::Triangular(r.q.features),
+                    actions: r.q.actions,
+                    theta: r.q.theta,
+                };
+                let parameters = Some(q.num_parameters());
+                let run = (r.iterations, r.residuals, r.termination);
+                Ok(FitResult::fitted(FittedQ::Linear(q), run, Samples::default(), parameters, None))
+            }
+            FitAlgorithm::Lspi(settings) => {
+                let features = self.approximator.build(&low, &high)?;
+                let samples = self.samples.collect(system, &self.actions)?;
+                let problem = Batch::new(&samples, gamma, LinearQ::zeros(features, actions));
+                let r = settings.solve_observed(&problem, observer)?;
+                let parameters = Some(r.q.num_parameters());
+                let run = (r.iterations, r.residuals, r.termination);
+                Ok(FitResult::fitted(FittedQ::Linear(r.q), run, samples, parameters, Some(r.ridge)))
+            }
+            FitAlgorithm::FittedQIteration(settings) => {
+                let samples = self.samples.collect(system, &self.actions)?;
+                let (q, run, parameters) = match &self.approximator {
+                    ApproximatorSpec::Llr {
+                        neighbours,
+                        weights,
+                    } => {
+                        let weights = weights.clone().unwrap_or_else(|| {
+                            low.iter()
+                                .zip(&high)
+                                .map(|(l, h)| if h > l { 2.0 / (h - l) } else { 1.0 })
+                                .collect()
+                        });
+                        let llr = Llr::new(LlrSettings::new(*neighbours, weights, actions))?;
+                        let r = settings.solve_observed(&Batch::new(&samples, gamma, llr), observer)?;
+                        (FittedQ::Llr(r.q), (r.iterations, r.residuals, r.termination), None)
+                    }
+                    ApproximatorSpec::ExtraTrees {
+                        trees,
+                        min_split,
+                        attributes,
+                        seed,
+                    } => {
+                        let trees = ExtraTreesSettings {
+                            trees: *trees,
+                            min_split: *min_split,
+                            attributes: *attributes,
+                            seed: *seed,
+                        };
+                        let forest = ExtraTrees::new(trees, low.len(), actions)?;
+                        let r = settings.solve_observed(&Batch::new(&samples, gamma, forest), observer)?;
+                        (FittedQ::Trees(r.q), (r.iterations, r.residuals, r.termination), None)
+                    }
+                    linear => {
+                        let features = linear.build(&low, &high)?;
+                        let regressor = FactoredLinearQ::new(LinearQ::zeros(features, actions));
+                        let r = settings.solve_observed(&Batch::new(&samples, gamma, regressor), observer)?;
+                        let parameters = Some(r.q.q.num_parameters());
+                        let run = (r.iterations, r.residuals, r.termination);
+                        (FittedQ::Linear(r.q.q), run, parameters)
+                    }
+                };
+                Ok(FitResult::fitted(q, run, samples, parameters, None))
+            }
+        }
+    }
 }

@@ -1,20 +1,221 @@
-//! Experiments (SPEC §10): an experiment file names a system, a learner with its settings,
-//! the number of runs and trials and a master seed; [`run_experiment`] runs the seeded runs in
-//! parallel and returns per-trial curves of `‖Q − Q*‖∞`, the number of states with a
-//! non-optimal greedy action, the return and the steps, with the mean and 95% confidence
-//! interval across runs.
+//! Experiments: a TOML file names a system, an algorithm with its settings, the runs and a
+//! master seed; [`Experiment::from_file`] parses it into one typed [`Experiment`], chosen by
+//! the algorithm's `kind` (no guessing from other keys), and [`Experiment::run`] runs it.
+//!
+//! - [`TabularExperiment`]: seeded runs of a tabular learner on a finite MDP, with curves of
+//!   `‖Q − Q*‖∞`, wrong greedy actions, returns and steps (mean and 95% interval).
+//! - [`ControlExperiment`]: seeded runs of an online learner on a continuous system, with the
+//!   greedy return after every trial against a reference (fuzzy Q-iteration on a fine grid).
+//! - [`FitExperiment`]: one offline fit (fuzzy Q-iteration, fitted Q-iteration, LSPI) and its
+//!   greedy returns.
+//!
+//! Runs are independent and seeded from the master seed; results are bit-identical whatever
+//! the number of threads. Results write themselves as CSV and JSON ([`output`]).
 
-mod algorithm;
-mod config;
 mod control;
-mod runner;
+mod fit;
+pub mod output;
+mod parallel;
+mod tabular;
 
-pub use algorithm::{TABULAR_ALGORITHMS, TabularAlgorithm};
-pub use config::{ExperimentConfig, OutputConfig, PlotFormat, parse_toml};
+use std::path::Path;
+
+use serde::Serialize;
+
 pub use control::{
-    ControlExperimentConfig, ControlResult, ControlRun, OnlineAlgorithm, ReferenceSpec,
-    TrajectoryRecord, run_control_experiment,
+    ControlExperiment, ControlResult, ControlRun, ONLINE_ALGORITHMS, OnlineAlgorithm,
+    ReferenceSpec, TrajectoryRecord,
 };
-pub use runner::{
-    ExperimentResult, METRICS, OPTIMAL_ACTION_TOLERANCE, Optimality, RunCurves, run_experiment,
+pub use fit::{FIT_ALGORITHMS, FitAlgorithm, FitExperiment, FitResult, FittedQ, FittedScratch, SampleSpec};
+pub use output::{OutputConfig, PlotFormat};
+pub use tabular::{
+    OPTIMAL_ACTION_TOLERANCE, Optimality, RunCurves, TABULAR_ALGORITHMS, TabularAlgorithm,
+    TabularExperiment, TabularResult,
 };
+
+use crate::error::{Error, Result};
+use crate::files::{is_mdp_file, parse_toml, read_mdp, read_text};
+use crate::mdp::FiniteMdp;
+use crate::observe::Observer;
+use crate::systems::build_system;
+use crate::validate::Settings;
+
+/// The metrics of a tabular experiment, recorded after every trial.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Metric {
+    /// `‖Q − Q*‖∞`.
+    QError,
+    /// States whose greedy action is not optimal.
+    WrongActions,
+    /// Discounted return of the trial from its initial state.
+    Return,
+    /// Steps of the trial.
+    Steps,
+}
+
+impl Metric {
+    /// Every metric, in column order.
+    pub const ALL: [Metric; 4] = [
+        Metric::QError,
+        Metric::WrongActions,
+        Metric::Return,
+        Metric::Steps,
+    ];
+
+    /// The column name: `q_error`, `wrong_actions`, `return`, `steps`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Metric::QError => "q_error",
+            Metric::WrongActions => "wrong_actions",
+            Metric::Return => "return",
+            Metric::Steps => "steps",
+        }
+    }
+
+    /// What it measures, for plots and tables.
+    pub fn label(self) -> &'static str {
+        match self {
+            Metric::QError => "‖Q − Q*‖∞",
+            Metric::WrongActions => "states with a non-optimal greedy action",
+            Metric::Return => "discounted return of the trial",
+            Metric::Steps => "steps of the trial",
+        }
+    }
+
+    /// Its position in [`Metric::ALL`].
+    pub fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// Any experiment file, typed by its algorithm.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Experiment {
+    /// A tabular learner on a finite MDP.
+    Tabular(TabularExperiment),
+    /// An online learner on a continuous system.
+    Control(ControlExperiment),
+    /// An offline fit on a continuous system.
+    Fit(FitExperiment),
+}
+
+/// What an experiment produced.
+#[derive(Debug, Clone)]
+pub enum ExperimentResult {
+    /// Of a tabular experiment.
+    Tabular(TabularResult),
+    /// Of an online experiment.
+    Control(ControlResult),
+    /// Of a fit.
+    Fit(Box<FitResult>),
+}
+
+impl Experiment {
+    /// Parses an experiment from TOML text; the algorithm's `kind` says which family it is.
+    /// Errors give the line, column and key.
+    ///
+    /// ```
+    /// use rlcontrol::experiment::Experiment;
+    /// let text = r#"
+    /// system = "cleaning-robot"
+    /// trials = 5
+    /// [algorithm]
+    /// kind = "q-learning"
+    /// alpha = { kind = "constant", value = 0.5 }
+    /// exploration = { kind = "epsilon-greedy", epsilon = { kind = "constant", value = 0.1 } }
+    /// "#;
+    /// let Experiment::Tabular(tabular) = Experiment::from_toml(text).unwrap() else { panic!() };
+    /// assert_eq!((tabular.runs, tabular.trials), (30, 5));
+    /// let typo = text.replace("trials", "trails");
+    /// let err = Experiment::from_toml(&typo).unwrap_err();
+    /// assert!(err.to_string().contains("trails"), "{err}");
+    /// ```
+    pub fn from_toml(text: &str) -> Result<Self> {
+        let table: toml::Table = parse_toml(text)?;
+        let kind = table
+            .get("algorithm")
+            .and_then(|a| a.get("kind"))
+            .and_then(|k| k.as_str())
+            .ok_or_else(|| {
+                Error::Format("the [algorithm] table with its `kind` is missing".into())
+            })?;
+        let experiment = if TABULAR_ALGORITHMS.contains(&kind) {
+            Experiment::Tabular(parse_toml(text)?)
+        } else if ONLINE_ALGORITHMS.contains(&kind) {
+            Experiment::Control(parse_toml(text)?)
+        } else if FIT_ALGORITHMS.contains(&kind) {
+            Experiment::Fit(parse_toml(text)?)
+        } else {
+            let known: Vec<&str> = TABULAR_ALGORITHMS
+                .iter()
+                .chain(ONLINE_ALGORITHMS)
+                .chain(FIT_ALGORITHMS)
+                .copied()
+                .collect();
+            return Err(Error::UnknownName {
+                kind: "algorithm".into(),
+                name: kind.into(),
+                known: known.join(", "),
+            });
+        };
+        experiment.check()?;
+        Ok(experiment)
+    }
+
+    /// Reads and parses an experiment file; errors name the file.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        Experiment::from_toml(&read_text(path)?).map_err(|e| e.in_file(path))
+    }
+
+    /// The title: the file's `name`, or the algorithm on the system.
+    pub fn title(&self) -> String {
+        match self {
+            Experiment::Tabular(e) => e.title(),
+            Experiment::Control(e) => e.title(),
+            Experiment::Fit(e) => e.title(),
+        }
+    }
+
+    /// What the experiment writes.
+    pub fn output(&self) -> OutputConfig {
+        match self {
+            Experiment::Tabular(e) => e.output.clone(),
+            Experiment::Control(e) => e.output.clone(),
+            Experiment::Fit(_) => OutputConfig::default(),
+        }
+    }
+
+    /// Runs the experiment; the observer sees every trial (or iteration of a fit).
+    pub fn run(&self, observer: &mut dyn Observer) -> Result<ExperimentResult> {
+        Ok(match self {
+            Experiment::Tabular(e) => ExperimentResult::Tabular(e.run(observer)?),
+            Experiment::Control(e) => ExperimentResult::Control(e.run(observer)?),
+            Experiment::Fit(e) => ExperimentResult::Fit(Box::new(e.run(observer)?)),
+        })
+    }
+}
+
+impl Settings for Experiment {
+    fn check(&self) -> Result<()> {
+        match self {
+            Experiment::Tabular(e) => e.check(),
+            Experiment::Control(e) => e.check(),
+            Experiment::Fit(e) => e.check(),
+        }
+    }
+}
+
+/// The finite MDP that `spec` names: a `.npz`/`.json` file or a built-in finite system
+/// (`name:key=value,...`); `gamma` overrides its discount factor.
+pub fn load_finite_system(spec: &str, gamma: Option<f64>) -> Result<FiniteMdp> {
+    if is_mdp_file(spec) || (Path::new(spec).is_file() && !spec.contains(':')) {
+        return read_mdp(spec, gamma);
+    }
+    let mdp = build_system(spec)?.into_finite("a tabular experiment")?;
+    match gamma {
+        Some(gamma) => mdp.with_gamma(gamma),
+        None => Ok(mdp),
+    }
+}

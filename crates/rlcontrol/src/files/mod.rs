@@ -1,4 +1,6 @@
-//! Reading and writing finite MDPs: MDPToolbox-layout `.npz` and a sparse JSON format.
+//! Reading and writing every file format of the toolbox: finite MDPs (MDPToolbox-layout
+//! `.npz` and a sparse JSON format), Q-tables, transition samples of continuous systems, logs
+//! of transitions of finite MDPs, and TOML configuration files.
 //!
 //! [`read_mdp`] picks the reader from the file extension. Every error names the file and what
 //! is wrong with it (a missing array, a wrong shape, a row whose probabilities do not sum to 1).
@@ -7,6 +9,7 @@ mod json;
 mod npz;
 mod q_table;
 mod samples;
+mod toml;
 mod transitions;
 
 use std::path::Path;
@@ -15,6 +18,7 @@ pub use json::{parse_json, read_json, to_json, write_json};
 pub use npz::{MAX_DENSE_STATES, SINGLE_PRECISION_TOLERANCE, read_npz, read_npz_from, write_npz};
 pub use q_table::{read_q_table, write_q_table};
 pub use samples::{read_samples, write_samples};
+pub use toml::{parse_toml, read_text, read_toml};
 pub use transitions::{read_transitions, write_transitions_csv};
 
 use crate::error::{Error, Result};

@@ -10,6 +10,7 @@ use crate::error::{Error, Result};
 use crate::learning::{Agent, TabularAgent};
 use crate::mdp::{FiniteMdp, Transition};
 use crate::random::{Rng, seeded};
+use crate::validate::{self, Settings};
 use crate::tabular::QTable;
 
 /// Settings of Monte Carlo policy iteration (Alg. 4.1).
@@ -71,17 +72,18 @@ impl Default for McPolicyIteration {
     }
 }
 
+impl Settings for McPolicyIteration {
+    fn check(&self) -> Result<()> {
+        validate::at_least("trials_per_evaluation", self.trials_per_evaluation, 1)?;
+        Ok(())
+    }
+}
+
 impl McPolicyIteration {
     /// A learner for `mdp` with its generator seeded by `seed`, after checking the settings:
     /// `N_MC ≥ 1` and an initial policy with one valid action per state.
     pub fn agent(&self, mdp: &FiniteMdp, seed: u64) -> Result<McPolicyIterationAgent> {
-        if self.trials_per_evaluation == 0 {
-            return Err(Error::setting(
-                "trials_per_evaluation",
-                self.trials_per_evaluation,
-                "at least 1 trial per evaluation",
-            ));
-        }
+        self.check()?;
         let (states, actions) = (mdp.num_states(), mdp.num_actions());
         let policy = match &self.initial_policy {
             None => vec![0; states],

@@ -11,6 +11,7 @@ use crate::explore::{Counts, Exploration};
 use crate::learning::{Agent, TabularAgent};
 use crate::mdp::{FiniteMdp, Transition};
 use crate::random::{Rng, seeded};
+use crate::validate::Settings;
 use crate::tabular::QTable;
 
 /// Settings of optimistic Monte Carlo (Alg. 4.2).
@@ -55,11 +56,17 @@ pub struct OptimisticMc {
     pub exploring_starts: bool,
 }
 
+impl Settings for OptimisticMc {
+    fn check(&self) -> Result<()> {
+        self.exploration.check()
+    }
+}
+
 impl OptimisticMc {
     /// A learner for `mdp` with its generator seeded by `seed`, after checking the exploration
     /// schedule (`ε ∈ [0, 1]`, `τ ≥ 0`).
     pub fn agent(&self, mdp: &FiniteMdp, seed: u64) -> Result<OptimisticMcAgent> {
-        self.exploration.check()?;
+        self.check()?;
         Ok(OptimisticMcAgent {
             stats: ReturnStats::new(mdp, self.visits),
             q: QTable::zeros(mdp.num_states(), mdp.num_actions()),

@@ -14,14 +14,41 @@ use crate::observe::Observer;
 use crate::solver::{Solver, Termination};
 use crate::validate::{self, Settings};
 
-/// The policy LSPI starts from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(tag = "kind", content = "action", rename_all = "kebab-case")]
+/// The policy LSPI starts from; written in files as an action index (`initial_policy = 0`)
+/// or `"greedy"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum InitialPolicy {
     /// The same action everywhere (the literature starts at an end of the action range).
     Constant(usize),
     /// Greedy in the parameters θ of the problem's approximator.
     Greedy,
+}
+
+impl Serialize for InitialPolicy {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
+        match self {
+            InitialPolicy::Constant(u) => serializer.serialize_u64(*u as u64),
+            InitialPolicy::Greedy => serializer.serialize_str("greedy"),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for InitialPolicy {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> std::result::Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Written {
+            Action(usize),
+            Name(String),
+        }
+        match Written::deserialize(deserializer)? {
+            Written::Action(u) => Ok(InitialPolicy::Constant(u)),
+            Written::Name(name) if name == "greedy" => Ok(InitialPolicy::Greedy),
+            Written::Name(name) => Err(serde::de::Error::custom(format!(
+                "initial policy '{name}': expected an action index or \"greedy\""
+            ))),
+        }
+    }
 }
 
 /// Settings of LSPI (Alg. 8.4): `θ_{k+1}` solves `(A/n_s + ridge·I) θ = b/n_s` for `h_k`
@@ -35,7 +62,8 @@ pub struct Lspi {
     pub tolerance: f64,
     /// Iteration limit (≥ 1).
     pub max_iterations: usize,
-    /// `h_0`.
+    /// `h_0` (`initial_action` is accepted as its name in files).
+    #[serde(alias = "initial_action")]
     pub initial_policy: InitialPolicy,
 }
 

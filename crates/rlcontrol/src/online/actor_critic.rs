@@ -57,6 +57,7 @@ use crate::learning::Agent;
 use crate::mdp::Transition;
 use crate::data::VectorState;
 use crate::random::{Rng, seeded};
+use crate::validate::{self, Settings};
 
 /// Settings of actor-critic (Alg. 9.3) with a linear actor and a linear critic.
 ///
@@ -95,27 +96,9 @@ pub struct ActorCritic {
     pub initial_critic: Option<Vec<f64>>,
 }
 
-impl ActorCritic {
-    /// An actor-critic agent (Alg. 9.3) with actor basis `φ_A = actor_features`, critic basis
-    /// `φ_C = critic_features`, discount `gamma` and its own generator seeded by `seed`.
-    ///
-    /// To share one basis between actor and critic, pass it twice (`rbfs.clone(), rbfs`); the
-    /// two bases may also differ in kind and size, but must have the same state dimension `D`.
-    ///
-    /// Errors ([`Error::InvalidSetting`], naming the setting): a learning-rate schedule with a
-    /// value below 0 or not finite (`alpha_actor`, `alpha_critic`; no upper bound, because the
-    /// stable step size depends on the scale of the features and, for the actor, of
-    /// `[u − ĥ] δ`), `sigma` below 0 or not finite, a schedule counting visits, `action_low` or
-    /// `action_high` not finite or `action_low ≥ action_high`, `gamma` outside `[0, 1)`, a basis
-    /// without functions or with a different state dimension than the other, initial parameters
-    /// of the wrong length or not finite.
-    pub fn agent<F: Features, G: Features>(
-        &self,
-        actor_features: F,
-        critic_features: G,
-        gamma: f64,
-        seed: u64,
-    ) -> Result<ActorCriticAgent<F, G>> {
+impl Settings for ActorCritic {
+    /// Checks the schedules (finite, ≥ 0, not counting visits) and the action bounds.
+    fn check(&self) -> Result<()> {
         for (name, schedule) in [
             ("alpha_actor", &self.alpha_actor),
             ("alpha_critic", &self.alpha_critic),
@@ -144,9 +127,33 @@ impl ActorCritic {
                 &format!("a finite number > action_low = {}", self.action_low),
             ));
         }
-        if !(0.0..1.0).contains(&gamma) {
-            return Err(Error::setting("gamma", gamma, "a number in [0, 1)"));
-        }
+        Ok(())
+    }
+}
+
+impl ActorCritic {
+    /// An actor-critic agent (Alg. 9.3) with actor basis `φ_A = actor_features`, critic basis
+    /// `φ_C = critic_features`, discount `gamma` and its own generator seeded by `seed`.
+    ///
+    /// To share one basis between actor and critic, pass it twice (`rbfs.clone(), rbfs`); the
+    /// two bases may also differ in kind and size, but must have the same state dimension `D`.
+    ///
+    /// Errors ([`Error::InvalidSetting`], naming the setting): a learning-rate schedule with a
+    /// value below 0 or not finite (`alpha_actor`, `alpha_critic`; no upper bound, because the
+    /// stable step size depends on the scale of the features and, for the actor, of
+    /// `[u − ĥ] δ`), `sigma` below 0 or not finite, a schedule counting visits, `action_low` or
+    /// `action_high` not finite or `action_low ≥ action_high`, `gamma` outside `[0, 1)`, a basis
+    /// without functions or with a different state dimension than the other, initial parameters
+    /// of the wrong length or not finite.
+    pub fn agent<F: Features, G: Features>(
+        &self,
+        actor_features: F,
+        critic_features: G,
+        gamma: f64,
+        seed: u64,
+    ) -> Result<ActorCriticAgent<F, G>> {
+        self.check()?;
+        validate::gamma("gamma", gamma)?;
         if actor_features.is_empty() {
             return Err(Error::setting(
                 "actor_features",

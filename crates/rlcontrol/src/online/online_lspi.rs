@@ -17,6 +17,7 @@ use crate::learning::Agent;
 use crate::mdp::Transition;
 use crate::data::VectorState;
 use crate::random::{Rng, seeded};
+use crate::validate::{self, Settings};
 use crate::numeric::first_argmax;
 
 fn interval() -> usize {
@@ -41,6 +42,15 @@ pub struct OnlineLspi {
     pub ridge: f64,
 }
 
+impl Settings for OnlineLspi {
+    fn check(&self) -> Result<()> {
+        self.exploration.check()?;
+        validate::at_least("improvement_interval", self.improvement_interval, 1)?;
+        validate::tolerance("ridge", self.ridge)?;
+        Ok(())
+    }
+}
+
 impl OnlineLspi {
     /// A learner over `features` × `actions` discrete actions with discount `gamma`, its
     /// generator seeded by `seed`, from `θ = 0`.
@@ -51,19 +61,9 @@ impl OnlineLspi {
         gamma: f64,
         seed: u64,
     ) -> Result<OnlineLspiAgent<F>> {
-        self.exploration.check()?;
-        if self.improvement_interval == 0 {
-            return Err(Error::setting("improvement_interval", 0, "at least 1 step"));
-        }
-        if !(self.ridge.is_finite() && self.ridge >= 0.0) {
-            return Err(Error::setting("ridge", self.ridge, "a finite number ≥ 0"));
-        }
-        if !(gamma.is_finite() && (0.0..1.0).contains(&gamma)) {
-            return Err(Error::setting("gamma", gamma, "a number in [0, 1)"));
-        }
-        if actions == 0 {
-            return Err(Error::setting("actions", 0, "at least 1"));
-        }
+        self.check()?;
+        validate::gamma("gamma", gamma)?;
+        validate::at_least("actions", actions, 1)?;
         let n = features.len() * actions;
         if n > 8192 {
             return Err(Error::TooLarge {

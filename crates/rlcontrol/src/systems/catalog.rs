@@ -161,6 +161,15 @@ pub enum BuiltSystem {
 }
 
 impl BuiltSystem {
+    /// The defaults of a continuous system (`None` for a finite MDP).
+    pub fn preset(&self) -> Option<super::ContinuousPreset> {
+        match self {
+            BuiltSystem::Finite(..) => None,
+            BuiltSystem::DcMotor(motor) => Some(motor.preset()),
+            BuiltSystem::Pendulum(pendulum) => Some(pendulum.preset()),
+        }
+    }
+
     /// The finite MDP, or an error saying that `what` needs one.
     pub fn into_finite(self, what: &str) -> Result<FiniteMdp> {
         match self {

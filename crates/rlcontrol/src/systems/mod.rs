@@ -1,4 +1,4 @@
-//! The built-in problems (SPEC §2): finite MDPs (cleaning robot, gridworld, forest, random)
+//! The built-in problems: finite MDPs (cleaning robot, gridworld, forest, random)
 //! and continuous-state systems (DC motor, pendulum swing-up), plus the catalog that builds
 //! them from `name:key=value,...` specifications.
 
@@ -8,6 +8,7 @@ mod dc_motor;
 mod forest;
 mod gridworld;
 mod pendulum;
+mod presets;
 mod random_mdp;
 
 pub use catalog::{
@@ -20,4 +21,5 @@ pub use dc_motor::{DcMotor, Lqr, MotorState};
 pub use forest::{FOREST_DEFAULTS, forest};
 pub use gridworld::{DYNA_MAZE, GRIDWORLD_GAMMA, Gridworld};
 pub use pendulum::{Pendulum, PendulumState, wrap_angle};
+pub use presets::ContinuousPreset;
 pub use random_mdp::{BLOCK, random_mdp};

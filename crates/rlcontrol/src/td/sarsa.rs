@@ -78,12 +78,12 @@ impl Sarsa {
 /// The action chosen for the next state during the last update (SARSA, Q(λ)): the next
 /// `act` in that state returns it.
 #[derive(Debug, Clone)]
-pub(crate) struct Pending<S: ?Sized + ToOwned> {
+pub(crate) struct Pending<S: ?Sized + ToOwned<Owned: Clone + std::fmt::Debug>> {
     state: Option<S::Owned>,
     action: usize,
 }
 
-impl<S: ?Sized + ToOwned> Default for Pending<S> {
+impl<S: ?Sized + ToOwned<Owned: Clone + std::fmt::Debug>> Default for Pending<S> {
     fn default() -> Self {
         Pending {
             state: None,
@@ -92,7 +92,7 @@ impl<S: ?Sized + ToOwned> Default for Pending<S> {
     }
 }
 
-impl<S: ?Sized + ToOwned + PartialEq> Pending<S> {
+impl<S: ?Sized + ToOwned<Owned: Clone + std::fmt::Debug> + PartialEq> Pending<S> {
     /// Remembers `action` for `state` (reusing the stored state's allocation).
     pub(crate) fn set(&mut self, state: &S, action: usize) {
         match &mut self.state {

@@ -144,14 +144,14 @@ fn default_lambda() -> f64 {
 
 /// Traces over the parameters of `q` and the state of a trial in progress.
 #[derive(Debug, Clone)]
-struct TraceState<S: ?Sized + ToOwned> {
+struct TraceState<S: ?Sized + ToOwned<Owned: Clone + std::fmt::Debug>> {
     traces: SparseTraces,
     kind: TraceKind,
     decay: f64,
     pending: Pending<S>,
 }
 
-impl<S: ?Sized + ToOwned + PartialEq> TraceState<S> {
+impl<S: ?Sized + ToOwned<Owned: Clone + std::fmt::Debug> + PartialEq> TraceState<S> {
     fn new<Q: ActionValues<State = S>>(
         q: &Q,
         kind: Option<TraceKind>,

@@ -16,7 +16,7 @@ use super::TraceKind;
 /// An action-value function over discrete actions whose parameters TD learning updates.
 pub trait ActionValues: Send + Sync {
     /// What a state is to this function: `usize` for a table, `[f64]` for continuous states.
-    type State: ?Sized + PartialEq + ToOwned;
+    type State: ?Sized + PartialEq + ToOwned<Owned: Clone + std::fmt::Debug + Send + Sync>;
     /// Buffers of one evaluation (a feature vector), kept by the learner between steps.
     type Scratch: Default + Clone + Send + std::fmt::Debug;
 

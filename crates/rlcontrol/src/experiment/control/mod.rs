@@ -1,0 +1,221 @@
+//! Online learning experiments on continuous systems: `runs` seeded runs of an
+//! online learner in parallel; after every trial the learned policy is evaluated greedily
+//! (without exploration) by its discounted return from the system's test state. The curves get
+//! a mean and 95% confidence interval across runs, and each run reports the first trial (and
+//! environment step) at which its greedy return is within a given fraction of a reference
+//! return — by default that of fuzzy Q-iteration on a fine grid.
+//!
+//! ```toml
+//! name = "Approximate Q-learning, DC motor"
+//! system = "dc-motor"
+//! actions = [-10, -5, 0, 5, 10]
+//! runs = 10
+//! trials = 100
+//! max_steps = 200
+//! seed = 1
+//! [algorithm]
+//! kind = "approx-q-learning"
+//! alpha = { kind = "constant", value = 0.1 }
+//! exploration = { kind = "epsilon-greedy", epsilon = { kind = "constant", value = 0.1 } }
+//! [approximator]
+//! kind = "triangular"
+//! centres = [15, 15]
+//! ```
+
+mod run;
+
+use serde::{Deserialize, Serialize};
+
+pub use run::{ControlResult, ControlRun, TrajectoryRecord};
+
+use super::OutputConfig;
+use crate::approx::ApproximatorSpec;
+use crate::error::{Error, Result};
+use crate::observe::Observer;
+use crate::online::{ActorCritic, OnlineLspi};
+use crate::systems::{BuiltSystem, build_system};
+use crate::td::{ExperienceReplay, QLambda, QLearning, Sarsa};
+use crate::validate::{self, Settings};
+
+/// The online learner and its settings, selected by `kind` in an experiment file. The
+/// approximate TD methods are the tabular learners' settings applied to a linear basis.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum OnlineAlgorithm {
+    /// Approximate Q-learning (Alg. 9.1).
+    ApproxQLearning(QLearning),
+    /// Approximate SARSA (Alg. 9.2).
+    ApproxSarsa(Sarsa),
+    /// Approximate Q(λ) (Alg. 10.1).
+    ApproxQLambda(QLambda),
+    /// Approximate experience-replay Q-learning (Alg. 10.2).
+    ApproxReplay(ExperienceReplay),
+    /// Online LSPI.
+    OnlineLspi(OnlineLspi),
+    /// Actor-critic (Alg. 9.3) with continuous actions.
+    ActorCritic(ActorCritic),
+}
+
+/// The names of the online algorithms, as written in experiment files and on the command line.
+pub const ONLINE_ALGORITHMS: &[&str] = &[
+    "approx-q-learning",
+    "approx-sarsa",
+    "approx-q-lambda",
+    "approx-replay",
+    "online-lspi",
+    "actor-critic",
+];
+
+impl OnlineAlgorithm {
+    /// The algorithm's name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            OnlineAlgorithm::ApproxQLearning(_) => "approx-q-learning",
+            OnlineAlgorithm::ApproxSarsa(_) => "approx-sarsa",
+            OnlineAlgorithm::ApproxQLambda(_) => "approx-q-lambda",
+            OnlineAlgorithm::ApproxReplay(_) => "approx-replay",
+            OnlineAlgorithm::OnlineLspi(_) => "online-lspi",
+            OnlineAlgorithm::ActorCritic(_) => "actor-critic",
+        }
+    }
+
+    /// The learner's settings, checked.
+    pub fn check(&self) -> Result<()> {
+        match self {
+            OnlineAlgorithm::ApproxQLearning(s) => s.check(),
+            OnlineAlgorithm::ApproxSarsa(s) => s.check(),
+            OnlineAlgorithm::ApproxQLambda(s) => s.check(),
+            OnlineAlgorithm::ApproxReplay(s) => s.check(),
+            OnlineAlgorithm::OnlineLspi(s) => s.check(),
+            OnlineAlgorithm::ActorCritic(s) => s.check(),
+        }
+    }
+}
+
+/// The reference the learned policies are measured against.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum ReferenceSpec {
+    /// Fuzzy Q-iteration with the experiment's discrete actions on a triangular grid.
+    FuzzyQIteration {
+        /// Centres per dimension.
+        centres: Vec<usize>,
+    },
+    /// A known return from the test state.
+    Return {
+        /// The value.
+        value: f64,
+    },
+}
+
+impl Default for ReferenceSpec {
+    fn default() -> Self {
+        ReferenceSpec::FuzzyQIteration {
+            centres: vec![101, 101],
+        }
+    }
+}
+
+fn runs() -> usize {
+    10
+}
+fn evaluation_steps() -> usize {
+    300
+}
+fn within() -> f64 {
+    0.05
+}
+
+/// An online-learning experiment on a continuous system.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControlExperiment {
+    /// A title.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// The continuous system (`dc-motor`, `pendulum`, with parameters).
+    pub system: String,
+    /// Discrete actions of the Q-based learners (actor-critic uses the continuous range).
+    #[serde(default)]
+    pub actions: Vec<f64>,
+    /// Independent runs.
+    #[serde(default = "runs")]
+    pub runs: usize,
+    /// Trials per run.
+    pub trials: usize,
+    /// Steps per trial (trials are truncated there).
+    pub max_steps: usize,
+    /// Master seed.
+    #[serde(default)]
+    pub seed: u64,
+    /// The learner.
+    pub algorithm: OnlineAlgorithm,
+    /// The linear basis of the Q-function (or of actor and critic).
+    pub approximator: ApproximatorSpec,
+    /// Steps of the greedy evaluation rollout after each trial.
+    #[serde(default = "evaluation_steps")]
+    pub evaluation_steps: usize,
+    /// The reference return.
+    #[serde(default)]
+    pub reference: ReferenceSpec,
+    /// A run has "reached the reference" when its greedy return is within this fraction of it.
+    #[serde(default = "within")]
+    pub within: f64,
+    /// What to write.
+    #[serde(default)]
+    pub output: OutputConfig,
+}
+
+impl Settings for ControlExperiment {
+    /// Checks the counts, the action list, the margin and the learner's settings.
+    fn check(&self) -> Result<()> {
+        validate::at_least("runs", self.runs, 1)?;
+        validate::at_least("trials", self.trials, 1)?;
+        validate::at_least("max_steps", self.max_steps, 1)?;
+        validate::at_least("evaluation_steps", self.evaluation_steps, 1)?;
+        if !matches!(self.algorithm, OnlineAlgorithm::ActorCritic(_))
+            && (self.actions.is_empty() || self.actions.iter().any(|a| !a.is_finite()))
+        {
+            return Err(Error::setting(
+                "actions",
+                format!("{:?}", self.actions),
+                "finite discrete action values, at least one",
+            ));
+        }
+        validate::tolerance("within", self.within)?;
+        if !self.approximator.is_linear() {
+            return Err(Error::Unsupported(format!(
+                "the online learners need a linear basis, not {}",
+                self.approximator.name()
+            )));
+        }
+        self.algorithm.check()
+    }
+}
+
+impl ControlExperiment {
+    /// The title: `name`, or the algorithm on the system.
+    pub fn title(&self) -> String {
+        self.name
+            .clone()
+            .unwrap_or_else(|| format!("{} on {}", self.algorithm.name(), self.system))
+    }
+
+    /// Runs the experiment on its own system, the final policies evaluated from the system's
+    /// standard evaluation set; the observer sees every trial of every run.
+    pub fn run(&self, observer: &mut dyn Observer) -> Result<ControlResult> {
+        match build_system(&self.system)? {
+            BuiltSystem::DcMotor(motor) => {
+                let evaluation = motor.preset().evaluation_states;
+                run::run_on(self, &motor, &evaluation, observer)
+            }
+            BuiltSystem::Pendulum(pendulum) => {
+                let evaluation = pendulum.preset().evaluation_states;
+                run::run_on(self, &pendulum, &evaluation, observer)
+            }
+            BuiltSystem::Finite(name, _) => Err(Error::Unsupported(format!(
+                "{name} is a finite MDP; online experiments on continuous systems need dc-motor or pendulum (tabular experiments take finite systems)"
+            ))),
+        }
+    }
+}

@@ -1,0 +1,421 @@
+//! Running an online experiment: seeded runs in parallel, the greedy (or actor) policy
+//! evaluated after every trial, curves with 95% confidence intervals, and the trial at which
+//! each run comes within the margin of the reference.
+
+use std::ops::ControlFlow;
+
+use serde::Serialize;
+
+use super::{ControlExperiment, OnlineAlgorithm, ReferenceSpec};
+use crate::approx::basis::TriangularGrid;
+use crate::approx::{AnyFeatures, Features, LinearQ, QApproximator};
+use crate::data::VectorState;
+use crate::error::Result;
+use crate::eval::{MeanInterval, Trajectory, greedy_return, greedy_trajectory, mean_interval, rollout};
+use crate::experiment::parallel::{Reporter, parallel_runs};
+use crate::learning::{Agent, run_trials};
+use crate::mdp::{DiscreteActions, Environment, System, state_box};
+use crate::observe::{NoObserver, Observer, TrialSummary};
+use crate::offline::{FuzzyQIteration, ModelBased};
+use crate::online::ActorCriticAgent;
+use crate::random::{derive_seed, seeded};
+use crate::solver::{Solver, Termination};
+use crate::validate::Settings;
+
+/// One run's curves.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
+pub struct ControlRun {
+    /// Run index.
+    pub run: usize,
+    /// Its seed.
+    pub seed: u64,
+    /// Greedy return from the test state after each trial.
+    pub greedy_return: Vec<f64>,
+    /// Return of each (exploring) trial from its initial state.
+    pub trial_return: Vec<f64>,
+    /// Steps of each trial.
+    pub steps: Vec<f64>,
+    /// The first trial (from 1) whose greedy return is within the margin of the reference.
+    pub reached_at_trial: Option<usize>,
+    /// Environment steps taken up to and including that trial.
+    pub reached_at_step: Option<u64>,
+    /// Mean greedy return of the final policy over the evaluation states given to the runner
+    /// (NaN when none were given).
+    pub mean_return: f64,
+    /// The greedy trajectory of the final policy from the test state: states (row-major,
+    /// one more than the actions), applied action values and rewards.
+    pub trajectory: TrajectoryRecord,
+}
+
+/// A trajectory as flat numbers.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct TrajectoryRecord {
+    /// State dimension.
+    pub dimension: usize,
+    /// `x_0 … x_K`, row-major.
+    pub states: Vec<f64>,
+    /// `u_0 … u_{K−1}` as action values.
+    pub actions: Vec<f64>,
+    /// `r_1 … r_K`.
+    pub rewards: Vec<f64>,
+}
+
+impl TrajectoryRecord {
+    pub(crate) fn of<X: VectorState>(trajectory: &Trajectory<X, f64>) -> Self {
+        TrajectoryRecord {
+            dimension: trajectory.states.first().map_or(0, |x| x.as_slice().len()),
+            states: trajectory
+                .states
+                .iter()
+                .flat_map(|x| x.as_slice().to_vec())
+                .collect(),
+            actions: trajectory.actions.clone(),
+            rewards: trajectory.rewards.clone(),
+        }
+    }
+
+    /// The last state.
+    pub fn final_state(&self) -> &[f64] {
+        &self.states[self.states.len() - self.dimension..]
+    }
+}
+
+/// What an online experiment produced.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
+pub struct ControlResult {
+    /// Per-run curves.
+    pub runs: Vec<ControlRun>,
+    /// The reference return from the test state.
+    pub reference: f64,
+    /// Mean and 95% interval of the greedy return per trial.
+    pub greedy_return: Vec<MeanInterval>,
+    /// Mean and 95% interval of the trial return per trial.
+    pub trial_return: Vec<MeanInterval>,
+    /// Runs whose greedy return reached the reference margin.
+    pub runs_reaching: usize,
+    /// Mean and interval of the trial at which the runs that reach it do.
+    pub trials_to_reach: Option<MeanInterval>,
+    /// Mean and interval of the environment steps until then.
+    pub steps_to_reach: Option<MeanInterval>,
+    /// Environment steps over all runs.
+    pub total_steps: u64,
+    /// [`Termination::IterationLimit`] when every run did all its trials,
+    /// [`Termination::Stopped`] when the observer stopped them (the curves then end at the
+    /// last trial every run finished).
+    pub termination: Termination,
+}
+
+/// The reference return of `config` for `system` (restricted to the discrete actions).
+fn reference<S>(config: &ControlExperiment, system: &DiscreteActions<S>) -> Result<f64>
+where
+    S: System<Action = f64>,
+    S::State: VectorState,
+{
+    match &config.reference {
+        ReferenceSpec::Return { value } => Ok(*value),
+        ReferenceSpec::FuzzyQIteration { centres } => {
+            let (low, high) = state_box(system)?;
+            let grid = TriangularGrid::uniform(&low, &high, centres)?;
+            let fuzzy = FuzzyQIteration {
+                tolerance: 1e-8,
+                max_iterations: 100_000,
+                ..FuzzyQIteration::default()
+            }
+            .solve(&ModelBased {
+                system,
+                basis: grid,
+            })?;
+            Ok(greedy_return(
+                system,
+                &fuzzy.q,
+                system.test_state(),
+                config.evaluation_steps,
+            ))
+        }
+    }
+}
+
+/// Runs `config` on the continuous `system`; the observer sees every trial of every run. The
+/// final policy of each run is also evaluated from every state of `evaluation` (e.g.
+/// `DcMotor::evaluation_states()`).
+pub(crate) fn run_on<S>(
+    config: &ControlExperiment,
+    system: &S,
+    evaluation: &[S::State],
+    observer: &mut dyn Observer,
+) -> Result<ControlResult>
+where
+    S: System<Action = f64> + Clone,
+    S::State: VectorState,
+{
+    config.check()?;
+    let (low, high) = state_box(system)?;
+    let features = config.approximator.build(&low, &high)?;
+    let discrete = DiscreteActions::new(
+        system.clone(),
+        if config.actions.is_empty() {
+            vec![0.0]
+        } else {
+            config.actions.clone()
+        },
+    )?;
+    let reference = reference(config, &discrete)?;
+    let context = RunContext {
+        config,
+        system,
+        discrete: &discrete,
+        features: &features,
+        reference,
+        evaluation,
+    };
+    // Validate the settings once before the runs.
+    one_run(&context, 0, None, true)?;
+    let (mut runs, stopped) = parallel_runs(config.runs, observer, |run, reporter| {
+        one_run(&context, run, Some(reporter), false)
+    })?;
+    let trials = runs.iter().map(|r| r.steps.len()).min().unwrap_or(0);
+    for run in &mut runs {
+        run.greedy_return.truncate(trials);
+        run.trial_return.truncate(trials);
+        run.steps.truncate(trials);
+    }
+    let curve = |pick: &dyn Fn(&ControlRun) -> &Vec<f64>| -> Vec<MeanInterval> {
+        (0..trials)
+            .map(|t| mean_interval(&runs.iter().map(|r| pick(r)[t]).collect::<Vec<_>>()))
+            .collect()
+    };
+    let greedy = curve(&|r| &r.greedy_return);
+    let trial_return = curve(&|r| &r.trial_return);
+    let reached: Vec<f64> = runs
+        .iter()
+        .filter_map(|r| r.reached_at_trial)
+        .map(|t| t as f64)
+        .collect();
+    let reached_steps: Vec<f64> = runs
+        .iter()
+        .filter_map(|r| r.reached_at_step)
+        .map(|s| s as f64)
+        .collect();
+    Ok(ControlResult {
+        reference,
+        greedy_return: greedy,
+        trial_return,
+        runs_reaching: reached.len(),
+        trials_to_reach: (!reached.is_empty()).then(|| mean_interval(&reached)),
+        steps_to_reach: (!reached_steps.is_empty()).then(|| mean_interval(&reached_steps)),
+        total_steps: runs
+            .iter()
+            .map(|r| r.steps.iter().sum::<f64>() as u64)
+            .sum(),
+        runs,
+        termination: if stopped {
+            Termination::Stopped
+        } else {
+            Termination::IterationLimit
+        },
+    })
+}
+
+/// What every run of an experiment shares.
+struct RunContext<'a, S: System> {
+    config: &'a ControlExperiment,
+    system: &'a S,
+    discrete: &'a DiscreteActions<S>,
+    features: &'a AnyFeatures,
+    reference: f64,
+    evaluation: &'a [S::State],
+}
+
+fn mean<T>(items: &[T], value: impl Fn(&T) -> f64) -> f64 {
+    if items.is_empty() {
+        return f64::NAN;
+    }
+    items.iter().map(value).sum::<f64>() / items.len() as f64
+}
+
+/// One run (with `check_only`, no trial: the settings are validated by building the agent).
+fn one_run<S>(
+    context: &RunContext<S>,
+    run: usize,
+    reporter: Option<&Reporter<'_>>,
+    check_only: bool,
+) -> Result<ControlRun>
+where
+    S: System<Action = f64> + Clone,
+    S::State: VectorState,
+{
+    let RunContext {
+        config,
+        system,
+        features,
+        reference,
+        evaluation,
+        ..
+    } = *context;
+    let seed = derive_seed(config.seed, run as u64);
+    let (agent_seed, env_seed) = (derive_seed(seed, 1), derive_seed(seed, 0));
+    let gamma = system.gamma();
+    let actions = config.actions.len().max(1);
+    let trials = if check_only { 0 } else { config.trials };
+    let target = reference * (1.0 + config.within.copysign(-reference));
+    let mut curves = ControlRun {
+        run,
+        seed,
+        greedy_return: Vec::with_capacity(trials),
+        trial_return: Vec::with_capacity(trials),
+        steps: Vec::with_capacity(trials),
+        reached_at_trial: None,
+        reached_at_step: None,
+        mean_return: f64::NAN,
+        trajectory: TrajectoryRecord::default(),
+    };
+    let mut steps_so_far = 0u64;
+    let mut record = |curves: &mut ControlRun, summary: &TrialSummary, value: f64| {
+        steps_so_far += summary.steps as u64;
+        curves.greedy_return.push(value);
+        curves.trial_return.push(summary.discounted_return);
+        curves.steps.push(summary.steps as f64);
+        if curves.reached_at_trial.is_none() && value >= target {
+            curves.reached_at_trial = Some(summary.trial + 1);
+            curves.reached_at_step = Some(steps_so_far);
+        }
+        match reporter {
+            Some(reporter) => reporter.trial_end(summary),
+            None => ControlFlow::Continue(()),
+        }
+    };
+    let x0 = system.test_state();
+    let linear = || LinearQ::zeros(features.clone(), actions);
+    let on_trial = &mut |summary: &TrialSummary, value| record(&mut curves, summary, value);
+    let (trajectory, mean_return) = match &config.algorithm {
+        OnlineAlgorithm::ActorCritic(settings) => {
+            let mut agent =
+                settings.agent(features.clone(), features.clone(), gamma, agent_seed)?;
+            let mut env = Environment::new(system.clone(), config.max_steps, env_seed);
+            run_trials(
+                &mut env,
+                &mut agent,
+                trials,
+                &mut NoObserver,
+                |summary, agent| {
+                    let value = actor_return(system, agent, x0.clone(), config.evaluation_steps);
+                    on_trial(summary, value)
+                },
+            );
+            let trajectory = rollout(
+                system,
+                |x: &S::State| agent.policy_action(x.as_slice()),
+                x0,
+                config.evaluation_steps,
+                &mut seeded(0),
+            );
+            let mean_return = mean(evaluation, |x| {
+                actor_return(system, &agent, x.clone(), config.evaluation_steps)
+            });
+            (TrajectoryRecord::of(&trajectory), mean_return)
+        }
+        OnlineAlgorithm::OnlineLspi(settings) => {
+            let mut agent = settings.agent(features.clone(), actions, gamma, agent_seed)?;
+            drive_q_agent(context, &mut agent, |a| a.q(), env_seed, trials, on_trial)
+        }
+        OnlineAlgorithm::ApproxQLearning(settings) => {
+            let mut agent = settings.agent_with(linear(), gamma, agent_seed)?;
+            drive_q_agent(context, &mut agent, |a| a.q(), env_seed, trials, on_trial)
+        }
+        OnlineAlgorithm::ApproxSarsa(settings) => {
+            let mut agent = settings.agent_with(linear(), gamma, agent_seed)?;
+            drive_q_agent(context, &mut agent, |a| a.q(), env_seed, trials, on_trial)
+        }
+        OnlineAlgorithm::ApproxQLambda(settings) => {
+            let mut agent = settings.agent_with(linear(), gamma, agent_seed)?;
+            drive_q_agent(context, &mut agent, |a| a.q(), env_seed, trials, on_trial)
+        }
+        OnlineAlgorithm::ApproxReplay(settings) => {
+            let mut agent = settings.agent_with(linear(), gamma, agent_seed)?;
+            drive_q_agent(context, &mut agent, |a| a.q(), env_seed, trials, on_trial)
+        }
+    };
+    curves.trajectory = trajectory;
+    curves.mean_return = mean_return;
+    Ok(curves)
+}
+
+/// Runs a Q-based agent on the discrete-action system, evaluating its greedy policy after
+/// every trial; returns the final greedy trajectory and mean return over the evaluation set.
+fn drive_q_agent<S, A, Q>(
+    context: &RunContext<S>,
+    agent: &mut A,
+    q: impl Fn(&A) -> &Q,
+    env_seed: u64,
+    trials: usize,
+    on_trial: &mut dyn FnMut(&TrialSummary, f64) -> ControlFlow<()>,
+) -> (TrajectoryRecord, f64)
+where
+    S: System<Action = f64> + Clone,
+    S::State: VectorState,
+    A: Agent<S::State, usize>,
+    Q: QApproximator,
+{
+    let (config, discrete) = (context.config, context.discrete);
+    let x0 = discrete.test_state();
+    let steps = config.evaluation_steps;
+    let mut env = Environment::new(discrete.clone(), config.max_steps, env_seed);
+    run_trials(
+        &mut env,
+        agent,
+        trials,
+        &mut NoObserver,
+        |summary, agent| on_trial(summary, greedy_return(discrete, q(agent), x0.clone(), steps)),
+    );
+    let trajectory = greedy_record(discrete, q(agent), x0, steps);
+    let mean_return = mean(context.evaluation, |x| {
+        greedy_return(discrete, q(agent), x.clone(), steps)
+    });
+    (trajectory, mean_return)
+}
+
+fn greedy_record<S, Q>(
+    system: &DiscreteActions<S>,
+    q: &Q,
+    x0: S::State,
+    steps: usize,
+) -> TrajectoryRecord
+where
+    S: System<Action = f64>,
+    S::State: VectorState,
+    Q: QApproximator,
+{
+    let t = greedy_trajectory(system, q, x0, steps);
+    let values = Trajectory {
+        states: t.states,
+        actions: t.actions.iter().map(|&u| system.actions()[u]).collect(),
+        rewards: t.rewards,
+        terminated: t.terminated,
+    };
+    TrajectoryRecord::of(&values)
+}
+
+/// The discounted return of the actor's noise-free policy from `x0`.
+fn actor_return<S, F, G>(
+    system: &S,
+    agent: &ActorCriticAgent<F, G>,
+    x0: S::State,
+    steps: usize,
+) -> f64
+where
+    S: System<Action = f64>,
+    S::State: VectorState,
+    F: Features,
+    G: Features,
+{
+    rollout(
+        system,
+        |x: &S::State| agent.policy_action(x.as_slice()),
+        x0,
+        steps,
+        &mut seeded(0),
+    )
+    .discounted_return(system.gamma())
+}
