@@ -4,7 +4,6 @@
 
 mod commands;
 mod format;
-mod plot;
 mod progress;
 mod target;
 

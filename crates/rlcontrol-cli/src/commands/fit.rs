@@ -12,10 +12,10 @@ use rlcontrol::eval::{greedy_return, greedy_trajectory, mean_greedy_return};
 use rlcontrol::mdp::{DiscreteActions, System};
 use rlcontrol::offline::{FitConfig, FitOutcome, FittedQ, fit};
 use rlcontrol::systems::{BuiltSystem, DcMotor, Pendulum, build_system};
+use rlcontrol_plot::{HeatMap, TimeSeries, write_heat_map, write_time_series};
 use serde_json::{Map, Value, json};
 
 use crate::format::number;
-use crate::plot::{HeatMap, TimeSeries, write_heat_map, write_time_series};
 
 /// Options of `fit`.
 #[derive(Debug, Args)]

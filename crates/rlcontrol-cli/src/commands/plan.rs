@@ -8,10 +8,10 @@ use clap::Args;
 use rlcontrol::dp::{OptimisticPlanning, PlannedStep};
 use rlcontrol::mdp::{DiscreteActions, System};
 use rlcontrol::systems::BuiltSystem;
+use rlcontrol_plot::{TimeSeries, write_time_series};
 use serde_json::{Value, json};
 
 use crate::format::{Table, action_json, number};
-use crate::plot::{TimeSeries, write_time_series};
 use crate::progress::step_bar;
 use crate::target::any_system;
 

@@ -9,10 +9,10 @@ use clap::Args;
 use rlcontrol::experiment::{
     ExperimentConfig, ExperimentResult, METRICS, PlotFormat, run_experiment,
 };
+use rlcontrol_plot::{LineChart, Series, write_line_chart};
 use serde_json::{Value, json};
 
 use crate::format::{Table, number};
-use crate::plot::{LineChart, Series, write_line_chart};
 use crate::progress::step_bar;
 use crate::target::finite_target;
 

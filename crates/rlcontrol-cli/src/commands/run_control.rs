@@ -9,11 +9,11 @@ use rlcontrol::experiment::{
     ControlExperimentConfig, ControlResult, PlotFormat, run_control_experiment,
 };
 use rlcontrol::systems::{BuiltSystem, build_system};
+use rlcontrol_plot::{LineChart, Series, TimeSeries, write_line_chart, write_time_series};
 use serde_json::{Value, json};
 
 use super::run::RunArgs;
 use crate::format::number;
-use crate::plot::{LineChart, Series, TimeSeries, write_line_chart, write_time_series};
 use crate::progress::step_bar;
 
 /// Whether the TOML text is an online-learning experiment on a continuous system.

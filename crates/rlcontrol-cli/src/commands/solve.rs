@@ -10,13 +10,13 @@ use rlcontrol::dp::{
 };
 use rlcontrol::mdp::FiniteMdp;
 use rlcontrol::tabular::QTable;
+use rlcontrol_plot::{HeatMap, LineChart, Series, write_heat_map, write_line_chart};
 use serde_json::{Map, Value, json};
 
 use crate::Algorithm;
 use crate::format::{
     LONG_ROWS, Table, WIDE_STATES, action_json, greedy_cell, number, q_cell, state_header,
 };
-use crate::plot::{HeatMap, LineChart, Series, write_heat_map, write_line_chart};
 use crate::progress::Spinner;
 use crate::target::{FiniteTarget, finite_target};
 
@@ -128,7 +128,7 @@ fn write_value_plot(target: &FiniteTarget, values: &[f64], path: &std::path::Pat
         for (&(r, c), &v) in cells.iter().zip(values) {
             grid[rows - 1 - r][c] = v;
         }
-        return write_heat_map(
+        write_heat_map(
             &HeatMap {
                 title,
                 x_label: "column".into(),
@@ -139,7 +139,8 @@ fn write_value_plot(target: &FiniteTarget, values: &[f64], path: &std::path::Pat
                 colorbar_label: "V(x)".into(),
             },
             path,
-        );
+        )?;
+        return Ok(());
     }
     write_line_chart(
         &LineChart {
@@ -155,7 +156,8 @@ fn write_value_plot(target: &FiniteTarget, values: &[f64], path: &std::path::Pat
             log_y: false,
         },
         path,
-    )
+    )?;
+    Ok(())
 }
 
 /// What a solve prints: text for people and the JSON fields.
