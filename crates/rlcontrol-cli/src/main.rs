@@ -46,7 +46,7 @@ enum Command {
     /// One learning run on a finite system, or learning from logged transitions.
     Learn(commands::learn::LearnArgs),
     /// Run every reference result and compare it with the literature's value.
-    Reproduce(commands::reproduce::ReproduceArgs),
+
     /// Write a built-in finite system to a `.npz` or `.json` file (a template for your own).
     Export {
         /// The built-in finite system, e.g. `forest:states=5`.
@@ -69,7 +69,20 @@ pub enum Algorithm {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // The first Ctrl-C stops the running solver after its current iteration (results so far
+    // are reported); a second one ends the process.
+    let flag = progress::interruption().clone();
+    let _ = ctrlc::set_handler(move || {
+        if flag.is_stopped() {
+            std::process::exit(130);
+        }
+        flag.stop();
+    });
     if let Some(threads) = cli.threads {
+        if !(1..=1024).contains(&threads) {
+            eprintln!("error: --threads {threads}: expected a number of threads from 1 to 1024");
+            return ExitCode::FAILURE;
+        }
         if let Err(e) = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build_global()
@@ -85,7 +98,7 @@ fn main() -> ExitCode {
         Command::Run(args) => commands::run::run(&args),
         Command::Learn(args) => commands::learn::run(&args),
         Command::Fit(args) => commands::fit::run(&args),
-        Command::Reproduce(args) => commands::reproduce::run(&args),
+
         Command::Export { system, output } => commands::export::run(&system, &output),
     };
     match outcome {

@@ -3,13 +3,14 @@
 //! on the DC motor.
 
 use std::f64::consts::PI;
+use std::ops::ControlFlow;
 
 use rlcontrol::Error;
 use rlcontrol::approx::basis::RbfGrid;
 use rlcontrol::approx::{Features, SparseFeatures};
 use rlcontrol::eval::rollout;
 use rlcontrol::explore::{Counter, Schedule};
-use rlcontrol::learning::{Agent, Flow, run_trials};
+use rlcontrol::learning::{Agent, run_trials};
 use rlcontrol::mdp::{Environment, System, Transition};
 use rlcontrol::observe::NoObserver;
 use rlcontrol::online::actor_critic::{ActorCritic, ActorCriticAgent};
@@ -184,8 +185,9 @@ fn train<F: Features, G: Features>(
 ) {
     let mut env = Environment::new(DcMotor::default(), max_steps, seed);
     let summaries = run_trials(&mut env, agent, trials, &mut NoObserver, |_, _| {
-        Flow::Continue
-    });
+        ControlFlow::Continue(())
+    })
+    .summaries;
     assert_eq!(summaries.len(), trials);
 }
 
@@ -428,8 +430,9 @@ fn runs_on_the_pendulum() {
         .unwrap();
     let mut env = Environment::new(pendulum, 200, 6);
     let summaries = run_trials(&mut env, &mut agent, 3, &mut NoObserver, |_, _| {
-        Flow::Continue
-    });
+        ControlFlow::Continue(())
+    })
+    .summaries;
     assert!(summaries.iter().all(|s| s.truncated && s.steps == 200));
     assert!(agent.actor_parameters().iter().all(|v| v.is_finite()));
     assert!(agent.critic_parameters().iter().all(|v| v.is_finite()));

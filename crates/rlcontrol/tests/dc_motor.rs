@@ -5,11 +5,14 @@ use std::f64::consts::PI;
 
 use rlcontrol::approx::basis::{RbfGrid, TriangularGrid};
 use rlcontrol::approx::nonparametric::{Llr, LlrSettings};
-use rlcontrol::approx::{Features, QApproximator};
-use rlcontrol::dp::Termination;
+use rlcontrol::approx::{LinearQ, QApproximator};
+use rlcontrol::data::Samples;
 use rlcontrol::eval::{greedy_return, greedy_trajectory};
 use rlcontrol::mdp::{DiscreteActions, System};
-use rlcontrol::offline::{FittedQIteration, FuzzyQIteration, InitialPolicy, Lspi, Samples};
+use rlcontrol::offline::{
+    Batch, FittedQIteration, FuzzyQIteration, InitialPolicy, Lspi, ModelBased,
+};
+use rlcontrol::solver::{Solver, Termination};
 use rlcontrol::systems::DcMotor;
 
 /// Returns are measured over 300 steps; learned policies must be within this fraction of the
@@ -22,12 +25,15 @@ fn motor() -> DiscreteActions<DcMotor> {
 
 fn reference(system: &DiscreteActions<DcMotor>) -> f64 {
     let grid = TriangularGrid::uniform(&[-PI, -16.0 * PI], &[PI, 16.0 * PI], &[101, 51]).unwrap();
-    let centres: Vec<f64> = (0..grid.len()).flat_map(|i| grid.centre(i)).collect();
     let result = FuzzyQIteration {
         tolerance: 1e-8,
         max_iterations: 10_000,
+        ..Default::default()
     }
-    .solve(system, grid, &centres)
+    .solve(&ModelBased {
+        system,
+        basis: grid,
+    })
     .unwrap();
     assert_eq!(result.termination, Termination::Converged);
     check_policy("fuzzy Q-iteration", system, &result.q, None)
@@ -68,7 +74,11 @@ fn learned_policies_reach_the_reference() {
         initial_policy: InitialPolicy::Constant(0),
         ..Lspi::default()
     }
-    .solve(rbf, 5, system.gamma(), &samples)
+    .solve(&Batch::new(
+        &samples,
+        system.gamma(),
+        LinearQ::zeros(rbf, 5),
+    ))
     .unwrap();
     assert_eq!(lspi.termination, Termination::Converged);
     check_policy("LSPI", &system, &lspi.q, Some(reference));
@@ -78,8 +88,9 @@ fn learned_policies_reach_the_reference() {
         tolerance: 1e-3,
         max_iterations: 500,
         oscillation_window: 10,
+        smoother_shortcut: true,
     }
-    .solve_smoother(llr, system.gamma(), &samples)
+    .solve(&Batch::new(&samples, system.gamma(), llr))
     .unwrap();
     assert_eq!(fitted.termination, Termination::Converged);
     check_policy("fitted QI with LLR", &system, &fitted.q, Some(reference));
@@ -94,11 +105,17 @@ fn the_llr_shortcut_follows_the_generic_fitted_q_iteration() {
         tolerance: 1e-3,
         max_iterations: 30,
         oscillation_window: 0,
+        smoother_shortcut: true,
     };
     let fast = settings
-        .solve_smoother(llr(), system.gamma(), &samples)
+        .solve(&Batch::new(&samples, system.gamma(), llr()))
         .unwrap();
-    let generic = settings.solve(llr(), system.gamma(), &samples).unwrap();
+    let generic = FittedQIteration {
+        smoother_shortcut: false,
+        ..settings
+    }
+    .solve(&Batch::new(&samples, system.gamma(), llr()))
+    .unwrap();
     assert_eq!(fast.iterations, generic.iterations);
     for (a, b) in fast.residuals.iter().zip(&generic.residuals) {
         assert!((a - b).abs() <= 1e-9 * b.abs().max(1.0), "{a} vs {b}");

@@ -12,7 +12,7 @@ use rlcontrol::dp::{EvaluationMethod, PolicyIteration, QIteration};
 use rlcontrol::files::{parse_json, read_json, read_mdp, read_npz, to_json, write_mdp, write_npz};
 use rlcontrol::mdp::{FiniteMdp, FiniteMdpBuilder};
 use rlcontrol::systems::{BuiltSystem, build_system, forest, stochastic_cleaning_robot};
-use rlcontrol::{Error, ModelError};
+use rlcontrol::{Error, ModelError, Solver};
 
 /// A scratch directory, removed on drop.
 struct Scratch(PathBuf);

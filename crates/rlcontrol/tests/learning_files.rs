@@ -9,9 +9,8 @@ use std::path::{Path, PathBuf};
 
 use ndarray::{Array1, Array2, array};
 use ndarray_npy::NpzWriter;
-use rlcontrol::files::{
-    LoggedTransition, read_q_table, read_transitions, write_q_table, write_transitions_csv,
-};
+use rlcontrol::data::LoggedTransition;
+use rlcontrol::files::{read_q_table, read_transitions, write_q_table, write_transitions_csv};
 use rlcontrol::tabular::QTable;
 
 /// A scratch directory, removed on drop.

@@ -1,7 +1,7 @@
 //! Learning from a recorded log equals learning online from the same transitions.
 
 use rlcontrol::explore::{Exploration, Schedule};
-use rlcontrol::files::LoggedTransition;
+use rlcontrol::data::LoggedTransition;
 use rlcontrol::learning::TabularAgent;
 use rlcontrol::mdp::{Environment, FiniteMdp};
 use rlcontrol::systems::{build_system, stochastic_cleaning_robot};
@@ -134,8 +134,8 @@ fn a_log_replays_the_online_run_exactly() {
             alpha,
             exploration: exploration(),
             lambda: 0.7,
-            traces: TraceKind::Replacing,
-            watkins_reset: true,
+            traces: Some(TraceKind::Replacing),
+            watkins_reset: Some(true),
             trace_threshold: 1e-8,
             initial_q: 0.0,
         };
@@ -149,7 +149,7 @@ fn a_log_replays_the_online_run_exactly() {
             alpha,
             exploration: exploration(),
             lambda: 0.7,
-            traces: TraceKind::Replacing,
+            traces: Some(TraceKind::Replacing),
             trace_threshold: 1e-8,
             initial_q: 0.0,
         };

@@ -1,12 +1,14 @@
 //! Monte Carlo control (SPEC §4): hand-computed first-visit and every-visit estimates, MC policy
 //! iteration and optimistic MC on the cleaning robot, validation and reproducibility.
 
+use std::ops::ControlFlow;
+
 use rlcontrol::Error;
 use rlcontrol::explore::{Exploration, Schedule};
-use rlcontrol::learning::{Agent, Flow, TabularAgent, TrialSummary, run_trials};
+use rlcontrol::learning::{Agent, TabularAgent, run_trials};
 use rlcontrol::mc::{McPolicyIteration, OptimisticMc, Visits, mc_horizon};
 use rlcontrol::mdp::{Environment, FiniteMdp, FiniteMdpBuilder, Transition};
-use rlcontrol::observe::NoObserver;
+use rlcontrol::observe::{NoObserver, TrialSummary};
 use rlcontrol::random::derive_seed;
 use rlcontrol::systems::cleaning_robot;
 
@@ -242,8 +244,9 @@ fn measure_policy_iteration(visits: Visits) -> Measured {
         let mut agent = settings.agent(&robot, derive_seed(2024, 2 * run)).unwrap();
         let mut env = robot_env(derive_seed(2024, 2 * run + 1));
         let trials = run_trials(&mut env, &mut agent, 100, &mut NoObserver, |_, _| {
-            Flow::Continue
-        });
+            ControlFlow::Continue(())
+        })
+        .summaries;
         assert_eq!(trials.len(), 100);
         assert!(
             trials
@@ -317,7 +320,7 @@ fn optimistic_mc_on_the_cleaning_robot() {
         let mut agent = settings.agent(&robot, derive_seed(7, 2 * seed)).unwrap();
         let mut env = robot_env(derive_seed(7, 2 * seed + 1));
         run_trials(&mut env, &mut agent, 500, &mut NoObserver, |_, _| {
-            Flow::Continue
+            ControlFlow::Continue(())
         });
         assert_eq!(agent.trials(), 500);
         let h = agent.q().greedy_policy();
@@ -420,8 +423,9 @@ fn run_policy_iteration(seed: u64) -> (Vec<u64>, Vec<Vec<usize>>, Vec<TrialSumma
         .unwrap();
     let mut env = robot_env(derive_seed(seed, 1));
     let trials = run_trials(&mut env, &mut agent, 100, &mut NoObserver, |_, _| {
-        Flow::Continue
-    });
+        ControlFlow::Continue(())
+    })
+    .summaries;
     let bits = agent.q().values().iter().map(|v| v.to_bits()).collect();
     (bits, agent.policy_history().to_vec(), trials)
 }
@@ -436,8 +440,9 @@ fn run_optimistic(seed: u64) -> (Vec<u64>, Vec<TrialSummary>) {
     let mut agent = settings.agent(&robot, derive_seed(seed, 0)).unwrap();
     let mut env = robot_env(derive_seed(seed, 1));
     let trials = run_trials(&mut env, &mut agent, 100, &mut NoObserver, |_, _| {
-        Flow::Continue
-    });
+        ControlFlow::Continue(())
+    })
+    .summaries;
     (
         agent.q().values().iter().map(|v| v.to_bits()).collect(),
         trials,

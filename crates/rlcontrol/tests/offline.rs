@@ -4,11 +4,14 @@
 
 use rlcontrol::approx::basis::OneHot;
 use rlcontrol::approx::{QApproximator, QRegressor, StateActions};
-use rlcontrol::dp::{EvaluationMethod, PolicyEvaluation, PolicyIteration, QIteration, Termination};
+use rlcontrol::approx::LinearQ;
+use rlcontrol::data::Samples;
+use rlcontrol::dp::{EvaluationMethod, FixedPolicy, PolicyEvaluation, PolicyIteration, QIteration};
 use rlcontrol::mdp::{Embedded, FiniteMdp};
 use rlcontrol::offline::{
-    FittedQIteration, FuzzyQIteration, InitialPolicy, Lspi, LstdqProblem, Samples,
+    Batch, FittedQIteration, FuzzyQIteration, InitialPolicy, Lspi, LstdqProblem, ModelBased,
 };
+use rlcontrol::solver::{Solver, Termination};
 use rlcontrol::systems::{cleaning_robot, stochastic_cleaning_robot};
 use rlcontrol::tabular::QTable;
 
@@ -57,12 +60,15 @@ fn as_table(theta: &[f64], states: usize, actions: usize) -> QTable {
 #[test]
 fn fuzzy_q_iteration_on_the_robot_grid_is_q_iteration() {
     let robot = cleaning_robot();
-    let centres: Vec<f64> = (0..6).map(|x| x as f64).collect();
     let fuzzy = FuzzyQIteration {
         tolerance: 0.0,
         max_iterations: 100,
+        ..Default::default()
     }
-    .solve(&Embedded(robot.clone()), OneHot::new(6), &centres)
+    .solve(&ModelBased {
+        system: &Embedded(robot.clone()),
+        basis: OneHot::new(6),
+    })
     .unwrap();
     let exact = QIteration {
         tolerance: 0.0,
@@ -95,7 +101,10 @@ fn lstdq_with_one_hot_features_is_exact_policy_evaluation() {
             method: EvaluationMethod::Exact,
             ..Default::default()
         }
-        .evaluate(&robot, &policy)
+        .solve(&FixedPolicy {
+            mdp: &robot,
+            policy: &policy,
+        })
         .unwrap()
         .q;
         let lstdq = as_table(&theta, 6, 2);
@@ -115,7 +124,11 @@ fn lspi_with_one_hot_features_reaches_the_optimal_policy() {
         initial_policy: InitialPolicy::Constant(0),
         ..Lspi::default()
     }
-    .solve(OneHot::new(6), 2, robot.gamma(), &samples)
+    .solve(&Batch::new(
+        &samples,
+        robot.gamma(),
+        LinearQ::zeros(OneHot::new(6), 2),
+    ))
     .unwrap();
     assert_eq!(result.termination, Termination::Converged);
     let q = as_table(&result.q.theta, 6, 2);
@@ -155,6 +168,7 @@ fn a_singular_lstdq_system_is_an_error_unless_a_ridge_is_set() {
 }
 
 /// A tabular regressor: Q(x, u) is the mean of the targets of the samples at (x, u).
+#[derive(Clone)]
 struct Tabular {
     q: QTable,
 }
@@ -197,14 +211,15 @@ fn fitted_q_iteration_with_a_tabular_regressor_is_q_iteration() {
         tolerance: 0.0,
         max_iterations: 100,
         oscillation_window: 0,
+        ..Default::default()
     }
-    .solve(
+    .solve(&Batch::new(
+        &samples,
+        robot.gamma(),
         Tabular {
             q: QTable::zeros(6, 2),
         },
-        robot.gamma(),
-        &samples,
-    )
+    ))
     .unwrap();
     let exact = QIteration {
         tolerance: 0.0,
@@ -220,6 +235,7 @@ fn fitted_q_iteration_with_a_tabular_regressor_is_q_iteration() {
 #[test]
 fn fitted_q_iteration_reports_a_limit_cycle() {
     // A regressor that alternates between two fits: the targets cycle with period 2.
+    #[derive(Clone)]
     struct Flip {
         phase: bool,
     }
@@ -247,12 +263,17 @@ fn fitted_q_iteration_reports_a_limit_cycle() {
         tolerance: 1e-3,
         max_iterations: 50,
         oscillation_window: 5,
+        ..Default::default()
     }
-    .solve(Flip { phase: true }, 0.5, &samples)
+    .solve(&Batch::new(&samples, 0.5, Flip { phase: true }))
     .unwrap();
-    assert_eq!(result.termination, Termination::Oscillating);
-    assert_eq!(result.period, Some(2));
-    assert_eq!(result.amplitude, Some(0.5));
+    assert_eq!(
+        result.termination,
+        Termination::Oscillating {
+            period: 2,
+            amplitude: 0.5
+        }
+    );
 }
 
 #[test]
@@ -264,13 +285,13 @@ fn approximate_policy_iteration_with_a_tabular_regressor_finds_h_star() {
         tolerance: 0.0,
         ..Default::default()
     }
-    .solve(
+    .solve(&Batch::new(
+        &samples,
+        robot.gamma(),
         Tabular {
             q: QTable::zeros(6, 2),
         },
-        robot.gamma(),
-        &samples,
-    )
+    ))
     .unwrap();
     assert_eq!(result.termination, Termination::Converged);
     let exact = QIteration::default().solve(&robot).unwrap().q;

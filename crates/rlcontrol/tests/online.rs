@@ -1,14 +1,154 @@
 //! The online approximate methods with one-hot features are the tabular ones, on the same
 //! seeds (SPEC §9).
 
+use std::borrow::Borrow;
+use std::ops::ControlFlow;
+
 use rlcontrol::approx::basis::OneHot;
+use rlcontrol::approx::{Features, LinearQ};
 use rlcontrol::explore::{Exploration, Schedule};
-use rlcontrol::learning::{Agent, Flow, TabularAgent, run_trials};
-use rlcontrol::mdp::{Embedded, Environment, FiniteMdp};
+use rlcontrol::learning::{Agent, TabularAgent, run_trials};
+use rlcontrol::mdp::{Embedded, Environment, FiniteMdp, Transition};
 use rlcontrol::observe::NoObserver;
-use rlcontrol::online::{ApproximateRule, ApproximateTd, ApproximateTdAgent};
 use rlcontrol::systems::{build_system, stochastic_cleaning_robot};
-use rlcontrol::td::{QLambda, QLearning, ReplayOrder, Sarsa, TraceKind};
+use rlcontrol::td::{
+    ExperienceReplay, QLambda, QLambdaAgent, QLearning, QLearningAgent, ReplayAgent, ReplayOrder,
+    Sarsa, SarsaAgent, TraceKind,
+};
+
+/// Which TD rule the approximate learner runs (each one is a `td` learner on a `LinearQ`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum ApproximateRule {
+    QLearning,
+    Sarsa,
+    QLambda {
+        lambda: f64,
+        watkins_reset: bool,
+    },
+    Replay {
+        replays: usize,
+        order: ReplayOrder,
+        capacity: usize,
+    },
+}
+
+/// The settings of an approximate TD learner: schedules and the rule.
+#[derive(Debug, Clone, Copy)]
+struct ApproximateTd {
+    alpha: Schedule,
+    exploration: Exploration,
+    rule: ApproximateRule,
+}
+
+impl ApproximateTd {
+    /// The `td` learner of `rule` on `LinearQ::zeros(features, actions)`.
+    fn agent<F: Features>(
+        &self,
+        features: F,
+        actions: usize,
+        gamma: f64,
+        seed: u64,
+    ) -> rlcontrol::Result<ApproximateTdAgent<F>> {
+        let (alpha, exploration) = (self.alpha, self.exploration);
+        let q = LinearQ::zeros(features, actions);
+        Ok(match self.rule {
+            ApproximateRule::QLearning => ApproximateTdAgent::QLearning(
+                QLearning {
+                    alpha,
+                    exploration,
+                    initial_q: 0.0,
+                }
+                .agent_with(q, gamma, seed)?,
+            ),
+            ApproximateRule::Sarsa => ApproximateTdAgent::Sarsa(
+                Sarsa {
+                    alpha,
+                    exploration,
+                    initial_q: 0.0,
+                }
+                .agent_with(q, gamma, seed)?,
+            ),
+            ApproximateRule::QLambda {
+                lambda,
+                watkins_reset,
+            } => ApproximateTdAgent::QLambda(
+                QLambda {
+                    alpha,
+                    exploration,
+                    lambda,
+                    watkins_reset: Some(watkins_reset),
+                    ..QLambda::default()
+                }
+                .agent_with(q, gamma, seed)?,
+            ),
+            ApproximateRule::Replay {
+                replays,
+                order,
+                capacity,
+            } => ApproximateTdAgent::Replay(
+                ExperienceReplay {
+                    alpha,
+                    exploration,
+                    replays,
+                    order,
+                    capacity,
+                    ..ExperienceReplay::default()
+                }
+                .agent_with(q, gamma, seed)?,
+            ),
+        })
+    }
+}
+
+/// A running approximate TD learner of any rule.
+#[derive(Debug)]
+enum ApproximateTdAgent<F: Features> {
+    QLearning(QLearningAgent<LinearQ<F>>),
+    Sarsa(SarsaAgent<LinearQ<F>>),
+    QLambda(QLambdaAgent<LinearQ<F>>),
+    Replay(ReplayAgent<LinearQ<F>>),
+}
+
+impl<F: Features> ApproximateTdAgent<F> {
+    /// The current parameters θ.
+    fn theta(&self) -> &[f64] {
+        match self {
+            ApproximateTdAgent::QLearning(a) => &a.q().theta,
+            ApproximateTdAgent::Sarsa(a) => &a.q().theta,
+            ApproximateTdAgent::QLambda(a) => &a.q().theta,
+            ApproximateTdAgent::Replay(a) => &a.q().theta,
+        }
+    }
+}
+
+impl<F: Features, X: Borrow<[f64]>> Agent<X, usize> for ApproximateTdAgent<F> {
+    fn act(&mut self, state: &X) -> usize {
+        match self {
+            ApproximateTdAgent::QLearning(a) => a.act(state),
+            ApproximateTdAgent::Sarsa(a) => a.act(state),
+            ApproximateTdAgent::QLambda(a) => a.act(state),
+            ApproximateTdAgent::Replay(a) => a.act(state),
+        }
+    }
+
+    fn observe(&mut self, transition: &Transition<X, usize>) {
+        match self {
+            ApproximateTdAgent::QLearning(a) => a.observe(transition),
+            ApproximateTdAgent::Sarsa(a) => a.observe(transition),
+            ApproximateTdAgent::QLambda(a) => a.observe(transition),
+            ApproximateTdAgent::Replay(a) => a.observe(transition),
+        }
+    }
+
+    fn end_trial(&mut self) {
+        match self {
+            ApproximateTdAgent::QLearning(a) => Agent::<X, usize>::end_trial(a),
+            ApproximateTdAgent::Sarsa(a) => Agent::<X, usize>::end_trial(a),
+            ApproximateTdAgent::QLambda(a) => Agent::<X, usize>::end_trial(a),
+            ApproximateTdAgent::Replay(a) => Agent::<X, usize>::end_trial(a),
+        }
+    }
+}
 
 const TRIALS: usize = 40;
 const MAX_STEPS: usize = 2000;
@@ -27,7 +167,7 @@ fn alpha() -> Schedule {
 fn tabular<A: TabularAgent>(mdp: &FiniteMdp, mut agent: A) -> Vec<f64> {
     let mut env = Environment::new(mdp.clone(), MAX_STEPS, 5);
     run_trials(&mut env, &mut agent, TRIALS, &mut NoObserver, |_, _| {
-        Flow::Continue
+        ControlFlow::Continue(())
     });
     agent.q().values().to_vec()
 }
@@ -49,7 +189,7 @@ fn approximate(mdp: &FiniteMdp, rule: ApproximateRule) -> Vec<f64> {
         .unwrap();
     let mut env = Environment::new(Embedded(mdp.clone()), MAX_STEPS, 5);
     run_trials(&mut env, &mut agent, TRIALS, &mut NoObserver, |_, _| {
-        Flow::Continue
+        ControlFlow::Continue(())
     });
     let (n, m) = (mdp.num_states(), mdp.num_actions());
     let theta = agent.theta();
@@ -117,8 +257,8 @@ fn approximate_q_lambda_with_one_hot_features_is_q_lambda() {
                 exploration: exploration(),
                 lambda,
                 // One-hot features: e ← γλe + φ adds 1 to the visited pair (accumulating).
-                traces: TraceKind::Accumulating,
-                watkins_reset: true,
+                traces: Some(TraceKind::Accumulating),
+                watkins_reset: Some(true),
                 trace_threshold: rlcontrol::td::TRACE_THRESHOLD,
                 initial_q: 0.0,
             };
@@ -162,7 +302,7 @@ fn without_exploration_and_learning_rate_nothing_changes() {
         let mut agent = settings.agent(OneHot::new(6), 2, 0.5, 1).unwrap();
         let mut env = Environment::new(Embedded(mdp.clone()), 50, 1);
         run_trials(&mut env, &mut agent, 10, &mut NoObserver, |_, _| {
-            Flow::Continue
+            ControlFlow::Continue(())
         });
         assert!(agent.theta().iter().all(|&v| v == 0.0), "{rule:?}");
         let _ = agent.act(&[2.0]);

@@ -1,8 +1,7 @@
 //! Parallel sweeps give bit-identical results whatever the number of threads.
 
-use rlcontrol::dp::{
-    EvaluationMethod, Parallelism, PolicyIteration, PolicySearch, QIteration, QIterationResult,
-};
+use rlcontrol::dp::{EvaluationMethod, PolicyIteration, PolicySearch, QIteration, QIterationResult};
+use rlcontrol::solver::{Parallelism, Solver};
 use rlcontrol::systems::{BLOCK, random_mdp};
 
 fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {

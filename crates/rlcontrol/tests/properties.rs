@@ -6,9 +6,10 @@
 
 use proptest::prelude::*;
 use rlcontrol::dp::{
-    EvaluationMethod, PolicyEvaluation, PolicyIteration, QIteration, Termination,
+    EvaluationMethod, FixedPolicy, PolicyEvaluation, PolicyIteration, QIteration,
     bellman_optimality, bellman_policy,
 };
+use rlcontrol::solver::{Solver, Termination};
 use rlcontrol::mdp::{FiniteMdp, PROBABILITY_TOLERANCE, TransitionTable};
 use rlcontrol::tabular::QTable;
 use rlcontrol::{Error, ModelError};
@@ -197,7 +198,7 @@ proptest! {
         }
         // The greedy policy of Q-iteration's Q is as good as policy iteration's policy.
         let greedy = q.greedy_policy();
-        let v_greedy = exact().evaluate(&m.mdp, &greedy).unwrap().q.policy_values(&greedy);
+        let v_greedy = exact().solve(&FixedPolicy { mdp: &m.mdp, policy: &greedy }).unwrap().q.policy_values(&greedy);
         for (x, (g, best)) in v_greedy.iter().zip(&v_pi).enumerate() {
             prop_assert!(
                 (g - best).abs() <= 1e-8,
@@ -242,7 +243,7 @@ proptest! {
         }
         // The recorded Q of each policy is its exact Q-function.
         for (q, h) in pi.q_history.iter().zip(&pi.policies) {
-            let direct = exact().evaluate(&m.mdp, h).unwrap().q;
+            let direct = exact().solve(&FixedPolicy { mdp: &m.mdp, policy: h }).unwrap().q;
             let scale = 1.0 + max_norm(direct.values().iter().copied());
             prop_assert!(q.max_distance(&direct) <= 1e-12 * scale);
         }
@@ -251,12 +252,12 @@ proptest! {
     /// The linear solve and the iterative sweeps give the same `Q^h`.
     #[test]
     fn exact_and_iterative_policy_evaluation_agree((m, h) in model_with_policy()) {
-        let by_solve = exact().evaluate(&m.mdp, &h).unwrap();
+        let by_solve = exact().solve(&FixedPolicy { mdp: &m.mdp, policy: &h }).unwrap();
         let by_sweeps = PolicyEvaluation {
             method: EvaluationMethod::Iterative { tolerance: 1e-12, max_sweeps: 100_000 },
             ..Default::default()
         }
-        .evaluate(&m.mdp, &h)
+        .solve(&FixedPolicy { mdp: &m.mdp, policy: &h })
         .unwrap();
         prop_assert_eq!(by_sweeps.termination, Termination::Converged);
         let bound = m.gamma / (1.0 - m.gamma) * 1e-12 + 1e-9;

@@ -1,9 +1,10 @@
 //! SPEC §3's reference results on the cleaning robot (γ = 0.5), reproduced exactly.
 
 use rlcontrol::dp::{
-    EvaluationMethod, OptimisticPlanning, PolicyEvaluation, PolicyIteration, PolicySearch,
-    QIteration, Termination,
+    ClosedLoop, EvaluationMethod, FixedPolicy, OptimisticPlanning, PolicyEvaluation,
+    PolicyIteration, PolicySearch, QIteration,
 };
+use rlcontrol::solver::{Solver, Termination};
 use rlcontrol::systems::{cleaning_robot, stochastic_cleaning_robot};
 use rlcontrol::tabular::QTable;
 
@@ -134,7 +135,13 @@ fn exact_policy_evaluation_gives_q_of_always_left() {
         method: EvaluationMethod::Exact,
         ..PolicyEvaluation::default()
     };
-    let q = exact.evaluate(&cleaning_robot(), &[LEFT; 6]).unwrap().q;
+    let q = exact
+        .solve(&FixedPolicy {
+            mdp: &cleaning_robot(),
+            policy: &[LEFT; 6],
+        })
+        .unwrap()
+        .q;
     let expected = table([
         [0.0, 0.0],
         [1.0, 0.25],
@@ -263,7 +270,11 @@ fn optimistic_planning_controls_the_robot_to_the_big_reward() {
         expansions: 10,
         hold: 1,
     }
-    .control(&cleaning_robot(), 2, 20)
+    .solve(&ClosedLoop {
+        system: &cleaning_robot(),
+        initial: 2,
+        steps: 20,
+    })
     .unwrap();
     let states: Vec<usize> = trajectory.steps.iter().map(|s| s.state).collect();
     assert_eq!(states, vec![2, 3, 4]);

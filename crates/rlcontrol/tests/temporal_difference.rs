@@ -1,9 +1,12 @@
 //! Equivalences and reference behaviour of the TD learners (SPEC §5–§6).
 
+use std::ops::ControlFlow;
+
 use rand::RngExt;
+use rlcontrol::Solver;
 use rlcontrol::dp::QIteration;
 use rlcontrol::explore::{Counter, Exploration, Schedule};
-use rlcontrol::learning::{Agent, Flow, TabularAgent, run_trials};
+use rlcontrol::learning::{Agent, TabularAgent, run_trials};
 use rlcontrol::mdp::{Environment, FiniteMdp, FiniteMdpBuilder, Transition};
 use rlcontrol::observe::NoObserver;
 use rlcontrol::systems::{build_system, cleaning_robot, stochastic_cleaning_robot};
@@ -31,7 +34,7 @@ fn learn<A: TabularAgent>(
 ) -> QTable {
     let mut env = Environment::new(mdp.clone(), max_steps, seed);
     run_trials(&mut env, agent, trials, &mut NoObserver, |_, _| {
-        Flow::Continue
+        ControlFlow::Continue(())
     });
     agent.q().clone()
 }
@@ -64,8 +67,8 @@ fn q_lambda_with_lambda_zero_is_q_learning() {
                     alpha: ALPHA,
                     exploration: epsilon_greedy(0.3),
                     lambda: 0.0,
-                    traces,
-                    watkins_reset,
+                    traces: Some(traces),
+                    watkins_reset: Some(watkins_reset),
                     trace_threshold: 1e-8,
                     initial_q: 0.0,
                 };
@@ -98,7 +101,7 @@ fn sarsa_lambda_with_lambda_zero_is_sarsa() {
                 alpha: ALPHA,
                 exploration: epsilon_greedy(0.2),
                 lambda: 0.0,
-                traces,
+                traces: Some(traces),
                 trace_threshold: 1e-8,
                 initial_q: 0.0,
             };
@@ -279,8 +282,8 @@ fn sparse_traces_equal_dense_traces() {
         alpha: Schedule::constant(alpha),
         exploration: epsilon_greedy(0.25),
         lambda,
-        traces: TraceKind::Replacing,
-        watkins_reset: true,
+        traces: Some(TraceKind::Replacing),
+        watkins_reset: Some(true),
         trace_threshold: 0.0,
         initial_q: 0.0,
     };
@@ -340,7 +343,7 @@ fn sparse_traces_equal_dense_traces() {
             }
             x = t.next_state;
         }
-        agent.end_trial();
+        Agent::<usize, usize>::end_trial(&mut agent);
     }
     assert!(
         exploratory > 0,
@@ -359,8 +362,8 @@ fn traces_stay_sparse() {
         alpha: Schedule::constant(0.1),
         exploration: epsilon_greedy(0.0),
         lambda: 0.5,
-        traces: TraceKind::Replacing,
-        watkins_reset: false,
+        traces: Some(TraceKind::Replacing),
+        watkins_reset: Some(false),
         trace_threshold: 1e-8,
         initial_q: 0.0,
     };
@@ -489,8 +492,8 @@ fn bad_settings_are_rejected() {
         alpha: ALPHA,
         exploration: epsilon_greedy(0.1),
         lambda: 1.5,
-        traces: TraceKind::Replacing,
-        watkins_reset: true,
+        traces: Some(TraceKind::Replacing),
+        watkins_reset: Some(true),
         trace_threshold: 1e-8,
         initial_q: 0.0,
     };

@@ -5,17 +5,17 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
-use anyhow::{Context, Result, anyhow, bail};
+use anyhow::{Context, Result, bail};
 use clap::Args;
-use rlcontrol::approx::QApproximator;
-use rlcontrol::eval::{greedy_return, greedy_trajectory, mean_greedy_return};
-use rlcontrol::mdp::{DiscreteActions, System};
-use rlcontrol::offline::{FitConfig, FitOutcome, FittedQ, fit};
-use rlcontrol::systems::{BuiltSystem, DcMotor, Pendulum, build_system};
+use rlcontrol::approx::{ApproximatorSpec, QApproximator};
+use rlcontrol::experiment::{FIT_ALGORITHMS, FitAlgorithm, FitExperiment, FitResult, SampleSpec};
+use rlcontrol::numeric::first_argmax;
+use rlcontrol::offline::{FittedQIteration, FuzzyQIteration, Lspi};
+use rlcontrol::systems::build_system;
 use rlcontrol_plot::{HeatMap, TimeSeries, write_heat_map, write_time_series};
-use serde_json::{Map, Value, json};
 
 use crate::format::number;
+use crate::progress::Spinner;
 
 /// Options of `fit`.
 #[derive(Debug, Args)]
@@ -81,257 +81,255 @@ pub struct FitArgs {
     pub json: bool,
 }
 
-/// The fit configuration from a file or from the flags.
-fn config(args: &FitArgs) -> Result<FitConfig> {
-    if args.target.to_ascii_lowercase().ends_with(".toml") {
-        return Ok(FitConfig::from_file(&args.target)?);
+/// The flags that describe a fit; with a fit file they are refused (the file says it all).
+fn fit_flags(args: &FitArgs) -> [(bool, &'static str); 14] {
+    [
+        (args.algorithm.is_some(), "--algorithm"),
+        (args.approximator.is_some(), "--approximator"),
+        (args.centres.is_some(), "--centres"),
+        (args.width_factor.is_some(), "--width-factor"),
+        (args.tiles.is_some(), "--tiles"),
+        (args.tilings.is_some(), "--tilings"),
+        (args.degree.is_some(), "--degree"),
+        (args.neighbours.is_some(), "--neighbours"),
+        (args.trees.is_some(), "--trees"),
+        (args.samples.is_some(), "--samples"),
+        (args.actions.is_some(), "--actions"),
+        (args.ridge.is_some(), "--ridge"),
+        (args.tolerance.is_some(), "--tolerance"),
+        (args.max_iterations.is_some(), "--max-iterations"),
+    ]
+}
+
+fn refuse(flags: &[(bool, &str)], what: &str) -> Result<()> {
+    match flags.iter().find(|(set, _)| *set) {
+        Some((_, flag)) => bail!("{flag} does not apply to {what}"),
+        None => Ok(()),
     }
-    let name = args.target.split(':').next().unwrap_or_default();
-    let actions = args.actions.clone().unwrap_or_else(|| match name {
-        "pendulum" => vec![-3.0, 0.0, 3.0],
-        _ => vec![-10.0, -5.0, 0.0, 5.0, 10.0],
-    });
-    let algorithm = args.algorithm.clone().unwrap_or_else(|| "lspi".into());
-    let mut settings = Map::new();
-    settings.insert("kind".into(), json!(algorithm));
-    for (key, value) in [
-        ("tolerance", args.tolerance.map(|v| json!(v))),
-        ("max_iterations", args.max_iterations.map(|v| json!(v))),
-        ("ridge", args.ridge.map(|v| json!(v))),
-    ] {
-        if let Some(value) = value {
-            settings.insert(key.into(), value);
-        }
-    }
-    let approximator = args.approximator.clone().unwrap_or_else(|| {
-        match algorithm.as_str() {
+}
+
+/// The approximator the flags describe.
+fn approximator(args: &FitArgs, algorithm: &str) -> Result<ApproximatorSpec> {
+    let kind = args.approximator.clone().unwrap_or_else(|| {
+        match algorithm {
             "fuzzy-q-iteration" => "triangular",
             "fitted-q-iteration" => "llr",
             _ => "rbf",
         }
         .into()
     });
-    let mut spec = Map::new();
-    spec.insert("kind".into(), json!(approximator));
-    let centres = args
-        .centres
-        .clone()
-        .unwrap_or_else(|| match approximator.as_str() {
-            "triangular" => vec![41, 21],
-            _ => vec![15, 9],
-        });
-    match approximator.as_str() {
-        "triangular" => {
-            spec.insert("centres".into(), json!(centres));
-        }
-        "rbf" => {
-            spec.insert("centres".into(), json!(centres));
-            if let Some(w) = args.width_factor {
-                spec.insert("width_factor".into(), json!(w));
-            }
-        }
-        "tiles" => {
-            spec.insert(
-                "tiles".into(),
-                json!(args.tiles.clone().unwrap_or_else(|| vec![10, 10])),
-            );
-            spec.insert("tilings".into(), json!(args.tilings.unwrap_or(8)));
-        }
-        "polynomial" => {
-            spec.insert("degree".into(), json!(args.degree.unwrap_or(4)));
-        }
-        "fourier" => {
-            spec.insert("order".into(), json!(args.degree.unwrap_or(5)));
-        }
-        "llr" => {
-            if let Some(k) = args.neighbours {
-                spec.insert("neighbours".into(), json!(k));
-            }
-        }
-        "extra-trees" => {
-            if let Some(m) = args.trees {
-                spec.insert("trees".into(), json!(m));
-            }
-        }
+    let centres = |default: [usize; 2]| args.centres.clone().unwrap_or_else(|| default.to_vec());
+    let spec = match kind.as_str() {
+        "triangular" => ApproximatorSpec::Triangular {
+            centres: centres([41, 21]),
+        },
+        "rbf" => ApproximatorSpec::Rbf {
+            centres: centres([15, 9]),
+            width_factor: args.width_factor.unwrap_or(1.0),
+        },
+        "tiles" => ApproximatorSpec::Tiles {
+            tiles: args.tiles.clone().unwrap_or_else(|| vec![10, 10]),
+            tilings: args.tilings.unwrap_or(8),
+        },
+        "polynomial" => ApproximatorSpec::Polynomial {
+            degree: args.degree.unwrap_or(4),
+        },
+        "fourier" => ApproximatorSpec::Fourier {
+            order: args.degree.unwrap_or(5),
+        },
+        "llr" => ApproximatorSpec::Llr {
+            neighbours: args.neighbours.unwrap_or(10),
+            weights: None,
+        },
+        "extra-trees" => ApproximatorSpec::ExtraTrees {
+            trees: args.trees.unwrap_or(50),
+            min_split: 2,
+            attributes: None,
+            seed: 0,
+        },
         other => bail!(
             "unknown approximator '{other}' (known: triangular, rbf, tiles, polynomial, fourier, llr, extra-trees)"
         ),
+    };
+    let name = spec.name();
+    refuse(
+        &[
+            (args.centres.is_some() && !matches!(name, "triangular" | "rbf"), "--centres"),
+            (args.width_factor.is_some() && name != "rbf", "--width-factor"),
+            (args.tiles.is_some() && name != "tiles", "--tiles"),
+            (args.tilings.is_some() && name != "tiles", "--tilings"),
+            (
+                args.degree.is_some() && !matches!(name, "polynomial" | "fourier"),
+                "--degree",
+            ),
+            (args.neighbours.is_some() && name != "llr", "--neighbours"),
+            (args.trees.is_some() && name != "extra-trees", "--trees"),
+        ],
+        &format!("the {name} approximator"),
+    )?;
+    Ok(spec)
+}
+
+/// The fit from a file or from the flags.
+fn experiment(args: &FitArgs) -> Result<FitExperiment> {
+    if args.target.to_ascii_lowercase().ends_with(".toml") {
+        refuse(&fit_flags(args), "a fit file (edit the file instead)")?;
+        return match rlcontrol::experiment::Experiment::from_file(&args.target)? {
+            rlcontrol::experiment::Experiment::Fit(fit) => Ok(fit),
+            _ => bail!(
+                "{}: not a fit file (its algorithm is learned online: use `rlcontrol run`)",
+                args.target
+            ),
+        };
     }
+    let preset = build_system(&args.target)?.preset().ok_or_else(|| {
+        anyhow::anyhow!(
+            "{} is a finite MDP; fit works on continuous systems (dc-motor, pendulum); use solve for finite MDPs",
+            args.target
+        )
+    })?;
+    let actions = args.actions.clone().unwrap_or_else(|| preset.actions.clone());
+    let name = args.algorithm.clone().unwrap_or_else(|| "lspi".into());
+    let algorithm = match name.as_str() {
+        "fuzzy-q-iteration" => {
+            refuse(&[(args.ridge.is_some(), "--ridge")], "fuzzy-q-iteration")?;
+            let defaults = FuzzyQIteration::default();
+            FitAlgorithm::FuzzyQIteration(FuzzyQIteration {
+                tolerance: args.tolerance.unwrap_or(defaults.tolerance),
+                max_iterations: args.max_iterations.unwrap_or(defaults.max_iterations),
+                ..defaults
+            })
+        }
+        "fitted-q-iteration" => {
+            refuse(&[(args.ridge.is_some(), "--ridge")], "fitted-q-iteration")?;
+            let defaults = FittedQIteration::default();
+            FitAlgorithm::FittedQIteration(FittedQIteration {
+                tolerance: args.tolerance.unwrap_or(defaults.tolerance),
+                max_iterations: args.max_iterations.unwrap_or(defaults.max_iterations),
+                ..defaults
+            })
+        }
+        "lspi" => {
+            let defaults = Lspi::default();
+            FitAlgorithm::Lspi(Lspi {
+                ridge: args.ridge.unwrap_or(defaults.ridge),
+                tolerance: args.tolerance.unwrap_or(defaults.tolerance),
+                max_iterations: args.max_iterations.unwrap_or(defaults.max_iterations),
+                ..defaults
+            })
+        }
+        other => bail!("unknown algorithm '{other}' (known: {})", FIT_ALGORITHMS.join(", ")),
+    };
     let samples = match &args.samples {
-        None => json!({"kind": "uniform", "count": 15000, "seed": args.seed}),
+        None => SampleSpec::Uniform {
+            count: 15000,
+            seed: args.seed,
+        },
         Some(text) => match text.parse::<usize>() {
-            Ok(count) => json!({"kind": "uniform", "count": count, "seed": args.seed}),
-            Err(_) => json!({"kind": "file", "path": text}),
+            Ok(count) => SampleSpec::Uniform {
+                count,
+                seed: args.seed,
+            },
+            Err(_) => SampleSpec::File { path: text.clone() },
         },
     };
-    let config = json!({
-        "system": args.target,
-        "actions": actions,
-        "algorithm": Value::Object(settings),
-        "approximator": Value::Object(spec),
-        "samples": samples,
-    });
-    serde_json::from_value(config).map_err(|e| anyhow!("{e}"))
+    Ok(FitExperiment {
+        name: None,
+        system: args.target.clone(),
+        actions,
+        approximator: approximator(args, &name)?,
+        algorithm,
+        samples,
+        evaluation_steps: 300,
+    })
 }
 
 pub fn run(args: &FitArgs) -> Result<ExitCode> {
-    let config = config(args)?;
+    let experiment = experiment(args)?;
     if let Some(path) = &args.save_samples {
         if path.exists() {
             bail!("{} exists; it is not overwritten", path.display());
         }
-    }
-    match build_system(&config.system)? {
-        BuiltSystem::DcMotor(motor) => {
-            let plot_steps = DcMotor::TEST_STEPS;
-            let evaluation = DcMotor::evaluation_states();
-            let system = DiscreteActions::new(motor, config.actions.clone())?;
-            run_on(args, &config, &system, &evaluation, plot_steps)
+        if matches!(experiment.algorithm, FitAlgorithm::FuzzyQIteration(_)) {
+            bail!("--save-samples: fuzzy Q-iteration uses the model, not samples");
         }
-        BuiltSystem::Pendulum(pendulum) => {
-            let evaluation = Pendulum::evaluation_states();
-            let system = DiscreteActions::new(pendulum, config.actions.clone())?;
-            run_on(args, &config, &system, &evaluation, 600)
-        }
-        BuiltSystem::Finite(name, _) => bail!(
-            "{name} is a finite MDP; fit works on continuous systems (dc-motor, pendulum); use solve for finite MDPs"
-        ),
     }
-}
-
-fn run_on<S>(
-    args: &FitArgs,
-    config: &FitConfig,
-    system: &DiscreteActions<S>,
-    evaluation: &[[f64; 2]],
-    plot_steps: usize,
-) -> Result<ExitCode>
-where
-    S: System<State = [f64; 2], Action = f64>,
-{
     let start = Instant::now();
-    let outcome = fit(config, system)?;
-    let fit_seconds = start.elapsed().as_secs_f64();
-    let x0 = system.test_state();
-    let steps = config.evaluation_steps;
-    let return_from_x0 = greedy_return(system, &outcome.q, x0, steps);
-    let mean_return = mean_greedy_return(system, &outcome.q, evaluation, steps);
-    let trajectory = greedy_trajectory(system, &outcome.q, x0, plot_steps);
+    let mut spinner = Spinner::new("residual");
+    let result = experiment.run(&mut spinner)?;
+    spinner.finish();
     let seconds = start.elapsed().as_secs_f64();
     if let Some(path) = &args.save_samples {
-        let samples =
-            rlcontrol::offline::collect_samples(&config.samples, system, &config.actions)?;
-        rlcontrol::files::write_samples(path, &samples, &config.actions)?;
+        rlcontrol::files::write_samples(path, &result.samples, &experiment.actions)?;
     }
     if let Some(dir) = &args.plot {
-        write_plots(dir, config, system, &outcome.q, &trajectory)?;
+        write_plots(dir, &experiment, &result)?;
     }
-    let final_state = trajectory.states.last().copied().unwrap_or(x0);
-    let summary = summary(
-        config,
-        &outcome,
-        return_from_x0,
-        mean_return,
-        fit_seconds,
-        seconds,
-        x0,
-        final_state,
-        steps,
-    );
     if args.json {
-        println!("{}", serde_json::to_string(&summary)?);
-    } else {
-        let ending = match outcome.period {
-            Some(p) => format!(
-                "{} (period {p}{})",
-                outcome.termination,
-                outcome
-                    .amplitude
-                    .map_or(String::new(), |a| format!(", amplitude {}", number(a)))
-            ),
-            None => outcome.termination.to_string(),
-        };
-        println!(
-            "{}: {ending} after {} iterations in {fit_seconds:.3} s",
-            config.title(),
-            outcome.iterations
-        );
-        if outcome.samples > 0 {
-            println!("samples: {}", outcome.samples);
-        }
-        if let Some(p) = outcome.parameters {
-            println!("parameters: {p}");
-        }
-        println!(
-            "greedy policy: return {} from x0 = ({}, {}) over {steps} steps; mean return {} over {} evaluation states",
-            number(return_from_x0),
-            number(x0[0]),
-            number(x0[1]),
-            number(mean_return),
-            evaluation.len()
-        );
-        println!(
-            "state after {} steps from x0: ({}, {})",
-            plot_steps,
-            number(final_state[0]),
-            number(final_state[1])
-        );
-        if let Some(dir) = &args.plot {
-            println!("plots in {}", dir.display());
-        }
+        println!("{}", serde_json::to_string(&result.summary(&experiment, seconds))?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    let ending = match result.termination {
+        rlcontrol::Termination::Oscillating { period, amplitude } => format!(
+            "{} (period {period}, amplitude {})",
+            result.termination,
+            number(amplitude)
+        ),
+        other => other.to_string(),
+    };
+    println!(
+        "{}: {ending} after {} iterations in {:.3} s",
+        experiment.title(),
+        result.iterations,
+        result.fit_seconds
+    );
+    if !result.samples.is_empty() {
+        println!("samples: {}", result.samples.len());
+    }
+    if let Some(p) = result.parameters {
+        println!("parameters: {p}");
+    }
+    let trajectory = &result.test_trajectory;
+    let x0 = &trajectory.states[..trajectory.dimension];
+    let end = trajectory.final_state();
+    println!(
+        "greedy policy: return {} from x0 = ({}, {}) over {} steps; mean return {} over {} evaluation states",
+        number(result.return_from_x0),
+        number(x0[0]),
+        number(x0[1]),
+        experiment.evaluation_steps,
+        number(result.mean_return),
+        result.evaluation_states
+    );
+    println!(
+        "state after {} steps from x0: ({}, {})",
+        trajectory.actions.len(),
+        number(end[0]),
+        number(end[1])
+    );
+    if let Some(dir) = &args.plot {
+        println!("plots in {}", dir.display());
     }
     Ok(ExitCode::SUCCESS)
 }
 
-#[allow(clippy::too_many_arguments)]
-fn summary(
-    config: &FitConfig,
-    outcome: &FitOutcome,
-    return_from_x0: f64,
-    mean_return: f64,
-    fit_seconds: f64,
-    seconds: f64,
-    x0: [f64; 2],
-    final_state: [f64; 2],
-    steps: usize,
-) -> Value {
-    json!({
-        "name": config.title(),
-        "system": config.system,
-        "actions": config.actions,
-        "algorithm": config.algorithm,
-        "approximator": config.approximator,
-        "samples": outcome.samples,
-        "parameters": outcome.parameters,
-        "iterations": outcome.iterations,
-        "termination": outcome.termination,
-        "period": outcome.period,
-        "amplitude": outcome.amplitude,
-        "ridge": outcome.ridge,
-        "residuals": outcome.residuals,
-        "x0": x0,
-        "evaluation_steps": steps,
-        "return_from_x0": return_from_x0,
-        "mean_return": mean_return,
-        "test_final_state": final_state,
-        "fit_seconds": fit_seconds,
-        "seconds": seconds,
-    })
-}
-
 /// Heat maps of the greedy policy and of `Q(α, α̇, u ≈ 0)`, and the trajectory from x0.
-fn write_plots<S>(
-    dir: &Path,
-    config: &FitConfig,
-    system: &DiscreteActions<S>,
-    q: &FittedQ,
-    trajectory: &rlcontrol::eval::Trajectory<[f64; 2], usize>,
-) -> Result<()>
-where
-    S: System<State = [f64; 2], Action = f64>,
-{
+fn write_plots(dir: &Path, experiment: &FitExperiment, result: &FitResult) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let (low, high) = rlcontrol::offline::state_box(system)?;
+    let files: Vec<_> = ["policy", "q", "trajectory"]
+        .iter()
+        .flat_map(|name| ["svg", "png"].map(|e| dir.join(format!("{name}.{e}"))))
+        .collect();
+    if let Some(existing) = files.iter().find(|f| f.exists()) {
+        bail!("{} exists; it is not overwritten", existing.display());
+    }
+    let built = build_system(&experiment.system)?;
+    let (low, high) = match &built {
+        rlcontrol::systems::BuiltSystem::DcMotor(m) => rlcontrol::mdp::state_box(m)?,
+        rlcontrol::systems::BuiltSystem::Pendulum(p) => rlcontrol::mdp::state_box(p)?,
+        rlcontrol::systems::BuiltSystem::Finite(..) => unreachable!("a fit runs on a continuous system"),
+    };
+    let q = &result.q;
     let points = 101;
     let axis = |d: usize| -> Vec<f64> {
         (0..points)
@@ -339,8 +337,8 @@ where
             .collect()
     };
     let (alpha, velocity) = (axis(0), axis(1));
-    let zero_action = config
-        .actions
+    let actions = &experiment.actions;
+    let zero_action = actions
         .iter()
         .enumerate()
         .min_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
@@ -352,12 +350,11 @@ where
     for (r, &v) in velocity.iter().enumerate() {
         for (c, &a) in alpha.iter().enumerate() {
             q.q_values(&[a, v], &mut scratch, &mut values);
-            let best = rlcontrol::tabular::first_argmax(&values);
-            policy[r][c] = config.actions[best];
+            policy[r][c] = actions[first_argmax(&values)];
             q_slice[r][c] = values[zero_action];
         }
     }
-    let title = config.title();
+    let title = experiment.title();
     let heat = |name: &str, values: Vec<Vec<f64>>, label: &str| HeatMap {
         title: format!("{title}: {name}"),
         x_label: "α (rad)".into(),
@@ -367,26 +364,18 @@ where
         values,
         colorbar_label: label.into(),
     };
-    let ts = sampling_time(&config.system);
-    let time: Vec<f64> = (0..trajectory.actions.len())
-        .map(|k| k as f64 * ts)
-        .collect();
-    let states = &trajectory.states[..trajectory.actions.len()];
+    let trajectory = &result.test_trajectory;
+    let steps = trajectory.actions.len();
+    let d = trajectory.dimension;
+    let state = |k: usize| (0..steps).map(|t| trajectory.states[t * d + k]).collect::<Vec<f64>>();
     let series = TimeSeries {
         title: format!("{title}: greedy trajectory from x0"),
-        time,
+        time: (0..steps).map(|k| k as f64 * result.sampling_time).collect(),
         time_label: "t (s)".into(),
         panels: vec![
-            ("α (rad)".into(), states.iter().map(|x| x[0]).collect()),
-            ("α̇ (rad/s)".into(), states.iter().map(|x| x[1]).collect()),
-            (
-                "u (V)".into(),
-                trajectory
-                    .actions
-                    .iter()
-                    .map(|&u| config.actions[u])
-                    .collect(),
-            ),
+            ("α (rad)".into(), state(0)),
+            ("α̇ (rad/s)".into(), state(1)),
+            ("u (V)".into(), trajectory.actions.clone()),
             ("r".into(), trajectory.rewards.clone()),
         ],
     };
@@ -395,7 +384,7 @@ where
             &heat("greedy policy h(α, α̇)", policy.clone(), "u (V)"),
             &dir.join(format!("policy.{extension}")),
         )?;
-        let u0 = number(config.actions[zero_action]);
+        let u0 = number(actions[zero_action]);
         write_heat_map(
             &heat(&format!("Q(α, α̇, {u0})"), q_slice.clone(), "Q"),
             &dir.join(format!("q.{extension}")),
@@ -403,12 +392,4 @@ where
         write_time_series(&series, &dir.join(format!("trajectory.{extension}")))?;
     }
     Ok(())
-}
-
-/// The sampling time of the named system (both built-in continuous systems use 5 ms).
-fn sampling_time(system: &str) -> f64 {
-    match system.split(':').next() {
-        Some("pendulum") => Pendulum::default().sampling_time,
-        _ => DcMotor::default().sampling_time,
-    }
 }

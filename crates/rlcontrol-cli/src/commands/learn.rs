@@ -1,5 +1,7 @@
-//! `rlcontrol learn`: one seeded learning run on a finite system, or learning from a file of
-//! logged transitions.
+//! `rlcontrol learn`: one seeded learning run on a built-in system (finite, or continuous with
+//! an approximate learner), or learning from a file of logged transitions. Flags become the
+//! library's typed settings; a flag that does not apply to the chosen learner or system is an
+//! error.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -7,26 +9,38 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args;
+use rlcontrol::approx::ApproximatorSpec;
 use rlcontrol::experiment::{
-    ExperimentConfig, TABULAR_ALGORITHMS, TabularAlgorithm, run_experiment,
+    ControlExperiment, ONLINE_ALGORITHMS, OnlineAlgorithm, OutputConfig, ReferenceSpec,
+    TABULAR_ALGORITHMS, TabularAlgorithm, TabularExperiment,
 };
+use rlcontrol::explore::{Counter, Exploration, Schedule};
 use rlcontrol::files::{read_transitions, write_q_table};
+use rlcontrol::mc::{McPolicyIteration, OptimisticMc};
 use rlcontrol::mdp::FiniteMdp;
+use rlcontrol::online::{ActorCritic, OnlineLspi};
+use rlcontrol::systems::{ContinuousPreset, build_system};
 use rlcontrol::tabular::QTable;
-use rlcontrol::td::{LoggedLearning, LoggedRule};
-use serde_json::{Map, Value, json};
+use rlcontrol::td::{
+    DynaQ, ExpectedSarsa, ExperienceReplay, LoggedLearning, LoggedRule, QLambda, QLearning, Sarsa,
+    SarsaLambda,
+};
+use serde_json::json;
 
 use crate::format::{Table, WIDE_STATES, number, q_cell, state_header};
-use crate::progress::step_bar;
+use crate::progress::Bar;
 use crate::target::finite_target;
 
 /// Options of `learn`.
 #[derive(Debug, Args)]
 pub struct LearnArgs {
-    /// A built-in finite system or a .npz/.json model (omit with --transitions).
+    /// A built-in system — finite (`cleaning-robot`, `gridworld`, ...) or continuous
+    /// (`dc-motor`, `pendulum`) — or a .npz/.json model (omit with --transitions).
     pub system: Option<String>,
-    /// The learner: q-learning, sarsa, expected-sarsa, q-lambda, sarsa-lambda, replay, dyna-q,
-    /// mc-policy-iteration, optimistic-mc (with --transitions: the first five).
+    /// The learner. Finite systems: q-learning, sarsa, expected-sarsa, q-lambda, sarsa-lambda,
+    /// replay, dyna-q, mc-policy-iteration, optimistic-mc (with --transitions: the first five).
+    /// Continuous systems: approx-q-learning, approx-sarsa, approx-q-lambda, approx-replay,
+    /// online-lspi, actor-critic.
     #[arg(long)]
     pub algorithm: String,
     /// Learning rate α (the initial value when it decays).
@@ -99,92 +113,129 @@ pub struct LearnArgs {
     pub json: bool,
 }
 
-fn schedule(value: f64, decay: Option<f64>) -> Value {
+/// `value`, multiplied by `decay` at the end of every trial when a decay is given.
+fn schedule(value: f64, decay: Option<f64>) -> Schedule {
     match decay {
-        Some(decay) => {
-            json!({"kind": "exponential", "initial": value, "decay": decay, "per": "trial"})
-        }
-        None => json!({"kind": "constant", "value": value}),
+        Some(decay) => Schedule::Exponential {
+            initial: value,
+            decay,
+            minimum: 0.0,
+            per: Counter::Trial,
+        },
+        None => Schedule::constant(value),
     }
 }
 
-/// The learner's settings as the experiment-file object, from the flags that apply to it.
-fn algorithm(args: &LearnArgs) -> Result<TabularAlgorithm> {
+/// The first of the given flags that are set, for "does not apply" errors.
+fn given(flags: &[(bool, &str)]) -> Option<String> {
+    flags.iter().find(|(set, _)| *set).map(|(_, f)| f.to_string())
+}
+
+/// Refuses the flags in `flags` that are set: they do not apply to `what`.
+fn refuse(flags: &[(bool, &str)], what: &str) -> Result<()> {
+    match given(flags) {
+        Some(flag) => bail!("{flag} does not apply to {what}"),
+        None => Ok(()),
+    }
+}
+
+/// ε-greedy (or Boltzmann with --temperature) from the flags.
+fn exploration(args: &LearnArgs, epsilon: f64, decay: Option<f64>) -> Exploration {
+    match args.temperature {
+        Some(tau) => Exploration::Boltzmann {
+            temperature: schedule(tau, args.epsilon_decay),
+        },
+        None => Exploration::EpsilonGreedy {
+            epsilon: schedule(args.epsilon.unwrap_or(epsilon), args.epsilon_decay.or(decay)),
+            random_ties: args.random_ties,
+        },
+    }
+}
+
+/// The tabular learner the flags describe.
+fn tabular_algorithm(args: &LearnArgs) -> Result<TabularAlgorithm> {
     let kind = args.algorithm.as_str();
     if !TABULAR_ALGORITHMS.contains(&kind) {
         bail!(
-            "unknown algorithm '{kind}' (known: {})",
+            "unknown algorithm '{kind}' for a finite system (known: {})",
             TABULAR_ALGORITHMS.join(", ")
         );
     }
-    let mut settings = Map::new();
-    settings.insert("kind".into(), json!(kind));
     let monte_carlo_pi = kind == "mc-policy-iteration";
-    if !monte_carlo_pi && kind != "optimistic-mc" {
-        settings.insert(
-            "alpha".into(),
-            schedule(args.alpha.unwrap_or(0.1), args.alpha_decay),
-        );
-    } else if args.alpha.is_some() {
-        bail!("--alpha does not apply to {kind}");
-    }
-    if !monte_carlo_pi {
-        let exploration = match args.temperature {
-            Some(tau) => {
-                json!({"kind": "boltzmann", "temperature": schedule(tau, args.epsilon_decay)})
-            }
-            None => json!({
-                "kind": "epsilon-greedy",
-                "epsilon": schedule(args.epsilon.unwrap_or(0.1), args.epsilon_decay),
-                "random_ties": args.random_ties,
-            }),
-        };
-        settings.insert("exploration".into(), exploration);
-    }
-    // A flag's value goes into the settings only where the algorithm has that setting.
-    let put = |settings: &mut Map<String, Value>,
-               flag: &str,
-               key: &str,
-               value: Option<Value>,
-               applies: bool|
-     -> Result<()> {
-        if let Some(value) = value {
-            if !applies {
-                bail!("--{flag} does not apply to {kind}");
-            }
-            settings.insert(key.into(), value);
-        }
-        Ok(())
-    };
+    let monte_carlo = monte_carlo_pi || kind == "optimistic-mc";
     let traces = kind.ends_with("-lambda");
-    put(
-        &mut settings,
-        "lambda",
-        "lambda",
-        args.lambda.map(|l| json!(l)),
-        traces,
+    let uses_replays = kind == "replay" || kind == "dyna-q";
+    refuse(
+        &[
+            (monte_carlo && args.alpha.is_some(), "--alpha"),
+            (monte_carlo && args.alpha_decay.is_some(), "--alpha-decay"),
+            (monte_carlo_pi && args.epsilon.is_some(), "--epsilon"),
+            (monte_carlo_pi && args.epsilon_decay.is_some(), "--epsilon-decay"),
+            (monte_carlo_pi && args.temperature.is_some(), "--temperature"),
+            (monte_carlo_pi && args.random_ties, "--random-ties"),
+            (!traces && args.lambda.is_some(), "--lambda"),
+            (!uses_replays && args.replays.is_some(), "--replays"),
+            (
+                !monte_carlo_pi && args.trials_per_evaluation.is_some(),
+                "--trials-per-evaluation",
+            ),
+        ],
+        kind,
     )?;
-    if traces && args.lambda.is_none() {
-        settings.insert("lambda".into(), json!(0.9));
-    }
-    let replays = args.replays.map(|n| json!(n));
-    match kind {
-        "replay" => {
-            settings.insert("replays".into(), replays.unwrap_or(json!(10)));
-        }
-        "dyna-q" => {
-            settings.insert("planning_steps".into(), replays.unwrap_or(json!(10)));
-        }
-        _ => put(&mut settings, "replays", "replays", replays, false)?,
-    }
-    put(
-        &mut settings,
-        "trials-per-evaluation",
-        "trials_per_evaluation",
-        args.trials_per_evaluation.map(|n| json!(n)),
-        monte_carlo_pi,
-    )?;
-    serde_json::from_value(Value::Object(settings)).map_err(|e| anyhow!("{kind}: {e}"))
+    let alpha = schedule(args.alpha.unwrap_or(0.1), args.alpha_decay);
+    let exploration = exploration(args, 0.1, None);
+    let lambda = args.lambda.unwrap_or(0.9);
+    let replays = args.replays.unwrap_or(10);
+    Ok(match kind {
+        "q-learning" => TabularAlgorithm::QLearning(QLearning {
+            alpha,
+            exploration,
+            initial_q: 0.0,
+        }),
+        "sarsa" => TabularAlgorithm::Sarsa(Sarsa {
+            alpha,
+            exploration,
+            initial_q: 0.0,
+        }),
+        "expected-sarsa" => TabularAlgorithm::ExpectedSarsa(ExpectedSarsa {
+            alpha,
+            exploration,
+            initial_q: 0.0,
+        }),
+        "q-lambda" => TabularAlgorithm::QLambda(QLambda {
+            alpha,
+            exploration,
+            lambda,
+            ..QLambda::default()
+        }),
+        "sarsa-lambda" => TabularAlgorithm::SarsaLambda(SarsaLambda {
+            alpha,
+            exploration,
+            lambda,
+            ..SarsaLambda::default()
+        }),
+        "replay" => TabularAlgorithm::Replay(ExperienceReplay {
+            alpha,
+            exploration,
+            replays,
+            ..ExperienceReplay::default()
+        }),
+        "dyna-q" => TabularAlgorithm::DynaQ(DynaQ {
+            alpha,
+            exploration,
+            planning_steps: replays,
+            ..DynaQ::default()
+        }),
+        "mc-policy-iteration" => TabularAlgorithm::McPolicyIteration(McPolicyIteration {
+            trials_per_evaluation: args.trials_per_evaluation.unwrap_or(10),
+            ..McPolicyIteration::default()
+        }),
+        "optimistic-mc" => TabularAlgorithm::OptimisticMc(OptimisticMc {
+            exploration,
+            ..OptimisticMc::default()
+        }),
+        _ => unreachable!("checked against TABULAR_ALGORITHMS"),
+    })
 }
 
 pub fn run(args: &LearnArgs) -> Result<ExitCode> {
@@ -194,13 +245,33 @@ pub fn run(args: &LearnArgs) -> Result<ExitCode> {
     let Some(system) = &args.system else {
         bail!("give a system to learn on, or --transitions FILE with --states and --actions");
     };
-    let kind = system.split(':').next().unwrap_or_default();
-    if kind == "dc-motor" || kind == "pendulum" {
-        return continuous(args, system, kind);
-    }
-    let target = finite_target(system, args.gamma, "learn")?;
+    refuse(
+        &[
+            (args.states.is_some(), "--states"),
+            (args.actions.is_some(), "--actions"),
+        ],
+        "learning on a system (they describe a --transitions log)",
+    )?;
+    // The output file is checked before any work.
     refuse_existing(args.save.as_ref())?;
-    let config = ExperimentConfig {
+    if !rlcontrol::files::is_mdp_file(system) {
+        if let Ok(built) = build_system(system) {
+            if let Some(preset) = built.preset() {
+                return continuous(args, system, &preset);
+            }
+        }
+    }
+    refuse(
+        &[
+            (args.approximator.is_some(), "--approximator"),
+            (args.centres.is_some(), "--centres"),
+            (args.action_values.is_some(), "--action-values"),
+            (args.sigma.is_some(), "--sigma"),
+        ],
+        "a finite system (they set the basis and actions of continuous systems)",
+    )?;
+    let target = finite_target(system, args.gamma, "learn")?;
+    let experiment = TabularExperiment {
         name: None,
         system: system.clone(),
         gamma: args.gamma,
@@ -208,13 +279,13 @@ pub fn run(args: &LearnArgs) -> Result<ExitCode> {
         trials: args.trials,
         seed: args.seed,
         max_steps: args.max_steps.unwrap_or(1000),
-        algorithm: algorithm(args)?,
-        output: Default::default(),
+        algorithm: tabular_algorithm(args)?,
+        output: OutputConfig::default(),
     };
     let start = Instant::now();
-    let bar = step_bar(args.trials as u64, "trials");
-    let result = run_experiment(&config, &target.mdp, &|| bar.inc(1))?;
-    bar.finish_and_clear();
+    let mut bar = Bar::trials(args.trials as u64, "trials");
+    let result = rlcontrol::Solver::solve_observed(&experiment, &target.mdp, &mut bar)?;
+    bar.finish();
     let seconds = start.elapsed().as_secs_f64();
     let run = &result.runs[0];
     let q = &run.final_q;
@@ -225,15 +296,16 @@ pub fn run(args: &LearnArgs) -> Result<ExitCode> {
     if args.json {
         let out = json!({
             "system": system,
-            "algorithm": config.algorithm,
+            "algorithm": experiment.algorithm,
             "gamma": target.mdp.gamma(),
             "seed": args.seed,
             "q": q.to_rows(),
             "v": q.state_values(),
             "policy": policy.iter().map(|&u| crate::format::action_json(&target.mdp, u)).collect::<Vec<_>>(),
             "policy_indices": policy,
-            "trials": args.trials,
+            "trials": run.trials(),
             "steps": result.total_steps,
+            "termination": result.termination,
             "q_error": run.q_error,
             "wrong_actions": run.wrong_actions,
             "returns": run.returns,
@@ -244,11 +316,16 @@ pub fn run(args: &LearnArgs) -> Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     println!(
-        "{} on {system}: {} trials, {} steps in {seconds:.3} s (seed {})",
-        config.algorithm.name(),
-        args.trials,
+        "{} on {system}: {} trials, {} steps in {seconds:.3} s (seed {}){}",
+        experiment.algorithm.name(),
+        run.trials(),
         result.total_steps,
-        args.seed
+        args.seed,
+        if result.termination == rlcontrol::Termination::Stopped {
+            ", stopped"
+        } else {
+            ""
+        }
     );
     println!(
         "after the last trial: ‖Q − Q*‖∞ = {}, {} states with a non-optimal greedy action",
@@ -278,7 +355,7 @@ fn q_text(mdp: &FiniteMdp, q: &QTable, policy: &[usize]) -> String {
         cells.extend((0..mdp.num_states()).map(|x| q_cell(q, x)));
         table.row(cells);
         let mut h = vec!["h".to_string()];
-        h.extend(policy.iter().map(|&u| mdp.action_label(u)));
+        h.extend((0..mdp.num_states()).map(|x| crate::format::greedy_cell(mdp, q, x, policy[x])));
         table.row(h);
         let mut v = vec!["V".to_string()];
         v.extend(q.state_values().iter().map(|v| number(*v)));
@@ -292,7 +369,7 @@ fn q_text(mdp: &FiniteMdp, q: &QTable, policy: &[usize]) -> String {
         for (x, &u) in policy.iter().enumerate().take(crate::format::LONG_ROWS) {
             let mut cells = vec![mdp.state_name(x)];
             cells.extend(q.row(x).iter().map(|v| number(*v)));
-            cells.push(mdp.action_label(u));
+            cells.push(crate::format::greedy_cell(mdp, q, x, u));
             table.row(cells);
         }
         table.render()
@@ -319,11 +396,38 @@ fn from_transitions(args: &LearnArgs, path: &PathBuf) -> Result<ExitCode> {
             "--transitions learns with q-learning, sarsa, expected-sarsa, q-lambda or sarsa-lambda, not '{other}'"
         ),
     };
+    refuse(
+        &[
+            (args.alpha_decay.is_some(), "--alpha-decay"),
+            (args.epsilon_decay.is_some(), "--epsilon-decay"),
+            (args.temperature.is_some(), "--temperature"),
+            (args.random_ties, "--random-ties"),
+            (args.replays.is_some(), "--replays"),
+            (args.trials_per_evaluation.is_some(), "--trials-per-evaluation"),
+            (args.max_steps.is_some(), "--max-steps"),
+            (args.approximator.is_some(), "--approximator"),
+            (args.centres.is_some(), "--centres"),
+            (args.action_values.is_some(), "--action-values"),
+            (args.sigma.is_some(), "--sigma"),
+            (
+                args.lambda.is_some() && !matches!(rule, LoggedRule::QLambda | LoggedRule::SarsaLambda),
+                "--lambda",
+            ),
+            (
+                args.epsilon.is_some() && rule != LoggedRule::ExpectedSarsa,
+                "--epsilon",
+            ),
+        ],
+        "learning from logged transitions",
+    )?;
     let alpha = args
         .alpha
         .ok_or_else(|| anyhow!("--transitions needs the learning rate --alpha"))?;
     refuse_existing(args.save.as_ref())?;
     let log = read_transitions(path, states, actions)?;
+    if log.is_empty() {
+        bail!("{}: the log holds no transitions", path.display());
+    }
     let start = Instant::now();
     let q = LoggedLearning {
         rule,
@@ -380,132 +484,171 @@ fn from_transitions(args: &LearnArgs, path: &PathBuf) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// One online learning run on the DC motor or the pendulum (an online experiment with one run).
-fn continuous(args: &LearnArgs, system: &str, kind: &str) -> Result<ExitCode> {
-    let pendulum = kind == "pendulum";
-    let actions = args.action_values.clone().unwrap_or_else(|| {
-        if pendulum {
-            vec![-3.0, 0.0, 3.0]
-        } else {
-            vec![-10.0, -5.0, 0.0, 5.0, 10.0]
-        }
-    });
-    let algorithm = args.algorithm.as_str();
-    let mut settings = Map::new();
-    settings.insert("kind".into(), json!(algorithm));
-    let epsilon = || {
-        json!({
-            "kind": "epsilon-greedy",
-            "epsilon": schedule(args.epsilon.unwrap_or(1.0), Some(args.epsilon_decay.unwrap_or(0.995))),
-            "random_ties": args.random_ties,
-        })
-    };
-    match algorithm {
-        "approx-q-learning" | "approx-sarsa" | "approx-q-lambda" | "approx-replay" => {
-            settings.insert(
-                "alpha".into(),
-                schedule(
-                    args.alpha.unwrap_or(0.2),
-                    Some(args.alpha_decay.unwrap_or(0.995)),
-                ),
-            );
-            settings.insert("exploration".into(), epsilon());
-            if algorithm == "approx-q-lambda" {
-                settings.insert("lambda".into(), json!(args.lambda.unwrap_or(0.5)));
-            }
-            if algorithm == "approx-replay" {
-                settings.insert("replays".into(), json!(args.replays.unwrap_or(10)));
-            }
-        }
-        "online-lspi" => {
-            settings.insert("exploration".into(), epsilon());
-        }
-        "actor-critic" => {
-            let bound = if pendulum { 3.0 } else { 10.0 };
-            settings.insert(
-                "alpha_actor".into(),
-                schedule(args.alpha.unwrap_or(0.01), args.alpha_decay),
-            );
-            settings.insert(
-                "alpha_critic".into(),
-                json!({"kind": "constant", "value": 0.2}),
-            );
-            settings.insert("sigma".into(), schedule(args.sigma.unwrap_or(1.0), None));
-            settings.insert("action_low".into(), json!(-bound));
-            settings.insert("action_high".into(), json!(bound));
-            settings.insert("clip_actor_output".into(), json!(true));
-        }
-        other => bail!(
-            "unknown algorithm '{other}' for {kind} (known: approx-q-learning, approx-sarsa, approx-q-lambda, approx-replay, online-lspi, actor-critic)"
-        ),
+/// The online learner the flags describe, for a continuous system with `preset`.
+fn online_algorithm(args: &LearnArgs, bound: f64) -> Result<OnlineAlgorithm> {
+    let kind = args.algorithm.as_str();
+    if !ONLINE_ALGORITHMS.contains(&kind) {
+        bail!(
+            "unknown algorithm '{kind}' for a continuous system (known: {})",
+            ONLINE_ALGORITHMS.join(", ")
+        );
     }
-    let basis = args.approximator.clone().unwrap_or_else(|| {
-        if algorithm == "online-lspi" || algorithm == "actor-critic" {
-            "rbf".into()
-        } else {
-            "triangular".into()
-        }
-    });
-    let centres = args
-        .centres
+    let actor_critic = kind == "actor-critic";
+    refuse(
+        &[
+            (kind != "approx-q-lambda" && args.lambda.is_some(), "--lambda"),
+            (kind != "approx-replay" && args.replays.is_some(), "--replays"),
+            (!actor_critic && args.sigma.is_some(), "--sigma"),
+            (
+                (actor_critic || kind == "online-lspi") && args.temperature.is_some(),
+                "--temperature",
+            ),
+            (kind == "online-lspi" && args.alpha.is_some(), "--alpha"),
+            (kind == "online-lspi" && args.alpha_decay.is_some(), "--alpha-decay"),
+            (actor_critic && args.epsilon.is_some(), "--epsilon"),
+            (actor_critic && args.epsilon_decay.is_some(), "--epsilon-decay"),
+            (actor_critic && args.random_ties, "--random-ties"),
+            (actor_critic && args.action_values.is_some(), "--action-values"),
+            (args.trials_per_evaluation.is_some(), "--trials-per-evaluation"),
+        ],
+        kind,
+    )?;
+    let alpha = schedule(args.alpha.unwrap_or(0.2), Some(args.alpha_decay.unwrap_or(0.995)));
+    let exploration = exploration(args, 1.0, Some(0.995));
+    Ok(match kind {
+        "approx-q-learning" => OnlineAlgorithm::ApproxQLearning(QLearning {
+            alpha,
+            exploration,
+            initial_q: 0.0,
+        }),
+        "approx-sarsa" => OnlineAlgorithm::ApproxSarsa(Sarsa {
+            alpha,
+            exploration,
+            initial_q: 0.0,
+        }),
+        "approx-q-lambda" => OnlineAlgorithm::ApproxQLambda(QLambda {
+            alpha,
+            exploration,
+            lambda: args.lambda.unwrap_or(0.5),
+            ..QLambda::default()
+        }),
+        "approx-replay" => OnlineAlgorithm::ApproxReplay(ExperienceReplay {
+            alpha,
+            exploration,
+            replays: args.replays.unwrap_or(10),
+            ..ExperienceReplay::default()
+        }),
+        "online-lspi" => OnlineAlgorithm::OnlineLspi(OnlineLspi {
+            exploration,
+            ..OnlineLspi::default()
+        }),
+        "actor-critic" => OnlineAlgorithm::ActorCritic(ActorCritic {
+            alpha_actor: schedule(args.alpha.unwrap_or(0.01), args.alpha_decay),
+            alpha_critic: Schedule::constant(0.2),
+            sigma: Schedule::constant(args.sigma.unwrap_or(1.0)),
+            action_low: -bound,
+            action_high: bound,
+            clip_actor_output: true,
+            initial_actor: None,
+            initial_critic: None,
+        }),
+        _ => unreachable!("checked against ONLINE_ALGORITHMS"),
+    })
+}
+
+/// The linear basis of the online learners from `--approximator` and `--centres`.
+fn online_basis(args: &LearnArgs, preset: &ContinuousPreset) -> Result<ApproximatorSpec> {
+    let rbf_default = args.algorithm == "online-lspi" || args.algorithm == "actor-critic";
+    let kind = args
+        .approximator
         .clone()
-        .unwrap_or_else(|| match (pendulum, basis.as_str()) {
-            (_, "rbf") if pendulum => vec![11, 11],
-            (_, "rbf") => vec![9, 9],
-            (true, _) => vec![21, 21],
-            (false, _) => vec![15, 15],
-        });
-    let steps = args.max_steps.unwrap_or(if pendulum { 600 } else { 300 });
-    let config = json!({
-        "system": system,
-        "actions": actions,
-        "runs": 1,
-        "trials": args.trials,
-        "max_steps": steps,
-        "seed": args.seed,
-        "evaluation_steps": if pendulum { 600 } else { 300 },
-        "algorithm": Value::Object(settings),
-        "approximator": {"kind": basis, "centres": centres},
-    });
-    let config: rlcontrol::experiment::ControlExperimentConfig =
-        serde_json::from_value(config).map_err(|e| anyhow!("{algorithm}: {e}"))?;
-    config.check()?;
+        .unwrap_or_else(|| if rbf_default { "rbf" } else { "triangular" }.into());
+    let centres = |default: &[usize]| args.centres.clone().unwrap_or_else(|| default.to_vec());
+    let no_centres = |name: &str| -> Result<()> {
+        refuse(&[(args.centres.is_some(), "--centres")], &format!("the {name} basis"))
+    };
+    Ok(match kind.as_str() {
+        "triangular" => ApproximatorSpec::Triangular {
+            centres: centres(&preset.triangular_centres),
+        },
+        "rbf" => ApproximatorSpec::Rbf {
+            centres: centres(&preset.rbf_centres),
+            width_factor: 1.0,
+        },
+        "tiles" => ApproximatorSpec::Tiles {
+            tiles: centres(&[10, 10]),
+            tilings: 8,
+        },
+        "polynomial" => {
+            no_centres("polynomial")?;
+            ApproximatorSpec::Polynomial { degree: 4 }
+        }
+        "fourier" => {
+            no_centres("fourier")?;
+            ApproximatorSpec::Fourier { order: 5 }
+        }
+        "llr" | "extra-trees" => bail!(
+            "the online learners need a linear basis (triangular, rbf, tiles, polynomial, fourier), not {kind}"
+        ),
+        other => bail!(
+            "unknown approximator '{other}' (known: triangular, rbf, tiles, polynomial, fourier)"
+        ),
+    })
+}
+
+/// One online learning run on a continuous system (an online experiment with one run).
+fn continuous(args: &LearnArgs, system: &str, preset: &ContinuousPreset) -> Result<ExitCode> {
+    refuse(
+        &[
+            (args.save.is_some(), "--save"),
+            (
+                args.gamma.is_some(),
+                "--gamma (give it with the system, e.g. dc-motor:gamma=0.9)",
+            ),
+        ],
+        "a continuous system",
+    )?;
+    let bound = preset
+        .actions
+        .iter()
+        .fold(0.0f64, |m, a| m.max(a.abs()));
+    let actions = args.action_values.clone().unwrap_or_else(|| preset.actions.clone());
+    if let Some(bad) = actions.iter().find(|a| !a.is_finite() || a.abs() > bound) {
+        bail!("--action-values: {bad} is outside the system's range [-{bound}, {bound}]");
+    }
+    let experiment = ControlExperiment {
+        name: None,
+        system: system.to_string(),
+        actions,
+        runs: 1,
+        trials: args.trials,
+        max_steps: args.max_steps.unwrap_or(preset.trial_steps),
+        seed: args.seed,
+        algorithm: online_algorithm(args, bound)?,
+        approximator: online_basis(args, preset)?,
+        evaluation_steps: preset.evaluation_steps,
+        reference: ReferenceSpec::default(),
+        within: 0.05,
+        output: OutputConfig::default(),
+    };
     let start = Instant::now();
-    let bar = step_bar(args.trials as u64, "trials");
-    let result = match rlcontrol::systems::build_system(system)? {
-        rlcontrol::systems::BuiltSystem::DcMotor(motor) => {
-            rlcontrol::experiment::run_control_experiment(
-                &config,
-                &motor,
-                &rlcontrol::systems::DcMotor::evaluation_states(),
-                &|| bar.inc(1),
-            )
-        }
-        rlcontrol::systems::BuiltSystem::Pendulum(p) => {
-            rlcontrol::experiment::run_control_experiment(
-                &config,
-                &p,
-                &rlcontrol::systems::Pendulum::evaluation_states(),
-                &|| bar.inc(1),
-            )
-        }
-        rlcontrol::systems::BuiltSystem::Finite(name, _) => {
-            bail!("{name} is not a continuous system")
-        }
-    }?;
-    bar.finish_and_clear();
+    let mut bar = Bar::trials(args.trials as u64, "trials");
+    let result = experiment.run(&mut bar)?;
+    bar.finish();
     let seconds = start.elapsed().as_secs_f64();
     let run = &result.runs[0];
     let final_return = run.greedy_return.last().copied().unwrap_or(f64::NAN);
+    let algorithm = experiment.algorithm.name();
     if args.json {
         let out = json!({
             "system": system,
-            "algorithm": config.algorithm,
-            "approximator": config.approximator,
-            "actions": config.actions,
+            "algorithm": experiment.algorithm,
+            "approximator": experiment.approximator,
+            "actions": experiment.actions,
             "seed": args.seed,
-            "trials": args.trials,
+            "trials": run.steps.len(),
             "steps": result.total_steps,
+            "termination": result.termination,
             "return_from_x0": final_return,
             "mean_return": run.mean_return,
             "reference": result.reference,
@@ -518,7 +661,9 @@ fn continuous(args: &LearnArgs, system: &str, kind: &str) -> Result<ExitCode> {
     } else {
         println!(
             "{algorithm} on {system}: {} trials, {} steps in {seconds:.2} s (seed {})",
-            args.trials, result.total_steps, args.seed
+            run.steps.len(),
+            result.total_steps,
+            args.seed
         );
         println!(
             "greedy return from x0 {} (reference {}); mean return over the evaluation set {}",
@@ -534,7 +679,7 @@ fn continuous(args: &LearnArgs, system: &str, kind: &str) -> Result<ExitCode> {
         );
         match run.reached_at_trial {
             Some(t) => println!("first within 5% of the reference at trial {t}"),
-            None => println!("never within 5% of the reference"),
+            None => println!("not within 5% of the reference in any trial"),
         }
     }
     Ok(ExitCode::SUCCESS)

@@ -1,36 +1,41 @@
-//! `rlcontrol list`: the built-in systems and the algorithms.
+//! `rlcontrol list`: the built-in systems, and every algorithm with its settings and defaults.
 
 use std::process::ExitCode;
 
 use anyhow::Result;
+use rlcontrol::experiment::algorithms;
 use rlcontrol::systems::{SYSTEMS, SystemKind};
-use serde_json::json;
+use serde_json::{Value, json};
 
-/// The algorithms, the command that runs them and a one-line description.
-pub const ALGORITHMS: &[(&str, &str, &str)] = &[
-    (
-        "q-iteration",
-        "solve",
-        "Q-iteration, deterministic and stochastic (Alg. 3.1/3.2)",
-    ),
-    (
-        "policy-iteration",
-        "solve",
-        "policy iteration with iterative (Alg. 3.4/3.5) or exact policy evaluation (Alg. 3.3)",
-    ),
-    (
-        "policy-search",
-        "solve",
-        "exhaustive search over all |U|^|X| policies with K-step returns",
-    ),
-    (
-        "optimistic-planning",
-        "plan",
-        "online look-ahead tree for deterministic systems (Alg. 3.6)",
-    ),
-];
+/// A JSON value as TOML writes it inline (`{ kind = "constant", value = 0.1 }`); `None`
+/// settings (JSON null) are left out by the caller.
+fn toml_inline(value: &Value) -> String {
+    match value {
+        Value::Object(map) => {
+            let items: Vec<String> = map
+                .iter()
+                .filter(|(_, v)| !v.is_null())
+                .map(|(k, v)| format!("{k} = {}", toml_inline(v)))
+                .collect();
+            format!("{{ {} }}", items.join(", "))
+        }
+        Value::Array(items) => {
+            let items: Vec<String> = items.iter().map(toml_inline).collect();
+            format!("[{}]", items.join(", "))
+        }
+        other => other.to_string(),
+    }
+}
+
+fn kind_name(kind: SystemKind) -> &'static str {
+    match kind {
+        SystemKind::Finite => "finite",
+        SystemKind::Continuous => "continuous",
+    }
+}
 
 pub fn run(as_json: bool) -> Result<ExitCode> {
+    let algorithms = algorithms();
     if as_json {
         let systems: Vec<_> = SYSTEMS
             .iter()
@@ -38,16 +43,18 @@ pub fn run(as_json: bool) -> Result<ExitCode> {
                 json!({
                     "name": s.name,
                     "summary": s.summary,
-                    "kind": match s.kind { SystemKind::Finite => "finite", SystemKind::Continuous => "continuous" },
+                    "kind": kind_name(s.kind),
                     "parameters": s.parameters.iter().map(|p| json!({
                         "name": p.name, "default": p.default, "description": p.description
                     })).collect::<Vec<_>>(),
                 })
             })
             .collect();
-        let algorithms: Vec<_> = ALGORITHMS
+        let algorithms: Vec<_> = algorithms
             .iter()
-            .map(|(name, command, summary)| json!({"name": name, "command": command, "summary": summary}))
+            .map(|a| {
+                json!({"name": a.name, "command": a.command, "summary": a.summary, "settings": a.settings})
+            })
             .collect();
         println!(
             "{}",
@@ -57,18 +64,20 @@ pub fn run(as_json: bool) -> Result<ExitCode> {
     }
     println!("Systems (give parameters as name:key=value,...):\n");
     for s in SYSTEMS {
-        let kind = match s.kind {
-            SystemKind::Finite => "finite",
-            SystemKind::Continuous => "continuous",
-        };
-        println!("  {} ({kind}): {}", s.name, s.summary);
+        println!("  {} ({}): {}", s.name, kind_name(s.kind), s.summary);
         for p in s.parameters {
             println!("      {:<11} = {:<10} {}", p.name, p.default, p.description);
         }
     }
-    println!("\nAlgorithms:\n");
-    for (name, command, summary) in ALGORITHMS {
-        println!("  {name:<20} ({command}) {summary}");
+    println!("\nAlgorithms (the command that runs them; settings with their defaults, as in");
+    println!("experiment files):\n");
+    for a in &algorithms {
+        println!("  {} ({}): {}", a.name, a.command, a.summary);
+        if let Value::Object(settings) = &a.settings {
+            for (key, value) in settings.iter().filter(|(_, v)| !v.is_null()) {
+                println!("      {key} = {}", toml_inline(value));
+            }
+        }
     }
     println!("\nFiles: `solve` also reads .npz (MDPToolbox P, R) and .json sparse models.");
     Ok(ExitCode::SUCCESS)

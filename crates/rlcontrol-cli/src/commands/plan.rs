@@ -5,14 +5,15 @@ use std::time::Instant;
 
 use anyhow::{Result, bail};
 use clap::Args;
-use rlcontrol::dp::{OptimisticPlanning, PlannedStep};
+use rlcontrol::Solver;
+use rlcontrol::dp::{ClosedLoop, OptimisticPlanning, PlannedStep};
 use rlcontrol::mdp::{DiscreteActions, System};
 use rlcontrol::systems::BuiltSystem;
 use rlcontrol_plot::{TimeSeries, write_time_series};
 use serde_json::{Value, json};
 
 use crate::format::{Table, action_json, number};
-use crate::progress::step_bar;
+use crate::progress::Bar;
 use crate::target::any_system;
 
 /// Options of `plan`.
@@ -106,24 +107,24 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
                 .actions
                 .clone()
                 .unwrap_or_else(|| vec![-10.0, 0.0, 10.0]);
-            let ts = motor.sampling_time;
+            let preset = motor.preset();
             continuous(
                 args,
                 "dc-motor",
                 DiscreteActions::new(motor, voltages)?,
-                160,
-                ts,
+                preset.test_steps,
+                preset.sampling_time,
             )
         }
         BuiltSystem::Pendulum(pendulum) => {
             let voltages = args.actions.clone().unwrap_or_else(|| vec![-3.0, 0.0, 3.0]);
-            let ts = pendulum.sampling_time;
+            let preset = pendulum.preset();
             continuous(
                 args,
                 "pendulum",
                 DiscreteActions::new(pendulum, voltages)?,
-                600,
-                ts,
+                preset.test_steps,
+                preset.sampling_time,
             )
         }
     }
@@ -186,23 +187,18 @@ fn plan<S: System<Action = usize>>(
         hold: args.hold,
     };
     let start = Instant::now();
-    // Plan step by step so the progress bar can follow; the planner itself is stateless.
-    let bar = step_bar(steps as u64, "planning");
-    let mut trajectory: Vec<PlannedStep<S::State>> = Vec::with_capacity(steps);
-    let mut state = initial;
-    let mut terminated = system.is_terminal(&state);
-    let mut evaluations = 0;
-    while trajectory.len() < steps && !terminated {
-        // One decision, applied for `hold` steps.
-        let chunk = planner.hold.max(1).min(steps - trajectory.len());
-        let one = planner.control(system, state.clone(), chunk)?;
-        evaluations += one.evaluations;
-        terminated = one.terminated;
-        state = one.final_state;
-        bar.inc(one.steps.len() as u64);
-        trajectory.extend(one.steps);
-    }
-    bar.finish_and_clear();
+    let mut bar = Bar::per_step(steps as u64, "planning");
+    let run = planner.solve_observed(
+        &ClosedLoop {
+            system,
+            initial,
+            steps,
+        },
+        &mut bar,
+    )?;
+    bar.finish();
+    let (trajectory, terminated, evaluations, state) =
+        (&run.steps, run.terminated, run.evaluations, &run.final_state);
     let seconds = start.elapsed().as_secs_f64();
     let gamma = system.gamma();
     let rewards: Vec<f64> = trajectory.iter().map(|s| s.reward).collect();
@@ -221,7 +217,7 @@ fn plan<S: System<Action = usize>>(
         other => other.to_string(),
     };
     if let Some(path) = &args.plot {
-        write_time_series(&trajectory_plot(name, &trajectory, labels, view), path)?;
+        write_time_series(&trajectory_plot(name, trajectory, labels, view), path)?;
     }
     if args.json {
         let steps_json: Vec<Value> = trajectory
@@ -245,9 +241,10 @@ fn plan<S: System<Action = usize>>(
             "gamma": gamma,
             "actions": labels,
             "trajectory": steps_json,
-            "final_state": state_json(&state),
+            "final_state": state_json(state),
             "steps": trajectory.len(),
             "terminated": terminated,
+            "termination": run.termination,
             "discounted_return": discounted,
             "return": total,
             "evaluations": evaluations,
@@ -279,7 +276,7 @@ fn plan<S: System<Action = usize>>(
     print!("{}", table.render());
     println!(
         "final state {}{}",
-        show_state(&state),
+        show_state(state),
         if terminated { " (terminal)" } else { "" }
     );
     println!(

@@ -1,20 +1,31 @@
-//! `rlcontrol run`: an experiment file → seeded parallel runs → CSV, JSON summary and plots.
+//! `rlcontrol run`: experiment files → seeded parallel runs → CSV, JSON summary and plots.
+//!
+//! Each file is parsed into a typed experiment (its algorithm says which family: tabular
+//! learning on a finite MDP, or online learning on a continuous system); every output file is
+//! checked before any work starts, results are written atomically, and with several files of a
+//! family comparison plots put their curves in one chart.
 
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
+use rlcontrol::Termination;
+use rlcontrol::eval::MeanInterval;
 use rlcontrol::experiment::{
-    ExperimentConfig, ExperimentResult, METRICS, PlotFormat, run_experiment,
+    ControlExperiment, ControlResult, Experiment, Metric, PlotFormat, TabularExperiment,
+    TabularResult,
 };
-use rlcontrol_plot::{LineChart, Series, write_line_chart};
+use rlcontrol::files::write_atomically;
+use rlcontrol::mdp::FiniteMdp;
+use rlcontrol::validate::Settings;
+use rlcontrol_plot::{LineChart, Series, TimeSeries, write_line_chart, write_time_series};
 use serde_json::{Value, json};
 
 use crate::format::{Table, number};
-use crate::progress::step_bar;
-use crate::target::finite_target;
+use crate::progress::Bar;
 
 /// Options of `run`.
 #[derive(Debug, Args)]
@@ -23,13 +34,13 @@ pub struct RunArgs {
     /// each writes into its own subdirectory and comparison plots put their curves together.
     #[arg(required = true)]
     pub experiments: Vec<PathBuf>,
-    /// Number of runs, overriding the file's.
+    /// Number of runs, overriding the files'.
     #[arg(long)]
     pub runs: Option<usize>,
-    /// Trials per run, overriding the file's.
+    /// Trials per run, overriding the files'.
     #[arg(long)]
     pub trials: Option<usize>,
-    /// Master seed, overriding the file's.
+    /// Master seed, overriding the files'.
     #[arg(long)]
     pub seed: Option<u64>,
     /// Output directory (default: the file's `output.directory`, else out/STEM where STEM is
@@ -44,22 +55,22 @@ pub struct RunArgs {
     pub json: bool,
 }
 
-/// Human names of the metrics, for plots.
-fn metric_label(metric: &str) -> &'static str {
-    match metric {
-        "q_error" => "‖Q − Q*‖∞",
-        "wrong_actions" => "states with a non-optimal greedy action",
-        "return" => "discounted return of the trial",
-        _ => "steps of the trial",
-    }
-}
-
-/// One experiment file, prepared: its settings, the model and where its results go.
+/// One experiment, prepared: its settings, its model (tabular) and where its results go.
 struct Prepared {
     path: PathBuf,
-    config: ExperimentConfig,
-    target: crate::target::FiniteTarget,
+    kind: Kind,
     directory: PathBuf,
+    plots: Vec<PlotFormat>,
+}
+
+enum Kind {
+    Tabular(TabularExperiment, FiniteMdp),
+    Control(ControlExperiment),
+}
+
+enum Outcome {
+    Tabular(TabularResult),
+    Control(ControlResult),
 }
 
 fn stem(path: &Path) -> String {
@@ -69,82 +80,134 @@ fn stem(path: &Path) -> String {
 }
 
 fn prepare(args: &RunArgs, path: &Path, several: bool) -> Result<Prepared> {
-    let mut config = ExperimentConfig::from_file(path)?;
-    if let Some(runs) = args.runs {
-        config.runs = runs;
-    }
-    if let Some(trials) = args.trials {
-        config.trials = trials;
-    }
-    if let Some(seed) = args.seed {
-        config.seed = seed;
-    }
-    config.check()?;
-    let target = finite_target(&config.system, config.gamma, "an experiment")
-        .with_context(|| format!("{}: system", path.display()))?;
-    let directory = match (&args.out, &config.output.directory) {
+    let experiment = Experiment::from_file(path)?;
+    let output = experiment.output();
+    let directory = match (&args.out, &output.directory) {
         (Some(dir), _) if several => dir.join(stem(path)),
         (Some(dir), _) => dir.clone(),
         (None, Some(dir)) => PathBuf::from(dir),
         (None, None) => PathBuf::from("out").join(stem(path)),
     };
+    let kind = match experiment {
+        Experiment::Tabular(mut e) => {
+            override_counts(args, &mut e.runs, &mut e.trials, &mut e.seed);
+            e.check().with_context(|| path.display().to_string())?;
+            let mdp = e.model().with_context(|| format!("{}: system", path.display()))?;
+            Kind::Tabular(e, mdp)
+        }
+        Experiment::Control(mut e) => {
+            override_counts(args, &mut e.runs, &mut e.trials, &mut e.seed);
+            e.check().with_context(|| path.display().to_string())?;
+            Kind::Control(e)
+        }
+        Experiment::Fit(_) => bail!(
+            "{}: a fit file; run it with `rlcontrol fit {}`",
+            path.display(),
+            path.display()
+        ),
+    };
     Ok(Prepared {
         path: path.to_path_buf(),
-        config,
-        target,
+        kind,
         directory,
+        plots: output.plots,
     })
+}
+
+fn override_counts(args: &RunArgs, runs: &mut usize, trials: &mut usize, seed: &mut u64) {
+    if let Some(r) = args.runs {
+        *runs = r;
+    }
+    if let Some(t) = args.trials {
+        *trials = t;
+    }
+    if let Some(s) = args.seed {
+        *seed = s;
+    }
+}
+
+impl Prepared {
+    fn title(&self) -> String {
+        match &self.kind {
+            Kind::Tabular(e, _) => e.title(),
+            Kind::Control(e) => e.title(),
+        }
+    }
+
+    fn trials(&self) -> usize {
+        match &self.kind {
+            Kind::Tabular(e, _) => e.runs * e.trials,
+            Kind::Control(e) => e.runs * e.trials,
+        }
+    }
+
+    /// The plots this experiment writes, by name.
+    fn plot_names(&self) -> Vec<&'static str> {
+        match &self.kind {
+            Kind::Tabular(..) => Metric::ALL.iter().map(|m| m.name()).collect(),
+            Kind::Control(_) => vec!["greedy_return", "trajectory"],
+        }
+    }
+
+    /// Every file the experiment writes, checked before anything is computed.
+    fn files(&self) -> Vec<PathBuf> {
+        let mut files = ["runs.csv", "aggregate.csv", "summary.json"]
+            .map(|f| self.directory.join(f))
+            .to_vec();
+        for name in self.plot_names() {
+            for format in &self.plots {
+                files.push(self.directory.join(format!("{name}.{}", format.extension())));
+            }
+        }
+        files
+    }
+}
+
+/// The comparison charts of a family: one per metric (tabular) or the greedy return (online).
+fn comparison_names(tabular: bool) -> Vec<&'static str> {
+    if tabular {
+        Metric::ALL.iter().map(|m| m.name()).collect()
+    } else {
+        vec!["greedy_return"]
+    }
+}
+
+fn comparison_files(directory: &Path, tabular: bool) -> Vec<PathBuf> {
+    comparison_names(tabular)
+        .iter()
+        .flat_map(|m| ["svg", "png"].map(|e| directory.join(format!("comparison-{m}.{e}"))))
+        .collect()
 }
 
 pub fn run(args: &RunArgs) -> Result<ExitCode> {
     let several = args.experiments.len() > 1;
-    let control: Vec<bool> = args
-        .experiments
-        .iter()
-        .map(|p| {
-            std::fs::read_to_string(p)
-                .map(|t| super::run_control::is_control_experiment(&t))
-                .unwrap_or(false)
-        })
-        .collect();
-    if control.iter().any(|&c| c) {
-        if !control.iter().all(|&c| c) {
-            bail!(
-                "give either tabular experiments or online experiments on continuous systems, not both"
-            );
-        }
-        let mut summaries = Vec::new();
-        for path in &args.experiments {
-            let directory = match &args.out {
-                Some(dir) if several => dir.join(stem(path)),
-                Some(dir) => dir.clone(),
-                None => PathBuf::from("out").join(stem(path)),
-            };
-            summaries.push(super::run_control::run_one(args, path, &directory)?);
-        }
-        if args.json {
-            let out = if several {
-                json!(summaries)
-            } else {
-                summaries.remove(0)
-            };
-            println!("{}", serde_json::to_string(&out)?);
-        }
-        return Ok(ExitCode::SUCCESS);
-    }
     let prepared: Vec<Prepared> = args
         .experiments
         .iter()
         .map(|path| prepare(args, path, several))
         .collect::<Result<_>>()?;
+    let mut directories = BTreeSet::new();
+    for p in &prepared {
+        if !directories.insert(p.directory.clone()) {
+            bail!(
+                "two experiments would write into {}; give them different file names or output directories",
+                p.directory.display()
+            );
+        }
+    }
     let comparison_dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out"));
-    // Every file is checked before any work starts: nothing is overwritten unasked.
-    let mut files: Vec<PathBuf> = prepared
+    let tabular_count = prepared
         .iter()
-        .flat_map(|p| output_files(&p.config, &p.directory))
-        .collect();
-    if several {
-        files.extend(comparison_files(&comparison_dir));
+        .filter(|p| matches!(p.kind, Kind::Tabular(..)))
+        .count();
+    let control_count = prepared.len() - tabular_count;
+    // Every file is checked before any work starts: nothing is overwritten unasked.
+    let mut files: Vec<PathBuf> = prepared.iter().flat_map(Prepared::files).collect();
+    if tabular_count > 1 {
+        files.extend(comparison_files(&comparison_dir, true));
+    }
+    if control_count > 1 {
+        files.extend(comparison_files(&comparison_dir, false));
     }
     if !args.overwrite {
         if let Some(existing) = files.iter().find(|f| f.exists()) {
@@ -154,32 +217,40 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
             );
         }
     }
-    let total: usize = prepared
-        .iter()
-        .map(|p| p.config.runs * p.config.trials)
-        .sum();
-    let bar = step_bar(total as u64, "trials");
+    let total: usize = prepared.iter().map(Prepared::trials).sum();
+    let mut bar = Bar::trials(total as u64, "trials");
     let mut outcomes = Vec::with_capacity(prepared.len());
     for p in &prepared {
         let start = Instant::now();
-        let result = run_experiment(&p.config, &p.target.mdp, &|| bar.inc(1))
-            .with_context(|| p.path.display().to_string())?;
+        let outcome = match &p.kind {
+            Kind::Tabular(e, mdp) => Outcome::Tabular(
+                rlcontrol::Solver::solve_observed(e, mdp, &mut bar)
+                    .with_context(|| p.path.display().to_string())?,
+            ),
+            Kind::Control(e) => Outcome::Control(
+                e.run(&mut bar)
+                    .with_context(|| p.path.display().to_string())?,
+            ),
+        };
         let seconds = start.elapsed().as_secs_f64();
-        write_results(p, &result, seconds)?;
-        outcomes.push((result, seconds));
+        let summary = write_results(p, &outcome, seconds)?;
+        let stopped = match &outcome {
+            Outcome::Tabular(r) => r.termination == Termination::Stopped,
+            Outcome::Control(r) => r.termination == Termination::Stopped,
+        };
+        outcomes.push((outcome, seconds, summary));
+        if stopped {
+            eprintln!("interrupted: results so far written to {}", p.directory.display());
+            break;
+        }
     }
-    bar.finish_and_clear();
-    if several {
-        write_comparison(&prepared, &outcomes, &comparison_dir)?;
+    bar.finish();
+    let done = &prepared[..outcomes.len()];
+    if tabular_count > 1 || control_count > 1 {
+        write_comparisons(done, &outcomes, &comparison_dir)?;
     }
     if args.json {
-        let summaries: Vec<Value> = prepared
-            .iter()
-            .zip(&outcomes)
-            .map(|(p, (result, seconds))| {
-                summary_json(&p.config, &p.target.mdp, result, *seconds, &p.directory)
-            })
-            .collect();
+        let summaries: Vec<Value> = outcomes.iter().map(|o| o.2.clone()).collect();
         let out = if several {
             json!(summaries)
         } else {
@@ -187,229 +258,218 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         };
         println!("{}", serde_json::to_string(&out)?);
     } else {
-        for (p, (result, seconds)) in prepared.iter().zip(&outcomes) {
-            print!(
-                "{}",
-                summary_text(
-                    &p.config,
-                    result,
-                    *seconds,
-                    &output_files(&p.config, &p.directory)
-                )
-            );
+        for (p, (outcome, seconds, _)) in done.iter().zip(&outcomes) {
+            let text = match (&p.kind, outcome) {
+                (Kind::Tabular(e, _), Outcome::Tabular(r)) => tabular_text(e, r, *seconds),
+                (Kind::Control(e), Outcome::Control(r)) => control_text(e, r, *seconds),
+                _ => unreachable!("outcomes follow their experiments"),
+            };
+            print!("{text}");
+            let files: Vec<String> = p.files().iter().map(|f| f.display().to_string()).collect();
+            println!("wrote: {}", files.join(" "));
         }
-        if several {
+        if tabular_count > 1 || control_count > 1 {
             println!("comparison plots in {}", comparison_dir.display());
         }
     }
     Ok(ExitCode::SUCCESS)
 }
 
-fn write_results(p: &Prepared, result: &ExperimentResult, seconds: f64) -> Result<()> {
+/// Writes the CSVs, the summary and the plots of one experiment; returns the summary.
+fn write_results(p: &Prepared, outcome: &Outcome, seconds: f64) -> Result<Value> {
     let directory = &p.directory;
     std::fs::create_dir_all(directory)
         .with_context(|| format!("cannot create {}", directory.display()))?;
-    write_runs_csv(result, &directory.join("runs.csv"))?;
-    write_aggregate_csv(result, &directory.join("aggregate.csv"))?;
-    let summary = summary_json(&p.config, &p.target.mdp, result, seconds, directory);
-    let path = directory.join("summary.json");
-    std::fs::write(&path, serde_json::to_string_pretty(&summary)? + "\n")
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    for metric in METRICS {
-        for format in &p.config.output.plots {
-            let path = directory.join(format!("{metric}.{}", extension(*format)));
-            write_line_chart(&chart(&p.config, result, metric), &path)?;
+    let (runs, aggregate, mut summary) = match (&p.kind, outcome) {
+        (Kind::Tabular(e, mdp), Outcome::Tabular(r)) => {
+            (r.runs_csv(), r.aggregate_csv(), r.summary(e, mdp.gamma(), seconds))
+        }
+        (Kind::Control(e), Outcome::Control(r)) => {
+            (r.runs_csv(), r.aggregate_csv(), r.summary(e, seconds))
+        }
+        _ => unreachable!("outcomes follow their experiments"),
+    };
+    summary["output"] = json!(directory.display().to_string());
+    write_atomically(directory.join("runs.csv"), runs.as_bytes())?;
+    write_atomically(directory.join("aggregate.csv"), aggregate.as_bytes())?;
+    let text = serde_json::to_string_pretty(&summary)? + "\n";
+    write_atomically(directory.join("summary.json"), text.as_bytes())?;
+    for format in &p.plots {
+        let ext = format.extension();
+        match (&p.kind, outcome) {
+            (Kind::Tabular(e, _), Outcome::Tabular(r)) => {
+                for metric in Metric::ALL {
+                    let chart = curve_chart(
+                        e.title(),
+                        metric.label(),
+                        format!("mean of {} runs, 95% CI", e.runs),
+                        r.curve(metric),
+                        None,
+                    );
+                    write_line_chart(&chart, &directory.join(format!("{}.{ext}", metric.name())))?;
+                }
+            }
+            (Kind::Control(e), Outcome::Control(r)) => {
+                let chart = curve_chart(
+                    e.title(),
+                    "greedy return from the test state",
+                    format!("mean of {} runs, 95% CI", e.runs),
+                    &r.greedy_return,
+                    Some(r.reference),
+                );
+                write_line_chart(&chart, &directory.join(format!("greedy_return.{ext}")))?;
+                if let Some(series) = trajectory(e, r) {
+                    write_time_series(&series, &directory.join(format!("trajectory.{ext}")))?;
+                }
+            }
+            _ => unreachable!("outcomes follow their experiments"),
         }
     }
-    Ok(())
+    Ok(summary)
 }
 
-fn comparison_files(directory: &Path) -> Vec<PathBuf> {
-    METRICS
-        .iter()
-        .flat_map(|m| ["svg", "png"].map(|e| directory.join(format!("comparison-{m}.{e}"))))
-        .collect()
-}
-
-/// One chart per metric with the mean curve and band of every experiment.
-fn write_comparison(
-    prepared: &[Prepared],
-    outcomes: &[(ExperimentResult, f64)],
-    directory: &Path,
-) -> Result<()> {
-    std::fs::create_dir_all(directory)
-        .with_context(|| format!("cannot create {}", directory.display()))?;
-    for metric in METRICS {
-        let series = prepared
-            .iter()
-            .zip(outcomes)
-            .map(|(p, (result, _))| {
-                let mut one = chart(&p.config, result, metric).series.remove(0);
-                one.label = p.config.title();
-                one
-            })
-            .collect();
-        let chart = LineChart {
-            title: format!("{} (mean, 95% CI)", metric_label(metric)),
-            x_label: "trial".into(),
-            y_label: metric_label(metric).into(),
-            series,
-            log_y: false,
-        };
-        for path in comparison_files(directory).iter().filter(|f| {
-            f.file_stem()
-                .is_some_and(|s| s.to_string_lossy() == format!("comparison-{metric}"))
-        }) {
-            write_line_chart(&chart, path)?;
-        }
-    }
-    Ok(())
-}
-
-fn extension(format: PlotFormat) -> &'static str {
-    match format {
-        PlotFormat::Svg => "svg",
-        PlotFormat::Png => "png",
-    }
-}
-
-/// Every file a run writes, checked before anything is computed.
-fn output_files(config: &ExperimentConfig, directory: &Path) -> Vec<PathBuf> {
-    let mut files = vec![
-        directory.join("runs.csv"),
-        directory.join("aggregate.csv"),
-        directory.join("summary.json"),
-    ];
-    for metric in METRICS {
-        for format in &config.output.plots {
-            files.push(directory.join(format!("{metric}.{}", extension(*format))));
-        }
-    }
-    files
-}
-
-fn write_runs_csv(result: &ExperimentResult, path: &Path) -> Result<()> {
-    let mut writer =
-        csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
-    let mut header = vec!["run".to_string(), "seed".into(), "trial".into()];
-    header.extend(METRICS.iter().map(|m| m.to_string()));
-    writer.write_record(&header)?;
-    for run in &result.runs {
-        for t in 0..run.steps.len() {
-            let mut record = vec![
-                run.run.to_string(),
-                run.seed.to_string(),
-                (t + 1).to_string(),
-            ];
-            record.extend(METRICS.iter().map(|m| format!("{:?}", run.metric(m)[t])));
-            writer.write_record(&record)?;
-        }
-    }
-    writer.flush()?;
-    Ok(())
-}
-
-fn write_aggregate_csv(result: &ExperimentResult, path: &Path) -> Result<()> {
-    let mut writer =
-        csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
-    let mut header = vec!["trial".to_string()];
-    for m in METRICS {
-        header.extend([
-            format!("{m}_mean"),
-            format!("{m}_lower"),
-            format!("{m}_upper"),
-        ]);
-    }
-    writer.write_record(&header)?;
-    let trials = result.aggregate[0].len();
-    for t in 0..trials {
-        let mut record = vec![(t + 1).to_string()];
-        for curve in &result.aggregate {
-            let m = curve[t];
-            record.extend([m.mean, m.lower, m.upper].map(|v| format!("{v:?}")));
-        }
-        writer.write_record(&record)?;
-    }
-    writer.flush()?;
-    Ok(())
-}
-
-fn chart(config: &ExperimentConfig, result: &ExperimentResult, metric: &str) -> LineChart {
-    let index = METRICS.iter().position(|m| *m == metric).unwrap_or(0);
-    let curve = &result.aggregate[index];
+/// A learning curve with its 95% band (and a reference line).
+fn curve_chart(
+    title: String,
+    y_label: &str,
+    label: String,
+    curve: &[MeanInterval],
+    reference: Option<f64>,
+) -> LineChart {
     let x: Vec<f64> = (1..=curve.len()).map(|t| t as f64).collect();
-    LineChart {
-        title: config.title(),
-        x_label: "trial".into(),
-        y_label: metric_label(metric).into(),
-        series: vec![Series {
-            label: format!("mean of {} runs, 95% CI", config.runs),
+    let mut series = vec![Series {
+        label,
+        x: x.clone(),
+        mean: curve.iter().map(|m| m.mean).collect(),
+        band: Some((
+            curve.iter().map(|m| m.lower).collect(),
+            curve.iter().map(|m| m.upper).collect(),
+        )),
+    }];
+    if let Some(reference) = reference {
+        series.push(Series {
+            label: "reference (fuzzy Q-iteration)".into(),
+            mean: vec![reference; x.len()],
             x,
-            mean: curve.iter().map(|m| m.mean).collect(),
-            band: Some((
-                curve.iter().map(|m| m.lower).collect(),
-                curve.iter().map(|m| m.upper).collect(),
-            )),
-        }],
+            band: None,
+        });
+    }
+    LineChart {
+        title,
+        x_label: "trial".into(),
+        y_label: y_label.into(),
+        series,
         log_y: false,
     }
 }
 
-fn summary_json(
-    config: &ExperimentConfig,
-    mdp: &rlcontrol::mdp::FiniteMdp,
-    result: &ExperimentResult,
-    seconds: f64,
-    directory: &Path,
-) -> Value {
-    let last = |i: usize| result.aggregate[i].last().copied();
-    let finals: serde_json::Map<String, Value> = METRICS
-        .iter()
-        .enumerate()
-        .map(|(i, m)| (m.to_string(), json!(last(i))))
-        .collect();
-    json!({
-        "experiment": config.title(),
-        "system": config.system,
-        "algorithm": config.algorithm,
-        "gamma": mdp.gamma(),
-        "runs": config.runs,
-        "trials": config.trials,
-        "seed": config.seed,
-        "max_steps": config.max_steps,
-        "final": finals,
-        "optimality": result.optimality,
-        "total_steps": result.total_steps,
-        "seconds": seconds,
-        "steps_per_second": result.total_steps as f64 / seconds.max(1e-12),
-        "q_star": result.q_star.to_rows(),
-        "output": directory.display().to_string(),
+/// The learned policy's trajectory from the test state (run 0) as stacked panels.
+fn trajectory(experiment: &ControlExperiment, result: &ControlResult) -> Option<TimeSeries> {
+    let record = &result.runs.first()?.trajectory;
+    let preset = rlcontrol::systems::build_system(&experiment.system)
+        .ok()?
+        .preset()?;
+    let steps = record.actions.len();
+    let d = record.dimension.max(1);
+    let state = |k: usize| {
+        (0..steps)
+            .map(|t| record.states[t * d + k])
+            .collect::<Vec<f64>>()
+    };
+    Some(TimeSeries {
+        title: format!(
+            "{}: learned policy from the test state (run 0)",
+            experiment.title()
+        ),
+        time: (0..steps).map(|t| t as f64 * preset.sampling_time).collect(),
+        time_label: "t (s)".into(),
+        panels: vec![
+            ("α (rad)".into(), state(0)),
+            ("α̇ (rad/s)".into(), state(1.min(d - 1))),
+            ("u (V)".into(), record.actions.clone()),
+            ("r".into(), record.rewards.clone()),
+        ],
     })
 }
 
-fn summary_text(
-    config: &ExperimentConfig,
-    result: &ExperimentResult,
-    seconds: f64,
-    files: &[PathBuf],
-) -> String {
+/// One chart per metric with the mean curve and band of every experiment of a family.
+fn write_comparisons(
+    prepared: &[Prepared],
+    outcomes: &[(Outcome, f64, Value)],
+    directory: &Path,
+) -> Result<()> {
+    std::fs::create_dir_all(directory)
+        .with_context(|| format!("cannot create {}", directory.display()))?;
+    let mut tabular: Vec<(String, &TabularResult)> = Vec::new();
+    let mut control: Vec<(String, &ControlResult)> = Vec::new();
+    for (p, (outcome, _, _)) in prepared.iter().zip(outcomes) {
+        match outcome {
+            Outcome::Tabular(r) => tabular.push((p.title(), r)),
+            Outcome::Control(r) => control.push((p.title(), r)),
+        }
+    }
+    let write = |name: &str, label: &str, series: Vec<Series>| -> Result<()> {
+        let chart = LineChart {
+            title: format!("{label} (mean, 95% CI)"),
+            x_label: "trial".into(),
+            y_label: label.into(),
+            series,
+            log_y: false,
+        };
+        for ext in ["svg", "png"] {
+            write_line_chart(&chart, &directory.join(format!("comparison-{name}.{ext}")))?;
+        }
+        Ok(())
+    };
+    if tabular.len() > 1 {
+        for metric in Metric::ALL {
+            let series = tabular
+                .iter()
+                .map(|(title, r)| {
+                    let mut chart = curve_chart(title.clone(), "", title.clone(), r.curve(metric), None);
+                    chart.series.remove(0)
+                })
+                .collect();
+            write(metric.name(), metric.label(), series)?;
+        }
+    }
+    if control.len() > 1 {
+        let series = control
+            .iter()
+            .map(|(title, r)| {
+                let mut chart = curve_chart(title.clone(), "", title.clone(), &r.greedy_return, None);
+                chart.series.remove(0)
+            })
+            .collect();
+        write("greedy_return", "greedy return from the test state", series)?;
+    }
+    Ok(())
+}
+
+fn optional(v: Option<usize>) -> String {
+    v.map_or("-".to_string(), |t| t.to_string())
+}
+
+fn tabular_text(config: &TabularExperiment, result: &TabularResult, seconds: f64) -> String {
+    let trials = result.runs.first().map_or(0, |r| r.trials());
     let mut text = format!(
-        "{}: {} runs × {} trials, seed {}, {} steps in {seconds:.2} s\n",
+        "{}: {} runs × {} trials, seed {}, {} steps in {seconds:.2} s{}\n",
         config.title(),
         config.runs,
-        config.trials,
+        trials,
         config.seed,
-        result.total_steps
+        result.total_steps,
+        if result.termination == Termination::Stopped { " (stopped)" } else { "" }
     );
     let mut table = Table::new(vec![
         "metric after the last trial".into(),
         "mean".into(),
         "95% CI".into(),
     ]);
-    for (i, metric) in METRICS.iter().enumerate() {
-        if let Some(m) = result.aggregate[i].last() {
+    for metric in Metric::ALL {
+        if let Some(m) = result.curve(metric).last() {
             table.row(vec![
-                metric_label(metric).into(),
+                metric.label().into(),
                 number(m.mean),
                 format!("[{}, {}]", number(m.lower), number(m.upper)),
             ]);
@@ -417,12 +477,13 @@ fn summary_text(
     }
     text.push_str(&table.render());
     let o = &result.optimality;
-    let optional = |v: Option<usize>| v.map_or("never".to_string(), |t| t.to_string());
+    let reached = match o.mean_curve_optimal_at {
+        Some(t) => format!("reaches 0 at trial {t}"),
+        None => "does not reach 0".into(),
+    };
     text.push_str(&format!(
-        "optimal policy: {} of {} runs at the end; mean curve of wrong actions reaches 0 at trial {}\n",
-        o.runs_optimal_at_end,
-        config.runs,
-        optional(o.mean_curve_optimal_at)
+        "optimal policy: {} of {} runs at the end; mean curve of wrong actions {reached}\n",
+        o.runs_optimal_at_end, config.runs,
     ));
     text.push_str(&format!(
         "first optimal trial: max over runs {}; stays optimal from trial {} on average (runs that end optimal)\n",
@@ -430,10 +491,42 @@ fn summary_text(
         o.mean_optimal_from
             .map_or("-".to_string(), |m| format!("{m:.1}"))
     ));
-    text.push_str("wrote:");
-    for f in files {
-        text.push_str(&format!(" {}", f.display()));
-    }
-    text.push('\n');
     text
+}
+
+fn control_text(config: &ControlExperiment, result: &ControlResult, seconds: f64) -> String {
+    let last = result.greedy_return.last();
+    let mut out = format!(
+        "{}: {} runs × {} trials of {} steps, {} steps in {seconds:.2} s{}\n",
+        config.title(),
+        config.runs,
+        result.greedy_return.len(),
+        config.max_steps,
+        result.total_steps,
+        if result.termination == Termination::Stopped { " (stopped)" } else { "" }
+    );
+    out.push_str(&format!(
+        "reference return {}; greedy return after the last trial {} [{}, {}]\n",
+        number(result.reference),
+        last.map_or("-".into(), |m| number(m.mean)),
+        last.map_or("-".into(), |m| number(m.lower)),
+        last.map_or("-".into(), |m| number(m.upper)),
+    ));
+    let reach = match (&result.trials_to_reach, &result.steps_to_reach) {
+        (Some(t), Some(s)) => format!(
+            "first reached at trial {} [{}, {}] on average, {} steps",
+            number(t.mean),
+            number(t.lower),
+            number(t.upper),
+            number(s.mean)
+        ),
+        _ => "not reached".into(),
+    };
+    out.push_str(&format!(
+        "within {}% of the reference: {} of {} runs; {reach}\n",
+        config.within * 100.0,
+        result.runs_reaching,
+        config.runs
+    ));
+    out
 }

@@ -5,8 +5,10 @@ use std::time::Instant;
 
 use anyhow::Result;
 use clap::{Args, ValueEnum};
+use rlcontrol::Solver;
 use rlcontrol::dp::{
-    EvaluationMethod, PolicyEvaluation, PolicyIteration, PolicySearch, QIteration, StoppingRule,
+    EvaluationMethod, FixedPolicy, PolicyEvaluation, PolicyIteration, PolicySearch, QIteration,
+    StoppingRule,
 };
 use rlcontrol::mdp::FiniteMdp;
 use rlcontrol::tabular::QTable;
@@ -86,6 +88,20 @@ pub enum Evaluation {
 }
 
 pub fn run(args: &SolveArgs) -> Result<ExitCode> {
+    if args.algorithm != Algorithm::PolicyIteration {
+        for (given, flag) in [
+            (args.initial_policy.is_some(), "--initial-policy"),
+            (args.warm_start, "--warm-start"),
+            (args.evaluation != Evaluation::Iterative, "--evaluation"),
+        ] {
+            if given {
+                anyhow::bail!("{flag} applies to --algorithm policy-iteration only");
+            }
+        }
+    }
+    if args.algorithm != Algorithm::PolicySearch && args.horizon.is_some() {
+        anyhow::bail!("--horizon applies to --algorithm policy-search only");
+    }
     let target = finite_target(&args.target, args.gamma, "solve")?;
     let report = match args.algorithm {
         Algorithm::QIteration => q_iteration(args, &target)?,
@@ -285,8 +301,7 @@ fn q_iteration(args: &SolveArgs, target: &FiniteTarget) -> Result<Report> {
     };
     let start = Instant::now();
     let mut spinner = Spinner::new("residual");
-    let q0 = QTable::zeros(mdp.num_states(), mdp.num_actions());
-    let result = solver.solve_from(mdp, q0, &mut spinner)?;
+    let result = solver.solve_observed(mdp, &mut spinner)?;
     spinner.finish();
     let seconds = start.elapsed().as_secs_f64();
     let policy = result.q.greedy_policy();
@@ -359,7 +374,7 @@ fn policy_iteration(args: &SolveArgs, target: &FiniteTarget) -> Result<Report> {
     };
     let solver = PolicyIteration {
         evaluation,
-        max_iterations: args.max_iterations.unwrap_or(0),
+        max_iterations: args.max_iterations.unwrap_or(1000),
         initial_policy: initial_policy(args, mdp),
         record_q: args.trace && mdp.num_states() <= WIDE_STATES,
         warm_start: args.warm_start,
@@ -367,7 +382,7 @@ fn policy_iteration(args: &SolveArgs, target: &FiniteTarget) -> Result<Report> {
     };
     let start = Instant::now();
     let mut spinner = Spinner::new("changed actions");
-    let result = solver.solve_with(mdp, &mut spinner)?;
+    let result = solver.solve_observed(mdp, &mut spinner)?;
     spinner.finish();
     let seconds = start.elapsed().as_secs_f64();
 
@@ -452,7 +467,9 @@ fn policy_search(args: &SolveArgs, target: &FiniteTarget) -> Result<Report> {
         ..defaults
     };
     let start = Instant::now();
-    let result = solver.solve(mdp)?;
+    let mut spinner = Spinner::new("best score");
+    let result = solver.solve_observed(mdp, &mut spinner)?;
+    spinner.finish();
     // Q_K^h(x,u) = r̄(x,u) + γ Σ f̃ R^h_{K−1}(x'): K policy backups from 0, so that
     // Q_K^h(x, h(x)) is the K-step return the search scored.
     let q = if result.horizon == 0 {
@@ -465,7 +482,10 @@ fn policy_search(args: &SolveArgs, target: &FiniteTarget) -> Result<Report> {
             },
             ..PolicyEvaluation::default()
         }
-        .evaluate(mdp, &result.policy)?
+        .solve(&FixedPolicy {
+            mdp,
+            policy: &result.policy,
+        })?
         .q
     };
     let seconds = start.elapsed().as_secs_f64();

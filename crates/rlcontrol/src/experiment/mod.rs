@@ -12,6 +12,7 @@
 //! Runs are independent and seeded from the master seed; results are bit-identical whatever
 //! the number of threads. Results write themselves as CSV and JSON ([`output`]).
 
+mod catalog;
 mod control;
 mod fit;
 pub mod output;
@@ -22,6 +23,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
+pub use catalog::{AlgorithmInfo, algorithms};
 pub use control::{
     ControlExperiment, ControlResult, ControlRun, ONLINE_ALGORITHMS, OnlineAlgorithm,
     ReferenceSpec, TrajectoryRecord,

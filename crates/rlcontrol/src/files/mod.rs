@@ -46,6 +46,24 @@ pub fn read_mdp(path: impl AsRef<Path>, gamma: Option<f64>) -> Result<FiniteMdp>
     }
 }
 
+/// Writes `contents` to `path` atomically: into a temporary file in the same directory, then
+/// renamed over `path`, so that an interrupted write never leaves a truncated file and never
+/// destroys an earlier complete one. The temporary file is removed on failure.
+pub fn write_atomically(path: impl AsRef<Path>, contents: &[u8]) -> Result<()> {
+    let path = path.as_ref();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "output".into());
+    let temporary = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    let written = std::fs::write(&temporary, contents)
+        .and_then(|()| std::fs::rename(&temporary, path));
+    written.map_err(|e| {
+        let _ = std::fs::remove_file(&temporary);
+        Error::io("write", path, e)
+    })
+}
+
 /// Writes a finite MDP to a `.npz` or `.json` file, refusing to overwrite an existing file.
 pub fn write_mdp(mdp: &FiniteMdp, path: impl AsRef<Path>) -> Result<()> {
     let path = path.as_ref();

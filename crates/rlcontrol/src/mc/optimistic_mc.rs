@@ -56,6 +56,17 @@ pub struct OptimisticMc {
     pub exploring_starts: bool,
 }
 
+impl Default for OptimisticMc {
+    /// ε-greedy with a constant ε = 0.1, first visit, no exploring starts.
+    fn default() -> Self {
+        OptimisticMc {
+            exploration: Exploration::epsilon_greedy(crate::explore::Schedule::constant(0.1)),
+            visits: Visits::FirstVisit,
+            exploring_starts: false,
+        }
+    }
+}
+
 impl Settings for OptimisticMc {
     fn check(&self) -> Result<()> {
         self.exploration.check()

@@ -96,6 +96,23 @@ pub struct ActorCritic {
     pub initial_critic: Option<Vec<f64>>,
 }
 
+impl Default for ActorCritic {
+    /// `α_A = 0.01`, `α_C = 0.2`, `σ = 1`, actions in `[−1, 1]` (set the system's range, e.g.
+    /// `[−10, 10]` V for the DC motor), the notes' actor update, zero initial parameters.
+    fn default() -> Self {
+        ActorCritic {
+            alpha_actor: Schedule::constant(0.01),
+            alpha_critic: Schedule::constant(0.2),
+            sigma: Schedule::constant(1.0),
+            action_low: -1.0,
+            action_high: 1.0,
+            clip_actor_output: false,
+            initial_actor: None,
+            initial_critic: None,
+        }
+    }
+}
+
 impl Settings for ActorCritic {
     /// Checks the schedules (finite, ≥ 0, not counting visits) and the action bounds.
     fn check(&self) -> Result<()> {

@@ -42,6 +42,17 @@ pub struct OnlineLspi {
     pub ridge: f64,
 }
 
+impl Default for OnlineLspi {
+    /// ε-greedy with a constant ε = 0.1, an improvement every 100 steps, ridge 1e-6.
+    fn default() -> Self {
+        OnlineLspi {
+            exploration: Exploration::epsilon_greedy(crate::explore::Schedule::constant(0.1)),
+            improvement_interval: interval(),
+            ridge: ridge(),
+        }
+    }
+}
+
 impl Settings for OnlineLspi {
     fn check(&self) -> Result<()> {
         self.exploration.check()?;
