@@ -132,3 +132,33 @@ mod tests {
         assert_eq!(number(-1.5), "-1.5");
     }
 }
+
+/// `n` and the noun, singular for one: "1 action", "5 actions".
+pub fn plural(n: usize, noun: &str) -> String {
+    if n == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{n} {noun}s")
+    }
+}
+
+/// The files a `--plot PATH` option writes: `PATH` itself when it names an `.svg` or `.png`
+/// file, otherwise `NAME.svg` and `NAME.png` in the directory `PATH` (created). Existing files
+/// are refused (nothing the user had is overwritten).
+pub fn plot_files(path: &std::path::Path, name: &str) -> anyhow::Result<Vec<std::path::PathBuf>> {
+    let extension = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
+    let files = match extension.as_deref() {
+        Some("svg" | "png") => vec![path.to_path_buf()],
+        _ => {
+            std::fs::create_dir_all(path)
+                .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", path.display()))?;
+            ["svg", "png"].map(|e| path.join(format!("{name}.{e}"))).to_vec()
+        }
+    };
+    if let Some(existing) = files.iter().find(|f| f.exists()) {
+        anyhow::bail!("{} exists; it is not overwritten", existing.display());
+    }
+    Ok(files)
+}

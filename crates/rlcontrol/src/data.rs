@@ -179,8 +179,9 @@ impl<'a> SamplesRef<'a> {
         for i in 0..n {
             if self.actions[i] >= actions {
                 return Err(Error::Format(format!(
-                    "sample {i}: action {} out of range ({actions} actions)",
-                    self.actions[i]
+                    "sample {i}: action {} out of range ({})",
+                    self.actions[i],
+                    crate::error::plural(actions, "action")
                 )));
             }
             let finite = self.rewards[i].is_finite()

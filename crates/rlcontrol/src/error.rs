@@ -78,6 +78,15 @@ pub enum Error {
     Unsupported(String),
 }
 
+/// `n` and the noun, singular for one: "1 action", "5 actions".
+pub(crate) fn plural(n: usize, noun: &str) -> String {
+    if n == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{n} {noun}s")
+    }
+}
+
 impl Error {
     /// An [`Error::InvalidSetting`] from its parts.
     pub fn setting(name: &str, value: impl fmt::Display, expected: &str) -> Self {

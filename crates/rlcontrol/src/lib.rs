@@ -1,27 +1,44 @@
 //! # rlcontrol
 //!
 //! Reinforcement learning and dynamic programming for control: exact dynamic programming on
-//! finite MDPs, and the systems (cleaning robot, gridworld, DC motor, pendulum swing-up, ...)
-//! that the literature uses to teach and compare the methods.
+//! finite MDPs, model-free classical RL, and approximate DP/RL for continuous-state control
+//! problems (the DC motor, the inverted-pendulum swing-up), following the numbering of the
+//! lecture notes (Alg. 3.1, Ex. 5.1, Table 4.1, ...).
 //!
-//! The layout puts problems on one side and solvers on the other:
+//! ## One protocol
 //!
-//! - [`mdp`]: spaces, [`mdp::Transition`], the [`mdp::System`] trait, the tabulated
-//!   [`mdp::FiniteMdp`] and the online [`mdp::Environment`];
-//! - [`systems`]: the built-in problems and the `name:key=value` catalog;
-//! - [`files`]: finite MDPs from `.npz` (MDPToolbox layout) and JSON files;
-//! - [`tabular`]: Q-tables and greedy policies;
-//! - [`dp`]: Q-iteration, policy evaluation and iteration, policy search, optimistic planning;
-//! - [`eval`]: returns, horizons and rollouts; [`observe`]: progress reports from solvers.
+//! Every algorithm is a struct of settings (serde-readable, with defaults) validated once
+//! ([`validate::Settings`]) and run on a problem by [`Solver::solve`] or
+//! [`Solver::solve_observed`]; the result holds the solution, its history, the cost counts and
+//! a [`Termination`]. An [`observe::Observer`] sees every iteration, step or trial and may stop
+//! the run (a time budget, Ctrl-C). `use rlcontrol::prelude::*;` brings the common names.
+//!
+//! ## Layers
+//!
+//! Modules only use the modules below them (a test checks it):
+//!
+//! | layer | modules | what they hold |
+//! |---|---|---|
+//! | reference | [`reference`] | the literature's results and the checks that reproduce them |
+//! | experiments | [`experiment`] | experiment files, seeded runs in parallel, results and writers |
+//! | online | [`online`] | actor-critic, online LSPI |
+//! | offline | [`offline`] | fuzzy Q-iteration, fitted Q-iteration, LSTD-Q/LSPI, fitted policy iteration |
+//! | solvers | [`dp`], [`mc`], [`td`] | exact DP and planning; Monte Carlo; TD learning for tables and approximators |
+//! | running | [`learning`], [`eval`], [`files`] | the learning loop; returns, rollouts, statistics; file formats |
+//! | parts | [`tabular`], [`approx`], [`explore`], [`systems`] | Q-tables; bases and regressors; exploration and schedules; the built-in systems |
+//! | problems | [`mdp`] | spaces, transitions, systems, finite MDPs, environments |
+//! | protocol | [`solver`] | the [`Solver`] trait, [`Termination`], [`solver::Parallelism`] |
+//! | vocabulary | [`error`], [`random`], [`numeric`], [`validate`], [`observe`], [`data`] | errors, seeded generators, small numerics, setting checks, observers, samples |
 //!
 //! ```
-//! use rlcontrol::dp::QIteration;
+//! use rlcontrol::prelude::*;
 //! use rlcontrol::systems::cleaning_robot;
 //!
 //! let robot = cleaning_robot(); // γ = 0.5
 //! let result = QIteration::default().solve(&robot).unwrap();
 //! assert_eq!(result.q.state_values(), vec![0.0, 1.0, 1.25, 2.5, 5.0, 0.0]);
 //! assert_eq!(result.q.greedy_policy()[1..5], [0, 1, 1, 1]); // left in 1, right elsewhere
+//! assert_eq!(result.termination, Termination::Converged);
 //! ```
 
 #![deny(missing_docs)]

@@ -11,10 +11,10 @@ pub fn run(system: &str, output: &str) -> Result<ExitCode> {
     let target = finite_target(system, None, "export")?;
     write_mdp(&target.mdp, output)?;
     eprintln!(
-        "wrote {output}: {} states, {} actions, {} transitions",
-        target.mdp.num_states(),
-        target.mdp.num_actions(),
-        target.mdp.num_entries()
+        "wrote {output}: {}, {}, {}",
+        crate::format::plural(target.mdp.num_states(), "state"),
+        crate::format::plural(target.mdp.num_actions(), "action"),
+        crate::format::plural(target.mdp.num_entries(), "transition")
     );
     Ok(ExitCode::SUCCESS)
 }

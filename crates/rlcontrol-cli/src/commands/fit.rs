@@ -254,6 +254,11 @@ pub fn run(args: &FitArgs) -> Result<ExitCode> {
             bail!("--save-samples: fuzzy Q-iteration uses the model, not samples");
         }
     }
+    if let Some(dir) = &args.plot {
+        if let Some(existing) = plot_files(dir).iter().find(|f| f.exists()) {
+            bail!("{} exists; it is not overwritten", existing.display());
+        }
+    }
     let start = Instant::now();
     let mut spinner = Spinner::new("residual");
     let result = experiment.run(&mut spinner)?;
@@ -313,16 +318,17 @@ pub fn run(args: &FitArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// The files `--plot DIR` writes.
+fn plot_files(dir: &Path) -> Vec<PathBuf> {
+    ["policy", "q", "trajectory"]
+        .iter()
+        .flat_map(|name| ["svg", "png"].map(|e| dir.join(format!("{name}.{e}"))))
+        .collect()
+}
+
 /// Heat maps of the greedy policy and of `Q(α, α̇, u ≈ 0)`, and the trajectory from x0.
 fn write_plots(dir: &Path, experiment: &FitExperiment, result: &FitResult) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let files: Vec<_> = ["policy", "q", "trajectory"]
-        .iter()
-        .flat_map(|name| ["svg", "png"].map(|e| dir.join(format!("{name}.{e}"))))
-        .collect();
-    if let Some(existing) = files.iter().find(|f| f.exists()) {
-        bail!("{} exists; it is not overwritten", existing.display());
-    }
     let built = build_system(&experiment.system)?;
     let (low, high) = match &built {
         rlcontrol::systems::BuiltSystem::DcMotor(m) => rlcontrol::mdp::state_box(m)?,

@@ -45,8 +45,9 @@ pub struct PlanArgs {
     /// more gives slow systems such as the pendulum a longer look-ahead).
     #[arg(long, default_value_t = 1)]
     pub hold: usize,
-    /// Also plot the trajectory (states, action and reward against time) to this .svg or .png.
-    #[arg(long, value_name = "FILE")]
+    /// Also plot the trajectory (states, action and reward against time): a .svg or .png file,
+    /// or a directory that receives trajectory.svg and trajectory.png.
+    #[arg(long, value_name = "DIR|FILE")]
     pub plot: Option<std::path::PathBuf>,
     /// Print one JSON object instead of text.
     #[arg(long)]
@@ -186,6 +187,11 @@ fn plan<S: System<Action = usize>>(
         expansions: args.expansions,
         hold: args.hold,
     };
+    // Output files are checked before the work starts.
+    let plots = match &args.plot {
+        Some(path) => crate::format::plot_files(path, "trajectory")?,
+        None => Vec::new(),
+    };
     let start = Instant::now();
     let mut bar = Bar::per_step(steps as u64, "planning");
     let run = planner.solve_observed(
@@ -216,8 +222,8 @@ fn plan<S: System<Action = usize>>(
         Value::String(s) => s.clone(),
         other => other.to_string(),
     };
-    if let Some(path) = &args.plot {
-        write_time_series(&trajectory_plot(name, trajectory, labels, view), path)?;
+    for file in &plots {
+        write_time_series(&trajectory_plot(name, trajectory, labels, view), file)?;
     }
     if args.json {
         let steps_json: Vec<Value> = trajectory

@@ -60,9 +60,9 @@ pub struct SolveArgs {
     /// Print every iterate (Q-iteration) or every evaluated policy (policy iteration).
     #[arg(long)]
     pub trace: bool,
-    /// Also plot V: a heat map over the cells for gridworlds, V(x) against x otherwise
-    /// (.svg or .png).
-    #[arg(long, value_name = "FILE")]
+    /// Also plot V: a heat map over the cells for gridworlds, V(x) against x otherwise. A
+    /// .svg or .png file, or a directory that receives value.svg and value.png.
+    #[arg(long, value_name = "DIR|FILE")]
     pub plot: Option<std::path::PathBuf>,
     /// Print one JSON object instead of text.
     #[arg(long)]
@@ -103,14 +103,21 @@ pub fn run(args: &SolveArgs) -> Result<ExitCode> {
         anyhow::bail!("--horizon applies to --algorithm policy-search only");
     }
     let target = finite_target(&args.target, args.gamma, "solve")?;
+    // Output files are checked before the work starts.
+    let plots = match &args.plot {
+        Some(path) => crate::format::plot_files(path, "value")?,
+        None => Vec::new(),
+    };
     let report = match args.algorithm {
         Algorithm::QIteration => q_iteration(args, &target)?,
         Algorithm::PolicyIteration => policy_iteration(args, &target)?,
         Algorithm::PolicySearch => policy_search(args, &target)?,
     };
-    if let Some(path) = &args.plot {
+    if !plots.is_empty() {
         let values: Vec<f64> = serde_json::from_value(report.json["v"].clone())?;
-        write_value_plot(&target, &values, path)?;
+        for file in &plots {
+            write_value_plot(&target, &values, file)?;
+        }
     }
     if args.json {
         println!("{}", serde_json::to_string(&Value::Object(report.json))?);
@@ -190,11 +197,11 @@ fn header(target: &FiniteTarget, algorithm: &str) -> Report {
         "stochastic"
     };
     let text = format!(
-        "{}: {} states, {} actions, {} transitions, gamma = {}, {kind}\n",
+        "{}: {}, {}, {}, gamma = {}, {kind}\n",
         target.name,
-        mdp.num_states(),
-        mdp.num_actions(),
-        mdp.num_entries(),
+        crate::format::plural(mdp.num_states(), "state"),
+        crate::format::plural(mdp.num_actions(), "action"),
+        crate::format::plural(mdp.num_entries(), "transition"),
         mdp.gamma()
     );
     let mut json = Map::new();

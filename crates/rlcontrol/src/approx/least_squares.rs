@@ -377,11 +377,7 @@ fn finite_solution(theta: Vec<f64>) -> Result<Vec<f64>> {
 }
 
 fn check_ridge(name: &str, ridge: f64) -> Result<()> {
-    if ridge.is_finite() && ridge >= 0.0 {
-        Ok(())
-    } else {
-        Err(Error::setting(name, ridge, "a finite value >= 0"))
-    }
+    crate::validate::tolerance(name, ridge).map(|_| ())
 }
 
 fn check_finite_targets(targets: &[f64]) -> Result<()> {

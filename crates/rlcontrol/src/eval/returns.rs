@@ -1,6 +1,7 @@
 //! Returns and the horizon formulas of SPEC §1.
 
 use crate::error::{Error, Result};
+use crate::validate;
 
 /// `Σ_k γ^k r_{k+1}` of a reward sequence.
 ///
@@ -21,19 +22,9 @@ pub fn discounted_return(rewards: &[f64], gamma: f64) -> f64 {
 /// assert_eq!(rlcontrol::eval::horizon(0.5, 0.01, 5.0).unwrap(), 10);
 /// ```
 pub fn horizon(gamma: f64, accuracy: f64, reward_bound: f64) -> Result<usize> {
-    if !(gamma.is_finite() && (0.0..1.0).contains(&gamma)) {
-        return Err(Error::setting("gamma", gamma, "a number in [0, 1)"));
-    }
-    if !(accuracy.is_finite() && accuracy > 0.0) {
-        return Err(Error::setting("accuracy", accuracy, "a finite number > 0"));
-    }
-    if !(reward_bound.is_finite() && reward_bound >= 0.0) {
-        return Err(Error::setting(
-            "reward bound",
-            reward_bound,
-            "a finite number ≥ 0",
-        ));
-    }
+    validate::gamma("gamma", gamma)?;
+    validate::positive("accuracy", accuracy)?;
+    validate::tolerance("reward bound", reward_bound)?;
     if reward_bound == 0.0 {
         return Ok(0);
     }

@@ -17,6 +17,18 @@ pub struct MeanInterval {
     pub n: usize,
 }
 
+impl MeanInterval {
+    /// The interval of a quantity that cannot be below `bound` (an error, a count): its ends
+    /// clipped to the support, so that no interval shows impossible values.
+    pub fn at_least(self, bound: f64) -> Self {
+        MeanInterval {
+            lower: self.lower.max(bound),
+            upper: self.upper.max(bound),
+            ..self
+        }
+    }
+}
+
 /// Two-sided 97.5% quantiles of Student's t for 1–30 degrees of freedom.
 const T_975: [f64; 30] = [
     12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,

@@ -85,6 +85,15 @@ impl Metric {
         }
     }
 
+    /// The smallest value the metric can take (its confidence intervals are clipped there),
+    /// `None` for the return, whose sign depends on the rewards.
+    pub fn lower_bound(self) -> Option<f64> {
+        match self {
+            Metric::QError | Metric::WrongActions | Metric::Steps => Some(0.0),
+            Metric::Return => None,
+        }
+    }
+
     /// Its position in [`Metric::ALL`].
     pub fn index(self) -> usize {
         self as usize

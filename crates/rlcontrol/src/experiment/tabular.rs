@@ -343,7 +343,11 @@ impl Solver<FiniteMdp> for TabularExperiment {
                 (0..trials)
                     .map(|t| {
                         let values: Vec<f64> = runs.iter().map(|r| r.metric(metric)[t]).collect();
-                        mean_interval(&values)
+                        let interval = mean_interval(&values);
+                        match metric.lower_bound() {
+                            Some(bound) => interval.at_least(bound),
+                            None => interval,
+                        }
                     })
                     .collect()
             })

@@ -348,8 +348,10 @@ pub fn build_system(spec: &str) -> Result<BuiltSystem> {
     }
 }
 
+/// The discount factor of a continuous system: the same rule, and the same error, as a
+/// finite model's.
 fn checked_gamma(gamma: f64) -> Result<f64> {
-    if (0.0..1.0).contains(&gamma) {
+    if gamma.is_finite() && (0.0..1.0).contains(&gamma) {
         Ok(gamma)
     } else {
         Err(crate::error::ModelError::InvalidGamma { gamma }.into())

@@ -7,7 +7,7 @@
 //! 5 and `1` on reaching 0. Both use `γ = 0.5`; episodes start uniformly in `{1, …, 4}`, and the
 //! test state is 2.
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::mdp::{ActionLabel, FiniteMdp, FiniteMdpBuilder};
 
 /// Default discount factor of the cleaning robot.
@@ -55,9 +55,7 @@ pub fn stochastic_cleaning_robot_with(success: f64, stay: f64, gamma: f64) -> Re
         ("stay", stay),
         ("1 - success - stay", opposite),
     ] {
-        if !(0.0..=1.0).contains(&value) {
-            return Err(Error::setting(name, value, "a probability in [0, 1]"));
-        }
+        crate::validate::unit_interval(name, value)?;
     }
     let reward = |x: usize, next: usize| match next {
         5 if x != 5 => 5.0,

@@ -23,14 +23,9 @@ pub fn forest(states: usize, r1: f64, r2: f64, p: f64, gamma: f64) -> Result<Fin
     if states < 2 {
         return Err(Error::setting("states", states, "at least 2"));
     }
-    if !(0.0..=1.0).contains(&p) {
-        return Err(Error::setting("p", p, "a probability in [0, 1]"));
-    }
-    for (name, value) in [("r1", r1), ("r2", r2)] {
-        if !value.is_finite() {
-            return Err(Error::setting(name, value, "a finite number"));
-        }
-    }
+    crate::validate::unit_interval("p", p)?;
+    crate::validate::finite("r1", r1)?;
+    crate::validate::finite("r2", r2)?;
     let last = states - 1;
     let mut table = TransitionTable {
         states,

@@ -203,8 +203,9 @@ where
         greedy_return: greedy,
         trial_return,
         runs_reaching: reached.len(),
-        trials_to_reach: (!reached.is_empty()).then(|| mean_interval(&reached)),
-        steps_to_reach: (!reached_steps.is_empty()).then(|| mean_interval(&reached_steps)),
+        trials_to_reach: (!reached.is_empty()).then(|| mean_interval(&reached).at_least(1.0)),
+        steps_to_reach: (!reached_steps.is_empty())
+            .then(|| mean_interval(&reached_steps).at_least(1.0)),
         total_steps: runs
             .iter()
             .map(|r| r.steps.iter().sum::<f64>() as u64)
