@@ -16,7 +16,10 @@ fn main() -> rlcontrol::Result<()> {
     let result = Lspi::default().solve(&problem)?;
     let x0 = motor.test_state(); // [−π, 0]
     let value = greedy_return(&motor, &result.q, x0, 300);
-    println!("LSPI: {} after {} iterations", result.termination, result.iterations);
+    println!(
+        "LSPI: {} after {} iterations",
+        result.termination, result.iterations
+    );
     println!("return of the greedy policy from x0 = {x0:?}: {value:.3}");
     Ok(())
 }

@@ -154,7 +154,9 @@ pub fn plot_files(path: &std::path::Path, name: &str) -> anyhow::Result<Vec<std:
         _ => {
             std::fs::create_dir_all(path)
                 .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", path.display()))?;
-            ["svg", "png"].map(|e| path.join(format!("{name}.{e}"))).to_vec()
+            ["svg", "png"]
+                .map(|e| path.join(format!("{name}.{e}")))
+                .to_vec()
         }
     };
     if let Some(existing) = files.iter().find(|f| f.exists()) {

@@ -216,9 +216,12 @@ pub enum ModelError {
         /// The offending value.
         probability: f64,
     },
-    /// The probabilities of a row do not sum to 1 within the tolerance.
+    /// The probabilities of a row do not sum to 1 within the tolerance. The message prints the
+    /// sum with at most 12 significant digits (`0.9`, not `0.8999999999999999`), or in full
+    /// where fewer digits would not show how far it is from 1.
     #[error(
-        "state {state}, action {action}: probabilities sum to {sum}, not 1 (tolerance {tolerance:e})"
+        "state {state}, action {action}: probabilities sum to {}, not 1 (tolerance {tolerance:e})",
+        row_sum_text(*.sum, *.tolerance)
     )]
     RowNotStochastic {
         /// State index.
@@ -263,4 +266,64 @@ pub enum ModelError {
     /// The arrays of the compressed table do not fit together.
     #[error("malformed transition table: {0}")]
     Malformed(String),
+}
+
+/// `value` with at most 12 significant digits, so that the rounding noise of a computed number
+/// does not show: `0.8999999999999999` reads `0.9`, while `0.9999`, `1.25` and `1e-20` stay as
+/// they are.
+pub(crate) fn significant(value: f64) -> String {
+    if !value.is_finite() || value == 0.0 {
+        return value.to_string();
+    }
+    let rounded: f64 = format!("{value:.11e}").parse().unwrap_or(value);
+    if (1e-4..1e15).contains(&rounded.abs()) {
+        rounded.to_string()
+    } else {
+        format!("{rounded:e}")
+    }
+}
+
+/// The sum of the probabilities of a row in [`ModelError::RowNotStochastic`]: [`significant`]
+/// digits, or all of them where 12 would put the sum within `tolerance` of 1.
+fn row_sum_text(sum: f64, tolerance: f64) -> String {
+    let short = significant(sum);
+    match short.parse::<f64>() {
+        Ok(shown) if (shown - 1.0).abs() > tolerance => short,
+        _ => sum.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row_sum(sum: f64, tolerance: f64) -> String {
+        ModelError::RowNotStochastic {
+            state: 2,
+            action: 1,
+            sum,
+            tolerance,
+        }
+        .to_string()
+    }
+
+    #[test]
+    fn row_sums_are_printed_without_rounding_noise() {
+        assert_eq!(0.3 + 0.6, 0.8999999999999999);
+        assert_eq!(
+            row_sum(0.3 + 0.6, 1e-9),
+            "state 2, action 1: probabilities sum to 0.9, not 1 (tolerance 1e-9)"
+        );
+        assert!(row_sum(0.9999, 1e-9).contains("sum to 0.9999, not 1"));
+        assert!(row_sum(1.0 + 3e-9, 1e-9).contains("sum to 1.000000003, not 1"));
+        assert!(row_sum(2e-20, 1e-9).contains("sum to 2e-20, not 1"));
+        // Where 12 digits would show 1, every digit is printed.
+        let tight = row_sum(1.0 + 2e-13, 1e-14);
+        assert!(
+            tight.contains(&format!("sum to {}, not 1", 1.0 + 2e-13)),
+            "{tight}"
+        );
+        assert_eq!(significant(f64::NAN), "NaN");
+        assert_eq!(significant(12345.678901234567), "12345.6789012");
+    }
 }

@@ -72,7 +72,9 @@ pub use solver::{Solver, Termination};
 pub mod prelude {
     pub use crate::approx::{Features, LinearQ, QApproximator, QRegressor};
     pub use crate::data::{Samples, SamplesRef, VectorState};
-    pub use crate::dp::{OptimisticPlanning, PolicyEvaluation, PolicyIteration, PolicySearch, QIteration};
+    pub use crate::dp::{
+        OptimisticPlanning, PolicyEvaluation, PolicyIteration, PolicySearch, QIteration,
+    };
     pub use crate::error::{Error, Result};
     pub use crate::explore::{Exploration, Schedule};
     pub use crate::learning::{Agent, TabularAgent};

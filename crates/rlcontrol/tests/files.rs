@@ -461,7 +461,7 @@ fn npz_with_a_badly_shaped_r_is_rejected() {
     let (p, r) = three_state_arrays();
     let cases: Vec<(&str, ndarray::ArrayD<f64>, &str)> = vec![
         ("transposed", r.t().to_owned().into_dyn(), "(2, 3)"),
-        ("vector", Array1::zeros(2).into_dyn(), "(2)"),
+        ("vector", Array1::zeros(2).into_dyn(), "(2,)"),
         ("cube", Array3::zeros((2, 3, 2)).into_dyn(), "(2, 3, 2)"),
         ("scalar", arr0(1.0).into_dyn(), "()"),
     ];

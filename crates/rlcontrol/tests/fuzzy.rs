@@ -20,7 +20,11 @@ fn grid(counts: &[usize]) -> TriangularGrid {
 
 /// Alg. 8.1 as written: `θ_{ℓ+1}[i,j] = ρ(x_i,u_j) + γ max_j' Σ_k φ_k(f(x_i,u_j)) θ_ℓ[k,j']`
 /// until `‖θ_{ℓ+1} − θ_ℓ‖∞ ≤ tolerance` (θ in the layout `θ[j·N + i]`).
-fn by_definition(system: &DiscreteActions<DcMotor>, grid: &TriangularGrid, tolerance: f64) -> (Vec<f64>, usize) {
+fn by_definition(
+    system: &DiscreteActions<DcMotor>,
+    grid: &TriangularGrid,
+    tolerance: f64,
+) -> (Vec<f64>, usize) {
     let (n, m) = (grid.len(), 5);
     let gamma = system.gamma();
     let mut rng = rlcontrol::random::seeded(0);

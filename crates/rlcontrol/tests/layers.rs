@@ -42,7 +42,10 @@ const ALLOWED: &[(&str, u32, &[&str])] = &[
 
 fn source_files(path: &Path, out: &mut Vec<PathBuf>) {
     if path.is_dir() {
-        let mut entries: Vec<_> = fs::read_dir(path).unwrap().map(|e| e.unwrap().path()).collect();
+        let mut entries: Vec<_> = fs::read_dir(path)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .collect();
         entries.sort();
         for entry in entries {
             source_files(&entry, out);
@@ -130,7 +133,11 @@ fn violations(src: &Path) -> Vec<String> {
 fn layers_only_point_down() {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let problems = violations(&src);
-    assert!(problems.is_empty(), "layer violations:\n{}", problems.join("\n"));
+    assert!(
+        problems.is_empty(),
+        "layer violations:\n{}",
+        problems.join("\n")
+    );
 }
 
 #[test]
@@ -155,11 +162,15 @@ fn the_check_sees_an_upward_reference() {
     let problems = violations(&src);
     fs::remove_dir_all(&root).unwrap();
     assert!(
-        problems.iter().any(|p| p.contains("`error` (layer 0) uses `experiment`")),
+        problems
+            .iter()
+            .any(|p| p.contains("`error` (layer 0) uses `experiment`")),
         "{problems:?}"
     );
     assert!(
-        problems.iter().any(|p| p.contains("`dp` (layer 6) uses `reference`")),
+        problems
+            .iter()
+            .any(|p| p.contains("`dp` (layer 6) uses `reference`")),
         "{problems:?}"
     );
 }

@@ -893,7 +893,11 @@ fn corrupted_or_inconsistent_npz_q_files_are_rejected() {
 
     let path = scratch.file("no_q.npz");
     npz!(path, compressed = false, "policy" => array![0i64]);
-    assert_mentions(&error_text(read_q_table(&path)), &path, &["no array 'Q'"]);
+    assert_mentions(
+        &error_text(read_q_table(&path)),
+        &path,
+        &["missing array 'Q'"],
+    );
 
     let path = scratch.file("extra.npz");
     npz!(path, compressed = false, "Q" => q, "V" => array![1.0, 3.0]);

@@ -1,7 +1,7 @@
 //! Learning from a recorded log equals learning online from the same transitions.
 
-use rlcontrol::explore::{Exploration, Schedule};
 use rlcontrol::data::LoggedTransition;
+use rlcontrol::explore::{Exploration, Schedule};
 use rlcontrol::learning::TabularAgent;
 use rlcontrol::mdp::{Environment, FiniteMdp};
 use rlcontrol::systems::{build_system, stochastic_cleaning_robot};

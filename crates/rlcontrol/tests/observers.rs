@@ -121,7 +121,10 @@ fn exact_dp_stops_when_asked() {
             },
         )
         .unwrap();
-    assert_eq!((run.steps.len(), run.termination), (1, Termination::Stopped));
+    assert_eq!(
+        (run.steps.len(), run.termination),
+        (1, Termination::Stopped)
+    );
 }
 
 fn motor() -> DiscreteActions<DcMotor> {
@@ -142,7 +145,10 @@ fn offline_solvers_stop_when_asked() {
             &mut at_iteration(3),
         )
         .unwrap();
-    assert_eq!((fuzzy.iterations, fuzzy.termination), (3, Termination::Stopped));
+    assert_eq!(
+        (fuzzy.iterations, fuzzy.termination),
+        (3, Termination::Stopped)
+    );
 
     let samples = Samples::uniform(&system, 500, 1).unwrap();
     let rbf = RbfGrid::uniform(&low, &high, &[5, 5], 1.0).unwrap();
@@ -153,7 +159,10 @@ fn offline_solvers_stop_when_asked() {
             &mut at_iteration(2),
         )
         .unwrap();
-    assert_eq!((fitted.iterations, fitted.termination), (2, Termination::Stopped));
+    assert_eq!(
+        (fitted.iterations, fitted.termination),
+        (2, Termination::Stopped)
+    );
 
     let lspi = Lspi {
         ridge: 1e-6,
@@ -161,7 +170,10 @@ fn offline_solvers_stop_when_asked() {
     }
     .solve_observed(&Batch::new(&samples, 0.95, linear()), &mut at_iteration(1))
     .unwrap();
-    assert_eq!((lspi.iterations, lspi.termination), (1, Termination::Stopped));
+    assert_eq!(
+        (lspi.iterations, lspi.termination),
+        (1, Termination::Stopped)
+    );
 
     // Approximate policy iteration on the robot seen as a 1-D system, with one-hot features.
     let robot = cleaning_robot();
@@ -169,7 +181,13 @@ fn offline_solvers_stop_when_asked() {
     for x in 1..5 {
         for u in 0..2 {
             let step = robot.step(&x, &u, &mut rlcontrol::random::seeded(0));
-            samples.push(&[x as f64], u, step.reward, &[step.next_state as f64], step.terminated);
+            samples.push(
+                &[x as f64],
+                u,
+                step.reward,
+                &[step.next_state as f64],
+                step.terminated,
+            );
         }
     }
     let one_hot = LinearQ::zeros(OneHot::new(6), 2);
@@ -194,7 +212,10 @@ fn learning_runs_stop_when_asked() {
     let run = run_trials(&mut env, &mut agent, 50, &mut observer, |_, _| {
         ControlFlow::Continue(())
     });
-    assert_eq!((run.summaries.len(), run.termination), (3, Termination::Stopped));
+    assert_eq!(
+        (run.summaries.len(), run.termination),
+        (3, Termination::Stopped)
+    );
     // A stop at a step ends the trial there.
     let mut observer = BreakAt {
         step: Some(1),
@@ -204,7 +225,10 @@ fn learning_runs_stop_when_asked() {
         ControlFlow::Continue(())
     });
     assert_eq!(run.summaries.len(), 1);
-    assert_eq!((run.summaries[0].steps, run.termination), (1, Termination::Stopped));
+    assert_eq!(
+        (run.summaries[0].steps, run.termination),
+        (1, Termination::Stopped)
+    );
 }
 
 #[test]

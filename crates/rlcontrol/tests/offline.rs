@@ -2,9 +2,9 @@
 //! continuous systems, with one-hot (tabular) features, the approximate methods must equal the
 //! tabular ones.
 
+use rlcontrol::approx::LinearQ;
 use rlcontrol::approx::basis::OneHot;
 use rlcontrol::approx::{QApproximator, QRegressor, StateActions};
-use rlcontrol::approx::LinearQ;
 use rlcontrol::data::Samples;
 use rlcontrol::dp::{EvaluationMethod, FixedPolicy, PolicyEvaluation, PolicyIteration, QIteration};
 use rlcontrol::mdp::{Embedded, FiniteMdp};

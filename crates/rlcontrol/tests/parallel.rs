@@ -1,6 +1,8 @@
 //! Parallel sweeps give bit-identical results whatever the number of threads.
 
-use rlcontrol::dp::{EvaluationMethod, PolicyIteration, PolicySearch, QIteration, QIterationResult};
+use rlcontrol::dp::{
+    EvaluationMethod, PolicyIteration, PolicySearch, QIteration, QIterationResult,
+};
 use rlcontrol::solver::{Parallelism, Solver};
 use rlcontrol::systems::{BLOCK, random_mdp};
 

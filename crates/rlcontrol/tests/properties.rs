@@ -9,8 +9,8 @@ use rlcontrol::dp::{
     EvaluationMethod, FixedPolicy, PolicyEvaluation, PolicyIteration, QIteration,
     bellman_optimality, bellman_policy,
 };
-use rlcontrol::solver::{Solver, Termination};
 use rlcontrol::mdp::{FiniteMdp, PROBABILITY_TOLERANCE, TransitionTable};
+use rlcontrol::solver::{Solver, Termination};
 use rlcontrol::tabular::QTable;
 use rlcontrol::{Error, ModelError};
 

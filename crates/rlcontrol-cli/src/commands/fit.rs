@@ -154,8 +154,14 @@ fn approximator(args: &FitArgs, algorithm: &str) -> Result<ApproximatorSpec> {
     let name = spec.name();
     refuse(
         &[
-            (args.centres.is_some() && !matches!(name, "triangular" | "rbf"), "--centres"),
-            (args.width_factor.is_some() && name != "rbf", "--width-factor"),
+            (
+                args.centres.is_some() && !matches!(name, "triangular" | "rbf"),
+                "--centres",
+            ),
+            (
+                args.width_factor.is_some() && name != "rbf",
+                "--width-factor",
+            ),
             (args.tiles.is_some() && name != "tiles", "--tiles"),
             (args.tilings.is_some() && name != "tiles", "--tilings"),
             (
@@ -188,7 +194,10 @@ fn experiment(args: &FitArgs) -> Result<FitExperiment> {
             args.target
         )
     })?;
-    let actions = args.actions.clone().unwrap_or_else(|| preset.actions.clone());
+    let actions = args
+        .actions
+        .clone()
+        .unwrap_or_else(|| preset.actions.clone());
     let name = args.algorithm.clone().unwrap_or_else(|| "lspi".into());
     let algorithm = match name.as_str() {
         "fuzzy-q-iteration" => {
@@ -218,7 +227,10 @@ fn experiment(args: &FitArgs) -> Result<FitExperiment> {
                 ..defaults
             })
         }
-        other => bail!("unknown algorithm '{other}' (known: {})", FIT_ALGORITHMS.join(", ")),
+        other => bail!(
+            "unknown algorithm '{other}' (known: {})",
+            FIT_ALGORITHMS.join(", ")
+        ),
     };
     let samples = match &args.samples {
         None => SampleSpec::Uniform {
@@ -271,7 +283,10 @@ pub fn run(args: &FitArgs) -> Result<ExitCode> {
         write_plots(dir, &experiment, &result)?;
     }
     if args.json {
-        println!("{}", serde_json::to_string(&result.summary(&experiment, seconds))?);
+        println!(
+            "{}",
+            serde_json::to_string(&result.summary(&experiment, seconds))?
+        );
         return Ok(ExitCode::SUCCESS);
     }
     let ending = match result.termination {
@@ -333,7 +348,9 @@ fn write_plots(dir: &Path, experiment: &FitExperiment, result: &FitResult) -> Re
     let (low, high) = match &built {
         rlcontrol::systems::BuiltSystem::DcMotor(m) => rlcontrol::mdp::state_box(m)?,
         rlcontrol::systems::BuiltSystem::Pendulum(p) => rlcontrol::mdp::state_box(p)?,
-        rlcontrol::systems::BuiltSystem::Finite(..) => unreachable!("a fit runs on a continuous system"),
+        rlcontrol::systems::BuiltSystem::Finite(..) => {
+            unreachable!("a fit runs on a continuous system")
+        }
     };
     let q = &result.q;
     let points = 101;
@@ -373,10 +390,16 @@ fn write_plots(dir: &Path, experiment: &FitExperiment, result: &FitResult) -> Re
     let trajectory = &result.test_trajectory;
     let steps = trajectory.actions.len();
     let d = trajectory.dimension;
-    let state = |k: usize| (0..steps).map(|t| trajectory.states[t * d + k]).collect::<Vec<f64>>();
+    let state = |k: usize| {
+        (0..steps)
+            .map(|t| trajectory.states[t * d + k])
+            .collect::<Vec<f64>>()
+    };
     let series = TimeSeries {
         title: format!("{title}: greedy trajectory from x0"),
-        time: (0..steps).map(|k| k as f64 * result.sampling_time).collect(),
+        time: (0..steps)
+            .map(|k| k as f64 * result.sampling_time)
+            .collect(),
         time_label: "t (s)".into(),
         panels: vec![
             ("α (rad)".into(), state(0)),

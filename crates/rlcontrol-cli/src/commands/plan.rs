@@ -203,8 +203,12 @@ fn plan<S: System<Action = usize>>(
         &mut bar,
     )?;
     bar.finish();
-    let (trajectory, terminated, evaluations, state) =
-        (&run.steps, run.terminated, run.evaluations, &run.final_state);
+    let (trajectory, terminated, evaluations, state) = (
+        &run.steps,
+        run.terminated,
+        run.evaluations,
+        &run.final_state,
+    );
     let seconds = start.elapsed().as_secs_f64();
     let gamma = system.gamma();
     let rewards: Vec<f64> = trajectory.iter().map(|s| s.reward).collect();

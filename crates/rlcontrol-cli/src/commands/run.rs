@@ -92,7 +92,9 @@ fn prepare(args: &RunArgs, path: &Path, several: bool) -> Result<Prepared> {
         Experiment::Tabular(mut e) => {
             override_counts(args, &mut e.runs, &mut e.trials, &mut e.seed);
             e.check().with_context(|| path.display().to_string())?;
-            let mdp = e.model().with_context(|| format!("{}: system", path.display()))?;
+            let mdp = e
+                .model()
+                .with_context(|| format!("{}: system", path.display()))?;
             Kind::Tabular(e, mdp)
         }
         Experiment::Control(mut e) => {
@@ -156,7 +158,10 @@ impl Prepared {
             .to_vec();
         for name in self.plot_names() {
             for format in &self.plots {
-                files.push(self.directory.join(format!("{name}.{}", format.extension())));
+                files.push(
+                    self.directory
+                        .join(format!("{name}.{}", format.extension())),
+                );
             }
         }
         files
@@ -240,7 +245,10 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         };
         outcomes.push((outcome, seconds, summary));
         if stopped {
-            eprintln!("interrupted: results so far written to {}", p.directory.display());
+            eprintln!(
+                "interrupted: results so far written to {}",
+                p.directory.display()
+            );
             break;
         }
     }
@@ -281,9 +289,11 @@ fn write_results(p: &Prepared, outcome: &Outcome, seconds: f64) -> Result<Value>
     std::fs::create_dir_all(directory)
         .with_context(|| format!("cannot create {}", directory.display()))?;
     let (runs, aggregate, mut summary) = match (&p.kind, outcome) {
-        (Kind::Tabular(e, mdp), Outcome::Tabular(r)) => {
-            (r.runs_csv(), r.aggregate_csv(), r.summary(e, mdp.gamma(), seconds))
-        }
+        (Kind::Tabular(e, mdp), Outcome::Tabular(r)) => (
+            r.runs_csv(),
+            r.aggregate_csv(),
+            r.summary(e, mdp.gamma(), seconds),
+        ),
         (Kind::Control(e), Outcome::Control(r)) => {
             (r.runs_csv(), r.aggregate_csv(), r.summary(e, seconds))
         }
@@ -381,7 +391,9 @@ fn trajectory(experiment: &ControlExperiment, result: &ControlResult) -> Option<
             "{}: learned policy from the test state (run 0)",
             experiment.title()
         ),
-        time: (0..steps).map(|t| t as f64 * preset.sampling_time).collect(),
+        time: (0..steps)
+            .map(|t| t as f64 * preset.sampling_time)
+            .collect(),
         time_label: "t (s)".into(),
         panels: vec![
             ("α (rad)".into(), state(0)),
@@ -426,7 +438,8 @@ fn write_comparisons(
             let series = tabular
                 .iter()
                 .map(|(title, r)| {
-                    let mut chart = curve_chart(title.clone(), "", title.clone(), r.curve(metric), None);
+                    let mut chart =
+                        curve_chart(title.clone(), "", title.clone(), r.curve(metric), None);
                     chart.series.remove(0)
                 })
                 .collect();
@@ -437,7 +450,8 @@ fn write_comparisons(
         let series = control
             .iter()
             .map(|(title, r)| {
-                let mut chart = curve_chart(title.clone(), "", title.clone(), &r.greedy_return, None);
+                let mut chart =
+                    curve_chart(title.clone(), "", title.clone(), &r.greedy_return, None);
                 chart.series.remove(0)
             })
             .collect();
@@ -459,7 +473,11 @@ fn tabular_text(config: &TabularExperiment, result: &TabularResult, seconds: f64
         trials,
         config.seed,
         result.total_steps,
-        if result.termination == Termination::Stopped { " (stopped)" } else { "" }
+        if result.termination == Termination::Stopped {
+            " (stopped)"
+        } else {
+            ""
+        }
     );
     let mut table = Table::new(vec![
         "metric after the last trial".into(),
@@ -503,7 +521,11 @@ fn control_text(config: &ControlExperiment, result: &ControlResult, seconds: f64
         result.greedy_return.len(),
         config.max_steps,
         result.total_steps,
-        if result.termination == Termination::Stopped { " (stopped)" } else { "" }
+        if result.termination == Termination::Stopped {
+            " (stopped)"
+        } else {
+            ""
+        }
     );
     out.push_str(&format!(
         "reference return {}; greedy return after the last trial {} [{}, {}]\n",

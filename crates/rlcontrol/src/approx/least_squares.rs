@@ -1,4 +1,4 @@
-//! Least-squares fitting of linear parametrizations (SPEC §7):
+//! Least-squares fitting of linear parametrizations (chapter 7 of the notes):
 //! `θ = argmin_θ Σ_i (g_i − φ(x_i)ᵀθ)² + λ ‖θ‖²`, solved by a column-pivoted QR
 //! factorization of the design matrix `Φ` when `λ = 0` and by a Cholesky factorization of the
 //! regularized normal equations `(ΦᵀΦ + λI) θ = Φᵀg` when `λ > 0` — never an explicit inverse.

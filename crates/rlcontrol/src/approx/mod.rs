@@ -1,4 +1,4 @@
-//! Function approximation (SPEC §7): sparse basis functions over continuous states, the
+//! Function approximation (chapter 7 of the notes): sparse basis functions over continuous states, the
 //! discrete-action Q approximator, least squares, and the nonparametric regressors.
 //!
 //! - [`Features`]: a state `x ∈ R^D` ↦ a sparse vector `φ(x) ∈ R^N` (triangular/pyramidal BFs,

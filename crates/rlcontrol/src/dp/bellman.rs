@@ -18,9 +18,9 @@
 
 use rayon::prelude::*;
 
-use crate::solver::Parallelism;
 use crate::error::{Error, Result};
 use crate::mdp::FiniteMdp;
+use crate::solver::Parallelism;
 use crate::tabular::QTable;
 
 /// States per parallel task of a sweep.
@@ -71,7 +71,11 @@ impl Sweeper {
         let a = mdp.actions;
         let (v, q) = (&self.v, &self.q);
         let block = |(index, ((q_next, v_next), q_old)): BlockArgs| {
-            let old = Old { q_all: q, q: q_old, v };
+            let old = Old {
+                q_all: q,
+                q: q_old,
+                v,
+            };
             sweep_block(mdp, index * BLOCK_STATES, old, q_next, v_next, backup)
         };
         let residual = match parallelism {

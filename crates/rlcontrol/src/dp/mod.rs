@@ -19,7 +19,6 @@ mod policy_iteration;
 mod policy_search;
 mod q_iteration;
 
-
 pub use bellman::{BLOCK_STATES, bellman_optimality, bellman_policy};
 pub use optimistic_planning::{
     ClosedLoop, OptimisticPlanning, PlanDecision, PlannedStep, PlannedTrajectory,

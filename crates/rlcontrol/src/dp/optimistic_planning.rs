@@ -331,10 +331,7 @@ impl<S: System<Action = usize>> Solver<ClosedLoop<'_, S>> for OptimisticPlanning
                     reward,
                     decision: decision.clone(),
                 });
-                if observer
-                    .on_step(trajectory.len() - 1, reward)
-                    .is_break()
-                {
+                if observer.on_step(trajectory.len() - 1, reward).is_break() {
                     termination = Termination::Stopped;
                     break 'control;
                 }

@@ -121,9 +121,13 @@ impl Solver<FixedPolicy<'_>> for PolicyEvaluation {
         let settings = self.checked()?;
         check_policy(problem.mdp, problem.policy)?;
         let zero = vec![0.0; problem.mdp.num_states() * problem.mdp.num_actions()];
-        evaluate(settings, problem.mdp, problem.policy, zero, &mut |sweep, residual| {
-            observer.on_iteration(sweep, residual)
-        })
+        evaluate(
+            settings,
+            problem.mdp,
+            problem.policy,
+            zero,
+            &mut |sweep, residual| observer.on_iteration(sweep, residual),
+        )
     }
 }
 

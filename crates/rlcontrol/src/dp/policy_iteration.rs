@@ -177,14 +177,16 @@ impl Solver<FiniteMdp> for PolicyIteration {
                 result.q_history.push(q.clone());
             }
             result.iterations += 1;
-            let tie = settings.tie_tolerance.unwrap_or_else(|| match settings.evaluation {
-                EvaluationMethod::Iterative { tolerance, .. } => {
-                    2.0 * gamma * tolerance / (1.0 - gamma)
-                }
-                EvaluationMethod::Exact => {
-                    1e-12 * q.values().iter().fold(1.0f64, |m, v| m.max(v.abs()))
-                }
-            });
+            let tie = settings
+                .tie_tolerance
+                .unwrap_or_else(|| match settings.evaluation {
+                    EvaluationMethod::Iterative { tolerance, .. } => {
+                        2.0 * gamma * tolerance / (1.0 - gamma)
+                    }
+                    EvaluationMethod::Exact => {
+                        1e-12 * q.values().iter().fold(1.0f64, |m, v| m.max(v.abs()))
+                    }
+                });
             let changes = improve(&q, &mut policy, tie);
             result.policy_changes.push(changes);
             let flow = observer.on_iteration(result.iterations, changes as f64);

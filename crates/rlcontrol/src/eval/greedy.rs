@@ -6,10 +6,10 @@ use rayon::prelude::*;
 
 use super::{Trajectory, rollout};
 use crate::approx::QApproximator;
-use crate::mdp::System;
 use crate::data::VectorState;
-use crate::random::seeded;
+use crate::mdp::System;
 use crate::numeric::first_argmax;
+use crate::random::seeded;
 
 /// The greedy action of `q` at `x`; `scratch` and `values` (`|U|` long) are reused buffers.
 pub fn greedy_action<Q: QApproximator>(

@@ -1,4 +1,4 @@
-//! Returns and the horizon formulas of SPEC §1.
+//! Returns and the horizon formulas of chapter 1 of the notes.
 
 use crate::error::{Error, Result};
 use crate::validate;

@@ -25,7 +25,12 @@ pub struct AlgorithmInfo {
     pub settings: Value,
 }
 
-fn info(name: &'static str, command: &'static str, summary: &'static str, settings: impl serde::Serialize) -> AlgorithmInfo {
+fn info(
+    name: &'static str,
+    command: &'static str,
+    summary: &'static str,
+    settings: impl serde::Serialize,
+) -> AlgorithmInfo {
     AlgorithmInfo {
         name,
         command,
@@ -37,27 +42,132 @@ fn info(name: &'static str, command: &'static str, summary: &'static str, settin
 /// Every algorithm, exact DP first, then tabular RL, online approximate RL and offline fits.
 pub fn algorithms() -> Vec<AlgorithmInfo> {
     vec![
-        info("q-iteration", "solve", "Q-iteration, deterministic and stochastic (Alg. 3.1/3.2)", QIteration::default()),
-        info("policy-iteration", "solve", "policy iteration with iterative (Alg. 3.4/3.5) or exact policy evaluation (Alg. 3.3)", PolicyIteration::default()),
-        info("policy-search", "solve", "exhaustive search over all |U|^|X| policies with K-step returns", PolicySearch::default()),
-        info("optimistic-planning", "plan", "online look-ahead tree for deterministic systems (Alg. 3.6)", OptimisticPlanning::default()),
-        info("q-learning", "learn, run", "Q-learning (Alg. 5.1)", QLearning::default()),
+        info(
+            "q-iteration",
+            "solve",
+            "Q-iteration, deterministic and stochastic (Alg. 3.1/3.2)",
+            QIteration::default(),
+        ),
+        info(
+            "policy-iteration",
+            "solve",
+            "policy iteration with iterative (Alg. 3.4/3.5) or exact policy evaluation (Alg. 3.3)",
+            PolicyIteration::default(),
+        ),
+        info(
+            "policy-search",
+            "solve",
+            "exhaustive search over all |U|^|X| policies with K-step returns",
+            PolicySearch::default(),
+        ),
+        info(
+            "optimistic-planning",
+            "plan",
+            "online look-ahead tree for deterministic systems (Alg. 3.6)",
+            OptimisticPlanning::default(),
+        ),
+        info(
+            "q-learning",
+            "learn, run",
+            "Q-learning (Alg. 5.1)",
+            QLearning::default(),
+        ),
         info("sarsa", "learn, run", "SARSA (Alg. 5.2)", Sarsa::default()),
-        info("expected-sarsa", "learn, run", "expected SARSA", ExpectedSarsa::default()),
-        info("q-lambda", "learn, run", "Watkins' Q(λ) with sparse traces (Alg. 6.1)", QLambda::default()),
-        info("sarsa-lambda", "learn, run", "SARSA(λ) with sparse traces (Alg. 6.2)", SarsaLambda::default()),
-        info("replay", "learn, run", "experience replay for Q-learning or SARSA (Alg. 6.3)", ExperienceReplay::default()),
-        info("dyna-q", "learn, run", "Dyna-Q with a learned model (Alg. 6.4)", DynaQ::default()),
-        info("mc-policy-iteration", "learn, run", "Monte Carlo policy iteration (Alg. 4.1)", McPolicyIteration::default()),
-        info("optimistic-mc", "learn, run", "optimistic Monte Carlo (Alg. 4.2)", OptimisticMc::default()),
-        info("approx-q-learning", "learn, run", "approximate Q-learning with a linear basis (Alg. 9.1)", QLearning::default()),
-        info("approx-sarsa", "learn, run", "approximate SARSA with a linear basis (Alg. 9.2)", Sarsa::default()),
-        info("approx-q-lambda", "learn, run", "approximate Q(λ), accumulating traces over θ (Alg. 10.1)", QLambda::default()),
-        info("approx-replay", "learn, run", "approximate experience-replay Q-learning (Alg. 10.2)", ExperienceReplay::default()),
-        info("online-lspi", "learn, run", "online LSPI: LSTD-Q statistics per step, improvement every K steps", OnlineLspi::default()),
-        info("actor-critic", "learn, run", "actor-critic with a Gaussian-explored continuous action (Alg. 9.3)", ActorCritic::default()),
-        info("fuzzy-q-iteration", "fit", "fuzzy Q-iteration with pyramidal BFs (Alg. 8.1)", FuzzyQIteration::default()),
-        info("fitted-q-iteration", "fit", "fitted Q-iteration with any regressor (Alg. 8.2)", FittedQIteration::default()),
-        info("lspi", "fit", "least-squares policy iteration, LSTD-Q (Alg. 8.4)", Lspi::default()),
+        info(
+            "expected-sarsa",
+            "learn, run",
+            "expected SARSA",
+            ExpectedSarsa::default(),
+        ),
+        info(
+            "q-lambda",
+            "learn, run",
+            "Watkins' Q(λ) with sparse traces (Alg. 6.1)",
+            QLambda::default(),
+        ),
+        info(
+            "sarsa-lambda",
+            "learn, run",
+            "SARSA(λ) with sparse traces (Alg. 6.2)",
+            SarsaLambda::default(),
+        ),
+        info(
+            "replay",
+            "learn, run",
+            "experience replay for Q-learning or SARSA (Alg. 6.3)",
+            ExperienceReplay::default(),
+        ),
+        info(
+            "dyna-q",
+            "learn, run",
+            "Dyna-Q with a learned model (Alg. 6.4)",
+            DynaQ::default(),
+        ),
+        info(
+            "mc-policy-iteration",
+            "learn, run",
+            "Monte Carlo policy iteration (Alg. 4.1)",
+            McPolicyIteration::default(),
+        ),
+        info(
+            "optimistic-mc",
+            "learn, run",
+            "optimistic Monte Carlo (Alg. 4.2)",
+            OptimisticMc::default(),
+        ),
+        info(
+            "approx-q-learning",
+            "learn, run",
+            "approximate Q-learning with a linear basis (Alg. 9.1)",
+            QLearning::default(),
+        ),
+        info(
+            "approx-sarsa",
+            "learn, run",
+            "approximate SARSA with a linear basis (Alg. 9.2)",
+            Sarsa::default(),
+        ),
+        info(
+            "approx-q-lambda",
+            "learn, run",
+            "approximate Q(λ), accumulating traces over θ (Alg. 10.1)",
+            QLambda::default(),
+        ),
+        info(
+            "approx-replay",
+            "learn, run",
+            "approximate experience-replay Q-learning (Alg. 10.2)",
+            ExperienceReplay::default(),
+        ),
+        info(
+            "online-lspi",
+            "learn, run",
+            "online LSPI: LSTD-Q statistics per step, improvement every K steps",
+            OnlineLspi::default(),
+        ),
+        info(
+            "actor-critic",
+            "learn, run",
+            "actor-critic with a Gaussian-explored continuous action (Alg. 9.3)",
+            ActorCritic::default(),
+        ),
+        info(
+            "fuzzy-q-iteration",
+            "fit",
+            "fuzzy Q-iteration with pyramidal BFs (Alg. 8.1)",
+            FuzzyQIteration::default(),
+        ),
+        info(
+            "fitted-q-iteration",
+            "fit",
+            "fitted Q-iteration with any regressor (Alg. 8.2)",
+            FittedQIteration::default(),
+        ),
+        info(
+            "lspi",
+            "fit",
+            "least-squares policy iteration, LSTD-Q (Alg. 8.4)",
+            Lspi::default(),
+        ),
     ]
 }

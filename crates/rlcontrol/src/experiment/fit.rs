@@ -202,7 +202,11 @@ impl FitExperiment {
         match build_system(&self.system)? {
             BuiltSystem::DcMotor(motor) => {
                 let preset = motor.preset();
-                self.run_on(&DiscreteActions::new(motor, self.actions.clone())?, &preset, observer)
+                self.run_on(
+                    &DiscreteActions::new(motor, self.actions.clone())?,
+                    &preset,
+                    observer,
+                )
             }
             BuiltSystem::Pendulum(pendulum) => {
                 let preset = pendulum.preset();
@@ -370,7 +374,13 @@ where
                 let AnyFeatures::Triangular(grid) = features else {
                     unreachable!("checked: a triangular basis")
                 };
-                let r = settings.solve_observed(&ModelBased { system, basis: grid }, observer)?;
+                let r = settings.solve_observed(
+                    &ModelBased {
+                        system,
+                        basis: grid,
+                    },
+                    observer,
+                )?;
                 let q = LinearQ {
                     features: AnyFeatures::Triangular(r.q.features),
                     actions: r.q.actions,
@@ -378,7 +388,13 @@ where
                 };
                 let parameters = Some(q.num_parameters());
                 let run = (r.iterations, r.residuals, r.termination);
-                Ok(FitResult::fitted(FittedQ::Linear(q), run, Samples::default(), parameters, None))
+                Ok(FitResult::fitted(
+                    FittedQ::Linear(q),
+                    run,
+                    Samples::default(),
+                    parameters,
+                    None,
+                ))
             }
             FitAlgorithm::Lspi(settings) => {
                 let features = self.approximator.build(&low, &high)?;
@@ -387,7 +403,13 @@ where
                 let r = settings.solve_observed(&problem, observer)?;
                 let parameters = Some(r.q.num_parameters());
                 let run = (r.iterations, r.residuals, r.termination);
-                Ok(FitResult::fitted(FittedQ::Linear(r.q), run, samples, parameters, Some(r.ridge)))
+                Ok(FitResult::fitted(
+                    FittedQ::Linear(r.q),
+                    run,
+                    samples,
+                    parameters,
+                    Some(r.ridge),
+                ))
             }
             FitAlgorithm::FittedQIteration(settings) => {
                 let samples = self.samples.collect(system, &self.actions)?;
@@ -403,8 +425,13 @@ where
                                 .collect()
                         });
                         let llr = Llr::new(LlrSettings::new(*neighbours, weights, actions))?;
-                        let r = settings.solve_observed(&Batch::new(&samples, gamma, llr), observer)?;
-                        (FittedQ::Llr(r.q), (r.iterations, r.residuals, r.termination), None)
+                        let r =
+                            settings.solve_observed(&Batch::new(&samples, gamma, llr), observer)?;
+                        (
+                            FittedQ::Llr(r.q),
+                            (r.iterations, r.residuals, r.termination),
+                            None,
+                        )
                     }
                     ApproximatorSpec::ExtraTrees {
                         trees,
@@ -419,13 +446,19 @@ where
                             seed: *seed,
                         };
                         let forest = ExtraTrees::new(trees, low.len(), actions)?;
-                        let r = settings.solve_observed(&Batch::new(&samples, gamma, forest), observer)?;
-                        (FittedQ::Trees(r.q), (r.iterations, r.residuals, r.termination), None)
+                        let r = settings
+                            .solve_observed(&Batch::new(&samples, gamma, forest), observer)?;
+                        (
+                            FittedQ::Trees(r.q),
+                            (r.iterations, r.residuals, r.termination),
+                            None,
+                        )
                     }
                     linear => {
                         let features = linear.build(&low, &high)?;
                         let regressor = FactoredLinearQ::new(LinearQ::zeros(features, actions));
-                        let r = settings.solve_observed(&Batch::new(&samples, gamma, regressor), observer)?;
+                        let r = settings
+                            .solve_observed(&Batch::new(&samples, gamma, regressor), observer)?;
                         let parameters = Some(r.q.q.num_parameters());
                         let run = (r.iterations, r.residuals, r.termination);
                         (FittedQ::Linear(r.q.q), run, parameters)

@@ -28,7 +28,9 @@ pub use control::{
     ControlExperiment, ControlResult, ControlRun, ONLINE_ALGORITHMS, OnlineAlgorithm,
     ReferenceSpec, TrajectoryRecord,
 };
-pub use fit::{FIT_ALGORITHMS, FitAlgorithm, FitExperiment, FitResult, FittedQ, FittedScratch, SampleSpec};
+pub use fit::{
+    FIT_ALGORITHMS, FitAlgorithm, FitExperiment, FitResult, FittedQ, FittedScratch, SampleSpec,
+};
 pub use output::{OutputConfig, PlotFormat};
 pub use tabular::{
     OPTIMAL_ACTION_TOLERANCE, Optimality, RunCurves, TABULAR_ALGORITHMS, TabularAlgorithm,

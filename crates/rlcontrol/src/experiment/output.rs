@@ -76,7 +76,11 @@ impl TabularResult {
         header.extend(Metric::ALL.iter().map(|m| m.name().to_string()));
         let rows = self.runs.iter().flat_map(|run| {
             (0..run.trials()).map(move |t| {
-                let mut row = vec![run.run.to_string(), run.seed.to_string(), (t + 1).to_string()];
+                let mut row = vec![
+                    run.run.to_string(),
+                    run.seed.to_string(),
+                    (t + 1).to_string(),
+                ];
                 row.extend(Metric::ALL.iter().map(|&m| real(run.metric(m)[t])));
                 row
             })
@@ -89,7 +93,11 @@ impl TabularResult {
         let mut header = vec!["trial".to_string()];
         for m in Metric::ALL {
             let m = m.name();
-            header.extend([format!("{m}_mean"), format!("{m}_lower"), format!("{m}_upper")]);
+            header.extend([
+                format!("{m}_mean"),
+                format!("{m}_lower"),
+                format!("{m}_upper"),
+            ]);
         }
         let trials = self.aggregate.first().map_or(0, Vec::len);
         let rows = (0..trials).map(|t| {
@@ -132,8 +140,15 @@ impl TabularResult {
 impl ControlResult {
     /// `runs.csv`: `run, seed, trial, greedy_return, trial_return, steps`.
     pub fn runs_csv(&self) -> String {
-        let header = ["run", "seed", "trial", "greedy_return", "trial_return", "steps"]
-            .map(String::from);
+        let header = [
+            "run",
+            "seed",
+            "trial",
+            "greedy_return",
+            "trial_return",
+            "steps",
+        ]
+        .map(String::from);
         let rows = self.runs.iter().flat_map(|run| {
             (0..run.steps.len()).map(move |t| {
                 vec![
@@ -206,7 +221,10 @@ impl ControlResult {
 impl FitResult {
     /// The summary: settings, iterations, how the fit ended, the greedy returns.
     pub fn summary(&self, experiment: &FitExperiment, seconds: f64) -> Value {
-        let x0 = self.test_trajectory.states.get(..self.test_trajectory.dimension);
+        let x0 = self
+            .test_trajectory
+            .states
+            .get(..self.test_trajectory.dimension);
         json!({
             "name": experiment.title(),
             "system": experiment.system,

@@ -310,7 +310,11 @@ impl Solver<FiniteMdp> for TabularExperiment {
 
     /// Runs the experiment on `mdp` (its discount factor replaced by the experiment's, if
     /// set); the observer sees every trial of every run and may stop them all.
-    fn solve_observed(&self, mdp: &FiniteMdp, observer: &mut dyn Observer) -> Result<TabularResult> {
+    fn solve_observed(
+        &self,
+        mdp: &FiniteMdp,
+        observer: &mut dyn Observer,
+    ) -> Result<TabularResult> {
         self.check()?;
         let mdp = match self.gamma {
             Some(gamma) => mdp.clone().with_gamma(gamma)?,
@@ -331,7 +335,9 @@ impl Solver<FiniteMdp> for TabularExperiment {
         }
         let q_star = reference.q;
         let (mut runs, stopped) = parallel_runs(self.runs, observer, |run, reporter| {
-            one_run(self, &mdp, &q_star, run, &mut |summary| reporter.trial_end(summary))
+            one_run(self, &mdp, &q_star, run, &mut |summary| {
+                reporter.trial_end(summary)
+            })
         })?;
         let trials = runs.iter().map(RunCurves::trials).min().unwrap_or(0);
         for run in &mut runs {

@@ -184,8 +184,7 @@ pub fn to_json(mdp: &FiniteMdp) -> String {
     )
 }
 
-/// Writes `mdp` in the sparse JSON format.
+/// Writes `mdp` in the sparse JSON format, replacing an existing file atomically.
 pub fn write_json(mdp: &FiniteMdp, path: impl AsRef<Path>) -> Result<()> {
-    let path = path.as_ref();
-    std::fs::write(path, to_json(mdp)).map_err(|e| Error::io("write", path, e))
+    super::write_atomically(path, to_json(mdp).as_bytes())
 }

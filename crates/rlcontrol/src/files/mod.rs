@@ -4,15 +4,30 @@
 //!
 //! [`read_mdp`] picks the reader from the file extension. Every error names the file and what
 //! is wrong with it (a missing array, a wrong shape, a row whose probabilities do not sum to 1).
+//! Every writer writes atomically ([`write_atomically`]): a file is either complete or absent.
+//!
+//! | file | holds |
+//! |---|---|
+//! | `json.rs` | finite MDPs in the sparse JSON format |
+//! | `npz.rs` | finite MDPs in `.npz` files of the MDPToolbox layout |
+//! | `q_table.rs` | Q-tables and their greedy policies (JSON or `.npz`) |
+//! | `samples.rs` | transition samples of continuous-state systems (CSV or `.npz`) |
+//! | `transitions/` | logs of transitions of finite MDPs (CSV or `.npz`) |
+//! | `toml.rs` | TOML configuration files |
+//! | `npz_arrays.rs` | the `.npz` archive reading and writing that the formats above share |
+//! | `mod.rs` | choosing the MDP format by extension, and atomic writing |
 
 mod json;
 mod npz;
+mod npz_arrays;
 mod q_table;
 mod samples;
 mod toml;
 mod transitions;
 
-use std::path::Path;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 pub use json::{parse_json, read_json, to_json, write_json};
 pub use npz::{MAX_DENSE_STATES, SINGLE_PRECISION_TOLERANCE, read_npz, read_npz_from, write_npz};
@@ -46,44 +61,145 @@ pub fn read_mdp(path: impl AsRef<Path>, gamma: Option<f64>) -> Result<FiniteMdp>
     }
 }
 
-/// Writes `contents` to `path` atomically: into a temporary file in the same directory, then
-/// renamed over `path`, so that an interrupted write never leaves a truncated file and never
-/// destroys an earlier complete one. The temporary file is removed on failure.
-pub fn write_atomically(path: impl AsRef<Path>, contents: &[u8]) -> Result<()> {
-    let path = path.as_ref();
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "output".into());
-    let temporary = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
-    let written = std::fs::write(&temporary, contents)
-        .and_then(|()| std::fs::rename(&temporary, path));
-    written.map_err(|e| {
-        let _ = std::fs::remove_file(&temporary);
-        Error::io("write", path, e)
-    })
-}
-
-/// Writes a finite MDP to a `.npz` or `.json` file, refusing to overwrite an existing file.
+/// Writes a finite MDP to a `.npz` or `.json` file (by extension), refusing to overwrite an
+/// existing file.
 pub fn write_mdp(mdp: &FiniteMdp, path: impl AsRef<Path>) -> Result<()> {
     let path = path.as_ref();
     if path.exists() {
-        return Err(Error::io_message(
-            "write",
-            path,
-            std::io::ErrorKind::AlreadyExists,
-            "the file exists (it is not overwritten)",
-            ));
+        return Err(exists_error(path));
     }
     let lower = path.to_string_lossy().to_ascii_lowercase();
     if lower.ends_with(".npz") {
-        write_npz(mdp, path)
+        write_new_atomically(path, &npz::npz_bytes(mdp, path)?)
     } else if lower.ends_with(".json") {
-        write_json(mdp, path)
+        write_new_atomically(path, to_json(mdp).as_bytes())
     } else {
         Err(Error::Format(format!(
             "{}: unknown file type (expected .npz or .json)",
             path.display()
         )))
+    }
+}
+
+/// Writes `contents` to `path` atomically: into a temporary file in the same directory
+/// (`.<name>.tmp-<process id>-<count>`), then renamed over `path`, so that readers see the old
+/// file or the new one, never a part of one, and an interrupted write never destroys an earlier
+/// complete file. An existing file is replaced; on failure the temporary file is removed and
+/// `path` is left as it was.
+pub fn write_atomically(path: impl AsRef<Path>, contents: &[u8]) -> Result<()> {
+    let path = path.as_ref();
+    let temporary = write_temporary(path, contents)?;
+    std::fs::rename(&temporary, path).map_err(|e| {
+        let _ = std::fs::remove_file(&temporary);
+        Error::io("write", path, e)
+    })
+}
+
+/// Writes `contents` to `path` atomically as [`write_atomically`] does, but refuses to replace
+/// an existing file, even one created while `contents` was being written.
+fn write_new_atomically(path: &Path, contents: &[u8]) -> Result<()> {
+    if path.exists() {
+        return Err(exists_error(path));
+    }
+    let temporary = write_temporary(path, contents)?;
+    // A hard link puts the complete file in place and fails if `path` exists meanwhile.
+    let placed = match std::fs::hard_link(&temporary, path) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Err(exists_error(path)),
+        // File systems without hard links: rename, after looking again.
+        Err(_) if path.exists() => Err(exists_error(path)),
+        Err(_) => std::fs::rename(&temporary, path).map_err(|e| Error::io("write", path, e)),
+    };
+    // After the link the temporary name is removed; after a rename it is already gone.
+    let _ = std::fs::remove_file(&temporary);
+    placed
+}
+
+/// The error of a writer that does not overwrite `path`, which exists.
+fn exists_error(path: &Path) -> Error {
+    Error::io_message(
+        "write",
+        path,
+        std::io::ErrorKind::AlreadyExists,
+        "the file exists (it is not overwritten)",
+    )
+}
+
+/// Writes `contents` into a new temporary file next to `path` and flushes it to the disk;
+/// returns its name. On failure nothing is left behind and the error names `path`.
+fn write_temporary(path: &Path, contents: &[u8]) -> Result<PathBuf> {
+    static COUNT: AtomicUsize = AtomicUsize::new(0);
+    let name = path.file_name().ok_or_else(|| {
+        Error::io_message(
+            "write",
+            path,
+            std::io::ErrorKind::InvalidInput,
+            "the path names no file",
+        )
+    })?;
+    let temporary = path.with_file_name(format!(
+        ".{}.tmp-{}-{}",
+        name.to_string_lossy(),
+        std::process::id(),
+        COUNT.fetch_add(1, Ordering::Relaxed)
+    ));
+    let written = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&temporary)
+        .and_then(|mut file| {
+            file.write_all(contents)?;
+            file.sync_all()
+        });
+    match written {
+        Ok(()) => Ok(temporary),
+        Err(e) => {
+            // The file may not exist (creating it failed); there is nothing else to do.
+            let _ = std::fs::remove_file(&temporary);
+            Err(Error::io("write", path, e))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The names of the files in `dir`.
+    fn listing(dir: &Path) -> Vec<String> {
+        let mut names: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    }
+
+    #[test]
+    fn atomic_writes_replace_or_refuse_and_leave_no_temporary_file() {
+        let dir = std::env::temp_dir().join(format!("rlcontrol-atomic-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("out.txt");
+        write_atomically(&path, b"one").unwrap();
+        write_atomically(&path, b"two").unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"two");
+        let message = write_new_atomically(&path, b"three")
+            .unwrap_err()
+            .to_string();
+        assert!(message.contains("not overwritten"), "{message}");
+        assert_eq!(std::fs::read(&path).unwrap(), b"two");
+        write_new_atomically(&dir.join("new.txt"), b"four").unwrap();
+        assert_eq!(std::fs::read(dir.join("new.txt")).unwrap(), b"four");
+        assert_eq!(listing(&dir), ["new.txt", "out.txt"]);
+        // A directory that does not exist: the error names the file, nothing is created.
+        let absent = dir.join("absent").join("out.txt");
+        let message = write_atomically(&absent, b"five").unwrap_err().to_string();
+        assert!(
+            message.starts_with(&format!("cannot write {}", absent.display())),
+            "{message}"
+        );
+        assert_eq!(listing(&dir), ["new.txt", "out.txt"]);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -6,18 +6,22 @@
 //! - optional `terminal`: indices of terminal states (each must be a zero-reward self-loop).
 //! - optional `initial`: indices of the states episodes start in (default: non-terminal ones).
 //!
+//! State indices are integers (or floats with integral values), not boolean masks.
+//! Any other array is an error, so that a misspelt name (`terminals`) does not go unnoticed.
 //! Arrays may be float64, float32 or integer, and compressed (`np.savez_compressed`) or not.
 //! Zero entries of `P` are dropped, so the model is stored sparsely whatever the file holds.
 //! A float32 `P` cannot sum to 1 within the model's 1e-9 tolerance, so its rows are accepted
 //! within [`SINGLE_PRECISION_TOLERANCE`] and renormalized to sum to 1 in double precision.
 
-use std::fs::File;
 use std::io::{Read, Seek};
 use std::path::Path;
 
-use ndarray::{ArrayD, Ix3, IxDyn, s};
-use ndarray_npy::{NpzReader, NpzWriter, ReadNpyError, ReadNpzError};
+use ndarray::{Array1, Array3};
 
+use super::npz_arrays::{
+    ElementType, NpzArchive, NpzArray, compressed_npz, read_npz_file, shape_text, wrong_shape,
+};
+use super::write_atomically;
 use crate::error::{Error, Result};
 use crate::mdp::{FiniteMdp, TransitionTable};
 
@@ -27,63 +31,56 @@ pub const SINGLE_PRECISION_TOLERANCE: f64 = 1e-5;
 /// Largest number of states [`write_npz`] writes as dense `(A, S, S)` arrays.
 pub const MAX_DENSE_STATES: usize = 4096;
 
+/// The arrays a model file must hold.
+const REQUIRED: [&str; 2] = ["P", "R"];
+/// The arrays a model file may hold besides.
+const OPTIONAL: [&str; 3] = ["gamma", "terminal", "initial"];
+
 /// Reads an MDPToolbox-layout `.npz` file. `gamma` overrides the file's `gamma`; one of the two
 /// must be given. Errors name the file and the problem.
 pub fn read_npz(path: impl AsRef<Path>, gamma: Option<f64>) -> Result<FiniteMdp> {
-    let path = path.as_ref();
-    let file = File::open(path).map_err(|e| Error::io("open", path, e))?;
-    read_npz_from(file, gamma).map_err(|e| e.in_file(path))
+    read_npz_file(path.as_ref(), |archive| read_model(archive, gamma))
 }
 
 /// Reads an MDPToolbox-layout `.npz` archive from any seekable reader.
 pub fn read_npz_from<R: Read + Seek>(reader: R, gamma: Option<f64>) -> Result<FiniteMdp> {
-    let mut npz =
-        NpzReader::new(reader).map_err(|e| Error::Format(format!("not a .npz archive ({e})")))?;
-    let names = npz
-        .names()
-        .map_err(|e| Error::Format(format!("cannot list the arrays ({e})")))?;
-    let has = |name: &str| names.iter().any(|n| n == name);
-    for required in ["P", "R"] {
-        if !has(required) {
-            return Err(Error::Format(format!(
-                "no array '{required}' (found: {}); expected P of shape (A, S, S) and R of shape (S, A), (A, S, S) or (S,)",
-                if names.is_empty() {
-                    "none".to_string()
-                } else {
-                    names.join(", ")
-                }
-            )));
-        }
-    }
-    let (p, p_single) = read_array(&mut npz, "P")?;
-    let (r, _) = read_array(&mut npz, "R")?;
-    let file_gamma = if has("gamma") {
-        let (g, _) = read_array(&mut npz, "gamma")?;
+    read_model(NpzArchive::new(reader)?, gamma)
+}
+
+/// Reads the model from an open archive.
+fn read_model<R: Read + Seek>(mut npz: NpzArchive<R>, gamma: Option<f64>) -> Result<FiniteMdp> {
+    npz.check_names(
+        &REQUIRED,
+        &OPTIONAL,
+        "expected P of shape (A, S, S) and R of shape (S, A), (A, S, S) or (S,), \
+         and optionally gamma, terminal and initial",
+    )?;
+    let p = npz.array("P")?;
+    let r = npz.array("R")?;
+    let file_gamma = if npz.has("gamma") {
+        let g = npz.array("gamma")?;
         if g.len() != 1 {
-            return Err(Error::Format(format!(
+            return Err(Error::Shape(format!(
                 "'gamma' has {} elements; expected a scalar",
                 g.len()
             )));
         }
-        g.iter().next().copied()
+        g.into_reals().first().copied()
     } else {
         None
     };
     let mut state_list = |name: &str| -> Result<Option<Vec<usize>>> {
-        if !has(name) {
+        if !npz.has(name) {
             return Ok(None);
         }
-        let (t, _) = read_array(&mut npz, name)?;
-        t.iter()
-            .map(|&v| {
-                if v >= 0.0 && v.fract() == 0.0 {
-                    Ok(v as usize)
-                } else {
-                    Err(Error::Format(format!(
-                        "'{name}' holds {v}, not a state index"
-                    )))
-                }
-            })
+        let list = npz.array(name)?;
+        let not_a_state = |v: &dyn std::fmt::Display| {
+            Error::Format(format!("'{name}' holds {v}, not a state index"))
+        };
+        let integers = list.integers().map_err(|(_, v)| not_a_state(&v))?;
+        integers
+            .into_iter()
+            .map(|i| usize::try_from(i).map_err(|_| not_a_state(&i)))
             .collect::<Result<Vec<_>>>()
             .map(Some)
     };
@@ -92,8 +89,9 @@ pub fn read_npz_from<R: Read + Seek>(reader: R, gamma: Option<f64>) -> Result<Fi
     let gamma = gamma.or(file_gamma).ok_or_else(|| {
         Error::Format("the file has no 'gamma' array; give the discount factor (--gamma)".into())
     })?;
-    let mut table = table_from_dense(&p, &r)?;
-    if p_single {
+    let single_precision = p.element_type == ElementType::Float32;
+    let mut table = table_from_dense(p, r)?;
+    if single_precision {
         renormalize_rows(&mut table);
     }
     let mdp = FiniteMdp::new(table, gamma)?.with_terminal_states(&terminal)?;
@@ -115,64 +113,39 @@ fn renormalize_rows(table: &mut TransitionTable) {
     }
 }
 
-/// Reads array `name` as float64, converting from float32 and integer types; the flag says
-/// whether the file held float32 values.
-fn read_array<R: Read + Seek>(npz: &mut NpzReader<R>, name: &str) -> Result<(ArrayD<f64>, bool)> {
-    let describe = |e: ReadNpzError| Error::Format(format!("cannot read array '{name}' ({e})"));
-    let wrong_type =
-        |e: &ReadNpzError| matches!(e, ReadNpzError::Npy(ReadNpyError::WrongDescriptor(_)));
-    macro_rules! attempt {
-        ($t:ty) => {
-            match npz.by_name::<ndarray::OwnedRepr<$t>, IxDyn>(name) {
-                Ok(a) => return Ok((a.mapv(|v| v as f64), stringify!($t) == "f32")),
-                Err(e) if wrong_type(&e) => {}
-                Err(e) => return Err(describe(e)),
-            }
-        };
-    }
-    attempt!(f64);
-    attempt!(f32);
-    attempt!(i64);
-    attempt!(i32);
-    attempt!(u8);
-    match npz.by_name::<ndarray::OwnedRepr<bool>, IxDyn>(name) {
-        Ok(a) => Ok((a.mapv(|v| if v { 1.0 } else { 0.0 }), false)),
-        Err(e) => Err(describe(e)),
-    }
-}
-
-fn shape_text(shape: &[usize]) -> String {
-    let parts: Vec<String> = shape.iter().map(usize::to_string).collect();
-    format!("({})", parts.join(", "))
+/// The three layouts of `R` in MDPToolbox.
+enum RewardLayout {
+    /// `R[s]`, shape `(S,)`.
+    State,
+    /// `R[s, a]`, shape `(S, A)`.
+    StateAction,
+    /// `R[a, s, s']`, shape `(A, S, S)`.
+    Transition,
 }
 
 /// Converts dense MDPToolbox arrays into a sparse table (zero probabilities dropped).
-fn table_from_dense(p: &ArrayD<f64>, r: &ArrayD<f64>) -> Result<TransitionTable> {
-    let shape = p.shape();
-    if shape.len() != 3 || shape[1] != shape[2] {
-        return Err(Error::Format(format!(
-            "P has shape {}; expected (A, S, S)",
-            shape_text(shape)
-        )));
-    }
-    let (actions, states) = (shape[0], shape[1]);
-    let reward_shape = r.shape();
-    let reward_kind = match reward_shape {
-        [s] if *s == states => 1,
-        [s, a] if *s == states && *a == actions => 2,
-        [a, s, t] if *a == actions && *s == states && *t == states => 3,
+fn table_from_dense(p: NpzArray, r: NpzArray) -> Result<TransitionTable> {
+    let p_shape = p.shape.clone();
+    let (actions, states) = match p_shape[..] {
+        [a, s, t] if s == t => (a, s),
+        _ => return Err(wrong_shape("P", &p_shape, "expected (A, S, S)")),
+    };
+    let layout = match r.shape[..] {
+        [n] if n == states => RewardLayout::State,
+        [n, m] if n == states && m == actions => RewardLayout::StateAction,
+        [m, n, o] if m == actions && n == states && o == states => RewardLayout::Transition,
         _ => {
-            return Err(Error::Format(format!(
-                "R has shape {}; with P of shape {} expected ({states}, {actions}), ({actions}, {states}, {states}) or ({states},)",
-                shape_text(reward_shape),
-                shape_text(shape)
-            )));
+            return Err(wrong_shape(
+                "R",
+                &r.shape,
+                format!(
+                    "with P of shape {} expected ({states}, {actions}), ({actions}, {states}, {states}) or ({states},)",
+                    shape_text(&p_shape)
+                ),
+            ));
         }
     };
-    let p = p
-        .view()
-        .into_dimensionality::<Ix3>()
-        .expect("shape checked above");
+    let (p, r) = (p.into_reals(), r.into_reals());
     let mut table = TransitionTable {
         states,
         actions,
@@ -182,18 +155,19 @@ fn table_from_dense(p: &ArrayD<f64>, r: &ArrayD<f64>) -> Result<TransitionTable>
     for s in 0..states {
         for a in 0..actions {
             table.row_start.push(table.next.len());
-            for (t, &probability) in p.slice(s![a, s, ..]).iter().enumerate() {
+            // P[a, s, :]
+            let row = &p[(a * states + s) * states..][..states];
+            for (t, &probability) in row.iter().enumerate() {
                 if probability == 0.0 {
                     continue;
                 }
-                let reward = match reward_kind {
-                    1 => r[[s].as_slice()],
-                    2 => r[[s, a].as_slice()],
-                    _ => r[[a, s, t].as_slice()],
-                };
                 table.next.push(t as u32);
                 table.probability.push(probability);
-                table.reward.push(reward);
+                table.reward.push(match layout {
+                    RewardLayout::State => r[s],
+                    RewardLayout::StateAction => r[s * actions + a],
+                    RewardLayout::Transition => r[(a * states + s) * states + t],
+                });
             }
         }
     }
@@ -202,10 +176,16 @@ fn table_from_dense(p: &ArrayD<f64>, r: &ArrayD<f64>) -> Result<TransitionTable>
 }
 
 /// Writes `mdp` as an MDPToolbox-layout `.npz` (dense `P` and `R` of shape `(A, S, S)`, plus
-/// `gamma`, `terminal` and `initial`). Refuses models above [`MAX_DENSE_STATES`] states, whose dense
-/// arrays would not be practical; use the JSON format for those.
+/// `gamma`, `terminal` and `initial`), replacing an existing file atomically. Refuses models
+/// above [`MAX_DENSE_STATES`] states, whose dense arrays would not be practical; use the JSON
+/// format for those.
 pub fn write_npz(mdp: &FiniteMdp, path: impl AsRef<Path>) -> Result<()> {
     let path = path.as_ref();
+    write_atomically(path, &npz_bytes(mdp, path)?)
+}
+
+/// The bytes of the compressed `.npz` archive of `mdp` that [`write_npz`] writes to `path`.
+pub(super) fn npz_bytes(mdp: &FiniteMdp, path: &Path) -> Result<Vec<u8>> {
     let (states, actions) = (mdp.num_states(), mdp.num_actions());
     if states > MAX_DENSE_STATES {
         return Err(Error::TooLarge {
@@ -215,8 +195,8 @@ pub fn write_npz(mdp: &FiniteMdp, path: impl AsRef<Path>) -> Result<()> {
             ),
         });
     }
-    let mut p = ndarray::Array3::<f64>::zeros((actions, states, states));
-    let mut r = ndarray::Array3::<f64>::zeros((actions, states, states));
+    let mut p = Array3::<f64>::zeros((actions, states, states));
+    let mut r = Array3::<f64>::zeros((actions, states, states));
     for s in 0..states {
         for a in 0..actions {
             let row = mdp.row(s, a);
@@ -231,29 +211,65 @@ pub fn write_npz(mdp: &FiniteMdp, path: impl AsRef<Path>) -> Result<()> {
             }
         }
     }
-    let initial: ndarray::Array1<i64> = mdp.initial_states().iter().map(|&x| x as i64).collect();
-    let terminal: ndarray::Array1<i64> = mdp
+    let initial: Array1<i64> = mdp.initial_states().iter().map(|&x| x as i64).collect();
+    let terminal: Array1<i64> = mdp
         .terminal_states()
         .iter()
         .enumerate()
         .filter(|(_, t)| **t)
         .map(|(x, _)| x as i64)
         .collect();
-    let write = || -> std::result::Result<(), Box<dyn std::error::Error>> {
-        let file = File::create(path)?;
-        let mut npz = NpzWriter::new_compressed(file);
+    compressed_npz(|npz| {
         npz.add_array("P", &p)?;
         npz.add_array("R", &r)?;
         npz.add_array("gamma", &ndarray::arr0(mdp.gamma()))?;
         npz.add_array("terminal", &terminal)?;
         npz.add_array("initial", &initial)?;
-        npz.finish()?;
         Ok(())
-    };
-    write().map_err(|e| Error::io_message(
-        "write",
-        path,
-        std::io::ErrorKind::Other,
-        e,
-        ))
+    })
+    .map_err(|e| Error::io_message("write", path, std::io::ErrorKind::Other, e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ndarray::{arr0, array};
+    use std::io::Cursor;
+
+    #[test]
+    fn a_misspelt_array_is_named_with_the_accepted_ones() {
+        let bytes = compressed_npz(|npz| {
+            npz.add_array("P", &array![[[1.0]]])?;
+            npz.add_array("R", &array![0.0])?;
+            npz.add_array("gamma", &arr0(0.9))?;
+            npz.add_array("terminals", &array![0i64])?;
+            Ok(())
+        })
+        .unwrap();
+        let message = read_npz_from(Cursor::new(bytes), None)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            message.starts_with("unknown array 'terminals' ("),
+            "{message}"
+        );
+        for name in ["P", "R", "gamma", "terminal", "initial"] {
+            assert!(message.contains(name), "{message}");
+        }
+    }
+
+    #[test]
+    fn a_boolean_state_list_is_not_read_as_indices() {
+        let bytes = compressed_npz(|npz| {
+            npz.add_array("P", &array![[[1.0, 0.0], [0.0, 1.0]]])?;
+            npz.add_array("R", &array![0.0, 0.0])?;
+            npz.add_array("terminal", &array![false, true])?;
+            Ok(())
+        })
+        .unwrap();
+        let message = read_npz_from(Cursor::new(bytes), Some(0.9))
+            .unwrap_err()
+            .to_string();
+        assert_eq!(message, "'terminal' holds false, not a state index");
+    }
 }

@@ -3,7 +3,8 @@
 //! [`write_q_table`] and [`read_q_table`] pick the format from the extension (`.json` or
 //! `.npz`). Every value is kept exactly: a table read back is bit-for-bit the table written
 //! (`-0.0`, subnormal numbers and all), so it gives the same greedy action in every state.
-//! Only finite values are written or read; [`write_q_table`] never replaces an existing file.
+//! Only finite values are written or read; [`write_q_table`] writes atomically (the file is
+//! complete or absent) and never replaces an existing file.
 //!
 //! # JSON
 //!
@@ -62,15 +63,14 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use std::fs::File;
-use std::io::{BufWriter, Read, Seek, Write};
+use std::io::{Read, Seek};
 use std::path::Path;
 
 use ndarray::{Array1, Array2};
-use ndarray_npy::{NpzReader, NpzWriter};
 use serde::Deserialize;
 
-use super::transitions::{NpzColumn, read_npz_array, shape_text, write_new_file};
+use super::npz_arrays::{ElementType, NpzArchive, compressed_npz, read_npz_file, shape_text};
+use super::write_new_atomically;
 use crate::error::{Error, Result};
 use crate::tabular::QTable;
 
@@ -149,30 +149,22 @@ pub fn write_q_table(q: &QTable, path: impl AsRef<Path>) -> Result<()> {
     let path = path.as_ref();
     let format = format_of(path)?;
     check_values(q).map_err(|e| e.in_file(path))?;
-    match format {
-        Format::Json => {
-            let text = to_json_text(q);
-            write_new_file(path, |file| {
-                let mut out = BufWriter::new(file);
-                out.write_all(text.as_bytes())?;
-                out.flush()
-            })
-        }
+    let bytes = match format {
+        Format::Json => to_json_text(q).into_bytes(),
         Format::Npz => {
             let values =
                 Array2::from_shape_vec((q.num_states(), q.num_actions()), q.values().to_vec())
                     .map_err(|e| Error::Format(format!("cannot shape Q ({e})")).in_file(path))?;
             let policy: Array1<i64> = q.greedy_policy().iter().map(|&u| u as i64).collect();
-            write_new_file(path, |file| {
-                let mut npz = NpzWriter::new_compressed(file);
-                npz.add_array("Q", &values).map_err(std::io::Error::other)?;
-                npz.add_array("policy", &policy)
-                    .map_err(std::io::Error::other)?;
-                npz.finish().map_err(std::io::Error::other)?;
+            compressed_npz(|npz| {
+                npz.add_array("Q", &values)?;
+                npz.add_array("policy", &policy)?;
                 Ok(())
             })
+            .map_err(|e| Error::io_message("write", path, std::io::ErrorKind::Other, e))?
         }
-    }
+    };
+    write_new_atomically(path, &bytes)
 }
 
 /// The JSON text of a checked table: one line per state.
@@ -212,10 +204,7 @@ pub fn read_q_table(path: impl AsRef<Path>) -> Result<QTable> {
             let text = std::fs::read_to_string(path).map_err(|e| Error::io("read", path, e))?;
             parse_json_text(&text).map_err(|e| e.in_file(path))
         }
-        Format::Npz => {
-            let file = File::open(path).map_err(|e| Error::io("open", path, e))?;
-            read_npz_from(file).map_err(|e| e.in_file(path))
-        }
+        Format::Npz => read_npz_file(path, read_npz_archive),
     }
 }
 
@@ -269,77 +258,47 @@ fn parse_json_text(text: &str) -> Result<QTable> {
     Ok(q)
 }
 
-/// Reads the `.npz` form from any seekable reader.
-fn read_npz_from<R: Read + Seek>(reader: R) -> Result<QTable> {
-    let mut npz =
-        NpzReader::new(reader).map_err(|e| Error::Format(format!("not a .npz archive ({e})")))?;
-    let names = npz
-        .names()
-        .map_err(|e| Error::Format(format!("cannot list the arrays ({e})")))?;
-    let expected = "expected Q of shape (S, A) and optionally policy of shape (S,)";
-    let unknown: Vec<String> = names
-        .iter()
-        .filter(|n| *n != "Q" && *n != "policy")
-        .map(|n| format!("'{n}'"))
-        .collect();
-    if !unknown.is_empty() {
-        return Err(Error::Format(format!(
-            "unknown array{} {} ({expected})",
-            if unknown.len() == 1 { "" } else { "s" },
-            unknown.join(", ")
-        )));
-    }
-    if !names.iter().any(|n| n == "Q") {
-        return Err(Error::Format(format!("no array 'Q' ({expected})")));
-    }
-    let q = read_npz_array(&mut npz, "Q")?;
+/// Reads the `.npz` form from an open archive.
+fn read_npz_archive<R: Read + Seek>(mut npz: NpzArchive<R>) -> Result<QTable> {
+    npz.check_names(
+        &["Q"],
+        &["policy"],
+        "expected Q of shape (S, A) and optionally policy of shape (S,)",
+    )?;
+    let q = npz.array("Q")?;
+    q.expect_ndim(2, "Q", "(S, A)")?;
     let [states, actions] = q.shape[..] else {
-        return Err(Error::Format(format!(
-            "Q has shape {}; expected (S, A)",
-            shape_text(&q.shape)
-        )));
+        unreachable!("two dimensions checked above")
     };
     if states == 0 || actions == 0 {
-        return Err(Error::Format(format!(
+        return Err(Error::Shape(format!(
             "Q has shape {}; expected at least one state and one action",
             shape_text(&q.shape)
         )));
     }
-    let values = match q.data {
-        NpzColumn::Float(v) => v,
-        NpzColumn::Int(v) => v.into_iter().map(|i| i as f64).collect(),
-        NpzColumn::Bool(_) => {
-            return Err(Error::Format(
-                "Q holds booleans; expected float64 values".into(),
-            ));
-        }
-    };
-    let q_table = QTable::from_values(states, actions, values)?;
+    if q.element_type == ElementType::Bool {
+        return Err(Error::Format(
+            "Q holds booleans; expected float64 values".into(),
+        ));
+    }
+    let q_table = QTable::from_values(states, actions, q.into_reals())?;
     check_values(&q_table)?;
-    if names.iter().any(|n| n == "policy") {
-        let policy = read_npz_array(&mut npz, "policy")?;
+    if npz.has("policy") {
+        let policy = npz.array("policy")?;
         if policy.shape != [states] {
-            return Err(Error::Format(format!(
+            return Err(Error::Shape(format!(
                 "the file is inconsistent: policy has shape {} but Q has shape ({states}, {actions}); expected ({states},)",
                 shape_text(&policy.shape)
             )));
         }
-        let policy: Vec<i128> = match policy.data {
-            NpzColumn::Int(v) => v,
-            NpzColumn::Float(v) => {
-                if let Some((x, u)) = v.iter().enumerate().find(|(_, u)| u.fract() != 0.0) {
-                    return Err(Error::Format(format!(
-                        "policy, state {x}: {u:?} is not an action index"
-                    )));
-                }
-                v.into_iter().map(|u| u as i128).collect()
-            }
-            NpzColumn::Bool(_) => {
-                return Err(Error::Format(
-                    "policy holds booleans; expected int64 action indices".into(),
-                ));
-            }
-        };
+        if policy.element_type == ElementType::Bool {
+            return Err(Error::Format(
+                "policy holds booleans; expected int64 action indices".into(),
+            ));
+        }
+        let policy = policy.integers().map_err(|(x, u)| {
+            Error::Format(format!("policy, state {x}: {u} is not an action index"))
+        })?;
         check_policy(&q_table, &policy)?;
     }
     Ok(q_table)

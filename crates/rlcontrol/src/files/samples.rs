@@ -3,32 +3,46 @@
 //!
 //! CSV: a header and one row per sample, columns `x0, …, x{D−1}, u, r, x_next0, …,
 //! x_next{D−1}, terminal` (`terminal` is 0/1 or true/false). `.npz`: arrays `x` (n × D),
-//! `u` (n), `r` (n), `x_next` (n × D), `terminal` (n, bool or 0/1).
+//! `u` (n), `r` (n), `x_next` (n × D), `terminal` (n, bool or 0/1); the numbers may be float64,
+//! float32 or integers, and other arrays in the archive are ignored.
 //!
 //! `u` holds the applied action *value* (e.g. the voltage); reading maps it to the index of
-//! the matching discrete action (within `1e-9` relative), and an action that is not one of
-//! them is an error naming the row.
+//! the matching discrete action (within `1e-9` relative; for a float32 `u`, equal in single
+//! precision), and an action that is not one of them is an error naming the row.
+//!
+//! Both forms are written atomically, and never over an existing file.
 //!
 //! ```text
 //! x0,x1,u,r,x_next0,x_next1,terminal
 //! -3.14,0.0,10,-50.3,-3.12,8.5,0
 //! ```
 
-use std::fs::File;
 use std::path::Path;
 
 use ndarray::{Array1, Array2};
-use ndarray_npy::{NpzReader, NpzWriter};
 
-use crate::error::{Error, Result};
+use super::npz_arrays::{ElementType, NpzArchive, NpzArray, compressed_npz, read_npz_file};
+use super::{exists_error, write_new_atomically};
 use crate::data::Samples;
+use crate::error::{Error, Result};
 
+/// The arrays of the `.npz` form.
+const ARRAYS: [&str; 5] = ["x", "u", "r", "x_next", "terminal"];
+
+/// The index of the discrete action of value `value`, within `1e-9` relative.
 fn action_index(value: f64, actions: &[f64]) -> Option<usize> {
     actions
         .iter()
         .position(|&a| (a - value).abs() <= 1e-9 * a.abs().max(1.0))
 }
 
+/// The index of the discrete action whose value, in single precision, is `value` (a float32
+/// `u` array holds the actions rounded to float32).
+fn single_precision_action_index(value: f64, actions: &[f64]) -> Option<usize> {
+    actions.iter().position(|&a| a as f32 == value as f32)
+}
+
+/// The action values as a list for messages: `[-10, 0, 10]`.
 fn format_actions(actions: &[f64]) -> String {
     let text: Vec<String> = actions.iter().map(|a| a.to_string()).collect();
     format!("[{}]", text.join(", "))
@@ -38,20 +52,20 @@ fn format_actions(actions: &[f64]) -> String {
 pub fn read_samples(path: impl AsRef<Path>, actions: &[f64]) -> Result<Samples> {
     let path = path.as_ref();
     let lower = path.to_string_lossy().to_ascii_lowercase();
-    let read = if lower.ends_with(".csv") {
-        read_csv(path, actions)
+    let samples = if lower.ends_with(".csv") {
+        read_csv(path, actions).map_err(|e| e.in_file(path))?
     } else if lower.ends_with(".npz") {
-        read_npz(path, actions)
+        read_npz_file(path, |archive| read_npz(archive, actions))?
     } else {
-        Err(Error::Format(
-            "unknown file type (expected .csv or .npz)".into(),
-        ))
+        return Err(
+            Error::Format("unknown file type (expected .csv or .npz)".into()).in_file(path),
+        );
     };
-    let samples = read.map_err(|e| e.in_file(path))?;
     samples.check(actions.len()).map_err(|e| e.in_file(path))?;
     Ok(samples)
 }
 
+/// A CSV `terminal` field: 0/1 (also `0.0`/`1.0`) or true/false in any letter case.
 fn parse_flag(text: &str) -> Option<bool> {
     match text.trim().to_ascii_lowercase().as_str() {
         "1" | "1.0" | "true" => Some(true),
@@ -60,6 +74,7 @@ fn parse_flag(text: &str) -> Option<bool> {
     }
 }
 
+/// Reads the CSV form; errors name the row and column, not the file.
 fn read_csv(path: &Path, actions: &[f64]) -> Result<Samples> {
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
@@ -136,48 +151,36 @@ fn read_csv(path: &Path, actions: &[f64]) -> Result<Samples> {
     Ok(samples)
 }
 
-fn read_npz(path: &Path, actions: &[f64]) -> Result<Samples> {
-    let file = File::open(path).map_err(|e| Error::io("open", path, e))?;
-    let mut npz =
-        NpzReader::new(file).map_err(|e| Error::Format(format!("not a .npz archive ({e})")))?;
-    fn matrix<R: std::io::Read + std::io::Seek>(
-        npz: &mut NpzReader<R>,
-        name: &str,
-    ) -> Result<Array2<f64>> {
-        npz.by_name::<ndarray::OwnedRepr<f64>, ndarray::Ix2>(name)
-            .map_err(|e| Error::Format(format!("array '{name}' (float64, n × D): {e}")))
-    }
-    fn vector<R: std::io::Read + std::io::Seek>(
-        npz: &mut NpzReader<R>,
-        name: &str,
-    ) -> Result<Array1<f64>> {
-        npz.by_name::<ndarray::OwnedRepr<f64>, ndarray::Ix1>(name)
-            .map_err(|e| Error::Format(format!("array '{name}' (float64, n): {e}")))
-    }
-    let x = matrix(&mut npz, "x")?;
-    let x_next = matrix(&mut npz, "x_next")?;
-    let u = vector(&mut npz, "u")?;
-    let r = vector(&mut npz, "r")?;
-    let terminal: Vec<bool> =
-        match npz.by_name::<ndarray::OwnedRepr<bool>, ndarray::Ix1>("terminal") {
-            Ok(t) => t.to_vec(),
-            Err(_) => vector(&mut npz, "terminal")?
-                .iter()
-                .enumerate()
-                .map(|(i, &v)| match v {
-                    0.0 => Ok(false),
-                    1.0 => Ok(true),
-                    other => Err(Error::Format(format!(
-                        "terminal[{i}] is {other}, not 0 or 1"
-                    ))),
-                })
-                .collect::<Result<_>>()?,
-        };
-    let (n, dimension) = x.dim();
-    if x_next.dim() != (n, dimension) || u.len() != n || r.len() != n || terminal.len() != n {
-        return Err(Error::Format(format!(
-            "x is {n} × {dimension} but x_next is {:?}, u has {}, r {}, terminal {} entries",
-            x_next.dim(),
+/// Reads the `.npz` form from an open archive; other arrays than the five are ignored.
+fn read_npz<R: std::io::Read + std::io::Seek>(
+    mut npz: NpzArchive<R>,
+    actions: &[f64],
+) -> Result<Samples> {
+    npz.check_required(
+        &ARRAYS,
+        "expected x of shape (n, D), u, r and terminal of shape (n,), x_next of shape (n, D)",
+    )?;
+    let mut read = |name: &str, ndim: usize, expected: &str| -> Result<NpzArray> {
+        let array = npz.array(name)?;
+        array.expect_ndim(ndim, &format!("array '{name}'"), expected)?;
+        Ok(array)
+    };
+    let x = read("x", 2, "(n, D)")?;
+    let x_next = read("x_next", 2, "(n, D)")?;
+    let u = read("u", 1, "(n,)")?;
+    let r = read("r", 1, "(n,)")?;
+    let terminal = read("terminal", 1, "(n,)")?;
+    let terminal = terminal
+        .flags()
+        .map_err(|(i, other)| Error::Format(format!("terminal[{i}] is {other}, not 0 or 1")))?;
+    let (n, dimension) = (x.shape[0], x.shape[1]);
+    let next_dim = (x_next.shape[0], x_next.shape[1]);
+    let u_single = u.element_type == ElementType::Float32;
+    let (u, r) = (u.into_reals(), r.into_reals());
+    let (x, x_next) = (x.into_reals(), x_next.into_reals());
+    if next_dim != (n, dimension) || u.len() != n || r.len() != n || terminal.len() != n {
+        return Err(Error::Shape(format!(
+            "x is {n} × {dimension} but x_next is {next_dim:?}, u has {}, r {}, terminal {} entries",
             u.len(),
             r.len(),
             terminal.len()
@@ -188,85 +191,92 @@ fn read_npz(path: &Path, actions: &[f64]) -> Result<Samples> {
         ..Samples::default()
     };
     for i in 0..n {
-        let index = action_index(u[i], actions).ok_or_else(|| {
+        let index = if u_single {
+            single_precision_action_index(u[i], actions)
+        } else {
+            action_index(u[i], actions)
+        };
+        let index = index.ok_or_else(|| {
+            // A float32 value as it was written (`0.1`, not `0.10000000149011612`).
+            let value = if u_single {
+                (u[i] as f32).to_string()
+            } else {
+                u[i].to_string()
+            };
             Error::Format(format!(
-                "u[{i}] = {} is not one of the discrete actions {}",
-                u[i],
+                "u[{i}] = {value} is not one of the discrete actions {}",
                 format_actions(actions)
             ))
         })?;
-        let xi: Vec<f64> = x.row(i).to_vec();
-        let ni: Vec<f64> = x_next.row(i).to_vec();
-        samples.push(&xi, index, r[i], &ni, terminal[i]);
+        let row = i * dimension..(i + 1) * dimension;
+        samples.push(&x[row.clone()], index, r[i], &x_next[row], terminal[i]);
     }
     Ok(samples)
 }
 
-/// Writes samples as `.csv` or `.npz` (refusing to overwrite an existing file); `actions`
-/// gives the value written for each action index.
+/// Writes samples as `.csv` or `.npz`, atomically and refusing to overwrite an existing file;
+/// `actions` gives the value written for each action index.
 pub fn write_samples(path: impl AsRef<Path>, samples: &Samples, actions: &[f64]) -> Result<()> {
     let path = path.as_ref();
     if path.exists() {
-        return Err(Error::io_message(
-            "write",
-            path,
-            std::io::ErrorKind::AlreadyExists,
-            "the file exists (it is not overwritten)",
-            ));
+        return Err(exists_error(path));
     }
-    samples.check(actions.len())?;
-    let (n, d) = (samples.len(), samples.dimension);
+    samples.check(actions.len()).map_err(|e| e.in_file(path))?;
     let lower = path.to_string_lossy().to_ascii_lowercase();
-    let failed = |e: &dyn std::fmt::Display| Error::io_message(
-        "write",
-        path,
-        std::io::ErrorKind::Other,
-        e,
-        );
-    if lower.ends_with(".csv") {
-        let mut writer = csv::Writer::from_path(path).map_err(|e| failed(&e))?;
-        let mut header: Vec<String> = (0..d).map(|k| format!("x{k}")).collect();
-        header.extend(["u".to_string(), "r".to_string()]);
-        header.extend((0..d).map(|k| format!("x_next{k}")));
-        header.push("terminal".into());
-        writer.write_record(&header).map_err(|e| failed(&e))?;
-        for i in 0..n {
-            let mut row: Vec<String> = samples.state(i).iter().map(|v| format!("{v:?}")).collect();
-            row.push(format!("{:?}", actions[samples.actions[i]]));
-            row.push(format!("{:?}", samples.rewards[i]));
-            row.extend(samples.next_state(i).iter().map(|v| format!("{v:?}")));
-            row.push(if samples.terminal[i] {
-                "1".into()
-            } else {
-                "0".into()
-            });
-            writer.write_record(&row).map_err(|e| failed(&e))?;
-        }
-        writer.flush().map_err(|e| failed(&e))?;
-        Ok(())
+    let failed =
+        |e: &dyn std::fmt::Display| Error::io_message("write", path, std::io::ErrorKind::Other, e);
+    let bytes = if lower.ends_with(".csv") {
+        csv_bytes(samples, actions).map_err(|e| failed(&e))?
     } else if lower.ends_with(".npz") {
-        let x = Array2::from_shape_vec((n, d), samples.states.clone()).map_err(|e| failed(&e))?;
-        let x_next =
-            Array2::from_shape_vec((n, d), samples.next_states.clone()).map_err(|e| failed(&e))?;
-        let u: Array1<f64> = samples.actions.iter().map(|&a| actions[a]).collect();
-        let r = Array1::from(samples.rewards.clone());
-        let terminal = Array1::from(samples.terminal.clone());
-        let file = File::create(path).map_err(|e| Error::io("create", path, e))?;
-        let mut npz = NpzWriter::new_compressed(file);
-        npz.add_array("x", &x).map_err(|e| failed(&e))?;
-        npz.add_array("u", &u).map_err(|e| failed(&e))?;
-        npz.add_array("r", &r).map_err(|e| failed(&e))?;
-        npz.add_array("x_next", &x_next).map_err(|e| failed(&e))?;
-        npz.add_array("terminal", &terminal)
-            .map_err(|e| failed(&e))?;
-        npz.finish().map_err(|e| failed(&e))?;
-        Ok(())
+        npz_bytes(samples, actions).map_err(|e| failed(&e))?
     } else {
-        Err(Error::Format(format!(
-            "{}: unknown file type (expected .csv or .npz)",
-            path.display()
-        )))
+        return Err(
+            Error::Format("unknown file type (expected .csv or .npz)".into()).in_file(path),
+        );
+    };
+    write_new_atomically(path, &bytes)
+}
+
+/// The CSV form of checked samples: the header, then one row per sample with every number in
+/// its shortest form that reads back to the same `f64`.
+fn csv_bytes(samples: &Samples, actions: &[f64]) -> std::result::Result<Vec<u8>, csv::Error> {
+    let d = samples.dimension;
+    let mut writer = csv::Writer::from_writer(Vec::new());
+    let mut header: Vec<String> = (0..d).map(|k| format!("x{k}")).collect();
+    header.extend(["u".to_string(), "r".to_string()]);
+    header.extend((0..d).map(|k| format!("x_next{k}")));
+    header.push("terminal".into());
+    writer.write_record(&header)?;
+    for i in 0..samples.len() {
+        let mut row: Vec<String> = samples.state(i).iter().map(|v| format!("{v:?}")).collect();
+        row.push(format!("{:?}", actions[samples.actions[i]]));
+        row.push(format!("{:?}", samples.rewards[i]));
+        row.extend(samples.next_state(i).iter().map(|v| format!("{v:?}")));
+        row.push(if samples.terminal[i] { "1" } else { "0" }.into());
+        writer.write_record(&row)?;
     }
+    writer.into_inner().map_err(|e| e.into_error().into())
+}
+
+/// The compressed `.npz` form of checked samples.
+fn npz_bytes(
+    samples: &Samples,
+    actions: &[f64],
+) -> std::result::Result<Vec<u8>, Box<dyn std::error::Error>> {
+    let (n, d) = (samples.len(), samples.dimension);
+    let x = Array2::from_shape_vec((n, d), samples.states.clone())?;
+    let x_next = Array2::from_shape_vec((n, d), samples.next_states.clone())?;
+    let u: Array1<f64> = samples.actions.iter().map(|&a| actions[a]).collect();
+    let r = Array1::from(samples.rewards.clone());
+    let terminal = Array1::from(samples.terminal.clone());
+    Ok(compressed_npz(|npz| {
+        npz.add_array("x", &x)?;
+        npz.add_array("u", &u)?;
+        npz.add_array("r", &r)?;
+        npz.add_array("x_next", &x_next)?;
+        npz.add_array("terminal", &terminal)?;
+        Ok(())
+    })?)
 }
 
 #[cfg(test)]
@@ -294,6 +304,59 @@ mod tests {
             let err = read_samples(&path, &[-10.0, 10.0]).unwrap_err().to_string();
             assert!(err.contains("not one of the discrete actions"), "{err}");
         }
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn npz_samples_of_other_element_types_are_read_and_bad_ones_named() {
+        let dir =
+            std::env::temp_dir().join(format!("rlcontrol-samples-npz-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let write = |name: &str, u: Array1<f32>, terminal: Array1<i64>| {
+            let path = dir.join(name);
+            let bytes = compressed_npz(|npz| {
+                npz.add_array("x", &ndarray::array![[0.5f32], [1.0]])?;
+                npz.add_array("x_next", &ndarray::array![[1i64], [2]])?;
+                npz.add_array("u", &u)?;
+                npz.add_array("r", &ndarray::array![1.0, -1.0])?;
+                npz.add_array("terminal", &terminal)?;
+                npz.add_array("time", &ndarray::array![0.0, 0.1])?;
+                Ok(())
+            })
+            .unwrap();
+            std::fs::write(&path, bytes).unwrap();
+            path
+        };
+        let actions = [-0.1, 0.1];
+        let good = write(
+            "good.npz",
+            ndarray::array![0.1f32, -0.1],
+            ndarray::array![0, 1],
+        );
+        let samples = read_samples(&good, &actions).unwrap();
+        assert_eq!(samples.actions, vec![1, 0]);
+        assert_eq!(samples.states, vec![0.5, 1.0]);
+        assert_eq!(samples.next_states, vec![1.0, 2.0]);
+        assert_eq!(samples.terminal, vec![false, true]);
+
+        let bad_u = write("u.npz", ndarray::array![0.1f32, 0.3], ndarray::array![0, 0]);
+        let message = read_samples(&bad_u, &actions).unwrap_err().to_string();
+        assert_eq!(
+            message,
+            format!(
+                "{}: u[1] = 0.3 is not one of the discrete actions [-0.1, 0.1]",
+                bad_u.display()
+            )
+        );
+        let bad_flag = write("t.npz", ndarray::array![0.1f32, 0.1], ndarray::array![0, 2]);
+        let message = read_samples(&bad_flag, &actions).unwrap_err().to_string();
+        assert!(
+            message.ends_with("terminal[1] is 2, not 0 or 1"),
+            "{message}"
+        );
+        let absent = dir.join("absent.npz");
+        let message = read_samples(&absent, &actions).unwrap_err().to_string();
+        assert!(message.starts_with("cannot open"), "{message}");
         std::fs::remove_dir_all(dir).unwrap();
     }
 }

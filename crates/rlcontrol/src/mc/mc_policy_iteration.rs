@@ -10,8 +10,8 @@ use crate::error::{Error, Result};
 use crate::learning::{Agent, TabularAgent};
 use crate::mdp::{FiniteMdp, Transition};
 use crate::random::{Rng, seeded};
-use crate::validate::{self, Settings};
 use crate::tabular::QTable;
+use crate::validate::{self, Settings};
 
 /// Settings of Monte Carlo policy iteration (Alg. 4.1).
 ///
@@ -33,16 +33,17 @@ use crate::tabular::QTable;
 /// Ties in the improvement go to the first action ([`QTable::greedy_action`]).
 ///
 /// ```
-/// use rlcontrol::learning::{Flow, run_trials};
+/// use rlcontrol::learning::run_trials;
 /// use rlcontrol::mc::{McPolicyIteration, mc_horizon};
 /// use rlcontrol::mdp::Environment;
 /// use rlcontrol::observe::NoObserver;
+/// use std::ops::ControlFlow;
 ///
 /// let robot = rlcontrol::systems::cleaning_robot();
 /// let settings = McPolicyIteration { trials_per_evaluation: 10, ..McPolicyIteration::default() };
 /// let mut agent = settings.agent(&robot, 3).unwrap();
 /// let mut env = Environment::new(robot.clone(), mc_horizon(&robot, 0.01).unwrap(), 4);
-/// run_trials(&mut env, &mut agent, 100, &mut NoObserver, |_, _| Flow::Continue);
+/// run_trials(&mut env, &mut agent, 100, &mut NoObserver, |_, _| ControlFlow::Continue(()));
 /// assert_eq!(agent.improvements(), 10);
 /// assert_eq!(agent.policy_history().len(), 10);
 /// ```

@@ -1,4 +1,4 @@
-//! Monte Carlo control on finite MDPs (SPEC §4): Monte Carlo policy iteration (Alg. 4.1) and
+//! Monte Carlo control on finite MDPs (chapter 4 of the notes): Monte Carlo policy iteration (Alg. 4.1) and
 //! optimistic Monte Carlo (Alg. 4.2), as [`Agent`](crate::learning::Agent)s driven by
 //! [`run_trials`](crate::learning::run_trials).
 //!
@@ -21,7 +21,7 @@ pub use optimistic_mc::{OptimisticMc, OptimisticMcAgent};
 use crate::error::Result;
 use crate::mdp::FiniteMdp;
 
-/// The trial length `K = ⌈log_γ(ε_MC (1−γ) / ‖ρ‖∞)⌉` (SPEC §1) for `mdp`'s `γ` and
+/// The trial length `K = ⌈log_γ(ε_MC (1−γ) / ‖ρ‖∞)⌉` (chapter 1 of the notes) for `mdp`'s `γ` and
 /// `‖ρ‖∞` = [`FiniteMdp::reward_bound`]: use it as the step limit of the
 /// [`Environment`](crate::mdp::Environment), so that the return of a trial truncated after `K`
 /// steps differs from the infinite-horizon return by at most `accuracy`.

@@ -11,8 +11,8 @@ use crate::explore::{Counts, Exploration};
 use crate::learning::{Agent, TabularAgent};
 use crate::mdp::{FiniteMdp, Transition};
 use crate::random::{Rng, seeded};
-use crate::validate::Settings;
 use crate::tabular::QTable;
+use crate::validate::Settings;
 
 /// Settings of optimistic Monte Carlo (Alg. 4.2).
 ///
@@ -27,10 +27,11 @@ use crate::tabular::QTable;
 ///
 /// ```
 /// use rlcontrol::explore::{Exploration, Schedule};
-/// use rlcontrol::learning::{Flow, TabularAgent, run_trials};
+/// use rlcontrol::learning::{TabularAgent, run_trials};
 /// use rlcontrol::mc::{OptimisticMc, Visits, mc_horizon};
 /// use rlcontrol::mdp::Environment;
 /// use rlcontrol::observe::NoObserver;
+/// use std::ops::ControlFlow;
 ///
 /// let robot = rlcontrol::systems::cleaning_robot();
 /// let settings = OptimisticMc {
@@ -40,7 +41,7 @@ use crate::tabular::QTable;
 /// };
 /// let mut agent = settings.agent(&robot, 1).unwrap();
 /// let mut env = Environment::new(robot.clone(), mc_horizon(&robot, 0.01).unwrap(), 2);
-/// run_trials(&mut env, &mut agent, 200, &mut NoObserver, |_, _| Flow::Continue);
+/// run_trials(&mut env, &mut agent, 200, &mut NoObserver, |_, _| ControlFlow::Continue(()));
 /// assert_eq!(agent.q().get(4, 1), 5.0); // right from 4 always earns 5 and ends the trial
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

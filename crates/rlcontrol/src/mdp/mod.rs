@@ -4,6 +4,7 @@
 //! Terminal states are never left and earn 0; a transition that reaches one is *terminated*.
 //! A transition cut by a step limit is *truncated* and still bootstraps.
 
+mod builder;
 mod discrete_actions;
 mod embedded;
 mod environment;
@@ -12,12 +13,11 @@ mod space;
 mod system;
 mod transition;
 
+pub use builder::FiniteMdpBuilder;
 pub use discrete_actions::DiscreteActions;
 pub use embedded::Embedded;
 pub use environment::Environment;
-pub use finite::{
-    ActionLabel, FiniteMdp, FiniteMdpBuilder, PROBABILITY_TOLERANCE, Row, TransitionTable,
-};
+pub use finite::{ActionLabel, FiniteMdp, PROBABILITY_TOLERANCE, Row, TransitionTable};
 pub use space::{BoxSpace, Space};
 pub use system::{Step, System, action_count, state_box};
 pub use transition::Transition;

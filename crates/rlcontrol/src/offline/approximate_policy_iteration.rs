@@ -10,7 +10,7 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::batch::{Batch, NextValue, Tracker, divergence_bound, diverged, sample_targets};
+use super::batch::{Batch, NextValue, Tracker, diverged, divergence_bound, sample_targets};
 use crate::approx::QRegressor;
 use crate::error::Result;
 use crate::numeric::first_argmax;
@@ -279,10 +279,12 @@ impl<R: QRegressor + Clone> Solver<Batch<'_, R>> for ApproximatePolicyIteration 
                     // The amplitude of a policy cycle: the most next actions changed within it.
                     Termination::Oscillating { period, .. } => Termination::Oscillating {
                         period,
-                        amplitude: result.policy_changes.iter().rev().take(period).fold(
-                            0.0,
-                            |m: f64, &c| m.max(c as f64),
-                        ),
+                        amplitude: result
+                            .policy_changes
+                            .iter()
+                            .rev()
+                            .take(period)
+                            .fold(0.0, |m: f64, &c| m.max(c as f64)),
                     },
                     other => other,
                 };

@@ -16,7 +16,7 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::batch::{Batch, NextValue, Tracker, divergence_bound, diverged, sample_targets};
+use super::batch::{Batch, NextValue, Tracker, diverged, divergence_bound, sample_targets};
 use crate::approx::QRegressor;
 use crate::error::Result;
 use crate::numeric::max;
@@ -174,8 +174,7 @@ fn smoother<R: QRegressor>(
         .collect();
     let mut next = vec![0.0; n];
     let bound = divergence_bound(samples.rewards, gamma);
-    while termination == Termination::IterationLimit && residuals.len() < settings.max_iterations
-    {
+    while termination == Termination::IterationLimit && residuals.len() < settings.max_iterations {
         let previous = &current;
         next.par_iter_mut()
             .enumerate()

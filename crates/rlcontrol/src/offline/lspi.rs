@@ -25,7 +25,10 @@ pub enum InitialPolicy {
 }
 
 impl Serialize for InitialPolicy {
-    fn serialize<S: serde::Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
+    fn serialize<S: serde::Serializer>(
+        &self,
+        serializer: S,
+    ) -> std::result::Result<S::Ok, S::Error> {
         match self {
             InitialPolicy::Constant(u) => serializer.serialize_u64(*u as u64),
             InitialPolicy::Greedy => serializer.serialize_str("greedy"),
@@ -34,7 +37,9 @@ impl Serialize for InitialPolicy {
 }
 
 impl<'de> Deserialize<'de> for InitialPolicy {
-    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> std::result::Result<Self, D::Error> {
+    fn deserialize<D: serde::Deserializer<'de>>(
+        deserializer: D,
+    ) -> std::result::Result<Self, D::Error> {
         #[derive(Deserialize)]
         #[serde(untagged)]
         enum Written {

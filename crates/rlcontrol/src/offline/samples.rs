@@ -94,4 +94,3 @@ impl Samples {
         Ok(samples)
     }
 }
-

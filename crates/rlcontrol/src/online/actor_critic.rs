@@ -20,12 +20,13 @@
 //! ```
 //! use rlcontrol::approx::basis::RbfGrid;
 //! use rlcontrol::explore::Schedule;
-//! use rlcontrol::learning::{Flow, run_trials};
+//! use rlcontrol::learning::run_trials;
 //! use rlcontrol::mdp::Environment;
 //! use rlcontrol::observe::NoObserver;
 //! use rlcontrol::online::actor_critic::ActorCritic;
 //! use rlcontrol::systems::DcMotor;
 //! use std::f64::consts::PI;
+//! use std::ops::ControlFlow;
 //!
 //! let motor = DcMotor::default();
 //! let rbfs = RbfGrid::uniform(&[-PI, -16.0 * PI], &[PI, 16.0 * PI], &[5, 5], 1.0)?;
@@ -41,7 +42,7 @@
 //! };
 //! let mut agent = learner.agent(rbfs.clone(), rbfs, motor.gamma, 7)?;
 //! let mut env = Environment::new(motor, 50, 8);
-//! run_trials(&mut env, &mut agent, 3, &mut NoObserver, |_, _| Flow::Continue);
+//! run_trials(&mut env, &mut agent, 3, &mut NoObserver, |_, _| ControlFlow::Continue(()));
 //! assert_eq!(agent.steps(), 150);
 //! assert!(agent.policy_action(&[-PI, 0.0]).abs() <= 10.0);
 //! # Ok::<(), rlcontrol::Error>(())
@@ -51,11 +52,11 @@ use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
 use crate::approx::{Features, SparseFeatures};
+use crate::data::VectorState;
 use crate::error::{Error, Result};
 use crate::explore::{Counter, Counts, Schedule};
 use crate::learning::Agent;
 use crate::mdp::Transition;
-use crate::data::VectorState;
 use crate::random::{Rng, seeded};
 use crate::validate::{self, Settings};
 

@@ -1,4 +1,4 @@
-//! Online LSPI (optimistic, SPEC §9): the LSTD-Q statistics `A`, `b` are updated at every step
+//! Online LSPI (optimistic; chapter 9 of the notes): the LSTD-Q statistics `A`, `b` are updated at every step
 //! with the transition just observed, `A += φ(x,u) [φ(x,u) − γ φ(x', h(x'))]ᵀ`,
 //! `b += φ(x,u) r` (`h` the current greedy policy; no `γ φ(x', ·)` term when `x'` is
 //! terminal), and every `K` steps the policy is improved by solving
@@ -11,14 +11,14 @@ use faer::linalg::solvers::Solve;
 use serde::{Deserialize, Serialize};
 
 use crate::approx::{Features, LinearQ, QApproximator, SparseFeatures};
+use crate::data::VectorState;
 use crate::error::{Error, Result};
 use crate::explore::{Counts, Exploration};
 use crate::learning::Agent;
 use crate::mdp::Transition;
-use crate::data::VectorState;
+use crate::numeric::first_argmax;
 use crate::random::{Rng, seeded};
 use crate::validate::{self, Settings};
-use crate::numeric::first_argmax;
 
 fn interval() -> usize {
     100

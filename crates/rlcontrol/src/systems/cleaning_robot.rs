@@ -1,4 +1,4 @@
-//! The cleaning robot of the literature, deterministic and stochastic (SPEC §2.1–2.2).
+//! The cleaning robot of the literature, deterministic and stochastic.
 //!
 //! States `X = {0, …, 5}`, actions `U = {−1, +1}` (left, right, in this order); 0 and 5 are
 //! terminal. Deterministic: `f(x,u) = x+u` for `1 ≤ x ≤ 4`; `ρ(x,u) = 5` for `x=4, u=+1`, `1`

@@ -1,4 +1,4 @@
-//! The DC motor, the main continuous control benchmark (SPEC §2.4).
+//! The DC motor, the main continuous control benchmark.
 //!
 //! `x_{k+1} = A x_k + B u_k` with `Ts = 0.005 s`; the state is the shaft angle `α ∈ [−π, π]` rad
 //! and the angular velocity `α̇ ∈ [−16π, 16π]` rad/s (both saturated), the voltage

@@ -1,4 +1,4 @@
-//! A gridworld maze read from a text map (SPEC §2.3).
+//! A gridworld maze read from a text map.
 //!
 //! The map has one character per cell: `S` the start cell, `G` a goal cell, `#` a wall, `.` a
 //! free cell; every line is one row of equal length (blank lines and lines starting with `;`

@@ -1,4 +1,4 @@
-//! The inverted-pendulum swing-up (SPEC §2.5).
+//! The inverted-pendulum swing-up.
 //!
 //! A DC motor drives a pendulum with an off-centre mass:
 //! `α̈ = (1/J) (m g l sin α − b α̇ − (K²/R) α̇ + (K/R) u)`, `α = 0` pointing up. The ODE is

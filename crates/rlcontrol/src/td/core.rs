@@ -66,9 +66,7 @@ impl<Q: ActionValues> TdCore<Q> {
     }
 
     fn pair(&self, x: &Q::State, u: usize) -> Option<usize> {
-        self.q
-            .state_index(x)
-            .map(|i| i * self.q.num_actions() + u)
+        self.q.state_index(x).map(|i| i * self.q.num_actions() + u)
     }
 
     /// The exploring choice in `x`; counts the visit of the state.
@@ -117,11 +115,7 @@ impl<Q: ActionValues> TdCore<Q> {
         if terminated {
             reward
         } else {
-            reward
-                + self.gamma
-                    * self
-                        .q
-                        .max_value(next, &mut self.scratch, &mut self.values)
+            reward + self.gamma * self.q.max_value(next, &mut self.scratch, &mut self.values)
         }
     }
 

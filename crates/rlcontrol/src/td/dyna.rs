@@ -195,9 +195,7 @@ impl Agent<usize, usize> for DynaAgent {
 
     fn observe(&mut self, t: &Transition<usize, usize>) {
         let alpha = self.core.alpha(&t.state, t.action);
-        let target = self
-            .core
-            .max_target(t.reward, &t.next_state, t.terminated);
+        let target = self.core.max_target(t.reward, &t.next_state, t.terminated);
         self.core.update(&t.state, t.action, alpha, target);
         self.core.steps += 1;
         self.record(t);

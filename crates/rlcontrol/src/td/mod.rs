@@ -21,7 +21,7 @@
 //! let robot = rlcontrol::systems::cleaning_robot();
 //! let mut agent = QLearning::default().agent(&robot, 1)?;
 //! let mut env = Environment::new(robot, 100, 2);
-//! run_trials(&mut env, &mut agent, 200, &mut NoObserver, |_, _| ControlFlow::Continue(()));
+//! run_trials(&mut env, &mut agent, 2000, &mut NoObserver, |_, _| ControlFlow::Continue(()));
 //! assert_eq!(&agent.q().greedy_policy()[1..5], &[0, 1, 1, 1]);
 //! # Ok::<(), rlcontrol::Error>(())
 //! ```

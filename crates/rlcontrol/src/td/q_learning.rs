@@ -117,9 +117,7 @@ impl<Q: ActionValues> QLearningAgent<Q> {
     /// The Q-learning update of one transition.
     pub(crate) fn learn(&mut self, t: &Transition<&Q::State, usize>) {
         let alpha = self.core.alpha(t.state, t.action);
-        let target = self
-            .core
-            .max_target(t.reward, t.next_state, t.terminated);
+        let target = self.core.max_target(t.reward, t.next_state, t.terminated);
         self.core.update(t.state, t.action, alpha, target);
         self.core.steps += 1;
     }

@@ -227,7 +227,10 @@ impl Buffer {
             self.len() - 1
         };
         q.store_state(t.state, &mut self.states[slot * w..(slot + 1) * w]);
-        q.store_state(t.next_state, &mut self.next_states[slot * w..(slot + 1) * w]);
+        q.store_state(
+            t.next_state,
+            &mut self.next_states[slot * w..(slot + 1) * w],
+        );
         self.actions[slot] = t.action;
         self.rewards[slot] = t.reward;
         self.terminated[slot] = t.terminated;
@@ -266,18 +269,21 @@ impl<Q: ActionValues> ReplayAgent<Q> {
         let slot = buffer.slot(index);
         let w = buffer.width;
         Q::with_stored(&buffer.states[slot * w..(slot + 1) * w], |state| {
-            Q::with_stored(&buffer.next_states[slot * w..(slot + 1) * w], |next_state| {
-                let t = Transition {
-                    state,
-                    action: buffer.actions[slot],
-                    reward: buffer.rewards[slot],
-                    next_state,
-                    terminated: buffer.terminated[slot],
-                    truncated: false,
-                };
-                let alpha = core.alpha_peek(state, t.action);
-                learn(core, rule, &t, buffer.next_actions[slot], alpha);
-            })
+            Q::with_stored(
+                &buffer.next_states[slot * w..(slot + 1) * w],
+                |next_state| {
+                    let t = Transition {
+                        state,
+                        action: buffer.actions[slot],
+                        reward: buffer.rewards[slot],
+                        next_state,
+                        terminated: buffer.terminated[slot],
+                        truncated: false,
+                    };
+                    let alpha = core.alpha_peek(state, t.action);
+                    learn(core, rule, &t, buffer.next_actions[slot], alpha);
+                },
+            )
         });
     }
 

@@ -135,9 +135,9 @@ impl<Q: ActionValues> SarsaAgent<Q> {
     /// next state).
     pub(crate) fn learn(&mut self, t: &Transition<&Q::State, usize>, next_action: Option<usize>) {
         let alpha = self.core.alpha(t.state, t.action);
-        let target =
-            self.core
-                .action_target(t.reward, t.next_state, next_action, t.terminated);
+        let target = self
+            .core
+            .action_target(t.reward, t.next_state, next_action, t.terminated);
         self.core.update(t.state, t.action, alpha, target);
         self.core.steps += 1;
     }

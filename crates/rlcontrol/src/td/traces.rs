@@ -283,9 +283,7 @@ impl<Q: ActionValues> QLambdaAgent<Q> {
     /// episode the traces are cleared.
     pub(crate) fn learn(&mut self, t: &Transition<&Q::State, usize>) {
         let alpha = self.core.alpha(t.state, t.action);
-        let target = self
-            .core
-            .max_target(t.reward, t.next_state, t.terminated);
+        let target = self.core.max_target(t.reward, t.next_state, t.terminated);
         let delta = self.core.error(t.state, t.action, target);
         self.traces.apply(&mut self.core, alpha, delta);
         self.core.steps += 1;
@@ -432,9 +430,9 @@ impl<Q: ActionValues> SarsaLambdaAgent<Q> {
     /// state); at the end of an episode the traces are cleared, otherwise they decay.
     pub(crate) fn learn(&mut self, t: &Transition<&Q::State, usize>, next_action: Option<usize>) {
         let alpha = self.core.alpha(t.state, t.action);
-        let target =
-            self.core
-                .action_target(t.reward, t.next_state, next_action, t.terminated);
+        let target = self
+            .core
+            .action_target(t.reward, t.next_state, next_action, t.terminated);
         let delta = self.core.error(t.state, t.action, target);
         self.traces.apply(&mut self.core, alpha, delta);
         self.core.steps += 1;

@@ -1,5 +1,5 @@
 //! [`RbfGrid`]: normalized axis-aligned Gaussian radial basis functions with centres on a grid
-//! (SPEC §7).
+//! (chapter 7 of the notes).
 
 use super::grid::CentreGrid;
 use crate::approx::{Features, SparseFeatures};

@@ -1,5 +1,5 @@
 //! [`TriangularGrid`]: triangular (1-D) and pyramidal (D-dimensional) basis functions on a grid
-//! of centres (SPEC §7), i.e. multilinear interpolation between the centres.
+//! of centres (chapter 7 of the notes), i.e. multilinear interpolation between the centres.
 
 use super::grid::CentreGrid;
 use crate::approx::{Features, Interpolating, SparseFeatures};

@@ -1,4 +1,4 @@
-//! Local linear regression (LLR, SPEC §7): a memory of samples and, for each query, an affine
+//! Local linear regression (LLR, chapter 7 of the notes): a memory of samples and, for each query, an affine
 //! least-squares fit to the K nearest of them.
 //!
 //! Rule: for a query `x`, take the K samples `x_1 … x_K` of the memory nearest to `x` under the
@@ -11,7 +11,7 @@
 //!   [`Llr::set_values`] replaces the memory's Q-values and keeps the samples and trees, which is
 //!   how fitted Q-iteration with LLR updates its memory every iteration.
 //! - [`LlrRegressor`]: the same for a scalar function `g(x)` (one memory), as in the Rosenbrock
-//!   example of SPEC §7.
+//!   example of chapter 7 of the notes.
 //!
 //! The local fit is computed in the scaled coordinates `z = W x`, centred on the query and
 //! divided by the distance `r` of the farthest neighbour, `[(z_i − z)/r, 1]`, so the prediction
@@ -36,7 +36,7 @@ use serde::{Deserialize, Serialize};
 /// `|R_kk| ≤ 1e-8 · |R_00|` fall back to the mean.
 pub const DEFAULT_RCOND: f64 = 1e-8;
 
-/// Settings of local linear regression (SPEC §7): K, the weights `W` and the number of actions.
+/// Settings of local linear regression (chapter 7 of the notes): K, the weights `W` and the number of actions.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LlrSettings {
@@ -137,7 +137,7 @@ struct Memory {
 }
 
 /// Local linear regression of `Q̂(x, u_j)` over a memory of samples `(x_i, u_i, q_i)` with one
-/// k-d tree per discrete action (SPEC §7; the LLR variant of fitted Q-iteration, Alg. 8.2).
+/// k-d tree per discrete action (chapter 7 of the notes; the LLR variant of fitted Q-iteration, Alg. 8.2).
 ///
 /// `Q̂(x, u_j) = [xᵀ, 1] β` with `β` the least-squares fit to the K samples with action `j`
 /// nearest to `x` under `‖W (x − x')‖`; see the [module documentation](self) for the fallbacks.
@@ -590,7 +590,7 @@ fn solve_least_squares(
 }
 
 /// Local linear regression of a scalar function `g(x)` over a memory of samples `(x_i, g_i)`
-/// (SPEC §7, Ex. 7.1–7.2): `ĝ(x) = [xᵀ, 1] β`, `β` the least-squares fit to the K samples
+/// (Ex. 7.1–7.2): `ĝ(x) = [xᵀ, 1] β`, `β` the least-squares fit to the K samples
 /// nearest to `x` under `‖W (x − x')‖`. An [`Llr`] with one action; same fallbacks.
 ///
 /// ```

@@ -1,7 +1,7 @@
 //! Nonparametric Q regressors: local linear regression over a k-d tree, and extremely
 //! randomized trees.
 //!
-//! - [`Llr`] / [`LlrRegressor`]: local linear regression (SPEC §7): the affine least-squares fit
+//! - [`Llr`] / [`LlrRegressor`]: local linear regression (chapter 7 of the notes): the affine least-squares fit
 //!   of the K nearest samples under `‖W (x − x')‖`, one memory and k-d tree per discrete action.
 //! - [`ExtraTrees`] / [`ExtraTreesRegressor`]: extremely randomized trees (Ernst, Geurts &
 //!   Wehenkel 2005), an ensemble of fully randomized regression trees, one ensemble per action.

@@ -11,7 +11,9 @@ use crate::approx::basis::TriangularGrid;
 use crate::approx::{AnyFeatures, Features, LinearQ, QApproximator};
 use crate::data::VectorState;
 use crate::error::Result;
-use crate::eval::{MeanInterval, Trajectory, greedy_return, greedy_trajectory, mean_interval, rollout};
+use crate::eval::{
+    MeanInterval, Trajectory, greedy_return, greedy_trajectory, mean_interval, rollout,
+};
 use crate::experiment::parallel::{Reporter, parallel_runs};
 use crate::learning::{Agent, run_trials};
 use crate::mdp::{DiscreteActions, Environment, System, state_box};
@@ -368,7 +370,12 @@ where
         agent,
         trials,
         &mut NoObserver,
-        |summary, agent| on_trial(summary, greedy_return(discrete, q(agent), x0.clone(), steps)),
+        |summary, agent| {
+            on_trial(
+                summary,
+                greedy_return(discrete, q(agent), x0.clone(), steps),
+            )
+        },
     );
     let trajectory = greedy_record(discrete, q(agent), x0, steps);
     let mean_return = mean(context.evaluation, |x| {

@@ -1,0 +1,168 @@
+//! `rlcontrol learn`: one seeded learning run on a built-in system (finite, or continuous with
+//! an approximate learner), or learning from a file of logged transitions. Flags become the
+//! library's typed settings; a flag that does not apply to the chosen learner or system is an
+//! error.
+
+mod continuous;
+mod finite;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Result, bail};
+use clap::Args;
+use rlcontrol::explore::{Counter, Exploration, Schedule};
+use rlcontrol::systems::build_system;
+
+/// Options of `learn`.
+#[derive(Debug, Args)]
+pub struct LearnArgs {
+    /// A built-in system — finite (`cleaning-robot`, `gridworld`, ...) or continuous
+    /// (`dc-motor`, `pendulum`) — or a .npz/.json model (omit with --transitions).
+    pub system: Option<String>,
+    /// The learner. Finite systems: q-learning, sarsa, expected-sarsa, q-lambda, sarsa-lambda,
+    /// replay, dyna-q, mc-policy-iteration, optimistic-mc (with --transitions: the first five).
+    /// Continuous systems: approx-q-learning, approx-sarsa, approx-q-lambda, approx-replay,
+    /// online-lspi, actor-critic.
+    #[arg(long)]
+    pub algorithm: String,
+    /// Learning rate α (the initial value when it decays).
+    #[arg(long, allow_negative_numbers = true)]
+    pub alpha: Option<f64>,
+    /// Multiply α by this at the end of every trial.
+    #[arg(long, allow_negative_numbers = true)]
+    pub alpha_decay: Option<f64>,
+    /// Exploration probability ε of ε-greedy (the initial value when it decays).
+    #[arg(long, allow_negative_numbers = true)]
+    pub epsilon: Option<f64>,
+    /// Multiply ε by this at the end of every trial.
+    #[arg(long, allow_negative_numbers = true)]
+    pub epsilon_decay: Option<f64>,
+    /// Boltzmann exploration with this temperature τ instead of ε-greedy.
+    #[arg(long, conflicts_with = "epsilon", allow_negative_numbers = true)]
+    pub temperature: Option<f64>,
+    /// Break ties of the greedy action uniformly at random (default: the first action).
+    #[arg(long)]
+    pub random_ties: bool,
+    /// Trace decay λ (q-lambda, sarsa-lambda).
+    #[arg(long, allow_negative_numbers = true)]
+    pub lambda: Option<f64>,
+    /// Replays N per replay (replay) or planning steps per real step (dyna-q).
+    #[arg(long)]
+    pub replays: Option<usize>,
+    /// Trials per evaluation N_MC (mc-policy-iteration).
+    #[arg(long)]
+    pub trials_per_evaluation: Option<usize>,
+    /// Number of trials.
+    #[arg(long, default_value_t = 100)]
+    pub trials: usize,
+    /// Step limit of a trial (default: 1000; 300 for the DC motor, 600 for the pendulum).
+    #[arg(long)]
+    pub max_steps: Option<usize>,
+    /// Basis of the approximate learners on continuous systems: triangular (default), rbf,
+    /// tiles, polynomial, fourier.
+    #[arg(long)]
+    pub approximator: Option<String>,
+    /// Grid centres per dimension of the basis (default 15,15; 21,21 for the pendulum).
+    #[arg(long, value_delimiter = ',')]
+    pub centres: Option<Vec<usize>>,
+    /// Discrete action values of the approximate learners on continuous systems (default
+    /// -10,-5,0,5,10 V for the DC motor, -3,0,3 V for the pendulum).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    pub action_values: Option<Vec<f64>>,
+    /// Exploration σ of actor-critic (default 1).
+    #[arg(long, allow_negative_numbers = true)]
+    pub sigma: Option<f64>,
+    /// Seed of the run.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Discount factor, overriding the system's (required with --transitions).
+    #[arg(long, allow_negative_numbers = true)]
+    pub gamma: Option<f64>,
+    /// Learn from logged transitions (CSV or .npz) instead of interacting with a system.
+    #[arg(long)]
+    pub transitions: Option<PathBuf>,
+    /// Number of states of the logged data.
+    #[arg(long)]
+    pub states: Option<usize>,
+    /// Number of actions of the logged data.
+    #[arg(long)]
+    pub actions: Option<usize>,
+    /// Save the learned Q-table (.json or .npz; never overwrites).
+    #[arg(long)]
+    pub save: Option<PathBuf>,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `value`, multiplied by `decay` at the end of every trial when a decay is given.
+fn schedule(value: f64, decay: Option<f64>) -> Schedule {
+    match decay {
+        Some(decay) => Schedule::Exponential {
+            initial: value,
+            decay,
+            minimum: 0.0,
+            per: Counter::Trial,
+        },
+        None => Schedule::constant(value),
+    }
+}
+
+/// The first of the given flags that are set, for "does not apply" errors.
+fn given(flags: &[(bool, &str)]) -> Option<String> {
+    flags
+        .iter()
+        .find(|(set, _)| *set)
+        .map(|(_, f)| f.to_string())
+}
+
+/// Refuses the flags in `flags` that are set: they do not apply to `what`.
+fn refuse(flags: &[(bool, &str)], what: &str) -> Result<()> {
+    match given(flags) {
+        Some(flag) => bail!("{flag} does not apply to {what}"),
+        None => Ok(()),
+    }
+}
+
+/// ε-greedy (or Boltzmann with --temperature) from the flags.
+fn exploration(args: &LearnArgs, epsilon: f64, decay: Option<f64>) -> Exploration {
+    match args.temperature {
+        Some(tau) => Exploration::Boltzmann {
+            temperature: schedule(tau, args.epsilon_decay),
+        },
+        None => Exploration::EpsilonGreedy {
+            epsilon: schedule(
+                args.epsilon.unwrap_or(epsilon),
+                args.epsilon_decay.or(decay),
+            ),
+            random_ties: args.random_ties,
+        },
+    }
+}
+
+pub fn run(args: &LearnArgs) -> Result<ExitCode> {
+    if let Some(path) = &args.transitions {
+        return finite::from_transitions(args, path);
+    }
+    let Some(system) = &args.system else {
+        bail!("give a system to learn on, or --transitions FILE with --states and --actions");
+    };
+    refuse(
+        &[
+            (args.states.is_some(), "--states"),
+            (args.actions.is_some(), "--actions"),
+        ],
+        "learning on a system (they describe a --transitions log)",
+    )?;
+    // The output file is checked before any work.
+    finite::refuse_existing(args.save.as_ref())?;
+    if !rlcontrol::files::is_mdp_file(system) {
+        if let Ok(built) = build_system(system) {
+            if let Some(preset) = built.preset() {
+                return continuous::run(args, system, &preset);
+            }
+        }
+    }
+    finite::run(args, system)
+}
