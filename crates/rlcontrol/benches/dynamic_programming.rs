@@ -9,7 +9,8 @@
 //! `-- q_iteration/rayon` selects a group.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use rlcontrol::dp::{EvaluationMethod, Parallelism, PolicyIteration, QIteration};
+use rlcontrol::dp::{EvaluationMethod, PolicyIteration, QIteration};
+use rlcontrol::solver::{Parallelism, Solver};
 use rlcontrol::systems::random_mdp;
 
 const ACTIONS: usize = 4;

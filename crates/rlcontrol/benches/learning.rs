@@ -8,10 +8,13 @@
 //!
 //! Run with `cargo bench -p rlcontrol --bench learning`.
 
+use std::ops::ControlFlow;
+
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use rlcontrol::experiment::{ExperimentConfig, run_experiment};
+use rlcontrol::Solver;
+use rlcontrol::experiment::Experiment;
 use rlcontrol::explore::{Exploration, Schedule};
-use rlcontrol::learning::{Flow, TabularAgent, run_trials};
+use rlcontrol::learning::{TabularAgent, run_trials};
 use rlcontrol::mdp::{Environment, FiniteMdp};
 use rlcontrol::observe::NoObserver;
 use rlcontrol::systems::{Gridworld, build_system, cleaning_robot};
@@ -31,8 +34,9 @@ fn exploration() -> Exploration {
 fn steps<A: TabularAgent>(mdp: &FiniteMdp, mut agent: A) -> usize {
     let mut env = Environment::new(mdp.clone(), MAX_STEPS, 3);
     run_trials(&mut env, &mut agent, TRIALS, &mut NoObserver, |_, _| {
-        Flow::Continue
+        ControlFlow::Continue(())
     })
+    .summaries
     .iter()
     .map(|t| t.steps)
     .sum()
@@ -53,8 +57,8 @@ fn td_steps(c: &mut Criterion) {
         alpha,
         exploration: exploration(),
         lambda: 0.9,
-        traces: TraceKind::Replacing,
-        watkins_reset: true,
+        traces: Some(TraceKind::Replacing),
+        watkins_reset: Some(true),
         trace_threshold: 1e-8,
         initial_q: 0.0,
     };
@@ -92,11 +96,14 @@ fn experiments(c: &mut Criterion) {
                 .unwrap(),
         ),
     ] {
-        let config = ExperimentConfig::from_file(format!("{root}{file}")).unwrap();
-        let steps = run_experiment(&config, &mdp, &|| {}).unwrap().total_steps;
+        let Experiment::Tabular(config) = Experiment::from_file(format!("{root}{file}")).unwrap()
+        else {
+            panic!("{file} is not a tabular experiment")
+        };
+        let steps = config.solve(&mdp).unwrap().total_steps;
         group.throughput(Throughput::Elements(steps));
         group.bench_function(name, |b| {
-            b.iter(|| run_experiment(&config, &mdp, &|| {}).unwrap())
+            b.iter(|| config.solve(&mdp).unwrap())
         });
     }
     group.finish();

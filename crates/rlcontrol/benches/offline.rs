@@ -12,11 +12,15 @@
 use std::f64::consts::PI;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use rlcontrol::approx::Features;
+use rlcontrol::approx::LinearQ;
 use rlcontrol::approx::basis::{RbfGrid, TriangularGrid};
 use rlcontrol::approx::nonparametric::{Llr, LlrSettings};
+use rlcontrol::data::Samples;
 use rlcontrol::mdp::{DiscreteActions, System};
-use rlcontrol::offline::{FittedQIteration, FuzzyQIteration, InitialPolicy, Lspi, Samples};
+use rlcontrol::offline::{
+    Batch, FittedQIteration, FuzzyQIteration, InitialPolicy, Lspi, ModelBased,
+};
+use rlcontrol::solver::Solver;
 use rlcontrol::systems::DcMotor;
 
 fn offline(c: &mut Criterion) {
@@ -32,23 +36,22 @@ fn offline(c: &mut Criterion) {
         initial_policy: InitialPolicy::Constant(0),
         ..Lspi::default()
     };
-    let iterations = lspi
-        .solve(rbf.clone(), 5, motor.gamma(), &samples)
-        .unwrap()
-        .iterations;
+    let problem = Batch::new(&samples, motor.gamma(), LinearQ::zeros(rbf, 5));
+    let iterations = lspi.solve(&problem).unwrap().iterations;
     println!("LSPI: {iterations} iterations");
     group.bench_function("lspi/rbf_15x9", |b| {
-        b.iter(|| lspi.solve(rbf.clone(), 5, motor.gamma(), &samples).unwrap())
+        b.iter(|| lspi.solve(&problem).unwrap())
     });
 
     let settings = FittedQIteration {
         tolerance: 1e-3,
         max_iterations: 500,
         oscillation_window: 10,
+        smoother_shortcut: true,
     };
     let llr = || Llr::new(LlrSettings::new(10, vec![1.0 / PI, 1.0 / (16.0 * PI)], 5)).unwrap();
     let result = settings
-        .solve_smoother(llr(), motor.gamma(), &samples)
+        .solve(&Batch::new(&samples, motor.gamma(), llr()))
         .unwrap();
     println!(
         "fitted QI with LLR: {} iterations, {}",
@@ -57,19 +60,26 @@ fn offline(c: &mut Criterion) {
     group.bench_function("fitted_q_iteration/llr", |b| {
         b.iter(|| {
             settings
-                .solve_smoother(llr(), motor.gamma(), &samples)
+                .solve(&Batch::new(&samples, motor.gamma(), llr()))
                 .unwrap()
         })
     });
 
     let grid = TriangularGrid::uniform(&low, &high, &[201, 101]).unwrap();
-    let centres: Vec<f64> = (0..grid.len()).flat_map(|i| grid.centre(i)).collect();
     let fuzzy = FuzzyQIteration {
         tolerance: 1e-8,
         max_iterations: 10_000,
+        ..FuzzyQIteration::default()
     };
     group.bench_function("fuzzy_q_iteration/triangular_201x101", |b| {
-        b.iter(|| fuzzy.solve(&motor, grid.clone(), &centres).unwrap())
+        b.iter(|| {
+            fuzzy
+                .solve(&ModelBased {
+                    system: &motor,
+                    basis: grid.clone(),
+                })
+                .unwrap()
+        })
     });
     group.finish();
 }

@@ -5,16 +5,18 @@
 //! Run with `cargo bench -p rlcontrol --bench online`.
 
 use std::f64::consts::PI;
+use std::ops::ControlFlow;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use rlcontrol::approx::LinearQ;
 use rlcontrol::approx::basis::RbfGrid;
 use rlcontrol::explore::{Exploration, Schedule};
-use rlcontrol::learning::{Flow, run_trials};
+use rlcontrol::learning::run_trials;
 use rlcontrol::mdp::{DiscreteActions, Environment};
 use rlcontrol::observe::NoObserver;
 use rlcontrol::online::actor_critic::ActorCritic;
-use rlcontrol::online::{ApproximateRule, ApproximateTd};
 use rlcontrol::systems::Pendulum;
+use rlcontrol::td::QLearning;
 
 const TRIALS: usize = 20;
 const STEPS: usize = 600;
@@ -26,18 +28,20 @@ fn online(c: &mut Criterion) {
     group.sample_size(10);
     group.throughput(Throughput::Elements((TRIALS * STEPS) as u64));
 
-    let td = ApproximateTd {
+    let td = QLearning {
         alpha: Schedule::constant(0.1),
         exploration: Exploration::epsilon_greedy(Schedule::constant(0.1)),
-        rule: ApproximateRule::QLearning,
+        initial_q: 0.0,
     };
     let discrete = DiscreteActions::new(pendulum.clone(), vec![-3.0, 0.0, 3.0]).unwrap();
     group.bench_function("approx_q_learning/rbf_11x11", |b| {
         b.iter(|| {
-            let mut agent = td.agent(rbf.clone(), 3, pendulum.gamma, 1).unwrap();
+            let mut agent = td
+                .agent_with(LinearQ::zeros(rbf.clone(), 3), pendulum.gamma, 1)
+                .unwrap();
             let mut env = Environment::new(discrete.clone(), STEPS, 2);
             run_trials(&mut env, &mut agent, TRIALS, &mut NoObserver, |_, _| {
-                Flow::Continue
+                ControlFlow::Continue(())
             })
         })
     });
@@ -59,7 +63,7 @@ fn online(c: &mut Criterion) {
                 .unwrap();
             let mut env = Environment::new(pendulum.clone(), STEPS, 2);
             run_trials(&mut env, &mut agent, TRIALS, &mut NoObserver, |_, _| {
-                Flow::Continue
+                ControlFlow::Continue(())
             })
         })
     });
