@@ -12,7 +12,8 @@
 //! - [`files`]: finite MDPs from `.npz` (MDPToolbox layout) and JSON files;
 //! - [`tabular`]: Q-tables and greedy policies;
 //! - [`dp`]: Q-iteration, policy evaluation and iteration, policy search, optimistic planning;
-//! - [`eval`]: returns, horizons and rollouts; [`observe`]: progress reports from solvers.
+//! - [`eval`]: returns, horizons and rollouts; [`observe`]: progress reports from solvers;
+//! - [`reference`](mod@reference): the literature's reference results, recomputed and checked.
 //!
 //! ```
 //! use rlcontrol::dp::QIteration;
@@ -42,6 +43,7 @@ pub mod observe;
 pub mod offline;
 pub mod online;
 pub mod random;
+pub mod reference;
 pub mod solver;
 pub mod systems;
 pub mod tabular;

@@ -1,0 +1,495 @@
+//! The literature's reference results, recomputed by the library and compared with the
+//! published figures.
+//!
+//! Each [`Section`] of [`SECTIONS`] covers chapters of the lecture notes (exact DP of
+//! chapters 1 and 3, classical RL of chapters 4–6, approximation and offline approximate RL of
+//! chapters 7–8, online approximate RL of chapter 9) and computes a list of [`Check`]s: what
+//! the toolbox computes next to what the literature reports, and whether they agree. A check
+//! is *exact* (a table entry, a cost count, a policy: a mismatch is an error) or *statistical*
+//! (a figure of a stochastic experiment, which depends on the random numbers of the
+//! literature's own runs: a mismatch is reported, not an error). The checks call the library's
+//! solvers and experiments — the same ones users run — on the files of `experiments/`.
+//!
+//! ```
+//! use rlcontrol::reference::{Summary, select};
+//!
+//! let sections = select(Some("3")).unwrap(); // chapters 1 and 3: exact DP
+//! let mut finished = 0;
+//! let checks = sections[0].run(&mut |_check| finished += 1).unwrap();
+//! assert_eq!(finished, checks.len());
+//! let summary = Summary::of(&checks);
+//! assert!(summary.all_exact_pass() && summary.exact == checks.len());
+//! ```
+
+/// `(name, text)` of a file of `experiments/`, built into the library.
+macro_rules! experiment_file {
+    ($file:literal) => {
+        (
+            $file,
+            include_str!(concat!("../../../../experiments/", $file)),
+        )
+    };
+}
+
+pub mod approximation;
+pub mod classical_rl;
+pub mod exact_dp;
+pub mod online;
+
+use std::fmt;
+
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::experiment::Experiment;
+use crate::tabular::QTable;
+
+/// One compared result.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Check {
+    /// The group of results it belongs to, with its chapter (`§3 Q-iteration`).
+    pub section: &'static str,
+    /// What is compared.
+    pub name: String,
+    /// What this toolbox computes.
+    pub computed: String,
+    /// What the literature reports.
+    pub literature: String,
+    /// An exact reference (a mismatch is an error) or a statistical figure of the literature
+    /// (a stochastic experiment whose exact outcome depends on the random numbers).
+    pub exact: bool,
+    /// Whether the computed result agrees with the literature.
+    pub pass: bool,
+}
+
+impl Check {
+    /// An exact check that passes when `computed == literature` as text.
+    pub fn equal(
+        section: &'static str,
+        name: impl Into<String>,
+        computed: impl Into<String>,
+        literature: impl Into<String>,
+    ) -> Self {
+        let (computed, literature) = (computed.into(), literature.into());
+        Check {
+            section,
+            name: name.into(),
+            pass: computed == literature,
+            computed,
+            literature,
+            exact: true,
+        }
+    }
+
+    /// An exact check with its own verdict.
+    pub fn new(
+        section: &'static str,
+        name: impl Into<String>,
+        computed: impl Into<String>,
+        literature: impl Into<String>,
+        pass: bool,
+    ) -> Self {
+        Check {
+            section,
+            name: name.into(),
+            computed: computed.into(),
+            literature: literature.into(),
+            exact: true,
+            pass,
+        }
+    }
+
+    /// A comparison with a statistical figure of the literature; `matches` says whether the
+    /// computed figure is in the range the literature's suggests.
+    pub fn statistical(
+        section: &'static str,
+        name: impl Into<String>,
+        computed: impl Into<String>,
+        literature: impl Into<String>,
+        matches: bool,
+    ) -> Self {
+        Check {
+            exact: false,
+            ..Check::new(section, name, computed, literature, matches)
+        }
+    }
+
+    /// The outcome: [`Verdict::Pass`] or [`Verdict::Fail`] for an exact check,
+    /// [`Verdict::Matches`] or [`Verdict::Differs`] for a statistical one.
+    pub fn verdict(&self) -> Verdict {
+        match (self.exact, self.pass) {
+            (true, true) => Verdict::Pass,
+            (true, false) => Verdict::Fail,
+            (false, true) => Verdict::Matches,
+            (false, false) => Verdict::Differs,
+        }
+    }
+}
+
+/// The outcome of a [`Check`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Verdict {
+    /// An exact reference, reproduced.
+    Pass,
+    /// An exact reference, not reproduced: an error.
+    Fail,
+    /// A statistical figure within the literature's range.
+    Matches,
+    /// A statistical figure outside the literature's range (reported, not an error).
+    Differs,
+}
+
+impl Verdict {
+    /// As printed in the table: `pass`, `FAIL`, `matches` or `differs`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Verdict::Pass => "pass",
+            Verdict::Fail => "FAIL",
+            Verdict::Matches => "matches",
+            Verdict::Differs => "differs",
+        }
+    }
+}
+
+impl fmt::Display for Verdict {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// The counts of a list of checks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct Summary {
+    /// Exact checks.
+    pub exact: usize,
+    /// Exact checks that pass.
+    pub passed: usize,
+    /// Statistical comparisons.
+    pub statistical: usize,
+    /// Statistical comparisons that match the literature's figures.
+    pub matching: usize,
+}
+
+impl Summary {
+    /// Counts `checks`.
+    pub fn of(checks: &[Check]) -> Self {
+        let count = |verdict: Verdict| checks.iter().filter(|c| c.verdict() == verdict).count();
+        let (passed, matching) = (count(Verdict::Pass), count(Verdict::Matches));
+        Summary {
+            exact: passed + count(Verdict::Fail),
+            passed,
+            statistical: matching + count(Verdict::Differs),
+            matching,
+        }
+    }
+
+    /// Exact checks that fail.
+    pub fn failed(&self) -> usize {
+        self.exact - self.passed
+    }
+
+    /// Statistical comparisons that differ from the literature's figures.
+    pub fn differing(&self) -> usize {
+        self.statistical - self.matching
+    }
+
+    /// Whether every exact check passes (what decides the exit status of `reproduce`).
+    pub fn all_exact_pass(&self) -> bool {
+        self.passed == self.exact
+    }
+}
+
+/// What computes a section's checks: it calls its argument once per finished check (for
+/// progress lines) and returns them all, in order.
+pub type SectionChecks = fn(&mut dyn FnMut(&Check)) -> Result<Vec<Check>>;
+
+/// A group of reference results: the chapters of the lecture notes it covers, its name and
+/// the function computing its checks.
+#[derive(Debug, Clone, Copy)]
+pub struct Section {
+    /// The chapters of the lecture notes it covers, e.g. `[1, 3]`.
+    pub numbers: &'static [u32],
+    /// Its name, e.g. `exact dynamic programming`.
+    pub name: &'static str,
+    /// Computes its checks.
+    pub checks: SectionChecks,
+}
+
+impl Section {
+    /// Computes the section's checks, calling `progress` once per finished check.
+    pub fn run(&self, progress: &mut dyn FnMut(&Check)) -> Result<Vec<Check>> {
+        (self.checks)(progress)
+    }
+
+    /// The chapters and the name: `§1, §3 exact dynamic programming`, `§4-§6 classical
+    /// reinforcement learning` (consecutive chapters as a range, as printed before the
+    /// section's checks).
+    pub fn title(&self) -> String {
+        let mut parts: Vec<String> = Vec::new();
+        let mut i = 0;
+        while i < self.numbers.len() {
+            let mut j = i;
+            while j + 1 < self.numbers.len() && self.numbers[j + 1] == self.numbers[j] + 1 {
+                j += 1;
+            }
+            parts.push(if j > i {
+                format!("§{}-§{}", self.numbers[i], self.numbers[j])
+            } else {
+                format!("§{}", self.numbers[i])
+            });
+            i = j + 1;
+        }
+        format!("{} {}", parts.join(", "), self.name)
+    }
+
+    /// Whether `spec` names this section: one of its chapter numbers (`3` or `§3`) or a
+    /// case-insensitive prefix of its name (`exact`, `Online`).
+    pub fn is_named_by(&self, spec: &str) -> bool {
+        let spec = spec.trim();
+        let number = spec.trim_start_matches('§').trim();
+        if let Ok(n) = number.parse::<u32>() {
+            return self.numbers.contains(&n);
+        }
+        !spec.is_empty() && self.name.to_lowercase().starts_with(&spec.to_lowercase())
+    }
+}
+
+impl fmt::Display for Section {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.title())
+    }
+}
+
+/// Every section, in the order of the lecture notes.
+pub const SECTIONS: &[Section] = &[
+    Section {
+        numbers: &[1, 3],
+        name: "exact dynamic programming",
+        checks: exact_dp::checks,
+    },
+    Section {
+        numbers: &[4, 5, 6],
+        name: "classical reinforcement learning",
+        checks: classical_rl::checks,
+    },
+    Section {
+        numbers: &[7, 8],
+        name: "function approximation and offline approximate RL",
+        checks: approximation::checks,
+    },
+    Section {
+        numbers: &[9],
+        name: "online approximate RL",
+        checks: online::checks,
+    },
+];
+
+/// The sections `spec` names (see [`Section::is_named_by`]), in order; every section when
+/// `spec` is `None`. A spec that names none is an [`Error::UnknownName`] listing the accepted
+/// numbers and names.
+///
+/// ```
+/// use rlcontrol::reference::select;
+/// assert_eq!(select(Some("§5")).unwrap()[0].name, "classical reinforcement learning");
+/// assert_eq!(select(Some("online")).unwrap()[0].numbers, &[9]);
+/// assert_eq!(select(None).unwrap().len(), 4);
+/// assert!(select(Some("2")).is_err());
+/// ```
+pub fn select(spec: Option<&str>) -> Result<Vec<&'static Section>> {
+    let Some(spec) = spec else {
+        return Ok(SECTIONS.iter().collect());
+    };
+    let chosen: Vec<&'static Section> = SECTIONS.iter().filter(|s| s.is_named_by(spec)).collect();
+    if chosen.is_empty() {
+        let known: Vec<String> = SECTIONS
+            .iter()
+            .map(|s| {
+                let numbers: Vec<String> = s.numbers.iter().map(u32::to_string).collect();
+                format!("{} ({})", numbers.join(", "), s.name)
+            })
+            .collect();
+        return Err(Error::UnknownName {
+            kind: "section".into(),
+            name: spec.to_string(),
+            known: known.join(", "),
+        });
+    }
+    Ok(chosen)
+}
+
+/// Collects a section's checks and reports each one as it is finished.
+struct Report<'a> {
+    checks: Vec<Check>,
+    progress: &'a mut dyn FnMut(&Check),
+}
+
+impl<'a> Report<'a> {
+    fn new(progress: &'a mut dyn FnMut(&Check)) -> Self {
+        Report {
+            checks: Vec::new(),
+            progress,
+        }
+    }
+
+    fn push(&mut self, check: Check) {
+        (self.progress)(&check);
+        self.checks.push(check);
+    }
+
+    fn finish(self) -> Vec<Check> {
+        self.checks
+    }
+}
+
+/// The experiment of a built-in file of `experiments/` (see `experiment_file!`); errors name
+/// the file.
+fn experiment((name, text): (&str, &str)) -> Result<Experiment> {
+    Experiment::from_toml(text).map_err(|e| e.in_file(format!("experiments/{name}")))
+}
+
+/// The error of an experiment file of another kind than a section expects.
+fn wrong_kind(name: &str, expected: &str) -> Error {
+    Error::Unsupported(format!("experiments/{name} is not {expected}"))
+}
+
+/// A number as the literature prints it: `1`, `0.625`, `1.25`, at most six decimals, small
+/// and huge magnitudes in scientific notation.
+fn number(v: f64) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    if !v.is_finite() {
+        return v.to_string();
+    }
+    if v.abs() < 1e-3 || v.abs() >= 1e9 {
+        return format!("{v:.3e}");
+    }
+    let text = format!("{v:.6}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    if text == "-0" {
+        "0".into()
+    } else {
+        text.into()
+    }
+}
+
+/// Numbers separated by spaces.
+fn numbers(values: &[f64]) -> String {
+    values
+        .iter()
+        .map(|v| number(*v))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// The Q-table cell of `state`: `Q(x,u_1);Q(x,u_2);…`.
+fn q_cell(q: &QTable, state: usize) -> String {
+    q.row(state)
+        .iter()
+        .map(|v| number(*v))
+        .collect::<Vec<_>>()
+        .join(";")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_number_of_every_section_selects_it() {
+        for section in SECTIONS {
+            for n in section.numbers {
+                for spec in [n.to_string(), format!("§{n}"), format!(" § {n} ")] {
+                    let chosen = select(Some(&spec)).unwrap();
+                    assert_eq!(chosen.len(), 1, "{spec}");
+                    assert_eq!(chosen[0].name, section.name, "{spec}");
+                }
+            }
+        }
+        let all: Vec<u32> = SECTIONS
+            .iter()
+            .flat_map(|s| s.numbers.iter().copied())
+            .collect();
+        assert_eq!(all, [1, 3, 4, 5, 6, 7, 8, 9]);
+    }
+
+    #[test]
+    fn names_and_their_prefixes_select() {
+        for section in SECTIONS {
+            for spec in [
+                section.name.to_string(),
+                section.name.to_uppercase(),
+                section.name[..3].to_string(),
+            ] {
+                let chosen = select(Some(&spec)).unwrap();
+                assert_eq!(chosen.len(), 1, "{spec}");
+                assert_eq!(chosen[0].name, section.name, "{spec}");
+            }
+        }
+        assert_eq!(select(Some("Exact")).unwrap()[0].numbers, &[1, 3]);
+        assert_eq!(
+            select(Some("function approximation")).unwrap()[0].numbers,
+            &[7, 8]
+        );
+        assert_eq!(select(None).unwrap().len(), SECTIONS.len());
+    }
+
+    #[test]
+    fn unknown_specs_are_errors_listing_what_is_accepted() {
+        for spec in ["2", "x", "§10", "", "exact dynamic programming!"] {
+            let err = select(Some(spec)).unwrap_err();
+            let Error::UnknownName { kind, name, known } = &err else {
+                panic!("{err:?}");
+            };
+            assert_eq!((kind.as_str(), name.as_str()), ("section", spec));
+            for section in SECTIONS {
+                assert!(known.contains(section.name), "{known}");
+            }
+            assert!(known.contains("4, 5, 6"), "{known}");
+        }
+    }
+
+    #[test]
+    fn titles_name_the_chapters() {
+        let titles: Vec<String> = SECTIONS.iter().map(Section::title).collect();
+        assert_eq!(
+            titles,
+            [
+                "§1, §3 exact dynamic programming",
+                "§4-§6 classical reinforcement learning",
+                "§7-§8 function approximation and offline approximate RL",
+                "§9 online approximate RL",
+            ]
+        );
+    }
+
+    #[test]
+    fn verdicts_and_summaries() {
+        let checks = [
+            Check::equal("s", "a", "1", "1"),
+            Check::equal("s", "b", "1", "2"),
+            Check::statistical("s", "c", "3", "about 3", true),
+            Check::statistical("s", "d", "9", "about 3", false),
+        ];
+        let verdicts: Vec<&str> = checks.iter().map(|c| c.verdict().as_str()).collect();
+        assert_eq!(verdicts, ["pass", "FAIL", "matches", "differs"]);
+        let summary = Summary::of(&checks);
+        assert_eq!((summary.exact, summary.passed, summary.failed()), (2, 1, 1));
+        assert_eq!(
+            (summary.statistical, summary.matching, summary.differing()),
+            (2, 1, 1)
+        );
+        assert!(!summary.all_exact_pass());
+    }
+
+    #[test]
+    fn numbers_print_like_the_tables() {
+        assert_eq!(number(0.625), "0.625");
+        assert_eq!(number(5.0), "5");
+        assert_eq!(number(-0.0), "0");
+        assert_eq!(number(26.244000000000014), "26.244");
+        assert_eq!(number(1e-9), "1.000e-9");
+        assert_eq!(number(-1.5), "-1.5");
+    }
+}
