@@ -59,6 +59,7 @@ pub mod observe;
 pub mod offline;
 pub mod online;
 pub mod random;
+pub mod reference;
 pub mod solver;
 pub mod systems;
 pub mod tabular;
