@@ -164,3 +164,115 @@ pub fn plot_files(path: &std::path::Path, name: &str) -> anyhow::Result<Vec<std:
     }
     Ok(files)
 }
+
+/// A table whose columns have a maximum width: longer cells wrap at spaces (a word longer
+/// than its column is cut), so that a row of long values still fits the terminal.
+pub struct WrappedTable {
+    header: Vec<String>,
+    widths: Vec<usize>,
+    rows: Vec<Vec<String>>,
+}
+
+impl WrappedTable {
+    /// Columns named by `columns`, each with its maximum width.
+    pub fn new(columns: &[(&str, usize)]) -> Self {
+        WrappedTable {
+            header: columns.iter().map(|(h, _)| h.to_string()).collect(),
+            widths: columns.iter().map(|&(h, w)| w.max(h.chars().count())).collect(),
+            rows: Vec::new(),
+        }
+    }
+
+    /// Appends a row (one cell per column).
+    pub fn row(&mut self, cells: &[&str]) {
+        self.rows.push(cells.iter().map(|c| c.to_string()).collect());
+    }
+
+    /// The table: columns as narrow as their contents allow, at most their width.
+    pub fn render(&self) -> String {
+        let widths: Vec<usize> = (0..self.widths.len())
+            .map(|j| {
+                let longest = std::iter::once(&self.header)
+                    .chain(&self.rows)
+                    .map(|r| r[j].chars().count())
+                    .max()
+                    .unwrap_or(0);
+                longest.min(self.widths[j])
+            })
+            .collect();
+        let mut out = String::new();
+        let mut line = |cells: Vec<String>| {
+            let text: Vec<String> = cells
+                .iter()
+                .zip(&widths)
+                .map(|(c, &w)| format!("{c:<w$}"))
+                .collect();
+            out.push_str(text.join("  ").trim_end());
+            out.push('\n');
+        };
+        line(self.header.clone());
+        line(widths.iter().map(|&w| "-".repeat(w)).collect());
+        for row in &self.rows {
+            let wrapped: Vec<Vec<String>> = row
+                .iter()
+                .zip(&widths)
+                .map(|(cell, &w)| wrap(cell, w))
+                .collect();
+            let height = wrapped.iter().map(Vec::len).max().unwrap_or(1);
+            for k in 0..height {
+                line(
+                    wrapped
+                        .iter()
+                        .map(|lines| lines.get(k).cloned().unwrap_or_default())
+                        .collect(),
+                );
+            }
+        }
+        out
+    }
+}
+
+/// `text` broken into lines of at most `width` characters, at spaces where possible.
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let width = width.max(1);
+    let mut lines = Vec::new();
+    let mut current = String::new();
+    for word in text.split_whitespace() {
+        let mut word: Vec<char> = word.chars().collect();
+        while word.len() > width {
+            if !current.is_empty() {
+                lines.push(std::mem::take(&mut current));
+            }
+            lines.push(word.drain(..width).collect());
+        }
+        let word: String = word.into_iter().collect();
+        let needed = current.chars().count() + usize::from(!current.is_empty()) + word.chars().count();
+        if needed > width && !current.is_empty() {
+            lines.push(std::mem::take(&mut current));
+        }
+        if !current.is_empty() {
+            current.push(' ');
+        }
+        current.push_str(&word);
+    }
+    if !current.is_empty() || lines.is_empty() {
+        lines.push(current);
+    }
+    lines
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn long_cells_wrap_within_their_column() {
+        let mut table = WrappedTable::new(&[("a", 5), ("b", 8)]);
+        table.row(&["one two three", "0;0 1;0.25 0.5;1.25"]);
+        let text = table.render();
+        assert!(text.lines().all(|l| l.chars().count() <= 5 + 2 + 8), "{text}");
+        assert!(text.contains("one") && text.contains("three") && text.contains("0.5;1.25"));
+        assert_eq!(wrap("abcdefghij", 4), vec!["abcd", "efgh", "ij"]);
+        assert_eq!(wrap("", 4), vec![""]);
+    }
+}

@@ -43,10 +43,11 @@ enum Command {
     /// Offline approximate DP/RL on a continuous system: fuzzy Q-iteration, fitted
     /// Q-iteration, LSPI.
     Fit(commands::fit::FitArgs),
-    /// One learning run on a finite system, or learning from logged transitions.
+    /// One learning run on a built-in system (finite, or continuous with an approximate
+    /// learner), or learning from logged transitions.
     Learn(commands::learn::LearnArgs),
     /// Run every reference result and compare it with the literature's value.
-
+    Reproduce(commands::reproduce::ReproduceArgs),
     /// Write a built-in finite system to a `.npz` or `.json` file (a template for your own).
     Export {
         /// The built-in finite system, e.g. `forest:states=5`.
@@ -99,6 +100,7 @@ fn main() -> ExitCode {
         Command::Learn(args) => commands::learn::run(&args),
         Command::Fit(args) => commands::fit::run(&args),
 
+        Command::Reproduce(args) => commands::reproduce::run(&args),
         Command::Export { system, output } => commands::export::run(&system, &output),
     };
     match outcome {

@@ -5,6 +5,6 @@ pub mod fit;
 pub mod learn;
 pub mod list;
 pub mod plan;
-
+pub mod reproduce;
 pub mod run;
 pub mod solve;

@@ -53,7 +53,8 @@ pub struct Check {
     pub name: String,
     /// What this toolbox computes.
     pub computed: String,
-    /// What the literature reports.
+    /// What the literature reports (`reference` in JSON output, as before).
+    #[serde(rename = "reference")]
     pub literature: String,
     /// An exact reference (a mismatch is an error) or a statistical figure of the literature
     /// (a stochastic experiment whose exact outcome depends on the random numbers).
