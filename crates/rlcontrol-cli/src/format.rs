@@ -178,14 +178,18 @@ impl WrappedTable {
     pub fn new(columns: &[(&str, usize)]) -> Self {
         WrappedTable {
             header: columns.iter().map(|(h, _)| h.to_string()).collect(),
-            widths: columns.iter().map(|&(h, w)| w.max(h.chars().count())).collect(),
+            widths: columns
+                .iter()
+                .map(|&(h, w)| w.max(h.chars().count()))
+                .collect(),
             rows: Vec::new(),
         }
     }
 
     /// Appends a row (one cell per column).
     pub fn row(&mut self, cells: &[&str]) {
-        self.rows.push(cells.iter().map(|c| c.to_string()).collect());
+        self.rows
+            .push(cells.iter().map(|c| c.to_string()).collect());
     }
 
     /// The table: columns as narrow as their contents allow, at most their width.
@@ -246,7 +250,8 @@ fn wrap(text: &str, width: usize) -> Vec<String> {
             lines.push(word.drain(..width).collect());
         }
         let word: String = word.into_iter().collect();
-        let needed = current.chars().count() + usize::from(!current.is_empty()) + word.chars().count();
+        let needed =
+            current.chars().count() + usize::from(!current.is_empty()) + word.chars().count();
         if needed > width && !current.is_empty() {
             lines.push(std::mem::take(&mut current));
         }
@@ -262,7 +267,7 @@ fn wrap(text: &str, width: usize) -> Vec<String> {
 }
 
 #[cfg(test)]
-mod tests {
+mod wrapping_tests {
     use super::*;
 
     #[test]
@@ -270,7 +275,10 @@ mod tests {
         let mut table = WrappedTable::new(&[("a", 5), ("b", 8)]);
         table.row(&["one two three", "0;0 1;0.25 0.5;1.25"]);
         let text = table.render();
-        assert!(text.lines().all(|l| l.chars().count() <= 5 + 2 + 8), "{text}");
+        assert!(
+            text.lines().all(|l| l.chars().count() <= 5 + 2 + 8),
+            "{text}"
+        );
         assert!(text.contains("one") && text.contains("three") && text.contains("0.5;1.25"));
         assert_eq!(wrap("abcdefghij", 4), vec!["abcd", "efgh", "ij"]);
         assert_eq!(wrap("", 4), vec![""]);

@@ -102,9 +102,7 @@ fn experiments(c: &mut Criterion) {
         };
         let steps = config.solve(&mdp).unwrap().total_steps;
         group.throughput(Throughput::Elements(steps));
-        group.bench_function(name, |b| {
-            b.iter(|| config.solve(&mdp).unwrap())
-        });
+        group.bench_function(name, |b| b.iter(|| config.solve(&mdp).unwrap()));
     }
     group.finish();
 }

@@ -102,6 +102,7 @@ impl ApproximateTd {
 
 /// A running approximate TD learner of any rule.
 #[derive(Debug)]
+#[allow(clippy::large_enum_variant)] // a handful of agents per test
 enum ApproximateTdAgent<F: Features> {
     QLearning(QLearningAgent<LinearQ<F>>),
     Sarsa(SarsaAgent<LinearQ<F>>),

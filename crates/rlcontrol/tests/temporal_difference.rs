@@ -343,7 +343,7 @@ fn sparse_traces_equal_dense_traces() {
             }
             x = t.next_state;
         }
-        Agent::<usize, usize>::end_trial(&mut agent);
+        agent.end_trial();
     }
     assert!(
         exploratory > 0,

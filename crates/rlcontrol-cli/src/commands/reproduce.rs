@@ -66,7 +66,7 @@ pub fn run(args: &ReproduceArgs) -> Result<ExitCode> {
         ]);
         for c in &checks {
             table.row(&[
-                &c.section,
+                c.section,
                 &c.name,
                 &c.computed,
                 &c.literature,

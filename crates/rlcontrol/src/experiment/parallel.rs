@@ -3,7 +3,9 @@
 //! Run `i` gets the seed `derive_seed(master, i)`; runs share nothing and their results are
 //! collected in run order, so the outcome is bit-identical whatever the number of threads.
 //! The runs execute on rayon's pool while the calling thread forwards every finished trial to
-//! the observer; when the observer asks to stop, every run stops after its current trial.
+//! the observer; when the observer asks to stop, every run stops after its current trial. The
+//! reports travel through a bounded channel, so the runs are never more than a few trials
+//! ahead of the observer.
 
 use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -14,19 +16,30 @@ use rayon::prelude::*;
 use crate::error::Result;
 use crate::observe::{Observer, TrialSummary};
 
+/// Reports that may wait for the observer before the runs block.
+const REPORTS_IN_FLIGHT: usize = 64;
+
+/// Where the runs send their reports: a bounded channel to the observer's thread, or an
+/// unbounded one read when the runs are done.
+enum Sender {
+    Bounded(mpsc::SyncSender<TrialSummary>),
+    Unbounded(mpsc::Sender<TrialSummary>),
+}
+
 /// What a run uses to report its trials and to learn that it should stop.
 pub(crate) struct Reporter<'a> {
-    sender: Option<mpsc::Sender<TrialSummary>>,
+    sender: Sender,
     stop: &'a AtomicBool,
 }
 
 impl Reporter<'_> {
     /// Reports a finished trial; `Break` when the runs should stop.
     pub(crate) fn trial_end(&self, summary: &TrialSummary) -> ControlFlow<()> {
-        if let Some(sender) = &self.sender {
-            // The receiver lives until every run has returned.
-            let _ = sender.send(*summary);
-        }
+        // The receiver lives until every run has returned.
+        let _ = match &self.sender {
+            Sender::Bounded(sender) => sender.send(*summary),
+            Sender::Unbounded(sender) => sender.send(*summary),
+        };
         if self.stop.load(Ordering::Relaxed) {
             ControlFlow::Break(())
         } else {
@@ -49,9 +62,10 @@ pub(crate) fn parallel_runs<T: Send>(
 ) -> Result<(Vec<T>, bool)> {
     let stop = AtomicBool::new(false);
     if rayon::current_thread_index().is_some() {
+        // Every report is kept until the runs are done: the channel must not block.
         let (sender, receiver) = mpsc::channel();
         let reporter = Reporter {
-            sender: Some(sender),
+            sender: Sender::Unbounded(sender),
             stop: &stop,
         };
         let results = (0..count)
@@ -65,11 +79,11 @@ pub(crate) fn parallel_runs<T: Send>(
         return Ok((results?, false));
     }
     std::thread::scope(|scope| {
-        let (sender, receiver) = mpsc::channel();
+        let (sender, receiver) = mpsc::sync_channel(REPORTS_IN_FLIGHT);
         let (stop, run) = (&stop, &run);
         let worker = scope.spawn(move || {
             let reporter = Reporter {
-                sender: Some(sender),
+                sender: Sender::Bounded(sender),
                 stop,
             };
             (0..count)

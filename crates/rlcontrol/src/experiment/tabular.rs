@@ -369,7 +369,7 @@ impl Solver<FiniteMdp> for TabularExperiment {
             q_star,
             optimality,
             total_steps,
-            termination: if stopped {
+            termination: if stopped && trials < self.trials {
                 Termination::Stopped
             } else {
                 Termination::IterationLimit

@@ -109,6 +109,12 @@ pub struct QLearningAgent<Q: ActionValues = QTable> {
 }
 
 impl<Q: ActionValues> QLearningAgent<Q> {
+    /// Ends the current trial (counts it, clears what a trial keeps); what
+    /// [`Agent::end_trial`] does, callable without naming the state type.
+    pub fn end_trial(&mut self) {
+        self.core.trials += 1;
+    }
+
     /// The current action-value function.
     pub fn q(&self) -> &Q {
         &self.core.q
@@ -133,7 +139,7 @@ impl<Q: ActionValues, X: Borrow<Q::State>> Agent<X, usize> for QLearningAgent<Q>
     }
 
     fn end_trial(&mut self) {
-        self.core.trials += 1;
+        QLearningAgent::end_trial(self);
     }
 }
 

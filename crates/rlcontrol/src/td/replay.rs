@@ -253,6 +253,22 @@ pub struct ReplayAgent<Q: ActionValues = QTable> {
 }
 
 impl<Q: ActionValues> ReplayAgent<Q> {
+    /// Ends the current trial (counts it, clears what a trial keeps); what
+    /// [`Agent::end_trial`] does, callable without naming the state type.
+    pub fn end_trial(&mut self) {
+        let end = self.buffer.evicted + self.buffer.len();
+        if end > self.trial_start {
+            self.trials
+                .push_back((self.trial_start.max(self.buffer.evicted), end));
+        }
+        self.trial_start = end;
+        if self.settings.when == ReplayWhen::TrialEnd {
+            self.replay();
+        }
+        self.core.trials += 1;
+        self.pending.clear();
+    }
+
     /// Number of stored samples.
     pub fn stored(&self) -> usize {
         self.buffer.len()
@@ -386,17 +402,7 @@ impl<Q: ActionValues, X: Borrow<Q::State>> Agent<X, usize> for ReplayAgent<Q> {
     }
 
     fn end_trial(&mut self) {
-        let end = self.buffer.evicted + self.buffer.len();
-        if end > self.trial_start {
-            self.trials
-                .push_back((self.trial_start.max(self.buffer.evicted), end));
-        }
-        self.trial_start = end;
-        if self.settings.when == ReplayWhen::TrialEnd {
-            self.replay();
-        }
-        self.core.trials += 1;
-        self.pending.clear();
+        ReplayAgent::end_trial(self);
     }
 }
 

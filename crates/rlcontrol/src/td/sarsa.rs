@@ -126,6 +126,13 @@ pub struct SarsaAgent<Q: ActionValues = QTable> {
 }
 
 impl<Q: ActionValues> SarsaAgent<Q> {
+    /// Ends the current trial (counts it, clears what a trial keeps); what
+    /// [`Agent::end_trial`] does, callable without naming the state type.
+    pub fn end_trial(&mut self) {
+        self.core.trials += 1;
+        self.pending.clear();
+    }
+
     /// The current action-value function.
     pub fn q(&self) -> &Q {
         &self.core.q
@@ -164,8 +171,7 @@ impl<Q: ActionValues, X: Borrow<Q::State>> Agent<X, usize> for SarsaAgent<Q> {
     }
 
     fn end_trial(&mut self) {
-        self.core.trials += 1;
-        self.pending.clear();
+        SarsaAgent::end_trial(self);
     }
 }
 
@@ -262,6 +268,12 @@ pub(crate) fn expected_value(
 }
 
 impl<Q: ActionValues> ExpectedSarsaAgent<Q> {
+    /// Ends the current trial (counts it, clears what a trial keeps); what
+    /// [`Agent::end_trial`] does, callable without naming the state type.
+    pub fn end_trial(&mut self) {
+        self.core.trials += 1;
+    }
+
     /// The current action-value function.
     pub fn q(&self) -> &Q {
         &self.core.q
@@ -303,7 +315,7 @@ impl<Q: ActionValues, X: Borrow<Q::State>> Agent<X, usize> for ExpectedSarsaAgen
     }
 
     fn end_trial(&mut self) {
-        self.core.trials += 1;
+        ExpectedSarsaAgent::end_trial(self);
     }
 }
 

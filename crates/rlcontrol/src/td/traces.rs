@@ -269,6 +269,13 @@ pub struct QLambdaAgent<Q: ActionValues = QTable> {
 }
 
 impl<Q: ActionValues> QLambdaAgent<Q> {
+    /// Ends the current trial (counts it, clears what a trial keeps); what
+    /// [`Agent::end_trial`] does, callable without naming the state type.
+    pub fn end_trial(&mut self) {
+        self.core.trials += 1;
+        self.traces.end_episode();
+    }
+
     /// The current traces.
     pub fn traces(&self) -> &SparseTraces {
         &self.traces.traces
@@ -326,8 +333,7 @@ impl<Q: ActionValues, X: Borrow<Q::State>> Agent<X, usize> for QLambdaAgent<Q> {
     }
 
     fn end_trial(&mut self) {
-        self.core.trials += 1;
-        self.traces.end_episode();
+        QLambdaAgent::end_trial(self);
     }
 }
 
@@ -416,6 +422,13 @@ pub struct SarsaLambdaAgent<Q: ActionValues = QTable> {
 }
 
 impl<Q: ActionValues> SarsaLambdaAgent<Q> {
+    /// Ends the current trial (counts it, clears what a trial keeps); what
+    /// [`Agent::end_trial`] does, callable without naming the state type.
+    pub fn end_trial(&mut self) {
+        self.core.trials += 1;
+        self.traces.end_episode();
+    }
+
     /// The current traces.
     pub fn traces(&self) -> &SparseTraces {
         &self.traces.traces
@@ -465,8 +478,7 @@ impl<Q: ActionValues, X: Borrow<Q::State>> Agent<X, usize> for SarsaLambdaAgent<
     }
 
     fn end_trial(&mut self) {
-        self.core.trials += 1;
-        self.traces.end_episode();
+        SarsaLambdaAgent::end_trial(self);
     }
 }
 

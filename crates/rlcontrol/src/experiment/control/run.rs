@@ -213,7 +213,7 @@ where
             .map(|r| r.steps.iter().sum::<f64>() as u64)
             .sum(),
         runs,
-        termination: if stopped {
+        termination: if stopped && trials < config.trials {
             Termination::Stopped
         } else {
             Termination::IterationLimit

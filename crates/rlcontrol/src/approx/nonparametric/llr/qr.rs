@@ -90,10 +90,7 @@ impl std::fmt::Debug for PivotedQr {
             .field("rows", &self.rows)
             .field("cols", &self.cols)
             .field("block", &self.block)
-            .field(
-                "capacity",
-                &(self.factors.nrows(), self.factors.ncols()),
-            )
+            .field("capacity", &(self.factors.nrows(), self.factors.ncols()))
             .field("memory_bytes", &self.memory_req.size_bytes())
             .finish()
     }
@@ -113,16 +110,14 @@ impl PivotedQr {
     /// Sets the shape of the problem to `rows × cols` (`rows ≥ cols ≥ 1`) and returns `A` to
     /// be filled. Buffers grow to fit `max(rows, capacity) × cols`, so that later problems of
     /// up to `capacity` rows do not grow them again; nothing is allocated when they fit.
-    pub(super) fn matrix(
-        &mut self,
-        rows: usize,
-        cols: usize,
-        capacity: usize,
-    ) -> MatMut<'_, f64> {
+    pub(super) fn matrix(&mut self, rows: usize, cols: usize, capacity: usize) -> MatMut<'_, f64> {
         debug_assert!(rows >= cols && cols >= 1);
         let most = rows.max(capacity);
         if self.factors.nrows() < most || self.factors.ncols() < cols {
-            self.factors = Mat::zeros(most.max(self.factors.nrows()), cols.max(self.factors.ncols()));
+            self.factors = Mat::zeros(
+                most.max(self.factors.nrows()),
+                cols.max(self.factors.ncols()),
+            );
         }
         if self.column.nrows() < most {
             self.column = Mat::zeros(most, 1);
