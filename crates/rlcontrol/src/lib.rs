@@ -19,7 +19,7 @@
 //!
 //! | layer | modules | what they hold |
 //! |---|---|---|
-//! | reference | [`reference`] | the literature's results and the checks that reproduce them |
+//! | reference | [`reference`](mod@reference) | the literature's results and the checks that reproduce them |
 //! | experiments | [`experiment`] | experiment files, seeded runs in parallel, results and writers |
 //! | online | [`online`] | actor-critic, online LSPI |
 //! | offline | [`offline`] | fuzzy Q-iteration, fitted Q-iteration, LSTD-Q/LSPI, fitted policy iteration |
