@@ -69,6 +69,8 @@ pub enum Algorithm {
 }
 
 fn main() -> ExitCode {
+    // Output piped into `head` ends the process quietly, as other command-line tools do.
+    sigpipe::reset();
     let cli = Cli::parse();
     // The first Ctrl-C stops the running solver after its current iteration (results so far
     // are reported); a second one ends the process.

@@ -53,7 +53,7 @@ pub fn run(as_json: bool) -> Result<ExitCode> {
         let algorithms: Vec<_> = algorithms
             .iter()
             .map(|a| {
-                json!({"name": a.name, "command": a.command, "summary": a.summary, "settings": a.settings})
+                json!({"name": a.name, "command": a.command, "summary": a.summary, "settings": a.settings, "required": a.required})
             })
             .collect();
         println!(
@@ -74,8 +74,18 @@ pub fn run(as_json: bool) -> Result<ExitCode> {
     for a in &algorithms {
         println!("  {} ({}): {}", a.name, a.command, a.summary);
         if let Value::Object(settings) = &a.settings {
-            for (key, value) in settings.iter().filter(|(_, v)| !v.is_null()) {
-                println!("      {key} = {}", toml_inline(value));
+            for (key, value) in settings {
+                let note = if a.required.contains(&key.as_str()) {
+                    "   (required)"
+                } else {
+                    ""
+                };
+                let shown = if value.is_null() {
+                    "(not set)".to_string()
+                } else {
+                    toml_inline(value)
+                };
+                println!("      {key} = {shown}{note}");
             }
         }
     }

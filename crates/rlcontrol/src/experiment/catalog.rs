@@ -21,8 +21,11 @@ pub struct AlgorithmInfo {
     pub command: &'static str,
     /// One line on what it is, with its number in the lecture notes.
     pub summary: &'static str,
-    /// Its settings with their defaults, as written in experiment files.
+    /// Its settings with their defaults, as written in experiment files (`null` for a setting
+    /// that is not set by default).
     pub settings: Value,
+    /// The settings an experiment file must give (they have no sensible default).
+    pub required: &'static [&'static str],
 }
 
 fn info(
@@ -36,6 +39,7 @@ fn info(
         command,
         summary,
         settings: serde_json::to_value(settings).unwrap_or(Value::Null),
+        required: &[],
     }
 }
 
@@ -51,7 +55,7 @@ pub fn algorithms() -> Vec<AlgorithmInfo> {
         info(
             "policy-iteration",
             "solve",
-            "policy iteration with iterative (Alg. 3.4/3.5) or exact policy evaluation (Alg. 3.3)",
+            "policy iteration (Alg. 3.3) with iterative (Alg. 3.4/3.5) or exact policy evaluation",
             PolicyIteration::default(),
         ),
         info(
@@ -145,12 +149,15 @@ pub fn algorithms() -> Vec<AlgorithmInfo> {
             "online LSPI: LSTD-Q statistics per step, improvement every K steps",
             OnlineLspi::default(),
         ),
-        info(
-            "actor-critic",
-            "learn, run",
-            "actor-critic with a Gaussian-explored continuous action (Alg. 9.3)",
-            ActorCritic::default(),
-        ),
+        AlgorithmInfo {
+            required: &["action_low", "action_high"],
+            ..info(
+                "actor-critic",
+                "learn, run",
+                "actor-critic with a Gaussian-explored continuous action (Alg. 9.3)",
+                ActorCritic::default(),
+            )
+        },
         info(
             "fuzzy-q-iteration",
             "fit",

@@ -120,7 +120,18 @@ impl SampleSpec {
                 length,
                 seed,
             } => Samples::trajectories(system, *count, *length, *seed),
-            SampleSpec::File { path } => crate::files::read_samples(path, actions),
+            SampleSpec::File { path } => {
+                let samples = crate::files::read_samples(path, actions)?;
+                let dimension = system.state_space().dimension();
+                if samples.dimension != dimension {
+                    return Err(Error::Shape(format!(
+                        "states of dimension {}, but the system's states have dimension {dimension}",
+                        samples.dimension
+                    ))
+                    .in_file(path));
+                }
+                Ok(samples)
+            }
         }
     }
 }

@@ -47,7 +47,8 @@ use crate::validate::Settings;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OptimisticMc {
-    /// How actions are chosen from `Q`.
+    /// How actions are chosen from `Q` (default ε-greedy with ε = 0.1).
+    #[serde(default = "default_exploration")]
     pub exploration: Exploration,
     /// First-visit or every-visit estimates.
     #[serde(default)]
@@ -57,11 +58,15 @@ pub struct OptimisticMc {
     pub exploring_starts: bool,
 }
 
+fn default_exploration() -> Exploration {
+    Exploration::epsilon_greedy(crate::explore::Schedule::constant(0.1))
+}
+
 impl Default for OptimisticMc {
     /// ε-greedy with a constant ε = 0.1, first visit, no exploring starts.
     fn default() -> Self {
         OptimisticMc {
-            exploration: Exploration::epsilon_greedy(crate::explore::Schedule::constant(0.1)),
+            exploration: default_exploration(),
             visits: Visits::FirstVisit,
             exploring_starts: false,
         }

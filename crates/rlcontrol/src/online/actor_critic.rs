@@ -73,11 +73,14 @@ use crate::validate::{self, Settings};
 #[serde(deny_unknown_fields)]
 pub struct ActorCritic {
     /// Actor learning rate `α_A ≥ 0` of `ϑ ← ϑ + α_A φ_A(x) [u − ĥ(x)] δ`.
+    #[serde(default = "default_alpha_actor")]
     pub alpha_actor: Schedule,
     /// Critic learning rate `α_C ≥ 0` of `θ ← θ + α_C φ_C(x) δ`.
+    #[serde(default = "default_alpha_critic")]
     pub alpha_critic: Schedule,
     /// Standard deviation `σ_k ≥ 0` of the exploration `Δu ~ N(0, σ_k)` (action units);
     /// `σ = 0` applies the greedy action `sat(ĥ(x))` and draws no random number.
+    #[serde(default = "default_sigma")]
     pub sigma: Schedule,
     /// Lower bound of the applied action (the system's, e.g. `−max_voltage`).
     pub action_low: f64,
@@ -90,11 +93,23 @@ pub struct ActorCritic {
     #[serde(default)]
     pub clip_actor_output: bool,
     /// Initial actor parameters `ϑ_0` (one per actor feature); zeros when absent.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub initial_actor: Option<Vec<f64>>,
     /// Initial critic parameters `θ_0` (one per critic feature); zeros when absent.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub initial_critic: Option<Vec<f64>>,
+}
+
+fn default_alpha_actor() -> Schedule {
+    Schedule::constant(0.01)
+}
+
+fn default_alpha_critic() -> Schedule {
+    Schedule::constant(0.2)
+}
+
+fn default_sigma() -> Schedule {
+    Schedule::constant(1.0)
 }
 
 impl Default for ActorCritic {
@@ -102,9 +117,9 @@ impl Default for ActorCritic {
     /// `[−10, 10]` V for the DC motor), the notes' actor update, zero initial parameters.
     fn default() -> Self {
         ActorCritic {
-            alpha_actor: Schedule::constant(0.01),
-            alpha_critic: Schedule::constant(0.2),
-            sigma: Schedule::constant(1.0),
+            alpha_actor: default_alpha_actor(),
+            alpha_critic: default_alpha_critic(),
+            sigma: default_sigma(),
             action_low: -1.0,
             action_high: 1.0,
             clip_actor_output: false,

@@ -33,6 +33,7 @@ fn ridge() -> f64 {
 #[serde(deny_unknown_fields)]
 pub struct OnlineLspi {
     /// How actions are chosen (ε-greedy with a decaying ε in the literature).
+    #[serde(default = "default_exploration")]
     pub exploration: Exploration,
     /// `K`: steps between policy improvements.
     #[serde(default = "interval")]
@@ -42,11 +43,15 @@ pub struct OnlineLspi {
     pub ridge: f64,
 }
 
+fn default_exploration() -> Exploration {
+    Exploration::epsilon_greedy(crate::explore::Schedule::constant(0.1))
+}
+
 impl Default for OnlineLspi {
     /// ε-greedy with a constant ε = 0.1, an improvement every 100 steps, ridge 1e-6.
     fn default() -> Self {
         OnlineLspi {
-            exploration: Exploration::epsilon_greedy(crate::explore::Schedule::constant(0.1)),
+            exploration: default_exploration(),
             improvement_interval: interval(),
             ridge: ridge(),
         }

@@ -79,8 +79,23 @@ impl OnlineAlgorithm {
         }
     }
 
-    /// The learner's settings, checked.
+    /// The learner's settings, checked (`initial_q` applies to tables only: an approximator
+    /// starts from θ = 0).
     pub fn check(&self) -> Result<()> {
+        let initial_q = match self {
+            OnlineAlgorithm::ApproxQLearning(s) => s.initial_q,
+            OnlineAlgorithm::ApproxSarsa(s) => s.initial_q,
+            OnlineAlgorithm::ApproxQLambda(s) => s.initial_q,
+            OnlineAlgorithm::ApproxReplay(s) => s.initial_q,
+            _ => 0.0,
+        };
+        if initial_q != 0.0 {
+            return Err(Error::setting(
+                "initial_q",
+                initial_q,
+                "0: the approximate learners start from θ = 0 (initial_q sets tables only)",
+            ));
+        }
         match self {
             OnlineAlgorithm::ApproxQLearning(s) => s.check(),
             OnlineAlgorithm::ApproxSarsa(s) => s.check(),
