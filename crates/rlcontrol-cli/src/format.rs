@@ -3,26 +3,7 @@
 use rlcontrol::mdp::{ActionLabel, FiniteMdp};
 use rlcontrol::tabular::QTable;
 
-/// A number as the literature prints it: `1`, `0.625`, `1.25`, at most six decimals, small
-/// magnitudes in scientific notation.
-pub fn number(v: f64) -> String {
-    if v == 0.0 {
-        return "0".into();
-    }
-    if !v.is_finite() {
-        return v.to_string();
-    }
-    if v.abs() < 1e-3 || v.abs() >= 1e9 {
-        return format!("{v:.3e}");
-    }
-    let text = format!("{v:.6}");
-    let text = text.trim_end_matches('0').trim_end_matches('.');
-    if text == "-0" {
-        "0".into()
-    } else {
-        text.into()
-    }
-}
+pub use rlcontrol::numeric::compact as number;
 
 /// Rows of cells printed with aligned columns.
 pub struct Table {
@@ -101,11 +82,7 @@ pub const LONG_ROWS: usize = 30;
 
 /// The Q-table cell of `state`: `Q(x,u_1);Q(x,u_2);…`.
 pub fn q_cell(q: &QTable, state: usize) -> String {
-    q.row(state)
-        .iter()
-        .map(|v| number(*v))
-        .collect::<Vec<_>>()
-        .join(";")
+    q.row_text(state)
 }
 
 /// Header of the wide layout: `x=0`, `x=1`, … (state names when the model has them).

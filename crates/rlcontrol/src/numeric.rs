@@ -36,3 +36,30 @@ pub fn max_abs(a: &[f64]) -> f64 {
 pub fn max(a: &[f64]) -> f64 {
     a.iter().copied().fold(f64::NEG_INFINITY, f64::max)
 }
+
+/// A number as the lecture notes print it: `1`, `0.625`, `1.25`, at most six decimals, small
+/// and huge magnitudes in scientific notation (`1.000e-9`).
+///
+/// ```
+/// use rlcontrol::numeric::compact;
+/// assert_eq!((compact(0.625), compact(2.0), compact(-0.0)), ("0.625".into(), "2".into(), "0".into()));
+/// assert_eq!(compact(1e-9), "1.000e-9");
+/// ```
+pub fn compact(v: f64) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    if !v.is_finite() {
+        return v.to_string();
+    }
+    if v.abs() < 1e-3 || v.abs() >= 1e9 {
+        return format!("{v:.3e}");
+    }
+    let text = format!("{v:.6}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    if text == "-0" {
+        "0".into()
+    } else {
+        text.into()
+    }
+}

@@ -42,6 +42,7 @@ use serde::Serialize;
 
 use crate::error::{Error, Result};
 use crate::experiment::Experiment;
+use crate::numeric::compact as number;
 use crate::tabular::QTable;
 
 /// One compared result.
@@ -354,27 +355,6 @@ fn wrong_kind(name: &str, expected: &str) -> Error {
     Error::Unsupported(format!("experiments/{name} is not {expected}"))
 }
 
-/// A number as the literature prints it: `1`, `0.625`, `1.25`, at most six decimals, small
-/// and huge magnitudes in scientific notation.
-fn number(v: f64) -> String {
-    if v == 0.0 {
-        return "0".into();
-    }
-    if !v.is_finite() {
-        return v.to_string();
-    }
-    if v.abs() < 1e-3 || v.abs() >= 1e9 {
-        return format!("{v:.3e}");
-    }
-    let text = format!("{v:.6}");
-    let text = text.trim_end_matches('0').trim_end_matches('.');
-    if text == "-0" {
-        "0".into()
-    } else {
-        text.into()
-    }
-}
-
 /// Numbers separated by spaces.
 fn numbers(values: &[f64]) -> String {
     values
@@ -386,11 +366,7 @@ fn numbers(values: &[f64]) -> String {
 
 /// The Q-table cell of `state`: `Q(x,u_1);Q(x,u_2);…`.
 fn q_cell(q: &QTable, state: usize) -> String {
-    q.row(state)
-        .iter()
-        .map(|v| number(*v))
-        .collect::<Vec<_>>()
-        .join(";")
+    q.row_text(state)
 }
 
 #[cfg(test)]

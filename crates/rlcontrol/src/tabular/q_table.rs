@@ -142,6 +142,16 @@ impl QTable {
             .fold(0.0, |m, (a, b)| f64::max(m, (a - b).abs()))
     }
 
+    /// The action values of `state` as the notes' tables print them: `Q(x,u_1);Q(x,u_2);…`
+    /// with [`compact`](crate::numeric::compact) numbers.
+    pub fn row_text(&self, state: usize) -> String {
+        self.row(state)
+            .iter()
+            .map(|v| crate::numeric::compact(*v))
+            .collect::<Vec<_>>()
+            .join(";")
+    }
+
     /// Whether every action of `state` has the same value (the greedy action is arbitrary).
     pub fn all_tied(&self, state: usize) -> bool {
         let row = self.row(state);

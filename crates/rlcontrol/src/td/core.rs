@@ -10,6 +10,18 @@ use crate::validate;
 
 use super::ActionValues;
 
+/// The settings every TD learner has: `α ∈ [0, 1]`, a valid exploration, a finite `initial_q`.
+pub(crate) fn check_common(
+    alpha: &Schedule,
+    exploration: &Exploration,
+    initial_q: f64,
+) -> Result<()> {
+    alpha.check("alpha", 0.0, 1.0)?;
+    exploration.check()?;
+    validate::finite("initial_q", initial_q)?;
+    Ok(())
+}
+
 /// Action values, counters, exploration and buffers of a TD learner.
 #[derive(Debug, Clone)]
 pub(crate) struct TdCore<Q: ActionValues> {

@@ -9,14 +9,14 @@
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
-use super::core::TdCore;
+use super::core::{TdCore, check_common};
 use super::q_learning::{default_alpha, default_exploration, initial_table};
 use crate::error::Result;
 use crate::explore::{Exploration, Schedule};
 use crate::learning::{Agent, TabularAgent};
 use crate::mdp::{FiniteMdp, Transition};
 use crate::tabular::QTable;
-use crate::validate::{self, Settings};
+use crate::validate::Settings;
 
 /// The kind of model Dyna-Q learns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -78,9 +78,7 @@ impl Default for DynaQ {
 
 impl Settings for DynaQ {
     fn check(&self) -> Result<()> {
-        self.alpha.check("alpha", 0.0, 1.0)?;
-        self.exploration.check()?;
-        validate::finite("initial_q", self.initial_q)?;
+        check_common(&self.alpha, &self.exploration, self.initial_q)?;
         Ok(())
     }
 }

@@ -8,7 +8,7 @@ use std::borrow::Borrow;
 use serde::{Deserialize, Serialize};
 
 use super::ActionValues;
-use super::core::TdCore;
+use super::core::{TdCore, check_common};
 use crate::error::Result;
 use crate::explore::{Exploration, Schedule};
 use crate::learning::{Agent, TabularAgent};
@@ -75,9 +75,7 @@ impl Default for QLearning {
 
 impl Settings for QLearning {
     fn check(&self) -> Result<()> {
-        self.alpha.check("alpha", 0.0, 1.0)?;
-        self.exploration.check()?;
-        validate::finite("initial_q", self.initial_q)?;
+        check_common(&self.alpha, &self.exploration, self.initial_q)?;
         Ok(())
     }
 }

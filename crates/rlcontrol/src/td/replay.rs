@@ -16,7 +16,7 @@ use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
 use super::ActionValues;
-use super::core::TdCore;
+use super::core::{TdCore, check_common};
 use super::q_learning::{default_alpha, default_exploration, initial_table, view};
 use super::sarsa::Pending;
 use crate::error::Result;
@@ -131,10 +131,8 @@ impl Default for ExperienceReplay {
 
 impl Settings for ExperienceReplay {
     fn check(&self) -> Result<()> {
-        self.alpha.check("alpha", 0.0, 1.0)?;
-        self.exploration.check()?;
+        check_common(&self.alpha, &self.exploration, self.initial_q)?;
         validate::at_least("capacity", self.capacity, 1)?;
-        validate::finite("initial_q", self.initial_q)?;
         Ok(())
     }
 }

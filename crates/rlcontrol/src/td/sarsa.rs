@@ -10,14 +10,14 @@ use std::borrow::Borrow;
 use serde::{Deserialize, Serialize};
 
 use super::ActionValues;
-use super::core::TdCore;
+use super::core::{TdCore, check_common};
 use super::q_learning::{default_alpha, default_exploration, initial_table, view};
 use crate::error::Result;
 use crate::explore::{Counts, Exploration, Schedule, boltzmann_probabilities};
 use crate::learning::{Agent, TabularAgent};
 use crate::mdp::{FiniteMdp, Transition};
 use crate::tabular::QTable;
-use crate::validate::{self, Settings};
+use crate::validate::Settings;
 
 /// Settings of SARSA (Alg. 5.2, 9.2): `Q(x,u) += α [r + γ Q(x',u') − Q(x,u)]` with `u'`
 /// chosen before the update.
@@ -47,9 +47,7 @@ impl Default for Sarsa {
 
 impl Settings for Sarsa {
     fn check(&self) -> Result<()> {
-        self.alpha.check("alpha", 0.0, 1.0)?;
-        self.exploration.check()?;
-        validate::finite("initial_q", self.initial_q)?;
+        check_common(&self.alpha, &self.exploration, self.initial_q)?;
         Ok(())
     }
 }
@@ -209,9 +207,7 @@ impl Default for ExpectedSarsa {
 
 impl Settings for ExpectedSarsa {
     fn check(&self) -> Result<()> {
-        self.alpha.check("alpha", 0.0, 1.0)?;
-        self.exploration.check()?;
-        validate::finite("initial_q", self.initial_q)?;
+        check_common(&self.alpha, &self.exploration, self.initial_q)?;
         Ok(())
     }
 }

@@ -14,7 +14,7 @@ use std::borrow::Borrow;
 use serde::{Deserialize, Serialize};
 
 use super::ActionValues;
-use super::core::TdCore;
+use super::core::{TdCore, check_common};
 use super::q_learning::{default_alpha, default_exploration, initial_table, view};
 use super::sarsa::Pending;
 use crate::error::Result;
@@ -229,10 +229,8 @@ impl Default for QLambda {
 
 impl Settings for QLambda {
     fn check(&self) -> Result<()> {
-        self.alpha.check("alpha", 0.0, 1.0)?;
-        self.exploration.check()?;
+        check_common(&self.alpha, &self.exploration, self.initial_q)?;
         check_traces(self.lambda, self.trace_threshold)?;
-        validate::finite("initial_q", self.initial_q)?;
         Ok(())
     }
 }
@@ -384,10 +382,8 @@ impl Default for SarsaLambda {
 
 impl Settings for SarsaLambda {
     fn check(&self) -> Result<()> {
-        self.alpha.check("alpha", 0.0, 1.0)?;
-        self.exploration.check()?;
+        check_common(&self.alpha, &self.exploration, self.initial_q)?;
         check_traces(self.lambda, self.trace_threshold)?;
-        validate::finite("initial_q", self.initial_q)?;
         Ok(())
     }
 }
