@@ -80,10 +80,10 @@ pub fn run(args: &ReproduceArgs) -> Result<ExitCode> {
         );
         if summary.statistical > 0 {
             println!(
-                "{} of {} statistical comparisons match the literature's figures \
-                 (stochastic experiments; they do not change the exit status)",
+                "{} of {} statistical comparisons match the literature's figures",
                 summary.matching, summary.statistical
             );
+            println!("(stochastic experiments: they do not change the exit status)");
         }
     }
     Ok(if summary.all_exact_pass() {
