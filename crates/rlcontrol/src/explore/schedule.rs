@@ -105,6 +105,18 @@ impl Schedule {
         Schedule::Constant { value }
     }
 
+    /// `initial · decay^k` with `k` counted `per` steps, trials or visits (no floor): e.g.
+    /// Ex. 5.1's `α = ε = 1` multiplied by 0.99 at the end of every trial is
+    /// `Schedule::exponential(1.0, 0.99, Counter::Trial)`.
+    pub fn exponential(initial: f64, decay: f64, per: Counter) -> Self {
+        Schedule::Exponential {
+            initial,
+            decay,
+            minimum: 0.0,
+            per,
+        }
+    }
+
     /// The value at `counts`.
     pub fn value(&self, counts: Counts) -> f64 {
         match *self {

@@ -6,7 +6,9 @@
 //! bootstraps from the next state), and the next trial starts from a fresh initial state.
 
 mod agent;
+mod episodes;
 mod run;
 
 pub use agent::{Agent, TabularAgent};
+pub use episodes::{Episodes, LearningResult, TabularLearner};
 pub use run::{Trials, run_trials};

@@ -220,3 +220,11 @@ impl TabularAgent for McPolicyIterationAgent {
         &self.q
     }
 }
+
+impl crate::learning::TabularLearner for McPolicyIteration {
+    type Agent = McPolicyIterationAgent;
+
+    fn tabular_agent(&self, mdp: &FiniteMdp, seed: u64) -> Result<McPolicyIterationAgent> {
+        self.agent(mdp, seed)
+    }
+}

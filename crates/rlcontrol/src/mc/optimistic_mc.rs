@@ -174,3 +174,11 @@ impl TabularAgent for OptimisticMcAgent {
         &self.q
     }
 }
+
+impl crate::learning::TabularLearner for OptimisticMc {
+    type Agent = OptimisticMcAgent;
+
+    fn tabular_agent(&self, mdp: &FiniteMdp, seed: u64) -> Result<OptimisticMcAgent> {
+        self.agent(mdp, seed)
+    }
+}

@@ -210,3 +210,11 @@ impl TabularAgent for DynaAgent {
         &self.core.q
     }
 }
+
+impl crate::learning::TabularLearner for DynaQ {
+    type Agent = DynaAgent;
+
+    fn tabular_agent(&self, mdp: &FiniteMdp, seed: u64) -> Result<DynaAgent> {
+        self.agent(mdp, seed)
+    }
+}

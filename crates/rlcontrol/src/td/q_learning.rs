@@ -146,3 +146,11 @@ impl TabularAgent for QLearningAgent {
         &self.core.q
     }
 }
+
+impl crate::learning::TabularLearner for QLearning {
+    type Agent = QLearningAgent;
+
+    fn tabular_agent(&self, mdp: &FiniteMdp, seed: u64) -> Result<QLearningAgent> {
+        self.agent(mdp, seed)
+    }
+}

@@ -409,3 +409,11 @@ impl TabularAgent for ReplayAgent {
         &self.core.q
     }
 }
+
+impl crate::learning::TabularLearner for ExperienceReplay {
+    type Agent = ReplayAgent;
+
+    fn tabular_agent(&self, mdp: &FiniteMdp, seed: u64) -> Result<ReplayAgent> {
+        self.agent(mdp, seed)
+    }
+}

@@ -320,3 +320,19 @@ impl TabularAgent for ExpectedSarsaAgent {
         &self.core.q
     }
 }
+
+impl crate::learning::TabularLearner for Sarsa {
+    type Agent = SarsaAgent;
+
+    fn tabular_agent(&self, mdp: &FiniteMdp, seed: u64) -> Result<SarsaAgent> {
+        self.agent(mdp, seed)
+    }
+}
+
+impl crate::learning::TabularLearner for ExpectedSarsa {
+    type Agent = ExpectedSarsaAgent;
+
+    fn tabular_agent(&self, mdp: &FiniteMdp, seed: u64) -> Result<ExpectedSarsaAgent> {
+        self.agent(mdp, seed)
+    }
+}

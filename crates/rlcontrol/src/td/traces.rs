@@ -483,3 +483,19 @@ impl TabularAgent for SarsaLambdaAgent {
         &self.core.q
     }
 }
+
+impl crate::learning::TabularLearner for QLambda {
+    type Agent = QLambdaAgent;
+
+    fn tabular_agent(&self, mdp: &FiniteMdp, seed: u64) -> Result<QLambdaAgent> {
+        self.agent(mdp, seed)
+    }
+}
+
+impl crate::learning::TabularLearner for SarsaLambda {
+    type Agent = SarsaLambdaAgent;
+
+    fn tabular_agent(&self, mdp: &FiniteMdp, seed: u64) -> Result<SarsaLambdaAgent> {
+        self.agent(mdp, seed)
+    }
+}
