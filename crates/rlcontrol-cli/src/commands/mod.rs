@@ -8,3 +8,4 @@ pub mod plan;
 pub mod reproduce;
 pub mod run;
 pub mod solve;
+pub mod sweep;

@@ -53,6 +53,10 @@ pub struct RunArgs {
     /// Print the summary as one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
+    /// Check the files and list what would run (a sweep's cells) and the files it would
+    /// write, without running anything.
+    #[arg(long)]
+    pub dry_run: bool,
 }
 
 /// One experiment, prepared: its settings, its model (tabular) and where its results go.
@@ -79,15 +83,18 @@ fn stem(path: &Path) -> String {
         .unwrap_or_else(|| "experiment".into())
 }
 
-fn prepare(args: &RunArgs, path: &Path, several: bool) -> Result<Prepared> {
-    let experiment = Experiment::from_file(path)?;
-    let output = experiment.output();
-    let directory = match (&args.out, &output.directory) {
+fn directory(args: &RunArgs, path: &Path, experiment: &Experiment, several: bool) -> PathBuf {
+    match (&args.out, &experiment.output().directory) {
         (Some(dir), _) if several => dir.join(stem(path)),
         (Some(dir), _) => dir.clone(),
         (None, Some(dir)) => PathBuf::from(dir),
         (None, None) => PathBuf::from("out").join(stem(path)),
-    };
+    }
+}
+
+fn prepare(args: &RunArgs, path: &Path, experiment: Experiment, several: bool) -> Result<Prepared> {
+    let output = experiment.output();
+    let directory = directory(args, path, &experiment, several);
     let kind = match experiment {
         Experiment::Tabular(mut e) => {
             override_counts(args, &mut e.runs, &mut e.trials, &mut e.seed);
@@ -104,6 +111,11 @@ fn prepare(args: &RunArgs, path: &Path, several: bool) -> Result<Prepared> {
         }
         Experiment::Fit(_) => bail!(
             "{}: a fit file; run it with `rlcontrol fit {}`",
+            path.display(),
+            path.display()
+        ),
+        Experiment::Sweep(_) => bail!(
+            "{}: a sweep file runs alone; run it with `rlcontrol run {}`",
             path.display(),
             path.display()
         ),
@@ -186,10 +198,23 @@ fn comparison_files(directory: &Path, tabular: bool) -> Vec<PathBuf> {
 
 pub fn run(args: &RunArgs) -> Result<ExitCode> {
     let several = args.experiments.len() > 1;
-    let prepared: Vec<Prepared> = args
+    let mut parsed: Vec<(&PathBuf, Experiment)> = args
         .experiments
         .iter()
-        .map(|path| prepare(args, path, several))
+        .map(|path| Ok((path, Experiment::from_file(path)?)))
+        .collect::<Result<_>>()?;
+    if let [(path, Experiment::Sweep(_))] = parsed.as_slice() {
+        let (path, experiment) = (path.to_path_buf(), parsed.remove(0).1);
+        let directory = directory(args, &path, &experiment, false);
+        let plots = experiment.output().plots;
+        let Experiment::Sweep(sweep) = experiment else {
+            unreachable!("matched above")
+        };
+        return super::sweep::run(args, &path, *sweep, directory, plots);
+    }
+    let prepared: Vec<Prepared> = parsed
+        .into_iter()
+        .map(|(path, experiment)| prepare(args, path, experiment, several))
         .collect::<Result<_>>()?;
     let mut directories = BTreeSet::new();
     for p in &prepared {
@@ -213,6 +238,19 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     }
     if control_count > 1 {
         files.extend(comparison_files(&comparison_dir, false));
+    }
+    if args.dry_run {
+        for p in &prepared {
+            println!(
+                "{}: {} ({} trials)",
+                p.path.display(),
+                p.title(),
+                p.trials()
+            );
+        }
+        let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
+        println!("would write: {}", names.join(" "));
+        return Ok(ExitCode::SUCCESS);
     }
     if !args.overwrite {
         if let Some(existing) = files.iter().find(|f| f.exists()) {

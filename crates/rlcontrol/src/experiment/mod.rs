@@ -17,6 +17,7 @@ mod control;
 mod fit;
 pub mod output;
 mod parallel;
+mod sweep;
 mod tabular;
 
 use std::path::Path;
@@ -32,6 +33,7 @@ pub use fit::{
     FIT_ALGORITHMS, FitAlgorithm, FitExperiment, FitResult, FittedQ, FittedScratch, SampleSpec,
 };
 pub use output::{OutputConfig, PlotFormat};
+pub use sweep::{CellRuns, MAX_CELLS, Sweep, SweepCell, SweepParameter, SweepResult};
 pub use tabular::{
     OPTIMAL_ACTION_TOLERANCE, Optimality, RunCurves, TABULAR_ALGORITHMS, TabularAlgorithm,
     TabularExperiment, TabularResult,
@@ -111,6 +113,8 @@ pub enum Experiment {
     Control(ControlExperiment),
     /// An offline fit on a continuous system.
     Fit(FitExperiment),
+    /// A `[sweep]` over settings of a tabular or online experiment: one experiment per cell.
+    Sweep(Box<Sweep>),
 }
 
 /// What an experiment produced.
@@ -122,6 +126,8 @@ pub enum ExperimentResult {
     Control(ControlResult),
     /// Of a fit.
     Fit(Box<FitResult>),
+    /// Of a sweep: every cell's result.
+    Sweep(Box<SweepResult>),
 }
 
 impl Experiment {
@@ -146,6 +152,9 @@ impl Experiment {
     /// ```
     pub fn from_toml(text: &str) -> Result<Self> {
         let table: toml::Table = parse_toml(text)?;
+        if table.contains_key("sweep") {
+            return Ok(Experiment::Sweep(Box::new(Sweep::from_table(table)?)));
+        }
         let kind = table
             .get("algorithm")
             .and_then(|a| a.get("kind"))
@@ -188,6 +197,15 @@ impl Experiment {
             Experiment::Tabular(e) => e.title(),
             Experiment::Control(e) => e.title(),
             Experiment::Fit(e) => e.title(),
+            Experiment::Sweep(s) => format!(
+                "sweep of {} cells over {}",
+                s.cells().len(),
+                s.parameters
+                    .iter()
+                    .map(|p| p.path.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
         }
     }
 
@@ -197,6 +215,7 @@ impl Experiment {
             Experiment::Tabular(e) => e.output.clone(),
             Experiment::Control(e) => e.output.clone(),
             Experiment::Fit(_) => OutputConfig::default(),
+            Experiment::Sweep(s) => s.cells()[0].experiment.output(),
         }
     }
 
@@ -206,6 +225,7 @@ impl Experiment {
             Experiment::Tabular(e) => ExperimentResult::Tabular(e.run(observer)?),
             Experiment::Control(e) => ExperimentResult::Control(e.run(observer)?),
             Experiment::Fit(e) => ExperimentResult::Fit(Box::new(e.run(observer)?)),
+            Experiment::Sweep(s) => ExperimentResult::Sweep(Box::new(s.run(observer)?)),
         })
     }
 }
@@ -216,6 +236,7 @@ impl Settings for Experiment {
             Experiment::Tabular(e) => e.check(),
             Experiment::Control(e) => e.check(),
             Experiment::Fit(e) => e.check(),
+            Experiment::Sweep(s) => s.cells().iter().try_for_each(|c| c.experiment.check()),
         }
     }
 }

@@ -197,7 +197,7 @@ impl TabularExperiment {
 pub const OPTIMAL_ACTION_TOLERANCE: f64 = 1e-9;
 
 /// The curves of one run: one value per trial and metric.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 #[non_exhaustive]
 pub struct RunCurves {
     /// Run index.
@@ -213,7 +213,6 @@ pub struct RunCurves {
     /// Steps of each trial.
     pub steps: Vec<f64>,
     /// The Q-table at the end of the run.
-    #[serde(skip)]
     pub final_q: QTable,
 }
 
@@ -305,22 +304,22 @@ impl TabularResult {
     }
 }
 
-impl Solver<FiniteMdp> for TabularExperiment {
-    type Output = TabularResult;
+/// What every run of a tabular experiment shares: the model (with the experiment's γ) and
+/// its `Q*`.
+struct Prepared {
+    mdp: FiniteMdp,
+    q_star: QTable,
+}
 
-    /// Runs the experiment on `mdp` (its discount factor replaced by the experiment's, if
-    /// set); the observer sees every trial of every run and may stop them all.
-    fn solve_observed(
-        &self,
-        mdp: &FiniteMdp,
-        observer: &mut dyn Observer,
-    ) -> Result<TabularResult> {
+impl TabularExperiment {
+    /// The model with the experiment's discount factor and its `Q*`; the settings are checked
+    /// and one agent built, so bad settings fail before any work starts.
+    fn prepare(&self, mdp: &FiniteMdp) -> Result<Prepared> {
         self.check()?;
         let mdp = match self.gamma {
             Some(gamma) => mdp.clone().with_gamma(gamma)?,
             None => mdp.clone(),
         };
-        // Build one agent first, so bad settings fail before any work starts.
         self.algorithm.agent(&mdp, 0)?;
         let reference = QIteration {
             tolerance: 1e-12,
@@ -333,12 +332,42 @@ impl Solver<FiniteMdp> for TabularExperiment {
                 "Q-iteration did not converge: no Q* to measure the runs against".into(),
             ));
         }
-        let q_star = reference.q;
-        let (mut runs, stopped) = parallel_runs(self.runs, observer, |run, reporter| {
-            one_run(self, &mdp, &q_star, run, &mut |summary| {
-                reporter.trial_end(summary)
-            })
+        Ok(Prepared {
+            mdp,
+            q_star: reference.q,
+        })
+    }
+
+    /// Runs `runs` (run indices, each seeded from the master seed as in the whole experiment)
+    /// on `mdp`, in parallel: a block of a sweep or of a distributed experiment. Assembling the
+    /// blocks of every run with [`TabularExperiment::assemble`] gives the experiment's result,
+    /// bit for bit.
+    pub fn run_block(
+        &self,
+        mdp: &FiniteMdp,
+        runs: std::ops::Range<usize>,
+    ) -> Result<Vec<RunCurves>> {
+        let prepared = self.prepare(mdp)?;
+        let first = runs.start;
+        let (curves, _) = parallel_runs(runs.len(), &mut NoObserver, |i, _| {
+            one_run(
+                self,
+                &prepared.mdp,
+                &prepared.q_star,
+                first + i,
+                &mut |_| std::ops::ControlFlow::Continue(()),
+            )
         })?;
+        Ok(curves)
+    }
+
+    /// The result of the experiment from the curves of all its runs (in run order).
+    pub fn assemble(&self, mdp: &FiniteMdp, runs: Vec<RunCurves>) -> Result<TabularResult> {
+        let prepared = self.prepare(mdp)?;
+        Ok(self.result(runs, prepared.q_star, false))
+    }
+
+    fn result(&self, mut runs: Vec<RunCurves>, q_star: QTable, stopped: bool) -> TabularResult {
         let trials = runs.iter().map(RunCurves::trials).min().unwrap_or(0);
         for run in &mut runs {
             run.truncate(trials);
@@ -363,7 +392,7 @@ impl Solver<FiniteMdp> for TabularExperiment {
             .map(|r| r.steps.iter().sum::<f64>() as u64)
             .sum();
         let optimality = optimality(&runs, &aggregate[Metric::WrongActions.index()]);
-        Ok(TabularResult {
+        TabularResult {
             runs,
             aggregate,
             q_star,
@@ -374,7 +403,27 @@ impl Solver<FiniteMdp> for TabularExperiment {
             } else {
                 Termination::IterationLimit
             },
-        })
+        }
+    }
+}
+
+impl Solver<FiniteMdp> for TabularExperiment {
+    type Output = TabularResult;
+
+    /// Runs the experiment on `mdp` (its discount factor replaced by the experiment's, if
+    /// set); the observer sees every trial of every run and may stop them all.
+    fn solve_observed(
+        &self,
+        mdp: &FiniteMdp,
+        observer: &mut dyn Observer,
+    ) -> Result<TabularResult> {
+        let prepared = self.prepare(mdp)?;
+        let (runs, stopped) = parallel_runs(self.runs, observer, |run, reporter| {
+            one_run(self, &prepared.mdp, &prepared.q_star, run, &mut |summary| {
+                reporter.trial_end(summary)
+            })
+        })?;
+        Ok(self.result(runs, prepared.q_star, stopped))
     }
 }
 

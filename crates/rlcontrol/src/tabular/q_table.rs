@@ -12,7 +12,8 @@ use crate::numeric::first_argmax;
 /// assert_eq!(q.greedy_policy(), vec![1, 0]); // ties go to the first action
 /// assert_eq!(q.state_values(), vec![1.0, 2.0]);
 /// ```
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+#[serde(try_from = "QTableData")]
 pub struct QTable {
     states: usize,
     actions: usize,
@@ -156,5 +157,21 @@ impl QTable {
     pub fn all_tied(&self, state: usize) -> bool {
         let row = self.row(state);
         row.iter().all(|&v| v == row[0])
+    }
+}
+
+/// The serialized form of a [`QTable`], checked when read back.
+#[derive(serde::Deserialize)]
+struct QTableData {
+    states: usize,
+    actions: usize,
+    values: Vec<f64>,
+}
+
+impl TryFrom<QTableData> for QTable {
+    type Error = crate::Error;
+
+    fn try_from(data: QTableData) -> crate::Result<Self> {
+        QTable::from_values(data.states, data.actions, data.values)
     }
 }

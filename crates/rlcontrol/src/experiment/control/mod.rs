@@ -219,14 +219,42 @@ impl ControlExperiment {
     /// Runs the experiment on its own system, the final policies evaluated from the system's
     /// standard evaluation set; the observer sees every trial of every run.
     pub fn run(&self, observer: &mut dyn Observer) -> Result<ControlResult> {
+        let (runs, reference, stopped) = self.runs(0..self.runs, None, observer)?;
+        Ok(run::result(self, reference, runs, stopped))
+    }
+
+    /// Runs the runs `runs` only (each seeded from the master seed as in the whole
+    /// experiment), with the reference return when it is known: a block of a sweep or of a
+    /// distributed experiment. Returns the runs and the reference. Assembling the blocks of
+    /// every run with [`ControlExperiment::assemble`] gives the experiment's result, bit for bit.
+    pub fn run_block(
+        &self,
+        runs: std::ops::Range<usize>,
+        reference: Option<f64>,
+    ) -> Result<(Vec<ControlRun>, f64)> {
+        let (runs, reference, _) = self.runs(runs, reference, &mut crate::observe::NoObserver)?;
+        Ok((runs, reference))
+    }
+
+    /// The result of the experiment from all its runs (in run order) and its reference return.
+    pub fn assemble(&self, reference: f64, runs: Vec<ControlRun>) -> ControlResult {
+        run::result(self, reference, runs, false)
+    }
+
+    fn runs(
+        &self,
+        runs: std::ops::Range<usize>,
+        reference: Option<f64>,
+        observer: &mut dyn Observer,
+    ) -> Result<(Vec<ControlRun>, f64, bool)> {
         match build_system(&self.system)? {
             BuiltSystem::DcMotor(motor) => {
                 let evaluation = motor.preset().evaluation_states;
-                run::run_on(self, &motor, &evaluation, observer)
+                run::run_on(self, &motor, &evaluation, observer, runs, reference)
             }
             BuiltSystem::Pendulum(pendulum) => {
                 let evaluation = pendulum.preset().evaluation_states;
-                run::run_on(self, &pendulum, &evaluation, observer)
+                run::run_on(self, &pendulum, &evaluation, observer, runs, reference)
             }
             BuiltSystem::Finite(name, _) => Err(Error::Unsupported(format!(
                 "{name} is a finite MDP; online experiments on continuous systems need dc-motor or pendulum (tabular experiments take finite systems)"

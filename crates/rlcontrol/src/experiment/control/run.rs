@@ -25,7 +25,7 @@ use crate::solver::{Solver, Termination};
 use crate::validate::Settings;
 
 /// One run's curves.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 #[non_exhaustive]
 pub struct ControlRun {
     /// Run index.
@@ -51,7 +51,7 @@ pub struct ControlRun {
 }
 
 /// A trajectory as flat numbers.
-#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, serde::Deserialize)]
 pub struct TrajectoryRecord {
     /// State dimension.
     pub dimension: usize,
@@ -139,15 +139,19 @@ where
     }
 }
 
-/// Runs `config` on the continuous `system`; the observer sees every trial of every run. The
-/// final policy of each run is also evaluated from every state of `evaluation` (e.g.
-/// `DcMotor::evaluation_states()`).
+/// Runs the runs `runs` of `config` on the continuous `system` (all of them, or a block of a
+/// sweep or distributed experiment); the observer sees every trial. The final policy of each
+/// run is also evaluated from every state of `evaluation` (e.g. `DcMotor::evaluation_states()`).
+/// `reference` is the reference return when it is already known (it is computed otherwise).
+/// Returns the runs, the reference and whether the observer stopped them.
 pub(crate) fn run_on<S>(
     config: &ControlExperiment,
     system: &S,
     evaluation: &[S::State],
     observer: &mut dyn Observer,
-) -> Result<ControlResult>
+    runs: std::ops::Range<usize>,
+    reference: Option<f64>,
+) -> Result<(Vec<ControlRun>, f64, bool)>
 where
     S: System<Action = f64> + Clone,
     S::State: VectorState,
@@ -163,7 +167,10 @@ where
             config.actions.clone()
         },
     )?;
-    let reference = reference(config, &discrete)?;
+    let reference = match reference {
+        Some(value) => value,
+        None => self::reference(config, &discrete)?,
+    };
     let context = RunContext {
         config,
         system,
@@ -174,9 +181,20 @@ where
     };
     // Validate the settings once before the runs.
     one_run(&context, 0, None, true)?;
-    let (mut runs, stopped) = parallel_runs(config.runs, observer, |run, reporter| {
-        one_run(&context, run, Some(reporter), false)
+    let first = runs.start;
+    let (runs, stopped) = parallel_runs(runs.len(), observer, |i, reporter| {
+        one_run(&context, first + i, Some(reporter), false)
     })?;
+    Ok((runs, reference, stopped))
+}
+
+/// The result of an experiment from its runs (in run order) and its reference return.
+pub(crate) fn result(
+    config: &ControlExperiment,
+    reference: f64,
+    mut runs: Vec<ControlRun>,
+    stopped: bool,
+) -> ControlResult {
     let trials = runs.iter().map(|r| r.steps.len()).min().unwrap_or(0);
     for run in &mut runs {
         run.greedy_return.truncate(trials);
@@ -200,7 +218,7 @@ where
         .filter_map(|r| r.reached_at_step)
         .map(|s| s as f64)
         .collect();
-    Ok(ControlResult {
+    ControlResult {
         reference,
         greedy_return: greedy,
         trial_return,
@@ -218,7 +236,7 @@ where
         } else {
             Termination::IterationLimit
         },
-    })
+    }
 }
 
 /// What every run of an experiment shares.
