@@ -28,8 +28,8 @@ fn a_sweep_runs_every_cell_and_writes_its_files() {
         String::from_utf8_lossy(&dry.stderr)
     );
     let listing = String::from_utf8_lossy(&dry.stdout);
-    assert!(listing.contains("algorithm.lambda = 0.75"), "{listing}");
-    assert!(listing.contains("5 cells, 7500 trials"), "{listing}");
+    assert!(listing.contains("algorithm.lambda = 0.6"), "{listing}");
+    assert!(listing.contains("4 cells, 6000 trials"), "{listing}");
     assert!(!out.exists(), "a dry run writes nothing");
 
     let args = [
@@ -43,15 +43,15 @@ fn a_sweep_runs_every_cell_and_writes_its_files() {
     );
     let summary: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
     let cells = summary["cells"].as_array().unwrap();
-    assert_eq!(cells.len(), 5);
-    assert_eq!(cells[3]["values"]["algorithm.lambda"], 0.75);
-    assert_eq!(cells[3]["final"]["q_error"]["n"], 4);
+    assert_eq!(cells.len(), 4);
+    assert_eq!(cells[2]["values"]["algorithm.lambda"], 0.6);
+    assert_eq!(cells[2]["final"]["q_error"]["n"], 4);
     let table = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
     assert!(
         table.starts_with("cell,algorithm.lambda,run,seed,trial,q_error"),
         "{table}"
     );
-    assert_eq!(table.lines().count(), 1 + 5 * 4 * 10);
+    assert_eq!(table.lines().count(), 1 + 4 * 4 * 10);
     for name in [
         "sweep.json",
         "sweep-q_error.svg",
