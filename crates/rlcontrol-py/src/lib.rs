@@ -1,0 +1,79 @@
+//! `rlcontrol._rlcontrol`: the Python extension module of rlcontrol.
+//!
+//! Finite MDPs from NumPy and SciPy arrays without copying them, the built-in systems, the
+//! library's file formats and every exact DP solver, with keyword settings that mirror the
+//! library's settings structs. Solves run with the interpreter released and stop cleanly on
+//! Ctrl-C. The pure-Python package `rlcontrol` (in `python/rlcontrol/`) re-exports these
+//! names; its type stubs document them.
+//!
+//! | file | holds |
+//! |---|---|
+//! | `arrays.rs` | reading NumPy arrays in place; making result arrays without copies |
+//! | `errors.rs` | the exception family and the mapping of library errors onto it |
+//! | `mdp.rs` | `FiniteMdp`: from arrays, files, properties, equality, pickling |
+//! | `systems.rs` | `build_system`, `system_names`, `system_info`, the continuous `System` |
+//! | `settings.rs` | keywords onto settings structs through serde; the settings classes |
+//! | `results.rs` | the result classes (arrays and numbers, `==`, pickling) |
+//! | `observer.rs` | running solves detached from the interpreter, with Ctrl-C |
+//! | `solvers.rs` | the exact DP solvers and their results |
+//! | `planning.rs` | optimistic planning on finite and continuous systems |
+
+mod arrays;
+mod errors;
+mod mdp;
+mod observer;
+mod planning;
+mod results;
+mod settings;
+mod solvers;
+mod systems;
+
+use pyo3::prelude::*;
+
+use crate::arrays::Real;
+use crate::errors::{IntoPy, invalid};
+
+/// Reads a Q-table from a `.json` or `.npz` file into a float64 array `(S, A)`.
+#[pyfunction]
+fn read_q_table(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Py<PyAny>> {
+    let q = py
+        .detach(|| rlcontrol::files::read_q_table(&path))
+        .py_err(py)?;
+    solvers::q_array(py, &q)
+}
+
+/// Writes a Q-table (a real array `(S, A)`) and its greedy policy to a `.json` or `.npz`
+/// file; an existing file is not overwritten.
+#[pyfunction]
+fn write_q_table(py: Python<'_>, q: &Bound<'_, PyAny>, path: std::path::PathBuf) -> PyResult<()> {
+    let values = Real::new(q, "q")?;
+    let [states, actions] = values.shape()[..] else {
+        return Err(invalid(
+            py,
+            format!("q has {} dimensions; expected (S, A)", values.shape().len()),
+        ));
+    };
+    let table =
+        rlcontrol::tabular::QTable::from_values(states, actions, values.to_vec()).py_err(py)?;
+    py.detach(|| rlcontrol::files::write_q_table(&table, &path))
+        .py_err(py)
+}
+
+/// The extension module.
+#[pymodule(name = "_rlcontrol")]
+fn rlcontrol_module(module: &Bound<'_, PyModule>) -> PyResult<()> {
+    module.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    errors::register(module)?;
+    module.add_class::<mdp::PyFiniteMdp>()?;
+    module.add_class::<systems::PySystem>()?;
+    solvers::register(module)?;
+    planning::register(module)?;
+    module.add_function(wrap_pyfunction!(systems::build_system, module)?)?;
+    module.add_function(wrap_pyfunction!(systems::system_names, module)?)?;
+    module.add_function(wrap_pyfunction!(systems::system_info, module)?)?;
+    module.add_function(wrap_pyfunction!(read_q_table, module)?)?;
+    module.add_function(wrap_pyfunction!(write_q_table, module)?)?;
+    module.add_function(wrap_pyfunction!(mdp::restore_finite_mdp, module)?)?;
+    module.add_function(wrap_pyfunction!(solvers::restore_settings, module)?)?;
+    Ok(())
+}

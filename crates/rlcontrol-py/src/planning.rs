@@ -1,0 +1,335 @@
+//! Optimistic planning (Alg. 3.6) on the built-in deterministic systems: finite models
+//! (a state index) and the DC motor and pendulum with a list of discrete actions (a state
+//! `[angle, velocity]`).
+
+use pyo3::prelude::*;
+use rlcontrol::Solver;
+use rlcontrol::dp::{ClosedLoop, PlanDecision as Decision, PlannedTrajectory as Trajectory};
+use rlcontrol::mdp::{DiscreteActions, System};
+use rlcontrol::systems::{DcMotor, Pendulum};
+
+use crate::arrays::{Real, index_array, reals};
+use crate::errors::{IntoPy, invalid, to_py};
+use crate::mdp::PyFiniteMdp;
+use crate::observer::run_detached;
+use crate::results::result_class;
+use crate::settings::{SettingsView, from_text, settings_class};
+use crate::solvers::vector;
+use crate::systems::{Continuous, PySystem};
+
+impl SettingsView for rlcontrol::dp::OptimisticPlanning {
+    const NAME: &'static str = "OptimisticPlanning";
+}
+
+/// Steps of a closed loop on a finite system when none are given (as the CLI's `plan`).
+const FINITE_STEPS: usize = 100;
+
+result_class! {
+    /// One decision of optimistic planning.
+    PlanDecision {
+        /// The chosen action index.
+        action: usize,
+        /// `r_u + γ V(child_u)` of each root action, in rewards rescaled to `[0, 1]`,
+        /// float64 `(M,)`.
+        values: Py<PyAny>,
+        /// Expansions performed (fewer than asked when a terminal path was proven best).
+        expansions: usize,
+        /// Depth of the deepest node of the tree.
+        depth: usize,
+        /// The notes' cost: one evaluation of `f` and of `ρ` per created node.
+        evaluations: u64,
+    }
+}
+
+result_class! {
+    /// A trajectory of receding-horizon control by optimistic planning.
+    PlannedTrajectory {
+        /// The states `x_0 … x_{K−1}`: int64 `(K,)` for a finite system, float64 `(K, 2)`
+        /// for a continuous one.
+        states: Py<PyAny>,
+        /// The applied action indices, int64 `(K,)`.
+        actions: Py<PyAny>,
+        /// The rewards `r_1 … r_K`, float64 `(K,)`.
+        rewards: Py<PyAny>,
+        /// Each decision's root values, float64 `(K, M)`.
+        values: Py<PyAny>,
+        /// The state reached after the last step (an int, or a float64 array `(2,)`).
+        final_state: Py<PyAny>,
+        /// `Σ_k γ^k r_{k+1}` over the steps taken.
+        discounted_return: f64,
+        /// Whether a terminal state ended the trajectory early.
+        terminated: bool,
+        /// The total cost of all decisions.
+        evaluations: u64,
+        /// `converged` (the steps were taken or a terminal state reached) or `stopped`.
+        termination: String,
+    }
+}
+
+impl PlanDecision {
+    fn from(py: Python<'_>, d: Decision) -> PyResult<Self> {
+        Ok(PlanDecision {
+            action: d.action,
+            values: vector(py, d.values)?,
+            expansions: d.expansions,
+            depth: d.depth,
+            evaluations: d.evaluations,
+        })
+    }
+}
+
+/// A trajectory's arrays; `state` gives the components of a state.
+fn trajectory<X: Clone>(
+    py: Python<'_>,
+    t: Trajectory<X>,
+    actions: usize,
+    states: impl Fn(&[X]) -> PyResult<Py<PyAny>>,
+    final_state: Py<PyAny>,
+) -> PyResult<PlannedTrajectory> {
+    let k = t.steps.len();
+    let visited: Vec<X> = t.steps.iter().map(|s| s.state.clone()).collect();
+    let mut values = Vec::with_capacity(k * actions);
+    for step in &t.steps {
+        values.extend_from_slice(&step.decision.values);
+    }
+    Ok(PlannedTrajectory {
+        states: states(&visited)?,
+        actions: index_array(py, &[k], t.steps.iter().map(|s| s.action))?,
+        rewards: vector(py, t.steps.iter().map(|s| s.reward).collect())?,
+        values: reals(py, &[k, actions], values)?,
+        final_state,
+        discounted_return: t.discounted_return,
+        terminated: t.terminated,
+        evaluations: t.evaluations,
+        termination: t.termination.name().to_string(),
+    })
+}
+
+/// The system a planner runs on.
+enum Target<'a> {
+    Finite(&'a rlcontrol::mdp::FiniteMdp),
+    Motor(DiscreteActions<DcMotor>),
+    Pendulum(DiscreteActions<Pendulum>),
+}
+
+fn target<'a>(
+    py: Python<'_>,
+    system: &'a Bound<'_, PyAny>,
+    actions: Option<Vec<f64>>,
+) -> PyResult<(Target<'a>, usize)> {
+    if let Ok(mdp) = system.cast::<PyFiniteMdp>() {
+        if actions.is_some() {
+            return Err(invalid(
+                py,
+                "actions applies to continuous systems; a FiniteMdp has its own finite actions",
+            ));
+        }
+        let mdp: &'a PyFiniteMdp = mdp.get();
+        return Ok((Target::Finite(&mdp.inner), mdp.inner.num_actions()));
+    }
+    if let Ok(continuous) = system.cast::<PySystem>() {
+        let continuous = continuous.get();
+        let actions = actions.unwrap_or_else(|| continuous.system.planning_actions());
+        let count = actions.len();
+        let target = match &continuous.system {
+            Continuous::DcMotor(m) => {
+                Target::Motor(DiscreteActions::new(m.clone(), actions).py_err(py)?)
+            }
+            Continuous::Pendulum(p) => {
+                Target::Pendulum(DiscreteActions::new(p.clone(), actions).py_err(py)?)
+            }
+        };
+        return Ok((target, count));
+    }
+    Err(pyo3::exceptions::PyTypeError::new_err(format!(
+        "expected a FiniteMdp or a System, got {}",
+        system.get_type().name()?
+    )))
+}
+
+/// A state index of a finite model.
+fn finite_state(
+    py: Python<'_>,
+    state: &Bound<'_, PyAny>,
+    mdp: &rlcontrol::mdp::FiniteMdp,
+) -> PyResult<usize> {
+    let index: i64 = state.extract().map_err(|_| {
+        invalid(
+            py,
+            format!(
+                "state {} is not a state index",
+                state.repr().map(|r| r.to_string()).unwrap_or_default()
+            ),
+        )
+    })?;
+    let states = mdp.num_states();
+    if index < 0 || index as usize >= states {
+        return Err(to_py(
+            py,
+            rlcontrol::Error::setting("state", index, &format!("a state index below {states}")),
+        ));
+    }
+    Ok(index as usize)
+}
+
+/// A state `[angle, velocity]` of a continuous system.
+fn continuous_state(py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<[f64; 2]> {
+    let values = Real::new(state, "state")?;
+    match values.to_vec()[..] {
+        [angle, velocity] if angle.is_finite() && velocity.is_finite() => Ok([angle, velocity]),
+        _ => Err(invalid(
+            py,
+            format!(
+                "state {} is not two finite numbers [angle, velocity]",
+                state.repr()?
+            ),
+        )),
+    }
+}
+
+settings_class! {
+    /// Optimistic planning (Alg. 3.6) for deterministic systems: at every step a look-ahead
+    /// tree grown by `expansions` expansions of the b-greedy leaf.
+    ///
+    /// Keywords (defaults): `expansions=100` (n ≥ 1), `hold=1` (steps each action is held,
+    /// in the tree and when applied; 1 is Alg. 3.6).
+    OptimisticPlanning(rlcontrol::dp::OptimisticPlanning) {
+        /// Plans at `state` of `system` (a FiniteMdp and a state index, or a continuous
+        /// System and `[angle, velocity]` with the voltages `actions`, by default
+        /// `[-u_max, 0, u_max]`) and returns the decision.
+        #[pyo3(signature = (system, state, *, actions=None))]
+        fn decide(
+            &self,
+            py: Python<'_>,
+            system: &Bound<'_, PyAny>,
+            state: &Bound<'_, PyAny>,
+            actions: Option<Vec<f64>>,
+        ) -> PyResult<PlanDecision> {
+            let (target, _) = target(py, system, actions)?;
+            let planner = &self.inner;
+            let decision = match &target {
+                Target::Finite(mdp) => {
+                    let x = finite_state(py, state, mdp)?;
+                    py.detach(|| planner.decide(*mdp, &x))
+                }
+                Target::Motor(m) => {
+                    let x = continuous_state(py, state)?;
+                    py.detach(|| planner.decide(m, &x))
+                }
+                Target::Pendulum(p) => {
+                    let x = continuous_state(py, state)?;
+                    py.detach(|| planner.decide(p, &x))
+                }
+            };
+            PlanDecision::from(py, decision.py_err(py)?)
+        }
+
+        /// Receding-horizon control of `system` from `initial` (default: the system's test
+        /// state; the first initial state of a FiniteMdp) for `steps` steps (default: 100
+        /// for a FiniteMdp, the test trajectory's length for a continuous system), stopping
+        /// early at a terminal state. `observer(step, reward)` sees every step and stops the
+        /// run by returning False.
+        #[pyo3(signature = (system, initial=None, steps=None, *, actions=None, observer=None))]
+        fn control(
+            &self,
+            py: Python<'_>,
+            system: &Bound<'_, PyAny>,
+            initial: Option<&Bound<'_, PyAny>>,
+            steps: Option<usize>,
+            actions: Option<Vec<f64>>,
+            observer: Option<Py<PyAny>>,
+        ) -> PyResult<PlannedTrajectory> {
+            let (target, count) = target(py, system, actions)?;
+            let planner = &self.inner;
+            match &target {
+                Target::Finite(mdp) => {
+                    let x = match initial {
+                        Some(state) => finite_state(py, state, mdp)?,
+                        None => mdp.test_state(),
+                    };
+                    let problem = ClosedLoop { system: *mdp, initial: x, steps: steps.unwrap_or(FINITE_STEPS) };
+                    let t = run_detached(py, observer, |w| planner.solve_observed(&problem, w))?.py_err(py)?;
+                    let final_state = t.final_state.into_pyobject(py)?.into_any().unbind();
+                    trajectory(py, t, count, |xs| index_array(py, &[xs.len()], xs.iter().copied()), final_state)
+                }
+                Target::Motor(m) => {
+                    let problem = closed_loop(py, m, initial, steps)?;
+                    let t = run_detached(py, observer, |w| planner.solve_observed(&problem, w))?.py_err(py)?;
+                    continuous_trajectory(py, t, count)
+                }
+                Target::Pendulum(p) => {
+                    let problem = closed_loop(py, p, initial, steps)?;
+                    let t = run_detached(py, observer, |w| planner.solve_observed(&problem, w))?.py_err(py)?;
+                    continuous_trajectory(py, t, count)
+                }
+            }
+        }
+    }
+}
+
+/// The closed loop of a continuous system.
+fn closed_loop<'a, S>(
+    py: Python<'_>,
+    system: &'a DiscreteActions<S>,
+    initial: Option<&Bound<'_, PyAny>>,
+    steps: Option<usize>,
+) -> PyResult<ClosedLoop<'a, DiscreteActions<S>>>
+where
+    S: System<State = [f64; 2]> + TestSteps,
+{
+    let initial = match initial {
+        Some(state) => continuous_state(py, state)?,
+        None => system.test_state(),
+    };
+    Ok(ClosedLoop {
+        system,
+        initial,
+        steps: steps.unwrap_or_else(|| system.inner().test_steps()),
+    })
+}
+
+/// Steps of a continuous system's test trajectory.
+trait TestSteps {
+    fn test_steps(&self) -> usize;
+}
+
+impl TestSteps for DcMotor {
+    fn test_steps(&self) -> usize {
+        self.preset().test_steps
+    }
+}
+
+impl TestSteps for Pendulum {
+    fn test_steps(&self) -> usize {
+        self.preset().test_steps
+    }
+}
+
+fn continuous_trajectory(
+    py: Python<'_>,
+    t: Trajectory<[f64; 2]>,
+    count: usize,
+) -> PyResult<PlannedTrajectory> {
+    let final_state = reals(py, &[2], t.final_state.to_vec())?;
+    trajectory(
+        py,
+        t,
+        count,
+        |xs| reals(py, &[xs.len(), 2], xs.iter().flatten().copied().collect()),
+        final_state,
+    )
+}
+
+/// Rebuilds pickled planner settings.
+pub(crate) fn restore(py: Python<'_>, text: &str) -> PyResult<Py<PyAny>> {
+    let inner = from_text::<rlcontrol::dp::OptimisticPlanning>(py, text)?;
+    Ok(Py::new(py, OptimisticPlanning { inner })?.into_any())
+}
+
+/// Registers the planner's classes.
+pub(crate) fn register(module: &Bound<'_, PyModule>) -> PyResult<()> {
+    module.add_class::<OptimisticPlanning>()?;
+    module.add_class::<PlanDecision>()?;
+    module.add_class::<PlannedTrajectory>()?;
+    Ok(())
+}

@@ -1,0 +1,148 @@
+//! The results of the solvers as Python classes: NumPy arrays and plain numbers, with
+//! `to_dict()`, `repr`, `==` (contents, arrays element by element) and pickling.
+
+use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyDict, PyTuple};
+
+use crate::arrays::is_ndarray;
+
+/// `numpy.array_equal(a, b)`.
+fn array_equal(a: &Bound<'_, PyAny>, b: &Bound<'_, PyAny>) -> PyResult<bool> {
+    static ARRAY_EQUAL: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+    let py = a.py();
+    ARRAY_EQUAL
+        .import(py, "numpy", "array_equal")?
+        .call1((a, b))?
+        .is_truthy()
+}
+
+/// Whether two objects of the same result class hold equal fields.
+pub(crate) fn fields_equal(
+    a: &Bound<'_, PyAny>,
+    b: &Bound<'_, PyAny>,
+    fields: &[&str],
+) -> PyResult<bool> {
+    if !a.get_type().is(b.get_type()) {
+        return Ok(false);
+    }
+    for field in fields {
+        let (x, y) = (a.getattr(*field)?, b.getattr(*field)?);
+        let equal = if is_ndarray(&x) || is_ndarray(&y) {
+            // The dtypes must agree too (an int64 policy is not a float array).
+            let same_kind = x.getattr("dtype")?.eq(y.getattr("dtype")?)?;
+            same_kind && array_equal(&x, &y)?
+        } else {
+            x.eq(&y)?
+        };
+        if !equal {
+            return Ok(false);
+        }
+    }
+    Ok(true)
+}
+
+/// The fields as a dict.
+pub(crate) fn fields_dict<'py>(
+    object: &Bound<'py, PyAny>,
+    fields: &[&str],
+) -> PyResult<Bound<'py, PyDict>> {
+    let dict = PyDict::new(object.py());
+    for field in fields {
+        dict.set_item(*field, object.getattr(*field)?)?;
+    }
+    Ok(dict)
+}
+
+/// `Name(field=value, ...)`, arrays shown by shape and type.
+pub(crate) fn fields_repr(
+    object: &Bound<'_, PyAny>,
+    name: &str,
+    fields: &[&str],
+) -> PyResult<String> {
+    let mut parts = Vec::new();
+    for field in fields {
+        let value = object.getattr(*field)?;
+        let shown = if is_ndarray(&value) {
+            let shape: Vec<usize> = value.getattr("shape")?.extract()?;
+            let dtype = value.getattr("dtype")?.str()?.to_string();
+            let dims: Vec<String> = shape.iter().map(usize::to_string).collect();
+            let comma = if dims.len() == 1 { "," } else { "" };
+            format!("<{dtype} array ({}{comma})>", dims.join(", "))
+        } else {
+            value.repr()?.to_string()
+        };
+        parts.push(format!("{field}={shown}"));
+    }
+    Ok(format!("{name}({})", parts.join(", ")))
+}
+
+/// The arguments that rebuild an object: its fields in order.
+pub(crate) fn fields_tuple<'py>(
+    object: &Bound<'py, PyAny>,
+    fields: &[&str],
+) -> PyResult<Bound<'py, PyTuple>> {
+    let values: PyResult<Vec<Bound<'py, PyAny>>> =
+        fields.iter().map(|f| object.getattr(*f)).collect();
+    PyTuple::new(object.py(), values?)
+}
+
+/// Defines a frozen result class with read-only fields, a constructor taking every field
+/// (what unpickling calls), `to_dict()`, `repr`, `==` and `__reduce__`.
+macro_rules! result_class {
+    (
+        $(#[doc = $doc:literal])*
+        $name:ident {
+            $(
+                $(#[doc = $fdoc:literal])*
+                $field:ident: $ty:ty
+            ),* $(,)?
+        }
+    ) => {
+        $(#[doc = $doc])*
+        #[pyclass(module = "rlcontrol", frozen)]
+        pub(crate) struct $name {
+            $(
+                $(#[doc = $fdoc])*
+                #[pyo3(get)]
+                pub(crate) $field: $ty,
+            )*
+        }
+
+        impl $name {
+            const FIELDS: &'static [&'static str] = &[$(stringify!($field)),*];
+        }
+
+        #[pymethods]
+        impl $name {
+            // The constructor takes every field, as unpickling passes them.
+            #[new]
+            #[pyo3(signature = ($($field),*))]
+            #[allow(clippy::too_many_arguments)]
+            fn new($($field: $ty),*) -> Self {
+                $name { $($field),* }
+            }
+
+            /// The fields as a dict (arrays as they are).
+            fn to_dict<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+                $crate::results::fields_dict(slf.as_any(), Self::FIELDS)
+            }
+
+            fn __repr__(slf: &Bound<'_, Self>) -> PyResult<String> {
+                $crate::results::fields_repr(slf.as_any(), stringify!($name), Self::FIELDS)
+            }
+
+            fn __eq__(slf: &Bound<'_, Self>, other: &Bound<'_, PyAny>) -> PyResult<bool> {
+                $crate::results::fields_equal(slf.as_any(), other, Self::FIELDS)
+            }
+
+            fn __reduce__<'py>(
+                slf: &Bound<'py, Self>,
+            ) -> PyResult<(Bound<'py, pyo3::types::PyType>, Bound<'py, pyo3::types::PyTuple>)> {
+                Ok((slf.get_type(), $crate::results::fields_tuple(slf.as_any(), Self::FIELDS)?))
+            }
+        }
+    };
+}
+
+pub(crate) use result_class;

@@ -1,0 +1,339 @@
+//! Keyword arguments onto the library's settings structs, through serde.
+//!
+//! The keywords become a JSON object that is deserialized into the settings struct (whose
+//! fields all have defaults), so an unknown keyword or a value of the wrong type is an error
+//! that names it, and [`Settings::check`](rlcontrol::validate::Settings::check) then rejects
+//! values outside their domain with the library's message. Each settings class shows its
+//! settings as a flat mapping of keywords (its *view*): the same names it is constructed with.
+
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+use serde_json::{Map, Value};
+
+use crate::arrays::is_ndarray;
+use crate::errors::{IntoPy, invalid, to_py};
+
+/// A settings struct of the library as a Python class sees it.
+pub(crate) trait SettingsView:
+    Serialize + DeserializeOwned + Default + Clone + PartialEq + rlcontrol::validate::Settings
+{
+    /// The Python class name.
+    const NAME: &'static str;
+
+    /// The keywords and their values.
+    fn view(&self) -> Map<String, Value> {
+        match serde_json::to_value(self) {
+            Ok(Value::Object(map)) => map,
+            _ => Map::new(),
+        }
+    }
+
+    /// The view `base` with the keywords `given` (all known) applied; the default replaces
+    /// their values.
+    fn merge(
+        mut base: Map<String, Value>,
+        given: Map<String, Value>,
+    ) -> rlcontrol::Result<Map<String, Value>> {
+        base.extend(given);
+        Ok(base)
+    }
+
+    /// The library's JSON object of the settings from a view (keywords already checked to be
+    /// known); the default passes the view through.
+    fn unview(view: Map<String, Value>) -> rlcontrol::Result<Map<String, Value>> {
+        Ok(view)
+    }
+}
+
+/// Python object → JSON value (None, bools, integers, floats, strings, sequences, arrays and
+/// dicts); `name` names the keyword in errors.
+pub(crate) fn to_json(py: Python<'_>, name: &str, value: &Bound<'_, PyAny>) -> PyResult<Value> {
+    let bad = |what: &str| -> PyResult<Value> {
+        let shown = value.repr().map(|r| r.to_string()).unwrap_or_default();
+        Err(to_py(py, rlcontrol::Error::setting(name, shown, what)))
+    };
+    if value.is_none() {
+        return Ok(Value::Null);
+    }
+    if let Ok(b) = value.cast::<PyBool>() {
+        return Ok(Value::Bool(b.is_true()));
+    }
+    if is_ndarray(value) {
+        let listed = value.call_method0("tolist")?;
+        return to_json(py, name, &listed);
+    }
+    if let Some(integer) = as_integer(value) {
+        if let Ok(u) = integer.extract::<u64>() {
+            return Ok(Value::from(u));
+        }
+        if let Ok(i) = integer.extract::<i64>() {
+            return Ok(Value::from(i));
+        }
+        return bad("an integer of at most 64 bits");
+    }
+    if value.is_instance_of::<PyFloat>() {
+        let x: f64 = value.extract()?;
+        return match serde_json::Number::from_f64(x) {
+            Some(n) => Ok(Value::Number(n)),
+            None => bad("a finite number"),
+        };
+    }
+    if let Ok(s) = value.cast::<PyString>() {
+        return Ok(Value::String(s.to_str()?.to_string()));
+    }
+    if let Ok(d) = value.cast::<PyDict>() {
+        let mut map = Map::new();
+        for (k, v) in d.iter() {
+            let key: String = k.extract()?;
+            let inner = to_json(py, &format!("{name}.{key}"), &v)?;
+            map.insert(key, inner);
+        }
+        return Ok(Value::Object(map));
+    }
+    if value.is_instance_of::<PyList>() || value.is_instance_of::<PyTuple>() {
+        let items: PyResult<Vec<Value>> = value
+            .try_iter()?
+            .map(|item| to_json(py, name, &item?))
+            .collect();
+        return Ok(Value::Array(items?));
+    }
+    if let Ok(x) = value.extract::<f64>() {
+        // Scalars of NumPy and other numeric types that convert to a float.
+        return match serde_json::Number::from_f64(x) {
+            Some(n) => Ok(Value::Number(n)),
+            None => bad("a finite number"),
+        };
+    }
+    bad("a number, a string, a boolean, None or a list of those")
+}
+
+/// `value` as a Python int when it is one, or an integer of another type (a NumPy integer
+/// scalar) that converts itself with `__index__`; floats are not integers here.
+fn as_integer<'py>(value: &Bound<'py, PyAny>) -> Option<Bound<'py, PyAny>> {
+    if value.cast::<PyInt>().is_ok() {
+        return Some(value.clone());
+    }
+    if value.is_instance_of::<PyFloat>() || !value.hasattr("__index__").unwrap_or(false) {
+        return None;
+    }
+    value.call_method0("__index__").ok()
+}
+
+/// JSON value → Python object.
+pub(crate) fn to_python<'py>(py: Python<'py>, value: &Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match value {
+        Value::Null => py.None().into_bound(py),
+        Value::Bool(b) => PyBool::new(py, *b).to_owned().into_any(),
+        Value::Number(n) => {
+            if let Some(u) = n.as_u64() {
+                u.into_pyobject(py)?.into_any()
+            } else if let Some(i) = n.as_i64() {
+                i.into_pyobject(py)?.into_any()
+            } else {
+                n.as_f64().unwrap_or(f64::NAN).into_pyobject(py)?.into_any()
+            }
+        }
+        Value::String(s) => PyString::new(py, s).into_any(),
+        Value::Array(items) => {
+            let list = PyList::empty(py);
+            for item in items {
+                list.append(to_python(py, item)?)?;
+            }
+            list.into_any()
+        }
+        Value::Object(map) => {
+            let dict = PyDict::new(py);
+            for (k, v) in map {
+                dict.set_item(k, to_python(py, v)?)?;
+            }
+            dict.into_any()
+        }
+    })
+}
+
+/// The settings of `S` from keyword arguments on top of `base`'s view: unknown keywords and
+/// ill-typed values are errors naming them; the result is checked.
+pub(crate) fn from_kwargs<S: SettingsView>(
+    py: Python<'_>,
+    base: &S,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<S> {
+    let view = base.view();
+    let mut given = Map::new();
+    if let Some(kwargs) = kwargs {
+        for (key, value) in kwargs.iter() {
+            let key: String = key.extract()?;
+            if !view.contains_key(&key) {
+                let known: Vec<&str> = view.keys().map(String::as_str).collect();
+                return Err(to_py(
+                    py,
+                    rlcontrol::Error::UnknownName {
+                        kind: format!("keyword of {}", S::NAME),
+                        name: key,
+                        known: known.join(", "),
+                    },
+                ));
+            }
+            let json = to_json(py, &key, &value)?;
+            given.insert(key, json);
+        }
+    }
+    let merged = S::merge(view, given.clone()).py_err(py)?;
+    let object = S::unview(merged).py_err(py)?;
+    let settings: S = match serde_json::from_value(Value::Object(object)) {
+        Ok(s) => s,
+        Err(error) => return Err(name_the_bad_value::<S>(py, &given, error)),
+    };
+    settings.check().py_err(py)?;
+    Ok(settings)
+}
+
+/// The error of keywords that do not deserialize: the first keyword whose value alone (on the
+/// defaults) fails, with serde's reason.
+fn name_the_bad_value<S: SettingsView>(
+    py: Python<'_>,
+    given: &Map<String, Value>,
+    error: serde_json::Error,
+) -> PyErr {
+    for (key, value) in given {
+        let mut alone = Map::new();
+        alone.insert(key.clone(), value.clone());
+        let Ok(object) = S::merge(S::default().view(), alone).and_then(S::unview) else {
+            continue;
+        };
+        if let Err(e) = serde_json::from_value::<S>(Value::Object(object)) {
+            return to_py(py, rlcontrol::Error::setting(key, value, &e.to_string()));
+        }
+    }
+    invalid(py, format!("invalid settings of {}: {error}", S::NAME))
+}
+
+/// `Name(key=value, ...)` with Python's reprs of the values.
+pub(crate) fn repr<S: SettingsView>(py: Python<'_>, settings: &S) -> PyResult<String> {
+    let mut parts = Vec::new();
+    for (key, value) in settings.view() {
+        let shown = to_python(py, &value)?.repr()?.to_string();
+        parts.push(format!("{key}={shown}"));
+    }
+    Ok(format!("{}({})", S::NAME, parts.join(", ")))
+}
+
+/// The view as a dict.
+pub(crate) fn to_dict<'py, S: SettingsView>(
+    py: Python<'py>,
+    settings: &S,
+) -> PyResult<Bound<'py, PyDict>> {
+    let dict = PyDict::new(py);
+    for (key, value) in settings.view() {
+        dict.set_item(key, to_python(py, &value)?)?;
+    }
+    Ok(dict)
+}
+
+/// The library's JSON text of the settings (what pickling stores).
+pub(crate) fn to_text<S: SettingsView>(settings: &S) -> String {
+    serde_json::to_string(settings).unwrap_or_default()
+}
+
+/// The settings from the library's JSON text.
+pub(crate) fn from_text<S: SettingsView>(py: Python<'_>, text: &str) -> PyResult<S> {
+    let settings: S = serde_json::from_str(text)
+        .map_err(|e| invalid(py, format!("invalid state of {}: {e}", S::NAME)))?;
+    settings.check().py_err(py)?;
+    Ok(settings)
+}
+
+/// Defines a settings class: a frozen Python class around the library struct `$inner`,
+/// constructed from keywords, with attributes for its settings, `to_dict()`, `replace()`,
+/// `repr`, `==` and pickling. `$methods` are the class's further methods.
+macro_rules! settings_class {
+    (
+        $(#[doc = $doc:literal])*
+        $name:ident($inner:ty) { $($methods:tt)* }
+    ) => {
+        $(#[doc = $doc])*
+        #[pyclass(module = "rlcontrol", frozen)]
+        pub(crate) struct $name {
+            pub(crate) inner: $inner,
+        }
+
+        #[pymethods]
+        impl $name {
+            #[new]
+            #[pyo3(signature = (**kwargs))]
+            fn new(py: Python<'_>, kwargs: Option<&Bound<'_, ::pyo3::types::PyDict>>) -> PyResult<Self> {
+                let inner = $crate::settings::from_kwargs(py, &<$inner>::default(), kwargs)?;
+                Ok($name { inner })
+            }
+
+            /// A copy with the given settings changed.
+            #[pyo3(signature = (**changes))]
+            fn replace(&self, py: Python<'_>, changes: Option<&Bound<'_, ::pyo3::types::PyDict>>) -> PyResult<Self> {
+                let inner = $crate::settings::from_kwargs(py, &self.inner, changes)?;
+                Ok($name { inner })
+            }
+
+            /// The settings as a dict of keywords (what the constructor accepts).
+            fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, ::pyo3::types::PyDict>> {
+                $crate::settings::to_dict(py, &self.inner)
+            }
+
+            fn __getattr__<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+                match $crate::settings::SettingsView::view(&self.inner).get(name) {
+                    Some(value) => $crate::settings::to_python(py, value),
+                    None => Err(pyo3::exceptions::PyAttributeError::new_err(format!(
+                        "'{}' object has no attribute '{name}'",
+                        <$inner as $crate::settings::SettingsView>::NAME
+                    ))),
+                }
+            }
+
+            fn __dir__(slf: &Bound<'_, Self>) -> PyResult<Vec<String>> {
+                let mut names: Vec<String> =
+                    $crate::settings::SettingsView::view(&slf.get().inner).keys().cloned().collect();
+                let class = slf.get_type();
+                for name in class.dir()? {
+                    names.push(name.extract()?);
+                }
+                names.sort();
+                names.dedup();
+                Ok(names)
+            }
+
+            fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+                $crate::settings::repr(py, &self.inner)
+            }
+
+            fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+                match other.cast::<$name>() {
+                    Ok(other) => other.get().inner == self.inner,
+                    Err(_) => false,
+                }
+            }
+
+            fn __hash__(&self) -> u64 {
+                use std::hash::{Hash, Hasher};
+                let mut hasher = std::collections::hash_map::DefaultHasher::new();
+                $crate::settings::to_text(&self.inner).hash(&mut hasher);
+                hasher.finish()
+            }
+
+            fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (String, String))> {
+                let restore = py.import("rlcontrol._rlcontrol")?.getattr("_restore_settings")?;
+                Ok((
+                    restore,
+                    (
+                        <$inner as $crate::settings::SettingsView>::NAME.to_string(),
+                        $crate::settings::to_text(&self.inner),
+                    ),
+                ))
+            }
+
+            $($methods)*
+        }
+    };
+}
+
+pub(crate) use settings_class;

@@ -1,0 +1,74 @@
+"""rlcontrol: reinforcement learning and dynamic programming for control, in Rust.
+
+Finite MDPs come from NumPy or SciPy arrays in MDPToolbox's layouts
+(``FiniteMdp.from_arrays(P, R, gamma)``), from the library's files
+(``FiniteMdp.read(path)``) or from the built-in systems
+(``rlcontrol.systems.build("forest:states=10")``). Every exact DP solver is a class of
+settings with keyword arguments mirroring the library's settings and defaults, and a
+``solve`` method that returns a result of NumPy arrays::
+
+    import rlcontrol
+    robot = rlcontrol.systems.build("cleaning-robot")
+    result = rlcontrol.QIteration(tolerance=0.0).solve(robot)
+    result.q, result.policy, result.iterations, result.termination
+
+Solves run with the interpreter released (other threads go on) and stop cleanly on Ctrl-C,
+raising ``KeyboardInterrupt``; ``observer=`` takes a callback ``f(iteration, residual)`` that
+stops the run by returning ``False``. Errors are ``rlcontrol.Error`` and its subclasses
+``InvalidInputError`` (also a ``ValueError``), ``SingularError`` and ``FileError`` (also an
+``OSError``), each with the library's one-line message. Models, settings and results pickle
+(for multiprocessing, joblib, Ray) and compare by contents with ``==``.
+"""
+
+from . import _rlcontrol
+from ._rlcontrol import (
+    Error,
+    FileError,
+    FiniteMdp,
+    InvalidInputError,
+    OptimisticPlanning,
+    PlanDecision,
+    PlannedTrajectory,
+    PolicyEvaluation,
+    PolicyEvaluationResult,
+    PolicyIteration,
+    PolicyIterationResult,
+    PolicySearch,
+    PolicySearchResult,
+    QIteration,
+    QIterationResult,
+    SingularError,
+    System,
+    __version__,
+    read_q_table,
+    write_q_table,
+)
+from . import systems
+
+#: How a solver's run can end (the ``termination`` of every result).
+TERMINATIONS = ("converged", "iteration-limit", "oscillating", "diverged", "stopped")
+
+__all__ = [
+    "Error",
+    "FileError",
+    "FiniteMdp",
+    "InvalidInputError",
+    "OptimisticPlanning",
+    "PlanDecision",
+    "PlannedTrajectory",
+    "PolicyEvaluation",
+    "PolicyEvaluationResult",
+    "PolicyIteration",
+    "PolicyIterationResult",
+    "PolicySearch",
+    "PolicySearchResult",
+    "QIteration",
+    "QIterationResult",
+    "SingularError",
+    "System",
+    "TERMINATIONS",
+    "__version__",
+    "read_q_table",
+    "systems",
+    "write_q_table",
+]

@@ -1,0 +1,49 @@
+"""Shared fixtures of the Python tests: the models of the literature and the CLI."""
+
+import json
+import os
+import pathlib
+import shutil
+import subprocess
+
+import pytest
+
+import rlcontrol
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture
+def robot():
+    """The cleaning robot of the lecture notes (γ = 0.5)."""
+    return rlcontrol.systems.build("cleaning-robot")
+
+
+def cli_command():
+    """How to run the rlcontrol CLI: $RLCONTROL_CLI, else ``cargo run`` in the repository."""
+    if os.environ.get("RLCONTROL_CLI"):
+        return [os.environ["RLCONTROL_CLI"]]
+    if shutil.which("cargo") and (ROOT / "Cargo.toml").exists():
+        return ["cargo", "run", "--quiet", "-p", "rlcontrol-cli", "--"]
+    return None
+
+
+@pytest.fixture(scope="session")
+def cli():
+    """Runs ``rlcontrol <args> --json`` and returns the parsed JSON object."""
+    command = cli_command()
+    if command is None:
+        pytest.skip("no rlcontrol CLI: set RLCONTROL_CLI or run from the repository with cargo")
+
+    def run(*args):
+        done = subprocess.run(
+            [*command, *args, "--json"],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+            check=False,
+        )
+        assert done.returncode == 0, done.stderr
+        return json.loads(done.stdout)
+
+    return run
