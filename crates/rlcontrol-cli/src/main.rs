@@ -66,6 +66,16 @@ pub enum Algorithm {
     PolicyIteration,
     /// Exhaustive search over all deterministic policies with K-step returns.
     PolicySearch,
+    /// Value iteration on V with synchronous (Jacobi) sweeps.
+    ValueIteration,
+    /// Value iteration on V with in-place (Gauss–Seidel) sweeps.
+    GaussSeidel,
+    /// Modified policy iteration: improvement, then a few evaluation sweeps.
+    ModifiedPolicyIteration,
+    /// Relative value iteration: the average reward of the undiscounted model.
+    RelativeValueIteration,
+    /// Backward induction over --horizon N stages.
+    FiniteHorizon,
 }
 
 fn main() -> ExitCode {

@@ -204,7 +204,7 @@ fn a_user_npz_is_solved_and_a_bad_one_rejected() {
 
 #[test]
 fn bad_input_gets_a_one_line_error() {
-    assert!(failure(&["solve", "cleaning-robot", "--gamma", "1"]).contains("gamma = 1"));
+    assert!(failure(&["solve", "cleaning-robot", "--gamma", "1.5"]).contains("gamma = 1.5"));
     assert!(failure(&["solve", "no-such-system"]).contains("unknown system 'no-such-system'"));
     assert!(failure(&["solve", "forest:trees=4"]).contains("parameter of forest 'trees'"));
     assert!(failure(&["solve", "dc-motor"]).contains("continuous state"));
@@ -235,6 +235,228 @@ fn bad_input_gets_a_one_line_error() {
         "{err}"
     );
     std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn the_other_exact_solvers_print_their_solution() {
+    // Gauss–Seidel value iteration on forest with MDPToolbox's threshold ε(1−γ)/γ on the span.
+    let gs = json(&[
+        "solve",
+        "forest",
+        "--algorithm",
+        "gauss-seidel",
+        "--stopping",
+        "span",
+        "--tolerance",
+        "0.00111111111111",
+        "--json",
+    ]);
+    assert_eq!(gs["algorithm"], "gauss-seidel");
+    assert_eq!(gs["stopping"], "span");
+    assert_eq!(gs["policy"], serde_json::json!(["wait", "wait", "wait"]));
+    assert_eq!(gs["policy_indices"], serde_json::json!([0, 0, 0]));
+    assert!((gs["v"][0].as_f64().unwrap() - 25.5833879767579).abs() < 1e-9);
+    assert_eq!(gs["termination"], "converged");
+    assert_eq!(
+        gs["residuals"].as_array().unwrap().len() as u64,
+        gs["iterations"].as_u64().unwrap()
+    );
+    assert!(gs["seconds"].is_number());
+
+    let vi = json(&[
+        "solve",
+        "cleaning-robot",
+        "--algorithm",
+        "value-iteration",
+        "--tolerance",
+        "0",
+        "--json",
+    ]);
+    assert_eq!(vi["v"], serde_json::json!([0.0, 1.0, 1.25, 2.5, 5.0, 0.0]));
+    assert_eq!(vi["residuals"], serde_json::json!([5.0, 2.5, 0.75, 0.0]));
+    assert_eq!(vi["stopping"], "sup-norm");
+
+    let rvi = json(&[
+        "solve",
+        "forest",
+        "--algorithm",
+        "relative-value-iteration",
+        "--tolerance",
+        "0.01",
+        "--json",
+    ]);
+    assert!((rvi["average_reward"].as_f64().unwrap() - 3.24).abs() < 1e-12);
+    assert_eq!(
+        (rvi["iterations"].clone(), rvi["reference_state"].clone()),
+        (4.into(), 2.into())
+    );
+
+    let mpi = json(&[
+        "solve",
+        "forest",
+        "--algorithm",
+        "modified-policy-iteration",
+        "--evaluation-sweeps",
+        "10",
+        "--json",
+    ]);
+    assert_eq!(mpi["evaluation_sweeps"], serde_json::json!([10, 10, 0]));
+    assert!((mpi["v"][0].as_f64().unwrap() - 21.81408652334702).abs() < 1e-6);
+
+    let fh = json(&[
+        "solve",
+        "forest",
+        "--algorithm",
+        "finite-horizon",
+        "--horizon",
+        "3",
+        "--json",
+    ]);
+    assert_eq!(
+        (fh["stages"].clone(), fh["evaluations"].clone()),
+        (3.into(), 72.into())
+    );
+    assert_eq!(fh["stage_values"].as_array().unwrap().len(), 4);
+    assert_eq!(fh["stage_values"][1], serde_json::json!([0.81, 3.24, 7.24]));
+    assert_eq!(fh["stage_policy_indices"][2], serde_json::json!([0, 1, 0]));
+    assert_eq!(
+        fh["stage_policies"][2],
+        serde_json::json!(["wait", "cut", "wait"])
+    );
+    assert!((fh["v"][2].as_f64().unwrap() - 9.9373).abs() < 1e-12);
+
+    let out = rlcontrol(&[
+        "solve",
+        "forest",
+        "--algorithm",
+        "finite-horizon",
+        "--horizon",
+        "3",
+        "--trace",
+    ]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    for line in [
+        "finite horizon: converged after 3 of 3 stages",
+        "h2  wait    cut     wait",
+        "V1  0.81    3.24    7.24",
+        "cost: 72 function evaluations",
+    ] {
+        assert!(text.contains(line), "missing {line:?} in\n{text}");
+    }
+    let out = rlcontrol(&["solve", "forest", "--algorithm", "relative-value-iteration"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("average reward 3.24"), "{text}");
+
+    // `list` names them with the command that runs them.
+    let list = json(&["list", "--json"]);
+    for name in [
+        "value-iteration",
+        "gauss-seidel",
+        "modified-policy-iteration",
+        "relative-value-iteration",
+        "finite-horizon",
+    ] {
+        let entry = list["algorithms"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|a| a["name"] == name)
+            .unwrap_or_else(|| panic!("{name} is not listed"));
+        assert_eq!(entry["command"], "solve", "{name}");
+    }
+}
+
+#[test]
+fn undiscounted_models_are_solved_or_refused_by_name() {
+    // γ = 1 is a valid model: Q-iteration converges on the robot, without a guarantee.
+    let q = json(&["solve", "cleaning-robot", "--gamma", "1", "--json"]);
+    assert_eq!(q["v"], serde_json::json!([0.0, 5.0, 5.0, 5.0, 5.0, 0.0]));
+    assert!(q["error_bound"].is_null());
+    let distance = failure(&[
+        "solve",
+        "cleaning-robot",
+        "--gamma",
+        "1",
+        "--stopping",
+        "distance",
+    ]);
+    assert!(distance.contains("distance-to-optimum"), "{distance}");
+    let search = failure(&[
+        "solve",
+        "cleaning-robot",
+        "--gamma",
+        "1",
+        "--algorithm",
+        "policy-search",
+    ]);
+    assert!(search.contains("horizon"), "{search}");
+    let cycling = failure(&[
+        "solve",
+        "cleaning-robot",
+        "--gamma",
+        "1",
+        "--algorithm",
+        "policy-iteration",
+        "--evaluation",
+        "exact",
+        "--initial-policy",
+        "0,1,0,1,1,0",
+    ]);
+    assert!(
+        cycling.contains("singular") && cycling.contains("terminal state"),
+        "{cycling}"
+    );
+}
+
+#[test]
+fn flags_that_do_not_apply_are_refused() {
+    for (args, expected) in [
+        (&["--algorithm", "finite-horizon"][..], "needs --horizon"),
+        (
+            &[
+                "--algorithm",
+                "finite-horizon",
+                "--horizon",
+                "2",
+                "--tolerance",
+                "1",
+            ][..],
+            "--tolerance does not apply",
+        ),
+        (
+            &["--algorithm", "value-iteration", "--horizon", "2"][..],
+            "--horizon applies to",
+        ),
+        (
+            &["--algorithm", "q-iteration", "--stopping", "span"][..],
+            "--stopping span does not apply",
+        ),
+        (
+            &["--algorithm", "gauss-seidel", "--stopping", "distance"][..],
+            "--stopping distance does not apply",
+        ),
+        (
+            &["--algorithm", "policy-iteration", "--stopping", "residual"][..],
+            "--stopping applies to",
+        ),
+        (
+            &["--algorithm", "value-iteration", "--evaluation-sweeps", "3"][..],
+            "--evaluation-sweeps applies to --algorithm modified-policy-iteration only",
+        ),
+        (
+            &["--algorithm", "q-iteration", "--reference-state", "0"][..],
+            "--reference-state applies to --algorithm relative-value-iteration only",
+        ),
+        (
+            &["--algorithm", "gauss-seidel", "--initial-policy", "0"][..],
+            "--initial-policy applies to --algorithm policy-iteration only",
+        ),
+    ] {
+        let mut command = vec!["solve", "forest"];
+        command.extend_from_slice(args);
+        let err = failure(&command);
+        assert!(err.contains(expected), "{args:?}: {err}");
+    }
 }
 
 #[test]

@@ -174,8 +174,8 @@ pub enum ModelError {
         /// Largest supported number of states.
         limit: usize,
     },
-    /// The discount factor is outside `[0, 1)`.
-    #[error("gamma = {gamma} is outside [0, 1)")]
+    /// The discount factor of a finite model is outside `[0, 1]` (or not a number).
+    #[error("gamma = {gamma} is outside [0, 1]")]
     InvalidGamma {
         /// The offending discount factor.
         gamma: f64,

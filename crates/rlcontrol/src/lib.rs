@@ -74,7 +74,8 @@ pub mod prelude {
     pub use crate::approx::{Features, LinearQ, QApproximator, QRegressor};
     pub use crate::data::{Samples, SamplesRef, VectorState};
     pub use crate::dp::{
-        OptimisticPlanning, PolicyEvaluation, PolicyIteration, PolicySearch, QIteration,
+        FiniteHorizon, ModifiedPolicyIteration, OptimisticPlanning, PolicyEvaluation,
+        PolicyIteration, PolicySearch, QIteration, RelativeValueIteration, ValueIteration,
     };
     pub use crate::error::{Error, Result};
     pub use crate::explore::{Exploration, Schedule};

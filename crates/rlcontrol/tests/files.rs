@@ -524,11 +524,13 @@ fn npz_without_gamma_needs_one() {
     let message = error_text(read_npz(&path, None));
     assert_mentions(&message, &path, &["gamma"]);
     assert!(read_npz(&path, Some(0.9)).is_ok());
-    // A gamma outside [0, 1), from the file or the argument, is a model error.
+    // A gamma outside [0, 1], from the file or the argument, is a model error; γ = 1 is an
+    // undiscounted model.
+    assert_eq!(read_npz(&path, Some(1.0)).unwrap().gamma(), 1.0);
     assert_mentions(
-        &error_text(read_npz(&path, Some(1.0))),
+        &error_text(read_npz(&path, Some(1.5))),
         &path,
-        &["gamma = 1"],
+        &["gamma = 1.5"],
     );
     let bad = dir.file("gamma-two.npz");
     let (p, r) = three_state_arrays();
@@ -758,9 +760,9 @@ fn malformed_json_is_rejected_with_the_reason() {
         ),
         ("no gamma", edited("\"gamma\": 0.9,", ""), vec!["gamma"]),
         (
-            "gamma of 1",
-            edited("\"gamma\": 0.9,", "\"gamma\": 1.0,"),
-            vec!["gamma = 1"],
+            "gamma above 1",
+            edited("\"gamma\": 0.9,", "\"gamma\": 1.25,"),
+            vec!["gamma = 1.25"],
         ),
         (
             "negative probability",

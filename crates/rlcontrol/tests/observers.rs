@@ -6,7 +6,7 @@ use std::ops::ControlFlow;
 
 use rlcontrol::approx::basis::{OneHot, RbfGrid, TriangularGrid};
 use rlcontrol::approx::least_squares::FactoredLinearQ;
-use rlcontrol::dp::{ClosedLoop, EvaluationMethod, FixedPolicy};
+use rlcontrol::dp::{ClosedLoop, EvaluationMethod, FixedPolicy, Sweep};
 use rlcontrol::experiment::{Experiment, TabularExperiment};
 use rlcontrol::learning::run_trials;
 use rlcontrol::offline::{ApproximatePolicyIteration, Batch, ModelBased};
@@ -125,6 +125,63 @@ fn exact_dp_stops_when_asked() {
         (run.steps.len(), run.termination),
         (1, Termination::Stopped)
     );
+}
+
+#[test]
+fn the_other_exact_solvers_stop_when_asked() {
+    let robot = stochastic_cleaning_robot();
+    for sweep in [Sweep::Jacobi, Sweep::GaussSeidel] {
+        let vi = ValueIteration {
+            sweep,
+            ..ValueIteration::default()
+        }
+        .solve_observed(&robot, &mut at_iteration(3))
+        .unwrap();
+        assert_eq!((vi.iterations, vi.termination), (3, Termination::Stopped));
+        assert_eq!(vi.residuals.len(), 3);
+    }
+
+    let rvi = RelativeValueIteration::default()
+        .solve_observed(&robot, &mut at_iteration(2))
+        .unwrap();
+    assert_eq!((rvi.iterations, rvi.termination), (2, Termination::Stopped));
+
+    let mpi = ModifiedPolicyIteration::default()
+        .solve_observed(&robot, &mut at_iteration(2))
+        .unwrap();
+    assert_eq!((mpi.iterations, mpi.termination), (2, Termination::Stopped));
+    assert_eq!(mpi.evaluation_sweeps.len(), 2);
+    // An evaluation stops too, after its second sweep.
+    let mut inner = BreakAt {
+        inner: Some(2),
+        ..BreakAt::default()
+    };
+    let mpi = ModifiedPolicyIteration::default()
+        .solve_observed(&robot, &mut inner)
+        .unwrap();
+    assert_eq!(mpi.termination, Termination::Stopped);
+    assert_eq!(mpi.evaluation_sweeps, vec![2]);
+
+    // Backward induction stops after the stages computed; the others stay empty.
+    let fh = FiniteHorizon {
+        horizon: 6,
+        ..FiniteHorizon::default()
+    }
+    .solve_observed(&robot, &mut at_iteration(2))
+    .unwrap();
+    assert_eq!((fh.stages, fh.termination), (2, Termination::Stopped));
+    assert_eq!(fh.v.len(), 7);
+    assert!(fh.v[..4].iter().all(Vec::is_empty));
+    assert!(fh.v[4..].iter().all(|v| v.len() == 6));
+    assert!(fh.policy[..4].iter().all(Vec::is_empty));
+    // A request to stop after the last stage changes nothing: every stage is computed.
+    let fh = FiniteHorizon {
+        horizon: 2,
+        ..FiniteHorizon::default()
+    }
+    .solve_observed(&robot, &mut at_iteration(2))
+    .unwrap();
+    assert_eq!((fh.stages, fh.termination), (2, Termination::Converged));
 }
 
 fn motor() -> DiscreteActions<DcMotor> {

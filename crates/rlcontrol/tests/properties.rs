@@ -307,9 +307,10 @@ fn corruption(rows: usize, entries: usize) -> impl Strategy<Value = Corruption> 
         Just(1.0 + 2.0 * PROBABILITY_TOLERANCE),
     ];
     let non_finite = prop_oneof![Just(f64::NAN), Just(f64::INFINITY), Just(f64::NEG_INFINITY)];
+    // γ = 1 is a valid (undiscounted) model; just above it is not.
     let gamma = prop_oneof![
-        Just(1.0),
-        1.0f64..=10.0,
+        Just(1.0 + f64::EPSILON),
+        (1.0 + f64::EPSILON)..=10.0,
         Just(f64::INFINITY),
         -10.0f64..0.0,
         Just(-f64::MIN_POSITIVE),

@@ -7,8 +7,9 @@ use anyhow::Result;
 use clap::{Args, ValueEnum};
 use rlcontrol::Solver;
 use rlcontrol::dp::{
-    EvaluationMethod, FixedPolicy, PolicyEvaluation, PolicyIteration, PolicySearch, QIteration,
-    StoppingRule,
+    EvaluationMethod, FiniteHorizon, FixedPolicy, ModifiedPolicyIteration, PolicyEvaluation,
+    PolicyIteration, PolicySearch, QIteration, RelativeValueIteration, StoppingRule, Sweep,
+    ValueIteration, ValueStopping,
 };
 use rlcontrol::mdp::FiniteMdp;
 use rlcontrol::tabular::QTable;
@@ -34,16 +35,21 @@ pub struct SolveArgs {
     #[arg(long, allow_negative_numbers = true)]
     pub gamma: Option<f64>,
     /// Stopping tolerance: ε_QI for Q-iteration, ε_PE of each evaluation for policy iteration,
-    /// the return accuracy ε_MC for policy search (defaults 1e-9, 1e-9, 0.01).
+    /// the return accuracy ε_MC for policy search (defaults 1e-9, 1e-9, 0.01); for value
+    /// iteration and relative value iteration the largest change of V that stops them, for
+    /// modified policy iteration both the span that stops it and the accuracy of each
+    /// evaluation (default 1e-9).
     #[arg(long, allow_negative_numbers = true)]
     pub tolerance: Option<f64>,
-    /// Iteration limit (Q-iteration iterations or policy-iteration improvements).
+    /// Iteration limit (Q-iteration and value-iteration iterations, policy-iteration
+    /// improvements).
     #[arg(long)]
     pub max_iterations: Option<usize>,
-    /// Q-iteration's stopping rule: the residual itself, or the guaranteed distance to Q*
-    /// (γ/(1−γ) times the residual).
-    #[arg(long, value_enum, default_value = "residual")]
-    pub stopping: Stopping,
+    /// The stopping rule: for Q-iteration `residual` (default) or `distance`, the guaranteed
+    /// distance to Q* (γ/(1−γ) times the residual, needs γ < 1); for value iteration and
+    /// Gauss–Seidel `sup-norm` (default) or `span` of the change of V.
+    #[arg(long, value_enum)]
+    pub stopping: Option<Stopping>,
     /// Policy evaluation inside policy iteration.
     #[arg(long, value_enum, default_value = "iterative")]
     pub evaluation: Evaluation,
@@ -54,9 +60,18 @@ pub struct SolveArgs {
     /// on large problems; the notes' sweep counts assume a start from 0).
     #[arg(long)]
     pub warm_start: bool,
-    /// Horizon K of policy search (default: from the accuracy by the horizon formula).
+    /// Horizon K of policy search (default: from the accuracy by the horizon formula, which
+    /// needs γ < 1), or the number of stages N of finite-horizon (required).
     #[arg(long)]
     pub horizon: Option<usize>,
+    /// Modified policy iteration: the most evaluation sweeps after each improvement (default
+    /// 10).
+    #[arg(long, value_name = "M")]
+    pub evaluation_sweeps: Option<usize>,
+    /// Relative value iteration: the state whose value is the gain subtracted at every
+    /// iteration (default: the last state).
+    #[arg(long, value_name = "X")]
+    pub reference_state: Option<usize>,
     /// Print every iterate (Q-iteration) or every evaluated policy (policy iteration).
     #[arg(long)]
     pub trace: bool,
@@ -69,13 +84,17 @@ pub struct SolveArgs {
     pub json: bool,
 }
 
-/// Stopping rules of Q-iteration.
+/// Stopping rules of Q-iteration and value iteration.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Stopping {
-    /// ‖Q_{ℓ+1} − Q_ℓ‖∞ ≤ tolerance.
+    /// Q-iteration: ‖Q_{ℓ+1} − Q_ℓ‖∞ ≤ tolerance.
     Residual,
-    /// γ/(1−γ) ‖Q_{ℓ+1} − Q_ℓ‖∞ ≤ tolerance, guaranteeing ‖Q − Q*‖∞ ≤ tolerance.
+    /// Q-iteration: γ/(1−γ) ‖Q_{ℓ+1} − Q_ℓ‖∞ ≤ tolerance, guaranteeing ‖Q − Q*‖∞ ≤ tolerance.
     Distance,
+    /// Value iteration: ‖V_{k+1} − V_k‖∞ ≤ tolerance.
+    SupNorm,
+    /// Value iteration: max − min of V_{k+1} − V_k ≤ tolerance.
+    Span,
 }
 
 /// Policy evaluation methods.
@@ -87,21 +106,94 @@ pub enum Evaluation {
     Exact,
 }
 
-pub fn run(args: &SolveArgs) -> Result<ExitCode> {
-    if args.algorithm != Algorithm::PolicyIteration {
+/// Refuses the flags that do not apply to the chosen algorithm, naming the ones they apply to.
+fn check_flags(args: &SolveArgs) -> Result<()> {
+    use Algorithm::*;
+    let algorithm = args.algorithm;
+    let single = [
+        (
+            args.initial_policy.is_some(),
+            "--initial-policy",
+            PolicyIteration,
+        ),
+        (args.warm_start, "--warm-start", PolicyIteration),
+        (
+            args.evaluation != Evaluation::Iterative,
+            "--evaluation",
+            PolicyIteration,
+        ),
+        (
+            args.evaluation_sweeps.is_some(),
+            "--evaluation-sweeps",
+            ModifiedPolicyIteration,
+        ),
+        (
+            args.reference_state.is_some(),
+            "--reference-state",
+            RelativeValueIteration,
+        ),
+    ];
+    for (given, flag, owner) in single {
+        if given && algorithm != owner {
+            anyhow::bail!("{flag} applies to --algorithm {} only", name(owner));
+        }
+    }
+    if args.horizon.is_some() && !matches!(algorithm, PolicySearch | FiniteHorizon) {
+        anyhow::bail!("--horizon applies to --algorithm policy-search and finite-horizon only");
+    }
+    if algorithm == FiniteHorizon {
+        if args.horizon.is_none() {
+            anyhow::bail!("--algorithm finite-horizon needs --horizon N, the number of stages");
+        }
         for (given, flag) in [
-            (args.initial_policy.is_some(), "--initial-policy"),
-            (args.warm_start, "--warm-start"),
-            (args.evaluation != Evaluation::Iterative, "--evaluation"),
+            (args.tolerance.is_some(), "--tolerance"),
+            (args.max_iterations.is_some(), "--max-iterations"),
         ] {
             if given {
-                anyhow::bail!("{flag} applies to --algorithm policy-iteration only");
+                anyhow::bail!(
+                    "{flag} does not apply to --algorithm finite-horizon (it computes --horizon stages)"
+                );
             }
         }
     }
-    if args.algorithm != Algorithm::PolicySearch && args.horizon.is_some() {
-        anyhow::bail!("--horizon applies to --algorithm policy-search only");
+    if let Some(stopping) = args.stopping {
+        let (fits, expected) = match algorithm {
+            QIteration => (
+                matches!(stopping, Stopping::Residual | Stopping::Distance),
+                "residual or distance",
+            ),
+            ValueIteration | GaussSeidel => (
+                matches!(stopping, Stopping::SupNorm | Stopping::Span),
+                "sup-norm or span",
+            ),
+            _ => anyhow::bail!(
+                "--stopping applies to --algorithm q-iteration, value-iteration and gauss-seidel only"
+            ),
+        };
+        if !fits {
+            let given = stopping
+                .to_possible_value()
+                .map(|v| v.get_name().to_string());
+            anyhow::bail!(
+                "--stopping {} does not apply to --algorithm {}: it takes {expected}",
+                given.unwrap_or_default(),
+                name(algorithm)
+            );
+        }
     }
+    Ok(())
+}
+
+/// The name of an algorithm as `--algorithm` spells it.
+fn name(algorithm: Algorithm) -> String {
+    algorithm
+        .to_possible_value()
+        .map(|v| v.get_name().to_string())
+        .unwrap_or_default()
+}
+
+pub fn run(args: &SolveArgs) -> Result<ExitCode> {
+    check_flags(args)?;
     let target = finite_target(&args.target, args.gamma, "solve")?;
     // Output files are checked before the work starts.
     let plots = match &args.plot {
@@ -112,6 +204,11 @@ pub fn run(args: &SolveArgs) -> Result<ExitCode> {
         Algorithm::QIteration => q_iteration(args, &target)?,
         Algorithm::PolicyIteration => policy_iteration(args, &target)?,
         Algorithm::PolicySearch => policy_search(args, &target)?,
+        Algorithm::ValueIteration => value_iteration(args, &target, Sweep::Jacobi)?,
+        Algorithm::GaussSeidel => value_iteration(args, &target, Sweep::GaussSeidel)?,
+        Algorithm::ModifiedPolicyIteration => modified_policy_iteration(args, &target)?,
+        Algorithm::RelativeValueIteration => relative_value_iteration(args, &target)?,
+        Algorithm::FiniteHorizon => finite_horizon(args, &target)?,
     };
     if !plots.is_empty() {
         let values: Vec<f64> = serde_json::from_value(report.json["v"].clone())?;
@@ -285,6 +382,63 @@ fn solution_table(
     }
 }
 
+/// The table of a solution given by vectors over the states (`h`, `V`, one row each): states
+/// as columns for small models, one line per state otherwise.
+fn vector_table(mdp: &FiniteMdp, rows: &[(String, Vec<String>)]) -> String {
+    if mdp.num_states() <= WIDE_STATES {
+        let mut table = Table::new(state_header(mdp, ""));
+        for (label, cells) in rows {
+            let mut row = vec![label.clone()];
+            row.extend(cells.iter().cloned());
+            table.row(row);
+        }
+        return table.render();
+    }
+    let mut header = vec!["state".to_string()];
+    header.extend(rows.iter().map(|(label, _)| format!("{label}(x)")));
+    let mut table = Table::new(header);
+    for x in 0..mdp.num_states().min(LONG_ROWS) {
+        let mut row = vec![mdp.state_name(x)];
+        row.extend(rows.iter().map(|(_, cells)| cells[x].clone()));
+        table.row(row);
+    }
+    let mut text = table.render();
+    if mdp.num_states() > LONG_ROWS {
+        text.push_str(&format!(
+            "... {} more states (--json prints all)\n",
+            mdp.num_states() - LONG_ROWS
+        ));
+    }
+    text
+}
+
+/// The rows `h` and `V` of [`vector_table`].
+fn policy_rows(
+    mdp: &FiniteMdp,
+    policy: &[usize],
+    values: &[f64],
+    suffix: &str,
+) -> Vec<(String, Vec<String>)> {
+    vec![
+        (
+            format!("h{suffix}"),
+            policy.iter().map(|&u| mdp.action_label(u)).collect(),
+        ),
+        (
+            format!("V{suffix}"),
+            values.iter().map(|&v| number(v)).collect(),
+        ),
+    ]
+}
+
+/// Adds `v`, `policy` and `policy_indices` to the JSON fields of a solver without a Q-table.
+fn insert_values(json: &mut Map<String, Value>, mdp: &FiniteMdp, v: &[f64], policy: &[usize]) {
+    json.insert("v".into(), json!(v));
+    let labels: Vec<Value> = policy.iter().map(|&u| action_json(mdp, u)).collect();
+    json.insert("policy".into(), json!(labels));
+    json.insert("policy_indices".into(), json!(policy));
+}
+
 fn residual_lines(residuals: &[f64]) -> String {
     let mut table = Table::new(vec!["iteration".into(), "residual".into()]);
     for (i, r) in residuals.iter().enumerate() {
@@ -299,8 +453,8 @@ fn q_iteration(args: &SolveArgs, target: &FiniteTarget) -> Result<Report> {
     let solver = QIteration {
         tolerance: args.tolerance.unwrap_or(defaults.tolerance),
         stopping: match args.stopping {
-            Stopping::Residual => StoppingRule::Residual,
-            Stopping::Distance => StoppingRule::DistanceToOptimum,
+            Some(Stopping::Distance) => StoppingRule::DistanceToOptimum,
+            _ => StoppingRule::Residual,
         },
         max_iterations: args.max_iterations.unwrap_or(defaults.max_iterations),
         record_iterates: args.trace && mdp.num_states() <= WIDE_STATES,
@@ -314,13 +468,17 @@ fn q_iteration(args: &SolveArgs, target: &FiniteTarget) -> Result<Report> {
     let policy = result.q.greedy_policy();
 
     let mut report = header(target, "q-iteration");
+    let guarantee = if result.error_bound.is_finite() {
+        format!("guaranteed ‖Q − Q*‖∞ ≤ {}", number(result.error_bound))
+    } else {
+        "no guaranteed distance to Q* at gamma = 1".to_string()
+    };
     report.text.push_str(&format!(
-        "Q-iteration: {} after {} iterations (last residual {}, tolerance {}, guaranteed ‖Q − Q*‖∞ ≤ {})\n",
+        "Q-iteration: {} after {} iterations (last residual {}, tolerance {}, {guarantee})\n",
         result.termination,
         result.iterations,
         number(result.residuals.last().copied().unwrap_or(0.0)),
         number(solver.tolerance),
-        number(result.error_bound),
     ));
     let rows: Vec<(String, &QTable)> = if result.iterates.is_empty() {
         vec![(format!("Q{}", result.iterations), &result.q)]
@@ -526,6 +684,246 @@ fn policy_search(args: &SolveArgs, target: &FiniteTarget) -> Result<Report> {
     json.insert("evaluations".into(), json!(result.evaluations));
     json.insert("termination".into(), json!(result.termination));
     json.insert("residuals".into(), json!(Vec::<f64>::new()));
+    json.insert("seconds".into(), json!(seconds));
+    Ok(report)
+}
+
+fn value_iteration(args: &SolveArgs, target: &FiniteTarget, sweep: Sweep) -> Result<Report> {
+    let mdp = &target.mdp;
+    let defaults = ValueIteration::default();
+    let solver = ValueIteration {
+        tolerance: args.tolerance.unwrap_or(defaults.tolerance),
+        stopping: match args.stopping {
+            Some(Stopping::Span) => ValueStopping::Span,
+            _ => ValueStopping::SupNorm,
+        },
+        max_iterations: args.max_iterations.unwrap_or(defaults.max_iterations),
+        sweep,
+        ..defaults
+    };
+    let start = Instant::now();
+    let mut spinner = Spinner::new("residual");
+    let result = solver.solve_observed(mdp, &mut spinner)?;
+    spinner.finish();
+    let seconds = start.elapsed().as_secs_f64();
+
+    let (name, sweeps, extra) = match sweep {
+        Sweep::Jacobi => ("value-iteration", "Jacobi sweeps", ""),
+        Sweep::GaussSeidel => (
+            "gauss-seidel",
+            "Gauss–Seidel sweeps",
+            " and a final in-place pass",
+        ),
+    };
+    let stopping = match solver.stopping {
+        ValueStopping::SupNorm => "sup-norm",
+        ValueStopping::Span => "span",
+    };
+    let mut report = header(target, name);
+    report.text.push_str(&format!(
+        "value iteration ({sweeps}): {} after {} iterations{extra} (last {stopping} of the change of V {}, tolerance {})\n",
+        result.termination,
+        result.iterations,
+        number(result.residuals.last().copied().unwrap_or(0.0)),
+        number(solver.tolerance),
+    ));
+    if args.trace {
+        report.text.push_str(&residual_lines(&result.residuals));
+    }
+    report.text.push_str(&vector_table(
+        mdp,
+        &policy_rows(mdp, &result.policy, &result.v, ""),
+    ));
+    let passes = result.iterations + usize::from(sweep == Sweep::GaussSeidel);
+    report.text.push_str(&format!(
+        "cost: {passes} sweeps over the {} state-action pairs; {seconds:.3} s\n",
+        mdp.num_states() * mdp.num_actions()
+    ));
+
+    let json = &mut report.json;
+    insert_values(json, mdp, &result.v, &result.policy);
+    json.insert("iterations".into(), json!(result.iterations));
+    json.insert("termination".into(), json!(result.termination));
+    json.insert("residuals".into(), json!(result.residuals));
+    json.insert("tolerance".into(), json!(solver.tolerance));
+    json.insert("stopping".into(), json!(stopping));
+    json.insert("seconds".into(), json!(seconds));
+    Ok(report)
+}
+
+fn modified_policy_iteration(args: &SolveArgs, target: &FiniteTarget) -> Result<Report> {
+    let mdp = &target.mdp;
+    let defaults = ModifiedPolicyIteration::default();
+    let tolerance = args.tolerance.unwrap_or(defaults.tolerance);
+    let solver = ModifiedPolicyIteration {
+        tolerance,
+        evaluation_tolerance: tolerance,
+        evaluation_sweeps: args.evaluation_sweeps.unwrap_or(defaults.evaluation_sweeps),
+        max_iterations: args.max_iterations.unwrap_or(defaults.max_iterations),
+        ..defaults
+    };
+    let start = Instant::now();
+    let mut spinner = Spinner::new("span");
+    let result = solver.solve_observed(mdp, &mut spinner)?;
+    spinner.finish();
+    let seconds = start.elapsed().as_secs_f64();
+
+    let mut report = header(target, "modified-policy-iteration");
+    let sweeps: Vec<String> = result
+        .evaluation_sweeps
+        .iter()
+        .map(usize::to_string)
+        .collect();
+    report.text.push_str(&format!(
+        "modified policy iteration (at most {} evaluation sweeps, tolerance {}): {} after {} iterations (last span {}); evaluation sweeps {}\n",
+        solver.evaluation_sweeps,
+        number(tolerance),
+        result.termination,
+        result.iterations,
+        number(result.residuals.last().copied().unwrap_or(0.0)),
+        sweeps.join(", "),
+    ));
+    if args.trace {
+        report.text.push_str(&residual_lines(&result.residuals));
+    }
+    report.text.push_str(&vector_table(
+        mdp,
+        &policy_rows(mdp, &result.policy, &result.v, ""),
+    ));
+    let evaluation: usize = result.evaluation_sweeps.iter().sum();
+    report.text.push_str(&format!(
+        "cost: {} improvement sweeps over the {} state-action pairs and {evaluation} evaluation sweeps over the {} states; {seconds:.3} s\n",
+        result.iterations,
+        mdp.num_states() * mdp.num_actions(),
+        mdp.num_states(),
+    ));
+
+    let json = &mut report.json;
+    insert_values(json, mdp, &result.v, &result.policy);
+    json.insert("iterations".into(), json!(result.iterations));
+    json.insert("termination".into(), json!(result.termination));
+    json.insert("residuals".into(), json!(result.residuals));
+    json.insert("evaluation_sweeps".into(), json!(result.evaluation_sweeps));
+    json.insert("tolerance".into(), json!(tolerance));
+    json.insert("seconds".into(), json!(seconds));
+    Ok(report)
+}
+
+fn relative_value_iteration(args: &SolveArgs, target: &FiniteTarget) -> Result<Report> {
+    let mdp = &target.mdp;
+    let defaults = RelativeValueIteration::default();
+    let solver = RelativeValueIteration {
+        tolerance: args.tolerance.unwrap_or(defaults.tolerance),
+        max_iterations: args.max_iterations.unwrap_or(defaults.max_iterations),
+        reference_state: args.reference_state,
+        ..defaults
+    };
+    let start = Instant::now();
+    let mut spinner = Spinner::new("span");
+    let result = solver.solve_observed(mdp, &mut spinner)?;
+    spinner.finish();
+    let seconds = start.elapsed().as_secs_f64();
+    let reference = args.reference_state.unwrap_or(mdp.num_states() - 1);
+
+    let mut report = header(target, "relative-value-iteration");
+    report.text.push_str(&format!(
+        "relative value iteration (undiscounted, gamma ignored; reference state {}): {} after {} iterations (last span {}, tolerance {}); average reward {}\n",
+        mdp.state_name(reference),
+        result.termination,
+        result.iterations,
+        number(result.residuals.last().copied().unwrap_or(0.0)),
+        number(solver.tolerance),
+        number(result.average_reward),
+    ));
+    if args.trace {
+        report.text.push_str(&residual_lines(&result.residuals));
+    }
+    report.text.push_str(&vector_table(
+        mdp,
+        &policy_rows(mdp, &result.policy, &result.v, ""),
+    ));
+    report.text.push_str(&format!(
+        "cost: {} sweeps over the {} state-action pairs; {seconds:.3} s\n",
+        result.iterations,
+        mdp.num_states() * mdp.num_actions()
+    ));
+
+    let json = &mut report.json;
+    insert_values(json, mdp, &result.v, &result.policy);
+    json.insert("average_reward".into(), json!(result.average_reward));
+    json.insert("reference_state".into(), json!(reference));
+    json.insert("iterations".into(), json!(result.iterations));
+    json.insert("termination".into(), json!(result.termination));
+    json.insert("residuals".into(), json!(result.residuals));
+    json.insert("tolerance".into(), json!(solver.tolerance));
+    json.insert("seconds".into(), json!(seconds));
+    Ok(report)
+}
+
+fn finite_horizon(args: &SolveArgs, target: &FiniteTarget) -> Result<Report> {
+    let mdp = &target.mdp;
+    let solver = FiniteHorizon {
+        horizon: args.horizon.unwrap_or_default(),
+        ..FiniteHorizon::default()
+    };
+    let start = Instant::now();
+    let mut spinner = Spinner::new("change");
+    let result = solver.solve_observed(mdp, &mut spinner)?;
+    spinner.finish();
+    let seconds = start.elapsed().as_secs_f64();
+    let n = solver.horizon;
+    // The first stage computed: 0 unless the run was stopped.
+    let first = n - result.stages;
+
+    let mut report = header(target, "finite-horizon");
+    report.text.push_str(&format!(
+        "finite horizon: {} after {} of {n} stages (backward induction from V{n} = 0)\n",
+        result.termination, result.stages,
+    ));
+    let mut rows = Vec::new();
+    let shown: Vec<usize> = if args.trace {
+        (first..n).collect()
+    } else {
+        vec![first]
+    };
+    for stage in shown {
+        if stage < n {
+            rows.extend(policy_rows(
+                mdp,
+                &result.policy[stage],
+                &result.v[stage],
+                &stage.to_string(),
+            ));
+        }
+    }
+    if args.trace {
+        rows.push((
+            format!("V{n}"),
+            result.v[n].iter().map(|&v| number(v)).collect(),
+        ));
+    }
+    report.text.push_str(&vector_table(mdp, &rows));
+    report.text.push_str(&format!(
+        "cost: {} function evaluations (N |X||U| (2+|U|)); {seconds:.3} s\n",
+        result.evaluations
+    ));
+
+    let json = &mut report.json;
+    insert_values(json, mdp, &result.v[first], &result.policy[first]);
+    json.insert("horizon".into(), json!(n));
+    json.insert("stages".into(), json!(result.stages));
+    json.insert("stage_values".into(), json!(result.v));
+    let labels: Vec<Vec<Value>> = result
+        .policy
+        .iter()
+        .map(|h| h.iter().map(|&u| action_json(mdp, u)).collect())
+        .collect();
+    json.insert("stage_policies".into(), json!(labels));
+    json.insert("stage_policy_indices".into(), json!(result.policy));
+    json.insert("iterations".into(), json!(result.stages));
+    json.insert("evaluations".into(), json!(result.evaluations));
+    json.insert("termination".into(), json!(result.termination));
+    json.insert("residuals".into(), json!(result.residuals));
     json.insert("seconds".into(), json!(seconds));
     Ok(report)
 }

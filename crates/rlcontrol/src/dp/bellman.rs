@@ -8,7 +8,17 @@
 //! probabilities; `V_new` is produced in the same pass for the next sweep. For a deterministic
 //! model (one entry of probability 1 per row) this is exactly `ρ(x,u) + γ V_old(f(x,u))`.
 //!
-//! A third backup serves fuzzy Q-iteration, whose rows interpolate between states with
+//! The solvers on `V` use the same sweeps: value iteration, relative value iteration, finite
+//! horizon and the improvement of modified policy iteration are the optimality backup read
+//! through `V` (started from given values), and every one of them measures the change of `V`
+//! with [`Sweeper::value_change`] after the sweep. The evaluation sweeps of modified policy
+//! iteration need `V` only: the policy-value backup computes
+//! `V_new(x) = r̄(x,h(x)) + γ Σ_x' f̃(x,h(x),x') V_old(x')` alone, `|X|` rows instead of
+//! `|X||U|`. The discount of a sweep is the model's unless the solver gives another (`γ = 1`
+//! for relative value iteration). Gauss–Seidel sweeps, which run in place on one thread, sum
+//! each row with the same [`backed_up`] as the kernel.
+//!
+//! A fourth backup serves fuzzy Q-iteration, whose rows interpolate between states with
 //! weights `φ_k(f(x,u))`: `Q_new(x,u) = r̄(x,u) + γ max_u' Σ_x' f̃(x,u,x') Q_old(x',u')`, the
 //! maximum of the interpolated action values (not the interpolation of the maxima).
 //!
@@ -20,6 +30,7 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::mdp::FiniteMdp;
+use crate::numeric::first_argmax;
 use crate::solver::Parallelism;
 use crate::tabular::QTable;
 
@@ -33,6 +44,10 @@ pub(crate) enum Backup<'a> {
     Optimal,
     /// `V(x') = Q(x', h(x'))`.
     Policy(&'a [usize]),
+    /// `V_new(x) = r̄(x,h(x)) + γ Σ_x' f̃(x,h(x),x') V_old(x')` only: the other entries of the
+    /// new `Q` rows are left as they were (unspecified), and the sweep's residual is
+    /// `‖V_new − V_old‖∞`.
+    PolicyValue(&'a [usize]),
     /// `max_u' Σ_x' f̃(x,u,x') Q(x',u')` in place of `Σ_x' f̃ V(x')` (fuzzy Q-iteration).
     Interpolated,
 }
@@ -61,11 +76,36 @@ impl Sweeper {
         }
     }
 
-    /// One sweep; afterwards `q`, `v` hold the new iterate. Returns `‖Q_new − Q_old‖∞`.
+    /// Buffers starting from the values `v` (the `Q` rows start at 0; a backup of `V` reads
+    /// `V` only).
+    pub(crate) fn from_values(mdp: &FiniteMdp, v: Vec<f64>) -> Self {
+        debug_assert_eq!(v.len(), mdp.states);
+        let entries = mdp.states * mdp.actions;
+        Sweeper {
+            q: vec![0.0; entries],
+            q_next: vec![0.0; entries],
+            v_next: vec![0.0; mdp.states],
+            v,
+        }
+    }
+
+    /// One sweep with the model's discount; afterwards `q`, `v` hold the new iterate. Returns
+    /// `‖Q_new − Q_old‖∞` (`‖V_new − V_old‖∞` for [`Backup::PolicyValue`]).
     pub(crate) fn sweep(
         &mut self,
         mdp: &FiniteMdp,
         backup: Backup,
+        parallelism: Parallelism,
+    ) -> f64 {
+        self.sweep_discounted(mdp, backup, mdp.gamma(), parallelism)
+    }
+
+    /// [`Sweeper::sweep`] with the discount `gamma` in place of the model's.
+    pub(crate) fn sweep_discounted(
+        &mut self,
+        mdp: &FiniteMdp,
+        backup: Backup,
+        gamma: f64,
         parallelism: Parallelism,
     ) -> f64 {
         let a = mdp.actions;
@@ -76,7 +116,15 @@ impl Sweeper {
                 q: q_old,
                 v,
             };
-            sweep_block(mdp, index * BLOCK_STATES, old, q_next, v_next, backup)
+            sweep_block(
+                mdp,
+                index * BLOCK_STATES,
+                old,
+                q_next,
+                v_next,
+                backup,
+                gamma,
+            )
         };
         let residual = match parallelism {
             Parallelism::Rayon => self
@@ -100,6 +148,36 @@ impl Sweeper {
         std::mem::swap(&mut self.v, &mut self.v_next);
         residual
     }
+
+    /// `(min, max)` of `V_new − V_old` over the states, for the last sweep: the span of the
+    /// change is `max − min`, its max-norm `max(|min|, |max|)`.
+    pub(crate) fn value_change(&self) -> (f64, f64) {
+        self.v.iter().zip(&self.v_next).fold(
+            (f64::INFINITY, f64::NEG_INFINITY),
+            |(low, high), (new, old)| {
+                let change = new - old;
+                (low.min(change), high.max(change))
+            },
+        )
+    }
+
+    /// The first best action of every state in the `Q` rows of the last optimal sweep (ties to
+    /// the first action), written into `policy`.
+    pub(crate) fn greedy_into(&self, mdp: &FiniteMdp, policy: &mut [usize]) {
+        for (action, row) in policy.iter_mut().zip(self.q.chunks_exact(mdp.actions)) {
+            *action = first_argmax(row);
+        }
+    }
+}
+
+/// The span `max − min` of a change given as `(min, max)`.
+pub(crate) fn span((low, high): (f64, f64)) -> f64 {
+    high - low
+}
+
+/// The max-norm `max(|min|, |max|)` of a change given as `(min, max)`.
+pub(crate) fn sup_norm((low, high): (f64, f64)) -> f64 {
+    low.abs().max(high.abs())
 }
 
 /// A block of a sweep: its index, the new `Q` and `V` rows, the old `Q` rows.
@@ -111,7 +189,7 @@ fn select(row: &[f64], state: usize, backup: Backup) -> f64 {
         Backup::Optimal | Backup::Interpolated => {
             row.iter().copied().fold(f64::NEG_INFINITY, f64::max)
         }
-        Backup::Policy(policy) => row[policy[state]],
+        Backup::Policy(policy) | Backup::PolicyValue(policy) => row[policy[state]],
     }
 }
 
@@ -126,12 +204,12 @@ struct Old<'a> {
 /// `Σ_x' f̃(x,u,x') V(x')` of row `r`, or `max_u' Σ_x' f̃(x,u,x') Q(x',u')` when interpolating.
 #[inline]
 fn successor_value(mdp: &FiniteMdp, r: usize, old: Old<'_>, backup: Backup) -> f64 {
-    let (start, end) = (mdp.row_start[r], mdp.row_start[r + 1]);
-    let entries = mdp.next[start..end]
-        .iter()
-        .zip(&mdp.probability[start..end]);
     match backup {
         Backup::Interpolated => {
+            let (start, end) = (mdp.row_start[r], mdp.row_start[r + 1]);
+            let entries = mdp.next[start..end]
+                .iter()
+                .zip(&mdp.probability[start..end]);
             let a = mdp.actions;
             let mut best = f64::NEG_INFINITY;
             for u in 0..a {
@@ -143,14 +221,31 @@ fn successor_value(mdp: &FiniteMdp, r: usize, old: Old<'_>, backup: Backup) -> f
             }
             best
         }
-        Backup::Optimal | Backup::Policy(_) => {
-            let mut expected = 0.0;
-            for (&next, &p) in entries {
-                expected += p * old.v[next as usize];
-            }
-            expected
+        Backup::Optimal | Backup::Policy(_) | Backup::PolicyValue(_) => {
+            expected_value(mdp, r, old.v)
         }
     }
+}
+
+/// `Σ_x' f̃(x,u,x') V(x')` of row `r`: the one place where a successor value is summed, so
+/// that every sweep (synchronous or in place) computes it in the same order.
+#[inline]
+pub(crate) fn expected_value(mdp: &FiniteMdp, r: usize, v: &[f64]) -> f64 {
+    let (start, end) = (mdp.row_start[r], mdp.row_start[r + 1]);
+    let mut expected = 0.0;
+    for (&next, &p) in mdp.next[start..end]
+        .iter()
+        .zip(&mdp.probability[start..end])
+    {
+        expected += p * v[next as usize];
+    }
+    expected
+}
+
+/// The backed-up value `r̄(x,u) + γ Σ_x' f̃(x,u,x') V(x')` of row `r`.
+#[inline]
+pub(crate) fn backed_up(mdp: &FiniteMdp, r: usize, v: &[f64], gamma: f64) -> f64 {
+    mdp.expected_reward[r] + gamma * expected_value(mdp, r, v)
 }
 
 /// The sweep of the states `first..first + v_next.len()`.
@@ -161,9 +256,9 @@ fn sweep_block(
     q_next: &mut [f64],
     v_next: &mut [f64],
     backup: Backup,
+    gamma: f64,
 ) -> f64 {
     let a = mdp.actions;
-    let gamma = mdp.gamma();
     let mut residual: f64 = 0.0;
     for (i, ((row_next, row_old), v_out)) in q_next
         .chunks_exact_mut(a)
@@ -172,6 +267,15 @@ fn sweep_block(
         .enumerate()
     {
         let x = first + i;
+        if let Backup::PolicyValue(policy) = backup {
+            let u = policy[x];
+            let r = x * a + u;
+            let value = backed_up(mdp, r, old.v, gamma);
+            residual = residual.max((value - old.v[x]).abs());
+            row_next[u] = value;
+            *v_out = value;
+            continue;
+        }
         for (u, (q_out, &q_prev)) in row_next.iter_mut().zip(row_old).enumerate() {
             let r = x * a + u;
             let expected = successor_value(mdp, r, old, backup);

@@ -5,12 +5,23 @@
 //! Exact: solve `(I − γ P_h) V^h = r_h` by a sparse LU factorization, then
 //! `Q^h(x,u) = r̄(x,u) + γ Σ_x' f̃(x,u,x') V^h(x')`. `I − γ P_h` is strictly diagonally dominant
 //! for `γ < 1`, so the system always has a unique solution.
+//!
+//! The iterative method compares its tolerance with `‖Q^h_{τ+1} − Q^h_τ‖∞` ([`ResidualOf::Q`],
+//! the notes' rule) or with `‖V^h_{τ+1} − V^h_τ‖∞`, `V^h_τ(x) = Q^h_τ(x, h(x))`
+//! ([`ResidualOf::V`], MDPToolbox's rule).
+//!
+//! With `γ = 1` the value of a terminal state is 0 by definition (the episode ends there), and
+//! the exact method fixes it so; `I − P_h` on the other states is then invertible exactly when
+//! the policy reaches a terminal state from every state. When it does not, the exact method
+//! returns [`Error::Singular`] naming a state from which the policy never reaches one; the
+//! iterative method runs until its sweep limit (or converges, where the rewards of the states
+//! it cycles through are 0).
 
 use faer::linalg::solvers::Solve;
 use faer::sparse::{SparseColMat, Triplet};
 use serde::{Deserialize, Serialize};
 
-use super::bellman::{Backup, Sweeper, check_policy};
+use super::bellman::{Backup, Sweeper, check_policy, sup_norm};
 use crate::error::{Error, Result};
 use crate::mdp::FiniteMdp;
 use crate::observe::Observer;
@@ -56,6 +67,18 @@ impl EvaluationMethod {
     }
 }
 
+/// Which change of the iterates the iterative method compares with its tolerance.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ResidualOf {
+    /// `‖Q^h_{τ+1} − Q^h_τ‖∞` over every state-action pair (the notes' Alg. 3.4/3.5).
+    #[default]
+    Q,
+    /// `‖V^h_{τ+1} − V^h_τ‖∞` with `V^h_τ(x) = Q^h_τ(x, h(x))` (MDPToolbox's iterative
+    /// evaluation).
+    V,
+}
+
 /// The problem of policy evaluation: a finite MDP and a deterministic policy on it (one action
 /// index per state).
 #[derive(Debug, Clone, Copy)]
@@ -83,6 +106,9 @@ pub struct FixedPolicy<'a> {
 pub struct PolicyEvaluation {
     /// Iterative or exact.
     pub method: EvaluationMethod,
+    /// Which residual the iterative method compares with its tolerance (`Q`, the default, or
+    /// `V`); the exact method ignores it.
+    pub residual: ResidualOf,
     /// Rayon or one thread (iterative sweeps; the results are the same).
     pub parallelism: Parallelism,
 }
@@ -101,7 +127,7 @@ pub struct PolicyEvaluationResult {
     pub q: QTable,
     /// Sweeps performed (0 for the exact method).
     pub sweeps: usize,
-    /// `‖Q^h_τ − Q^h_{τ−1}‖∞` per sweep.
+    /// `‖Q^h_τ − Q^h_{τ−1}‖∞` per sweep (`‖V^h_τ − V^h_{τ−1}‖∞` with [`ResidualOf::V`]).
     pub residuals: Vec<f64>,
     /// The notes' cost, `4 |X||U|` per sweep (the exact method counts `|X||U|` for forming `Q`).
     pub evaluations: u64,
@@ -148,7 +174,7 @@ pub(crate) fn evaluate(
             mdp,
             policy,
             q0,
-            (tolerance, max_sweeps),
+            (tolerance, max_sweeps, settings.residual),
             settings.parallelism,
             report,
         )),
@@ -160,7 +186,7 @@ fn iterative(
     mdp: &FiniteMdp,
     policy: &[usize],
     q0: Vec<f64>,
-    (tolerance, max_sweeps): (f64, usize),
+    (tolerance, max_sweeps, measure): (f64, usize, ResidualOf),
     parallelism: Parallelism,
     report: &mut dyn FnMut(usize, f64) -> std::ops::ControlFlow<()>,
 ) -> PolicyEvaluationResult {
@@ -170,7 +196,10 @@ fn iterative(
     let mut residuals = Vec::new();
     let mut termination = Termination::IterationLimit;
     while residuals.len() < max_sweeps {
-        let residual = sweeper.sweep(mdp, backup, parallelism);
+        let residual = match (sweeper.sweep(mdp, backup, parallelism), measure) {
+            (of_q, ResidualOf::Q) => of_q,
+            (_, ResidualOf::V) => sup_norm(sweeper.value_change()),
+        };
         residuals.push(residual);
         let flow = report(residuals.len(), residual);
         if residual <= tolerance {
@@ -192,14 +221,23 @@ fn iterative(
     }
 }
 
-/// `V^h` from `(I − γ P_h) V = r_h`, then `Q^h` from `V^h`.
+/// `V^h` from `(I − γ P_h) V = r_h`, then `Q^h` from `V^h`. With `γ = 1` the rows of the
+/// terminal states become `V(x) = 0`, after checking that the policy reaches them.
 fn exact(mdp: &FiniteMdp, policy: &[usize]) -> Result<PolicyEvaluationResult> {
     let (states, actions) = (mdp.num_states(), mdp.num_actions());
     let gamma = mdp.gamma();
+    let undiscounted = gamma >= 1.0;
+    if undiscounted {
+        check_terminates(mdp, policy)?;
+    }
     let mut triplets = Vec::with_capacity(mdp.num_entries() / actions + states);
     let mut rhs = faer::Col::<f64>::zeros(states);
     let mut merged: Vec<(u32, f64)> = Vec::new();
     for (x, &u) in policy.iter().enumerate() {
+        if undiscounted && mdp.terminal_states()[x] {
+            triplets.push(Triplet::new(x, x, 1.0));
+            continue;
+        }
         let row = mdp.row(x, u);
         merged.clear();
         merged.extend(
@@ -223,15 +261,24 @@ fn exact(mdp: &FiniteMdp, policy: &[usize]) -> Result<PolicyEvaluationResult> {
         }
         rhs[x] = mdp.expected_reward(x, u);
     }
+    // Only reached with γ = 1 when the policy terminates, where the matrix is invertible;
+    // the words for γ = 1 stay in the messages for what rounding may still make singular.
+    let hint = if undiscounted {
+        " (gamma = 1 needs a policy that reaches a terminal state from every state)"
+    } else {
+        ""
+    };
     let matrix = SparseColMat::<usize, f64>::try_new_from_triplets(states, states, &triplets)
-        .map_err(|e| Error::Singular(format!("cannot assemble I - gamma P_h: {e:?}")))?;
-    let lu = matrix
-        .sp_lu()
-        .map_err(|e| Error::Singular(format!("LU factorization of I - gamma P_h failed: {e:?}")))?;
+        .map_err(|e| Error::Singular(format!("cannot assemble I - gamma P_h: {e:?}{hint}")))?;
+    let lu = matrix.sp_lu().map_err(|e| {
+        Error::Singular(format!(
+            "LU factorization of I - gamma P_h failed: {e:?}{hint}"
+        ))
+    })?;
     let v = lu.solve(&rhs);
     if let Some(x) = (0..states).find(|&x| !v[x].is_finite()) {
         return Err(Error::Singular(format!(
-            "the solution of (I - gamma P_h) V = r_h is not finite at state {x}"
+            "the solution of (I - gamma P_h) V = r_h is not finite at state {x}{hint}"
         )));
     }
     let mut q = QTable::zeros(states, actions);
@@ -254,4 +301,55 @@ fn exact(mdp: &FiniteMdp, policy: &[usize]) -> Result<PolicyEvaluationResult> {
         evaluations: (states * actions) as u64,
         termination: Termination::Converged,
     })
+}
+
+/// With `γ = 1`, `I − P_h` (terminal rows fixed to `V = 0`) is invertible exactly when every
+/// state reaches a terminal state with positive probability under `h`: a breadth-first search
+/// backwards from the terminal states along the policy's transitions.
+fn check_terminates(mdp: &FiniteMdp, policy: &[usize]) -> Result<()> {
+    let states = mdp.num_states();
+    let terminal = mdp.terminal_states();
+    // Predecessors of every state under h, in compressed rows.
+    let mut start = vec![0usize; states + 1];
+    let successors = |x: usize| {
+        let row = mdp.row(x, policy[x]);
+        row.next
+            .iter()
+            .zip(row.probability)
+            .filter(|(_, p)| **p > 0.0)
+            .map(|(&n, _)| n as usize)
+    };
+    for x in (0..states).filter(|&x| !terminal[x]) {
+        for next in successors(x) {
+            start[next + 1] += 1;
+        }
+    }
+    for i in 0..states {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut predecessors = vec![0usize; start[states]];
+    for x in (0..states).filter(|&x| !terminal[x]) {
+        for next in successors(x) {
+            predecessors[fill[next]] = x;
+            fill[next] += 1;
+        }
+    }
+    let mut reaches = terminal.to_vec();
+    let mut queue: Vec<usize> = (0..states).filter(|&x| terminal[x]).collect();
+    while let Some(x) = queue.pop() {
+        for &before in &predecessors[start[x]..start[x + 1]] {
+            if !reaches[before] {
+                reaches[before] = true;
+                queue.push(before);
+            }
+        }
+    }
+    match reaches.iter().position(|&r| !r) {
+        None => Ok(()),
+        Some(x) => Err(Error::Singular(format!(
+            "I - gamma P_h is singular: gamma = 1 needs a policy that reaches a terminal state \
+             from every state, and from state {x} this policy never does"
+        ))),
+    }
 }

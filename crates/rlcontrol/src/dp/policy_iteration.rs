@@ -5,18 +5,51 @@
 //! `h_ℓ(x)` when it is tied with the best action (within the tie tolerance) and otherwise takes
 //! the first best action; keeping it stops the method from cycling among equally good
 //! policies. Cost: `4 |X||U|` per evaluation sweep plus `|X||U|` per improvement.
+//!
+//! MDPToolbox's `PolicyIteration` is this method with [`Improvement::FirstBest`] (the first
+//! best action whatever `h_ℓ(x)` was), the initial policy [`greedy_on_rewards`] and, for its
+//! iterative evaluation, the residual of `V` ([`ResidualOf::V`]).
 
 use serde::{Deserialize, Serialize};
 
 use super::bellman::check_policy;
 use super::policy_evaluation::evaluate;
-use super::{EvaluationMethod, PolicyEvaluation};
+use super::{EvaluationMethod, PolicyEvaluation, ResidualOf};
 use crate::error::{Error, Result};
 use crate::mdp::FiniteMdp;
+use crate::numeric::first_argmax;
 use crate::observe::Observer;
 use crate::solver::{Parallelism, Solver, Termination};
 use crate::tabular::QTable;
 use crate::validate::{self, Settings};
+
+/// How the improvement step chooses `h_{ℓ+1}(x)` from `Q^{h_ℓ}(x, ·)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Improvement {
+    /// Keep `h_ℓ(x)` when it is within the tie tolerance of the best value, otherwise take the
+    /// first best action (the notes' rule; it cannot cycle among equally good policies).
+    #[default]
+    KeepTies,
+    /// The first best action, `argmax_u Q^{h_ℓ}(x,u)` with ties to the first action, whatever
+    /// `h_ℓ(x)` was (MDPToolbox's rule); the tie tolerance is not used.
+    FirstBest,
+}
+
+/// The policy greedy on the expected rewards, `h(x) = argmax_u r̄(x,u)` (ties to the first
+/// action): MDPToolbox's default initial policy of policy iteration, to pass as
+/// [`PolicyIteration::initial_policy`].
+///
+/// ```
+/// let forest = rlcontrol::systems::forest(3, 4.0, 2.0, 0.1, 0.9).unwrap();
+/// assert_eq!(rlcontrol::dp::greedy_on_rewards(&forest), vec![0, 1, 0]);
+/// ```
+pub fn greedy_on_rewards(mdp: &FiniteMdp) -> Vec<usize> {
+    mdp.expected_reward
+        .chunks_exact(mdp.num_actions())
+        .map(first_argmax)
+        .collect()
+}
 
 /// Settings of policy iteration (Alg. 3.3): evaluate `Q^{h_ℓ}`, then
 /// `h_{ℓ+1}(x) ∈ argmax_u Q^{h_ℓ}(x,u)`, until the policy is stable.
@@ -38,12 +71,19 @@ use crate::validate::{self, Settings};
 pub struct PolicyIteration {
     /// How each policy is evaluated.
     pub evaluation: EvaluationMethod,
+    /// Which residual an iterative evaluation compares with its tolerance: `Q` (default) or
+    /// `V`.
+    pub evaluation_residual: ResidualOf,
+    /// How the improvement chooses among tied actions.
+    pub improvement: Improvement,
     /// Limit on the number of evaluated policies (≥ 1).
     pub max_iterations: usize,
-    /// `h_0`; `None` is the constant policy of action 0.
+    /// `h_0`; `None` is the constant policy of action 0 ([`greedy_on_rewards`] gives
+    /// MDPToolbox's).
     pub initial_policy: Option<Vec<usize>>,
-    /// Values within this distance of the best count as tied. `None`: `2γ ε_PE / (1−γ)` (the
-    /// accuracy of an iterative evaluation) or `1e-12 · max(1, ‖Q‖∞)` for the exact method.
+    /// Values within this distance of the best count as tied ([`Improvement::KeepTies`]).
+    /// `None`: `2γ ε_PE / (1−γ)` (the accuracy of an iterative evaluation; `2 ε_PE` when
+    /// `γ = 1`, where that bound is infinite) or `1e-12 · max(1, ‖Q‖∞)` for the exact method.
     pub tie_tolerance: Option<f64>,
     /// Start each iterative evaluation from the previous `Q^h` instead of 0.
     pub warm_start: bool,
@@ -57,6 +97,8 @@ impl Default for PolicyIteration {
     fn default() -> Self {
         PolicyIteration {
             evaluation: EvaluationMethod::default(),
+            evaluation_residual: ResidualOf::Q,
+            improvement: Improvement::KeepTies,
             max_iterations: 1000,
             initial_policy: None,
             tie_tolerance: None,
@@ -82,6 +124,7 @@ impl PolicyIteration {
     fn evaluator(&self) -> PolicyEvaluation {
         PolicyEvaluation {
             method: self.evaluation,
+            residual: self.evaluation_residual,
             parallelism: self.parallelism,
         }
     }
@@ -180,6 +223,9 @@ impl Solver<FiniteMdp> for PolicyIteration {
             let tie = settings
                 .tie_tolerance
                 .unwrap_or_else(|| match settings.evaluation {
+                    EvaluationMethod::Iterative { tolerance, .. } if gamma >= 1.0 => {
+                        2.0 * tolerance
+                    }
                     EvaluationMethod::Iterative { tolerance, .. } => {
                         2.0 * gamma * tolerance / (1.0 - gamma)
                     }
@@ -187,7 +233,10 @@ impl Solver<FiniteMdp> for PolicyIteration {
                         1e-12 * q.values().iter().fold(1.0f64, |m, v| m.max(v.abs()))
                     }
                 });
-            let changes = improve(&q, &mut policy, tie);
+            let changes = match settings.improvement {
+                Improvement::KeepTies => improve(&q, &mut policy, tie),
+                Improvement::FirstBest => improve_first_best(&q, &mut policy),
+            };
             result.policy_changes.push(changes);
             let flow = observer.on_iteration(result.iterations, changes as f64);
             if changes == 0 {
@@ -211,6 +260,20 @@ fn improve(q: &QTable, policy: &mut [usize], tie: f64) -> usize {
     for (x, action) in policy.iter_mut().enumerate() {
         let best = q.greedy_action(x);
         if q.get(x, *action) < q.get(x, best) - tie {
+            *action = best;
+            changes += 1;
+        }
+    }
+    changes
+}
+
+/// `h(x) ← argmax_u Q(x,u)` (ties to the first action) in place; returns how many states
+/// changed action.
+fn improve_first_best(q: &QTable, policy: &mut [usize]) -> usize {
+    let mut changes = 0;
+    for (x, action) in policy.iter_mut().enumerate() {
+        let best = q.greedy_action(x);
+        if best != *action {
             *action = best;
             changes += 1;
         }

@@ -35,7 +35,8 @@ const POLICIES_PER_REPORT: u64 = 1 << 16;
 pub struct PolicySearch {
     /// `ε_MC` (> 0): the accuracy of the K-step returns.
     pub accuracy: f64,
-    /// A horizon to use instead of the formula's.
+    /// A horizon to use instead of the formula's (required when `γ = 1`, where the formula
+    /// does not apply).
     pub horizon: Option<usize>,
     /// The largest number of policies the search accepts.
     pub max_policies: u64,
@@ -95,6 +96,13 @@ impl Solver<FiniteMdp> for PolicySearch {
         let (states, actions) = (mdp.num_states(), mdp.num_actions());
         let horizon = match settings.horizon {
             Some(k) => k,
+            None if mdp.gamma() >= 1.0 => {
+                return Err(Error::setting(
+                    "horizon",
+                    "none",
+                    "a horizon when gamma = 1 (the horizon formula needs gamma < 1)",
+                ));
+            }
             None => horizon(mdp.gamma(), settings.accuracy, mdp.reward_bound())?,
         };
         let count = (actions as u64)

@@ -1,13 +1,16 @@
 //! Q-iteration (Alg. 3.1 deterministic, 3.2 stochastic).
 //!
 //! `Q_{ℓ+1}(x,u) = Σ_x' f̃(x,u,x') [ρ̃(x,u,x') + γ max_u' Q_ℓ(x',u')]` from `Q_0 = 0`, until
-//! `‖Q_{ℓ+1} − Q_ℓ‖∞ ≤ ε_QI`. The mapping is a γ-contraction, so the iterates converge to `Q*`
-//! and `‖Q_{ℓ+1} − Q*‖∞ ≤ γ/(1−γ) ‖Q_{ℓ+1} − Q_ℓ‖∞`. Cost: `L |X||U| (2+|U|)` evaluations.
+//! `‖Q_{ℓ+1} − Q_ℓ‖∞ ≤ ε_QI`. For `γ < 1` the mapping is a γ-contraction, so the iterates
+//! converge to `Q*` and `‖Q_{ℓ+1} − Q*‖∞ ≤ γ/(1−γ) ‖Q_{ℓ+1} − Q_ℓ‖∞`. For `γ = 1` (an
+//! undiscounted model) nothing guarantees convergence: the iteration runs until the residual
+//! meets the tolerance or the iteration limit, the error bound is `f64::INFINITY` and the
+//! [`StoppingRule::DistanceToOptimum`] rule is refused. Cost: `L |X||U| (2+|U|)` evaluations.
 
 use serde::{Deserialize, Serialize};
 
 use super::bellman::{Backup, Sweeper};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::mdp::FiniteMdp;
 use crate::observe::Observer;
 use crate::solver::{Parallelism, Solver, Termination};
@@ -21,7 +24,8 @@ pub enum StoppingRule {
     /// `‖Q_{ℓ+1} − Q_ℓ‖∞ ≤ ε` (exact equality allowed with `ε = 0`).
     #[default]
     Residual,
-    /// `γ/(1−γ) ‖Q_{ℓ+1} − Q_ℓ‖∞ ≤ ε`, which guarantees `‖Q_{ℓ+1} − Q*‖∞ ≤ ε`.
+    /// `γ/(1−γ) ‖Q_{ℓ+1} − Q_ℓ‖∞ ≤ ε`, which guarantees `‖Q_{ℓ+1} − Q*‖∞ ≤ ε`. Needs `γ < 1`:
+    /// on a model with `γ = 1` the solver returns an [`Error::InvalidSetting`] naming the rule.
     DistanceToOptimum,
 }
 
@@ -81,7 +85,8 @@ pub struct QIterationResult {
     pub iterations: usize,
     /// `‖Q_ℓ − Q_{ℓ−1}‖∞` for `ℓ = 1 … L`.
     pub residuals: Vec<f64>,
-    /// The guaranteed distance to the optimum, `γ/(1−γ) ‖Q_L − Q_{L−1}‖∞`.
+    /// The guaranteed distance to the optimum, `γ/(1−γ) ‖Q_L − Q_{L−1}‖∞`; `f64::INFINITY`
+    /// when `γ = 1`, where no bound holds.
     pub error_bound: f64,
     /// The notes' cost: `L |X||U| (2+|U|)` function evaluations.
     pub evaluations: u64,
@@ -102,14 +107,25 @@ impl Solver<FiniteMdp> for QIteration {
         observer: &mut dyn Observer,
     ) -> Result<QIterationResult> {
         let settings = self.checked()?;
+        if settings.stopping == StoppingRule::DistanceToOptimum && mdp.gamma() >= 1.0 {
+            return Err(Error::setting(
+                "stopping",
+                "distance-to-optimum",
+                "the residual rule when gamma = 1 (the distance bound γ/(1−γ) needs gamma < 1)",
+            ));
+        }
         let (states, actions) = (mdp.num_states(), mdp.num_actions());
         let run = iterate(settings, mdp, Backup::Optimal, observer);
-        let bound_factor = error_bound_factor(mdp.gamma());
         let iterations = run.residuals.len();
+        let error_bound = if mdp.gamma() >= 1.0 {
+            f64::INFINITY
+        } else {
+            error_bound_factor(mdp.gamma()) * run.residuals.last().copied().unwrap_or(0.0)
+        };
         Ok(QIterationResult {
             q: QTable::from_values(states, actions, run.q)?,
             iterations,
-            error_bound: bound_factor * run.residuals.last().copied().unwrap_or(0.0),
+            error_bound,
             residuals: run.residuals,
             evaluations: (iterations * states * actions * (2 + actions)) as u64,
             termination: run.termination,
@@ -122,7 +138,8 @@ impl Solver<FiniteMdp> for QIteration {
     }
 }
 
-/// `γ/(1−γ)`, the factor from the last residual to the guaranteed distance to the fixed point.
+/// `γ/(1−γ)`, the factor from the last residual to the guaranteed distance to the fixed point
+/// (infinite for `γ = 1`).
 fn error_bound_factor(gamma: f64) -> f64 {
     if gamma > 0.0 {
         gamma / (1.0 - gamma)

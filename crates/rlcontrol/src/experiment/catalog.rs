@@ -4,7 +4,10 @@
 
 use serde_json::Value;
 
-use crate::dp::{OptimisticPlanning, PolicyIteration, PolicySearch, QIteration};
+use crate::dp::{
+    FiniteHorizon, ModifiedPolicyIteration, OptimisticPlanning, PolicyIteration, PolicySearch,
+    QIteration, RelativeValueIteration, Sweep, ValueIteration,
+};
 use crate::mc::{McPolicyIteration, OptimisticMc};
 use crate::offline::{FittedQIteration, FuzzyQIteration, Lspi};
 use crate::online::{ActorCritic, OnlineLspi};
@@ -64,6 +67,42 @@ pub fn algorithms() -> Vec<AlgorithmInfo> {
             "exhaustive search over all |U|^|X| policies with K-step returns",
             PolicySearch::default(),
         ),
+        info(
+            "value-iteration",
+            "solve",
+            "value iteration on V with synchronous (Jacobi) sweeps, max-norm or span stopping",
+            ValueIteration::default(),
+        ),
+        info(
+            "gauss-seidel",
+            "solve",
+            "value iteration on V with in-place (Gauss–Seidel) sweeps",
+            ValueIteration {
+                sweep: Sweep::GaussSeidel,
+                ..ValueIteration::default()
+            },
+        ),
+        info(
+            "modified-policy-iteration",
+            "solve",
+            "modified policy iteration: improvement, then at most m evaluation sweeps",
+            ModifiedPolicyIteration::default(),
+        ),
+        info(
+            "relative-value-iteration",
+            "solve",
+            "relative value iteration: the average reward of the undiscounted model",
+            RelativeValueIteration::default(),
+        ),
+        AlgorithmInfo {
+            required: &["horizon"],
+            ..info(
+                "finite-horizon",
+                "solve",
+                "backward induction over N stages",
+                FiniteHorizon::default(),
+            )
+        },
         info(
             "optimistic-planning",
             "plan",

@@ -298,7 +298,8 @@ impl FiniteMdp {
         Ok(self)
     }
 
-    /// Sets the discount factor (validated to lie in `[0, 1)`).
+    /// Sets the discount factor (validated to lie in `[0, 1]`; `γ = 1` is the undiscounted
+    /// model, which the solvers that need `γ < 1` refuse).
     pub fn with_gamma(mut self, gamma: f64) -> Result<Self> {
         check_gamma(gamma)?;
         self.gamma = gamma;
@@ -428,8 +429,11 @@ impl FiniteMdp {
     }
 }
 
+/// The model's rule: `γ ∈ [0, 1]`. An undiscounted model (`γ = 1`) is valid; the solvers whose
+/// formulas need `γ < 1` (the distance-to-optimum stopping rule of Q-iteration, the horizon
+/// formula of policy search, ...) refuse it themselves, naming what needs it.
 fn check_gamma(gamma: f64) -> Result<()> {
-    if !(gamma.is_finite() && (0.0..1.0).contains(&gamma)) {
+    if !(gamma.is_finite() && (0.0..=1.0).contains(&gamma)) {
         return Err(ModelError::InvalidGamma { gamma }.into());
     }
     Ok(())
@@ -540,13 +544,19 @@ mod tests {
     }
 
     #[test]
-    fn rejects_gamma_one_and_nan() {
-        for gamma in [1.0, -0.1, f64::NAN] {
+    fn accepts_gamma_one_and_rejects_above_one_and_nan() {
+        assert_eq!(two_state().build(1.0).unwrap().gamma(), 1.0);
+        assert_eq!(two_state().build(0.0).unwrap().gamma(), 0.0);
+        for gamma in [1.0 + f64::EPSILON, 1.5, -0.1, f64::NAN, f64::INFINITY] {
             assert!(matches!(
                 two_state().build(gamma),
                 Err(Error::InvalidModel(ModelError::InvalidGamma { .. }))
             ));
         }
+        let mdp = two_state().build(0.9).unwrap();
+        assert_eq!(mdp.with_gamma(1.0).unwrap().gamma(), 1.0);
+        let message = two_state().build(2.0).unwrap_err().to_string();
+        assert!(message.contains("gamma = 2 is outside [0, 1]"), "{message}");
     }
 
     #[test]

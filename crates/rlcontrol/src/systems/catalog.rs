@@ -348,14 +348,10 @@ pub fn build_system(spec: &str) -> Result<BuiltSystem> {
     }
 }
 
-/// The discount factor of a continuous system: the same rule, and the same error, as a
-/// finite model's.
+/// The discount factor of a continuous system: `γ ∈ [0, 1)`, since its solvers (fitted and
+/// approximate DP, the horizon formula) need `γ < 1`. A finite model also accepts `γ = 1`.
 fn checked_gamma(gamma: f64) -> Result<f64> {
-    if gamma.is_finite() && (0.0..1.0).contains(&gamma) {
-        Ok(gamma)
-    } else {
-        Err(crate::error::ModelError::InvalidGamma { gamma }.into())
-    }
+    crate::validate::gamma("gamma", gamma)
 }
 
 #[cfg(test)]
@@ -383,7 +379,14 @@ mod tests {
         assert!(key.contains("parameter of forest 'trees'"), "{key}");
         let value = build_system("forest:p=often").unwrap_err().to_string();
         assert!(value.contains("forest: p = often"), "{value}");
-        assert!(build_system("cleaning-robot:gamma=1").is_err());
+        // A finite model accepts γ = 1, a continuous system needs γ < 1.
+        assert!(build_system("cleaning-robot:gamma=1").is_ok());
+        assert!(build_system("cleaning-robot:gamma=1.5").is_err());
+        let motor = build_system("dc-motor:gamma=1").unwrap_err().to_string();
+        assert!(
+            motor.contains("gamma = 1") && motor.contains("[0, 1)"),
+            "{motor}"
+        );
         assert!(build_system("dc-motor:gamma=1.5").is_err());
         assert!(build_system("forest:states").is_err());
     }
