@@ -216,7 +216,6 @@ class QIteration(_Settings):
         max_iterations: int = 10000,
         record_iterates: bool = False,
         parallelism: _Parallelism = "rayon",
-        **library_settings: Any,
     ) -> "QIteration":
         """Settings of Q-iteration; an unknown keyword or a bad value raises
         :class:`InvalidInputError` naming it."""
@@ -269,6 +268,8 @@ class PolicyEvaluation(_Settings):
     """Sweep limit of the iterative method (default 100000; None for the exact method)."""
     parallelism: _Parallelism
     """Rayon's thread pool or one thread; the results are the same."""
+    residual: Literal["q", "v"]
+    """What an iterative sweep's residual measures: the change of ``Q`` or of ``V``."""
 
     def __new__(
         cls,
@@ -277,7 +278,7 @@ class PolicyEvaluation(_Settings):
         tolerance: Optional[float] = 1e-9,
         max_sweeps: Optional[int] = 100000,
         parallelism: _Parallelism = "rayon",
-        **library_settings: Any,
+        residual: Literal["q", "v"] = "q",
     ) -> "PolicyEvaluation":
         """Settings of policy evaluation; ``tolerance`` and ``max_sweeps`` apply to the
         iterative method only."""
@@ -354,6 +355,10 @@ class PolicyIteration(_Settings):
     """Keep ``Q^{h_ℓ}`` of every iteration in the result."""
     parallelism: _Parallelism
     """Rayon's thread pool or one thread; the results are the same."""
+    improvement: Literal["keep-ties", "first-best"]
+    """Keep ``h_ℓ(x)`` when it is tied with the best action, or take the first best action."""
+    evaluation_residual: Literal["q", "v"]
+    """What each iterative evaluation's residual measures: the change of ``Q`` or of ``V``."""
 
     def __new__(
         cls,
@@ -367,10 +372,10 @@ class PolicyIteration(_Settings):
         warm_start: bool = False,
         record_q: bool = False,
         parallelism: _Parallelism = "rayon",
-        **library_settings: Any,
+        improvement: Literal["keep-ties", "first-best"] = "keep-ties",
+        evaluation_residual: Literal["q", "v"] = "q",
     ) -> "PolicyIteration":
-        """Settings of policy iteration; the library's further settings are keywords too
-        (``to_dict()`` lists them all)."""
+        """Settings of policy iteration."""
     def solve(self, mdp: FiniteMdp, *, observer: _Observer = None) -> PolicyIterationResult:
         """Runs policy iteration on ``mdp``; ``observer(iteration, changed_actions)`` is
         called after every improvement."""
@@ -436,12 +441,245 @@ class PolicySearch(_Settings):
         horizon: Optional[int] = None,
         max_policies: int = 16777216,
         parallelism: _Parallelism = "rayon",
-        **library_settings: Any,
     ) -> "PolicySearch":
         """Settings of policy search."""
     def solve(self, mdp: FiniteMdp, *, observer: _Observer = None) -> PolicySearchResult:
         """Scores every policy of ``mdp``; ``observer(block, best_score)`` is called after
         every block of 65536 policies."""
+
+@final
+class ValueIterationResult(_Result):
+    """What :meth:`ValueIteration.solve` returns."""
+
+    v: _F64
+    """The last iterate ``V_K`` (for Gauss–Seidel, after the final pass), ``(S,)``."""
+    policy: _I64
+    """The first best action of every state in the last sweep."""
+    iterations: int
+    """Number of iterations ``K``."""
+    residuals: _F64
+    """The stopping quantity (sup-norm or span of ``V_k − V_{k−1}``) per iteration."""
+    termination: _Termination
+    """``converged``, ``iteration-limit`` or ``stopped``."""
+
+    def __new__(
+        cls,
+        v: _F64,
+        policy: _I64,
+        iterations: int,
+        residuals: _F64,
+        termination: _Termination,
+    ) -> "ValueIterationResult":
+        """A result from its fields, in order (what unpickling calls)."""
+
+@final
+class ValueIteration(_Settings):
+    """Value iteration on ``V``: ``V_{k+1}(x) = max_u [r̄(x,u) + γ Σ f̃ V_k(x')]`` with Jacobi
+    or Gauss–Seidel sweeps, until the change of ``V`` is at most ``tolerance``."""
+
+    tolerance: float
+    """ε of the stopping rule (≥ 0; default 1e-9)."""
+    stopping: Literal["sup-norm", "span"]
+    """The max-norm of the change of ``V``, or its span (MDPToolbox's rule)."""
+    max_iterations: int
+    """Iteration limit (≥ 1; default 10000)."""
+    sweep: Literal["jacobi", "gauss-seidel"]
+    """Synchronous sweeps, or in-place sweeps in state order (one thread)."""
+    initial_value: Optional[List[float]]
+    """``V_0``, one value per state; None is 0."""
+    parallelism: _Parallelism
+    """Rayon's thread pool or one thread for Jacobi sweeps; the results are the same."""
+
+    def __new__(
+        cls,
+        *,
+        tolerance: float = 1e-9,
+        stopping: Literal["sup-norm", "span"] = "sup-norm",
+        max_iterations: int = 10000,
+        sweep: Literal["jacobi", "gauss-seidel"] = "jacobi",
+        initial_value: Optional[Sequence[float]] = None,
+        parallelism: _Parallelism = "rayon",
+    ) -> "ValueIteration":
+        """Settings of value iteration."""
+    def solve(self, mdp: FiniteMdp, *, observer: _Observer = None) -> ValueIterationResult:
+        """Runs value iteration on ``mdp``; ``observer(iteration, residual)`` sees every
+        iteration and stops the run by returning False."""
+
+@final
+class RelativeValueIterationResult(_Result):
+    """What :meth:`RelativeValueIteration.solve` returns."""
+
+    v: _F64
+    """The relative values ``W`` of the last iteration (shifted by the gain), ``(S,)``."""
+    policy: _I64
+    """The first best action of every state in the last iteration."""
+    average_reward: float
+    """``g + min_x (W − V)(x)``: the average reward per step."""
+    iterations: int
+    """Number of iterations."""
+    residuals: _F64
+    """``span(W − V)`` per iteration."""
+    termination: _Termination
+    """``converged``, ``iteration-limit`` or ``stopped``."""
+
+    def __new__(
+        cls,
+        v: _F64,
+        policy: _I64,
+        average_reward: float,
+        iterations: int,
+        residuals: _F64,
+        termination: _Termination,
+    ) -> "RelativeValueIterationResult":
+        """A result from its fields, in order (what unpickling calls)."""
+
+@final
+class RelativeValueIteration(_Settings):
+    """Relative value iteration for the average reward of an undiscounted model (the model's
+    ``γ`` is ignored): ``W = T_1 V − g`` until ``span(W − V) ≤ tolerance``."""
+
+    tolerance: float
+    """The largest span of ``W − V`` that stops the iteration (default 1e-9)."""
+    max_iterations: int
+    """Iteration limit (default 10000)."""
+    reference_state: Optional[int]
+    """The state whose value becomes the gain after each iteration; None is the last state."""
+    parallelism: _Parallelism
+    """Rayon's thread pool or one thread; the results are the same."""
+
+    def __new__(
+        cls,
+        *,
+        tolerance: float = 1e-9,
+        max_iterations: int = 10000,
+        reference_state: Optional[int] = None,
+        parallelism: _Parallelism = "rayon",
+    ) -> "RelativeValueIteration":
+        """Settings of relative value iteration."""
+    def solve(
+        self, mdp: FiniteMdp, *, observer: _Observer = None
+    ) -> RelativeValueIterationResult:
+        """Runs relative value iteration on ``mdp``; ``observer(iteration, span)`` sees every
+        iteration."""
+
+@final
+class ModifiedPolicyIterationResult(_Result):
+    """What :meth:`ModifiedPolicyIteration.solve` returns."""
+
+    v: _F64
+    """The last values, ``(S,)``."""
+    policy: _I64
+    """The policy of the last improvement."""
+    iterations: int
+    """Number of iterations (improvements)."""
+    residuals: _F64
+    """``span(W − V)`` per iteration."""
+    evaluation_sweeps: _I64
+    """Evaluation sweeps per iteration (0 for the one that converged)."""
+    termination: _Termination
+    """``converged``, ``iteration-limit`` or ``stopped``."""
+
+    def __new__(
+        cls,
+        v: _F64,
+        policy: _I64,
+        iterations: int,
+        residuals: _F64,
+        evaluation_sweeps: _I64,
+        termination: _Termination,
+    ) -> "ModifiedPolicyIterationResult":
+        """A result from its fields, in order (what unpickling calls)."""
+
+@final
+class ModifiedPolicyIteration(_Settings):
+    """Modified policy iteration: improve, then evaluate the policy by at most
+    ``evaluation_sweeps`` sweeps from the improved values, until ``span(W − V) ≤
+    tolerance``."""
+
+    tolerance: float
+    """The largest ``span(W − V)`` that stops the iteration (default 1e-9)."""
+    evaluation_tolerance: float
+    """ε_E: an evaluation stops once a sweep changes ``V`` by at most this (default 1e-9)."""
+    evaluation_sweeps: int
+    """``m``: the most sweeps of each evaluation (default 10)."""
+    max_iterations: int
+    """Limit on the improvements (default 100000)."""
+    initial_value: Optional[List[float]]
+    """``V_0``; None is ``(min r̄)/(1−γ)`` for ``γ < 1``, else 0."""
+    parallelism: _Parallelism
+    """Rayon's thread pool or one thread; the results are the same."""
+
+    def __new__(
+        cls,
+        *,
+        tolerance: float = 1e-9,
+        evaluation_tolerance: float = 1e-9,
+        evaluation_sweeps: int = 10,
+        max_iterations: int = 100000,
+        initial_value: Optional[Sequence[float]] = None,
+        parallelism: _Parallelism = "rayon",
+    ) -> "ModifiedPolicyIteration":
+        """Settings of modified policy iteration."""
+    def solve(
+        self, mdp: FiniteMdp, *, observer: _Observer = None
+    ) -> ModifiedPolicyIterationResult:
+        """Runs modified policy iteration on ``mdp``; ``observer(iteration, span)`` sees every
+        iteration."""
+
+@final
+class FiniteHorizonResult(_Result):
+    """What :meth:`FiniteHorizon.solve` returns (stage-major: row ``n`` is stage ``n``)."""
+
+    v: _F64
+    """``V_0 … V_N``, ``(N+1, S)``; NaN in the stages a stopped run did not compute."""
+    policy: _I64
+    """``h_0 … h_{N−1}``, ``(N, S)``; −1 in the stages a stopped run did not compute."""
+    stages: int
+    """Number of stages computed (``N`` unless stopped)."""
+    iterations: int
+    """The same number."""
+    residuals: _F64
+    """``‖V_n − V_{n+1}‖∞`` per stage computed, ``n = N−1`` first."""
+    evaluations: int
+    """``stages · |X||U| (2+|U|)`` function evaluations."""
+    termination: _Termination
+    """``converged`` (every stage computed) or ``stopped``."""
+
+    def __new__(
+        cls,
+        v: _F64,
+        policy: _I64,
+        stages: int,
+        iterations: int,
+        residuals: _F64,
+        evaluations: int,
+        termination: _Termination,
+    ) -> "FiniteHorizonResult":
+        """A result from its fields, in order (what unpickling calls)."""
+
+@final
+class FiniteHorizon(_Settings):
+    """Finite-horizon backward induction: ``V_N = terminal_values``,
+    ``V_n(x) = max_u [r̄(x,u) + γ Σ f̃ V_{n+1}(x')]`` for ``n = N−1 … 0``."""
+
+    horizon: int
+    """``N``, the number of stages (≥ 1; default 10)."""
+    terminal_values: Optional[List[float]]
+    """``V_N``, one value per state; None is 0."""
+    parallelism: _Parallelism
+    """Rayon's thread pool or one thread; the results are the same."""
+
+    def __new__(
+        cls,
+        *,
+        horizon: int = 10,
+        terminal_values: Optional[Sequence[float]] = None,
+        parallelism: _Parallelism = "rayon",
+    ) -> "FiniteHorizon":
+        """Settings of backward induction."""
+    def solve(self, mdp: FiniteMdp, *, observer: _Observer = None) -> FiniteHorizonResult:
+        """Computes the stages of ``mdp`` backwards; ``observer(k, residual)`` sees every
+        stage."""
 
 @final
 class PlanDecision(_Result):
@@ -565,8 +803,12 @@ def _restore_settings(name: str, text: str) -> Any:
 __all__ = [
     "Error",
     "FileError",
+    "FiniteHorizon",
+    "FiniteHorizonResult",
     "FiniteMdp",
     "InvalidInputError",
+    "ModifiedPolicyIteration",
+    "ModifiedPolicyIterationResult",
     "OptimisticPlanning",
     "PlanDecision",
     "PlannedTrajectory",
@@ -578,8 +820,12 @@ __all__ = [
     "PolicySearchResult",
     "QIteration",
     "QIterationResult",
+    "RelativeValueIteration",
+    "RelativeValueIterationResult",
     "SingularError",
     "System",
+    "ValueIteration",
+    "ValueIterationResult",
     "__version__",
     "_restore_finite_mdp",
     "_restore_settings",

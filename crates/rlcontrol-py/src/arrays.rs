@@ -211,8 +211,10 @@ impl<'py> Real<'py> {
     /// Elements `range` of a one-dimensional array, into `out`.
     pub(crate) fn range(&self, range: std::ops::Range<usize>, out: &mut Vec<f64>) {
         out.clear();
-        with_view!(self, v => {
-            out.extend((range).map(|j| v[IxDyn(&[j])].real()));
+        with_view!(self, v => match v.as_slice() {
+            // Contiguous (as SciPy's CSR arrays are): a slice of memory.
+            Some(all) => out.extend(all[range].iter().map(|x| x.real())),
+            None => out.extend(range.map(|j| v[IxDyn(&[j])].real())),
         })
     }
 

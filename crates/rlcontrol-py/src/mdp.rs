@@ -178,13 +178,43 @@ enum Rewards<'py> {
     PerAction(Vec<Matrix<'py>>),
 }
 
+/// The rewards of one row `(s, a)`, fetched once per row.
+enum RowRewards {
+    /// One reward for every successor (the `(S,)` and `(S, A)` layouts).
+    Constant(f64),
+    /// `R[a][s, t]` for every `t` (dense layouts).
+    Lane(Vec<f64>),
+    /// Looked up per successor (sparse matrices).
+    Sparse,
+}
+
 impl Rewards<'_> {
-    fn get(&self, a: usize, s: usize, t: usize) -> f64 {
+    /// The rewards of row `(s, a)` into `lane` (reused between rows).
+    fn row(&self, a: usize, s: usize, lane: &mut Vec<f64>) -> RowRewards {
         match self {
-            Rewards::State(r) => r.get(&[s]),
-            Rewards::StateAction(r) => r.get(&[s, a]),
-            Rewards::Transition(r) => r.get(&[a, s, t]),
-            Rewards::PerAction(m) => m[a].get(s, t),
+            Rewards::State(r) => RowRewards::Constant(r.get(&[s])),
+            Rewards::StateAction(r) => RowRewards::Constant(r.get(&[s, a])),
+            Rewards::Transition(r) => {
+                r.lane(&[a, s], lane);
+                RowRewards::Lane(std::mem::take(lane))
+            }
+            Rewards::PerAction(m) => match &m[a] {
+                Matrix::Dense(r) => {
+                    r.lane(&[s], lane);
+                    RowRewards::Lane(std::mem::take(lane))
+                }
+                Matrix::Sparse(_) => RowRewards::Sparse,
+            },
+        }
+    }
+
+    /// The reward of `(s, a, t)` given the row's rewards.
+    fn get(&self, row: &RowRewards, a: usize, s: usize, t: usize) -> f64 {
+        match (row, self) {
+            (RowRewards::Constant(r), _) => *r,
+            (RowRewards::Lane(lane), _) => lane[t],
+            (RowRewards::Sparse, Rewards::PerAction(m)) => m[a].get(s, t),
+            (RowRewards::Sparse, _) => 0.0,
         }
     }
 }
@@ -394,7 +424,7 @@ fn build_table(
         Transitions::Dense(p) => vec![p.is_single(); actions],
         Transitions::PerAction(m) => m.iter().map(Matrix::is_single).collect(),
     };
-    let (mut columns, mut values) = (Vec::new(), Vec::new());
+    let (mut columns, mut values, mut lane) = (Vec::new(), Vec::new(), Vec::new());
     for s in 0..states {
         for (a, &single) in single.iter().enumerate() {
             table.row_start.push(table.next.len());
@@ -412,6 +442,7 @@ fn build_table(
                     Matrix::Sparse(c) => c.row(s, &mut columns, &mut values),
                 },
             }
+            let row_rewards = rewards.row(a, s, &mut lane);
             for (j, &probability) in values.iter().enumerate() {
                 if probability == 0.0 {
                     continue;
@@ -424,7 +455,12 @@ fn build_table(
                 // A column beyond u32 is reported by the validation as out of range.
                 table.next.push(u32::try_from(t).unwrap_or(u32::MAX));
                 table.probability.push(probability);
-                table.reward.push(rewards.get(a, s, t.min(states - 1)));
+                table
+                    .reward
+                    .push(rewards.get(&row_rewards, a, s, t.min(states - 1)));
+            }
+            if let RowRewards::Lane(used) = row_rewards {
+                lane = used;
             }
             if single {
                 renormalize(&mut table.probability[start..]);
