@@ -1,5 +1,5 @@
 //! The problem side: spaces, transitions, the [`System`] trait, tabulated finite MDPs and the
-//! online [`Environment`].
+//! online [`Environment`] (and [`VectorEnvironment`], `N` copies stepped together).
 //!
 //! Terminal states are never left and earn 0; a transition that reaches one is *terminated*.
 //! A transition cut by a step limit is *truncated* and still bootstraps.
@@ -9,15 +9,21 @@ mod discrete_actions;
 mod embedded;
 mod environment;
 mod finite;
+mod initial;
 mod space;
 mod system;
+mod table;
 mod transition;
+mod vector;
 
 pub use builder::FiniteMdpBuilder;
 pub use discrete_actions::DiscreteActions;
 pub use embedded::Embedded;
 pub use environment::Environment;
-pub use finite::{ActionLabel, FiniteMdp, PROBABILITY_TOLERANCE, Row, TransitionTable};
+pub use finite::{ActionLabel, FiniteMdp, PROBABILITY_TOLERANCE, Row};
+pub use initial::InitialStates;
 pub use space::{BoxSpace, Space};
 pub use system::{Step, System, action_count, state_box};
+pub use table::{DenseRewards, SINGLE_PRECISION_TOLERANCE, TransitionTable};
 pub use transition::Transition;
+pub use vector::VectorEnvironment;
