@@ -13,15 +13,15 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use rlcontrol::Termination;
-use rlcontrol::eval::MeanInterval;
 use rlcontrol::experiment::{
     ControlExperiment, ControlResult, Experiment, Metric, PlotFormat, TabularExperiment,
     TabularResult,
 };
-use rlcontrol::files::write_atomically;
 use rlcontrol::mdp::FiniteMdp;
 use rlcontrol::validate::Settings;
-use rlcontrol_plot::{LineChart, Series, TimeSeries, write_line_chart, write_time_series};
+use rlcontrol_report::experiment::{
+    self as report, Family, comparison_files, experiment_files, write_comparisons, write_experiment,
+};
 use serde_json::{Value, json};
 
 use crate::format::{Table, number};
@@ -155,45 +155,32 @@ impl Prepared {
         }
     }
 
-    /// The plots this experiment writes, by name.
-    fn plot_names(&self) -> Vec<&'static str> {
-        match &self.kind {
-            Kind::Tabular(..) => Metric::ALL.iter().map(|m| m.name()).collect(),
-            Kind::Control(_) => vec!["greedy_return", "trajectory"],
-        }
-    }
-
     /// Every file the experiment writes, checked before anything is computed.
     fn files(&self) -> Vec<PathBuf> {
-        let mut files = ["runs.csv", "aggregate.csv", "summary.json"]
-            .map(|f| self.directory.join(f))
-            .to_vec();
-        for name in self.plot_names() {
-            for format in &self.plots {
-                files.push(
-                    self.directory
-                        .join(format!("{name}.{}", format.extension())),
-                );
-            }
+        experiment_files(&self.directory, self.family(), &self.plots)
+    }
+
+    fn family(&self) -> Family {
+        match &self.kind {
+            Kind::Tabular(..) => Family::Tabular,
+            Kind::Control(_) => Family::Control,
         }
-        files
     }
-}
 
-/// The comparison charts of a family: one per metric (tabular) or the greedy return (online).
-fn comparison_names(tabular: bool) -> Vec<&'static str> {
-    if tabular {
-        Metric::ALL.iter().map(|m| m.name()).collect()
-    } else {
-        vec!["greedy_return"]
+    /// The finished experiment as the writers take it.
+    fn outcome<'a>(&'a self, outcome: &'a Outcome) -> report::Outcome<'a> {
+        match (&self.kind, outcome) {
+            (Kind::Tabular(config, mdp), Outcome::Tabular(result)) => report::Outcome::Tabular {
+                config,
+                gamma: mdp.gamma(),
+                result,
+            },
+            (Kind::Control(config), Outcome::Control(result)) => {
+                report::Outcome::Control { config, result }
+            }
+            _ => unreachable!("outcomes follow their experiments"),
+        }
     }
-}
-
-fn comparison_files(directory: &Path, tabular: bool) -> Vec<PathBuf> {
-    comparison_names(tabular)
-        .iter()
-        .flat_map(|m| ["svg", "png"].map(|e| directory.join(format!("comparison-{m}.{e}"))))
-        .collect()
 }
 
 pub fn run(args: &RunArgs) -> Result<ExitCode> {
@@ -234,10 +221,10 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     // Every file is checked before any work starts: nothing is overwritten unasked.
     let mut files: Vec<PathBuf> = prepared.iter().flat_map(Prepared::files).collect();
     if tabular_count > 1 {
-        files.extend(comparison_files(&comparison_dir, true));
+        files.extend(comparison_files(&comparison_dir, Family::Tabular));
     }
     if control_count > 1 {
-        files.extend(comparison_files(&comparison_dir, false));
+        files.extend(comparison_files(&comparison_dir, Family::Control));
     }
     if args.dry_run {
         for p in &prepared {
@@ -276,7 +263,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
             ),
         };
         let seconds = start.elapsed().as_secs_f64();
-        let summary = write_results(p, &outcome, seconds)?;
+        let summary = write_experiment(&p.directory, &p.outcome(&outcome), seconds, &p.plots)?;
         let stopped = match &outcome {
             Outcome::Tabular(r) => r.termination == Termination::Stopped,
             Outcome::Control(r) => r.termination == Termination::Stopped,
@@ -293,7 +280,12 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     bar.finish();
     let done = &prepared[..outcomes.len()];
     if tabular_count > 1 || control_count > 1 {
-        write_comparisons(done, &outcomes, &comparison_dir)?;
+        let finished: Vec<report::Outcome> = done
+            .iter()
+            .zip(&outcomes)
+            .map(|(p, (outcome, _, _))| p.outcome(outcome))
+            .collect();
+        write_comparisons(&comparison_dir, &finished)?;
     }
     if args.json {
         let summaries: Vec<Value> = outcomes.iter().map(|o| o.2.clone()).collect();
@@ -319,183 +311,6 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         }
     }
     Ok(ExitCode::SUCCESS)
-}
-
-/// Writes the CSVs, the summary and the plots of one experiment; returns the summary.
-fn write_results(p: &Prepared, outcome: &Outcome, seconds: f64) -> Result<Value> {
-    let directory = &p.directory;
-    std::fs::create_dir_all(directory)
-        .with_context(|| format!("cannot create {}", directory.display()))?;
-    let (runs, aggregate, mut summary) = match (&p.kind, outcome) {
-        (Kind::Tabular(e, mdp), Outcome::Tabular(r)) => (
-            r.runs_csv(),
-            r.aggregate_csv(),
-            r.summary(e, mdp.gamma(), seconds),
-        ),
-        (Kind::Control(e), Outcome::Control(r)) => {
-            (r.runs_csv(), r.aggregate_csv(), r.summary(e, seconds))
-        }
-        _ => unreachable!("outcomes follow their experiments"),
-    };
-    summary["output"] = json!(directory.display().to_string());
-    write_atomically(directory.join("runs.csv"), runs.as_bytes())?;
-    write_atomically(directory.join("aggregate.csv"), aggregate.as_bytes())?;
-    let text = serde_json::to_string_pretty(&summary)? + "\n";
-    write_atomically(directory.join("summary.json"), text.as_bytes())?;
-    for format in &p.plots {
-        let ext = format.extension();
-        match (&p.kind, outcome) {
-            (Kind::Tabular(e, _), Outcome::Tabular(r)) => {
-                for metric in Metric::ALL {
-                    let chart = curve_chart(
-                        e.title(),
-                        metric.label(),
-                        format!("mean of {} runs, 95% CI", e.runs),
-                        r.curve(metric),
-                        None,
-                    );
-                    write_line_chart(&chart, &directory.join(format!("{}.{ext}", metric.name())))?;
-                }
-            }
-            (Kind::Control(e), Outcome::Control(r)) => {
-                let chart = curve_chart(
-                    e.title(),
-                    "greedy return from the test state",
-                    format!("mean of {} runs, 95% CI", e.runs),
-                    &r.greedy_return,
-                    Some(r.reference),
-                );
-                write_line_chart(&chart, &directory.join(format!("greedy_return.{ext}")))?;
-                if let Some(series) = trajectory(e, r) {
-                    write_time_series(&series, &directory.join(format!("trajectory.{ext}")))?;
-                }
-            }
-            _ => unreachable!("outcomes follow their experiments"),
-        }
-    }
-    Ok(summary)
-}
-
-/// A learning curve with its 95% band (and a reference line).
-fn curve_chart(
-    title: String,
-    y_label: &str,
-    label: String,
-    curve: &[MeanInterval],
-    reference: Option<f64>,
-) -> LineChart {
-    let x: Vec<f64> = (1..=curve.len()).map(|t| t as f64).collect();
-    let mut series = vec![Series {
-        label,
-        x: x.clone(),
-        mean: curve.iter().map(|m| m.mean).collect(),
-        band: Some((
-            curve.iter().map(|m| m.lower).collect(),
-            curve.iter().map(|m| m.upper).collect(),
-        )),
-    }];
-    if let Some(reference) = reference {
-        series.push(Series {
-            label: "reference (fuzzy Q-iteration)".into(),
-            mean: vec![reference; x.len()],
-            x,
-            band: None,
-        });
-    }
-    LineChart {
-        title,
-        x_label: "trial".into(),
-        y_label: y_label.into(),
-        series,
-        log_y: false,
-    }
-}
-
-/// The learned policy's trajectory from the test state (run 0) as stacked panels.
-fn trajectory(experiment: &ControlExperiment, result: &ControlResult) -> Option<TimeSeries> {
-    let record = &result.runs.first()?.trajectory;
-    let preset = rlcontrol::systems::build_system(&experiment.system)
-        .ok()?
-        .preset()?;
-    let steps = record.actions.len();
-    let d = record.dimension.max(1);
-    let state = |k: usize| {
-        (0..steps)
-            .map(|t| record.states[t * d + k])
-            .collect::<Vec<f64>>()
-    };
-    Some(TimeSeries {
-        title: format!(
-            "{}: learned policy from the test state (run 0)",
-            experiment.title()
-        ),
-        time: (0..steps)
-            .map(|t| t as f64 * preset.sampling_time)
-            .collect(),
-        time_label: "t (s)".into(),
-        panels: vec![
-            ("α (rad)".into(), state(0)),
-            ("α̇ (rad/s)".into(), state(1.min(d - 1))),
-            ("u (V)".into(), record.actions.clone()),
-            ("r".into(), record.rewards.clone()),
-        ],
-    })
-}
-
-/// One chart per metric with the mean curve and band of every experiment of a family.
-fn write_comparisons(
-    prepared: &[Prepared],
-    outcomes: &[(Outcome, f64, Value)],
-    directory: &Path,
-) -> Result<()> {
-    std::fs::create_dir_all(directory)
-        .with_context(|| format!("cannot create {}", directory.display()))?;
-    let mut tabular: Vec<(String, &TabularResult)> = Vec::new();
-    let mut control: Vec<(String, &ControlResult)> = Vec::new();
-    for (p, (outcome, _, _)) in prepared.iter().zip(outcomes) {
-        match outcome {
-            Outcome::Tabular(r) => tabular.push((p.title(), r)),
-            Outcome::Control(r) => control.push((p.title(), r)),
-        }
-    }
-    let write = |name: &str, label: &str, series: Vec<Series>| -> Result<()> {
-        let chart = LineChart {
-            title: format!("{label} (mean, 95% CI)"),
-            x_label: "trial".into(),
-            y_label: label.into(),
-            series,
-            log_y: false,
-        };
-        for ext in ["svg", "png"] {
-            write_line_chart(&chart, &directory.join(format!("comparison-{name}.{ext}")))?;
-        }
-        Ok(())
-    };
-    if tabular.len() > 1 {
-        for metric in Metric::ALL {
-            let series = tabular
-                .iter()
-                .map(|(title, r)| {
-                    let mut chart =
-                        curve_chart(title.clone(), "", title.clone(), r.curve(metric), None);
-                    chart.series.remove(0)
-                })
-                .collect();
-            write(metric.name(), metric.label(), series)?;
-        }
-    }
-    if control.len() > 1 {
-        let series = control
-            .iter()
-            .map(|(title, r)| {
-                let mut chart =
-                    curve_chart(title.clone(), "", title.clone(), &r.greedy_return, None);
-                chart.series.remove(0)
-            })
-            .collect();
-        write("greedy_return", "greedy return from the test state", series)?;
-    }
-    Ok(())
 }
 
 fn optional(v: Option<usize>) -> String {

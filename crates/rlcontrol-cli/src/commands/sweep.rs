@@ -10,40 +10,12 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use rlcontrol::Termination;
 use rlcontrol::eval::MeanInterval;
-use rlcontrol::experiment::{ExperimentResult, Metric, PlotFormat, Sweep, SweepResult};
-use rlcontrol::files::write_atomically;
-use rlcontrol_plot::{LineChart, Series, write_line_chart};
-use serde_json::json;
+use rlcontrol::experiment::{ExperimentResult, PlotFormat, Sweep, SweepResult};
+use rlcontrol_report::sweep::{sweep_files, write_sweep};
 
 use super::run::RunArgs;
 use crate::format::{Table, number};
 use crate::progress::Bar;
-
-/// The most cells whose learning curves share one chart.
-const MAX_CURVES: usize = 12;
-
-/// The metrics a sweep's charts and text show: tabular `q_error`, `wrong_actions` and
-/// `return`; online `greedy_return`.
-fn shown_metrics(sweep: &Sweep) -> Vec<&'static str> {
-    match &sweep.cells()[0].experiment {
-        rlcontrol::experiment::Experiment::Tabular(_) => vec!["q_error", "wrong_actions", "return"],
-        _ => vec!["greedy_return"],
-    }
-}
-
-fn files(sweep: &Sweep, directory: &Path, plots: &[PlotFormat]) -> Vec<PathBuf> {
-    let mut files = vec![directory.join("sweep.csv"), directory.join("sweep.json")];
-    for metric in shown_metrics(sweep) {
-        for format in plots {
-            let ext = format.extension();
-            files.push(directory.join(format!("sweep-{metric}.{ext}")));
-            if sweep.cells().len() <= MAX_CURVES {
-                files.push(directory.join(format!("sweep-curves-{metric}.{ext}")));
-            }
-        }
-    }
-    files
-}
 
 /// Runs (or with `--dry-run` lists) a sweep file into `directory`.
 pub fn run(
@@ -56,7 +28,7 @@ pub fn run(
     sweep
         .override_counts(args.runs, args.trials, args.seed)
         .with_context(|| path.display().to_string())?;
-    let outputs = files(&sweep, &directory, &plots);
+    let outputs = sweep_files(&sweep, &directory, &plots);
     if args.dry_run {
         let mut table = Table::new(vec!["cell".into(), "settings".into(), "runs".into()]);
         for cell in sweep.cells() {
@@ -94,17 +66,7 @@ pub fn run(
         .with_context(|| path.display().to_string())?;
     bar.finish();
     let seconds = start.elapsed().as_secs_f64();
-    std::fs::create_dir_all(&directory)
-        .with_context(|| format!("cannot create {}", directory.display()))?;
-    write_atomically(directory.join("sweep.csv"), result.table_csv().as_bytes())?;
-    let mut summary = result.summary();
-    summary["seconds"] = json!(seconds);
-    summary["output"] = json!(directory.display().to_string());
-    let text = serde_json::to_string_pretty(&summary)? + "\n";
-    write_atomically(directory.join("sweep.json"), text.as_bytes())?;
-    for format in &plots {
-        write_plots(&sweep, &result, &directory, format.extension())?;
-    }
+    let summary = write_sweep(&sweep, &result, &directory, seconds, &plots)?;
     if args.json {
         println!("{}", serde_json::to_string(&summary)?);
     } else {
@@ -197,123 +159,4 @@ fn text_summary(sweep: &Sweep, result: &SweepResult, seconds: f64) -> String {
         text.push_str(&format!("reference return {}\n", number(first.reference)));
     }
     text
-}
-
-/// The swept value of a cell as a number (the chart's x), when it is one.
-fn numeric(value: &toml::Value) -> Option<f64> {
-    match value {
-        toml::Value::Float(v) => Some(*v),
-        toml::Value::Integer(v) => Some(*v as f64),
-        _ => None,
-    }
-}
-
-fn metric_label(metric: &str) -> String {
-    Metric::ALL.iter().find(|m| m.name() == metric).map_or_else(
-        || "greedy return from the test state".into(),
-        |m| m.label().into(),
-    )
-}
-
-/// Per metric: the final value against the first swept setting (one line per combination of
-/// the others), and every cell's learning curve when there are few cells.
-fn write_plots(sweep: &Sweep, result: &SweepResult, directory: &Path, ext: &str) -> Result<()> {
-    let first = &result.paths[0];
-    let all_numeric = result
-        .cells
-        .iter()
-        .all(|c| numeric(&c.values[0].1).is_some());
-    for metric in shown_metrics(sweep) {
-        let finals = result.finals(metric);
-        // Group cells by the values of the other settings, in cell order.
-        let mut groups: Vec<(String, Series)> = Vec::new();
-        for (k, cell) in result.cells.iter().enumerate() {
-            let Some(m) = finals[k] else { continue };
-            let rest: Vec<String> = cell.values[1..]
-                .iter()
-                .map(|(p, v)| format!("{p} = {v}"))
-                .collect();
-            let label = if rest.is_empty() {
-                metric.to_string()
-            } else {
-                rest.join(", ")
-            };
-            let x = if all_numeric {
-                numeric(&cell.values[0].1).expect("checked numeric")
-            } else {
-                k as f64
-            };
-            let position = match groups.iter().position(|(l, _)| *l == label) {
-                Some(p) => p,
-                None => {
-                    groups.push((
-                        label.clone(),
-                        Series {
-                            label,
-                            x: vec![],
-                            mean: vec![],
-                            band: Some((vec![], vec![])),
-                        },
-                    ));
-                    groups.len() - 1
-                }
-            };
-            let series = &mut groups[position].1;
-            series.x.push(x);
-            series.mean.push(m.mean);
-            if let Some((lower, upper)) = &mut series.band {
-                lower.push(m.lower);
-                upper.push(m.upper);
-            }
-        }
-        let chart = LineChart {
-            title: format!(
-                "{} after the last trial (mean, 95% CI)",
-                metric_label(metric)
-            ),
-            x_label: if all_numeric {
-                first.clone()
-            } else {
-                "cell".into()
-            },
-            y_label: metric_label(metric),
-            series: groups.into_iter().map(|(_, s)| s).collect(),
-            log_y: false,
-        };
-        write_line_chart(&chart, &directory.join(format!("sweep-{metric}.{ext}")))?;
-        if result.cells.len() <= MAX_CURVES {
-            let series = result
-                .cells
-                .iter()
-                .zip(&result.results)
-                .filter_map(|(cell, r)| {
-                    let curve: &[MeanInterval] = match r {
-                        ExperimentResult::Tabular(r) => {
-                            r.curve(*Metric::ALL.iter().find(|m| m.name() == metric)?)
-                        }
-                        ExperimentResult::Control(r) => &r.greedy_return,
-                        _ => return None,
-                    };
-                    Some(Series {
-                        label: cell.label(),
-                        x: (1..=curve.len()).map(|t| t as f64).collect(),
-                        mean: curve.iter().map(|m| m.mean).collect(),
-                        band: None,
-                    })
-                })
-                .collect();
-            let chart = LineChart {
-                title: format!("{} per cell (mean of the runs)", metric_label(metric)),
-                x_label: "trial".into(),
-                y_label: metric_label(metric),
-                series,
-                log_y: false,
-            };
-            write_line_chart(
-                &chart,
-                &directory.join(format!("sweep-curves-{metric}.{ext}")),
-            )?;
-        }
-    }
-    Ok(())
 }
