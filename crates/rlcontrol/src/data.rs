@@ -43,6 +43,15 @@ pub struct Samples {
 }
 
 impl Samples {
+    /// Checks that `count` samples of states of dimension `dimension` fit in memory, with as
+    /// much again for what a batch method derives from them (targets, features, a tree); the
+    /// error names `name = count` (`samples = 1000000000000 is too large: ...`).
+    pub fn ensure_fits(name: &str, count: usize, dimension: usize) -> Result<()> {
+        let per_sample =
+            crate::memory::Size::of(2 * dimension, 8).plus(crate::memory::Size::bytes(8 + 8 + 1));
+        crate::memory::ensure(name, count, per_sample.times(count).times(2))
+    }
+
     /// An empty batch of states of dimension `dimension`.
     pub fn with_dimension(dimension: usize) -> Self {
         Samples {

@@ -263,9 +263,47 @@ pub enum ModelError {
         /// Number of states of the model.
         states: usize,
     },
+    /// An expected reward given for a state-action pair is not finite or not what its row's
+    /// transitions give.
+    #[error(
+        "state {state}, action {action}: expected reward {given} differs from Σ p·r = {computed}"
+    )]
+    ExpectedRewardMismatch {
+        /// State index.
+        state: usize,
+        /// Action index.
+        action: usize,
+        /// The value given.
+        given: f64,
+        /// `Σ_x' f̃ ρ̃` of the row.
+        computed: f64,
+    },
+    /// The rewards are so large for the discount factor that values (up to `‖ρ‖∞/(1−γ)`)
+    /// would overflow double precision: every solver would end on infinities.
+    #[error(
+        "rewards up to {} with gamma = {gamma} give values up to ‖ρ‖∞/(1−γ) = {}, beyond the range of double precision (scale the rewards down)",
+        exact_text(*.reward),
+        exact_text(*.reward / (1.0 - *.gamma))
+    )]
+    ValuesOverflow {
+        /// The largest reward magnitude `‖ρ‖∞`.
+        reward: f64,
+        /// The discount factor.
+        gamma: f64,
+    },
     /// The arrays of the compressed table do not fit together.
     #[error("malformed transition table: {0}")]
     Malformed(String),
+}
+
+/// `value` exactly (the shortest decimal that reads back to it), with an exponent for very
+/// large and very small magnitudes: `0.25`, `-3`, `1e300` (not 301 digits).
+pub(crate) fn exact_text(value: f64) -> String {
+    if value == 0.0 || !value.is_finite() || (1e-5..1e16).contains(&value.abs()) {
+        value.to_string()
+    } else {
+        format!("{value:e}")
+    }
 }
 
 /// `value` with at most 12 significant digits, so that the rounding noise of a computed number

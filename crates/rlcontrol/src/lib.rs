@@ -28,7 +28,7 @@
 //! | parts | [`tabular`], [`approx`], [`explore`], [`systems`] | Q-tables; bases and regressors; exploration and schedules; the built-in systems |
 //! | problems | [`mdp`] | spaces, transitions, systems, finite MDPs, environments |
 //! | protocol | [`solver`] | the [`Solver`] trait, [`Termination`], [`solver::Parallelism`] |
-//! | vocabulary | [`error`], [`random`], [`numeric`], [`validate`], [`observe`], [`data`] | errors, seeded generators, small numerics, setting checks, observers, samples |
+//! | vocabulary | [`error`], [`random`], [`numeric`], [`validate`], [`memory`], [`observe`], [`data`] | errors, seeded generators, small numerics, setting checks, sizes against the memory, observers, samples |
 //!
 //! ```
 //! use rlcontrol::prelude::*;
@@ -54,6 +54,7 @@ pub mod files;
 pub mod learning;
 pub mod mc;
 pub mod mdp;
+pub mod memory;
 pub mod numeric;
 pub mod observe;
 pub mod offline;

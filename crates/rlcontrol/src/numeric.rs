@@ -15,21 +15,50 @@ pub fn first_argmax(values: &[f64]) -> usize {
     best
 }
 
-/// `max_i |a_i − b_i|`, the max-norm distance of two vectors of the same length (0 when empty).
+/// The larger of `a` and `b`, and NaN when either is NaN: unlike `f64::max`, which drops a
+/// NaN, so a residual or distance over values of which one became NaN is NaN, never a number
+/// that looks converged.
 ///
 /// ```
-/// assert_eq!(rlcontrol::numeric::max_distance(&[1.0, 2.0], &[1.5, -1.0]), 3.0);
+/// use rlcontrol::numeric::max_or_nan;
+/// assert_eq!(max_or_nan(1.0, 2.0), 2.0);
+/// assert!(max_or_nan(0.0, f64::NAN).is_nan() && f64::max(0.0, f64::NAN) == 0.0);
+/// ```
+pub fn max_or_nan(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.max(b)
+    }
+}
+
+/// The smaller of `a` and `b`, and NaN when either is NaN (see [`max_or_nan`]).
+pub fn min_or_nan(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.min(b)
+    }
+}
+
+/// `max_i |a_i − b_i|`, the max-norm distance of two vectors of the same length (0 when empty;
+/// NaN when a difference is NaN, infinite when one is).
+///
+/// ```
+/// use rlcontrol::numeric::max_distance;
+/// assert_eq!(max_distance(&[1.0, 2.0], &[1.5, -1.0]), 3.0);
+/// assert!(max_distance(&[f64::INFINITY], &[f64::INFINITY]).is_nan());
 /// ```
 pub fn max_distance(a: &[f64], b: &[f64]) -> f64 {
     debug_assert_eq!(a.len(), b.len());
     a.iter()
         .zip(b)
-        .fold(0.0, |m, (x, y)| f64::max(m, (x - y).abs()))
+        .fold(0.0, |m, (x, y)| max_or_nan(m, (x - y).abs()))
 }
 
-/// `max_i |a_i|` (0 when empty).
+/// `max_i |a_i|` (0 when empty; NaN when an element is NaN).
 pub fn max_abs(a: &[f64]) -> f64 {
-    a.iter().fold(0.0, |m, x| f64::max(m, x.abs()))
+    a.iter().fold(0.0, |m, x| max_or_nan(m, x.abs()))
 }
 
 /// `max_i a_i` (`−∞` when empty).

@@ -54,7 +54,11 @@ pub fn gamma(name: &str, value: f64) -> Result<f64> {
     if value.is_finite() && (0.0..1.0).contains(&value) {
         Ok(value)
     } else {
-        Err(Error::setting(name, value, "a number in [0, 1)"))
+        Err(Error::setting(
+            name,
+            number_text(value),
+            "a number in [0, 1)",
+        ))
     }
 }
 
@@ -63,7 +67,11 @@ pub fn tolerance(name: &str, value: f64) -> Result<f64> {
     if value.is_finite() && value >= 0.0 {
         Ok(value)
     } else {
-        Err(Error::setting(name, value, "a finite number ≥ 0"))
+        Err(Error::setting(
+            name,
+            number_text(value),
+            "a finite number ≥ 0",
+        ))
     }
 }
 
@@ -72,7 +80,11 @@ pub fn positive(name: &str, value: f64) -> Result<f64> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        Err(Error::setting(name, value, "a finite number > 0"))
+        Err(Error::setting(
+            name,
+            number_text(value),
+            "a finite number > 0",
+        ))
     }
 }
 
@@ -81,7 +93,11 @@ pub fn unit_interval(name: &str, value: f64) -> Result<f64> {
     if value.is_finite() && (0.0..=1.0).contains(&value) {
         Ok(value)
     } else {
-        Err(Error::setting(name, value, "a number in [0, 1]"))
+        Err(Error::setting(
+            name,
+            number_text(value),
+            "a number in [0, 1]",
+        ))
     }
 }
 
@@ -90,7 +106,7 @@ pub fn finite(name: &str, value: f64) -> Result<f64> {
     if value.is_finite() {
         Ok(value)
     } else {
-        Err(Error::setting(name, value, "a finite number"))
+        Err(Error::setting(name, number_text(value), "a finite number"))
     }
 }
 
@@ -114,4 +130,38 @@ pub fn index(name: &str, value: usize, count: usize, what: &str) -> Result<usize
             &format!("an {what} index below {count}"),
         ))
     }
+}
+
+/// What a range `[low, high]` accepts, in words a person reads: `a number in [0, 1]`, or
+/// `a finite number ≥ 0` when `high` is unbounded (infinite or `f64::MAX`, never printed as
+/// its 309 digits); bounds with at most 12 significant digits.
+///
+/// ```
+/// use rlcontrol::validate::range_text;
+/// assert_eq!(range_text(0.0, 1.0), "a number in [0, 1]");
+/// assert_eq!(range_text(0.0, f64::MAX), "a finite number ≥ 0");
+/// assert_eq!(range_text(-10.0, 1e300), "a number in [-10, 1e300]");
+/// ```
+pub fn range_text(low: f64, high: f64) -> String {
+    let unbounded = |v: f64| v.is_infinite() || v.abs() == f64::MAX;
+    match (unbounded(low), unbounded(high)) {
+        (true, true) => "a finite number".into(),
+        (false, true) => format!("a finite number ≥ {}", number_text(low)),
+        (true, false) => format!("a finite number ≤ {}", number_text(high)),
+        (false, false) => format!("a number in [{}, {}]", number_text(low), number_text(high)),
+    }
+}
+
+/// `value` exactly (the shortest decimal that reads back to it) as a person reads it: `0.25`,
+/// `-3`, and exponents for very large and very small magnitudes (`1e300`, not 301 digits).
+///
+/// ```
+/// use rlcontrol::validate::number_text;
+/// assert_eq!(number_text(-3.0), "-3");
+/// assert_eq!(number_text(1e300), "1e300");
+/// assert_eq!(number_text(1.0000000000001), "1.0000000000001");
+/// assert_eq!(number_text(f64::NAN), "NaN");
+/// ```
+pub fn number_text(value: f64) -> String {
+    crate::error::exact_text(value)
 }

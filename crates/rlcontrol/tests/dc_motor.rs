@@ -121,3 +121,42 @@ fn the_llr_shortcut_follows_the_generic_fitted_q_iteration() {
         assert!((a - b).abs() <= 1e-9 * b.abs().max(1.0), "{a} vs {b}");
     }
 }
+
+/// LLR's safeguard (on by default): with few neighbours the plain affine fit extrapolates at
+/// the saturated edges of the box and fitted Q-iteration diverges; clipped to the neighbours'
+/// values every target stays within `max|r| / (1 − γ)` of zero, so it cannot.
+#[test]
+fn clipping_llr_to_its_neighbours_keeps_fitted_q_iteration_bounded() {
+    let system = motor();
+    let samples = Samples::uniform(&system, 4000, 1).unwrap();
+    let weights = vec![1.0 / PI, 1.0 / (16.0 * PI)];
+    let settings = FittedQIteration {
+        tolerance: 1e-3,
+        max_iterations: 200,
+        oscillation_window: 10,
+        smoother_shortcut: true,
+    };
+    let fit = |clip: bool| {
+        let llr = Llr::new(LlrSettings::new(3, weights.clone(), 5).with_clip(clip)).unwrap();
+        settings
+            .solve(&Batch::new(&samples, system.gamma(), llr))
+            .unwrap()
+    };
+    let plain = fit(false);
+    assert_eq!(
+        plain.termination,
+        Termination::Diverged,
+        "{:?}",
+        plain.residuals
+    );
+    let clipped = fit(true);
+    assert_ne!(clipped.termination, Termination::Diverged);
+    // max|r| ≤ 5 π² + 0.01 (16 π)² + 0.01 · 10² on the box.
+    let bound = (5.0 * PI * PI + 0.01 * (16.0 * PI).powi(2) + 1.0) / (1.0 - system.gamma());
+    for i in 0..clipped.q.len() {
+        let q = clipped.q.value(i).unwrap();
+        assert!(q.abs() <= bound, "q_{i} = {q} beyond {bound}");
+    }
+    // (The generic loop follows this shortcut with the clip too: see
+    // the_llr_shortcut_follows_the_generic_fitted_q_iteration, clipped by default.)
+}

@@ -15,6 +15,8 @@ const ALLOWED: &[(&str, u32, &[&str])] = &[
     ("error", 0, &[]),
     ("random", 0, &[]),
     ("numeric", 0, &[]),
+    // Sizes against the memory: its errors are the library's.
+    ("memory", 0, &["error"]),
     ("validate", 1, &[]),
     ("observe", 1, &[]),
     ("data", 1, &[]),

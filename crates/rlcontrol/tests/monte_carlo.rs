@@ -110,6 +110,127 @@ fn hand_built_trials_give_the_textbook_estimates() {
     assert!((11.0f64 / 3.0 - 3.666_666_666_666_667).abs() < 1e-15);
 }
 
+/// A trial of the cleaning robot (γ = 0.5) from its steps `(x, u)`, with the robot's rewards
+/// and successors.
+fn robot_trial(steps: &[(usize, usize)]) -> Vec<Transition<usize, usize>> {
+    let robot = cleaning_robot();
+    steps
+        .iter()
+        .map(|&(x, u)| {
+            let next = if u == 0 { x - 1 } else { x + 1 };
+            Transition {
+                state: x,
+                action: u,
+                reward: robot.expected_reward(x, u),
+                next_state: next,
+                terminated: next == 0 || next == 5,
+                truncated: false,
+            }
+        })
+        .collect()
+}
+
+/// The mechanics of the notes' Table 4.1: `A` and `C` restart at zero for every evaluated
+/// policy, so a pair visited in one evaluation (`Q_0(1,+1) = 0.25`) but not in the next comes
+/// out 0 (`Q_1(1,+1) = 0`), which flips the improved policy back; keeping the previous
+/// estimate (the option) keeps 0.25 and the flip does not happen.
+#[test]
+fn an_unvisited_pair_comes_out_zero_as_in_table_4_1() {
+    let robot = cleaning_robot();
+    // Evaluation 1 of h_0 ≡ −1 (one trial): exploring start (1, +1) → 2, then h_0: 2 → 1 → 0.
+    // G = 0 + 0.5·0 + 0.25·1 = 0.25 for (1, +1); (2, −1): 0 + 0.5·1 = 0.5; (1, −1): 1.
+    let first = robot_trial(&[(1, 1), (2, 0), (1, 0)]);
+    // Evaluation 2 (one trial): exploring start (3, +1) → 4, then h_1(4) = −1 ... never (1, +1):
+    // 4 → 3 → 2 → 1 → 0 with h_1 = −1 in 4, 3, 2 and −1 in 1.
+    let second = robot_trial(&[(3, 1), (4, 0), (3, 0), (2, 0), (1, 0)]);
+    let mut zeroed = None;
+    for keep_estimates in [false, true] {
+        let settings = McPolicyIteration {
+            trials_per_evaluation: 1,
+            keep_estimates,
+            ..McPolicyIteration::default()
+        };
+        let mut agent = settings.agent(&robot, 0).unwrap();
+        feed(&mut agent, &first);
+        // Q_0: (1,−1) = 1 and (1,+1) = 0.25, (2,−1) = 0.5; everything else unvisited, 0.
+        assert_eq!(agent.q().row(1), &[1.0, 0.25]);
+        assert_eq!(agent.q().row(2), &[0.5, 0.0]);
+        assert_eq!(agent.policy_history()[0][1..5], [0, 0, 0, 0]);
+        feed(&mut agent, &second);
+        // Evaluation 2: G after (1,−1) = 1, (2,−1) = 0.5, (3,−1) = 0.25, (4,−1) = 0.125,
+        // (3,+1) = 0.0625; (1,+1) and (2,+1) and (4,+1) not visited.
+        assert_eq!(agent.q().get(1, 0), 1.0);
+        assert_eq!(agent.q().get(2, 0), 0.5);
+        assert_eq!(agent.q().row(3), &[0.25, 0.0625]);
+        assert_eq!(agent.q().get(4, 0), 0.125);
+        if keep_estimates {
+            assert_eq!(agent.q().get(1, 1), 0.25);
+        } else {
+            // Alg. 4.1: C(1,+1) = 0 in this evaluation, so Q_1(1,+1) = 0.
+            assert_eq!(agent.q().get(1, 1), 0.0);
+            zeroed = Some(agent.q().clone());
+        }
+        assert_eq!(agent.q().row(0), &[0.0, 0.0]);
+        assert_eq!(agent.q().row(5), &[0.0, 0.0]);
+        // h_2: −1 in 1 and 2; in 3, Q(3,−1) = 0.25 > Q(3,+1) = 0.0625: −1; in 4: −1 (0.125 > 0).
+        assert_eq!(agent.policy_history()[1][1..5], [0, 0, 0, 0]);
+    }
+    // A value that differs only through the reset: the default forgets 0.25.
+    assert_eq!(zeroed.unwrap().get(1, 1), 0.0);
+}
+
+/// The flip the zeros cause: a pair that was best in the previous evaluation but is not
+/// visited in the next one drops to 0, and the improvement turns away from it. Every trial
+/// follows the policy under evaluation after its exploring start.
+#[test]
+fn the_zero_of_an_unvisited_pair_flips_the_policy() {
+    let robot = cleaning_robot();
+    // h_0 = h* = (−1, +1, +1, +1) on 1–4. Evaluation 1: start (4, +1) → 5, G = 5; start
+    // (3, +1) → 4 → 5: (3,+1) = 2.5, (4,+1) = 5. Q_0(4,+1) = 5, Q_0(3,+1) = 2.5, the rest 0,
+    // so h_1 = (−1, −1, +1, +1) (ties at 0 go to −1).
+    let h_star = vec![0, 0, 1, 1, 1, 0];
+    let first = [robot_trial(&[(4, 1)]), robot_trial(&[(3, 1), (4, 1)])];
+    // Evaluation 2 of h_1: start (4, −1) → 3 → 4 → 5: (4,−1) = 1.25, (3,+1) = 2.5,
+    // (4,+1) = 5; start (3, −1) → 2 → 1 → 0: (3,−1) = 0.25, (2,−1) = 0.5, (1,−1) = 1.
+    // h_2 = (−1, −1, +1, +1).
+    let second = [
+        robot_trial(&[(4, 0), (3, 1), (4, 1)]),
+        robot_trial(&[(3, 0), (2, 0), (1, 0)]),
+    ];
+    // Evaluation 3 of h_2: start (4, −1) → 3 → 4, truncated there by the step limit:
+    // (4,−1) = 0, (3,+1) = 0; start (2, −1) → 1 → 0: (2,−1) = 0.5, (1,−1) = 1. The pair
+    // (4, +1) is not visited.
+    let mut truncated = robot_trial(&[(4, 0), (3, 1)]);
+    truncated[1].truncated = true;
+    let third = [truncated, robot_trial(&[(2, 0), (1, 0)])];
+    for keep_estimates in [false, true] {
+        let settings = McPolicyIteration {
+            trials_per_evaluation: 2,
+            initial_policy: Some(h_star.clone()),
+            keep_estimates,
+            ..McPolicyIteration::default()
+        };
+        let mut agent = settings.agent(&robot, 0).unwrap();
+        for trial in first.iter().chain(&second).chain(&third) {
+            feed(&mut agent, trial);
+        }
+        assert_eq!(agent.improvements(), 3);
+        let h = &agent.policy_history()[2];
+        // Evaluation 3 in state 4: (4,−1) has G = 0 + 0.5·0 = 0 (truncated), (4,+1) unvisited.
+        assert_eq!(agent.q().get(4, 0), 0.0);
+        if keep_estimates {
+            assert_eq!(agent.q().get(4, 1), 5.0);
+            assert_eq!(h[4], 1, "the old estimate 5 keeps +1 in state 4");
+        } else {
+            assert_eq!(agent.q().get(4, 1), 0.0);
+            assert_eq!(
+                h[4], 0,
+                "a tie at 0 goes to the first action, −1: h* is left"
+            );
+        }
+    }
+}
+
 #[test]
 fn policy_iteration_evaluates_then_improves_then_resets() {
     let mdp = tiny_mdp();
@@ -122,6 +243,7 @@ fn policy_iteration_evaluates_then_improves_then_resets() {
             visits,
             exploring_starts: false,
             initial_policy: None,
+            keep_estimates: false,
         };
         let mut agent = settings.agent(&mdp, 0).unwrap();
         assert_eq!(agent.policy(), &[0, 0, 0]);
@@ -143,14 +265,27 @@ fn policy_iteration_evaluates_then_improves_then_resets() {
         assert_eq!(agent.policy_history(), &[vec![1, 0, 0]]);
         assert_eq!((agent.return_sum(1, 0), agent.visit_count(1, 0)), (0.0, 0));
         assert_eq!(agent.evaluation_trials(), 0);
-        // A second evaluation with trial 2 twice never visits (0,0): its Q keeps 2.
-        feed(&mut agent, &trial_2());
-        feed(&mut agent, &trial_2());
-        assert_eq!(agent.q().get(0, 0), 2.0);
-        assert_eq!(agent.q().get(1, 0), 4.0); // (4 + 4)/2 with both visit rules
-        assert_eq!(agent.q().get(0, 1), 4.0);
-        assert_eq!(agent.improvements(), 2);
-        assert_eq!(agent.trials(), 4);
+        // A second evaluation with trial 2 twice never visits (0,0): Alg. 4.1 sets its Q to 0
+        // (A = C = 0); with keep_estimates it keeps 2.
+        let mut keeping = McPolicyIteration {
+            keep_estimates: true,
+            ..settings.clone()
+        }
+        .agent(&mdp, 0)
+        .unwrap();
+        for trial in [trial_1(), trial_2()] {
+            feed(&mut keeping, &trial);
+        }
+        for agent in [&mut agent, &mut keeping] {
+            feed(agent, &trial_2());
+            feed(agent, &trial_2());
+            assert_eq!(agent.q().get(1, 0), 4.0); // (4 + 4)/2 with both visit rules
+            assert_eq!(agent.q().get(0, 1), 4.0);
+            assert_eq!(agent.improvements(), 2);
+            assert_eq!(agent.trials(), 4);
+        }
+        assert_eq!(agent.q().get(0, 0), 0.0);
+        assert_eq!(keeping.q().get(0, 0), 2.0);
     }
 }
 
@@ -232,6 +367,7 @@ fn measure_policy_iteration(visits: Visits) -> Measured {
         visits,
         exploring_starts: true,
         initial_policy: None, // h_0 ≡ −1
+        keep_estimates: false,
     };
     let runs = 30;
     let mut measured = Measured {
@@ -412,7 +548,7 @@ fn settings_read_from_json() {
     let json = serde_json::to_string(&McPolicyIteration::default()).unwrap();
     assert_eq!(
         json,
-        r#"{"trials_per_evaluation":10,"visits":"first-visit","exploring_starts":true}"#
+        r#"{"trials_per_evaluation":10,"visits":"first-visit","exploring_starts":true,"keep_estimates":false}"#
     );
 }
 

@@ -93,8 +93,12 @@ fn llr_reproduces_affine_functions_per_action() {
     let targets: Vec<f64> = (0..n)
         .map(|i| affine(inputs.state(i), inputs.actions[i]))
         .collect();
-    let mut llr = Llr::new(LlrSettings::new(5, vec![1.0 / 2.0, 1.0 / 1.5], 3)).unwrap();
+    // The plain affine fit (no clip): it extrapolates affine functions exactly.
+    let settings = LlrSettings::new(5, vec![1.0 / 2.0, 1.0 / 1.5], 3).with_clip(false);
+    let mut llr = Llr::new(settings.clone()).unwrap();
     llr.fit(&inputs, &targets).unwrap();
+    let mut clipped = Llr::new(settings.with_clip(true)).unwrap();
+    clipped.fit(&inputs, &targets).unwrap();
     assert_eq!(llr.len(), n);
     assert_eq!(
         (0..3).map(|j| llr.samples_of(j)).sum::<usize>(),
@@ -115,6 +119,25 @@ fn llr_reproduces_affine_functions_per_action() {
     }
     println!("LLR, affine Q per action: largest error {worst:.3e}");
     assert!(worst < 1e-9, "largest error {worst:e}");
+    // Clipped (the default), far outside the cloud the prediction stops at the neighbours'
+    // largest or smallest value; inside the cloud it is the affine value wherever that lies
+    // within the neighbours' range (the brute-force test below checks the values).
+    let (mut inside, mut stopped) = (0, 0);
+    for x in queries.chunks(2) {
+        for j in 0..3 {
+            let plain = llr.query(x, j, &mut scratch).0;
+            let value = clipped.query(x, j, &mut scratch).0;
+            if value == plain {
+                inside += 1;
+            } else {
+                stopped += 1;
+            }
+        }
+    }
+    assert!(
+        inside > 0 && stopped > 0,
+        "{inside} unchanged, {stopped} clipped"
+    );
 }
 
 #[test]
@@ -126,7 +149,8 @@ fn llr_scalar_regressor_reproduces_an_affine_function_and_uses_what_it_has() {
     // K = 5 (or absurdly large) but only 4 samples: the fit uses all 4 (3 suffice for an affine
     // model in 2-D).
     for k in [5, 1 << 40] {
-        let mut llr = LlrRegressor::new(k, vec![1.0, 1.0]).unwrap();
+        let plain = LlrSettings::new(k, vec![1.0, 1.0], 1).with_clip(false);
+        let mut llr = LlrRegressor::with_settings(plain).unwrap();
         llr.fit(&states, &targets).unwrap();
         let mut scratch = LlrScratch::default();
         for x in uniform(&mut rng, 50, &[-3.0, -3.0], &[3.0, 3.0]).chunks(2) {
@@ -211,7 +235,12 @@ fn llr_singular_local_systems_fall_back_to_the_mean_of_the_neighbours() {
     q.fit(&inputs, &[1.0, 2.0, 3.0]).unwrap();
     assert_eq!(q.query(&[0.5], 1, &mut scratch), (0.0, LocalFit::NoSamples));
     let mut out = [f64::NAN; 2];
+    // At 10 the affine fit of q = x + 1 gives 11, beyond every neighbour: clipped to 3.
     q.q_values(&[10.0], &mut scratch, &mut out);
+    assert!((out[0] - 3.0).abs() < 1e-12 && out[1] == 0.0, "{out:?}");
+    let mut plain = Llr::new(LlrSettings::new(3, vec![1.0], 2).with_clip(false)).unwrap();
+    plain.fit(&inputs, &[1.0, 2.0, 3.0]).unwrap();
+    plain.q_values(&[10.0], &mut scratch, &mut out);
     assert!((out[0] - 11.0).abs() < 1e-9 && out[1] == 0.0);
     // An unfitted memory is Q = 0 everywhere.
     let empty = Llr::new(LlrSettings::new(3, vec![1.0], 2)).unwrap();
@@ -543,8 +572,15 @@ fn rosenbrock_grid() -> Vec<f64> {
 }
 
 /// LLR by brute force: the K nearest samples by sorting all distances, then faer's Householder
-/// QR least-squares solve of `[x'ᵀ, 1] β ≈ q` in unscaled, uncentred coordinates.
-fn brute_force_llr(states: &[f64], targets: &[f64], weights: &[f64], k: usize, x: &[f64]) -> f64 {
+/// QR least-squares solve of `[x'ᵀ, 1] β ≈ q` in unscaled, uncentred coordinates; with the
+/// neighbours' smallest and largest value.
+fn brute_force_llr(
+    states: &[f64],
+    targets: &[f64],
+    weights: &[f64],
+    k: usize,
+    x: &[f64],
+) -> (f64, f64, f64) {
     use faer::linalg::solvers::SolveLstsq;
     let d = weights.len();
     let neighbours = nearest(states, weights, x, k);
@@ -557,7 +593,11 @@ fn brute_force_llr(states: &[f64], targets: &[f64], weights: &[f64], k: usize, x
     });
     let b = faer::Mat::<f64>::from_fn(neighbours.len(), 1, |r, _| targets[neighbours[r]]);
     let beta = a.qr().solve_lstsq(&b);
-    (0..d).map(|c| beta[(c, 0)] * x[c]).sum::<f64>() + beta[(d, 0)]
+    let value = (0..d).map(|c| beta[(c, 0)] * x[c]).sum::<f64>() + beta[(d, 0)];
+    let values = neighbours.iter().map(|&i| targets[i]);
+    let low = values.clone().fold(f64::INFINITY, f64::min);
+    let high = values.fold(f64::NEG_INFINITY, f64::max);
+    (value, low, high)
 }
 
 #[test]
@@ -567,21 +607,42 @@ fn llr_agrees_with_a_brute_force_implementation_on_rosenbrock() {
     let states = uniform(&mut rng, 200, &[-2.0, -1.5], &[2.0, 1.5]);
     let targets: Vec<f64> = states.chunks(2).map(rosenbrock).collect();
     let mut worst: f64 = 0.0;
+    let mut clipped = 0;
     for k in [3, 5, 12] {
         let mut llr = LlrRegressor::new(k, weights.clone()).unwrap();
         llr.fit(&states, &targets).unwrap();
+        let plain = LlrSettings::new(k, weights.clone(), 1).with_clip(false);
+        let mut plain = LlrRegressor::with_settings(plain).unwrap();
+        plain.fit(&states, &targets).unwrap();
         let mut scratch = LlrScratch::default();
         let mut queries = rosenbrock_grid();
         queries.extend(uniform(&mut rng, 300, &[-3.0, -2.5], &[3.0, 2.5]));
         for x in queries.chunks(2) {
-            let (value, how) = llr.query(x, &mut scratch);
-            let expected = brute_force_llr(&states, &targets, &weights, k, x);
-            assert_eq!(how, LocalFit::Affine);
-            let error = (value - expected).abs() / expected.abs().max(1.0);
-            worst = worst.max(error);
-            assert!(error <= 1e-9, "K = {k}, x = {x:?}: {value} vs {expected}");
+            let (affine, low, high) = brute_force_llr(&states, &targets, &weights, k, x);
+            // The plain fit is the affine one; the default clips it to [low, high].
+            for (value, how, expected) in [
+                (plain.query(x, &mut scratch), "plain", affine),
+                (
+                    llr.query(x, &mut scratch),
+                    "clipped",
+                    affine.clamp(low, high),
+                ),
+            ] {
+                assert_eq!(value.1, LocalFit::Affine);
+                let error = (value.0 - expected).abs() / expected.abs().max(1.0);
+                worst = worst.max(error);
+                assert!(
+                    error <= 1e-9,
+                    "K = {k}, {how}, x = {x:?}: {value:?} vs {expected}"
+                );
+            }
+            clipped += usize::from(!(low..=high).contains(&affine));
         }
     }
+    assert!(
+        clipped > 0,
+        "some affine predictions leave their neighbours' range"
+    );
     println!("LLR vs brute force (faer QR) on Rosenbrock: largest relative difference {worst:.2e}");
 }
 

@@ -279,6 +279,74 @@ fn approximate_q_lambda_with_one_hot_features_is_q_lambda() {
     }
 }
 
+/// Alg. 10.1 has no Watkins reset: approximate Q(λ) with default settings keeps its traces
+/// after exploratory actions (it is the tabular learner with accumulating traces and no
+/// reset), while on a table the default is Watkins' Q(λ) (Alg. 6.1), which cuts them.
+#[test]
+fn approximate_q_lambda_has_no_watkins_reset_by_default() {
+    for mdp in models() {
+        let lambda = 0.7;
+        let default_approximate = {
+            let mut agent = QLambda {
+                alpha: alpha(),
+                exploration: exploration(),
+                lambda,
+                ..QLambda::default()
+            }
+            .agent_with(
+                LinearQ::zeros(OneHot::new(mdp.num_states()), mdp.num_actions()),
+                mdp.gamma(),
+                9,
+            )
+            .unwrap();
+            let mut env = Environment::new(Embedded(mdp.clone()), MAX_STEPS, 5);
+            run_trials(&mut env, &mut agent, TRIALS, &mut NoObserver, |_, _| {
+                ControlFlow::Continue(())
+            });
+            let (n, m) = (mdp.num_states(), mdp.num_actions());
+            let theta = &agent.q().theta;
+            (0..n * m)
+                .map(|k| theta[(k % m) * n + k / m])
+                .collect::<Vec<f64>>()
+        };
+        let with_reset = approximate(
+            &mdp,
+            ApproximateRule::QLambda {
+                lambda,
+                watkins_reset: true,
+            },
+        );
+        let without_reset = approximate(
+            &mdp,
+            ApproximateRule::QLambda {
+                lambda,
+                watkins_reset: false,
+            },
+        );
+        assert_eq!(default_approximate, without_reset);
+        assert_ne!(
+            without_reset, with_reset,
+            "exploratory actions happen (ε = 0.3)"
+        );
+        // On a table the default is Watkins' reset with replacing traces.
+        let table_default = QLambda {
+            alpha: alpha(),
+            exploration: exploration(),
+            lambda,
+            ..QLambda::default()
+        };
+        let explicit = QLambda {
+            traces: Some(TraceKind::Replacing),
+            watkins_reset: Some(true),
+            ..table_default
+        };
+        assert_eq!(
+            tabular(&mdp, table_default.agent(&mdp, 9).unwrap()),
+            tabular(&mdp, explicit.agent(&mdp, 9).unwrap())
+        );
+    }
+}
+
 #[test]
 fn without_exploration_and_learning_rate_nothing_changes() {
     let mdp = stochastic_cleaning_robot();

@@ -56,8 +56,8 @@ fn the_sections_cover_the_chapters_in_order() {
         .iter()
         .flat_map(|s| s.numbers.iter().copied())
         .collect();
-    assert_eq!(numbers, [1, 3, 4, 5, 6, 7, 8, 9]);
-    assert_eq!(select(None).unwrap().len(), 4);
+    assert_eq!(numbers, [1, 3, 4, 5, 6, 7, 8, 8, 9]);
+    assert_eq!(select(None).unwrap().len(), 5);
 }
 
 #[test]
@@ -79,4 +79,56 @@ fn the_pendulum_references_agree() {
     let checks = online::pendulum_references(&mut |_| {}).unwrap();
     assert_eq!(checks.len(), 1);
     assert_all_exact_pass(&checks);
+}
+
+/// Chapters 4–6 in a debug build take a few seconds: the MC distribution and the all-runs
+/// statistic of the TD experiments are statistical, the replay of the Table 4.1 run is exact
+/// and passes, and the section regenerates Table 4.1 and Fig. 5.1, 6.2 and 6.5 when asked.
+#[test]
+fn classical_rl_compares_distributions_and_regenerates_its_figures() {
+    let section = select(Some("4")).unwrap()[0];
+    let outcome = section.run_with_figures(&mut |_| {}).unwrap();
+    let exact: Vec<&Check> = outcome.checks.iter().filter(|c| c.exact).collect();
+    assert_all_exact_pass(
+        &outcome
+            .checks
+            .iter()
+            .filter(|c| c.exact)
+            .cloned()
+            .collect::<Vec<_>>(),
+    );
+    assert!(exact.iter().any(|c| c.name.starts_with("Table 4.1 run")));
+    let mc: Vec<&Check> = outcome
+        .checks
+        .iter()
+        .filter(|c| c.section.starts_with("§4") && !c.exact)
+        .collect();
+    assert_eq!(mc.len(), 2, "non-terminal and all-state exploring starts");
+    assert!(
+        mc.iter()
+            .all(|c| c.computed.contains("5000 runs, seeds 1-5"))
+    );
+    let td: Vec<&Check> = outcome
+        .checks
+        .iter()
+        .filter(|c| c.name == "trial at which the policy is optimal in all runs")
+        .collect();
+    assert_eq!(td.len(), 3);
+    assert!(
+        td.iter().all(|c| c.computed.contains("seeds 1-5")),
+        "{td:?}"
+    );
+    let ids: Vec<&str> = outcome.figures.iter().map(|f| f.id.as_str()).collect();
+    for id in [
+        "table-4-1-mc-policy-iteration",
+        "mc-distribution",
+        "fig-5-1-wrong-actions",
+        "fig-6-2-wrong-actions",
+        "fig-6-5-wrong-actions",
+    ] {
+        assert!(ids.contains(&id), "{id} missing from {ids:?}");
+    }
+    // Without figures the checks are the same.
+    let checks = section.run(&mut |_| {}).unwrap();
+    assert_eq!(checks, outcome.checks);
 }

@@ -505,3 +505,60 @@ fn bad_settings_are_rejected() {
             .contains("lambda")
     );
 }
+
+/// The notes' cost model, step by step on the cleaning robot (|U| = 2): a Q-learning step
+/// costs 1 + 2|U| = 5 evaluations when its action is greedy (or Boltzmann: all values are
+/// needed) and 1 + |U| = 3 when it is drawn at random; a SARSA step 2 + |U| = 4 or 2, plus
+/// the choice of the trial's first action.
+#[test]
+fn td_learners_count_the_notes_evaluations() {
+    let robot = cleaning_robot();
+    let t = |state, action, next_state| Transition {
+        state,
+        action,
+        reward: 0.0,
+        next_state,
+        terminated: false,
+        truncated: false,
+    };
+    for (exploration, choice) in [
+        (Exploration::epsilon_greedy(Schedule::constant(0.0)), 2u64),
+        (Exploration::epsilon_greedy(Schedule::constant(1.0)), 0),
+        (
+            Exploration::Boltzmann {
+                temperature: Schedule::constant(1.0),
+            },
+            2,
+        ),
+    ] {
+        let settings = QLearning {
+            alpha: Schedule::constant(0.5),
+            exploration,
+            initial_q: 0.0,
+        };
+        let mut agent = settings.agent(&robot, 1).unwrap();
+        assert_eq!(agent.evaluations(), 0);
+        let u = agent.act(&2);
+        assert_eq!(agent.evaluations(), choice, "{exploration:?}");
+        agent.observe(&t(2, u, 3));
+        assert_eq!(agent.evaluations(), choice + 3);
+        let u = agent.act(&3);
+        agent.observe(&t(3, u, 2));
+        assert_eq!(agent.evaluations(), 2 * (choice + 3));
+
+        let settings = Sarsa {
+            alpha: Schedule::constant(0.5),
+            exploration,
+            initial_q: 0.0,
+        };
+        let mut agent = settings.agent(&robot, 1).unwrap();
+        let u = agent.act(&2); // the first action: a choice, no update
+        assert_eq!(agent.evaluations(), choice);
+        agent.observe(&t(2, u, 3)); // chooses u_{k+1} in 3, then Q(2,u) and Q(3,u')
+        assert_eq!(agent.evaluations(), 2 * choice + 2);
+        let u = agent.act(&3); // the pending action: free
+        assert_eq!(agent.evaluations(), 2 * choice + 2);
+        agent.observe(&t(3, u, 2));
+        assert_eq!(agent.evaluations(), 3 * choice + 4);
+    }
+}

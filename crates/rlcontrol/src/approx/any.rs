@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::basis::{FourierBasis, PolynomialBasis, RbfGrid, TileCoding, TriangularGrid};
+use super::basis::{FourierBasis, OneHot, PolynomialBasis, RbfGrid, TileCoding, TriangularGrid};
 use super::{Features, SparseFeatures};
 use crate::error::Result;
 
@@ -42,6 +42,10 @@ pub enum ApproximatorSpec {
         /// The order.
         order: usize,
     },
+    /// One-hot features of the integer states `0 … n` of a one-dimensional box `[0, n]` (a
+    /// finite MDP seen as a continuous system): the table as a linear approximator, with
+    /// which the approximate methods reduce to the tabular ones.
+    OneHot,
     /// Local linear regression with `neighbours` nearest neighbours; `weights` scale the
     /// distance (default: the state box scaled to `[−1, 1]^D`).
     Llr {
@@ -94,6 +98,7 @@ impl ApproximatorSpec {
             ApproximatorSpec::Tiles { .. } => "tiles",
             ApproximatorSpec::Polynomial { .. } => "polynomial",
             ApproximatorSpec::Fourier { .. } => "fourier",
+            ApproximatorSpec::OneHot => "one-hot",
             ApproximatorSpec::Llr { .. } => "llr",
             ApproximatorSpec::ExtraTrees { .. } => "extra-trees",
         }
@@ -126,6 +131,7 @@ impl ApproximatorSpec {
             ApproximatorSpec::Fourier { order } => {
                 AnyFeatures::Fourier(FourierBasis::new(low, high, *order)?)
             }
+            ApproximatorSpec::OneHot => AnyFeatures::OneHot(one_hot(low, high)?),
             other => {
                 return Err(crate::Error::Unsupported(format!(
                     "{} is not a linear basis",
@@ -149,6 +155,20 @@ pub enum AnyFeatures {
     Polynomial(PolynomialBasis),
     /// Fourier basis.
     Fourier(FourierBasis),
+    /// One-hot (tabular) features.
+    OneHot(OneHot),
+}
+
+/// The one-hot basis of the integer states of the box `[0, n]`.
+fn one_hot(low: &[f64], high: &[f64]) -> Result<OneHot> {
+    match (low, high) {
+        ([0.0], [n]) if *n >= 0.0 && n.fract() == 0.0 && *n < u32::MAX as f64 => {
+            Ok(OneHot::new(*n as usize + 1))
+        }
+        _ => Err(crate::Error::Unsupported(format!(
+            "one-hot features need the one-dimensional box [0, n] of integer states, not {low:?} to {high:?}"
+        ))),
+    }
 }
 
 impl Features for AnyFeatures {
@@ -159,6 +179,7 @@ impl Features for AnyFeatures {
             AnyFeatures::Tiles(f) => f.len(),
             AnyFeatures::Polynomial(f) => f.len(),
             AnyFeatures::Fourier(f) => f.len(),
+            AnyFeatures::OneHot(f) => f.len(),
         }
     }
 
@@ -169,6 +190,7 @@ impl Features for AnyFeatures {
             AnyFeatures::Tiles(f) => f.dimension(),
             AnyFeatures::Polynomial(f) => f.dimension(),
             AnyFeatures::Fourier(f) => f.dimension(),
+            AnyFeatures::OneHot(f) => f.dimension(),
         }
     }
 
@@ -179,6 +201,7 @@ impl Features for AnyFeatures {
             AnyFeatures::Tiles(f) => f.eval(x, out),
             AnyFeatures::Polynomial(f) => f.eval(x, out),
             AnyFeatures::Fourier(f) => f.eval(x, out),
+            AnyFeatures::OneHot(f) => f.eval(x, out),
         }
     }
 }

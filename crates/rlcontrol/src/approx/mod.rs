@@ -82,6 +82,14 @@ pub trait QRegressor: QApproximator {
         false
     }
 
+    /// For a linear smoother: whether each prediction is the weighted sum of its
+    /// [`QRegressor::smoother_weights`] clipped to the range `[min_k q_{i_k}, max_k q_{i_k}]` of
+    /// the values it combines (local linear regression with its safeguard). `false` by
+    /// default.
+    fn clips_to_neighbours(&self) -> bool {
+        false
+    }
+
     /// For a linear smoother: writes the weights `(i_k, w_k)` of the prediction at `(x, u_j)`,
     /// `i_k` indexing the inputs of the last fit. The default writes nothing.
     fn smoother_weights(

@@ -30,7 +30,7 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::mdp::FiniteMdp;
-use crate::numeric::first_argmax;
+use crate::numeric::{first_argmax, max_or_nan, min_or_nan};
 use crate::solver::Parallelism;
 use crate::tabular::QTable;
 
@@ -134,7 +134,7 @@ impl Sweeper {
                 .zip(q.par_chunks(BLOCK_STATES * a))
                 .enumerate()
                 .map(block)
-                .reduce(|| 0.0, f64::max),
+                .reduce(|| 0.0, max_or_nan),
             Parallelism::Sequential => self
                 .q_next
                 .chunks_mut(BLOCK_STATES * a)
@@ -142,11 +142,19 @@ impl Sweeper {
                 .zip(q.chunks(BLOCK_STATES * a))
                 .enumerate()
                 .map(block)
-                .fold(0.0, f64::max),
+                .fold(0.0, max_or_nan),
         };
         std::mem::swap(&mut self.q, &mut self.q_next);
         std::mem::swap(&mut self.v, &mut self.v_next);
         residual
+    }
+
+    /// Goes back to the iterate before the last sweep: after a sweep whose residual is not
+    /// finite, the solvers keep the last finite iterate and end with
+    /// [`Termination::Diverged`](crate::solver::Termination::Diverged).
+    pub(crate) fn undo(&mut self) {
+        std::mem::swap(&mut self.q, &mut self.q_next);
+        std::mem::swap(&mut self.v, &mut self.v_next);
     }
 
     /// `(min, max)` of `V_new − V_old` over the states, for the last sweep: the span of the
@@ -156,7 +164,7 @@ impl Sweeper {
             (f64::INFINITY, f64::NEG_INFINITY),
             |(low, high), (new, old)| {
                 let change = new - old;
-                (low.min(change), high.max(change))
+                (min_or_nan(low, change), max_or_nan(high, change))
             },
         )
     }
@@ -177,7 +185,7 @@ pub(crate) fn span((low, high): (f64, f64)) -> f64 {
 
 /// The max-norm `max(|min|, |max|)` of a change given as `(min, max)`.
 pub(crate) fn sup_norm((low, high): (f64, f64)) -> f64 {
-    low.abs().max(high.abs())
+    max_or_nan(low.abs(), high.abs())
 }
 
 /// A block of a sweep: its index, the new `Q` and `V` rows, the old `Q` rows.
@@ -271,7 +279,7 @@ fn sweep_block(
             let u = policy[x];
             let r = x * a + u;
             let value = backed_up(mdp, r, old.v, gamma);
-            residual = residual.max((value - old.v[x]).abs());
+            residual = max_or_nan(residual, (value - old.v[x]).abs());
             row_next[u] = value;
             *v_out = value;
             continue;
@@ -280,7 +288,7 @@ fn sweep_block(
             let r = x * a + u;
             let expected = successor_value(mdp, r, old, backup);
             let value = mdp.expected_reward[r] + gamma * expected;
-            residual = residual.max((value - q_prev).abs());
+            residual = max_or_nan(residual, (value - q_prev).abs());
             *q_out = value;
         }
         *v_out = select(row_next, x, backup);

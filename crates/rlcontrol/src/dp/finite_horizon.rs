@@ -60,7 +60,7 @@ impl Settings for FiniteHorizon {
 
 /// What backward induction returns. Stage-major: `v[n][x]` is `V_n(x)` and `policy[n][x]` is
 /// `h_n(x)`.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[non_exhaustive]
 pub struct FiniteHorizonResult {
     /// `V_0, …, V_N` (`N + 1` vectors). When the observer stopped the run, the stages not
@@ -76,7 +76,8 @@ pub struct FiniteHorizonResult {
     /// evaluations.
     pub evaluations: u64,
     /// [`Termination::Converged`] when every stage is computed, [`Termination::Stopped`] when
-    /// the observer stopped the run.
+    /// the observer stopped the run, [`Termination::Diverged`] when the values of a stage
+    /// overflowed (that stage and the earlier ones are left empty).
     pub termination: Termination,
 }
 
@@ -92,6 +93,12 @@ impl Solver<FiniteMdp> for FiniteHorizon {
         let settings = self.checked()?;
         let n = settings.horizon;
         let (states, actions) = (mdp.num_states(), mdp.num_actions());
+        // Every stage keeps its values and its policy.
+        crate::memory::ensure(
+            "horizon",
+            n,
+            crate::memory::Size::of(n.saturating_add(1), states).times(16),
+        )?;
         let terminal = values_for(
             mdp,
             "terminal_values",
@@ -106,11 +113,16 @@ impl Solver<FiniteMdp> for FiniteHorizon {
         let mut termination = Termination::Converged;
         for stage in (0..n).rev() {
             sweeper.sweep(mdp, Backup::Optimal, settings.parallelism);
+            let residual = sup_norm(sweeper.value_change());
+            if !residual.is_finite() {
+                // The values of this stage overflowed: the stages computed so far are kept.
+                termination = Termination::Diverged;
+                break;
+            }
             let mut h = vec![0; states];
             sweeper.greedy_into(mdp, &mut h);
             v[stage] = sweeper.v.clone();
             policy[stage] = h;
-            let residual = sup_norm(sweeper.value_change());
             residuals.push(residual);
             if observer.on_iteration(residuals.len(), residual).is_break() && stage > 0 {
                 termination = Termination::Stopped;

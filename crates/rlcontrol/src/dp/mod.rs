@@ -41,7 +41,8 @@ pub use bellman::{BLOCK_STATES, bellman_optimality, bellman_policy};
 pub use finite_horizon::{FiniteHorizon, FiniteHorizonResult};
 pub use modified_policy_iteration::{ModifiedPolicyIteration, ModifiedPolicyIterationResult};
 pub use optimistic_planning::{
-    ClosedLoop, OptimisticPlanning, PlanDecision, PlannedStep, PlannedTrajectory,
+    ClosedLoop, FINITE_CLOSED_LOOP_STEPS, OptimisticPlanning, PlanDecision, PlannedStep,
+    PlannedTrajectory,
 };
 pub use policy_evaluation::{
     EvaluationMethod, FixedPolicy, PolicyEvaluation, PolicyEvaluationResult, ResidualOf,

@@ -77,7 +77,7 @@ impl Settings for ModifiedPolicyIteration {
 }
 
 /// What modified policy iteration returns.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[non_exhaustive]
 pub struct ModifiedPolicyIterationResult {
     /// The last values: `W` of the converged iteration, or the last evaluation's.
@@ -129,8 +129,13 @@ impl Solver<FiniteMdp> for ModifiedPolicyIteration {
         let mut termination = Termination::IterationLimit;
         while residuals.len() < settings.max_iterations {
             sweeper.sweep(mdp, Backup::Optimal, settings.parallelism);
-            sweeper.greedy_into(mdp, &mut policy);
             let variation = span(sweeper.value_change());
+            if !variation.is_finite() {
+                sweeper.undo();
+                termination = Termination::Diverged;
+                break;
+            }
+            sweeper.greedy_into(mdp, &mut policy);
             residuals.push(variation);
             if variation <= settings.tolerance {
                 evaluation_sweeps.push(0);
@@ -141,8 +146,14 @@ impl Solver<FiniteMdp> for ModifiedPolicyIteration {
             }
             let mut sweeps = 0;
             let mut stop = false;
+            let mut diverged = false;
             while sweeps < settings.evaluation_sweeps {
                 let change = sweeper.sweep(mdp, Backup::PolicyValue(&policy), settings.parallelism);
+                if !change.is_finite() {
+                    sweeper.undo();
+                    diverged = true;
+                    break;
+                }
                 sweeps += 1;
                 stop = observer.on_inner_iteration(sweeps, change).is_break();
                 if change <= settings.evaluation_tolerance || stop {
@@ -150,6 +161,10 @@ impl Solver<FiniteMdp> for ModifiedPolicyIteration {
                 }
             }
             evaluation_sweeps.push(sweeps);
+            if diverged {
+                termination = Termination::Diverged;
+                break;
+            }
             stop |= observer.on_iteration(residuals.len(), variation).is_break();
             if stop {
                 termination = Termination::Stopped;

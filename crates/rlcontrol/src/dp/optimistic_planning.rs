@@ -21,11 +21,17 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::mdp::{Space, System};
+use crate::memory::{self, Size};
 use crate::numeric::first_argmax;
 use crate::observe::Observer;
 use crate::random::seeded;
 use crate::solver::{Solver, Termination};
 use crate::validate::{self, Settings};
+
+/// Steps of a closed loop on a finite system when none are given (a continuous system's
+/// default is its preset's test trajectory, `ContinuousPreset::test_steps`, with the preset's
+/// `planning_actions`).
+pub const FINITE_CLOSED_LOOP_STEPS: usize = 100;
 
 /// Settings of optimistic planning (Alg. 3.6): at every step, `n` expansions of the b-greedy
 /// leaf, then `u = argmax_u [ρ(x_0,u) + γ V(f(x_0,u))]`.
@@ -62,6 +68,14 @@ impl Settings for OptimisticPlanning {
     fn check(&self) -> Result<()> {
         validate::at_least("expansions", self.expansions, 1)?;
         validate::at_least("hold", self.hold, 1)?;
+        // γ^hold is computed with an i32 exponent.
+        if self.hold > i32::MAX as usize {
+            return Err(Error::setting(
+                "hold",
+                self.hold,
+                &format!("at most {} steps", i32::MAX),
+            ));
+        }
         Ok(())
     }
 }
@@ -146,12 +160,24 @@ impl OptimisticPlanning {
                 "optimistic planning needs a deterministic system".into(),
             ));
         }
-        match system.action_space() {
-            Space::Discrete { n } if n > 0 => Ok(n),
-            _ => Err(Error::Unsupported(
-                "optimistic planning needs a finite, non-empty action set".into(),
-            )),
-        }
+        let actions = match system.action_space() {
+            Space::Discrete { n } if n > 0 => n,
+            _ => {
+                return Err(Error::Unsupported(
+                    "optimistic planning needs a finite, non-empty action set".into(),
+                ));
+            }
+        };
+        // The tree holds `expansions · |U| + 1` nodes.
+        let node_bytes = std::mem::size_of::<Node<S::State>>();
+        memory::ensure(
+            "expansions",
+            self.expansions,
+            Size::of(self.expansions, actions)
+                .times(node_bytes)
+                .plus(Size::bytes(node_bytes)),
+        )?;
+        Ok(actions)
     }
 
     /// Plans at `state` and returns the action to apply.
@@ -304,6 +330,16 @@ impl<S: System<Action = usize>> Solver<ClosedLoop<'_, S>> for OptimisticPlanning
         } = problem;
         let (system, steps) = (*system, *steps);
         let actions = self.check_system(system)?;
+        if self.hold > steps.max(1) {
+            return Err(Error::setting(
+                "hold",
+                self.hold,
+                &format!("at most the {steps} steps to control"),
+            ));
+        }
+        // Every applied step is kept, with the values of its decision.
+        let step_bytes = std::mem::size_of::<PlannedStep<S::State>>() + 8 * actions;
+        memory::ensure("steps", steps, Size::of(steps, step_bytes))?;
         let gamma = system.gamma();
         let mut rng = seeded(0);
         let mut state = initial.clone();

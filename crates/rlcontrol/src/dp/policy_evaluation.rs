@@ -120,7 +120,7 @@ impl Settings for PolicyEvaluation {
 }
 
 /// What policy evaluation returns.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[non_exhaustive]
 pub struct PolicyEvaluationResult {
     /// `Q^h`.
@@ -200,6 +200,11 @@ fn iterative(
             (of_q, ResidualOf::Q) => of_q,
             (_, ResidualOf::V) => sup_norm(sweeper.value_change()),
         };
+        if !residual.is_finite() {
+            sweeper.undo();
+            termination = Termination::Diverged;
+            break;
+        }
         residuals.push(residual);
         let flow = report(residuals.len(), residual);
         if residual <= tolerance {
@@ -268,12 +273,25 @@ fn exact(mdp: &FiniteMdp, policy: &[usize]) -> Result<PolicyEvaluationResult> {
     } else {
         ""
     };
+    // Running out of memory is no singularity: it is reported as what it is.
+    let out_of_memory = |what: &str| Error::TooLarge {
+        what: format!("the exact evaluation of {states} states"),
+        detail: format!("memory ran out while {what} (the iterative evaluation needs far less)"),
+    };
     let matrix = SparseColMat::<usize, f64>::try_new_from_triplets(states, states, &triplets)
-        .map_err(|e| Error::Singular(format!("cannot assemble I - gamma P_h: {e:?}{hint}")))?;
-    let lu = matrix.sp_lu().map_err(|e| {
-        Error::Singular(format!(
-            "LU factorization of I - gamma P_h failed: {e:?}{hint}"
-        ))
+        .map_err(|e| match e {
+            faer::sparse::CreationError::Generic(faer::sparse::FaerError::OutOfMemory) => {
+                out_of_memory("assembling I - gamma P_h")
+            }
+            other => Error::Singular(format!("cannot assemble I - gamma P_h: {other:?}{hint}")),
+        })?;
+    let lu = matrix.sp_lu().map_err(|e| match e {
+        faer::sparse::linalg::LuError::Generic(faer::sparse::FaerError::OutOfMemory) => {
+            out_of_memory("factorizing I - gamma P_h")
+        }
+        other => Error::Singular(format!(
+            "LU factorization of I - gamma P_h failed: {other:?}{hint}"
+        )),
     })?;
     let v = lu.solve(&rhs);
     if let Some(x) = (0..states).find(|&x| !v[x].is_finite()) {

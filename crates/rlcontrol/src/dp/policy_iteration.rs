@@ -6,13 +6,16 @@
 //! the first best action; keeping it stops the method from cycling among equally good
 //! policies. Cost: `4 |X||U|` per evaluation sweep plus `|X||U|` per improvement.
 //!
-//! MDPToolbox's `PolicyIteration` is this method with [`Improvement::FirstBest`] (the first
-//! best action whatever `h_ℓ(x)` was), the initial policy [`greedy_on_rewards`] and, for its
-//! iterative evaluation, the residual of `V` ([`ResidualOf::V`]).
+//! MDPToolbox's `PolicyIteration` is this method with [`Improvement::FirstBestOnValues`] (the
+//! first best action of one more backup of `V^{h_ℓ}`, whatever `h_ℓ(x)` was; with exact
+//! evaluation the same as [`Improvement::FirstBest`]), the initial policy
+//! [`greedy_on_rewards`] and, for its iterative evaluation, the residual of `V`
+//! ([`ResidualOf::V`]), the sweep limit accepted
+//! ([`PolicyIteration::accept_sweep_limit`]).
 
 use serde::{Deserialize, Serialize};
 
-use super::bellman::check_policy;
+use super::bellman::{backed_up, check_policy};
 use super::policy_evaluation::evaluate;
 use super::{EvaluationMethod, PolicyEvaluation, ResidualOf};
 use crate::error::{Error, Result};
@@ -32,8 +35,15 @@ pub enum Improvement {
     #[default]
     KeepTies,
     /// The first best action, `argmax_u Q^{h_ℓ}(x,u)` with ties to the first action, whatever
-    /// `h_ℓ(x)` was (MDPToolbox's rule); the tie tolerance is not used.
+    /// `h_ℓ(x)` was; the tie tolerance is not used.
     FirstBest,
+    /// The first best action of one more backup of the evaluated values,
+    /// `argmax_u [r̄(x,u) + γ Σ_x' f̃(x,u,x') V^{h_ℓ}(x')]` with `V^{h_ℓ}(x) = Q^{h_ℓ}(x, h_ℓ(x))`
+    /// and ties to the first action, whatever `h_ℓ(x)` was: MDPToolbox's rule, which evaluates
+    /// `V` and improves with the Bellman operator. After an exact evaluation `Q^{h_ℓ}` is that
+    /// backup and this is [`Improvement::FirstBest`]; after an iterative one it looks one sweep
+    /// past the last `Q` iterate, whose rows were backed up from the `V` before the last.
+    FirstBestOnValues,
 }
 
 /// The policy greedy on the expected rewards, `h(x) = argmax_u r̄(x,u)` (ties to the first
@@ -91,6 +101,10 @@ pub struct PolicyIteration {
     pub record_q: bool,
     /// Rayon or one thread (the results are the same).
     pub parallelism: Parallelism,
+    /// Go on with the last iterate of an iterative evaluation that reaches its sweep limit
+    /// before its tolerance, as MDPToolbox does; `false` (the default) makes that an
+    /// [`Error::Unsupported`].
+    pub accept_sweep_limit: bool,
 }
 
 impl Default for PolicyIteration {
@@ -105,6 +119,7 @@ impl Default for PolicyIteration {
             warm_start: false,
             record_q: false,
             parallelism: Parallelism::Rayon,
+            accept_sweep_limit: false,
         }
     }
 }
@@ -131,7 +146,7 @@ impl PolicyIteration {
 }
 
 /// What policy iteration returns.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[non_exhaustive]
 pub struct PolicyIterationResult {
     /// `Q^h` of the final policy.
@@ -203,7 +218,7 @@ impl Solver<FiniteMdp> for PolicyIteration {
                     result.termination = Termination::Stopped;
                     break;
                 }
-                Termination::IterationLimit => {
+                Termination::IterationLimit if !settings.accept_sweep_limit => {
                     return Err(Error::Unsupported(format!(
                         "policy evaluation of iteration {} did not converge within its sweep limit",
                         result.iterations + 1
@@ -236,6 +251,7 @@ impl Solver<FiniteMdp> for PolicyIteration {
             let changes = match settings.improvement {
                 Improvement::KeepTies => improve(&q, &mut policy, tie),
                 Improvement::FirstBest => improve_first_best(&q, &mut policy),
+                Improvement::FirstBestOnValues => improve_on_values(mdp, &q, &mut policy),
             };
             result.policy_changes.push(changes);
             let flow = observer.on_iteration(result.iterations, changes as f64);
@@ -267,6 +283,28 @@ fn improve(q: &QTable, policy: &mut [usize], tie: f64) -> usize {
     changes
 }
 
+/// `h(x) ← argmax_u [r̄(x,u) + γ Σ_x' f̃(x,u,x') V(x')]` with `V(x) = Q(x, h(x))` (ties to the
+/// first action) in place; returns how many states changed action.
+fn improve_on_values(mdp: &FiniteMdp, q: &QTable, policy: &mut [usize]) -> usize {
+    let v = q.policy_values(policy);
+    let (actions, gamma) = (mdp.num_actions(), mdp.gamma());
+    let mut changes = 0;
+    for (x, action) in policy.iter_mut().enumerate() {
+        let (mut best, mut best_value) = (0, backed_up(mdp, x * actions, &v, gamma));
+        for u in 1..actions {
+            let value = backed_up(mdp, x * actions + u, &v, gamma);
+            if value > best_value {
+                (best, best_value) = (u, value);
+            }
+        }
+        if best != *action {
+            *action = best;
+            changes += 1;
+        }
+    }
+    changes
+}
+
 /// `h(x) ← argmax_u Q(x,u)` (ties to the first action) in place; returns how many states
 /// changed action.
 fn improve_first_best(q: &QTable, policy: &mut [usize]) -> usize {
@@ -279,4 +317,102 @@ fn improve_first_best(q: &QTable, policy: &mut [usize]) -> usize {
         }
     }
     changes
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mdp::FiniteMdpBuilder;
+    use crate::systems::{forest, random_mdp};
+
+    /// State 0 earns 1 and stays (action 0) or earns 0 and moves to state 1 (action 1); state 1
+    /// earns 3 and stays, whatever the action. γ = 0.9.
+    fn lure() -> FiniteMdp {
+        let mut b = FiniteMdpBuilder::new(2, 2);
+        b.transition(0, 0, 0, 1.0, 1.0)
+            .transition(0, 1, 1, 1.0, 0.0)
+            .transition(1, 0, 1, 1.0, 3.0)
+            .transition(1, 1, 1, 1.0, 3.0);
+        b.build(0.9).unwrap()
+    }
+
+    fn one_sweep(improvement: Improvement) -> PolicyIteration {
+        PolicyIteration {
+            evaluation: EvaluationMethod::Iterative {
+                tolerance: 0.0,
+                max_sweeps: 1,
+            },
+            evaluation_residual: ResidualOf::V,
+            improvement,
+            initial_policy: Some(vec![0, 0]),
+            accept_sweep_limit: true,
+            ..PolicyIteration::default()
+        }
+    }
+
+    #[test]
+    fn the_improvement_on_values_looks_one_sweep_further() {
+        let mdp = lure();
+        // One sweep from 0 gives Q_1 = r̄ = [[1, 0], [3, 3]] and V_1 = (1, 3). On Q_1 the first
+        // best action of state 0 is 0, so the policy is stable at once.
+        let on_q = one_sweep(Improvement::FirstBest).solve(&mdp).unwrap();
+        assert_eq!((on_q.policy, on_q.iterations), (vec![0, 0], 1));
+        // One more backup of V_1: 1 + 0.9·1 = 1.9 against 0 + 0.9·3 = 2.7, so state 0 moves on.
+        // Then h = (1, 0) evaluates to V_1 = (0, 3): 1 against 2.7, stable.
+        let on_v = one_sweep(Improvement::FirstBestOnValues)
+            .solve(&mdp)
+            .unwrap();
+        assert_eq!(on_v.policies, vec![vec![0, 0], vec![1, 0]]);
+        assert_eq!(on_v.policy_changes, vec![1, 0]);
+        assert_eq!(on_v.termination, Termination::Converged);
+        assert_eq!(on_v.evaluation_sweeps, vec![1, 1]);
+    }
+
+    #[test]
+    fn an_evaluation_at_its_sweep_limit_fails_unless_accepted() {
+        let refused = PolicyIteration {
+            accept_sweep_limit: false,
+            ..one_sweep(Improvement::FirstBestOnValues)
+        };
+        let message = refused.solve(&lure()).unwrap_err().to_string();
+        assert!(message.contains("sweep limit"), "{message}");
+    }
+
+    #[test]
+    fn after_an_exact_evaluation_both_first_best_rules_agree() {
+        let models = [
+            forest(30, 4.0, 2.0, 0.1, 0.95).unwrap(),
+            random_mdp(200, 4, 5, 7, 0.9).unwrap(),
+        ];
+        for mdp in &models {
+            let solve = |improvement| {
+                PolicyIteration {
+                    evaluation: EvaluationMethod::Exact,
+                    improvement,
+                    initial_policy: Some(greedy_on_rewards(mdp)),
+                    ..PolicyIteration::default()
+                }
+                .solve(mdp)
+                .unwrap()
+            };
+            let (first, on_values) = (
+                solve(Improvement::FirstBest),
+                solve(Improvement::FirstBestOnValues),
+            );
+            assert_eq!(first.policies, on_values.policies);
+            assert_eq!(first.policy_changes, on_values.policy_changes);
+            assert_eq!(first.q, on_values.q);
+        }
+    }
+
+    #[test]
+    fn the_new_settings_read_from_json() {
+        let settings: PolicyIteration = serde_json::from_str(
+            r#"{"improvement": "first-best-on-values", "accept_sweep_limit": true}"#,
+        )
+        .unwrap();
+        assert_eq!(settings.improvement, Improvement::FirstBestOnValues);
+        assert!(settings.accept_sweep_limit);
+        assert!(!PolicyIteration::default().accept_sweep_limit);
+    }
 }

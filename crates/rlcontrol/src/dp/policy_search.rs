@@ -6,15 +6,19 @@
 //! formula `K = ⌈log_γ(ε_MC (1−γ) / ‖ρ‖∞)⌉`, so `|R^h_K − V^h|` is at most `ε_MC`. The policy
 //! with the largest sum of returns over all states is kept (ties to the first in enumeration
 //! order, where state 0 is the fastest-changing digit). Cost: `3 K |U|^|X| |X|` evaluations.
+//! The result also holds `Q_K^h(x,u) = r̄(x,u) + γ Σ f̃ R^h_{K−1}(x')` of the best policy (K
+//! policy backups of Q from 0, by [`PolicyEvaluation`]), whose `Q_K^h(x, h(x))` is the score.
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::{EvaluationMethod, FixedPolicy, PolicyEvaluation};
 use crate::error::{Error, Result};
 use crate::eval::horizon;
 use crate::mdp::FiniteMdp;
 use crate::observe::Observer;
 use crate::solver::{Parallelism, Solver, Termination};
+use crate::tabular::QTable;
 use crate::validate::{self, Settings};
 
 /// Policies scored between two reports to the observer.
@@ -29,6 +33,7 @@ const POLICIES_PER_REPORT: u64 = 1 << 16;
 /// let result = PolicySearch::default().solve(&robot).unwrap();
 /// assert_eq!((result.horizon, result.evaluations), (10, 11520));
 /// assert_eq!(&result.policy[1..5], &[0, 1, 1, 1]);
+/// assert_eq!(result.q.get(4, 1), 5.0); // Q_K(4, right): 5 at once
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -40,6 +45,10 @@ pub struct PolicySearch {
     pub horizon: Option<usize>,
     /// The largest number of policies the search accepts.
     pub max_policies: u64,
+    /// The most work the search accepts, in successor terms of the K-step backups
+    /// (`K |U|^|X|` times the successors of a policy's rows): a long horizon (γ near 1) or
+    /// many policies are refused before the search starts instead of running for days.
+    pub max_backups: u64,
     /// Rayon or one thread.
     pub parallelism: Parallelism,
 }
@@ -50,6 +59,7 @@ impl Default for PolicySearch {
             accuracy: 0.01,
             horizon: None,
             max_policies: 1 << 24,
+            max_backups: 100_000_000_000,
             parallelism: Parallelism::Rayon,
         }
     }
@@ -59,18 +69,23 @@ impl Settings for PolicySearch {
     fn check(&self) -> Result<()> {
         validate::positive("accuracy", self.accuracy)?;
         validate::at_least("max_policies", self.max_policies as usize, 1)?;
+        validate::at_least("max_backups", self.max_backups as usize, 1)?;
         Ok(())
     }
 }
 
 /// What policy search returns.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[non_exhaustive]
 pub struct PolicySearchResult {
     /// The best policy (action indices).
     pub policy: Vec<usize>,
     /// Its K-step returns from every state.
     pub returns: Vec<f64>,
+    /// `Q_K^h` of the best policy: `r̄(x,u) + γ Σ f̃ R^h_{K−1}(x')`, K policy backups of Q
+    /// from 0 (iterative policy evaluation with tolerance 0 and K sweeps, so it stops early
+    /// where the backups stop changing Q), zero when `K = 0`.
+    pub q: QTable,
     /// The horizon K.
     pub horizon: usize,
     /// Number of policies scored: `|U|^|X|` unless stopped.
@@ -117,6 +132,21 @@ impl Solver<FiniteMdp> for PolicySearch {
                 ),
             });
         };
+        // The successor terms of one policy's backup: its rows hold the mean row length.
+        let per_backup = (mdp.num_entries() / actions).max(states) as u128;
+        let work = u128::from(count) * horizon as u128 * per_backup;
+        if work > u128::from(settings.max_backups) {
+            return Err(Error::TooLarge {
+                what: "exhaustive policy search".into(),
+                detail: format!(
+                    "{count} policies × horizon {horizon} × {per_backup} successor terms is \
+                     {work:.1e} backups, above max_backups = {:.1e} (a shorter horizon or a \
+                     larger accuracy gives fewer)",
+                    settings.max_backups as f64,
+                    work = work as f64
+                ),
+            });
+        }
         let score = |buffers: &mut Buffers, index: u64| {
             decode(index, actions, &mut buffers.policy);
             k_step_returns(
@@ -176,7 +206,26 @@ impl Solver<FiniteMdp> for PolicySearch {
             &mut buffers.value,
             &mut buffers.next,
         );
+        let q = if horizon == 0 {
+            QTable::zeros(states, actions)
+        } else {
+            let evaluation = PolicyEvaluation {
+                method: EvaluationMethod::Iterative {
+                    tolerance: 0.0,
+                    max_sweeps: horizon,
+                },
+                parallelism: settings.parallelism,
+                ..PolicyEvaluation::default()
+            };
+            evaluation
+                .solve(&FixedPolicy {
+                    mdp,
+                    policy: &buffers.policy,
+                })?
+                .q
+        };
         Ok(PolicySearchResult {
+            q,
             policy: buffers.policy,
             returns: buffers.value,
             horizon,
@@ -212,6 +261,8 @@ fn decode(mut index: u64, actions: usize, policy: &mut [usize]) {
 }
 
 /// `value ← R^h_K` by K backups `R_{k+1}(x) = r̄(x,h(x)) + γ Σ f̃ R_k(x')` from `R_0 = 0`.
+/// A backup that changes no bit of `R` ends them early: every later one would give the same
+/// bits, so the result is that of all K.
 fn k_step_returns(
     mdp: &FiniteMdp,
     policy: &[usize],
@@ -232,6 +283,13 @@ fn k_step_returns(
                 .sum();
             *out = mdp.expected_reward(x, policy[x]) + gamma * expected;
         }
+        let unchanged = next
+            .iter()
+            .zip(value.iter())
+            .all(|(a, b)| a.to_bits() == b.to_bits());
         std::mem::swap(value, next);
+        if unchanged {
+            break;
+        }
     }
 }

@@ -76,7 +76,7 @@ impl Settings for QIteration {
 }
 
 /// What Q-iteration returns.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[non_exhaustive]
 pub struct QIterationResult {
     /// The last iterate `Q_L`.
@@ -174,6 +174,12 @@ pub(crate) fn iterate(
     let mut termination = Termination::IterationLimit;
     while residuals.len() < settings.max_iterations {
         let residual = sweeper.sweep(mdp, backup, settings.parallelism);
+        if !residual.is_finite() {
+            // A value overflowed (or became NaN): keep the last finite iterate.
+            sweeper.undo();
+            termination = Termination::Diverged;
+            break;
+        }
         residuals.push(residual);
         let flow = observer.on_iteration(residuals.len(), residual);
         if settings.record_iterates {

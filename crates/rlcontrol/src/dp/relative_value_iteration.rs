@@ -71,7 +71,7 @@ impl Settings for RelativeValueIteration {
 }
 
 /// What relative value iteration returns.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[non_exhaustive]
 pub struct RelativeValueIterationResult {
     /// The relative values `W` of the last iteration (already shifted by the gain).
@@ -116,6 +116,11 @@ impl Solver<FiniteMdp> for RelativeValueIteration {
             }
             let change = sweeper.value_change();
             let variation = span(change);
+            if !variation.is_finite() {
+                sweeper.undo();
+                termination = Termination::Diverged;
+                break;
+            }
             residuals.push(variation);
             average_reward = gain + change.0;
             gain = sweeper.v[reference];

@@ -18,6 +18,7 @@ use serde::{Deserialize, Serialize};
 use super::bellman::{Backup, Sweeper, backed_up, span, sup_norm};
 use crate::error::{Error, Result};
 use crate::mdp::FiniteMdp;
+use crate::numeric::{max_or_nan, min_or_nan};
 use crate::observe::Observer;
 use crate::solver::{Parallelism, Solver, Termination};
 use crate::validate::{self, Settings};
@@ -132,7 +133,7 @@ pub(crate) fn values_for(
 }
 
 /// What value iteration returns.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[non_exhaustive]
 pub struct ValueIterationResult {
     /// The last iterate `V_K` (for Gauss–Seidel, after the final pass).
@@ -170,6 +171,10 @@ impl Solver<FiniteMdp> for ValueIteration {
         let mut run = |step: &mut dyn FnMut() -> (f64, f64)| {
             while residuals.len() < settings.max_iterations {
                 let residual = measure(step());
+                if !residual.is_finite() {
+                    termination = Termination::Diverged;
+                    break;
+                }
                 residuals.push(residual);
                 let flow = observer.on_iteration(residuals.len(), residual);
                 if residual <= settings.tolerance {
@@ -189,6 +194,10 @@ impl Solver<FiniteMdp> for ValueIteration {
                     sweeper.sweep(mdp, Backup::Optimal, settings.parallelism);
                     sweeper.value_change()
                 });
+                if termination == Termination::Diverged {
+                    // Keep the last finite iterate.
+                    sweeper.undo();
+                }
                 sweeper.greedy_into(mdp, &mut policy);
                 sweeper.v
             }
@@ -223,7 +232,7 @@ fn gauss_seidel_pass(mdp: &FiniteMdp, v: &mut [f64], policy: &mut [usize]) -> (f
             }
         }
         let change = best - v[x];
-        (low, high) = (low.min(change), high.max(change));
+        (low, high) = (min_or_nan(low, change), max_or_nan(high, change));
         v[x] = best;
         policy[x] = best_action;
     }

@@ -42,10 +42,13 @@ pub fn rollout<S: System>(
     steps: usize,
     rng: &mut Rng,
 ) -> Trajectory<S::State, S::Action> {
+    // Reserved for the common lengths; a trajectory that ends early (or a limit given far
+    // beyond what a system needs) takes only what it visits.
+    let reserve = steps.min(1 << 16);
     let mut trajectory = Trajectory {
-        states: Vec::with_capacity(steps + 1),
-        actions: Vec::with_capacity(steps),
-        rewards: Vec::with_capacity(steps),
+        states: Vec::with_capacity(reserve + 1),
+        actions: Vec::with_capacity(reserve),
+        rewards: Vec::with_capacity(reserve),
         terminated: system.is_terminal(&initial),
     };
     let mut state = initial;

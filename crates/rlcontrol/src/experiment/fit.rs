@@ -173,6 +173,7 @@ impl Settings for FitExperiment {
             ));
         }
         validate::at_least("evaluation_steps", self.evaluation_steps, 1)?;
+        super::ensure_rollout_fits(self.evaluation_steps)?;
         match (&self.algorithm, &self.approximator) {
             (FitAlgorithm::FuzzyQIteration(_), ApproximatorSpec::Triangular { .. }) => {}
             (FitAlgorithm::FuzzyQIteration(_), other) => {
@@ -407,9 +408,60 @@ where
                     None,
                 ))
             }
-            FitAlgorithm::Lspi(settings) => {
-                let features = self.approximator.build(&low, &high)?;
+            FitAlgorithm::Lspi(_) | FitAlgorithm::FittedQIteration(_) => {
                 let samples = self.samples.collect(system, &self.actions)?;
+                let domain = FitDomain {
+                    low,
+                    high,
+                    gamma,
+                    actions,
+                };
+                self.fit_samples(samples, &domain, observer)
+            }
+        }
+    }
+}
+
+/// What a sample-based fit needs besides the samples: the state box (the basis is laid over
+/// it, LLR's distance scaled by it), the discount factor and the number of discrete actions.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitDomain {
+    /// Lower corner of the state box.
+    pub low: Vec<f64>,
+    /// Upper corner of the state box.
+    pub high: Vec<f64>,
+    /// The discount factor `γ ∈ [0, 1)`.
+    pub gamma: f64,
+    /// Number of discrete actions `M`.
+    pub actions: usize,
+}
+
+impl FitExperiment {
+    /// Fits the experiment's approximator to `samples` by its sample-based algorithm —
+    /// fitted Q-iteration (Alg. 8.2) or LSPI (Alg. 8.4) — over `domain`, reporting every
+    /// iteration; what [`Solver::solve_observed`] does after collecting the samples, for
+    /// samples logged without a model. Fuzzy Q-iteration, which needs the model, is refused.
+    /// The result is not evaluated (its returns are NaN).
+    pub fn fit_samples(
+        &self,
+        samples: Samples,
+        domain: &FitDomain,
+        observer: &mut dyn Observer,
+    ) -> Result<FitResult> {
+        self.check()?;
+        let FitDomain {
+            low,
+            high,
+            gamma,
+            actions,
+        } = domain;
+        let (gamma, actions) = (*gamma, *actions);
+        match &self.algorithm {
+            FitAlgorithm::FuzzyQIteration(_) => Err(Error::Unsupported(
+                "fuzzy Q-iteration fits on the system's model, not on samples".into(),
+            )),
+            FitAlgorithm::Lspi(settings) => {
+                let features = self.approximator.build(low, high)?;
                 let problem = Batch::new(&samples, gamma, LinearQ::zeros(features, actions));
                 let r = settings.solve_observed(&problem, observer)?;
                 let parameters = Some(r.q.num_parameters());
@@ -423,7 +475,6 @@ where
                 ))
             }
             FitAlgorithm::FittedQIteration(settings) => {
-                let samples = self.samples.collect(system, &self.actions)?;
                 let (q, run, parameters) = match &self.approximator {
                     ApproximatorSpec::Llr {
                         neighbours,
@@ -431,7 +482,7 @@ where
                     } => {
                         let weights = weights.clone().unwrap_or_else(|| {
                             low.iter()
-                                .zip(&high)
+                                .zip(high)
                                 .map(|(l, h)| if h > l { 2.0 / (h - l) } else { 1.0 })
                                 .collect()
                         });
@@ -466,7 +517,7 @@ where
                         )
                     }
                     linear => {
-                        let features = linear.build(&low, &high)?;
+                        let features = linear.build(low, high)?;
                         let regressor = FactoredLinearQ::new(LinearQ::zeros(features, actions));
                         let r = settings
                             .solve_observed(&Batch::new(&samples, gamma, regressor), observer)?;

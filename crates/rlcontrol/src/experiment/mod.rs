@@ -26,11 +26,12 @@ use serde::Serialize;
 
 pub use catalog::{AlgorithmInfo, algorithms};
 pub use control::{
-    ControlExperiment, ControlResult, ControlRun, ONLINE_ALGORITHMS, OnlineAlgorithm,
+    ControlExperiment, ControlResult, ControlRun, Learned, ONLINE_ALGORITHMS, OnlineAlgorithm,
     ReferenceSpec, TrajectoryRecord,
 };
 pub use fit::{
-    FIT_ALGORITHMS, FitAlgorithm, FitExperiment, FitResult, FittedQ, FittedScratch, SampleSpec,
+    FIT_ALGORITHMS, FitAlgorithm, FitDomain, FitExperiment, FitResult, FittedQ, FittedScratch,
+    SampleSpec,
 };
 pub use output::{OutputConfig, PlotFormat};
 pub use sweep::{CellRuns, MAX_CELLS, Sweep, SweepCell, SweepParameter, SweepResult};
@@ -239,6 +240,27 @@ impl Settings for Experiment {
             Experiment::Sweep(s) => s.cells().iter().try_for_each(|c| c.experiment.check()),
         }
     }
+}
+
+/// Checks that the curves of `runs` runs of `trials` trials, `metrics` numbers per trial, fit
+/// in memory with the trial reports and the aggregated curves (about twice as much again).
+fn ensure_curves_fit(runs: usize, trials: usize, metrics: usize) -> Result<()> {
+    let per_trial = (metrics + std::mem::size_of::<crate::observe::TrialSummary>() / 8) * 8 * 2;
+    crate::memory::ensure(
+        "runs × trials",
+        format!("{runs} × {trials}"),
+        crate::memory::Size::of(runs, trials).times(per_trial),
+    )
+}
+
+/// Checks that an evaluation rollout of `steps` steps (a state, an action and a reward each)
+/// fits in memory.
+fn ensure_rollout_fits(steps: usize) -> Result<()> {
+    crate::memory::ensure(
+        "evaluation_steps",
+        steps,
+        crate::memory::Size::of(steps, 4 * 8),
+    )
 }
 
 /// The finite MDP that `spec` names: a `.npz`/`.json` file or a built-in finite system

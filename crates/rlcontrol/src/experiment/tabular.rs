@@ -33,6 +33,7 @@ use crate::eval::{MeanInterval, mean_interval, q_error, wrong_actions};
 use crate::learning::{TabularAgent, run_trials};
 use crate::mc::{McPolicyIteration, OptimisticMc};
 use crate::mdp::{Environment, FiniteMdp};
+use crate::memory::Size;
 use crate::observe::{NoObserver, Observer};
 use crate::random::derive_seed;
 use crate::solver::{Solver, Termination};
@@ -122,6 +123,63 @@ impl TabularAlgorithm {
             TabularAlgorithm::OptimisticMc(s) => Box::new(s.agent(mdp, seed)?),
         })
     }
+
+    /// A running agent for `mdp` that starts from the Q-table `q` (a saved table, to go on
+    /// learning) instead of `initial_q`; the TD learners only (Dyna-Q and the Monte Carlo
+    /// methods keep a model or returns besides Q, which a table does not hold).
+    ///
+    /// ```
+    /// use rlcontrol::experiment::TabularAlgorithm;
+    /// use rlcontrol::tabular::QTable;
+    /// use rlcontrol::td::QLearning;
+    /// let robot = rlcontrol::systems::cleaning_robot();
+    /// let learner = TabularAlgorithm::QLearning(QLearning::default());
+    /// let q = QTable::from_rows(&[[0.0, 1.0]; 6]);
+    /// let agent = learner.agent_from(&robot, q.clone(), 7).unwrap();
+    /// assert_eq!(agent.q(), &q);
+    /// assert!(learner.agent_from(&robot, QTable::zeros(5, 2), 7).is_err()); // another model's
+    /// ```
+    pub fn agent_from(
+        &self,
+        mdp: &FiniteMdp,
+        q: QTable,
+        seed: u64,
+    ) -> Result<Box<dyn TabularAgent + Send>> {
+        let (states, actions) = (mdp.num_states(), mdp.num_actions());
+        if (q.num_states(), q.num_actions()) != (states, actions) {
+            return Err(Error::Shape(format!(
+                "the Q-table has {} × {} values; the model has {states} states × {actions} actions",
+                q.num_states(),
+                q.num_actions()
+            )));
+        }
+        if let Some(k) = q.values().iter().position(|v| !v.is_finite()) {
+            return Err(Error::Format(format!(
+                "the Q-table holds {} at state {}, action {}; a learner starts from finite values",
+                q.values()[k],
+                k / actions,
+                k % actions
+            )));
+        }
+        let gamma = mdp.gamma();
+        Ok(match self {
+            TabularAlgorithm::QLearning(s) => Box::new(s.agent_with(q, gamma, seed)?),
+            TabularAlgorithm::Sarsa(s) => Box::new(s.agent_with(q, gamma, seed)?),
+            TabularAlgorithm::ExpectedSarsa(s) => Box::new(s.agent_with(q, gamma, seed)?),
+            TabularAlgorithm::QLambda(s) => Box::new(s.agent_with(q, gamma, seed)?),
+            TabularAlgorithm::SarsaLambda(s) => Box::new(s.agent_with(q, gamma, seed)?),
+            TabularAlgorithm::Replay(s) => Box::new(s.agent_with(q, gamma, seed)?),
+            TabularAlgorithm::DynaQ(_)
+            | TabularAlgorithm::McPolicyIteration(_)
+            | TabularAlgorithm::OptimisticMc(_) => {
+                return Err(Error::Unsupported(format!(
+                    "{} cannot start from a saved Q-table (it keeps a model or returns besides Q); \
+                     the TD learners can: q-learning, sarsa, expected-sarsa, q-lambda, sarsa-lambda, replay",
+                    self.name()
+                )));
+            }
+        })
+    }
 }
 
 fn default_runs() -> usize {
@@ -170,6 +228,7 @@ impl Settings for TabularExperiment {
         if let Some(gamma) = self.gamma {
             validate::gamma("gamma", gamma)?;
         }
+        super::ensure_curves_fit(self.runs, self.trials, 4)?;
         self.algorithm.check()
     }
 }
@@ -320,6 +379,14 @@ impl TabularExperiment {
             Some(gamma) => mdp.clone().with_gamma(gamma)?,
             None => mdp.clone(),
         };
+        // Every run keeps its final Q-table.
+        crate::memory::ensure(
+            "runs",
+            self.runs,
+            Size::of(self.runs, mdp.num_states())
+                .times(mdp.num_actions())
+                .times(8),
+        )?;
         self.algorithm.agent(&mdp, 0)?;
         let reference = QIteration {
             tolerance: 1e-12,
@@ -354,6 +421,7 @@ impl TabularExperiment {
                 self,
                 &prepared.mdp,
                 &prepared.q_star,
+                None,
                 first + i,
                 &mut |_| std::ops::ControlFlow::Continue(()),
             )
@@ -407,6 +475,33 @@ impl TabularExperiment {
     }
 }
 
+impl TabularExperiment {
+    /// Runs the experiment on `mdp` as [`Solver::solve_observed`] does, every run starting
+    /// from the Q-table `initial` (a saved table: the runs go on learning from it) instead of
+    /// the learner's `initial_q`; see [`TabularAlgorithm::agent_from`].
+    pub fn run_from(
+        &self,
+        mdp: &FiniteMdp,
+        initial: &QTable,
+        observer: &mut dyn Observer,
+    ) -> Result<TabularResult> {
+        let prepared = self.prepare(mdp)?;
+        self.algorithm
+            .agent_from(&prepared.mdp, initial.clone(), 0)?;
+        let (runs, stopped) = parallel_runs(self.runs, observer, |run, reporter| {
+            one_run(
+                self,
+                &prepared.mdp,
+                &prepared.q_star,
+                Some(initial),
+                run,
+                &mut |summary| reporter.trial_end(summary),
+            )
+        })?;
+        Ok(self.result(runs, prepared.q_star, stopped))
+    }
+}
+
 impl Solver<FiniteMdp> for TabularExperiment {
     type Output = TabularResult;
 
@@ -419,9 +514,14 @@ impl Solver<FiniteMdp> for TabularExperiment {
     ) -> Result<TabularResult> {
         let prepared = self.prepare(mdp)?;
         let (runs, stopped) = parallel_runs(self.runs, observer, |run, reporter| {
-            one_run(self, &prepared.mdp, &prepared.q_star, run, &mut |summary| {
-                reporter.trial_end(summary)
-            })
+            one_run(
+                self,
+                &prepared.mdp,
+                &prepared.q_star,
+                None,
+                run,
+                &mut |summary| reporter.trial_end(summary),
+            )
         })?;
         Ok(self.result(runs, prepared.q_star, stopped))
     }
@@ -431,11 +531,17 @@ fn one_run(
     config: &TabularExperiment,
     mdp: &FiniteMdp,
     q_star: &QTable,
+    initial: Option<&QTable>,
     run: usize,
     report: &mut dyn FnMut(&crate::observe::TrialSummary) -> std::ops::ControlFlow<()>,
 ) -> Result<RunCurves> {
     let seed = derive_seed(config.seed, run as u64);
-    let mut agent = config.algorithm.agent(mdp, derive_seed(seed, 1))?;
+    let mut agent = match initial {
+        Some(q) => config
+            .algorithm
+            .agent_from(mdp, q.clone(), derive_seed(seed, 1))?,
+        None => config.algorithm.agent(mdp, derive_seed(seed, 1))?,
+    };
     let mut env = Environment::new(mdp.clone(), config.max_steps, derive_seed(seed, 0));
     let mut curves = RunCurves {
         run,

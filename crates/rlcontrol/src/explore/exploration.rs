@@ -22,6 +22,10 @@ pub struct Choice {
     pub action: usize,
     /// Whether `Q(x, action)` is the maximum over actions.
     pub greedy: bool,
+    /// Whether the action was drawn uniformly without looking at the values (the exploratory
+    /// branch of ε-greedy): a choice the notes' cost model counts as free, where a greedy or
+    /// Boltzmann choice evaluates `Q(x, ·)` for all `|U|` actions.
+    pub uniform: bool,
 }
 
 /// How actions are chosen from their values.
@@ -92,6 +96,7 @@ impl Exploration {
                     Choice {
                         action,
                         greedy: is_greedy(values, action),
+                        uniform: true,
                     }
                 } else {
                     greedy(values, random_ties, rng)
@@ -136,6 +141,7 @@ pub fn greedy(values: &[f64], random_ties: bool, rng: &mut Rng) -> Choice {
     Choice {
         action,
         greedy: true,
+        uniform: false,
     }
 }
 
@@ -179,6 +185,7 @@ fn boltzmann(values: &[f64], tau: f64, rng: &mut Rng) -> Choice {
     Choice {
         action,
         greedy: is_greedy(values, action),
+        uniform: false,
     }
 }
 

@@ -165,9 +165,13 @@ impl Schedule {
     /// Checks that every value lies in `[low, high]`; `name` is the setting (`alpha`, ...).
     pub fn check(&self, name: &str, low: f64, high: f64) -> Result<()> {
         let bad = |what: &str, v: f64, expected: &str| {
-            Err(Error::setting(&format!("{name} {what}"), v, expected))
+            Err(Error::setting(
+                &format!("{name} {what}"),
+                crate::validate::number_text(v),
+                expected,
+            ))
         };
-        let range = format!("a number in [{low}, {high}]");
+        let range = crate::validate::range_text(low, high);
         match *self {
             Schedule::Constant { value } => {
                 if !(value.is_finite() && (low..=high).contains(&value)) {

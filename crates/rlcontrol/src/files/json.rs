@@ -22,6 +22,12 @@
 //! `probability` defaults to 1. Every state-action pair needs at least one transition; the
 //! probabilities of each pair must sum to 1. Unknown keys are rejected, so a misspelt key is an
 //! error rather than silently ignored.
+//!
+//! `expected_rewards` (optional, `states × actions` numbers, row `x·actions + u`) gives the
+//! expected rewards `r̄(x,u)` where they are not the sums `Σ_x' f̃ ρ̃` as computed but the
+//! values a model was given (MDPToolbox's `R[s, a]`, kept exact instead of rounded by the sum);
+//! each must agree with its sum up to rounding. [`to_json`] writes it only for such models, so
+//! a model read back from its file is the same model, bit for bit.
 
 use std::path::Path;
 
@@ -29,6 +35,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::mdp::{ActionLabel, FiniteMdp, FiniteMdpBuilder};
+use crate::memory::read_bounded_text;
 
 #[derive(Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -47,6 +54,8 @@ struct MdpFile {
     action_names: Option<Vec<String>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     action_values: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    expected_rewards: Option<Vec<f64>>,
     transitions: Vec<TransitionEntry>,
 }
 
@@ -65,11 +74,19 @@ fn one() -> f64 {
     1.0
 }
 
-/// Reads the sparse JSON format from a file. `gamma` overrides the file's `gamma`.
+/// Reads the sparse JSON format from a file. `gamma` overrides the file's `gamma`. A leading
+/// byte-order mark is dropped; a file that is not text, or larger than a model that fits in
+/// memory could be, is refused before it is read whole.
 pub fn read_json(path: impl AsRef<Path>, gamma: Option<f64>) -> Result<FiniteMdp> {
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io("read", path, e))?;
+    let text = read_bounded_text(path, text_limit(), "more than a model in memory can hold")?;
     parse_json(&text, gamma).map_err(|e| e.in_file(path))
+}
+
+/// The largest JSON or CSV text file worth reading: its parsed entries and the model built
+/// from them take about three times its bytes, so a quarter of the available memory.
+pub(super) fn text_limit() -> u64 {
+    crate::memory::available() / 4
 }
 
 /// Parses the sparse JSON format. `gamma` overrides the text's `gamma`.
@@ -82,6 +99,7 @@ pub fn read_json(path: impl AsRef<Path>, gamma: Option<f64>) -> Result<FiniteMdp
 /// assert!(rlcontrol::files::parse_json(r#"{"states": 1}"#, None).is_err());
 /// ```
 pub fn parse_json(text: &str, gamma: Option<f64>) -> Result<FiniteMdp> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let file: MdpFile = serde_json::from_str(text).map_err(|e| Error::Format(format!("{e}")))?;
     let gamma = gamma.or(file.gamma).ok_or_else(|| {
         Error::Format("no \"gamma\" key; give the discount factor (--gamma)".into())
@@ -96,7 +114,11 @@ pub fn parse_json(text: &str, gamma: Option<f64>) -> Result<FiniteMdp> {
         }
         builder.transition(t.state, t.action, t.next, t.probability, t.reward);
     }
-    let mut mdp = builder.build(gamma)?.with_terminal_states(&file.terminal)?;
+    let mut mdp = builder.build(gamma)?;
+    if let Some(expected) = file.expected_rewards {
+        mdp = mdp.with_expected_rewards(expected)?;
+    }
+    let mut mdp = mdp.with_terminal_states(&file.terminal)?;
     if let Some(initial) = file.initial_states {
         mdp = mdp.with_initial_states(initial)?;
     }
@@ -122,21 +144,31 @@ pub fn parse_json(text: &str, gamma: Option<f64>) -> Result<FiniteMdp> {
 
 /// The sparse JSON text of `mdp` (every stored transition, its terminal states and labels).
 pub fn to_json(mdp: &FiniteMdp) -> String {
-    let mut transitions = Vec::with_capacity(mdp.num_entries());
+    let mut bytes = Vec::new();
+    write_json_to(mdp, &mut bytes).expect("writing into memory does not fail");
+    String::from_utf8(bytes).expect("JSON text is UTF-8")
+}
+
+/// Writes the sparse JSON text of `mdp` to `out`, one transition at a time: the writing holds
+/// no more than one line beside the model, whatever its size.
+pub(super) fn write_json_to(
+    mdp: &FiniteMdp,
+    out: &mut (impl std::io::Write + ?Sized),
+) -> std::io::Result<()> {
+    let mut expected_rewards = Vec::with_capacity(mdp.num_states() * mdp.num_actions());
+    let mut given_rewards = false;
     for state in 0..mdp.num_states() {
         for action in 0..mdp.num_actions() {
             let row = mdp.row(state, action);
-            for ((&next, &probability), &reward) in
-                row.next.iter().zip(row.probability).zip(row.reward)
-            {
-                transitions.push(TransitionEntry {
-                    state,
-                    action,
-                    next: next as usize,
-                    probability,
-                    reward,
-                });
-            }
+            // The sum as FiniteMdp::new computes it, in entry order.
+            let sum = row
+                .probability
+                .iter()
+                .zip(row.reward)
+                .fold(0.0, |mean, (p, r)| mean + p * r);
+            let expected = mdp.expected_reward(state, action);
+            given_rewards |= expected.to_bits() != sum.to_bits();
+            expected_rewards.push(expected);
         }
     }
     let labels = mdp.action_labels();
@@ -162,29 +194,74 @@ pub fn to_json(mdp: &FiniteMdp) -> String {
                     })
                     .collect()
             }),
-        transitions,
+        expected_rewards: given_rewards.then_some(expected_rewards),
+        transitions: Vec::new(),
     };
     // Header keys pretty-printed, then one transition per line.
-    let mut header = serde_json::to_value(&file).expect("the MDP serializes");
-    let transitions = header
-        .as_object_mut()
-        .and_then(|o| o.remove("transitions"))
-        .expect("the file object has transitions");
-    let header = serde_json::to_string_pretty(&header).expect("the header serializes");
-    let lines: Vec<String> = transitions
-        .as_array()
-        .expect("transitions are an array")
-        .iter()
-        .map(|t| format!("    {t}"))
-        .collect();
+    let mut header = serde_json::to_value(&file).map_err(std::io::Error::other)?;
+    if let Some(object) = header.as_object_mut() {
+        object.remove("transitions");
+    }
+    let header = serde_json::to_string_pretty(&header).map_err(std::io::Error::other)?;
     let body = header.trim_end().trim_end_matches('}').trim_end();
-    format!(
-        "{body},\n  \"transitions\": [\n{}\n  ]\n}}\n",
-        lines.join(",\n")
-    )
+    write!(out, "{body},\n  \"transitions\": [\n")?;
+    let mut first = true;
+    for state in 0..mdp.num_states() {
+        for action in 0..mdp.num_actions() {
+            let row = mdp.row(state, action);
+            for ((&next, &probability), &reward) in
+                row.next.iter().zip(row.probability).zip(row.reward)
+            {
+                let entry = TransitionEntry {
+                    state,
+                    action,
+                    next: next as usize,
+                    probability,
+                    reward,
+                };
+                if !first {
+                    out.write_all(b",\n")?;
+                }
+                first = false;
+                out.write_all(b"    ")?;
+                serde_json::to_writer(&mut *out, &entry).map_err(std::io::Error::other)?;
+            }
+        }
+    }
+    out.write_all(b"\n  ]\n}\n")
 }
 
 /// Writes `mdp` in the sparse JSON format, replacing an existing file atomically.
 pub fn write_json(mdp: &FiniteMdp, path: impl AsRef<Path>) -> Result<()> {
-    super::write_atomically(path, to_json(mdp).as_bytes())
+    super::write_atomically_with(path.as_ref(), false, |out| write_json_to(mdp, out))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mdp::TransitionTable;
+
+    #[test]
+    fn given_expected_rewards_survive_a_round_trip_and_others_are_not_written() {
+        // Three successors of probability 0.6, 0.3, 0.1 sharing reward 0.3: Σ p·r rounds to
+        // 0.30000000000000004, where a model given R[s, a] = 0.3 keeps 0.3.
+        let mut table = TransitionTable::new(3, 1);
+        for _ in 0..3 {
+            table.push_row([(0, 0.6, 0.3), (1, 0.3, 0.3), (2, 0.1, 0.3)]);
+        }
+        let computed = FiniteMdp::new(table.clone(), 0.9).unwrap();
+        assert_ne!(computed.expected_reward(0, 0).to_bits(), 0.3f64.to_bits());
+        assert!(!to_json(&computed).contains("expected_rewards"));
+
+        let given = computed.with_expected_rewards(vec![0.3; 3]).unwrap();
+        let text = to_json(&given);
+        assert!(text.contains("expected_rewards"), "{text}");
+        let read = parse_json(&text, None).unwrap();
+        assert_eq!(read.expected_reward(0, 0).to_bits(), 0.3f64.to_bits());
+        assert_eq!(read, given);
+
+        let wrong = text.replacen("    0.3,\n", "    0.5,\n", 1);
+        let message = parse_json(&wrong, None).unwrap_err().to_string();
+        assert!(message.contains("expected reward 0.5"), "{message}");
+    }
 }

@@ -15,9 +15,11 @@
 //! | `transitions/` | logs of transitions of finite MDPs (CSV or `.npz`) |
 //! | `toml.rs` | TOML configuration files |
 //! | `npz_arrays.rs` | the `.npz` archive reading and writing that the formats above share |
+//! | `npy_header.rs` | the header of each array, checked before the array is read |
 //! | `mod.rs` | choosing the MDP format by extension, and atomic writing |
 
 mod json;
+mod npy_header;
 mod npz;
 mod npz_arrays;
 mod q_table;
@@ -33,7 +35,7 @@ pub use json::{parse_json, read_json, to_json, write_json};
 pub use npz::{MAX_DENSE_STATES, SINGLE_PRECISION_TOLERANCE, read_npz, read_npz_from, write_npz};
 pub use q_table::{read_q_table, write_q_table};
 pub use samples::{read_samples, write_samples};
-pub use toml::{parse_toml, read_text, read_toml};
+pub use toml::{MAX_CONFIGURATION_BYTES, parse_toml, read_text, read_toml};
 pub use transitions::{read_transitions, write_transitions_csv};
 
 use crate::error::{Error, Result};
@@ -72,7 +74,7 @@ pub fn write_mdp(mdp: &FiniteMdp, path: impl AsRef<Path>) -> Result<()> {
     if lower.ends_with(".npz") {
         write_new_atomically(path, &npz::npz_bytes(mdp, path)?)
     } else if lower.ends_with(".json") {
-        write_new_atomically(path, to_json(mdp).as_bytes())
+        write_atomically_with(path, true, |out| json::write_json_to(mdp, out))
     } else {
         Err(Error::Format(format!(
             "{}: unknown file type (expected .npz or .json)",
@@ -81,27 +83,68 @@ pub fn write_mdp(mdp: &FiniteMdp, path: impl AsRef<Path>) -> Result<()> {
     }
 }
 
+/// Checks, before any work, that a new file can be written at `path`: it does not exist, its
+/// directory exists and a file can be created in it (a probe file is created there and removed
+/// at once). The error names the path and the reason.
+///
+/// ```
+/// let dir = std::env::temp_dir();
+/// assert!(rlcontrol::files::check_new_file(&dir.join("no-such-dir/out.json")).is_err());
+/// ```
+pub fn check_new_file(path: &Path) -> Result<()> {
+    if path.exists() {
+        return Err(exists_error(path));
+    }
+    let directory = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !directory.is_dir() {
+        return Err(Error::io_message(
+            "write",
+            path,
+            std::io::ErrorKind::NotFound,
+            format!("the directory {} does not exist", directory.display()),
+        ));
+    }
+    let probe = write_temporary(path, |_| Ok(()))?;
+    let _ = std::fs::remove_file(probe);
+    Ok(())
+}
+
 /// Writes `contents` to `path` atomically: into a temporary file in the same directory
 /// (`.<name>.tmp-<process id>-<count>`), then renamed over `path`, so that readers see the old
 /// file or the new one, never a part of one, and an interrupted write never destroys an earlier
 /// complete file. An existing file is replaced; on failure the temporary file is removed and
 /// `path` is left as it was.
 pub fn write_atomically(path: impl AsRef<Path>, contents: &[u8]) -> Result<()> {
-    let path = path.as_ref();
-    let temporary = write_temporary(path, contents)?;
-    std::fs::rename(&temporary, path).map_err(|e| {
-        let _ = std::fs::remove_file(&temporary);
-        Error::io("write", path, e)
-    })
+    write_atomically_with(path.as_ref(), false, |out| out.write_all(contents))
 }
 
 /// Writes `contents` to `path` atomically as [`write_atomically`] does, but refuses to replace
 /// an existing file, even one created while `contents` was being written.
 fn write_new_atomically(path: &Path, contents: &[u8]) -> Result<()> {
-    if path.exists() {
+    write_atomically_with(path, true, |out| out.write_all(contents))
+}
+
+/// Writes what `write` puts out to `path` atomically, streamed through a buffer into the
+/// temporary file (so a large file is never held in memory whole); with `new`, refuses to
+/// replace an existing file, even one created meanwhile.
+pub(crate) fn write_atomically_with(
+    path: &Path,
+    new: bool,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<()> {
+    if new && path.exists() {
         return Err(exists_error(path));
     }
-    let temporary = write_temporary(path, contents)?;
+    let temporary = write_temporary(path, write)?;
+    if !new {
+        return std::fs::rename(&temporary, path).map_err(|e| {
+            let _ = std::fs::remove_file(&temporary);
+            Error::io("write", path, e)
+        });
+    }
     // A hard link puts the complete file in place and fails if `path` exists meanwhile.
     let placed = match std::fs::hard_link(&temporary, path) {
         Ok(()) => Ok(()),
@@ -125,9 +168,12 @@ fn exists_error(path: &Path) -> Error {
     )
 }
 
-/// Writes `contents` into a new temporary file next to `path` and flushes it to the disk;
-/// returns its name. On failure nothing is left behind and the error names `path`.
-fn write_temporary(path: &Path, contents: &[u8]) -> Result<PathBuf> {
+/// Writes what `write` puts out into a new temporary file next to `path` and flushes it to
+/// the disk; returns its name. On failure nothing is left behind and the error names `path`.
+fn write_temporary(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<PathBuf> {
     static COUNT: AtomicUsize = AtomicUsize::new(0);
     let name = path.file_name().ok_or_else(|| {
         Error::io_message(
@@ -147,9 +193,10 @@ fn write_temporary(path: &Path, contents: &[u8]) -> Result<PathBuf> {
         .write(true)
         .create_new(true)
         .open(&temporary)
-        .and_then(|mut file| {
-            file.write_all(contents)?;
-            file.sync_all()
+        .and_then(|file| {
+            let mut out = std::io::BufWriter::with_capacity(1 << 16, file);
+            write(&mut out)?;
+            out.into_inner().map_err(|e| e.into_error())?.sync_all()
         });
     match written {
         Ok(()) => Ok(temporary),

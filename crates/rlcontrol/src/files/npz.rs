@@ -11,7 +11,10 @@
 //! Arrays may be float64, float32 or integer, and compressed (`np.savez_compressed`) or not.
 //! Zero entries of `P` are dropped, so the model is stored sparsely whatever the file holds.
 //! A float32 `P` cannot sum to 1 within the model's 1e-9 tolerance, so its rows are accepted
-//! within [`SINGLE_PRECISION_TOLERANCE`] and renormalized to sum to 1 in double precision.
+//! within [`SINGLE_PRECISION_TOLERANCE`] and renormalized to sum to 1 in double precision
+//! ([`TransitionTable::renormalize_row`]). With `R` of shape `(S, A)` or `(S,)` the expected
+//! reward of `(s, a)` is `R[s, a]` (or `R[s]`) itself, as in MDPToolbox, not its sum over the
+//! successors.
 
 use std::io::{Read, Seek};
 use std::path::Path;
@@ -23,10 +26,8 @@ use super::npz_arrays::{
 };
 use super::write_atomically;
 use crate::error::{Error, Result};
-use crate::mdp::{FiniteMdp, TransitionTable};
-
-/// How far the rows of a float32 `P` may sum from 1 before renormalization.
-pub const SINGLE_PRECISION_TOLERANCE: f64 = 1e-5;
+pub use crate::mdp::SINGLE_PRECISION_TOLERANCE;
+use crate::mdp::{DenseRewards, FiniteMdp, TransitionTable};
 
 /// Largest number of states [`write_npz`] writes as dense `(A, S, S)` arrays.
 pub const MAX_DENSE_STATES: usize = 4096;
@@ -90,54 +91,41 @@ fn read_model<R: Read + Seek>(mut npz: NpzArchive<R>, gamma: Option<f64>) -> Res
         Error::Format("the file has no 'gamma' array; give the discount factor (--gamma)".into())
     })?;
     let single_precision = p.element_type == ElementType::Float32;
-    let mut table = table_from_dense(p, r)?;
+    let (mut table, row_rewards) = table_from_dense(p, r)?;
     if single_precision {
-        renormalize_rows(&mut table);
+        for row in 0..table.rows() {
+            table.renormalize_row(row);
+        }
     }
-    let mdp = FiniteMdp::new(table, gamma)?.with_terminal_states(&terminal)?;
+    let mut mdp = FiniteMdp::new(table, gamma)?;
+    if let Some(expected) = row_rewards {
+        mdp = mdp.with_expected_rewards(expected)?;
+    }
+    let mdp = mdp.with_terminal_states(&terminal)?;
     match initial {
         Some(initial) => mdp.with_initial_states(initial),
         None => Ok(mdp),
     }
 }
 
-/// Rescales every row whose probabilities sum to 1 within single-precision rounding so that it
-/// sums to 1 in double precision; other rows are left for validation to report.
-fn renormalize_rows(table: &mut TransitionTable) {
-    for r in 0..table.row_start.len() - 1 {
-        let row = &mut table.probability[table.row_start[r]..table.row_start[r + 1]];
-        let sum: f64 = row.iter().sum();
-        if sum > 0.0 && (sum - 1.0).abs() <= SINGLE_PRECISION_TOLERANCE && sum != 1.0 {
-            row.iter_mut().for_each(|p| *p /= sum);
-        }
-    }
-}
-
-/// The three layouts of `R` in MDPToolbox.
-enum RewardLayout {
-    /// `R[s]`, shape `(S,)`.
-    State,
-    /// `R[s, a]`, shape `(S, A)`.
-    StateAction,
-    /// `R[a, s, s']`, shape `(A, S, S)`.
-    Transition,
-}
-
-/// Converts dense MDPToolbox arrays into a sparse table (zero probabilities dropped).
-fn table_from_dense(p: NpzArray, r: NpzArray) -> Result<TransitionTable> {
+/// Converts dense MDPToolbox arrays into a sparse table (zero probabilities dropped), with
+/// the expected reward of every row where `R` gives it (`(S, A)` and `(S,)`).
+fn table_from_dense(p: NpzArray, r: NpzArray) -> Result<(TransitionTable, Option<Vec<f64>>)> {
     let p_shape = p.shape.clone();
     let (actions, states) = match p_shape[..] {
         [a, s, t] if s == t => (a, s),
         _ => return Err(wrong_shape("P", &p_shape, "expected (A, S, S)")),
     };
-    let layout = match r.shape[..] {
-        [n] if n == states => RewardLayout::State,
-        [n, m] if n == states && m == actions => RewardLayout::StateAction,
-        [m, n, o] if m == actions && n == states && o == states => RewardLayout::Transition,
+    let r_shape = r.shape.clone();
+    let (p, r) = (p.into_reals(), r.into_reals());
+    let rewards = match r_shape[..] {
+        [n] if n == states => DenseRewards::State(&r),
+        [n, m] if n == states && m == actions => DenseRewards::StateAction(&r),
+        [m, n, o] if m == actions && n == states && o == states => DenseRewards::Transition(&r),
         _ => {
             return Err(wrong_shape(
                 "R",
-                &r.shape,
+                &r_shape,
                 format!(
                     "with P of shape {} expected ({states}, {actions}), ({actions}, {states}, {states}) or ({states},)",
                     shape_text(&p_shape)
@@ -145,34 +133,8 @@ fn table_from_dense(p: NpzArray, r: NpzArray) -> Result<TransitionTable> {
             ));
         }
     };
-    let (p, r) = (p.into_reals(), r.into_reals());
-    let mut table = TransitionTable {
-        states,
-        actions,
-        row_start: Vec::with_capacity(states * actions + 1),
-        ..TransitionTable::default()
-    };
-    for s in 0..states {
-        for a in 0..actions {
-            table.row_start.push(table.next.len());
-            // P[a, s, :]
-            let row = &p[(a * states + s) * states..][..states];
-            for (t, &probability) in row.iter().enumerate() {
-                if probability == 0.0 {
-                    continue;
-                }
-                table.next.push(t as u32);
-                table.probability.push(probability);
-                table.reward.push(match layout {
-                    RewardLayout::State => r[s],
-                    RewardLayout::StateAction => r[s * actions + a],
-                    RewardLayout::Transition => r[(a * states + s) * states + t],
-                });
-            }
-        }
-    }
-    table.row_start.push(table.next.len());
-    Ok(table)
+    let table = TransitionTable::from_dense(states, actions, &p, rewards)?;
+    Ok((table, rewards.row_rewards(states, actions)))
 }
 
 /// Writes `mdp` as an MDPToolbox-layout `.npz` (dense `P` and `R` of shape `(A, S, S)`, plus

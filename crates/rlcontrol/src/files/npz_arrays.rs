@@ -17,12 +17,13 @@ use std::fs::File;
 use std::io::{Cursor, Read, Seek};
 use std::path::Path;
 
-use ndarray::{ArrayD, IxDyn, OwnedRepr};
-use ndarray_npy::{
-    NpzReader, NpzWriter, ReadNpyError, ReadNpzError, ReadableElement, WriteNpzError,
-};
+use ndarray::ArrayD;
+use ndarray_npy::{NpzWriter, ReadNpyExt, ReadableElement, WriteNpzError};
+use zip::ZipArchive;
 
+use super::npy_header::{ElementKind, NpyHeader};
 use crate::error::{Error, Result};
+use crate::memory::{self, Size};
 
 /// Opens the `.npz` archive at `path` and lets `read` take what it needs from it. Every error
 /// names the file: the file cannot be opened, is not an archive, or `read` rejects its arrays.
@@ -38,19 +39,21 @@ pub(super) fn read_npz_file<T>(
 
 /// An open `.npz` archive and the names of the arrays in it.
 pub(super) struct NpzArchive<R: Read + Seek> {
-    npz: NpzReader<R>,
+    zip: ZipArchive<R>,
+    /// The array names (entry names without their `.npy`, as NumPy lists them).
     names: Vec<String>,
 }
 
 impl<R: Read + Seek> NpzArchive<R> {
     /// Opens the archive in `reader` and lists its arrays.
     pub(super) fn new(reader: R) -> Result<Self> {
-        let mut npz = NpzReader::new(reader)
+        let zip = ZipArchive::new(reader)
             .map_err(|e| Error::Format(format!("not a .npz archive ({e})")))?;
-        let names = npz
-            .names()
-            .map_err(|e| Error::Format(format!("cannot list the arrays ({e})")))?;
-        Ok(NpzArchive { npz, names })
+        let names = zip
+            .file_names()
+            .map(|n| n.strip_suffix(".npy").unwrap_or(n).to_string())
+            .collect();
+        Ok(NpzArchive { zip, names })
     }
 
     /// Whether the archive holds an array called `name`.
@@ -108,54 +111,136 @@ impl<R: Read + Seek> NpzArchive<R> {
     }
 
     /// Reads array `name`, whatever its element type: float64, float32, signed or unsigned
-    /// integers of any width, or booleans.
+    /// integers of any width, or booleans. Its header is read and checked first: the elements
+    /// its shape claims must be in the archive (a 600-byte file cannot hold 10¹² numbers) and
+    /// fit in the memory available, before anything is allocated for them.
     pub(super) fn array(&mut self, name: &str) -> Result<NpzArray> {
+        let entry = self.entry_name(name)?;
+        let header = self.checked_header(name, &entry)?;
         let array = |element_type, shape, elements| NpzArray {
             name: name.to_string(),
             shape,
             element_type,
             elements,
         };
-        if let Some((shape, v)) = self.attempt::<f64>(name)? {
-            return Ok(array(ElementType::Float64, shape, Elements::Float(v)));
+        match (header.kind, header.item_size) {
+            (ElementKind::Float, 8) => self
+                .elements::<f64>(name, &entry)
+                .map(|(shape, v)| array(ElementType::Float64, shape, Elements::Float(v))),
+            (ElementKind::Float, 4) => self.elements::<f32>(name, &entry).map(|(shape, v)| {
+                let v = v.into_iter().map(f64::from).collect();
+                array(ElementType::Float32, shape, Elements::Float(v))
+            }),
+            (ElementKind::Signed, 8) => self
+                .elements::<i64>(name, &entry)
+                .map(|(shape, v)| array(ElementType::Integer, shape, Elements::Signed(v))),
+            (ElementKind::Unsigned, 8) => self
+                .elements::<u64>(name, &entry)
+                .map(|(shape, v)| array(ElementType::Integer, shape, Elements::Unsigned(v))),
+            (ElementKind::Signed, 4) => self.narrow::<i32>(name, &entry),
+            (ElementKind::Signed, 2) => self.narrow::<i16>(name, &entry),
+            (ElementKind::Signed, 1) => self.narrow::<i8>(name, &entry),
+            (ElementKind::Unsigned, 4) => self.narrow::<u32>(name, &entry),
+            (ElementKind::Unsigned, 2) => self.narrow::<u16>(name, &entry),
+            (ElementKind::Unsigned, 1) => self.narrow::<u8>(name, &entry),
+            (ElementKind::Bool, 1) => self
+                .elements::<bool>(name, &entry)
+                .map(|(shape, v)| array(ElementType::Bool, shape, Elements::Bool(v))),
+            _ => Err(Error::Format(format!(
+                "array '{name}' has an unsupported element type ('{}'); expected integers, floats or booleans",
+                header.descr
+            ))),
         }
-        if let Some((shape, v)) = self.attempt::<f32>(name)? {
-            let v = v.into_iter().map(f64::from).collect();
-            return Ok(array(ElementType::Float32, shape, Elements::Float(v)));
+    }
+
+    /// The archive entry of array `name`: `name` itself, else `name.npy` (as NumPy looks).
+    fn entry_name(&self, name: &str) -> Result<String> {
+        if self.zip.file_names().any(|n| n == name) {
+            return Ok(name.to_string());
         }
-        if let Some((shape, v)) = self.attempt::<i64>(name)? {
-            return Ok(array(ElementType::Integer, shape, Elements::Signed(v)));
-        }
-        if let Some((shape, v)) = self.attempt::<u64>(name)? {
-            return Ok(array(ElementType::Integer, shape, Elements::Unsigned(v)));
-        }
-        macro_rules! narrow_integers {
-            ($($t:ty),*) => {$(
-                if let Some((shape, v)) = self.attempt::<$t>(name)? {
-                    let v = v.into_iter().map(i64::from).collect();
-                    return Ok(array(ElementType::Integer, shape, Elements::Signed(v)));
-                }
-            )*};
-        }
-        narrow_integers!(i32, i16, i8, u32, u16, u8);
-        if let Some((shape, v)) = self.attempt::<bool>(name)? {
-            return Ok(array(ElementType::Bool, shape, Elements::Bool(v)));
+        let with_suffix = format!("{name}.npy");
+        if self.zip.file_names().any(|n| n == with_suffix) {
+            return Ok(with_suffix);
         }
         Err(Error::Format(format!(
-            "array '{name}' has an unsupported element type; expected integers, floats or booleans"
+            "the archive holds no array '{name}'"
         )))
     }
 
-    /// Reads array `name` if its elements are of type `T` (`None` if they are of another type).
-    fn attempt<T: ReadableElement + Clone>(
+    /// Reads the header of entry `entry` (array `name`) and checks what it claims against the
+    /// entry's size and the memory available.
+    fn checked_header(&mut self, name: &str, entry: &str) -> Result<NpyHeader> {
+        let mut file = self
+            .zip
+            .by_name(entry)
+            .map_err(|e| Error::Format(format!("cannot read array '{name}' ({e})")))?;
+        let (stored, compressed, deflated) = (
+            file.size(),
+            file.compressed_size(),
+            file.compression() != zip::CompressionMethod::Stored,
+        );
+        let header = NpyHeader::read(&mut file)
+            .map_err(|e| Error::Format(format!("cannot read array '{name}': {e}")))?;
+        let shape = shape_text(&header.shape);
+        let need = header
+            .shape
+            .iter()
+            .try_fold(1usize, |n, &d| n.checked_mul(d))
+            .map_or(Size::of(usize::MAX, usize::MAX), |n| {
+                Size::of(n, header.item_size)
+            });
+        // Deflate compresses at most about 1032 to 1: what a compressed entry can hold.
+        let room = if deflated {
+            stored.min(compressed.saturating_mul(1032))
+        } else {
+            stored
+        };
+        let room = room.saturating_sub(header.length as u64);
+        if !need.fits(room) {
+            return Err(Error::Format(format!(
+                "array '{name}' claims shape {shape} ({need}), but the archive holds {} for it",
+                memory::human_bytes(u128::from(room))
+            )));
+        }
+        let available = memory::available();
+        if !need.fits(available) {
+            return Err(Error::TooLarge {
+                what: format!("array '{name}' of shape {shape}"),
+                detail: format!(
+                    "it would need {need} of memory, {} are available",
+                    memory::human_bytes(u128::from(available))
+                ),
+            });
+        }
+        Ok(header)
+    }
+
+    /// Reads array `name` (entry `entry`) as elements of type `T`, with its shape.
+    fn elements<T: ReadableElement + Clone>(
         &mut self,
         name: &str,
-    ) -> Result<Option<(Vec<usize>, Vec<T>)>> {
-        match self.npz.by_name::<OwnedRepr<T>, IxDyn>(name) {
-            Ok(a) => Ok(Some((a.shape().to_vec(), logical_order(a)))),
-            Err(ReadNpzError::Npy(ReadNpyError::WrongDescriptor(_))) => Ok(None),
-            Err(e) => Err(Error::Format(format!("cannot read array '{name}' ({e})"))),
-        }
+        entry: &str,
+    ) -> Result<(Vec<usize>, Vec<T>)> {
+        let cannot =
+            |e: &dyn fmt::Display| Error::Format(format!("cannot read array '{name}' ({e})"));
+        let file = self.zip.by_name(entry).map_err(|e| cannot(&e))?;
+        let a = ArrayD::<T>::read_npy(file).map_err(|e| cannot(&e))?;
+        Ok((a.shape().to_vec(), logical_order(a)))
+    }
+
+    /// Reads array `name` of a narrow integer type, widened to `i64`.
+    fn narrow<T: ReadableElement + Clone + Into<i64>>(
+        &mut self,
+        name: &str,
+        entry: &str,
+    ) -> Result<NpzArray> {
+        let (shape, v) = self.elements::<T>(name, entry)?;
+        Ok(NpzArray {
+            name: name.to_string(),
+            shape,
+            element_type: ElementType::Integer,
+            elements: Elements::Signed(v.into_iter().map(Into::into).collect()),
+        })
     }
 }
 
@@ -209,7 +294,8 @@ impl Element {
     pub(super) fn integer(self) -> Option<i128> {
         match self {
             Element::Int(i) => Some(i),
-            Element::Float(v) if v.is_finite() && v.fract() == 0.0 => Some(v as i128),
+            // Beyond i128 a float would saturate: it is no integer the file could mean.
+            Element::Float(v) if v.fract() == 0.0 && v.abs() < 2f64.powi(127) => Some(v as i128),
             Element::Float(_) | Element::Bool(_) => None,
         }
     }

@@ -201,7 +201,11 @@ pub fn read_q_table(path: impl AsRef<Path>) -> Result<QTable> {
     let path = path.as_ref();
     match format_of(path)? {
         Format::Json => {
-            let text = std::fs::read_to_string(path).map_err(|e| Error::io("read", path, e))?;
+            let text = crate::memory::read_bounded_text(
+                path,
+                super::json::text_limit(),
+                "more than a Q-table in memory can hold",
+            )?;
             parse_json_text(&text).map_err(|e| e.in_file(path))
         }
         Format::Npz => read_npz_file(path, read_npz_archive),

@@ -76,10 +76,11 @@ fn parse_flag(text: &str) -> Option<bool> {
 
 /// Reads the CSV form; errors name the row and column, not the file.
 fn read_csv(path: &Path, actions: &[f64]) -> Result<Samples> {
+    let file = std::fs::File::open(path).map_err(|e| Error::io("read", path, e))?;
+    let text = crate::memory::TextReader::new(file, super::json::text_limit());
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
-        .from_path(path)
-        .map_err(|e| Error::Format(format!("cannot read the CSV ({e})")))?;
+        .from_reader(text);
     let header: Vec<String> = reader
         .headers()
         .map_err(|e| Error::Format(format!("cannot read the header ({e})")))?

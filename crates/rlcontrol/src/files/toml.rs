@@ -21,13 +21,17 @@ pub fn parse_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T> {
     })
 }
 
-/// Reads `path` as UTF-8 text (a leading byte-order mark is dropped).
+/// The largest configuration file read: 64 MiB (experiment and fit files take kilobytes).
+pub const MAX_CONFIGURATION_BYTES: u64 = 64 << 20;
+
+/// Reads `path` as UTF-8 text (a leading byte-order mark is dropped); a file of more than
+/// [`MAX_CONFIGURATION_BYTES`], or one that is not text, is refused before it is read whole.
 pub fn read_text(path: &Path) -> Result<String> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io("read", path, e))?;
-    Ok(match text.strip_prefix('\u{feff}') {
-        Some(rest) => rest.to_string(),
-        None => text,
-    })
+    crate::memory::read_bounded_text(
+        path,
+        MAX_CONFIGURATION_BYTES,
+        "more than a configuration file holds",
+    )
 }
 
 /// Reads `path` and deserializes it as TOML; errors name the file, line, column and key.

@@ -1,6 +1,7 @@
 //! Monte Carlo policy iteration (Alg. 4.1): evaluate the current deterministic policy `h` with
-//! `N_MC` trials, `Q(x,u) = A(x,u)/C(x,u)`, then improve it greedily,
-//! `h(x) ← argmax_u Q(x,u)`, and start a fresh evaluation.
+//! `N_MC` trials, `Q(x,u) = A(x,u)/C(x,u)` (0 for a pair not visited in the evaluation), then
+//! improve it greedily, `h(x) ← argmax_u Q(x,u)`, and start a fresh evaluation with
+//! `A = C = 0`.
 
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
@@ -15,22 +16,29 @@ use crate::validate::{self, Settings};
 
 /// Settings of Monte Carlo policy iteration (Alg. 4.1).
 ///
-/// Update rule: every `N_MC` trials `Q = A/C` where `C > 0`, `h(x) = argmax_u Q(x,u)`, `A = C = 0`.
+/// Update rule: every `N_MC` trials `Q = A/C` (`Q = 0` where `C = 0`), `h(x) = argmax_u Q(x,u)`,
+/// `A = C = 0`.
 ///
 /// The agent follows its current deterministic policy `h`. With exploring starts the first
 /// action of every trial is uniformly random; the initial state comes from the environment
-/// (the MDP's initial-state distribution), so for exploring starts in the full sense every
-/// non-terminal state should be initial, as in the cleaning robot. Without exploring starts a
-/// deterministic policy never tries the actions it does not take, and the method cannot improve
-/// on them.
+/// (the MDP's initial-state distribution: by default its non-terminal states, uniformly).
+/// Exploring starts over *all* states, terminal ones included, as the notes' random initial
+/// state can be read, are the same agent on the model whose initial states are all states
+/// ([`FiniteMdp::with_initial_states`], or `initial_states` in a model file): a trial that
+/// starts in a terminal state ends at once and adds nothing, so fewer of the `N_MC` trials
+/// inform each evaluation. Without exploring starts a deterministic policy never tries the
+/// actions it does not take, and the method cannot improve on them.
 ///
 /// At the end of each trial the returns are computed backwards, `G_k = r_{k+1} + γ G_{k+1}`,
 /// and each counted visit of `(x_k, u_k)` (see [`Visits`]) adds `G_k` to `A(x_k,u_k)` and 1 to
 /// `C(x_k,u_k)`. A trial ends at a terminal state or when the environment truncates it; the
 /// return of a truncated trial is the truncated sum (choose the step limit with
-/// [`mc_horizon`](super::mc_horizon)). Pairs not visited during an evaluation keep their
-/// previous `Q` (initially 0), so the improvement may rely on an estimate of an older policy.
-/// Ties in the improvement go to the first action ([`QTable::greedy_action`]).
+/// [`mc_horizon`](super::mc_horizon)). As in Alg. 4.1, `A` and `C` restart at zero for every
+/// evaluated policy, so a pair not visited during an evaluation gets `Q = 0` (the zeros of the
+/// notes' Table 4.1, which cause its sub-optimal flips); with
+/// [`keep_estimates`](McPolicyIteration::keep_estimates) it keeps its previous estimate instead
+/// (an estimate of an older policy; not the notes' method). Ties in the improvement go to the
+/// first action ([`QTable::greedy_action`]).
 ///
 /// ```
 /// use rlcontrol::learning::run_trials;
@@ -59,16 +67,20 @@ pub struct McPolicyIteration {
     /// `h_0`, one action per state; `None` is action 0 everywhere.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub initial_policy: Option<Vec<usize>>,
+    /// Keep the previous `Q` of the pairs not visited during an evaluation instead of setting
+    /// it to 0 (`false`: Alg. 4.1 as written).
+    pub keep_estimates: bool,
 }
 
 impl Default for McPolicyIteration {
-    /// `N_MC = 10`, first visit, exploring starts, `h_0 ≡ 0`.
+    /// `N_MC = 10`, first visit, exploring starts, `h_0 ≡ 0`, unvisited pairs at 0.
     fn default() -> Self {
         McPolicyIteration {
             trials_per_evaluation: 10,
             visits: Visits::FirstVisit,
             exploring_starts: true,
             initial_policy: None,
+            keep_estimates: false,
         }
     }
 }
@@ -113,6 +125,7 @@ impl McPolicyIteration {
             history: Vec::new(),
             trials_per_evaluation: self.trials_per_evaluation,
             exploring_starts: self.exploring_starts,
+            keep_estimates: self.keep_estimates,
             evaluation_trials: 0,
             trials: 0,
             rng: seeded(seed),
@@ -129,6 +142,7 @@ pub struct McPolicyIterationAgent {
     history: Vec<Vec<usize>>,
     trials_per_evaluation: usize,
     exploring_starts: bool,
+    keep_estimates: bool,
     evaluation_trials: usize,
     trials: usize,
     rng: Rng,
@@ -173,11 +187,14 @@ impl McPolicyIterationAgent {
         self.stats.count(state, action)
     }
 
-    /// Ends the evaluation: `Q = A/C` where `C > 0`, greedy improvement, `A = C = 0`.
+    /// Ends the evaluation: `Q = A/C` (0, or the previous estimate with `keep_estimates`,
+    /// where `C = 0`), greedy improvement, `A = C = 0`.
     fn improve(&mut self) {
         for (pair, value) in self.q.values_mut().iter_mut().enumerate() {
-            if let Some(estimate) = self.stats.estimate(pair) {
-                *value = estimate;
+            match self.stats.estimate(pair) {
+                Some(estimate) => *value = estimate,
+                None if self.keep_estimates => {}
+                None => *value = 0.0,
             }
         }
         for (x, h) in self.policy.iter_mut().enumerate() {
@@ -215,7 +232,7 @@ impl Agent<usize, usize> for McPolicyIterationAgent {
 
 impl TabularAgent for McPolicyIterationAgent {
     /// The estimate `Q` of the last completed evaluation (0 before the first, and for pairs
-    /// never visited).
+    /// not visited in it unless `keep_estimates`).
     fn q(&self) -> &QTable {
         &self.q
     }

@@ -52,6 +52,13 @@ impl FiniteMdpBuilder {
             ))
             .into());
         }
+        TransitionTable::ensure_fits(
+            "states × actions",
+            format!("{} × {}", self.states, self.actions),
+            self.states,
+            self.actions,
+            self.entries.len(),
+        )?;
         let mut entries = self.entries.clone();
         entries.sort_by_key(|e| e.0);
         let rows = self.states * self.actions;

@@ -21,9 +21,26 @@ pub struct DiscreteActions<S: System> {
     actions: Vec<S::Action>,
 }
 
-impl<S: System> DiscreteActions<S> {
-    /// Restricts `system` to `actions`; the list must not be empty.
-    pub fn new(system: S, actions: Vec<S::Action>) -> crate::Result<Self> {
+impl<S: System<Action = f64>> DiscreteActions<S> {
+    /// Restricts `system` to `actions`: at least one, each a finite value inside the system's
+    /// action range (the voltage limits of a motor) and none twice, since an action outside
+    /// the range would be clipped by the system without a word and a repeated one only skews
+    /// exploration. The error names the first bad action and the range.
+    ///
+    /// ```
+    /// use rlcontrol::mdp::DiscreteActions;
+    /// use rlcontrol::systems::DcMotor;
+    /// let outside = DiscreteActions::new(DcMotor::default(), vec![1e300]).unwrap_err();
+    /// assert!(outside.to_string().contains("1e300 is outside [-10, 10]"), "{outside}");
+    /// let twice = DiscreteActions::new(DcMotor::default(), vec![1.0, 1.0]).unwrap_err();
+    /// assert!(twice.to_string().contains("1 is given twice"), "{twice}");
+    /// ```
+    pub fn new(system: S, actions: Vec<f64>) -> crate::Result<Self> {
+        use crate::validate::number_text;
+        let list = || {
+            let values: Vec<String> = actions.iter().map(|&u| number_text(u)).collect();
+            format!("[{}]", values.join(", "))
+        };
         if actions.is_empty() {
             return Err(crate::Error::setting(
                 "actions",
@@ -31,9 +48,38 @@ impl<S: System> DiscreteActions<S> {
                 "at least one discrete action",
             ));
         }
+        let range = match system.action_space() {
+            Space::Box(b) if b.low.len() == 1 => Some((b.low[0], b.high[0])),
+            _ => None,
+        };
+        for (j, &u) in actions.iter().enumerate() {
+            let problem = if !u.is_finite() {
+                Some(format!("{} is not a finite value", number_text(u)))
+            } else if let Some((low, high)) = range.filter(|&(l, h)| !(l..=h).contains(&u)) {
+                Some(format!(
+                    "{} is outside [{}, {}], the system's action range",
+                    number_text(u),
+                    number_text(low),
+                    number_text(high)
+                ))
+            } else if actions[..j].contains(&u) {
+                Some(format!("{} is given twice", number_text(u)))
+            } else {
+                None
+            };
+            if let Some(problem) = problem {
+                return Err(crate::Error::setting(
+                    "actions",
+                    list(),
+                    &format!("distinct finite values in the action range: {problem}"),
+                ));
+            }
+        }
         Ok(DiscreteActions { system, actions })
     }
+}
 
+impl<S: System> DiscreteActions<S> {
     /// The wrapped system.
     pub fn inner(&self) -> &S {
         &self.system

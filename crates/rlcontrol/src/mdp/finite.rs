@@ -8,7 +8,7 @@
 use rand::RngExt;
 use serde::Serialize;
 
-use super::{Space, Step, System};
+use super::{Space, Step, System, TransitionTable};
 use crate::error::{ModelError, Result};
 use crate::random::Rng;
 
@@ -35,26 +35,6 @@ impl std::fmt::Display for ActionLabel {
     }
 }
 
-/// The compressed transition table a [`FiniteMdp`] is built from.
-///
-/// Row `x·actions + u` holds the entries `row_start[r]..row_start[r+1]` of `next`,
-/// `probability` and `reward`.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct TransitionTable {
-    /// Number of states `|X|`.
-    pub states: usize,
-    /// Number of actions `|U|`.
-    pub actions: usize,
-    /// Start of each row in the entry arrays; `states·actions + 1` offsets.
-    pub row_start: Vec<usize>,
-    /// Successor state of each entry.
-    pub next: Vec<u32>,
-    /// Probability `f̃(x,u,x')` of each entry.
-    pub probability: Vec<f64>,
-    /// Reward `ρ̃(x,u,x')` of each entry.
-    pub reward: Vec<f64>,
-}
-
 /// A validated finite MDP with its discount factor, terminal states and display labels.
 ///
 /// ```
@@ -69,7 +49,10 @@ pub struct TransitionTable {
 /// assert!(mdp.is_deterministic());
 /// assert_eq!(mdp.expected_reward(0, 1), 1.0);
 /// ```
-#[derive(Debug, Clone)]
+///
+/// Two models are equal (`==`) when their tables, expected rewards, discount factors, terminal,
+/// initial and test states and labels are.
+#[derive(Debug, Clone, PartialEq)]
 pub struct FiniteMdp {
     pub(crate) states: usize,
     pub(crate) actions: usize,
@@ -218,6 +201,7 @@ impl FiniteMdp {
             deterministic &= positive == 1;
             expected_reward.push(mean);
         }
+        check_value_range(reward_range, gamma)?;
         Ok(FiniteMdp {
             states,
             actions,
@@ -237,13 +221,38 @@ impl FiniteMdp {
         })
     }
 
-    /// Replaces the expected reward of every row by the given value, for tables whose entries
-    /// of a row all share one reward: `Σ_x' f̃ ρ̃` is then that reward mathematically, and
-    /// this keeps it exact instead of rounded by the sum.
-    pub(crate) fn with_exact_expected_rewards(mut self, expected: Vec<f64>) -> Self {
-        debug_assert_eq!(expected.len(), self.expected_reward.len());
+    /// Replaces the expected rewards `r̄(x,u) = Σ_x' f̃ ρ̃` (row `x·|U| + u` of `expected`)
+    /// by the given values, which must be what the sums compute up to their rounding: within
+    /// [`PROBABILITY_TOLERANCE`] `· max(1, max |ρ̃|)` of them. For models whose rewards are given
+    /// per state-action pair (MDPToolbox's `R[s, a]`, a shared reward of every successor), it
+    /// keeps `r̄(x,u) = R[x, u]` exact instead of rounded by the sum.
+    pub fn with_expected_rewards(mut self, expected: Vec<f64>) -> Result<Self> {
+        if expected.len() != self.expected_reward.len() {
+            return Err(ModelError::Malformed(format!(
+                "{} expected rewards for {} state-action pairs",
+                expected.len(),
+                self.expected_reward.len()
+            ))
+            .into());
+        }
+        for (row, (&given, &computed)) in expected.iter().zip(&self.expected_reward).enumerate() {
+            let (state, action) = (row / self.actions, row % self.actions);
+            let range = self.row_start[row]..self.row_start[row + 1];
+            let largest = self.reward[range]
+                .iter()
+                .fold(1.0f64, |m, r| m.max(r.abs()));
+            if !given.is_finite() || (given - computed).abs() > PROBABILITY_TOLERANCE * largest {
+                return Err(ModelError::ExpectedRewardMismatch {
+                    state,
+                    action,
+                    given,
+                    computed,
+                }
+                .into());
+            }
+        }
         self.expected_reward = expected;
-        self
+        Ok(self)
     }
 
     /// Declares `terminal` states: each must be a zero-reward self-loop under every action.
@@ -302,6 +311,7 @@ impl FiniteMdp {
     /// model, which the solvers that need `γ < 1` refuse).
     pub fn with_gamma(mut self, gamma: f64) -> Result<Self> {
         check_gamma(gamma)?;
+        check_value_range(self.reward_range, gamma)?;
         self.gamma = gamma;
         Ok(self)
     }
@@ -435,6 +445,18 @@ impl FiniteMdp {
 fn check_gamma(gamma: f64) -> Result<()> {
     if !(gamma.is_finite() && (0.0..=1.0).contains(&gamma)) {
         return Err(ModelError::InvalidGamma { gamma }.into());
+    }
+    Ok(())
+}
+
+/// The values of a discounted model, up to `‖ρ‖∞/(1−γ)`, and the differences and sums the
+/// solvers form from them must stay finite: a bound above a quarter of the largest double is
+/// refused ([`ModelError::ValuesOverflow`]). An undiscounted model has no such bound; its
+/// solvers end with [`Termination::Diverged`](crate::Termination::Diverged) if values overflow.
+fn check_value_range((low, high): (f64, f64), gamma: f64) -> Result<()> {
+    let reward = low.abs().max(high.abs());
+    if gamma < 1.0 && reward.is_finite() && reward > f64::MAX / 4.0 * (1.0 - gamma) {
+        return Err(ModelError::ValuesOverflow { reward, gamma }.into());
     }
     Ok(())
 }

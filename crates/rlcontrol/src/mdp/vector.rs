@@ -130,6 +130,38 @@ impl<S: System> VectorEnvironment<S> {
         Ok(())
     }
 
+    /// Resets copy `i` with a first state drawn from `initial` (instead of the environment's
+    /// own distribution) with copy `i`'s generator.
+    pub fn reset_copy_from(&mut self, i: usize, initial: &InitialStates<S::State>) -> Result<()> {
+        self.check_copy(i)?;
+        let state = initial.draw(&self.system, &mut self.rngs[i]);
+        self.start(i, state);
+        Ok(())
+    }
+
+    /// The generator of every copy (to save an environment and continue it later).
+    pub fn generators(&self) -> &[Rng] {
+        &self.rngs
+    }
+
+    /// Puts copy `i` back where a saved environment left it: in `state` after `steps` steps of
+    /// its episode, with generator `rng`, reset by the next step if `pending_reset`.
+    pub fn restore_copy(
+        &mut self,
+        i: usize,
+        state: S::State,
+        steps: usize,
+        rng: Rng,
+        pending_reset: bool,
+    ) -> Result<()> {
+        self.check_copy(i)?;
+        self.start(i, state);
+        self.steps[i] = steps;
+        self.rngs[i] = rng;
+        self.pending_reset[i] = pending_reset;
+        Ok(())
+    }
+
     /// Resets copy `i` to `state` (its generator untouched).
     pub fn reset_copy_to(&mut self, i: usize, state: S::State) -> Result<()> {
         self.check_copy(i)?;

@@ -9,9 +9,10 @@
 //!
 //! For a regressor linear in its targets (local linear regression), the smoother weights of
 //! every `(x'_i, u')` are computed once after the first fit and each iteration is
-//! `q_i ← r_i + γ max_u' Σ_k w_k q_{i_k}` — `K·|U|` multiply-adds per sample; the memory keeps
-//! the samples and only its values change (the LLR variant of Alg. 8.2). The iterates are those
-//! of the generic loop up to rounding.
+//! `q_i ← r_i + γ max_u' Σ_k w_k q_{i_k}` — `K·|U|` multiply-adds per sample (each sum clipped
+//! to the range of its `q_{i_k}` when the regressor clips, as LLR does by default); the memory
+//! keeps the samples and only its values change (the LLR variant of Alg. 8.2). The iterates
+//! are those of the generic loop up to rounding.
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -173,6 +174,7 @@ fn smoother<R: QRegressor>(
         )
         .collect();
     let mut next = vec![0.0; n];
+    let clip = regressor.clips_to_neighbours();
     let bound = divergence_bound(samples.rewards, gamma);
     while termination == Termination::IterationLimit && residuals.len() < settings.max_iterations {
         let previous = &current;
@@ -184,10 +186,23 @@ fn smoother<R: QRegressor>(
                 } else {
                     values.clear();
                     values.extend((0..actions).map(|u| {
-                        weights[i * actions + u]
+                        let list = &weights[i * actions + u];
+                        let sum = list
                             .iter()
                             .map(|&(k, w)| w * previous[k as usize])
-                            .sum::<f64>()
+                            .sum::<f64>();
+                        if clip && !list.is_empty() {
+                            let (low, high) = list.iter().fold(
+                                (f64::INFINITY, f64::NEG_INFINITY),
+                                |(low, high), &(k, _)| {
+                                    let q = previous[k as usize];
+                                    (low.min(q), high.max(q))
+                                },
+                            );
+                            sum.clamp(low, high)
+                        } else {
+                            sum
+                        }
                     }));
                     samples.rewards[i] + gamma * max(values)
                 };

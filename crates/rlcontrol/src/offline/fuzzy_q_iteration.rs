@@ -167,6 +167,18 @@ where
             detail: format!("{n} basis functions exceed the limit of {}", u32::MAX),
         });
     }
+    // The model, and the successor weights of every pair (at most 2^D each) before it.
+    let pairs = n.saturating_mul(actions);
+    let weights = 1usize << d.min(20);
+    let entries = pairs.saturating_mul(weights);
+    TransitionTable::ensure_fits("centres", n, states, actions, entries)?;
+    crate::memory::ensure(
+        "centres",
+        n,
+        TransitionTable::model_size(states, actions, entries)
+            .plus(crate::memory::Size::of(entries, 12))
+            .plus(crate::memory::Size::of(pairs, 64)),
+    )?;
     // Successor weights and reward of every (centre, action), computed once in parallel.
     let rows: Vec<(f64, Option<SparseFeatures>)> = (0..n * actions)
         .into_par_iter()
@@ -231,5 +243,6 @@ where
             "the basis is not interpolating (its weights must be ≥ 0 and sum to 1): {e}"
         ))
     })?;
-    Ok(mdp.with_exact_expected_rewards(expected))
+    // Every entry of a row shares its reward, so r̄ is that reward exactly (not a rounded sum).
+    mdp.with_expected_rewards(expected)
 }

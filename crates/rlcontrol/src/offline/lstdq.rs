@@ -114,6 +114,13 @@ impl LstdqProblem {
         validate::gamma("gamma", gamma)?;
         let n = samples.len();
         let basis = features.len();
+        // The linear system of LSTD-Q is dense: (N·M)² values, with its factorization.
+        let parameters = basis.saturating_mul(actions);
+        crate::memory::ensure(
+            "parameters (basis functions × actions)",
+            parameters,
+            crate::memory::Size::of(parameters, parameters).times(2 * 8),
+        )?;
         let phi = FeatureRows::of(features, n, |i| samples.state(i));
         let phi_next = FeatureRows::of(features, n, |i| samples.next_state(i));
         let mut problem = LstdqProblem {

@@ -28,6 +28,7 @@ impl Samples {
     {
         let (low, high) = state_box(system)?;
         let actions = action_count(system)?;
+        Samples::ensure_fits("samples", n, low.len())?;
         let mut rng = seeded(seed);
         let mut samples = Samples {
             dimension: low.len(),
@@ -70,6 +71,12 @@ impl Samples {
         S::State: VectorState,
     {
         let actions = action_count(system)?;
+        let dimension = system.initial_state(&mut seeded(seed)).as_slice().len();
+        Samples::ensure_fits(
+            "trajectories × length",
+            trajectories.saturating_mul(length),
+            dimension,
+        )?;
         let mut rng = seeded(seed);
         let mut samples = Samples::default();
         for _ in 0..trajectories {

@@ -5,7 +5,7 @@
 //! solvers against another toolbox. Every check is exact, and the section runs in well under a
 //! second.
 
-use super::{Check, Report, numbers, q_cell};
+use super::{Check, Figure, Report, numbers, q_cell};
 use crate::dp::{EvaluationMethod, OptimisticPlanning, PolicyIteration, PolicySearch, QIteration};
 use crate::error::Result;
 use crate::eval::{gamma_for_settling, horizon};
@@ -49,17 +49,26 @@ fn robot_policy(mdp: &FiniteMdp, policy: &[usize]) -> String {
         .join(" ")
 }
 
-/// The checks of chapters 1 and 3, reported to `progress` one by one.
-pub fn checks(progress: &mut dyn FnMut(&Check)) -> Result<Vec<Check>> {
-    let mut report = Report::new(progress);
-    horizon_checks(&mut report)?;
-    q_iteration_checks(&mut report)?;
-    policy_iteration_checks(&mut report)?;
-    policy_search_checks(&mut report)?;
-    stochastic_checks(&mut report)?;
-    planning_checks(&mut report)?;
-    mdptoolbox_checks(&mut report)?;
-    Ok(report.finish())
+/// The checks of chapters 1 and 3 (and the notes' Tables 3.1 and 3.2 when figures are
+/// wanted), pushed into `report` one by one.
+pub fn checks(report: &mut Report<'_>) -> Result<()> {
+    horizon_checks(report)?;
+    q_iteration_checks(report)?;
+    policy_iteration_checks(report)?;
+    policy_search_checks(report)?;
+    stochastic_checks(report)?;
+    planning_checks(report)?;
+    mdptoolbox_checks(report)
+}
+
+/// The cells of states 0–5 as table cells.
+fn cell_row(q: &QTable) -> Vec<String> {
+    (0..q.num_states()).map(|x| q_cell(q, x)).collect()
+}
+
+/// `yes` or `NO`: whether a regenerated row equals the notes'.
+fn agrees(same: bool) -> String {
+    if same { "yes" } else { "NO" }.to_string()
 }
 
 /// Chapter 1: the horizon formula and the choice of γ from a settling time.
@@ -121,6 +130,53 @@ fn q_iteration_checks(report: &mut Report<'_>) -> Result<()> {
         numbers(&qi.q.state_values()),
         "0 1 1.25 2.5 5 0",
     ));
+    let mut rows: Vec<Vec<String>> = qi
+        .iterates
+        .iter()
+        .zip(Q_ITERATES.iter().chain(std::iter::repeat(&"")))
+        .enumerate()
+        .map(|(l, (q, notes))| {
+            let mut row = vec![format!("Q{}", l + 1)];
+            row.extend(cell_row(q));
+            row.push(agrees(cells(q) == *notes));
+            row
+        })
+        .collect();
+    let mut last = vec!["h*".to_string()];
+    last.extend(
+        qi.q.greedy_policy()
+            .iter()
+            .enumerate()
+            .map(|(x, &u)| match x {
+                0 | 5 => "any".to_string(),
+                _ => robot.action_label(u),
+            }),
+    );
+    last.push(agrees(
+        robot_policy(&robot, &qi.q.greedy_policy()) == "-1 +1 +1 +1",
+    ));
+    rows.push(last);
+    report.figure(Figure::table(
+        "table-3-1-q-iteration",
+        "Table 3.1: Q-iteration on the cleaning robot",
+        format!(
+            "Each cell is Q(x,-1); Q(x,+1), gamma = 0.5, Q0 = 0. The notes: Q5 = Q4 = Q* after 5 \
+             iterations, cost L|X||U|(2+|U|) = 240, h* = (-1, +1, +1, +1) on states 1-4. \
+             Regenerated: {} iterations, cost {}.",
+            qi.iterations, qi.evaluations
+        ),
+        &[
+            "",
+            "x=0",
+            "x=1",
+            "x=2",
+            "x=3",
+            "x=4",
+            "x=5",
+            "as in the notes",
+        ],
+        rows,
+    ));
     Ok(())
 }
 
@@ -176,6 +232,48 @@ fn policy_iteration_checks(report: &mut Report<'_>) -> Result<()> {
         "converged after 4 policies",
     ));
     report.push(Check::equal(PI, "cost", pi.evaluations.to_string(), "1008"));
+    let notes_policies = ["-1 -1 -1 -1", "-1 -1 -1 +1", "-1 -1 +1 +1", "-1 +1 +1 +1"];
+    let rows: Vec<Vec<String>> = pi
+        .policies
+        .iter()
+        .zip(&pi.q_history)
+        .enumerate()
+        .map(|(k, (h, q))| {
+            let policy = robot_policy(&robot, h);
+            let sweeps = pi
+                .evaluation_sweeps
+                .get(k)
+                .map_or("-".to_string(), usize::to_string);
+            let notes = notes_policies.get(k).copied().unwrap_or("-1 +1 +1 +1");
+            let mut row = vec![format!("h{k}"), policy.clone(), sweeps];
+            row.extend(cell_row(q));
+            row.push(agrees(policy == notes));
+            row
+        })
+        .collect();
+    report.figure(Figure::table(
+        "table-3-2-policy-iteration",
+        "Table 3.2: policy iteration on the cleaning robot",
+        format!(
+            "From h0 = -1 everywhere, each evaluation swept to exact convergence; the Q cells are \
+             Q^h(x,-1); Q^h(x,+1). The notes: evaluations of 6, 5, 4 and 5 sweeps, h3 = h* and \
+             h4 = h3 ends it, cost 1008. Regenerated: {} policies, cost {}.",
+            pi.iterations, pi.evaluations
+        ),
+        &[
+            "policy",
+            "h on 1-4",
+            "sweeps",
+            "x=0",
+            "x=1",
+            "x=2",
+            "x=3",
+            "x=4",
+            "x=5",
+            "as in the notes",
+        ],
+        rows,
+    ));
     Ok(())
 }
 

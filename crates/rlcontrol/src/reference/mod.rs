@@ -26,7 +26,11 @@ macro_rules! experiment_file {
     ($file:literal) => {
         (
             $file,
-            include_str!(concat!("../../../../experiments/", $file)),
+            include_str!(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../../experiments/",
+                $file
+            )),
         )
     };
 }
@@ -34,7 +38,10 @@ macro_rules! experiment_file {
 pub mod approximation;
 pub mod classical_rl;
 pub mod exact_dp;
+pub mod figures;
 pub mod online;
+
+pub use figures::{Content, Curve, Figure};
 
 use std::fmt;
 
@@ -202,9 +209,19 @@ impl Summary {
     }
 }
 
-/// What computes a section's checks: it calls its argument once per finished check (for
-/// progress lines) and returns them all, in order.
-pub type SectionChecks = fn(&mut dyn FnMut(&Check)) -> Result<Vec<Check>>;
+/// What computes a section's checks (and, when the [`Report`] wants them, its figures): it
+/// pushes every check into the report as soon as it is finished.
+pub type SectionChecks = fn(&mut Report<'_>) -> Result<()>;
+
+/// Everything a section computed: its checks, in order, and the figures and tables of the
+/// literature it regenerated (empty unless asked for).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Outcome {
+    /// The checks, in order.
+    pub checks: Vec<Check>,
+    /// The regenerated figures and tables, in order.
+    pub figures: Vec<Figure>,
+}
 
 /// A group of reference results: the chapters of the lecture notes it covers, its name and
 /// the function computing its checks.
@@ -221,7 +238,17 @@ pub struct Section {
 impl Section {
     /// Computes the section's checks, calling `progress` once per finished check.
     pub fn run(&self, progress: &mut dyn FnMut(&Check)) -> Result<Vec<Check>> {
-        (self.checks)(progress)
+        let mut report = Report::new(progress);
+        (self.checks)(&mut report)?;
+        Ok(report.finish())
+    }
+
+    /// Computes the section's checks and regenerates its figures and tables, calling
+    /// `progress` once per finished check.
+    pub fn run_with_figures(&self, progress: &mut dyn FnMut(&Check)) -> Result<Outcome> {
+        let mut report = Report::with_figures(progress);
+        (self.checks)(&mut report)?;
+        Ok(report.outcome())
     }
 
     /// The chapters and the name: `§1, §3 exact dynamic programming`, `§4-§6 classical
@@ -281,66 +308,132 @@ pub const SECTIONS: &[Section] = &[
         checks: approximation::checks,
     },
     Section {
+        numbers: &[8],
+        name: "fitted Q-iteration with LLR over K",
+        checks: approximation::k_sweep_checks,
+    },
+    Section {
         numbers: &[9],
         name: "online approximate RL",
         checks: online::checks,
     },
 ];
 
-/// The sections `spec` names (see [`Section::is_named_by`]), in order; every section when
-/// `spec` is `None`. A spec that names none is an [`Error::UnknownName`] listing the accepted
-/// numbers and names.
+/// The sections `spec` names (see [`Section::is_named_by`]; several separated by commas), in
+/// the order of [`SECTIONS`]; every section when `spec` is `None`. A spec (or a part of it)
+/// that names none is an [`Error::UnknownName`] listing the accepted numbers and names.
 ///
 /// ```
 /// use rlcontrol::reference::select;
 /// assert_eq!(select(Some("§5")).unwrap()[0].name, "classical reinforcement learning");
 /// assert_eq!(select(Some("online")).unwrap()[0].numbers, &[9]);
-/// assert_eq!(select(None).unwrap().len(), 4);
+/// assert_eq!(select(None).unwrap().len(), 5);
+/// assert_eq!(select(Some("8")).unwrap().len(), 2); // chapters 7-8 and the sweep over K
+/// assert_eq!(select(Some("4, 1,3")).unwrap().len(), 2); // §1-§3 and §4-§6, in order
 /// assert!(select(Some("2")).is_err());
+/// assert!(select(Some("1,2")).is_err());
 /// ```
 pub fn select(spec: Option<&str>) -> Result<Vec<&'static Section>> {
     let Some(spec) = spec else {
         return Ok(SECTIONS.iter().collect());
     };
-    let chosen: Vec<&'static Section> = SECTIONS.iter().filter(|s| s.is_named_by(spec)).collect();
+    let parts: Vec<&str> = spec.split(',').collect();
+    let unknown = parts
+        .iter()
+        .find(|part| !SECTIONS.iter().any(|s| s.is_named_by(part)));
+    let chosen: Vec<&'static Section> = SECTIONS
+        .iter()
+        .filter(|s| parts.iter().any(|part| s.is_named_by(part)))
+        .collect();
+    if let Some(part) = unknown.filter(|_| parts.len() > 1) {
+        return Err(Error::UnknownName {
+            kind: "section".into(),
+            name: part.trim().to_string(),
+            known: known_sections(),
+        });
+    }
     if chosen.is_empty() {
-        let known: Vec<String> = SECTIONS
-            .iter()
-            .map(|s| {
-                let numbers: Vec<String> = s.numbers.iter().map(u32::to_string).collect();
-                format!("{} ({})", numbers.join(", "), s.name)
-            })
-            .collect();
         return Err(Error::UnknownName {
             kind: "section".into(),
             name: spec.to_string(),
-            known: known.join(", "),
+            known: known_sections(),
         });
     }
     Ok(chosen)
 }
 
-/// Collects a section's checks and reports each one as it is finished.
-struct Report<'a> {
+/// The sections' numbers and names, for errors.
+fn known_sections() -> String {
+    SECTIONS
+        .iter()
+        .map(|s| {
+            let numbers: Vec<String> = s.numbers.iter().map(u32::to_string).collect();
+            format!("{} ({})", numbers.join(", "), s.name)
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Collects a section's checks, reporting each one to a progress callback as it is finished,
+/// and, when asked for, its figures.
+pub struct Report<'a> {
     checks: Vec<Check>,
+    figures: Option<Vec<Figure>>,
     progress: &'a mut dyn FnMut(&Check),
 }
 
 impl<'a> Report<'a> {
-    fn new(progress: &'a mut dyn FnMut(&Check)) -> Self {
+    /// A report of checks only.
+    pub fn new(progress: &'a mut dyn FnMut(&Check)) -> Self {
         Report {
             checks: Vec::new(),
+            figures: None,
             progress,
         }
     }
 
-    fn push(&mut self, check: Check) {
+    /// A report of checks and figures.
+    pub fn with_figures(progress: &'a mut dyn FnMut(&Check)) -> Self {
+        Report {
+            figures: Some(Vec::new()),
+            ..Report::new(progress)
+        }
+    }
+
+    /// Records a finished check and reports it.
+    pub fn push(&mut self, check: Check) {
         (self.progress)(&check);
         self.checks.push(check);
     }
 
-    fn finish(self) -> Vec<Check> {
+    /// Whether figures are wanted (sections skip the work of those that are not).
+    pub fn wants_figures(&self) -> bool {
+        self.figures.is_some()
+    }
+
+    /// Records a figure (dropped unless figures are wanted).
+    pub fn figure(&mut self, figure: Figure) {
+        if let Some(figures) = &mut self.figures {
+            figures.push(figure);
+        }
+    }
+
+    /// The checks so far.
+    pub fn checks(&self) -> &[Check] {
+        &self.checks
+    }
+
+    /// The checks, in order.
+    pub fn finish(self) -> Vec<Check> {
         self.checks
+    }
+
+    /// The checks and figures, in order.
+    pub fn outcome(self) -> Outcome {
+        Outcome {
+            checks: self.checks,
+            figures: self.figures.unwrap_or_default(),
+        }
     }
 }
 
@@ -379,8 +472,8 @@ mod tests {
             for n in section.numbers {
                 for spec in [n.to_string(), format!("§{n}"), format!(" § {n} ")] {
                     let chosen = select(Some(&spec)).unwrap();
-                    assert_eq!(chosen.len(), 1, "{spec}");
-                    assert_eq!(chosen[0].name, section.name, "{spec}");
+                    assert!(chosen.iter().any(|s| s.name == section.name), "{spec}");
+                    assert!(chosen.iter().all(|s| s.numbers.contains(n)), "{spec}");
                 }
             }
         }
@@ -388,7 +481,9 @@ mod tests {
             .iter()
             .flat_map(|s| s.numbers.iter().copied())
             .collect();
-        assert_eq!(all, [1, 3, 4, 5, 6, 7, 8, 9]);
+        assert_eq!(all, [1, 3, 4, 5, 6, 7, 8, 8, 9]);
+        // Chapter 7 alone is the section of chapters 7-8 (what CI runs in a debug build).
+        assert_eq!(select(Some("7")).unwrap().len(), 1);
     }
 
     #[test]
@@ -436,6 +531,7 @@ mod tests {
                 "§1, §3 exact dynamic programming",
                 "§4-§6 classical reinforcement learning",
                 "§7-§8 function approximation and offline approximate RL",
+                "§8 fitted Q-iteration with LLR over K",
                 "§9 online approximate RL",
             ]
         );

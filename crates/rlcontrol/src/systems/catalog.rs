@@ -247,6 +247,7 @@ fn parse(spec: &str) -> Result<Values> {
         .iter()
         .map(|p| (p.name, p.default.to_string()))
         .collect();
+    let mut given: Vec<&'static str> = Vec::new();
     for item in rest.split(',').map(str::trim).filter(|s| !s.is_empty()) {
         let (key, value) = item.split_once('=').ok_or_else(|| {
             Error::Format(format!("'{item}' in '{spec}' is not of the form key=value"))
@@ -266,6 +267,12 @@ fn parse(spec: &str) -> Result<Values> {
                     .collect::<Vec<_>>()
                     .join(", "),
             })?;
+        if given.contains(&parameter.name) {
+            return Err(Error::Format(format!(
+                "'{spec}' gives {key} twice; give each parameter once"
+            )));
+        }
+        given.push(parameter.name);
         values.insert(parameter.name, value.trim().to_string());
     }
     Ok(Values {
@@ -389,6 +396,10 @@ mod tests {
         );
         assert!(build_system("dc-motor:gamma=1.5").is_err());
         assert!(build_system("forest:states").is_err());
+        let twice = build_system("forest:states=3,states=5")
+            .unwrap_err()
+            .to_string();
+        assert!(twice.contains("gives states twice"), "{twice}");
     }
 
     #[test]

@@ -26,6 +26,7 @@ pub fn forest(states: usize, r1: f64, r2: f64, p: f64, gamma: f64) -> Result<Fin
     crate::validate::unit_interval("p", p)?;
     crate::validate::finite("r1", r1)?;
     crate::validate::finite("r2", r2)?;
+    TransitionTable::ensure_fits("states", states, states, 2, states.saturating_mul(3))?;
     let last = states - 1;
     let mut table = TransitionTable {
         states,

@@ -9,7 +9,8 @@
 use std::path::Path;
 
 use crate::error::{Error, Result};
-use crate::mdp::{ActionLabel, FiniteMdp, FiniteMdpBuilder};
+use crate::mdp::{ActionLabel, FiniteMdp, TransitionTable};
+use crate::memory::{self, Size};
 
 /// The Dyna maze of Sutton and Barto (9 × 6): the default map.
 pub const DYNA_MAZE: &str = "\
@@ -35,6 +36,10 @@ pub struct Gridworld {
     goals: Vec<(usize, usize)>,
 }
 
+/// Bytes a cell takes besides its state's share of the model: the wall flag, the state index,
+/// the goal flag and the state name `(row,column)`.
+const BYTES_PER_CELL: usize = 1 + 8 + 1 + 48;
+
 /// Row and column offsets of `up`, `down`, `right`, `left`.
 const MOVES: [(i64, i64); 4] = [(-1, 0), (1, 0), (0, 1), (0, -1)];
 
@@ -48,6 +53,8 @@ impl Gridworld {
     /// assert_eq!(mdp.num_actions(), 4);
     /// ```
     pub fn parse(text: &str) -> Result<Self> {
+        // A byte-order mark (what some editors write first) is not a cell.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let mut walls = Vec::new();
         let mut start = None;
         let mut goals = Vec::new();
@@ -114,10 +121,13 @@ impl Gridworld {
         })
     }
 
-    /// Reads and parses a map file.
+    /// Reads and parses a map file. A file larger than the largest maze that fits in memory
+    /// is refused before it is read whole, and so is one that is not text.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io("read", path, e))?;
+        let limit = memory::available() / (BYTES_PER_CELL as u64);
+        let text =
+            memory::read_bounded_text(path, limit, "more cells than a maze in memory can hold")?;
         Self::parse(&text).map_err(|e| e.in_file(path))
     }
 
@@ -126,6 +136,8 @@ impl Gridworld {
         if size < 2 {
             return Err(Error::setting("size", size, "at least 2"));
         }
+        let cells = size.saturating_mul(size);
+        ensure_maze_fits("size", size, cells, cells)?;
         Ok(Gridworld {
             width: size,
             height: size,
@@ -150,9 +162,12 @@ impl Gridworld {
         if !goal_reward.is_finite() {
             return Err(Error::setting("reward", goal_reward, "a finite number"));
         }
+        let free = self.walls.iter().filter(|&&wall| !wall).count();
+        let size = format!("{} × {}", self.height, self.width);
+        ensure_maze_fits("map", size, self.walls.len(), free)?;
         // Index of each free cell, row-major.
         let mut index = vec![usize::MAX; self.walls.len()];
-        let mut names = Vec::new();
+        let mut names = Vec::with_capacity(free);
         for (cell, wall) in self.walls.iter().enumerate() {
             if !wall {
                 index[cell] = names.len();
@@ -167,16 +182,21 @@ impl Gridworld {
             }
             g
         };
-        let mut b = FiniteMdpBuilder::new(names.len(), MOVES.len());
+        // States are the free cells in row-major order, so rows are filled in their order.
+        let mut table = TransitionTable::new(names.len(), MOVES.len());
+        table.row_start.reserve(free * MOVES.len());
+        table.next.reserve(free * MOVES.len());
+        table.probability.reserve(free * MOVES.len());
+        table.reward.reserve(free * MOVES.len());
         for row in 0..self.height {
             for column in 0..self.width {
                 if self.walls[row * self.width + column] {
                     continue;
                 }
                 let x = cell((row, column));
-                for (u, (dr, dc)) in MOVES.iter().enumerate() {
+                for (dr, dc) in MOVES {
                     if goal[x] {
-                        b.transition(x, u, x, 1.0, 0.0);
+                        table.push_row([(x, 1.0, 0.0)]);
                         continue;
                     }
                     let (r, c) = (row as i64 + dr, column as i64 + dc);
@@ -188,13 +208,13 @@ impl Gridworld {
                         x
                     };
                     let reward = if goal[next] { goal_reward } else { 0.0 };
-                    b.transition(x, u, next, 1.0, reward);
+                    table.push_row([(next, 1.0, reward)]);
                 }
             }
         }
         let terminal: Vec<usize> = (0..names.len()).filter(|&x| goal[x]).collect();
         let start = cell(self.start);
-        b.build(gamma)?
+        FiniteMdp::new(table, gamma)?
             .with_terminal_states(&terminal)?
             .with_initial_states(vec![start])?
             .with_state_names(names)?
@@ -204,6 +224,22 @@ impl Gridworld {
                     .to_vec(),
             )
     }
+}
+
+/// Checks that a maze of `cells` cells, `free` of them states, and its MDP fit in memory; the
+/// error names `name = value`.
+fn ensure_maze_fits(
+    name: &str,
+    value: impl std::fmt::Display,
+    cells: usize,
+    free: usize,
+) -> Result<()> {
+    let moves = MOVES.len();
+    let entries = free.saturating_mul(moves);
+    TransitionTable::ensure_fits(name, &value, free, moves, entries)?;
+    let need =
+        TransitionTable::model_size(free, moves, entries).plus(Size::of(cells, BYTES_PER_CELL));
+    memory::ensure(name, value, need)
 }
 
 #[cfg(test)]

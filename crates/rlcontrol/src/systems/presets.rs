@@ -1,6 +1,7 @@
 //! What the literature uses with each continuous system, and the toolbox's defaults built on
 //! it: the discrete actions of the Q-based methods, the sampling time, the length of the test
-//! trajectory, the step limit of a learning trial and the evaluation set of initial states.
+//! trajectory, the step limit of a learning trial, the evaluation set of initial states and
+//! the actions of optimistic planning.
 
 use super::{DcMotor, Pendulum};
 
@@ -24,6 +25,8 @@ pub struct ContinuousPreset {
     pub triangular_centres: Vec<usize>,
     /// Centres per dimension of the online learners' RBF basis.
     pub rbf_centres: Vec<usize>,
+    /// The discrete actions of optimistic planning (Alg. 3.6): `{−u_max, 0, u_max}`.
+    pub planning_actions: Vec<f64>,
 }
 
 impl DcMotor {
@@ -39,6 +42,7 @@ impl DcMotor {
             evaluation_states: DcMotor::evaluation_states(),
             triangular_centres: vec![15, 15],
             rbf_centres: vec![9, 9],
+            planning_actions: vec![-self.max_voltage, 0.0, self.max_voltage],
         }
     }
 }
@@ -56,6 +60,7 @@ impl Pendulum {
             evaluation_states: Pendulum::evaluation_states(),
             triangular_centres: vec![21, 21],
             rbf_centres: vec![11, 11],
+            planning_actions: vec![-self.max_voltage, 0.0, self.max_voltage],
         }
     }
 }

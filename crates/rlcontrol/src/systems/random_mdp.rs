@@ -41,10 +41,16 @@ pub fn random_mdp(
             &format!("between 1 and the number of states ({states})"),
         ));
     }
+    let entries = states.saturating_mul(actions).saturating_mul(successors);
+    TransitionTable::ensure_fits(
+        "states × actions × successors",
+        format!("{states} × {actions} × {successors}"),
+        states,
+        actions,
+        entries,
+    )?;
+    // Both products are at most `entries`, which fits in memory.
     let per_state = actions * successors;
-    let entries = states
-        .checked_mul(per_state)
-        .ok_or_else(|| Error::setting("states", states, "a table that fits in memory"))?;
     let mut next = vec![0u32; entries];
     let mut probability = vec![0.0f64; entries];
     let mut reward = vec![0.0f64; entries];

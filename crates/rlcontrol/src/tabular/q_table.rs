@@ -21,18 +21,49 @@ pub struct QTable {
 }
 
 impl QTable {
-    /// The table `Q ≡ 0`.
+    /// The table `Q ≡ 0`, for sizes known to fit (those of a model in memory); sizes given by
+    /// a user or a file go through [`QTable::try_zeros`].
+    ///
+    /// # Panics
+    ///
+    /// If `states · actions` overflows.
     pub fn zeros(states: usize, actions: usize) -> Self {
+        let len = states
+            .checked_mul(actions)
+            .expect("the size of a Q-table in memory fits a usize");
         QTable {
             states,
             actions,
-            values: vec![0.0; states * actions],
+            values: vec![0.0; len],
         }
+    }
+
+    /// The table `Q ≡ 0` after checking that it fits in the memory available: an
+    /// [`Error::TooLarge`](crate::Error::TooLarge) naming `states × actions` otherwise.
+    ///
+    /// ```
+    /// use rlcontrol::tabular::QTable;
+    /// assert_eq!(QTable::try_zeros(3, 2).unwrap().values(), &[0.0; 6]);
+    /// assert!(QTable::try_zeros(1 << 32, 1 << 32).is_err());
+    /// ```
+    pub fn try_zeros(states: usize, actions: usize) -> crate::Result<Self> {
+        Self::ensure_fits(states, actions)?;
+        Ok(Self::zeros(states, actions))
+    }
+
+    /// Checks that a table of `states × actions` values, with the two more of the same size
+    /// that learners keep (visit counts, traces), fits in the memory available.
+    pub fn ensure_fits(states: usize, actions: usize) -> crate::Result<()> {
+        crate::memory::ensure(
+            "states × actions",
+            format!("{states} × {actions}"),
+            crate::memory::Size::of(states, actions).times(3 * 8),
+        )
     }
 
     /// A table from its row-major values; `values.len()` must be `states · actions`.
     pub fn from_values(states: usize, actions: usize, values: Vec<f64>) -> crate::Result<Self> {
-        if values.len() != states * actions {
+        if states.checked_mul(actions) != Some(values.len()) {
             return Err(crate::Error::Format(format!(
                 "{} Q-values for {states} states × {actions} actions",
                 values.len()
@@ -89,6 +120,17 @@ impl QTable {
         &self.values
     }
 
+    /// All values, row-major, taken out of the table without a copy.
+    ///
+    /// ```
+    /// use rlcontrol::tabular::QTable;
+    /// let q = QTable::from_rows(&[[0.0, 1.0], [2.0, 3.0]]);
+    /// assert_eq!(q.into_values(), vec![0.0, 1.0, 2.0, 3.0]);
+    /// ```
+    pub fn into_values(self) -> Vec<f64> {
+        self.values
+    }
+
     /// All values, row-major, mutable.
     pub fn values_mut(&mut self) -> &mut [f64] {
         &mut self.values
@@ -137,10 +179,8 @@ impl QTable {
     /// `‖self − other‖∞`; tables must have the same shape.
     pub fn max_distance(&self, other: &QTable) -> f64 {
         debug_assert_eq!((self.states, self.actions), (other.states, other.actions));
-        self.values
-            .iter()
-            .zip(&other.values)
-            .fold(0.0, |m, (a, b)| f64::max(m, (a - b).abs()))
+        // NaN when a difference is NaN: a distance never hides a value that is not a number.
+        crate::numeric::max_distance(&self.values, &other.values)
     }
 
     /// The action values of `state` as the notes' tables print them: `Q(x,u_1);Q(x,u_2);…`

@@ -35,6 +35,8 @@ pub(crate) struct TdCore<Q: ActionValues> {
     state_visits: Vec<u64>,
     pub(crate) steps: u64,
     pub(crate) trials: u64,
+    /// Q-function evaluations in the notes' cost model (see [`TdCore::count_update`]).
+    pub(crate) evaluations: u64,
     pub(crate) rng: Rng,
     /// `Q(x, ·)` of the last evaluation.
     pub(crate) values: Vec<f64>,
@@ -69,6 +71,7 @@ impl<Q: ActionValues> TdCore<Q> {
             exploration,
             steps: 0,
             trials: 0,
+            evaluations: 0,
             rng: seeded(seed),
         })
     }
@@ -92,7 +95,20 @@ impl<Q: ActionValues> TdCore<Q> {
             self.state_visits[i] += 1;
         }
         self.q.values(x, &mut self.scratch, &mut self.values);
-        self.exploration.choose(&self.values, counts, &mut self.rng)
+        let choice = self.exploration.choose(&self.values, counts, &mut self.rng);
+        if !choice.uniform {
+            self.evaluations += self.q.num_actions() as u64;
+        }
+        choice
+    }
+
+    /// Counts the Q-function evaluations of an update in the notes' cost model: `Q(x_k,u_k)`
+    /// and `bootstrap` more (`|U|` for `max_u' Q(x_{k+1},u')`, 1 for `Q(x_{k+1},u_{k+1})`).
+    /// With the choice of an action (`|U|` evaluations when greedy or Boltzmann, none when drawn
+    /// uniformly, counted by [`TdCore::choose`]) a step of Q-learning costs `1 + 2|U|`
+    /// (greedy) or `1 + |U|` (exploring), one of SARSA `2 + |U|` or `2`.
+    pub(crate) fn count_update(&mut self, bootstrap: usize) {
+        self.evaluations += 1 + bootstrap as u64;
     }
 
     /// The counts the next decision in `x` will use (after the current step).

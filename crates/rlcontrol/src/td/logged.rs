@@ -84,7 +84,7 @@ impl LoggedLearning {
     pub fn learn(&self, log: &[LoggedTransition], states: usize, actions: usize) -> Result<QTable> {
         self.check()?;
         let next_actions = self.next_actions(log, states, actions)?;
-        let q = QTable::zeros(states, actions);
+        let q = QTable::try_zeros(states, actions)?;
         let alpha = Schedule::constant(self.alpha);
         // The policy whose expectation expected SARSA takes; the other rules choose nothing.
         let exploration = Exploration::epsilon_greedy(Schedule::constant(self.epsilon));
@@ -153,10 +153,12 @@ impl LoggedLearning {
                             Some(u) => Choice {
                                 action: u,
                                 greedy: is_greedy(row, u),
+                                uniform: false,
                             },
                             None => Choice {
                                 action: 0,
                                 greedy: true,
+                                uniform: false,
                             },
                         };
                         agent.continue_with(&t.next_state, choice);

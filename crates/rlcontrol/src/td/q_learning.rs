@@ -123,7 +123,15 @@ impl<Q: ActionValues> QLearningAgent<Q> {
         let alpha = self.core.alpha(t.state, t.action);
         let target = self.core.max_target(t.reward, t.next_state, t.terminated);
         self.core.update(t.state, t.action, alpha, target);
+        self.core.count_update(self.core.q.num_actions());
         self.core.steps += 1;
+    }
+
+    /// Q-function evaluations so far in the notes' cost model: per step `1 + 2|U|` when the
+    /// action was chosen greedily, `1 + |U|` when it was drawn at random (ε-greedy's
+    /// exploration): the choice (`|U|` or none), `Q(x_k,u_k)` and `max_u' Q(x_{k+1},u')`.
+    pub fn evaluations(&self) -> u64 {
+        self.core.evaluations
     }
 }
 

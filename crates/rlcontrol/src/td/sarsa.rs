@@ -144,7 +144,16 @@ impl<Q: ActionValues> SarsaAgent<Q> {
             .core
             .action_target(t.reward, t.next_state, next_action, t.terminated);
         self.core.update(t.state, t.action, alpha, target);
+        self.core.count_update(1);
         self.core.steps += 1;
+    }
+
+    /// Q-function evaluations so far in the notes' cost model: per step `2 + |U|` when the next
+    /// action was chosen greedily, `2` when it was drawn at random (ε-greedy's exploration):
+    /// the choice of `u_{k+1}` (`|U|` or none), `Q(x_k,u_k)` and `Q(x_{k+1},u_{k+1})`. The
+    /// choice of a trial's first action is counted too (`|U|` or none).
+    pub fn evaluations(&self) -> u64 {
+        self.core.evaluations
     }
 }
 

@@ -5,7 +5,8 @@
 //! table —, `e ← e + ∇_θ Q(x,u)` accumulating — `e ← γλe + φ(x,u)` with an approximator),
 //! updates the parameters by `θ += α δ e`, then decays all traces by `γλ`. Watkins' Q(λ)
 //! instead clears all traces when the next action is exploratory (not greedy); the reset is
-//! optional. Traces are cleared at the start of each episode. Only traces above a threshold
+//! optional, by default on a table (Alg. 6.1) and off with an approximator (Alg. 10.1 has
+//! none). Traces are cleared at the start of each episode. Only traces above a threshold
 //! are kept, in a sparse list, so a step costs the number of live traces, never the number
 //! of parameters. With `λ = 0` the methods are exactly Q-learning and SARSA.
 
@@ -202,7 +203,9 @@ pub struct QLambda {
     /// replacing on a table (Alg. 6.1), accumulating with an approximator (Alg. 10.1).
     #[serde(default)]
     pub traces: Option<TraceKind>,
-    /// Clear the traces after an exploratory action (Watkins); `None`: yes.
+    /// Clear the traces after an exploratory action (Watkins); `None`: the literature's choice
+    /// for the function — yes on a table (Alg. 6.1), no with an approximator (Alg. 10.1, whose
+    /// trace `e ← γλe + φ(x,u)` is never cut).
     #[serde(default)]
     pub watkins_reset: Option<bool>,
     /// Traces below this (≥ 0) are dropped.
@@ -250,10 +253,13 @@ impl QLambda {
     ) -> Result<QLambdaAgent<Q>> {
         self.check()?;
         let traces = TraceState::new(&q, self.traces, gamma, self.lambda, self.trace_threshold);
+        let watkins_reset = self
+            .watkins_reset
+            .unwrap_or_else(|| q.default_watkins_reset());
         Ok(QLambdaAgent {
             core: TdCore::new(q, gamma, self.alpha, self.exploration, seed)?,
             traces,
-            watkins_reset: self.watkins_reset.unwrap_or(true),
+            watkins_reset,
         })
     }
 }

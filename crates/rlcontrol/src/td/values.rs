@@ -49,6 +49,12 @@ pub trait ActionValues: Send + Sync {
     /// (Alg. 6.1–6.2), accumulating `e ← γλe + φ` for approximators (Alg. 10.1).
     fn default_traces(&self) -> TraceKind;
 
+    /// Whether Q(λ) clears its traces after an exploratory action by default: yes on a table
+    /// (Watkins' Q(λ), Alg. 6.1), no with an approximator (Alg. 10.1 has no reset).
+    fn default_watkins_reset(&self) -> bool {
+        self.default_traces() == TraceKind::Replacing
+    }
+
     /// How many reals a stored state takes (1 for a table's index, `D` for a state in `R^D`).
     fn state_width(&self) -> usize;
 

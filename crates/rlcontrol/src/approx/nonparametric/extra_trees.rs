@@ -98,7 +98,7 @@ impl ExtraTreesSettings {
 }
 
 /// A node of a tree: a test `x_a ≤ c` (left child next, right child at `right`) or a leaf.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 struct TreeNode {
     /// Tested input `a`, or [`LEAF`].
     attribute: u32,
@@ -110,7 +110,8 @@ struct TreeNode {
 
 /// A fitted ensemble of extremely randomized trees over inputs of dimension `D`: prediction
 /// `ĝ(x) = (1/M) Σ_t ĝ_t(x)`, each `ĝ_t` the mean output of the leaf of tree `t` holding `x`.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(try_from = "ForestData")]
 pub struct Forest {
     dimension: usize,
     /// All trees' nodes, tree after tree, each in preorder.
@@ -130,6 +131,13 @@ impl Forest {
     ) -> Result<Forest> {
         settings.validate(dimension)?;
         check_samples(dimension, states, targets)?;
+        // A tree has at most 2 n − 1 nodes for n samples.
+        crate::memory::ensure(
+            "trees",
+            settings.trees,
+            crate::memory::Size::of(settings.trees, 2 * targets.len().max(1))
+                .times(std::mem::size_of::<TreeNode>()),
+        )?;
         let trees: Vec<Vec<TreeNode>> = (0..settings.trees)
             .into_par_iter()
             .map(|t| {
@@ -439,11 +447,86 @@ impl ExtraTreesRegressor {
 /// q.q_values(&[1.0], &mut (), &mut out);
 /// assert_eq!(out, [2.0, -1.0]);
 /// ```
-#[derive(Debug, Clone, PartialEq)]
+///
+/// It serializes to its settings and trees; reading checks that every tree's links stay
+/// within it and lead forward, so a read ensemble predicts without panicking.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "ExtraTreesData")]
 pub struct ExtraTrees {
     settings: ExtraTreesSettings,
     dimension: usize,
     forests: Vec<Forest>,
+}
+
+/// [`Forest`] as read, before its links are checked.
+#[derive(Deserialize)]
+struct ForestData {
+    dimension: usize,
+    nodes: Vec<TreeNode>,
+    roots: Vec<u32>,
+}
+
+impl TryFrom<ForestData> for Forest {
+    type Error = Error;
+
+    /// Checks the links: roots and right children inside the node array, every test's left
+    /// child (the next node) and right child after it, tested inputs below the dimension.
+    fn try_from(data: ForestData) -> Result<Self> {
+        let n = data.nodes.len();
+        let bad = |what: String| Err(Error::Format(format!("an extra-trees ensemble {what}")));
+        if let Some(root) = data.roots.iter().find(|&&r| r as usize >= n) {
+            return bad(format!("has a root {root} beyond its {n} nodes"));
+        }
+        for (i, node) in data.nodes.iter().enumerate() {
+            if node.attribute == LEAF {
+                continue;
+            }
+            if node.attribute as usize >= data.dimension {
+                return bad(format!(
+                    "tests input {} of {}",
+                    node.attribute, data.dimension
+                ));
+            }
+            if i + 1 >= n || (node.right as usize) <= i || node.right as usize >= n {
+                return bad(format!("has a node {i} whose children are not after it"));
+            }
+        }
+        Ok(Forest {
+            dimension: data.dimension,
+            nodes: data.nodes,
+            roots: data.roots,
+        })
+    }
+}
+
+/// [`ExtraTrees`] as read, before its parts are checked.
+#[derive(Deserialize)]
+struct ExtraTreesData {
+    settings: ExtraTreesSettings,
+    dimension: usize,
+    forests: Vec<Forest>,
+}
+
+impl TryFrom<ExtraTreesData> for ExtraTrees {
+    type Error = Error;
+
+    fn try_from(data: ExtraTreesData) -> Result<Self> {
+        data.settings.validate(data.dimension)?;
+        if data.forests.is_empty() {
+            return Err(Error::setting("actions", 0, "at least 1 discrete action"));
+        }
+        if let Some(f) = data.forests.iter().find(|f| f.dimension != data.dimension) {
+            return Err(Error::Format(format!(
+                "an extra-trees ensemble of dimension {} in an approximator of dimension {}",
+                f.dimension, data.dimension
+            )));
+        }
+        Ok(ExtraTrees {
+            settings: data.settings,
+            dimension: data.dimension,
+            forests: data.forests,
+        })
+    }
 }
 
 impl ExtraTrees {
@@ -548,7 +631,14 @@ impl QRegressor for ExtraTrees {
             check_samples(dimension, s, v)?;
         }
         let trees = self.settings.trees;
-        let grown: Vec<Vec<TreeNode>> = (0..actions * trees)
+        // Every action's trees have at most 2 n − 1 nodes for its n samples.
+        crate::memory::ensure(
+            "trees",
+            trees,
+            crate::memory::Size::of(trees, 2 * inputs.len().max(1))
+                .times(std::mem::size_of::<TreeNode>()),
+        )?;
+        let grown: Vec<Vec<TreeNode>> = (0..actions.saturating_mul(trees))
             .into_par_iter()
             .map(|job| {
                 let (j, t) = (job / trees, job % trees);

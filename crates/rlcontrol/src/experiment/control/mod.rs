@@ -26,7 +26,7 @@ mod run;
 
 use serde::{Deserialize, Serialize};
 
-pub use run::{ControlResult, ControlRun, TrajectoryRecord};
+pub use run::{ControlResult, ControlRun, Learned, TrajectoryRecord};
 
 use super::OutputConfig;
 use crate::approx::ApproximatorSpec;
@@ -188,6 +188,27 @@ impl Settings for ControlExperiment {
         validate::at_least("trials", self.trials, 1)?;
         validate::at_least("max_steps", self.max_steps, 1)?;
         validate::at_least("evaluation_steps", self.evaluation_steps, 1)?;
+        super::ensure_curves_fit(self.runs, self.trials, 3)?;
+        super::ensure_rollout_fits(self.evaluation_steps)?;
+        match &self.reference {
+            ReferenceSpec::Return { value } => {
+                validate::finite("reference value", *value)?;
+            }
+            ReferenceSpec::FuzzyQIteration { centres } => {
+                if centres.len() != 2 || centres.iter().any(|&n| n < 2) {
+                    return Err(Error::setting(
+                        "reference centres",
+                        format!("{centres:?}"),
+                        "two counts of at least 2, one per state dimension",
+                    ));
+                }
+                // Fuzzy Q-iteration keeps a few values per centre and action.
+                let values = crate::memory::Size::of(centres[0], centres[1])
+                    .times(self.actions.len().max(1))
+                    .times(8 * 8);
+                crate::memory::ensure("reference centres", format!("{centres:?}"), values)?;
+            }
+        }
         if !matches!(self.algorithm, OnlineAlgorithm::ActorCritic(_))
             && (self.actions.is_empty() || self.actions.iter().any(|a| !a.is_finite()))
         {

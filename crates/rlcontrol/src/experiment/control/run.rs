@@ -48,6 +48,29 @@ pub struct ControlRun {
     /// The greedy trajectory of the final policy from the test state: states (row-major,
     /// one more than the actions), applied action values and rewards.
     pub trajectory: TrajectoryRecord,
+    /// What the run learned, for callers that use it after the experiment (not written to
+    /// the experiment's files; `None` once read back from them).
+    #[serde(skip)]
+    pub learned: Option<Learned>,
+}
+
+/// What an online run learned.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Learned {
+    /// The Q-function `φ(x)ᵀθ_j` of a Q-based learner over the experiment's discrete actions.
+    Q(LinearQ<AnyFeatures>),
+    /// Actor-critic's actor `ĥ(x) = φ(x)ᵀϑ` (applied saturated to `[low, high]`) and critic
+    /// `V̂(x) = φ(x)ᵀθ`, on the same basis.
+    ActorCritic {
+        /// The basis of actor and critic.
+        features: AnyFeatures,
+        /// The actor's parameters `ϑ`.
+        actor: Vec<f64>,
+        /// The critic's parameters `θ`.
+        critic: Vec<f64>,
+        /// The action bounds `(low, high)`.
+        bounds: (f64, f64),
+    },
 }
 
 /// A trajectory as flat numbers.
@@ -291,6 +314,7 @@ where
         reached_at_step: None,
         mean_return: f64::NAN,
         trajectory: TrajectoryRecord::default(),
+        learned: None,
     };
     let mut steps_so_far = 0u64;
     let mut record = |curves: &mut ControlRun, summary: &TrialSummary, value: f64| {
@@ -310,7 +334,7 @@ where
     let x0 = system.test_state();
     let linear = || LinearQ::zeros(features.clone(), actions);
     let on_trial = &mut |summary: &TrialSummary, value| record(&mut curves, summary, value);
-    let (trajectory, mean_return) = match &config.algorithm {
+    let (trajectory, mean_return, learned) = match &config.algorithm {
         OnlineAlgorithm::ActorCritic(settings) => {
             let mut agent =
                 settings.agent(features.clone(), features.clone(), gamma, agent_seed)?;
@@ -335,36 +359,79 @@ where
             let mean_return = mean(evaluation, |x| {
                 actor_return(system, &agent, x.clone(), config.evaluation_steps)
             });
-            (TrajectoryRecord::of(&trajectory), mean_return)
+            let learned = Learned::ActorCritic {
+                features: features.clone(),
+                actor: agent.actor_parameters().to_vec(),
+                critic: agent.critic_parameters().to_vec(),
+                bounds: agent.action_bounds(),
+            };
+            (TrajectoryRecord::of(&trajectory), mean_return, learned)
         }
         OnlineAlgorithm::OnlineLspi(settings) => {
             let mut agent = settings.agent(features.clone(), actions, gamma, agent_seed)?;
-            drive_q_agent(context, &mut agent, |a| a.q(), env_seed, trials, on_trial)
+            learned_q(drive_q_agent(
+                context,
+                &mut agent,
+                |a| a.q(),
+                env_seed,
+                trials,
+                on_trial,
+            ))
         }
         OnlineAlgorithm::ApproxQLearning(settings) => {
             let mut agent = settings.agent_with(linear(), gamma, agent_seed)?;
-            drive_q_agent(context, &mut agent, |a| a.q(), env_seed, trials, on_trial)
+            learned_q(drive_q_agent(
+                context,
+                &mut agent,
+                |a| a.q(),
+                env_seed,
+                trials,
+                on_trial,
+            ))
         }
         OnlineAlgorithm::ApproxSarsa(settings) => {
             let mut agent = settings.agent_with(linear(), gamma, agent_seed)?;
-            drive_q_agent(context, &mut agent, |a| a.q(), env_seed, trials, on_trial)
+            learned_q(drive_q_agent(
+                context,
+                &mut agent,
+                |a| a.q(),
+                env_seed,
+                trials,
+                on_trial,
+            ))
         }
         OnlineAlgorithm::ApproxQLambda(settings) => {
             let mut agent = settings.agent_with(linear(), gamma, agent_seed)?;
-            drive_q_agent(context, &mut agent, |a| a.q(), env_seed, trials, on_trial)
+            learned_q(drive_q_agent(
+                context,
+                &mut agent,
+                |a| a.q(),
+                env_seed,
+                trials,
+                on_trial,
+            ))
         }
         OnlineAlgorithm::ApproxReplay(settings) => {
             let mut agent = settings.agent_with(linear(), gamma, agent_seed)?;
-            drive_q_agent(context, &mut agent, |a| a.q(), env_seed, trials, on_trial)
+            learned_q(drive_q_agent(
+                context,
+                &mut agent,
+                |a| a.q(),
+                env_seed,
+                trials,
+                on_trial,
+            ))
         }
     };
     curves.trajectory = trajectory;
     curves.mean_return = mean_return;
+    curves.learned = (!check_only).then_some(learned);
     Ok(curves)
 }
 
 /// Runs a Q-based agent on the discrete-action system, evaluating its greedy policy after
-/// every trial; returns the final greedy trajectory and mean return over the evaluation set.
+/// every trial; returns the final greedy trajectory, the mean return over the evaluation set
+/// and the learned Q-function.
 fn drive_q_agent<S, A, Q>(
     context: &RunContext<S>,
     agent: &mut A,
@@ -372,12 +439,12 @@ fn drive_q_agent<S, A, Q>(
     env_seed: u64,
     trials: usize,
     on_trial: &mut dyn FnMut(&TrialSummary, f64) -> ControlFlow<()>,
-) -> (TrajectoryRecord, f64)
+) -> (TrajectoryRecord, f64, Q)
 where
     S: System<Action = f64> + Clone,
     S::State: VectorState,
     A: Agent<S::State, usize>,
-    Q: QApproximator,
+    Q: QApproximator + Clone,
 {
     let (config, discrete) = (context.config, context.discrete);
     let x0 = discrete.test_state();
@@ -399,7 +466,14 @@ where
     let mean_return = mean(context.evaluation, |x| {
         greedy_return(discrete, q(agent), x.clone(), steps)
     });
-    (trajectory, mean_return)
+    (trajectory, mean_return, q(agent).clone())
+}
+
+/// The outcome of [`drive_q_agent`] with its Q-function as [`Learned::Q`].
+fn learned_q(
+    (trajectory, mean_return, q): (TrajectoryRecord, f64, LinearQ<AnyFeatures>),
+) -> (TrajectoryRecord, f64, Learned) {
+    (trajectory, mean_return, Learned::Q(q))
 }
 
 fn greedy_record<S, Q>(

@@ -9,73 +9,167 @@ use super::{HEADER, NEXT_ACTION, REQUIRED};
 use crate::data::LoggedTransition;
 use crate::error::{Error, Result};
 
-/// Parses the CSV form (the bytes of a file).
-pub(super) fn parse(bytes: &[u8], states: usize, actions: usize) -> Result<Vec<LoggedTransition>> {
-    // Skip a UTF-8 byte-order mark (spreadsheet programs write one).
-    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
-    let mut reader = csv::ReaderBuilder::new()
-        .has_headers(true)
-        .flexible(true)
-        .trim(csv::Trim::All)
-        .from_reader(bytes);
-    let header = reader
-        .headers()
-        .map_err(|e| csv_error("the header row", &e))?
-        .clone();
-    let columns = header_columns(&header)?;
+/// Bytes of the file parsed at a time: the file is read in blocks of whole lines, so that
+/// reading a log takes its transitions and one block, never the whole text beside them.
+const BLOCK_BYTES: usize = 8 << 20;
+
+/// Reads and parses the CSV form from `file`, block by block.
+pub(super) fn read(
+    mut file: impl std::io::Read,
+    states: usize,
+    actions: usize,
+) -> Result<Vec<LoggedTransition>> {
+    let mut parser: Option<Parser> = None;
     let mut transitions = Vec::new();
-    let mut record = csv::StringRecord::new();
-    // The csv crate's positions point before skipped empty lines; lines are counted here.
-    let (mut counted_to, mut line) = (0usize, 1u64);
+    let mut block: Vec<u8> = Vec::with_capacity(BLOCK_BYTES);
+    let mut chunk = vec![0u8; 1 << 16];
+    let mut first = true;
+    let mut line = 1u64;
     loop {
-        let row = transitions.len() + 1;
-        match reader.read_record(&mut record) {
-            Ok(true) => {}
-            Ok(false) => break,
-            Err(e) => return Err(csv_error(&format!("row {row}"), &e)),
-        }
-        let mut start = record
-            .position()
-            .map_or(counted_to, |p| {
-                usize::try_from(p.byte()).unwrap_or(usize::MAX)
-            })
-            .clamp(counted_to, bytes.len());
-        while start < bytes.len() && bytes[start].is_ascii_whitespace() {
-            start += 1;
-        }
-        line += bytes[counted_to..start]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count() as u64;
-        counted_to = start;
-        if record.len() == 1 && record.get(0) == Some("") {
-            continue; // a line of spaces
-        }
-        let place = Place::Row { row, line };
-        if record.len() != header.len() {
-            return Err(Error::Format(format!(
-                "{place}: {} field{}, but the header has {} columns",
-                record.len(),
-                if record.len() == 1 { "" } else { "s" },
-                header.len()
-            )));
-        }
-        let field = |column: usize| record.get(column).unwrap_or("");
-        let fields = std::array::from_fn(|k| {
-            let text = field(columns.required[k]);
-            if REQUIRED[k] == "reward" {
-                Raw::parse_real(text)
-            } else {
-                Raw::parse(text)
+        let read = loop {
+            match file.read(&mut chunk) {
+                Ok(n) => break n,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(e) => return Err(Error::Format(format!("cannot read the file ({e})"))),
             }
-        });
-        let raw = RawRow {
-            fields,
-            next_action: columns.next_action.map(|c| Raw::parse(field(c))),
         };
-        transitions.push(check_row(&raw, place, states, actions, false)?);
+        block.extend_from_slice(&chunk[..read]);
+        let end = read == 0;
+        if !end && block.len() < BLOCK_BYTES {
+            continue;
+        }
+        // Parse up to the last complete line (everything at the end of the file).
+        let cut = if end {
+            block.len()
+        } else {
+            match block.iter().rposition(|&b| b == b'\n') {
+                Some(k) => k + 1,
+                None => continue, // one line longer than a block: read on
+            }
+        };
+        let mut text: &[u8] = &block[..cut];
+        if first {
+            // Skip a UTF-8 byte-order mark (spreadsheet programs write one).
+            text = text.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(text);
+            parser = Some(Parser::new(text)?);
+            first = false;
+        }
+        if let Some(parser) = parser.as_mut() {
+            line = parser.parse(text, line, states, actions, &mut transitions)?;
+        }
+        block.drain(..cut);
+        if end {
+            break;
+        }
     }
     Ok(transitions)
+}
+
+/// The parsing state carried from block to block: the header and where its columns are.
+struct Parser {
+    header: csv::StringRecord,
+    columns: Columns,
+    /// Whether the header row is still to be skipped (in the first block).
+    header_pending: bool,
+}
+
+impl Parser {
+    /// The parser of a file whose first block is `text`: reads and checks the header row.
+    fn new(text: &[u8]) -> Result<Self> {
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(true)
+            .flexible(true)
+            .trim(csv::Trim::All)
+            .from_reader(text);
+        let header = reader
+            .headers()
+            .map_err(|e| csv_error("the header row", &e))?
+            .clone();
+        let columns = header_columns(&header)?;
+        Ok(Parser {
+            header,
+            columns,
+            header_pending: true,
+        })
+    }
+
+    /// Parses the rows of `text` (whole lines; the first starts on line `line` of the file,
+    /// or is the header), appending the checked transitions; returns the line after the block.
+    fn parse(
+        &mut self,
+        bytes: &[u8],
+        line: u64,
+        states: usize,
+        actions: usize,
+        transitions: &mut Vec<LoggedTransition>,
+    ) -> Result<u64> {
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(self.header_pending)
+            .flexible(true)
+            .trim(csv::Trim::All)
+            .from_reader(bytes);
+        let mut counted_to = 0usize;
+        let mut line = line;
+        if self.header_pending {
+            reader
+                .headers()
+                .map_err(|e| csv_error("the header row", &e))?;
+            self.header_pending = false;
+        }
+        let header = &self.header;
+        let columns = &self.columns;
+        let mut record = csv::StringRecord::new();
+        // The csv crate's positions point before skipped empty lines; lines are counted here.
+        loop {
+            let row = transitions.len() + 1;
+            match reader.read_record(&mut record) {
+                Ok(true) => {}
+                Ok(false) => break,
+                Err(e) => return Err(csv_error(&format!("row {row}"), &e)),
+            }
+            let mut start = record
+                .position()
+                .map_or(counted_to, |p| {
+                    usize::try_from(p.byte()).unwrap_or(usize::MAX)
+                })
+                .clamp(counted_to, bytes.len());
+            while start < bytes.len() && bytes[start].is_ascii_whitespace() {
+                start += 1;
+            }
+            line += bytes[counted_to..start]
+                .iter()
+                .filter(|&&b| b == b'\n')
+                .count() as u64;
+            counted_to = start;
+            if record.len() == 1 && record.get(0) == Some("") {
+                continue; // a line of spaces
+            }
+            let place = Place::Row { row, line };
+            if record.len() != header.len() {
+                return Err(Error::Format(format!(
+                    "{place}: {} field{}, but the header has {} columns",
+                    record.len(),
+                    if record.len() == 1 { "" } else { "s" },
+                    header.len()
+                )));
+            }
+            let field = |column: usize| record.get(column).unwrap_or("");
+            let fields = std::array::from_fn(|k| {
+                let text = field(columns.required[k]);
+                if REQUIRED[k] == "reward" {
+                    Raw::parse_real(text)
+                } else {
+                    Raw::parse(text)
+                }
+            });
+            let raw = RawRow {
+                fields,
+                next_action: columns.next_action.map(|c| Raw::parse(field(c))),
+            };
+            transitions.push(check_row(&raw, place, states, actions, false)?);
+        }
+        Ok(line + bytes[counted_to..].iter().filter(|&&b| b == b'\n').count() as u64)
+    }
 }
 
 /// Where each column is in the CSV header.

@@ -139,8 +139,10 @@ pub fn read_transitions(
     if lower.ends_with(".npz") {
         read_npz_file(path, |archive| npz::read_archive(archive, states, actions))
     } else if lower.ends_with(".csv") {
-        let bytes = std::fs::read(path).map_err(|e| Error::io("read", path, e))?;
-        csv::parse(&bytes, states, actions).map_err(|e| e.in_file(path))
+        let file = std::fs::File::open(path).map_err(|e| Error::io("read", path, e))?;
+        // A log is read as it is parsed: at most what memory can hold, text only.
+        let text = crate::memory::TextReader::new(file, super::json::text_limit());
+        csv::read(text, states, actions).map_err(|e| e.in_file(path))
     } else {
         Err(Error::Format("unknown file type (expected .csv or .npz)".into()).in_file(path))
     }

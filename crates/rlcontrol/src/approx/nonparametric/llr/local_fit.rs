@@ -1,6 +1,7 @@
 //! One LLR query: the K nearest neighbours of the query in an action's memory and the affine
-//! least-squares fit to them, evaluated at the query — as a value ([`predict`]) or as weights
-//! over the neighbours' values ([`weights`]) — with the fallbacks of the
+//! least-squares fit to them, evaluated at the query and clipped to the neighbours' range
+//! unless the settings say otherwise — as a value ([`predict`]) or as weights over the
+//! neighbours' values ([`weights`], before the clip) — with the fallbacks of the
 //! [module documentation](super); and [`LlrScratch`], the buffers that keep queries free of
 //! allocations.
 
@@ -104,16 +105,27 @@ pub(super) fn predict(
     }
     let intercept = scratch.qr.solve()[scratch.scaled.len()];
     let prediction = mean + intercept;
-    if prediction.is_finite() {
-        (prediction, LocalFit::Affine)
-    } else {
-        (mean, LocalFit::Mean)
+    if !prediction.is_finite() {
+        return (mean, LocalFit::Mean);
     }
+    if settings.clip {
+        let (low, high) = range(scratch.neighbours.iter().map(value));
+        return (prediction.clamp(low, high), LocalFit::Affine);
+    }
+    (prediction, LocalFit::Affine)
+}
+
+/// The smallest and largest of `values` (at least one).
+pub(super) fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    values.fold((f64::INFINITY, f64::NEG_INFINITY), |(low, high), v| {
+        (low.min(v), high.max(v))
+    })
 }
 
 /// The local fit at `x` in `memory` as weights over the neighbours' values, written into `out`
 /// as `(i_k, w_k)` (`i_k` the index of the neighbour among the inputs of the last fit), such
-/// that the prediction of [`predict`] is `Σ_k w_k q_{i_k}`.
+/// that the affine prediction is `Σ_k w_k q_{i_k}` — and the prediction of [`predict`] that
+/// sum clipped to the range of the `q_{i_k}` when the settings clip.
 ///
 /// Affine fit: the prediction `q̄ + β_D` with `β_D = aᵀ (q − q̄ 1)` (`a` the row of the
 /// pseudo-inverse of the local matrix for the intercept, from its factorization) gives

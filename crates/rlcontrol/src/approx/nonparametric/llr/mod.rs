@@ -4,7 +4,9 @@
 //! Rule: for a query `x`, take the K samples `x_1 … x_K` of the memory nearest to `x` under the
 //! weighted Euclidean distance `‖W (x − x')‖` (`W = diag(w)`, e.g. `diag(1/2, 1/1.5)` maps the
 //! box `[−2,2]×[−1.5,1.5]` to `[−1,1]²`), fit `β = argmin Σ_i (q_i − [x_iᵀ, 1] β)²` and return
-//! `[xᵀ, 1] β`.
+//! `[xᵀ, 1] β`, clipped to the range of the K neighbours' values ([`LlrSettings::clip`], on by
+//! default: the affine fit extrapolates beyond its neighbours near the edges of the sampled
+//! box, which fitted Q-iteration can amplify until it diverges; clipped, LLR is an averager).
 //!
 //! - [`Llr`]: the Q approximator of fitted Q-iteration with LLR: one memory (and one k-d tree)
 //!   per discrete action, `Q̂(x, u_j)` regressed on the samples whose action is `u_j`.
@@ -80,12 +82,20 @@ struct Memory {
 /// let targets: Vec<f64> =
 ///     states.iter().zip(&actions).map(|(x, &u)| if u == 0 { x + 1.0 } else { 2.0 - x }).collect();
 /// let inputs = StateActions { dimension: 1, states, actions };
-/// let mut llr = Llr::new(LlrSettings::new(3, vec![1.0], 2)).unwrap();
-/// llr.fit(&inputs, &targets).unwrap();
 /// let mut scratch = Default::default();
 /// let mut q = [0.0; 2];
-/// llr.q_values(&[10.0], &mut scratch, &mut q);
+/// // The plain affine fit extrapolates: at x = 10 it gives x + 1 = 11 and 2 − x = −8.
+/// let mut plain = Llr::new(LlrSettings::new(3, vec![1.0], 2).with_clip(false)).unwrap();
+/// plain.fit(&inputs, &targets).unwrap();
+/// plain.q_values(&[10.0], &mut scratch, &mut q);
 /// assert!((q[0] - 11.0).abs() < 1e-9 && (q[1] + 8.0).abs() < 1e-9);
+/// // By default each prediction is clipped to its neighbours' values (3 … 4 and −1.5 … −0.5).
+/// let mut llr = Llr::new(LlrSettings::new(3, vec![1.0], 2)).unwrap();
+/// llr.fit(&inputs, &targets).unwrap();
+/// llr.q_values(&[10.0], &mut scratch, &mut q);
+/// assert!((q[0] - 4.0).abs() < 1e-12 && (q[1] + 1.5).abs() < 1e-12);
+/// llr.q_values(&[1.25], &mut scratch, &mut q); // inside: the affine values
+/// assert!((q[0] - 2.25).abs() < 1e-9 && (q[1] - 0.75).abs() < 1e-9);
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Llr {
@@ -175,14 +185,16 @@ impl Llr {
 
     /// The prediction at `(x, u_j)` as a linear combination of the memory's values:
     /// `Q̂(x, u_j) = Σ_k w_k q_{i_k}` over the neighbours, written into `out` as
-    /// `(i_k, w_k)` with `i_k` the index of the sample among the inputs of the last fit.
+    /// `(i_k, w_k)` with `i_k` the index of the sample among the inputs of the last fit; with
+    /// the safeguard ([`LlrSettings::clip`]) the prediction is that sum clipped to the range of
+    /// the `q_{i_k}`.
     ///
     /// Both the affine fit and its fallback (the mean) are linear in the neighbours' values, so
     /// for a fixed query the weights do not depend on `q`: fitted Q-iteration computes them
     /// once for every next state and then each iteration costs `K` multiply-adds per query.
     /// The weights of the affine fit come from one factorization of the local system (the row
     /// of its pseudo-inverse that gives the intercept); they sum to 1 and reproduce
-    /// [`Llr::query`] up to rounding.
+    /// [`Llr::query`] up to rounding (after the clip, when the settings clip).
     pub fn query_weights(
         &self,
         x: &[f64],
@@ -275,6 +287,11 @@ impl QRegressor for Llr {
     /// `true`: every prediction is a linear combination of the memory's values.
     fn is_linear_smoother(&self) -> bool {
         true
+    }
+
+    /// Whether the settings clip predictions to the neighbours' range.
+    fn clips_to_neighbours(&self) -> bool {
+        self.settings.clip
     }
 
     /// The weights of [`Llr::query_weights`].

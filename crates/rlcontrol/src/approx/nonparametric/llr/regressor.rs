@@ -7,16 +7,25 @@ use crate::error::{Error, Result};
 
 /// Local linear regression of a scalar function `g(x)` over a memory of samples `(x_i, g_i)`
 /// (Ex. 7.1–7.2): `ĝ(x) = [xᵀ, 1] β`, `β` the least-squares fit to the K samples
-/// nearest to `x` under `‖W (x − x')‖`. An [`Llr`] with one action; same fallbacks.
+/// nearest to `x` under `‖W (x − x')‖`, clipped to their values unless the settings say
+/// otherwise. An [`Llr`] with one action; same fallbacks.
 ///
 /// ```
 /// use rlcontrol::approx::nonparametric::LlrRegressor;
-/// let mut llr = LlrRegressor::new(3, vec![1.0, 1.0]).unwrap();
-/// // g(x) = 1 + 2 x_1 − x_2 at four points.
+/// use rlcontrol::approx::nonparametric::LlrSettings;
+/// // g(x) = 1 + 2 x_1 − x_2 at four points (values 0 … 3).
 /// let states = [0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 1.0];
 /// let g: Vec<f64> = states.chunks(2).map(|x| 1.0 + 2.0 * x[0] - x[1]).collect();
-/// llr.fit(&states, &g).unwrap();
 /// let mut scratch = Default::default();
+/// let mut llr = LlrRegressor::new(3, vec![1.0, 1.0]).unwrap();
+/// llr.fit(&states, &g).unwrap();
+/// assert!((llr.predict(&[0.5, 0.25], &mut scratch) - 1.75).abs() < 1e-9);
+/// // Beyond the samples the prediction stops at the neighbours' largest value ...
+/// assert_eq!(llr.predict(&[3.0, -1.0], &mut scratch), 3.0);
+/// // ... where the plain affine fit extrapolates.
+/// let plain = LlrSettings::new(3, vec![1.0, 1.0], 1).with_clip(false);
+/// let mut llr = LlrRegressor::with_settings(plain).unwrap();
+/// llr.fit(&states, &g).unwrap();
 /// assert!((llr.predict(&[3.0, -1.0], &mut scratch) - 8.0).abs() < 1e-9);
 /// ```
 #[derive(Debug, Clone, PartialEq)]

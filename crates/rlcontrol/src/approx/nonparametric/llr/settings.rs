@@ -1,5 +1,6 @@
 //! The settings of local linear regression: the number of neighbours K, the distance weights
-//! `W`, the number of actions and the rank threshold of the local fit.
+//! `W`, the number of actions, the rank threshold of the local fit and the safeguard that
+//! clips each prediction to its neighbours' values.
 
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
@@ -23,21 +24,41 @@ pub struct LlrSettings {
     /// the system singular and the query falls back to the neighbours' mean. In `[0, 1)`.
     #[serde(default = "default_rcond")]
     pub rcond: f64,
+    /// Clip each prediction to the range `[min_k q_k, max_k q_k]` of its K neighbours' values
+    /// (on by default). The affine fit extrapolates: near the edges of the sampled box (the
+    /// saturated states of the DC motor) it can predict beyond every neighbour, and fitted
+    /// Q-iteration feeds such predictions back as targets, so with few neighbours (K ≤ 6 on
+    /// the DC motor) the iterates grow without bound. Clipped, LLR never leaves its
+    /// neighbours' range, like an averager, and the iteration stays bounded. Off, it is the
+    /// plain affine fit of the notes.
+    #[serde(default = "default_clip")]
+    pub clip: bool,
 }
 
 fn default_rcond() -> f64 {
     DEFAULT_RCOND
 }
 
+fn default_clip() -> bool {
+    true
+}
+
 impl LlrSettings {
-    /// K neighbours, weights `W = diag(weights)`, `M` actions, [`DEFAULT_RCOND`].
+    /// K neighbours, weights `W = diag(weights)`, `M` actions, [`DEFAULT_RCOND`], predictions
+    /// clipped to the neighbours' range.
     pub fn new(neighbours: usize, weights: Vec<f64>, actions: usize) -> Self {
         LlrSettings {
             neighbours,
             weights,
             actions,
             rcond: DEFAULT_RCOND,
+            clip: true,
         }
+    }
+
+    /// The same settings with the safeguard on or off (see [`LlrSettings::clip`]).
+    pub fn with_clip(self, clip: bool) -> Self {
+        LlrSettings { clip, ..self }
     }
 
     /// Checks every setting; the error names the first one out of its domain.

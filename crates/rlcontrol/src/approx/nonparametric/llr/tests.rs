@@ -106,10 +106,22 @@ fn smoother_weights_reproduce_the_queries() {
                 assert_eq!(weights.len(), k);
                 let total: f64 = weights.iter().map(|w| w.1).sum();
                 assert!((total - 1.0).abs() < 1e-12, "weights sum to {total}");
+                let values: Vec<f64> = weights
+                    .iter()
+                    .map(|&(i, _)| llr.value(i as usize).unwrap())
+                    .collect();
+                let (low, high) = local_fit::range(values.iter().copied());
+                // The prediction is the weighted sum clipped to the neighbours' range.
                 let combined: f64 = weights
                     .iter()
-                    .map(|&(i, w)| w * llr.value(i as usize).unwrap())
-                    .sum();
+                    .zip(&values)
+                    .map(|(&(_, w), q)| w * q)
+                    .sum::<f64>()
+                    .clamp(low, high);
+                assert!(
+                    low <= value && value <= high,
+                    "{value} outside [{low}, {high}]"
+                );
                 assert!(
                     (combined - value).abs() < 1e-10 * value.abs().max(1.0),
                     "D = {dimension}, K = {k}: {combined} vs {value}"

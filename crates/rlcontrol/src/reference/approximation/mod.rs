@@ -1,21 +1,22 @@
 //! Chapters 7–8: the Rosenbrock fits of Ex. 7.1–7.2 (pyramidal BFs, normalized RBFs, local
-//! linear regression), and on the DC motor the near-optimal reference of fuzzy Q-iteration
-//! (Alg. 8.1) on a fine grid, fitted Q-iteration with LLR (Alg. 8.2, Ex. 8.1) and LSPI
-//! (Alg. 8.4, Ex. 8.2). The DC-motor fits are
-//! [`FitExperiment`](crate::experiment::FitExperiment)s run from the same files as
-//! `experiments/`; the learned policies are compared with the reference's return.
+//! linear regression; in `rosenbrock.rs`), and on the DC motor the near-optimal reference of
+//! fuzzy Q-iteration (Alg. 8.1) on a fine grid, fitted Q-iteration with LLR (Alg. 8.2,
+//! Ex. 8.1) and LSPI (Alg. 8.4, Ex. 8.2), with the chattering of their control signals. The
+//! DC-motor fits are [`FitExperiment`](crate::experiment::FitExperiment)s run from the same
+//! files as `experiments/`; the learned policies are compared with the reference's return.
+//! The sweep over LLR's K with and without its safeguard is its own section
+//! ([`k_sweep_checks`], in `k_sweep.rs`): it takes too long for a debug build.
 
-use rand::RngExt;
+mod dc_motor;
+mod k_sweep;
+mod rosenbrock;
+
+pub use k_sweep::k_sweep_checks;
 
 use super::{Check, Report, experiment, number, wrong_kind};
-use crate::approx::basis::{RbfGrid, TriangularGrid};
-use crate::approx::least_squares::LeastSquaresFit;
-use crate::approx::nonparametric::LlrRegressor;
-use crate::approx::{Features, SparseFeatures};
 use crate::error::{Error, Result};
 use crate::experiment::{Experiment, FitResult};
 use crate::observe::NoObserver;
-use crate::random::seeded;
 use crate::solver::Termination;
 
 const ROSENBROCK: &str = "§7 Rosenbrock fits (Ex. 7.1-7.2)";
@@ -30,89 +31,21 @@ const LLR_FILE: (&str, &str) = experiment_file!("dc_motor_fitted_llr.toml");
 /// Learned policies must have a return within this fraction of the reference's.
 const RETURN_MARGIN: f64 = 0.02;
 
-/// The slightly modified Rosenbrock function of Ex. 7.1,
-/// `g(x) = (1 − x1)² + 100 ((x2 + 1.5) − x1²)²`.
-fn rosenbrock(x: &[f64]) -> f64 {
-    (1.0 - x[0]).powi(2) + 100.0 * ((x[1] + 1.5) - x[0] * x[0]).powi(2)
-}
-
-/// The mean squared error of `predict` on the 31 × 31 grid of `[−2, 2] × [−1.5, 1.5]`.
-fn grid_mse(predict: &mut dyn FnMut(&[f64]) -> f64) -> f64 {
-    let mut total = 0.0;
-    for i in 0..31 {
-        for j in 0..31 {
-            let x = [-2.0 + 4.0 * i as f64 / 30.0, -1.5 + 3.0 * j as f64 / 30.0];
-            total += (predict(&x) - rosenbrock(&x)).powi(2);
-        }
-    }
-    total / 961.0
-}
-
-/// The grid MSE of the least-squares fit of `features` to the samples.
-fn linear_mse<F: Features>(features: &F, states: &[f64], targets: &[f64]) -> Result<f64> {
-    let theta = LeastSquaresFit::default().fit_features(features, states, targets)?;
-    let mut phi = SparseFeatures::default();
-    Ok(grid_mse(&mut |x| {
-        features.eval(x, &mut phi);
-        phi.dot(&theta, 0)
-    }))
-}
-
-/// "Same order as the literature": within a factor of 3 either way.
-fn same_order(computed: f64, literature: f64) -> bool {
-    (literature / 3.0..=literature * 3.0).contains(&computed)
-}
-
 /// Ex. 7.1–7.2: 200 uniform samples of the Rosenbrock function fitted by 6 × 6 pyramidal BFs,
 /// 6 × 6 normalized RBFs and LLR (K = 5). Statistical (the MSE depends on the samples); runs
 /// in a fraction of a second.
 pub fn rosenbrock_checks(progress: &mut dyn FnMut(&Check)) -> Result<Vec<Check>> {
     let mut report = Report::new(progress);
-    rosenbrock_fits(&mut report)?;
+    rosenbrock::fits(&mut report)?;
     Ok(report.finish())
-}
-
-fn rosenbrock_fits(report: &mut Report<'_>) -> Result<()> {
-    let mut rng = seeded(7);
-    let mut states = Vec::with_capacity(400);
-    for _ in 0..200 {
-        states.push(rng.random_range(-2.0..2.0));
-        states.push(rng.random_range(-1.5..1.5));
-    }
-    let targets: Vec<f64> = states.chunks(2).map(rosenbrock).collect();
-    let (low, high) = ([-2.0, -1.5], [2.0, 1.5]);
-    let pyramidal = linear_mse(
-        &TriangularGrid::uniform(&low, &high, &[6, 6])?,
-        &states,
-        &targets,
-    )?;
-    let rbf = linear_mse(
-        &RbfGrid::uniform(&low, &high, &[6, 6], 1.0)?,
-        &states,
-        &targets,
-    )?;
-    let mut llr = LlrRegressor::new(5, vec![0.5, 1.0 / 1.5])?;
-    llr.fit(&states, &targets)?;
-    let mut scratch = Default::default();
-    let local = grid_mse(&mut |x| llr.predict(x, &mut scratch));
-    for (name, mse, literature) in [
-        ("MSE, 6x6 pyramidal BFs, 200 samples", pyramidal, 4035.0),
-        ("MSE, 6x6 normalized RBFs, 200 samples", rbf, 4263.0),
-        ("MSE, LLR K = 5, W = diag(1/2, 1/1.5)", local, 4018.0),
-    ] {
-        report.push(Check::statistical(
-            ROSENBROCK,
-            name,
-            format!("{mse:.0}"),
-            format!("about {literature:.0} (depends on the samples)"),
-            same_order(mse, literature),
-        ));
-    }
-    Ok(())
 }
 
 /// A fit of an experiment file, run and evaluated from the test state `[−π, 0]`.
 struct Evaluated {
+    /// The experiment's title.
+    title: String,
+    /// The discrete action values.
+    actions: Vec<f64>,
     result: FitResult,
     /// The state after the 0.8 s test trajectory.
     end: [f64; 2],
@@ -139,7 +72,12 @@ fn run_fit(file: (&str, &str)) -> Result<Evaluated> {
             )));
         }
     };
-    Ok(Evaluated { result, end })
+    Ok(Evaluated {
+        title: experiment.title(),
+        actions: experiment.actions.clone(),
+        result,
+        end,
+    })
 }
 
 fn near_zero(end: [f64; 2]) -> bool {
@@ -154,8 +92,8 @@ pub fn fuzzy_reference_checks(progress: &mut dyn FnMut(&Check)) -> Result<Vec<Ch
     Ok(report.finish())
 }
 
-/// Runs the reference fit and pushes its checks; returns its return from `[−π, 0]`.
-fn fuzzy_reference(report: &mut Report<'_>) -> Result<f64> {
+/// Runs the reference fit and pushes its checks.
+fn fuzzy_reference(report: &mut Report<'_>) -> Result<Evaluated> {
     let reference = run_fit(FUZZY_FILE)?;
     let r = &reference.result;
     let residual = r.residuals.last().copied().unwrap_or(f64::NAN);
@@ -176,7 +114,7 @@ fn fuzzy_reference(report: &mut Report<'_>) -> Result<f64> {
         "its state after 0.8 s is near 0",
         near_zero(reference.end),
     ));
-    Ok(reference.value())
+    Ok(reference)
 }
 
 /// The learned policy's return against the reference's, and where it leaves the motor.
@@ -201,27 +139,45 @@ fn policy_checks(report: &mut Report<'_>, section: &'static str, run: &Evaluated
     ));
 }
 
-/// The checks of chapters 7–8, reported to `progress` one by one.
-pub fn checks(progress: &mut dyn FnMut(&Check)) -> Result<Vec<Check>> {
-    let mut report = Report::new(progress);
-    rosenbrock_fits(&mut report)?;
-    let reference = fuzzy_reference(&mut report)?;
+/// How much a control signal chatters: its total variation `Σ_k |u_{k+1} − u_k|` and the
+/// number of switches `u_{k+1} ≠ u_k`.
+pub(super) fn chattering(actions: &[f64]) -> (f64, usize) {
+    actions.windows(2).fold((0.0, 0), |(total, switches), w| {
+        let step = (w[1] - w[0]).abs();
+        (total + step, switches + usize::from(step > 0.0))
+    })
+}
+
+/// The termination in words, with the period of an oscillation.
+pub(super) fn ending(result: &FitResult) -> String {
+    match result.termination.period() {
+        Some(p) => format!(
+            "oscillating (period {p}) after {} iterations",
+            result.iterations
+        ),
+        None => format!(
+            "{} after {} iterations",
+            result.termination, result.iterations
+        ),
+    }
+}
+
+/// The checks of chapters 7–8 (and, when wanted, the Rosenbrock fits, the policies, Q slices
+/// and controlled trajectories of the DC motor), pushed into `report` one by one.
+pub fn checks(report: &mut Report<'_>) -> Result<()> {
+    rosenbrock::fits(report)?;
+    let reference = fuzzy_reference(report)?;
 
     // Ex. 8.1: fitted Q-iteration with LLR ends in a limit cycle.
     let llr = run_fit(LLR_FILE)?;
-    let o = &llr.result;
-    let ending = match o.termination.period() {
-        Some(p) => format!("oscillating (period {p}) after {} iterations", o.iterations),
-        None => format!("{} after {} iterations", o.termination, o.iterations),
-    };
     report.push(Check::statistical(
         FITTED,
         "15000 samples, precision 0.001",
-        ending,
+        ending(&llr.result),
         "oscillation between two nearby solutions after 63 iterations",
-        o.termination.period() == Some(2),
+        llr.result.termination.period() == Some(2),
     ));
-    policy_checks(&mut report, FITTED, &llr, reference);
+    policy_checks(report, FITTED, &llr, reference.value());
 
     // Ex. 8.2: LSPI converges in about 12 iterations.
     let lspi = run_fit(LSPI_FILE)?;
@@ -233,8 +189,26 @@ pub fn checks(progress: &mut dyn FnMut(&Check)) -> Result<Vec<Check>> {
         "converges in 12 iterations",
         o.termination == Termination::Converged && o.iterations.abs_diff(12) <= 2,
     ));
-    policy_checks(&mut report, LSPI, &lspi, reference);
-    Ok(report.finish())
+    policy_checks(report, LSPI, &lspi, reference.value());
+
+    // Ex. 8.1: fitted QI's policy chatters where LSPI's is smooth.
+    let (fitted_variation, fitted_switches) = chattering(&llr.result.test_trajectory.actions);
+    let (lspi_variation, lspi_switches) = chattering(&lspi.result.test_trajectory.actions);
+    report.push(Check::statistical(
+        FITTED,
+        "chattering from [-pi, 0] (0.8 s): total variation of u",
+        format!(
+            "fitted QI {} V ({fitted_switches} switches), LSPI {} V ({lspi_switches} switches)",
+            number(fitted_variation),
+            number(lspi_variation)
+        ),
+        "fitted QI's control chatters, LSPI's is smooth (larger variation for fitted QI)",
+        fitted_variation > lspi_variation,
+    ));
+    if report.wants_figures() {
+        dc_motor::figures(report, &reference, &llr, &lspi)?;
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -253,8 +227,16 @@ mod tests {
 
     #[test]
     fn the_rosenbrock_function_is_modified_as_in_ex_7_1() {
+        use rosenbrock::{rosenbrock, same_order};
         assert_eq!(rosenbrock(&[1.0, -0.5]), 0.0);
         assert_eq!(rosenbrock(&[0.0, -1.5]), 1.0);
         assert!(same_order(4035.0 * 2.9, 4035.0) && !same_order(4035.0 / 3.1, 4035.0));
+    }
+
+    #[test]
+    fn chattering_is_the_total_variation_and_the_switches() {
+        assert_eq!(chattering(&[]), (0.0, 0));
+        assert_eq!(chattering(&[5.0]), (0.0, 0));
+        assert_eq!(chattering(&[-10.0, -10.0, 0.0, 5.0, -5.0]), (25.0, 3));
     }
 }
