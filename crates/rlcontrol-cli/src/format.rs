@@ -122,7 +122,11 @@ pub fn plural(n: usize, noun: &str) -> String {
 /// The files a `--plot PATH` option writes: `PATH` itself when it names an `.svg` or `.png`
 /// file, otherwise `NAME.svg` and `NAME.png` in the directory `PATH` (created). Existing files
 /// are refused (nothing the user had is overwritten).
-pub fn plot_files(path: &std::path::Path, name: &str) -> anyhow::Result<Vec<std::path::PathBuf>> {
+pub fn plot_files(
+    path: &std::path::Path,
+    name: &str,
+    overwrite: bool,
+) -> anyhow::Result<Vec<std::path::PathBuf>> {
     let extension = path
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase());
@@ -136,8 +140,17 @@ pub fn plot_files(path: &std::path::Path, name: &str) -> anyhow::Result<Vec<std:
                 .to_vec()
         }
     };
-    if let Some(existing) = files.iter().find(|f| f.exists()) {
-        anyhow::bail!("{} exists; it is not overwritten", existing.display());
+    if !overwrite {
+        if let Some(existing) = files.iter().find(|f| f.exists()) {
+            anyhow::bail!(
+                "{} exists; it is not overwritten (--overwrite replaces it)",
+                existing.display()
+            );
+        }
+    }
+    // Checked before the work starts: each new file can be created where it goes.
+    for file in files.iter().filter(|f| !f.exists()) {
+        rlcontrol::files::check_new_file(file)?;
     }
     Ok(files)
 }

@@ -10,6 +10,9 @@
 //! - [`sweep`]: a parameter sweep → `sweep.csv` (one row per cell, run and trial),
 //!   `sweep.json` (every cell's final metrics with 95% intervals) and plots of the final
 //!   metrics against the swept values and of every cell's learning curve.
+//! - [`page`]: the reference results of `rlcontrol reproduce --report` → one static HTML page
+//!   (`index.html`) with every check and the notes' figures and tables regenerated, as SVGs
+//!   beside it; [`reproduction`] runs the reference sections for it (the CLI and Python share it).
 //!
 //! Every file is rendered in memory and written atomically
 //! ([`rlcontrol::files::write_atomically`]): a reader never sees half a file and an
@@ -23,6 +26,8 @@
 
 pub mod charts;
 pub mod experiment;
+pub mod page;
+pub mod reproduction;
 pub mod sweep;
 
 /// What can go wrong while writing results.

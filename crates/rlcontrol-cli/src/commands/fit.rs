@@ -73,6 +73,9 @@ pub struct FitArgs {
     /// state, into this directory (SVG and PNG).
     #[arg(long, value_name = "DIR")]
     pub plot: Option<PathBuf>,
+    /// Replace plot files left by an earlier run (they are never replaced otherwise).
+    #[arg(long, requires = "plot")]
+    pub overwrite: bool,
     /// Write the samples used to this .csv or .npz (never overwrites).
     #[arg(long, value_name = "FILE")]
     pub save_samples: Option<PathBuf>,
@@ -259,16 +262,22 @@ fn experiment(args: &FitArgs) -> Result<FitExperiment> {
 pub fn run(args: &FitArgs) -> Result<ExitCode> {
     let experiment = experiment(args)?;
     if let Some(path) = &args.save_samples {
-        if path.exists() {
-            bail!("{} exists; it is not overwritten", path.display());
-        }
+        // Checked before the work: a new file in a directory that can be written.
+        rlcontrol::files::check_new_file(path)?;
         if matches!(experiment.algorithm, FitAlgorithm::FuzzyQIteration(_)) {
             bail!("--save-samples: fuzzy Q-iteration uses the model, not samples");
         }
     }
     if let Some(dir) = &args.plot {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))?;
         if let Some(existing) = plot_files(dir).iter().find(|f| f.exists()) {
-            bail!("{} exists; it is not overwritten", existing.display());
+            if !args.overwrite {
+                bail!(
+                    "{} exists; it is not overwritten (--overwrite replaces it)",
+                    existing.display()
+                );
+            }
         }
     }
     let start = Instant::now();

@@ -6,7 +6,7 @@ use std::time::Instant;
 use anyhow::{Result, bail};
 use clap::Args;
 use rlcontrol::Solver;
-use rlcontrol::dp::{ClosedLoop, OptimisticPlanning, PlannedStep};
+use rlcontrol::dp::{ClosedLoop, FINITE_CLOSED_LOOP_STEPS, OptimisticPlanning, PlannedStep};
 use rlcontrol::mdp::{DiscreteActions, System};
 use rlcontrol::systems::BuiltSystem;
 use rlcontrol_plot::{TimeSeries, write_time_series};
@@ -49,6 +49,9 @@ pub struct PlanArgs {
     /// or a directory that receives trajectory.svg and trajectory.png.
     #[arg(long, value_name = "DIR|FILE")]
     pub plot: Option<std::path::PathBuf>,
+    /// Replace plot files left by an earlier run (they are never replaced otherwise).
+    #[arg(long, requires = "plot")]
+    pub overwrite: bool,
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
@@ -98,17 +101,14 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
                 &name,
                 &mdp,
                 initial,
-                args.steps.unwrap_or(100),
+                args.steps.unwrap_or(FINITE_CLOSED_LOOP_STEPS),
                 &labels,
                 &view,
             )
         }
         BuiltSystem::DcMotor(motor) => {
-            let voltages = args
-                .actions
-                .clone()
-                .unwrap_or_else(|| vec![-10.0, 0.0, 10.0]);
             let preset = motor.preset();
+            let voltages = args.actions.clone().unwrap_or(preset.planning_actions);
             continuous(
                 args,
                 "dc-motor",
@@ -118,8 +118,8 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
             )
         }
         BuiltSystem::Pendulum(pendulum) => {
-            let voltages = args.actions.clone().unwrap_or_else(|| vec![-3.0, 0.0, 3.0]);
             let preset = pendulum.preset();
+            let voltages = args.actions.clone().unwrap_or(preset.planning_actions);
             continuous(
                 args,
                 "pendulum",
@@ -189,7 +189,7 @@ fn plan<S: System<Action = usize>>(
     };
     // Output files are checked before the work starts.
     let plots = match &args.plot {
-        Some(path) => crate::format::plot_files(path, "trajectory")?,
+        Some(path) => crate::format::plot_files(path, "trajectory", args.overwrite)?,
         None => Vec::new(),
     };
     let start = Instant::now();

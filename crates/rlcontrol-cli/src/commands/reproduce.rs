@@ -2,59 +2,79 @@
 //! (`rlcontrol::reference`) and printed beside the literature's value.
 //!
 //! A line per finished check goes to standard error while the sections run; the table fits
-//! 100 columns (long cells wrap); `--json` prints everything as one object. The exit status is
-//! non-zero when an exact check fails (statistical figures of stochastic experiments are
-//! reported as matches/differs and do not change it).
+//! 100 columns (long cells wrap); `--json` prints everything as one object; `--report DIR`
+//! also writes the report page (`DIR/index.html` with the regenerated figures as SVGs beside
+//! it, `rlcontrol_report::reproduction`), refusing an existing page unless `--overwrite`. The exit
+//! status is non-zero when an exact check fails (statistical figures of stochastic
+//! experiments are reported as matches/differs and do not change it).
 
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
 use rlcontrol::reference::{Check, Summary, select};
+use rlcontrol_report::page::check_page;
+use rlcontrol_report::reproduction::{SectionRun, checks, summary_json, write_report};
 
 use crate::format::WrappedTable;
 
 /// Options of `reproduce`.
 #[derive(Debug, Args)]
 pub struct ReproduceArgs {
-    /// Run only one section: a chapter of the notes it covers (1, 3, 4, 5, 6, 7, 8 or 9, with or
-    /// without §) or the start of its name (exact, classical, function, online).
+    /// Run only some sections: chapters of the notes they cover (1, 3, 4, 5, 6, 7, 8 or 9, with
+    /// or without §) or the start of their names (exact, classical, function, fitted, online),
+    /// separated by commas (`--section 1,4`).
     #[arg(long)]
     pub section: Option<String>,
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Also write the report page into DIR: index.html with every check and the notes' figures
+    /// and tables regenerated (SVG files beside it; open it in any browser, no network needed).
+    #[arg(long, value_name = "DIR")]
+    pub report: Option<PathBuf>,
+    /// Replace the files of an existing report page in the --report directory.
+    #[arg(long, requires = "report")]
+    pub overwrite: bool,
 }
 
 pub fn run(args: &ReproduceArgs) -> Result<ExitCode> {
     let start = Instant::now();
     let sections = select(args.section.as_deref())?;
-    let mut checks: Vec<Check> = Vec::new();
-    for section in &sections {
-        let begun = Instant::now();
+    if let (Some(directory), false) = (&args.report, args.overwrite) {
+        check_page(directory).context("pass --overwrite to replace the report")?;
+    }
+    let mut runs: Vec<SectionRun> = Vec::new();
+    for &section in &sections {
         eprintln!("{section} ...");
-        let found = section
-            .run(&mut |c| eprintln!("  {:<7} {}: {}", c.verdict().as_str(), c.section, c.name))
+        let mut progress =
+            |c: &Check| eprintln!("  {:<7} {}: {}", c.verdict().as_str(), c.section, c.name);
+        let run = SectionRun::run(section, args.report.is_some(), &mut progress)
             .with_context(|| format!("section {section}"))?;
         eprintln!(
             "{section}: {} checks in {:.1} s",
-            found.len(),
-            begun.elapsed().as_secs_f64()
+            run.outcome.checks.len(),
+            run.seconds
         );
-        checks.extend(found);
+        runs.push(run);
     }
+    if let Some(directory) = &args.report {
+        let written = write_report(directory, &runs, args.overwrite)
+            .context("pass --overwrite to replace the report")?;
+        eprintln!(
+            "report: {} ({} figures, {} tables)",
+            written.index.display(),
+            written.figures.len(),
+            written.tables
+        );
+    }
+    let checks = checks(&runs);
     let summary = Summary::of(&checks);
     let seconds = start.elapsed().as_secs_f64();
     if args.json {
-        let out = serde_json::json!({
-            "checks": checks,
-            "passed": summary.passed,
-            "failed": summary.failed(),
-            "statistical_matching": summary.matching,
-            "statistical_differing": summary.differing(),
-            "seconds": seconds,
-        });
+        let out = summary_json(&runs, seconds);
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
         let mut table = WrappedTable::new(&[

@@ -20,7 +20,7 @@ use crate::progress::Bar;
 
 /// The online learner the flags describe, for a continuous system with `preset`.
 fn online_algorithm(args: &LearnArgs, bound: f64) -> Result<OnlineAlgorithm> {
-    let kind = args.algorithm.as_str();
+    let kind = args.algorithm();
     if !ONLINE_ALGORITHMS.contains(&kind) {
         bail!(
             "unknown algorithm '{kind}' for a continuous system (known: {})",
@@ -113,7 +113,7 @@ fn online_algorithm(args: &LearnArgs, bound: f64) -> Result<OnlineAlgorithm> {
 
 /// The linear basis of the online learners from `--approximator` and `--centres`.
 fn online_basis(args: &LearnArgs, preset: &ContinuousPreset) -> Result<ApproximatorSpec> {
-    let rbf_default = args.algorithm == "online-lspi" || args.algorithm == "actor-critic";
+    let rbf_default = args.algorithm() == "online-lspi" || args.algorithm() == "actor-critic";
     let kind = args
         .approximator
         .clone()
@@ -159,6 +159,7 @@ pub(super) fn run(args: &LearnArgs, system: &str, preset: &ContinuousPreset) -> 
     refuse(
         &[
             (args.save.is_some(), "--save"),
+            (args.load.is_some(), "--load"),
             (
                 args.gamma.is_some(),
                 "--gamma (give it with the system, e.g. dc-motor:gamma=0.9)",
@@ -172,16 +173,19 @@ pub(super) fn run(args: &LearnArgs, system: &str, preset: &ContinuousPreset) -> 
         .clone()
         .unwrap_or_else(|| preset.actions.clone());
     if let Some(bad) = actions.iter().find(|a| !a.is_finite() || a.abs() > bound) {
-        bail!("--action-values: {bad} is outside the system's range [-{bound}, {bound}]");
+        bail!(
+            "--action-values: {} is outside the system's range [-{bound}, {bound}]",
+            rlcontrol::validate::number_text(*bad)
+        );
     }
     let experiment = ControlExperiment {
         name: None,
         system: system.to_string(),
         actions,
         runs: 1,
-        trials: args.trials,
+        trials: args.trials(),
         max_steps: args.max_steps.unwrap_or(preset.trial_steps),
-        seed: args.seed,
+        seed: args.seed(),
         algorithm: online_algorithm(args, bound)?,
         approximator: online_basis(args, preset)?,
         evaluation_steps: preset.evaluation_steps,
@@ -190,7 +194,7 @@ pub(super) fn run(args: &LearnArgs, system: &str, preset: &ContinuousPreset) -> 
         output: OutputConfig::default(),
     };
     let start = Instant::now();
-    let mut bar = Bar::trials(args.trials as u64, "trials");
+    let mut bar = Bar::trials(args.trials() as u64, "trials");
     let result = experiment.run(&mut bar)?;
     bar.finish();
     let seconds = start.elapsed().as_secs_f64();
@@ -203,7 +207,7 @@ pub(super) fn run(args: &LearnArgs, system: &str, preset: &ContinuousPreset) -> 
             "algorithm": experiment.algorithm,
             "approximator": experiment.approximator,
             "actions": experiment.actions,
-            "seed": args.seed,
+            "seed": args.seed(),
             "trials": run.steps.len(),
             "steps": result.total_steps,
             "termination": result.termination,
@@ -221,7 +225,7 @@ pub(super) fn run(args: &LearnArgs, system: &str, preset: &ContinuousPreset) -> 
             "{algorithm} on {system}: {} trials, {} steps in {seconds:.2} s (seed {})",
             run.steps.len(),
             result.total_steps,
-            args.seed
+            args.seed()
         );
         println!(
             "greedy return from x0 {} (reference {}); mean return over the evaluation set {}",

@@ -25,7 +25,7 @@ use crate::target::finite_target;
 
 /// The tabular learner the flags describe.
 fn tabular_algorithm(args: &LearnArgs) -> Result<TabularAlgorithm> {
-    let kind = args.algorithm.as_str();
+    let kind = args.algorithm();
     if !TABULAR_ALGORITHMS.contains(&kind) {
         bail!(
             "unknown algorithm '{kind}' for a finite system (known: {})",
@@ -127,20 +127,30 @@ pub(super) fn run(args: &LearnArgs, system: &str) -> Result<ExitCode> {
         "a finite system (they set the basis and actions of continuous systems)",
     )?;
     let target = finite_target(system, args.gamma, "learn")?;
+    let loaded = match &args.load {
+        Some(path) => Some(super::saved::load(path, &target.mdp)?),
+        None => None,
+    };
+    if let (true, Some(q), Some(path)) = (args.evaluate, &loaded, &args.load) {
+        return super::saved::evaluate(args, system, &target.mdp, q, path);
+    }
     let experiment = TabularExperiment {
         name: None,
         system: system.to_string(),
         gamma: args.gamma,
         runs: 1,
-        trials: args.trials,
-        seed: args.seed,
+        trials: args.trials(),
+        seed: args.seed(),
         max_steps: args.max_steps.unwrap_or(1000),
         algorithm: tabular_algorithm(args)?,
         output: OutputConfig::default(),
     };
     let start = Instant::now();
-    let mut bar = Bar::trials(args.trials as u64, "trials");
-    let result = rlcontrol::Solver::solve_observed(&experiment, &target.mdp, &mut bar)?;
+    let mut bar = Bar::trials(args.trials() as u64, "trials");
+    let result = match &loaded {
+        Some(q) => experiment.run_from(&target.mdp, q, &mut bar)?,
+        None => rlcontrol::Solver::solve_observed(&experiment, &target.mdp, &mut bar)?,
+    };
     bar.finish();
     let seconds = start.elapsed().as_secs_f64();
     let run = &result.runs[0];
@@ -154,7 +164,7 @@ pub(super) fn run(args: &LearnArgs, system: &str) -> Result<ExitCode> {
             "system": system,
             "algorithm": experiment.algorithm,
             "gamma": target.mdp.gamma(),
-            "seed": args.seed,
+            "seed": args.seed(),
             "q": q.to_rows(),
             "v": q.state_values(),
             "policy": policy.iter().map(|&u| crate::format::action_json(&target.mdp, u)).collect::<Vec<_>>(),
@@ -176,7 +186,7 @@ pub(super) fn run(args: &LearnArgs, system: &str) -> Result<ExitCode> {
         experiment.algorithm.name(),
         run.trials(),
         result.total_steps,
-        args.seed,
+        args.seed(),
         if result.termination == rlcontrol::Termination::Stopped {
             ", stopped"
         } else {
@@ -195,16 +205,26 @@ pub(super) fn run(args: &LearnArgs, system: &str) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// Fails before any work if the file to save to exists (it is never overwritten).
+/// Fails before any work if the Q-table cannot be saved to `path`: not a .json or .npz
+/// name, a file that exists (it is never overwritten), a directory that does not exist or
+/// cannot be written.
 pub(super) fn refuse_existing(path: Option<&PathBuf>) -> Result<()> {
-    match path {
-        Some(p) if p.exists() => bail!("{} exists; it is not overwritten", p.display()),
-        _ => Ok(()),
+    let Some(path) = path else {
+        return Ok(());
+    };
+    let lower = path.to_string_lossy().to_ascii_lowercase();
+    if !(lower.ends_with(".json") || lower.ends_with(".npz")) {
+        bail!(
+            "--save {}: a Q-table is saved as .json or .npz",
+            path.display()
+        );
     }
+    rlcontrol::files::check_new_file(path)?;
+    Ok(())
 }
 
 /// The learned Q-table, greedy policy and V as a table.
-fn q_text(mdp: &FiniteMdp, q: &QTable, policy: &[usize]) -> String {
+pub(super) fn q_text(mdp: &FiniteMdp, q: &QTable, policy: &[usize]) -> String {
     if mdp.num_states() <= WIDE_STATES {
         let mut table = Table::new(state_header(mdp, ""));
         let mut cells = vec!["Q".to_string()];
@@ -242,7 +262,7 @@ pub(super) fn from_transitions(args: &LearnArgs, path: &PathBuf) -> Result<ExitC
     let gamma = args
         .gamma
         .ok_or_else(|| anyhow!("--transitions needs the discount factor --gamma"))?;
-    let rule = match args.algorithm.as_str() {
+    let rule = match args.algorithm() {
         "q-learning" => LoggedRule::QLearning,
         "sarsa" => LoggedRule::Sarsa,
         "expected-sarsa" => LoggedRule::ExpectedSarsa,
@@ -280,6 +300,14 @@ pub(super) fn from_transitions(args: &LearnArgs, path: &PathBuf) -> Result<ExitC
         ],
         "learning from logged transitions",
     )?;
+    refuse(
+        &[
+            (args.load.is_some(), "--load"),
+            (args.trials.is_some(), "--trials"),
+            (args.seed.is_some(), "--seed"),
+        ],
+        "learning from logged transitions (the log is fed once, from Q = 0)",
+    )?;
     let alpha = args
         .alpha
         .ok_or_else(|| anyhow!("--transitions needs the learning rate --alpha"))?;
@@ -306,7 +334,7 @@ pub(super) fn from_transitions(args: &LearnArgs, path: &PathBuf) -> Result<ExitC
     if args.json {
         let out = json!({
             "transitions": path.display().to_string(),
-            "algorithm": args.algorithm,
+            "algorithm": args.algorithm(),
             "alpha": alpha,
             "gamma": gamma,
             "lambda": args.lambda.unwrap_or(0.0),
@@ -322,7 +350,7 @@ pub(super) fn from_transitions(args: &LearnArgs, path: &PathBuf) -> Result<ExitC
             "{}: {} transitions fed once through {} (alpha {alpha}, gamma {gamma})",
             path.display(),
             log.len(),
-            args.algorithm
+            args.algorithm()
         );
         let mut table = Table::new(
             std::iter::once("state".to_string())

@@ -5,6 +5,7 @@
 
 mod continuous;
 mod finite;
+mod saved;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -23,9 +24,9 @@ pub struct LearnArgs {
     /// The learner. Finite systems: q-learning, sarsa, expected-sarsa, q-lambda, sarsa-lambda,
     /// replay, dyna-q, mc-policy-iteration, optimistic-mc (with --transitions: the first five).
     /// Continuous systems: approx-q-learning, approx-sarsa, approx-q-lambda, approx-replay,
-    /// online-lspi, actor-critic.
-    #[arg(long)]
-    pub algorithm: String,
+    /// online-lspi, actor-critic. Not with --evaluate.
+    #[arg(long, required_unless_present = "evaluate")]
+    pub algorithm: Option<String>,
     /// Learning rate α (the initial value when it decays).
     #[arg(long, allow_negative_numbers = true)]
     pub alpha: Option<f64>,
@@ -53,9 +54,9 @@ pub struct LearnArgs {
     /// Trials per evaluation N_MC (mc-policy-iteration).
     #[arg(long)]
     pub trials_per_evaluation: Option<usize>,
-    /// Number of trials.
-    #[arg(long, default_value_t = 100)]
-    pub trials: usize,
+    /// Number of trials (default 100).
+    #[arg(long)]
+    pub trials: Option<usize>,
     /// Step limit of a trial (default: 1000; 300 for the DC motor, 600 for the pendulum).
     #[arg(long)]
     pub max_steps: Option<usize>,
@@ -73,9 +74,9 @@ pub struct LearnArgs {
     /// Exploration σ of actor-critic (default 1).
     #[arg(long, allow_negative_numbers = true)]
     pub sigma: Option<f64>,
-    /// Seed of the run.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
+    /// Seed of the run (default 0).
+    #[arg(long)]
+    pub seed: Option<u64>,
     /// Discount factor, overriding the system's (required with --transitions).
     #[arg(long, allow_negative_numbers = true)]
     pub gamma: Option<f64>,
@@ -91,9 +92,34 @@ pub struct LearnArgs {
     /// Save the learned Q-table (.json or .npz; never overwrites).
     #[arg(long)]
     pub save: Option<PathBuf>,
+    /// Start from a saved Q-table (.json or .npz, as --save writes it) instead of 0: the TD
+    /// learners go on learning from it; with --evaluate it is only evaluated.
+    #[arg(long, value_name = "FILE")]
+    pub load: Option<PathBuf>,
+    /// With --load: learn nothing, evaluate the saved table on the system (its distance to
+    /// Q*, the states where its greedy action is not optimal, the value of its greedy policy).
+    #[arg(long, requires = "load")]
+    pub evaluate: bool,
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
+}
+
+impl LearnArgs {
+    /// The learner's name (empty with --evaluate, which takes none).
+    fn algorithm(&self) -> &str {
+        self.algorithm.as_deref().unwrap_or("")
+    }
+
+    /// The number of trials (100 unless given).
+    fn trials(&self) -> usize {
+        self.trials.unwrap_or(100)
+    }
+
+    /// The seed of the run (0 unless given).
+    fn seed(&self) -> u64 {
+        self.seed.unwrap_or(0)
+    }
 }
 
 /// `value`, multiplied by `decay` at the end of every trial when a decay is given.
