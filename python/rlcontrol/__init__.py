@@ -52,6 +52,9 @@ from ._rlcontrol import (
     write_q_table,
 )
 from . import systems
+from . import sweeps
+from ._rlcontrol import SweepOutcome, SweepPlan
+from .sweeps import sweep
 
 #: How a solver's run can end (the ``termination`` of every result).
 TERMINATIONS = ("converged", "iteration-limit", "oscillating", "diverged", "stopped")
@@ -79,12 +82,102 @@ __all__ = [
     "RelativeValueIteration",
     "RelativeValueIterationResult",
     "SingularError",
+    "SweepOutcome",
+    "SweepPlan",
     "System",
     "TERMINATIONS",
     "ValueIteration",
     "ValueIterationResult",
     "__version__",
     "read_q_table",
+    "sweep",
+    "sweeps",
     "systems",
     "write_q_table",
 ]
+
+# The learners (tabular and online), the offline approximate methods, what they learn (callable
+# on batches of states) and their plots (`rlcontrol.plotting`, matplotlib optional).
+from ._rlcontrol import (  # noqa: E402
+    ActorCritic,
+    ApproximatePolicyIteration,
+    ControlCurves,
+    ControlRun,
+    DynaQ,
+    ExpectedSarsa,
+    ExperienceReplay,
+    FitResult,
+    FittedPolicyEvaluation,
+    FittedQIteration,
+    FuzzyQIteration,
+    LearningCurves,
+    LearningResult,
+    LoggedLearningResult,
+    Lspi,
+    LstdQ,
+    McPolicyIteration,
+    OnlineLspi,
+    OptimisticMc,
+    Policy,
+    QFunction,
+    QLambda,
+    QLearning,
+    Samples,
+    Sarsa,
+    SarsaLambda,
+    Trajectory,
+    ValueFunction,
+    collect_samples,
+    learn_from_transitions,
+    mean_interval,
+)
+from . import plotting  # noqa: E402
+from .reproduction import Reproduction, reproduce  # noqa: E402
+
+__all__ += [
+    "ActorCritic",
+    "ApproximatePolicyIteration",
+    "ControlCurves",
+    "ControlRun",
+    "DynaQ",
+    "ExpectedSarsa",
+    "ExperienceReplay",
+    "FitResult",
+    "FittedPolicyEvaluation",
+    "FittedQIteration",
+    "FuzzyQIteration",
+    "LearningCurves",
+    "LearningResult",
+    "LoggedLearningResult",
+    "Lspi",
+    "LstdQ",
+    "McPolicyIteration",
+    "OnlineLspi",
+    "OptimisticMc",
+    "Policy",
+    "QFunction",
+    "QLambda",
+    "QLearning",
+    "Samples",
+    "Sarsa",
+    "SarsaLambda",
+    "Trajectory",
+    "ValueFunction",
+    "collect_samples",
+    "learn_from_transitions",
+    "mean_interval",
+    "plotting",
+    "Reproduction",
+    "reproduce",
+]
+
+# rlcontrol's systems as Gymnasium environments (rlcontrol/DCMotor-v0, ...), registered when
+# Gymnasium is installed; without it `import rlcontrol` works the same.
+try:
+    import gymnasium as _gymnasium  # noqa: F401
+except ImportError:  # pragma: no cover - the `gym` extra is not installed
+    pass
+else:
+    from .envs import register_environments as _register_environments
+
+    _register_environments()

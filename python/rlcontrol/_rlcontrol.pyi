@@ -431,6 +431,9 @@ class PolicySearch(_Settings):
     """A horizon K of your own instead of the formula's."""
     max_policies: int
     """The largest number of policies the search accepts (default 2^24)."""
+    max_backups: int
+    """The most work the search accepts, in successor terms of the K-step backups (default
+    10^11): a horizon of γ near 1 over many policies is refused before the search starts."""
     parallelism: _Parallelism
     """Rayon's thread pool or one thread."""
 
@@ -440,6 +443,7 @@ class PolicySearch(_Settings):
         accuracy: float = 0.01,
         horizon: Optional[int] = None,
         max_policies: int = 16777216,
+        max_backups: int = 100000000000,
         parallelism: _Parallelism = "rayon",
     ) -> "PolicySearch":
         """Settings of policy search."""
@@ -786,8 +790,29 @@ def system_names() -> List[str]:
 def system_info(name: str) -> Dict[str, Any]:
     """The catalog entry of a built-in system: summary, kind and parameters."""
 
+def value_iteration_bound(
+    mdp: FiniteMdp, epsilon: float, initial_value: Optional[npt.ArrayLike] = None
+) -> int:
+    """MDPToolbox's bound on the iterations value iteration needs for an ``epsilon``-optimal
+    policy with the span rule (Puterman 1994, Theorem 6.6.6): ``k = 1 − Σ_x' min_{x,u}
+    f̃(x,u,x')``, ``s = span(T V_0 − V_0)``, ``K = ⌈log(ε(1−γ)/γ / s) / log(γ k)⌉``, at least 1
+    (1 where the formula is undefined). ``initial_value`` is ``V_0`` (None: 0). Needs
+    ``mdp.gamma < 1`` and ``epsilon > 0`` (else :class:`InvalidInputError`)."""
+
 def read_q_table(path: _Path) -> _F64:
     """Reads a Q-table from a ``.json`` or ``.npz`` file into a float64 array ``(S, A)``."""
+
+def reproduce(
+    section: Optional[str] = None,
+    report: Optional[_Path] = None,
+    overwrite: bool = False,
+    progress: Optional[Callable[[str], Any]] = None,
+) -> str:
+    """Runs the literature's reference sections (``rlcontrol reproduce``; ``section`` as its
+    ``--section``, all when None) and, with ``report`` a directory, writes the report page
+    there (an existing page is refused unless ``overwrite``). ``progress`` is called with each
+    finished check as a JSON object. Returns the summary of ``rlcontrol reproduce --json`` as
+    JSON, with ``report`` and ``figures`` added; ``rlcontrol.reproduce`` wraps it."""
 
 def write_q_table(q: npt.ArrayLike, path: _Path) -> None:
     """Writes a Q-table ``(S, A)`` and its greedy policy to a ``.json`` or ``.npz`` file; an
@@ -833,5 +858,978 @@ __all__ = [
     "read_q_table",
     "system_info",
     "system_names",
+    "value_iteration_bound",
     "write_q_table",
 ]
+
+# The engine of the Gymnasium environments (see rlcontrol.envs and rlcontrol.vector).
+
+@final
+class VectorEnvironment:
+    """``N`` copies of a system of the library stepped together in Rust: the engine of
+    :class:`rlcontrol.envs.SystemEnv` (one copy) and :class:`rlcontrol.vector.RustVectorEnv`.
+    Copy ``i`` is seeded by ``seed + i``; a step after a copy's episode ended resets that copy
+    (next-step autoreset). Pickles and deep-copies with its generators."""
+
+    def __init__(
+        self,
+        system: Union[str, FiniteMdp],
+        num_envs: int = 1,
+        max_steps: Optional[int] = None,
+        discrete_actions: bool = False,
+        actions: Optional[Sequence[float]] = None,
+        initial: Literal["default", "test", "evaluation"] = "default",
+        seed: int = 0,
+    ) -> None:
+        """``system``: a built-in system's specification (``"dc-motor"``,
+        ``"forest:states=10"``) or a FiniteMdp; ``actions``: the voltages of the discrete
+        actions of a continuous system (default: its preset's)."""
+    @property
+    def num_envs(self) -> int:
+        """Number of copies ``N``."""
+    @property
+    def is_finite(self) -> bool:
+        """Whether observations are state indices (a finite MDP)."""
+    @property
+    def max_steps(self) -> Optional[int]:
+        """The step limit of an episode (``None``: none)."""
+    @property
+    def discrete_actions(self) -> bool:
+        """Whether a continuous system takes discrete actions."""
+    @property
+    def initial(self) -> str:
+        """How first states are drawn: ``default``, ``test`` or ``evaluation``."""
+    @property
+    def spec(self) -> Optional[str]:
+        """The built-in system's specification (``None`` for a FiniteMdp)."""
+    @property
+    def num_actions(self) -> Optional[int]:
+        """Number of discrete actions (``None`` for a continuous action)."""
+    @property
+    def action_values(self) -> List[float]:
+        """The voltages of the discrete actions of a continuous system."""
+    @property
+    def action_bounds(self) -> Optional[Tuple[float, float]]:
+        """``(−u_max, u_max)`` of a continuous system."""
+    @property
+    def num_states(self) -> Optional[int]:
+        """Number of states of a finite system."""
+    @property
+    def state_bounds(self) -> Optional[Tuple[List[float], List[float]]]:
+        """The state box ``(low, high)`` of a continuous system."""
+    @property
+    def gamma(self) -> float:
+        """The system's discount factor."""
+    @property
+    def reward_range(self) -> Tuple[float, float]:
+        """Bounds of a step's reward."""
+    @property
+    def test_state(self) -> Union[int, List[float]]:
+        """The literature's test state."""
+    @property
+    def terminal_states(self) -> List[bool]:
+        """Terminal flag of every state of a finite system."""
+    @property
+    def sampling_time(self) -> Optional[float]:
+        """The preset's sampling time (s) of a continuous system."""
+    @property
+    def trial_steps(self) -> Optional[int]:
+        """The preset's learning-trial length of a continuous system."""
+    @property
+    def evaluation_states(self) -> List[List[float]]:
+        """The preset's evaluation set of a continuous system."""
+    def seed(self, i: int, seed: int) -> None:
+        """Reseeds copy ``i``'s generator."""
+    def reset(
+        self, i: int, initial: Optional[str] = None, state: Optional[Any] = None
+    ) -> Union[int, npt.NDArray[np.float64]]:
+        """Resets copy ``i`` (to ``state``, or drawn from ``initial``) and returns its observation."""
+    def observation(self, i: int) -> Union[int, npt.NDArray[np.float64]]:
+        """Copy ``i``'s observation."""
+    def step_one(self, action: Any) -> Tuple[Union[int, npt.NDArray[np.float64]], float, bool, bool]:
+        """Steps the one copy: ``(observation, reward, terminated, truncated)``."""
+    def observations(self, observations: npt.NDArray[Any]) -> None:
+        """Writes every copy's observation (int64 ``(N,)`` or float64 ``(N, 2)``)."""
+    def step(
+        self,
+        actions: npt.NDArray[Any],
+        observations: npt.NDArray[Any],
+        rewards: npt.NDArray[np.float64],
+        terminated: npt.NDArray[np.bool_],
+        truncated: npt.NDArray[np.bool_],
+    ) -> None:
+        """Steps every copy (int64 or float64 actions) into the given buffers."""
+    def finite_mdp(self) -> FiniteMdp:
+        """The finite MDP simulated (finite systems)."""
+    def toy_text_model(self) -> Dict[int, Dict[int, List[Tuple[float, int, float, bool]]]]:
+        """The model as Gymnasium's toy-text ``P``: ``{s: {a: [(p, s', r, terminated)]}}``."""
+
+def gridworld_from_text(text: str, reward: float = 1.0, gamma: float = ...) -> FiniteMdp:
+    """The finite MDP of a gridworld map given as text (``S`` start, ``G`` goal, ``#`` wall)."""
+
+# Parameter sweeps (see rlcontrol.sweeps).
+
+@final
+class SweepOutcome:
+    """A finished sweep (``SweepPlan.run`` or ``SweepPlan.assemble``), ready for
+    ``SweepPlan.write``."""
+
+    @property
+    def cells(self) -> int:
+        """How many cells ran (fewer than the sweep's when it was stopped)."""
+    def table_csv(self) -> str:
+        """The tidy table as CSV text (``sweep.csv``): one row per cell, run and trial."""
+
+@final
+class SweepPlan:
+    """The cells of an experiment file with a ``[sweep]`` table (the library's ``Sweep``):
+    every combination of the swept values, each running the experiment's seeded runs. It runs
+    whole (:meth:`run`, as ``rlcontrol run`` does) or block by block (:meth:`run_block`, one
+    cell and range of runs at a time, e.g. as Ray tasks), and :meth:`assemble` puts the blocks
+    together bit for bit. Pickles (its TOML text and overrides)."""
+
+    def __init__(
+        self,
+        text: str,
+        *,
+        runs: Optional[int] = None,
+        trials: Optional[int] = None,
+        seed: Optional[int] = None,
+    ) -> None:
+        """A sweep from TOML text; ``runs``, ``trials`` and ``seed`` override every cell's."""
+    @staticmethod
+    def from_json(
+        json: str,
+        *,
+        runs: Optional[int] = None,
+        trials: Optional[int] = None,
+        seed: Optional[int] = None,
+    ) -> "SweepPlan":
+        """A sweep from the JSON text of an experiment dictionary (keys as in the TOML file)."""
+    @property
+    def parameters(self) -> List[str]:
+        """The swept settings' dotted paths (``algorithm.lambda``), the first varying slowest."""
+    @property
+    def cells(self) -> List[Dict[str, Any]]:
+        """One dict per cell: ``index``, ``label``, ``runs`` and ``values`` (path → value)."""
+    @property
+    def online(self) -> bool:
+        """Whether the cells are online (continuous-system) experiments, whose blocks need the
+        cell's reference return (:meth:`block_reference` of its first block)."""
+    @property
+    def output_directory(self) -> Optional[str]:
+        """The file's ``output.directory``, if it names one."""
+    @property
+    def total_trials(self) -> int:
+        """The trials of all cells together."""
+    def files(self, out: _Path) -> List[str]:
+        """Every file :meth:`write` writes into ``out``."""
+    def run_block(
+        self,
+        cell: int,
+        start: int,
+        stop: int,
+        *,
+        reference: Optional[float] = None,
+        threads: Optional[int] = None,
+        observer: _Observer = None,
+    ) -> bytes:
+        """Runs runs ``start..stop`` of cell ``cell``, seeded as in the whole sweep, on
+        ``threads`` worker threads (all cores when ``None``); returns the block as MessagePack
+        bytes for :meth:`assemble`."""
+    @staticmethod
+    def block_reference(block: bytes) -> Optional[float]:
+        """The reference return inside a block of an online cell (``None`` for a tabular one)."""
+    def assemble(self, blocks: Sequence[Tuple[int, bytes]]) -> SweepOutcome:
+        """The outcome from ``(cell, block)`` pairs whose blocks hold, in list order for each
+        cell, all its runs in run order: bit for bit what :meth:`run` gives."""
+    def run(self, *, observer: _Observer = None) -> SweepOutcome:
+        """Runs every cell here (each cell's runs in parallel in Rust)."""
+    def write(
+        self,
+        outcome: SweepOutcome,
+        out: _Path,
+        *,
+        seconds: float = 0.0,
+        overwrite: bool = False,
+    ) -> Dict[str, Any]:
+        """Writes ``sweep.csv``, ``sweep.json`` and the plots into ``out`` — the files of
+        ``rlcontrol run`` — and returns the summary. Existing files are kept unless
+        ``overwrite``."""
+    def refuse_existing(self, out: _Path, overwrite: bool = False) -> None:
+        """Raises :class:`FileError` when a file :meth:`write` would write exists in ``out``
+        and not ``overwrite``."""
+
+def restore_sweep_plan(
+    text: str, runs: Optional[int], trials: Optional[int], seed: Optional[int]
+) -> SweepPlan:
+    """Rebuilds a pickled :class:`SweepPlan`."""
+
+# rlcontrol.gym: the library's learners on Gymnasium environments (see rlcontrol.gym).
+
+@final
+class GymQFunction:
+    """A Q-function ``Q(x, u)`` of observations ``x ∈ R^D`` and discrete actions, learned
+    online or fitted offline by :mod:`rlcontrol.gym`."""
+
+    @property
+    def num_actions(self) -> int:
+        """Number of discrete actions."""
+    @property
+    def dimension(self) -> int:
+        """Dimension ``D`` of the observations."""
+    @property
+    def kind(self) -> Literal["linear", "llr", "extra-trees"]:
+        """The kind of approximator."""
+    @property
+    def theta(self) -> Optional[npt.NDArray[np.float64]]:
+        """The parameters of a linear approximator (``θ[j·N + i]``), ``None`` otherwise."""
+    def __call__(self, x: npt.ArrayLike) -> npt.NDArray[np.float64]:
+        """``Q(x, u)`` for every action: ``(A,)`` for ``(D,)``, ``(n, A)`` for ``(n, D)``."""
+    def greedy(self, x: npt.ArrayLike) -> Union[int, npt.NDArray[np.int64]]:
+        """The greedy action (ties to the first) of one observation or of a batch."""
+
+def _gym_learn(
+    env: Any,
+    algorithm: str,
+    settings: str,
+    *,
+    gamma: float,
+    trials: int,
+    max_steps: int,
+    seed: int,
+    actions: List[Any],
+    states: Optional[int] = None,
+    initial_q: float = 0.0,
+    low: Optional[List[float]] = None,
+    high: Optional[List[float]] = None,
+    basis: Optional[str] = None,
+    reset_options: Optional[Dict[str, Any]] = None,
+) -> Dict[str, Any]:
+    """An online learner of the library driving the Python environment ``env`` (use
+    :func:`rlcontrol.gym.learn`)."""
+
+def _gym_fit(
+    x: npt.NDArray[np.float64],
+    u: npt.NDArray[np.int64],
+    r: npt.NDArray[np.float64],
+    x_next: npt.NDArray[np.float64],
+    terminal: npt.NDArray[np.bool_],
+    *,
+    algorithm: str,
+    approximator: str,
+    low: List[float],
+    high: List[float],
+    gamma: float,
+    num_actions: int,
+) -> Dict[str, Any]:
+    """Fitted Q-iteration or LSPI on samples (use :func:`rlcontrol.gym.learn`)."""
+
+# The learners, the offline approximate methods and what they learn.
+
+_Schedule = Union[float, Dict[str, Any]]
+"""A number (the constant schedule) or a schedule dict such as ``{'kind': 'exponential',
+'initial': 1.0, 'decay': 0.99, 'per': 'trial'}`` (kinds ``constant``, ``inverse``,
+``exponential``; ``per`` is ``step``, ``trial`` or ``visit``)."""
+_Exploration = Union[float, Dict[str, Any]]
+"""ε of ε-greedy (a number), or a dict: ``{'kind': 'epsilon-greedy', 'epsilon': schedule,
+'random_ties': False}``, ``{'kind': 'boltzmann', 'temperature': schedule}``,
+``{'kind': 'greedy'}``."""
+_Approximator = Union[str, Dict[str, Any]]
+"""An approximator: a name with its defaults (``'llr'``, ``'extra-trees'``, ``'one-hot'``) or a
+dict such as ``{'kind': 'rbf', 'centres': [15, 9], 'width_factor': 1.0}``; kinds
+``triangular`` (centres), ``rbf`` (centres, width_factor), ``tiles`` (tiles, tilings),
+``polynomial`` (degree), ``fourier`` (order), ``one-hot``, ``llr`` (neighbours, weights),
+``extra-trees`` (trees, min_split, attributes, seed)."""
+_TrialObserver = Optional[Callable[[int, float], Optional[bool]]]
+"""``f(trial, discounted_return)`` after every trial (from 1); returning False stops."""
+_States = npt.ArrayLike
+"""States ``(N, D)``, one state ``(D,)``, or for ``D = 1`` also ``(N,)`` and a number."""
+_Bounds = Optional[Tuple[Sequence[float], Sequence[float]]]
+
+@final
+class Trajectory(_Result):
+    """A simulated trajectory (:meth:`Policy.rollout`, :attr:`ControlRun.trajectory`)."""
+
+    states: _F64
+    """The states ``x_0 … x_K``, ``(K+1, D)``."""
+    actions: _F64
+    """The applied actions ``u_0 … u_{K−1}`` as action values, ``(K,)``."""
+    rewards: _F64
+    """The rewards ``r_1 … r_K``, ``(K,)``."""
+    discounted_return: float
+    """``Σ_k γ^k r_{k+1}`` with the system's γ."""
+    terminated: bool
+    """Whether the last state is terminal."""
+    sampling_time: float
+    """The system's sampling time in seconds (NaN for a finite MDP)."""
+
+    def __new__(
+        cls,
+        states: _F64,
+        actions: _F64,
+        rewards: _F64,
+        discounted_return: float,
+        terminated: bool,
+        sampling_time: float,
+    ) -> "Trajectory":
+        """A trajectory from its fields, in order (what unpickling calls)."""
+    def plot(self, **options: Any) -> Any:
+        """The state components, the action and the reward against time, one panel each
+        (a matplotlib Figure; :func:`rlcontrol.plotting.plot_trajectory`)."""
+
+@final
+class QFunction:
+    """A learned ``Q̂(x, u_j)`` over discrete actions (linear, LLR or extra-trees), evaluated
+    in Rust with the interpreter released; pickles and compares by contents."""
+
+    def __call__(
+        self, states: _States, actions: Optional[npt.ArrayLike] = None
+    ) -> Union[_F64, float]:
+        """``Q̂(x, u)`` for every action, ``(N, M)`` (``(M,)`` for one state); with
+        ``actions`` (indices, or action values) ``Q̂(x_i, u_i)``, ``(N,)``."""
+    def values(self, states: _States) -> Union[_F64, float]:
+        """``V̂(x) = max_u Q̂(x, u)``, ``(N,)`` (a float for one state)."""
+    def greedy(self) -> "Policy":
+        """The greedy policy ``argmax_u Q̂(x, u)`` (ties to the first action)."""
+    @property
+    def kind(self) -> Literal["linear", "llr", "extra-trees"]:
+        """The kind of approximator."""
+    @property
+    def dimension(self) -> int:
+        """The state dimension ``D``."""
+    @property
+    def num_actions(self) -> int:
+        """The number of discrete actions ``M``."""
+    @property
+    def action_values(self) -> _F64:
+        """The values of the discrete actions, ``(M,)``."""
+    @property
+    def theta(self) -> Optional[_F64]:
+        """A linear approximator's parameters (``θ[j·N + i]`` for basis function ``i`` and
+        action ``j``); None for LLR and extra-trees."""
+    def to_dict(self) -> Dict[str, Any]:
+        """Everything it holds as plain Python values (what pickling stores)."""
+    def __eq__(self, value: object, /) -> bool: ...
+
+@final
+class ValueFunction:
+    """A learned ``V̂(x) = φ(x)ᵀθ`` (actor-critic's critic)."""
+
+    def __call__(self, states: _States) -> Union[_F64, float]:
+        """``V̂(x)``, ``(N,)`` (a float for one state)."""
+    @property
+    def theta(self) -> _F64:
+        """The parameters θ."""
+    @property
+    def dimension(self) -> int:
+        """The state dimension ``D``."""
+    def to_dict(self) -> Dict[str, Any]:
+        """The basis and parameters as plain Python values."""
+    def __eq__(self, value: object, /) -> bool: ...
+
+@final
+class Policy:
+    """A learned policy: greedy in a :class:`QFunction`, or an actor ``sat(φ(x)ᵀϑ)``."""
+
+    def __call__(self, states: _States) -> Union[_F64, float]:
+        """The applied action (an action value) in each state, ``(N,)`` (a float for one
+        state); vectorized in Rust with the interpreter released."""
+    def indices(self, states: _States) -> Union[_I64, int]:
+        """A greedy policy's action indices, ``(N,)`` (an int for one state); an actor has
+        none (:class:`InvalidInputError`)."""
+    @property
+    def kind(self) -> Literal["greedy", "actor"]:
+        """Greedy in a Q-function, or an actor."""
+    @property
+    def dimension(self) -> int:
+        """The state dimension ``D``."""
+    @property
+    def q(self) -> Optional[QFunction]:
+        """The Q-function a greedy policy maximizes (None for an actor)."""
+    def rollout(
+        self,
+        system: Union["System", FiniteMdp],
+        initial: Optional[npt.ArrayLike] = None,
+        steps: Optional[int] = None,
+    ) -> Trajectory:
+        """Simulates the policy on ``system`` (a ``FiniteMdp`` as the 1-D system of its state
+        indices) from ``initial`` (default: the test state) for ``steps`` steps (default: the
+        test trajectory's length; 100 for a FiniteMdp), stopping at a terminal state."""
+    def to_dict(self) -> Dict[str, Any]:
+        """Everything it holds as plain Python values."""
+    def __eq__(self, value: object, /) -> bool: ...
+
+@final
+class LearningResult(_Result):
+    """One seeded run of a tabular learner (``learn`` on a :class:`FiniteMdp`)."""
+
+    q: _F64
+    """The Q-table after the last trial, ``(S, A)``."""
+    v: _F64
+    """``V(x) = max_u Q(x, u)``, ``(S,)``."""
+    policy: _I64
+    """The greedy policy (ties to the first action), ``(S,)``."""
+    returns: _F64
+    """The discounted return of each trial from its initial state, ``(T,)``."""
+    rewards: _F64
+    """The sum of the rewards of each trial, ``(T,)``."""
+    steps: _I64
+    """The steps of each trial, ``(T,)``."""
+    terminated: npt.NDArray[np.bool_]
+    """Whether each trial ended in a terminal state."""
+    truncated: npt.NDArray[np.bool_]
+    """Whether each trial was cut by the step limit."""
+    total_steps: int
+    """Environment steps over all trials."""
+    termination: _Termination
+    """``iteration-limit`` (every trial ran) or ``stopped``."""
+    seed: int
+    """The master seed (the run uses ``derive_seed(seed, 0)``, as ``rlcontrol learn``)."""
+
+    def __new__(cls, *fields: Any) -> "LearningResult":
+        """A result from its fields, in order (what unpickling calls)."""
+    def plot(self, **options: Any) -> Any:
+        """The return of every trial and bars of ``V`` with the greedy actions (a matplotlib
+        Figure; :func:`rlcontrol.plotting.plot_learning`)."""
+
+@final
+class LearningCurves(_Result):
+    """Seeded runs of a tabular learner (``run_experiment`` on a :class:`FiniteMdp`)."""
+
+    metrics: List[str]
+    """The metrics of ``intervals``: ``q_error``, ``wrong_actions``, ``return``, ``steps``."""
+    q_error: _F64
+    """``‖Q − Q*‖∞`` after each trial of each run, ``(R, T)``."""
+    wrong_actions: _F64
+    """States with a non-optimal greedy action after each trial, ``(R, T)``."""
+    returns: _F64
+    """The discounted return of each trial, ``(R, T)``."""
+    steps: _F64
+    """The steps of each trial, ``(R, T)``."""
+    intervals: _F64
+    """Mean, lower and upper end of the 95% interval per metric and trial, ``(4, T, 3)``."""
+    q: _F64
+    """Each run's final Q-table, ``(R, S, A)``."""
+    q_star: _F64
+    """``Q*`` by Q-iteration, ``(S, A)``."""
+    seeds: List[int]
+    """Each run's seed, ``derive_seed(seed, i)``."""
+    first_optimal: List[Optional[int]]
+    """Per run: the first trial (from 1) with an optimal greedy policy."""
+    optimal_from: List[Optional[int]]
+    """Per run: the trial from which the policy stays optimal."""
+    runs_optimal_at_end: int
+    """Runs whose final greedy policy is optimal."""
+    mean_curve_optimal_at: Optional[int]
+    """The first trial at which the mean number of wrong actions is 0."""
+    total_steps: int
+    """Environment steps over all runs."""
+    termination: _Termination
+    """``iteration-limit`` or ``stopped``."""
+
+    def __new__(cls, *fields: Any) -> "LearningCurves":
+        """A result from its fields, in order (what unpickling calls)."""
+    def plot(self, metric: str = "q_error", **options: Any) -> Any:
+        """The mean of ``metric`` per trial with its 95% band (a matplotlib Figure)."""
+
+@final
+class ControlRun(_Result):
+    """One run of an online learner on a continuous :class:`System`."""
+
+    greedy_returns: _F64
+    """The greedy (actor) policy's return from the test state after each trial, ``(T,)``."""
+    trial_returns: _F64
+    """The return of each exploring trial from its initial state, ``(T,)``."""
+    steps: _I64
+    """The steps of each trial, ``(T,)``."""
+    reached_at_trial: Optional[int]
+    """The first trial whose greedy return is within 5% of the reference."""
+    reached_at_step: Optional[int]
+    """The environment steps up to and including that trial."""
+    mean_return: float
+    """The final policy's mean return over the system's evaluation states."""
+    trajectory: Trajectory
+    """The final policy's trajectory from the test state."""
+    q: Optional[QFunction]
+    """The learned Q-function (None for actor-critic)."""
+    policy: Policy
+    """The learned policy: greedy in ``q``, or the actor."""
+    critic: Optional[ValueFunction]
+    """Actor-critic's critic (None for the Q-based learners)."""
+    reference: float
+    """The reference return from the test state."""
+    seed: int
+    """The run's seed."""
+
+    def __new__(cls, *fields: Any) -> "ControlRun":
+        """A result from its fields, in order (what unpickling calls)."""
+    def plot(self, **options: Any) -> Any:
+        """The greedy return after every trial against the reference (a matplotlib Figure)."""
+
+@final
+class ControlCurves(_Result):
+    """Seeded runs of an online learner on a continuous :class:`System`."""
+
+    runs: List[ControlRun]
+    """Every run, in run order."""
+    greedy_returns: _F64
+    """The greedy returns of every run, ``(R, T)``."""
+    trial_returns: _F64
+    """The trial returns of every run, ``(R, T)``."""
+    intervals: _F64
+    """Mean, lower, upper of the greedy (row 0) and trial (row 1) returns, ``(2, T, 3)``."""
+    reference: float
+    """The reference return from the test state."""
+    runs_reaching: int
+    """Runs whose greedy return came within 5% of the reference."""
+    total_steps: int
+    """Environment steps over all runs."""
+    termination: _Termination
+    """``iteration-limit`` or ``stopped``."""
+
+    def __new__(cls, *fields: Any) -> "ControlCurves":
+        """A result from its fields, in order (what unpickling calls)."""
+    def plot(self, **options: Any) -> Any:
+        """The mean greedy return per trial with its 95% band and the reference."""
+
+class _Learner(_Settings):
+    """What every learner has: ``learn`` (one seeded run) and ``run_experiment`` (seeded runs
+    in parallel; run ``i`` from ``derive_seed(seed, i)``, as the CLI's ``--seed``)."""
+
+    def learn(
+        self,
+        system: Union[FiniteMdp, "System"],
+        trials: int = 100,
+        *,
+        max_steps: Optional[int] = None,
+        seed: int = 0,
+        approximator: Optional[_Approximator] = None,
+        actions: Optional[Sequence[float]] = None,
+        reference: Optional[float] = None,
+        observer: _TrialObserver = None,
+    ) -> Any:
+        """One run of ``trials`` trials: a :class:`LearningResult` on a ``FiniteMdp`` (trials
+        cut after ``max_steps``, default 1000), a :class:`ControlRun` on a continuous
+        ``System`` (a linear ``approximator``, default the CLI's basis, over the discrete
+        ``actions``; ``reference`` a known reference return, default fuzzy Q-iteration on a
+        101 × 101 grid). Runs with the interpreter released; Ctrl-C stops it."""
+    def run_experiment(
+        self,
+        system: Union[FiniteMdp, "System"],
+        trials: int = 100,
+        *,
+        runs: Optional[int] = None,
+        max_steps: Optional[int] = None,
+        seed: int = 0,
+        approximator: Optional[_Approximator] = None,
+        actions: Optional[Sequence[float]] = None,
+        reference: Optional[float] = None,
+        observer: _TrialObserver = None,
+    ) -> Any:
+        """``runs`` seeded runs in parallel: :class:`LearningCurves` on a ``FiniteMdp``
+        (default 30 runs), :class:`ControlCurves` on a ``System`` (default 10 runs)."""
+
+@final
+class QLearning(_Learner):
+    """Q-learning (Alg. 5.1; approximate on continuous systems, Alg. 9.1):
+    ``Q(x,u) += α [r + γ max_u' Q(x',u') − Q(x,u)]``."""
+
+    def __new__(
+        cls, *, alpha: _Schedule = 0.1, exploration: _Exploration = 0.1, initial_q: float = 0.0
+    ) -> "QLearning":
+        """Settings of Q-learning; an unknown keyword or a bad value raises
+        :class:`InvalidInputError` naming it."""
+
+@final
+class Sarsa(_Learner):
+    """SARSA (Alg. 5.2; approximate, Alg. 9.2): ``Q(x,u) += α [r + γ Q(x',u') − Q(x,u)]``."""
+
+    def __new__(
+        cls, *, alpha: _Schedule = 0.1, exploration: _Exploration = 0.1, initial_q: float = 0.0
+    ) -> "Sarsa":
+        """Settings of SARSA."""
+
+@final
+class ExpectedSarsa(_Learner):
+    """Expected SARSA: the target averages ``Q(x', ·)`` under the exploration policy (finite
+    MDPs only)."""
+
+    def __new__(
+        cls, *, alpha: _Schedule = 0.1, exploration: _Exploration = 0.1, initial_q: float = 0.0
+    ) -> "ExpectedSarsa":
+        """Settings of expected SARSA."""
+
+@final
+class QLambda(_Learner):
+    """Watkins' Q(λ) (Alg. 6.1; approximate, Alg. 10.1) with sparse eligibility traces."""
+
+    def __new__(
+        cls,
+        *,
+        alpha: _Schedule = 0.1,
+        exploration: _Exploration = 0.1,
+        lambda_: float = 0.9,
+        traces: Optional[Literal["replacing", "accumulating"]] = None,
+        watkins_reset: Optional[bool] = None,
+        trace_threshold: float = ...,
+        initial_q: float = 0.0,
+    ) -> "QLambda":
+        """Settings of Q(λ) (``lambda_`` is the library's ``lambda``). ``traces`` and
+        ``watkins_reset`` default to the literature's choice: replacing traces cut after
+        exploratory actions on a table (Alg. 6.1), accumulating traces never cut with an
+        approximator (Alg. 10.1)."""
+
+@final
+class SarsaLambda(_Learner):
+    """SARSA(λ) (Alg. 6.2) with sparse traces (finite MDPs only)."""
+
+    def __new__(
+        cls,
+        *,
+        alpha: _Schedule = 0.1,
+        exploration: _Exploration = 0.1,
+        lambda_: float = 0.9,
+        traces: Optional[Literal["replacing", "accumulating"]] = None,
+        trace_threshold: float = ...,
+        initial_q: float = 0.0,
+    ) -> "SarsaLambda":
+        """Settings of SARSA(λ)."""
+
+@final
+class ExperienceReplay(_Learner):
+    """Experience replay (Alg. 6.3; approximate, Alg. 10.2)."""
+
+    def __new__(cls, **settings: Any) -> "ExperienceReplay":
+        """Keywords: ``alpha``, ``exploration``, ``rule`` (``'q-learning'``, ``'sarsa'``),
+        ``replays=10``, ``unit`` (``'trial'``, ``'sample'``), ``order`` (``'backward'``,
+        ``'forward'``, ``'random'``), ``when`` (``'every-step'``, ``'trial-end'``),
+        ``capacity``, ``initial_q``."""
+
+@final
+class DynaQ(_Learner):
+    """Dyna-Q (Alg. 6.4): a learned model and ``planning_steps`` simulated updates per real
+    step (finite MDPs only)."""
+
+    def __new__(cls, **settings: Any) -> "DynaQ":
+        """Keywords: ``alpha``, ``exploration``, ``planning_steps=10``, ``model``
+        (``'deterministic'``, ``'stochastic'``), ``initial_q``."""
+
+@final
+class McPolicyIteration(_Learner):
+    """Monte Carlo policy iteration (Alg. 4.1; finite MDPs only)."""
+
+    def __new__(cls, **settings: Any) -> "McPolicyIteration":
+        """Keywords: ``trials_per_evaluation=10``, ``visits`` (``'first'``, ``'every'``),
+        ``exploring_starts=True``, ``initial_policy=None``, and the library's further
+        settings of the method."""
+
+@final
+class OptimisticMc(_Learner):
+    """Optimistic Monte Carlo (Alg. 4.2; finite MDPs only)."""
+
+    def __new__(cls, **settings: Any) -> "OptimisticMc":
+        """Keywords: ``exploration``, ``visits``, ``exploring_starts``."""
+
+@final
+class OnlineLspi(_Learner):
+    """Online LSPI on continuous systems: LSTD-Q statistics per step, improvements every
+    ``improvement_interval`` steps."""
+
+    def __new__(
+        cls, *, exploration: _Exploration = 0.1, improvement_interval: int = 100, ridge: float = 1e-6
+    ) -> "OnlineLspi":
+        """Settings of online LSPI."""
+
+@final
+class ActorCritic(_Learner):
+    """Actor-critic (Alg. 9.3) on continuous systems, with continuous actions."""
+
+    def __new__(
+        cls,
+        *,
+        alpha_actor: _Schedule = 0.01,
+        alpha_critic: _Schedule = 0.2,
+        sigma: _Schedule = 1.0,
+        action_low: float = -1.0,
+        action_high: float = 1.0,
+        clip_actor_output: bool = False,
+        initial_actor: Optional[Sequence[float]] = None,
+        initial_critic: Optional[Sequence[float]] = None,
+    ) -> "ActorCritic":
+        """Settings of actor-critic; set ``action_low``/``action_high`` to the system's range
+        (±10 V for the DC motor)."""
+
+@final
+class LoggedLearningResult(_Result):
+    """What :func:`learn_from_transitions` returns."""
+
+    q: _F64
+    """The Q-table after the log, ``(S, A)``."""
+    v: _F64
+    """``V(x) = max_u Q(x, u)``, ``(S,)``."""
+    policy: _I64
+    """The greedy policy, ``(S,)``."""
+    transitions: int
+    """The transitions fed."""
+
+    def __new__(cls, q: _F64, v: _F64, policy: _I64, transitions: int) -> "LoggedLearningResult":
+        """A result from its fields, in order (what unpickling calls)."""
+
+def learn_from_transitions(
+    states: npt.ArrayLike,
+    actions: npt.ArrayLike,
+    rewards: npt.ArrayLike,
+    next_states: npt.ArrayLike,
+    terminal: npt.ArrayLike,
+    *,
+    alpha: float,
+    gamma: float,
+    rule: Literal["q-learning", "sarsa", "expected-sarsa", "q-lambda", "sarsa-lambda"] = "q-learning",
+    lambda_: float = 0.0,
+    epsilon: float = 0.0,
+    episode_end: Optional[npt.ArrayLike] = None,
+    next_actions: Optional[npt.ArrayLike] = None,
+    num_states: Optional[int] = None,
+    num_actions: Optional[int] = None,
+) -> LoggedLearningResult:
+    """Feeds logged transitions of a finite MDP once through a TD rule from ``Q = 0`` (what
+    ``rlcontrol learn --transitions`` does with a file). ``episode_end`` defaults to
+    ``terminal``; ``next_actions`` (-1 where not recorded) defaults to the next row's action
+    within the episode; the counts default to one more than the largest index."""
+
+def mean_interval(values: npt.ArrayLike) -> _F64:
+    """The mean and 95% confidence interval across runs (the library's, as the CLI draws
+    them): ``(R, T)`` gives ``(T, 3)`` (mean, lower, upper per column), ``(R,)`` gives
+    ``(3,)``."""
+
+@final
+class Samples:
+    """Transition samples ``(x_i, u_i, r_i, x'_i, terminal_i)`` with the values of the
+    discrete actions; pickles and compares by contents."""
+
+    def __new__(
+        cls,
+        states: npt.ArrayLike,
+        actions: npt.ArrayLike,
+        rewards: npt.ArrayLike,
+        next_states: npt.ArrayLike,
+        terminal: npt.ArrayLike,
+        action_values: Optional[Sequence[float]] = None,
+    ) -> "Samples":
+        """Samples from arrays: ``actions`` as indices (integers) or action values (floats,
+        each one of ``action_values``); ``action_values`` default to ``0 … M−1``. Bad shapes,
+        non-finite numbers and actions out of range raise :class:`InvalidInputError`."""
+    @staticmethod
+    def read(path: _Path, action_values: Sequence[float]) -> "Samples":
+        """Reads a ``.csv`` or ``.npz`` samples file of the library."""
+    def write(self, path: _Path) -> None:
+        """Writes a ``.csv`` or ``.npz`` samples file (never overwrites)."""
+    @property
+    def states(self) -> _F64:
+        """``x_i``, ``(N, D)``."""
+    @property
+    def actions(self) -> _I64:
+        """The action indices ``u_i``, ``(N,)``."""
+    @property
+    def rewards(self) -> _F64:
+        """``r_i``, ``(N,)``."""
+    @property
+    def next_states(self) -> _F64:
+        """``x'_i``, ``(N, D)``."""
+    @property
+    def terminal(self) -> npt.NDArray[np.bool_]:
+        """Whether each ``x'_i`` is terminal, ``(N,)``."""
+    @property
+    def action_values(self) -> _F64:
+        """The values of the discrete actions, ``(M,)``."""
+    @property
+    def dimension(self) -> int:
+        """The state dimension ``D``."""
+    def __len__(self) -> int: ...
+    def to_dict(self) -> Dict[str, Any]:
+        """The arrays as a dict."""
+    def __eq__(self, value: object, /) -> bool: ...
+
+def collect_samples(
+    system: Union["System", FiniteMdp],
+    n: int,
+    *,
+    seed: int = 1,
+    actions: Optional[Sequence[float]] = None,
+    trajectory_length: Optional[int] = None,
+) -> Samples:
+    """``n`` samples uniform over the state box × the discrete ``actions`` (default: the
+    system's), or with ``trajectory_length`` ``n`` trajectories of the uniformly random
+    policy. The default seed 1 is ``rlcontrol fit``'s."""
+
+@final
+class FitResult(_Result):
+    """What the offline methods return."""
+
+    q: QFunction
+    """The fitted Q-function."""
+    policy: Policy
+    """Its greedy policy."""
+    algorithm: str
+    """``fuzzy-q-iteration``, ``fitted-q-iteration``, ``lspi``, ``lstd-q``,
+    ``approximate-policy-iteration`` or ``fitted-policy-evaluation``."""
+    iterations: int
+    """Iterations (fits, policy evaluations, sweeps) performed."""
+    residuals: _F64
+    """The residual of each iteration (change of θ or of the targets)."""
+    termination: _Termination
+    """How the method ended."""
+    period: Optional[int]
+    """The period of an oscillation."""
+    amplitude: Optional[float]
+    """The amplitude of an oscillation."""
+    ridge: Optional[float]
+    """The ridge term used (LSPI, LSTD-Q)."""
+    parameters: Optional[int]
+    """The number of parameters of a linear approximator."""
+    policy_changes: _I64
+    """Samples whose greedy next action changed, per iteration (LSPI, API)."""
+    evaluation_sweeps: _I64
+    """Fitted sweeps of each policy evaluation (API)."""
+    samples: int
+    """The number of samples (0 for fuzzy Q-iteration)."""
+
+    def __new__(cls, *fields: Any) -> "FitResult":
+        """A result from its fields, in order (what unpickling calls)."""
+    def plot(self, system: Any = None, *, bounds: _Bounds = None, resolution: int = 101, **options: Any) -> Any:
+        """Heat maps of the greedy policy and of ``V`` over the 2-D state box (bars for a
+        finite state set); a matplotlib Figure."""
+    def rollout(self, system: Any, initial: Optional[npt.ArrayLike] = None, steps: Optional[int] = None) -> Trajectory:
+        """``policy.rollout(system, initial, steps)``."""
+
+class _SampleMethod(_Settings):
+    """What the sample-based methods share."""
+
+    def fit(
+        self,
+        samples: Union[Samples, Tuple[npt.ArrayLike, ...]],
+        *,
+        approximator: Optional[_Approximator] = None,
+        actions: Optional[Sequence[float]] = None,
+        system: Union["System", FiniteMdp, None] = None,
+        gamma: Optional[float] = None,
+        bounds: _Bounds = None,
+        observer: _Observer = None,
+    ) -> FitResult:
+        """Fits ``approximator`` to ``samples`` (a :class:`Samples`, or the arrays ``(x, u, r,
+        x_next, terminal)`` with ``actions`` the action values when ``u`` holds values). γ
+        and the state box come from ``system``, or ``gamma`` and ``bounds=(low, high)``
+        (default: the samples' box). ``observer(iteration, residual)`` may stop the fit;
+        Ctrl-C stops it cleanly."""
+
+@final
+class FittedQIteration(_SampleMethod):
+    """Fitted Q-iteration (Alg. 8.2) with any regressor (default LLR, K = 10); stops on
+    convergence or a limit cycle (``oscillating``)."""
+
+    def __new__(
+        cls,
+        *,
+        tolerance: float = 1e-3,
+        max_iterations: int = 500,
+        oscillation_window: int = 10,
+        smoother_shortcut: bool = True,
+    ) -> "FittedQIteration":
+        """Settings of fitted Q-iteration."""
+
+@final
+class Lspi(_SampleMethod):
+    """Least-squares policy iteration (Alg. 8.4) with a linear basis (default 15 × 9 RBFs)."""
+
+    def __new__(
+        cls,
+        *,
+        ridge: float = 0.0,
+        tolerance: float = 1e-6,
+        max_iterations: int = 100,
+        initial_policy: Union[int, Literal["greedy"]] = 0,
+    ) -> "Lspi":
+        """Settings of LSPI."""
+
+@final
+class ApproximatePolicyIteration(_SampleMethod):
+    """Approximate policy iteration with fitted policy evaluation (Alg. 8.3); its residuals
+    are the changed next actions per policy."""
+
+    def __new__(
+        cls,
+        *,
+        tolerance: float = 1e-3,
+        max_sweeps: int = 500,
+        max_iterations: int = 50,
+        initial_action: int = 0,
+    ) -> "ApproximatePolicyIteration":
+        """Settings of approximate policy iteration."""
+
+@final
+class FittedPolicyEvaluation(_Settings):
+    """Fitted policy evaluation: ``q_i = r_i + γ Q̂(x'_i, h(x'_i))``, refitted until the
+    targets settle."""
+
+    def __new__(cls, *, tolerance: float = 1e-3, max_sweeps: int = 500) -> "FittedPolicyEvaluation":
+        """Settings of fitted policy evaluation."""
+    def evaluate(
+        self,
+        samples: Union[Samples, Tuple[npt.ArrayLike, ...]],
+        policy: Union[int, Policy, npt.ArrayLike],
+        *,
+        approximator: Optional[_Approximator] = None,
+        actions: Optional[Sequence[float]] = None,
+        system: Union["System", FiniteMdp, None] = None,
+        gamma: Optional[float] = None,
+        bounds: _Bounds = None,
+        observer: _Observer = None,
+    ) -> FitResult:
+        """Evaluates ``policy`` (an action index everywhere, a greedy :class:`Policy`, or
+        ``h(x'_i)`` of every sample) as ``_SampleMethod.fit`` fits."""
+
+@final
+class LstdQ(_Settings):
+    """LSTD-Q: the linear ``Q̂^h`` solving ``(A/n_s + ridge·I) θ = b/n_s``."""
+
+    def __new__(cls, *, ridge: float = 0.0) -> "LstdQ":
+        """Settings of LSTD-Q."""
+    def evaluate(
+        self,
+        samples: Union[Samples, Tuple[npt.ArrayLike, ...]],
+        policy: Union[int, Policy, npt.ArrayLike],
+        *,
+        approximator: Optional[_Approximator] = None,
+        actions: Optional[Sequence[float]] = None,
+        system: Union["System", FiniteMdp, None] = None,
+        gamma: Optional[float] = None,
+        bounds: _Bounds = None,
+    ) -> FitResult:
+        """Evaluates ``policy`` with a linear basis (default 15 × 9 RBFs); a singular system
+        raises :class:`SingularError`."""
+
+@final
+class FuzzyQIteration(_Settings):
+    """Fuzzy Q-iteration (Alg. 8.1) on a system's model with an interpolating basis."""
+
+    def __new__(
+        cls,
+        *,
+        tolerance: float = 1e-6,
+        max_iterations: int = 10000,
+        stopping: Literal["residual", "distance-to-optimum"] = "residual",
+        parallelism: _Parallelism = "rayon",
+    ) -> "FuzzyQIteration":
+        """Settings of fuzzy Q-iteration."""
+    def solve(
+        self,
+        system: Union["System", FiniteMdp],
+        *,
+        actions: Optional[Sequence[float]] = None,
+        approximator: Optional[_Approximator] = None,
+        observer: _Observer = None,
+    ) -> FitResult:
+        """Runs on the model of a continuous ``System`` (discrete ``actions``, default the
+        system's; triangular basis, default 41 × 21 centres) or of a deterministic
+        ``FiniteMdp`` (one-hot features: its Q-iteration)."""

@@ -155,3 +155,15 @@ impl<T> IntoPy<T> for rlcontrol::Result<T> {
         self.map_err(|e| to_py(py, e))
     }
 }
+
+/// The Python exception of a result writer's error (`rlcontrol_report`): the library's own
+/// error as it is, a plot or serialization failure as a file error naming `what`.
+pub(crate) fn report_error(py: Python<'_>, error: rlcontrol_report::Error, what: &str) -> PyErr {
+    match error {
+        rlcontrol_report::Error::Library(e) => to_py(py, e),
+        other => to_py(
+            py,
+            rlcontrol::Error::io_message("write", what, std::io::ErrorKind::Other, other),
+        ),
+    }
+}

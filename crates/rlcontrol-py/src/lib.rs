@@ -1,31 +1,55 @@
 //! `rlcontrol._rlcontrol`: the Python extension module of rlcontrol.
 //!
 //! Finite MDPs from NumPy and SciPy arrays without copying them, the built-in systems, the
-//! library's file formats and every exact DP solver, with keyword settings that mirror the
-//! library's settings structs. Solves run with the interpreter released and stop cleanly on
-//! Ctrl-C. The pure-Python package `rlcontrol` (in `python/rlcontrol/`) re-exports these
-//! names; its type stubs document them.
+//! library's file formats, every exact DP solver, the learners, the offline and online
+//! approximate methods, the vector environment behind the Gymnasium environments, the adapter
+//! that lets the learners drive any Gymnasium environment, and parameter sweeps, with keyword
+//! settings that mirror the library's settings structs. Solves run with the interpreter
+//! released and stop cleanly on Ctrl-C. The pure-Python package `rlcontrol` (in
+//! `python/rlcontrol/`) re-exports these names; its type stubs document them.
 //!
 //! | file | holds |
 //! |---|---|
 //! | `arrays.rs` | reading NumPy arrays in place; making result arrays without copies |
+//! | `bounds.rs` | MDPToolbox's iteration bound of value iteration |
 //! | `errors.rs` | the exception family and the mapping of library errors onto it |
-//! | `mdp.rs` | `FiniteMdp`: from arrays, files, properties, equality, pickling |
+//! | `mdp/` | `FiniteMdp`: from arrays (`layouts.rs`: MDPToolbox's layouts), files, properties, equality, pickling |
 //! | `systems.rs` | `build_system`, `system_names`, `system_info`, the continuous `System` |
 //! | `settings.rs` | keywords onto settings structs through serde; the settings classes |
 //! | `results.rs` | the result classes (arrays and numbers, `==`, pickling) |
 //! | `observer.rs` | running solves detached from the interpreter, with Ctrl-C |
-//! | `solvers.rs` | the exact DP solvers and their results |
+//! | `solvers/` | the exact DP solvers and their results |
 //! | `planning.rs` | optimistic planning on finite and continuous systems |
+//! | `learning/` | the tabular learners (one run, experiments, logged transitions) |
+//! | `online.rs` | the online learners on continuous systems, their runs and curves |
+//! | `offline/` | samples, fuzzy QI, fitted QI, LSPI, LSTD-Q, API, fitted policy evaluation |
+//! | `q_function.rs` | learned Q-functions, callable on batches of states and actions |
+//! | `policies.rs` | learned value functions and policies, callable on batches of states |
+//! | `rollouts.rs` | policies simulated on the systems (`Trajectory`); the result classes with `plot()` |
+//! | `envs/` | `VectorEnvironment`: copies of a system stepped in Rust (the Gymnasium environments) |
+//! | `gym_adapter/` | any Gymnasium environment as a `System` the library's learners drive; `GymQFunction` |
+//! | `reproduce.rs` | the literature's reference results and their report page (`rlcontrol reproduce`) |
+//! | `sweep.rs` | parameter sweeps: whole or block by block (Ray), written as `rlcontrol run` does |
 
 mod arrays;
+mod bounds;
+mod envs;
 mod errors;
+mod gym_adapter;
+mod learning;
 mod mdp;
 mod observer;
+mod offline;
+mod online;
 mod planning;
+mod policies;
+mod q_function;
+mod reproduce;
 mod results;
+mod rollouts;
 mod settings;
 mod solvers;
+mod sweep;
 mod systems;
 
 use pyo3::prelude::*;
@@ -39,7 +63,7 @@ fn read_q_table(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Py<PyAny>>
     let q = py
         .detach(|| rlcontrol::files::read_q_table(&path))
         .py_err(py)?;
-    solvers::q_array(py, &q)
+    solvers::q_array(py, q)
 }
 
 /// Writes a Q-table (a real array `(S, A)`) and its greedy policy to a `.json` or `.npz`
@@ -68,10 +92,19 @@ fn rlcontrol_module(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_class::<systems::PySystem>()?;
     solvers::register(module)?;
     planning::register(module)?;
+    policies::register(module)?;
+    learning::register(module)?;
+    online::register(module)?;
+    offline::register(module)?;
+    envs::register(module)?;
+    gym_adapter::register(module)?;
+    sweep::register(module)?;
     module.add_function(wrap_pyfunction!(systems::build_system, module)?)?;
     module.add_function(wrap_pyfunction!(systems::system_names, module)?)?;
     module.add_function(wrap_pyfunction!(systems::system_info, module)?)?;
     module.add_function(wrap_pyfunction!(read_q_table, module)?)?;
+    module.add_function(wrap_pyfunction!(reproduce::reproduce, module)?)?;
+    module.add_function(wrap_pyfunction!(bounds::value_iteration_bound, module)?)?;
     module.add_function(wrap_pyfunction!(write_q_table, module)?)?;
     module.add_function(wrap_pyfunction!(mdp::restore_finite_mdp, module)?)?;
     module.add_function(wrap_pyfunction!(solvers::restore_settings, module)?)?;

@@ -337,3 +337,19 @@ macro_rules! settings_class {
 }
 
 pub(crate) use settings_class;
+
+/// The settings class among `$class($inner)` whose name is `$name`, rebuilt from the library's
+/// JSON `$text` (what unpickling calls), or `None` when no class here has that name.
+macro_rules! restore_classes {
+    ($py:expr, $name:expr, $text:expr; $($class:ident($inner:ty)),* $(,)?) => {
+        match $name {
+            $(n if n == <$inner as $crate::settings::SettingsView>::NAME => Some(
+                $crate::settings::from_text::<$inner>($py, $text)
+                    .and_then(|inner| Ok(::pyo3::Py::new($py, $class { inner })?.into_any())),
+            ),)*
+            _ => None,
+        }
+    };
+}
+
+pub(crate) use restore_classes;

@@ -1,0 +1,318 @@
+//! The Python methods of `VectorEnvironment`: construction, what the system says about
+//! itself, seeding and resets, single and batch steps, the finite model, copies and pickles.
+
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyTuple};
+use rlcontrol::mdp::System;
+
+use super::build::{Options, continuous_initial, finite_initial};
+use super::stepping::StateValue;
+use super::{Batch, Initial, PyVectorEnvironment, Source, continuous_or};
+use crate::errors::{IntoPy, invalid};
+use crate::mdp::PyFiniteMdp;
+#[pymethods]
+impl PyVectorEnvironment {
+    #[new]
+    #[pyo3(signature = (system, num_envs=1, max_steps=None, discrete_actions=false, actions=None, initial="default", seed=0))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        system: &Bound<'_, PyAny>,
+        num_envs: usize,
+        max_steps: Option<usize>,
+        discrete_actions: bool,
+        actions: Option<Vec<f64>>,
+        initial: &str,
+        seed: u64,
+    ) -> PyResult<Self> {
+        let options = Options {
+            num_envs,
+            max_steps,
+            discrete_actions,
+            actions,
+            initial: Initial::parse(py, initial)?,
+            seed,
+        };
+        Self::from_python(py, system, options)
+    }
+
+    /// Number of copies `N`.
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.len()
+    }
+
+    /// Whether the system is a finite MDP (observations are state indices).
+    #[getter]
+    fn is_finite(&self) -> bool {
+        self.finite_batch()
+    }
+
+    /// The step limit of an episode, `None` for none.
+    #[getter]
+    fn max_steps(&self) -> Option<usize> {
+        self.max_steps
+    }
+
+    /// Whether a continuous system takes discrete actions (the voltages `action_values`).
+    #[getter]
+    fn discrete_actions(&self) -> bool {
+        self.discrete_actions
+    }
+
+    /// How first states are chosen: `default`, `test` or `evaluation`.
+    #[getter]
+    fn initial(&self) -> &'static str {
+        self.initial.name()
+    }
+
+    /// The specification of the built-in system, `None` for a `FiniteMdp` given directly.
+    #[getter]
+    fn spec(&self) -> Option<String> {
+        match &self.source {
+            Source::Spec(s) => Some(s.clone()),
+            Source::Mdp(_) => None,
+        }
+    }
+
+    /// Number of discrete actions, `None` for a continuous action.
+    #[getter]
+    fn num_actions(&self) -> Option<usize> {
+        self.action_count()
+    }
+
+    /// The voltages of the discrete actions of a continuous system (empty for a finite one).
+    #[getter]
+    fn action_values(&self) -> Vec<f64> {
+        self.action_values.clone()
+    }
+
+    /// The bounds `(low, high)` of a continuous action (the voltage range).
+    #[getter]
+    fn action_bounds(&self) -> Option<(f64, f64)> {
+        let max = match &self.batch {
+            Batch::Finite(_) => return None,
+            Batch::Motor(m) => m.system().max_voltage,
+            Batch::MotorDiscrete(m) => m.system().inner().max_voltage,
+            Batch::Pendulum(p) => p.system().max_voltage,
+            Batch::PendulumDiscrete(p) => p.system().inner().max_voltage,
+        };
+        Some((-max, max))
+    }
+
+    /// Number of states of a finite system, `None` for a continuous one.
+    #[getter]
+    fn num_states(&self) -> Option<usize> {
+        match &self.batch {
+            Batch::Finite(v) => Some(v.system().num_states()),
+            _ => None,
+        }
+    }
+
+    /// The state box `(low, high)` of a continuous system (lists of two floats).
+    #[getter]
+    fn state_bounds(&self) -> Option<(Vec<f64>, Vec<f64>)> {
+        (!self.finite_batch()).then(|| self.bounds())
+    }
+
+    /// The discount factor `γ` of the system.
+    #[getter]
+    fn gamma(&self) -> f64 {
+        continuous_or!(&self.batch, v => v.system().gamma(), f => f.system().gamma())
+    }
+
+    /// The bounds `(min, max)` of a step's reward.
+    #[getter]
+    fn reward_range(&self) -> (f64, f64) {
+        continuous_or!(&self.batch, v => v.system().reward_range(), f => f.system().reward_range())
+    }
+
+    /// The test state: an int (finite) or a list `[angle, velocity]`.
+    #[getter]
+    fn test_state(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        continuous_or!(&self.batch,
+            v => Ok(v.system().test_state().to_vec().into_pyobject(py)?.into_any().unbind()),
+            f => Ok(f.system().test_state().into_pyobject(py)?.into_any().unbind()))
+    }
+
+    /// The terminal flags of a finite system's states (empty for a continuous one).
+    #[getter]
+    fn terminal_states(&self) -> Vec<bool> {
+        match &self.batch {
+            Batch::Finite(v) => v.system().terminal_states().to_vec(),
+            _ => Vec::new(),
+        }
+    }
+
+    /// The preset's sampling time `Ts` (s) of a continuous system.
+    #[getter]
+    fn sampling_time(&self) -> Option<f64> {
+        self.preset.as_ref().map(|p| p.sampling_time)
+    }
+
+    /// The preset's step limit of a learning trial of a continuous system.
+    #[getter]
+    fn trial_steps(&self) -> Option<usize> {
+        self.preset.as_ref().map(|p| p.trial_steps)
+    }
+
+    /// The preset's evaluation set of a continuous system, a list of `[angle, velocity]`.
+    #[getter]
+    fn evaluation_states(&self) -> Vec<Vec<f64>> {
+        self.preset
+            .as_ref()
+            .map(|p| p.evaluation_states.iter().map(|x| x.to_vec()).collect())
+            .unwrap_or_default()
+    }
+
+    /// Reseeds copy `i`'s generator with `seed`.
+    fn seed(&mut self, py: Python<'_>, i: usize, seed: u64) -> PyResult<()> {
+        continuous_or!(&mut self.batch, v => v.seed_copy(i, seed), f => f.seed_copy(i, seed))
+            .py_err(py)
+    }
+
+    /// Resets copy `i` and returns its observation: from `state` if given, else drawn from
+    /// `initial` (`default`, `test`, `evaluation`; the environment's own if `None`).
+    #[pyo3(signature = (i, initial=None, state=None))]
+    fn reset(
+        &mut self,
+        py: Python<'_>,
+        i: usize,
+        initial: Option<&str>,
+        state: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Py<PyAny>> {
+        self.check_copy(py, i)?;
+        if let Some(state) = state {
+            let reset = match (self.state_from(py, state)?, &mut self.batch) {
+                (StateValue::Index(x), Batch::Finite(f)) => f.reset_copy_to(i, x),
+                (StateValue::Point(x), batch) => {
+                    continuous_or!(batch, v => v.reset_copy_to(i, x), _f => Ok(()))
+                }
+                (StateValue::Index(_), _) => Ok(()),
+            };
+            reset.py_err(py)?;
+        } else if let Some(mode) = initial {
+            let mode = Initial::parse(py, mode)?;
+            let preset = self.preset.clone();
+            match &mut self.batch {
+                Batch::Finite(f) => {
+                    let start = finite_initial(py, f.system(), mode)?;
+                    f.reset_copy_from(i, &start).py_err(py)?;
+                }
+                batch => continuous_or!(batch, v => {
+                    let start = continuous_initial(py, v.system(), preset.as_ref(), mode)?;
+                    v.reset_copy_from(i, &start).py_err(py)?;
+                }, _f => ()),
+            }
+        } else {
+            continuous_or!(&mut self.batch, v => v.reset_copy(i), f => f.reset_copy(i))
+                .py_err(py)?;
+        }
+        self.observation_of(py, i)
+    }
+
+    /// Copy `i`'s observation: an int (finite) or a new float64 array `[angle, velocity]`.
+    fn observation(&self, py: Python<'_>, i: usize) -> PyResult<Py<PyAny>> {
+        self.check_copy(py, i)?;
+        self.observation_of(py, i)
+    }
+
+    /// Steps the one copy of a single environment: `(observation, reward, terminated,
+    /// truncated)` (the observation a new object).
+    fn step_one(&mut self, py: Python<'_>, action: &Bound<'_, PyAny>) -> PyResult<Py<PyTuple>> {
+        self.step_single(py, action)
+    }
+
+    /// Writes every copy's observation into `observations` (int64 `(N,)` for a finite system,
+    /// float64 `(N, 2)` otherwise).
+    fn observations(&self, py: Python<'_>, observations: &Bound<'_, PyAny>) -> PyResult<()> {
+        self.write_observations(py, observations)
+    }
+
+    /// Steps every copy with `actions` (int64 `(N,)` for discrete actions, float64 `(N,)` or
+    /// `(N, 1)` for voltages) and writes the outcome into the given arrays (observations as
+    /// in `observations`, rewards float64 `(N,)`, flags bool `(N,)`), with the interpreter
+    /// released. A copy whose last step ended its episode is reset instead (next-step autoreset).
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        actions: &Bound<'_, PyAny>,
+        observations: &Bound<'_, PyAny>,
+        rewards: &Bound<'_, PyAny>,
+        terminated: &Bound<'_, PyAny>,
+        truncated: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        self.step_batch(py, actions, observations, [rewards, terminated, truncated])
+    }
+
+    /// The finite MDP the environment simulates (finite systems).
+    fn finite_mdp(&self, py: Python<'_>) -> PyResult<PyFiniteMdp> {
+        match (&self.batch, &self.source) {
+            (Batch::Finite(_), Source::Mdp(mdp)) => {
+                let mdp = mdp.get();
+                Ok(PyFiniteMdp::new(mdp.inner.clone(), mdp.name.clone()))
+            }
+            (Batch::Finite(f), Source::Spec(spec)) => Ok(PyFiniteMdp::new(
+                f.system().clone(),
+                Some(spec.split(':').next().unwrap_or(spec).trim().to_string()),
+            )),
+            _ => Err(invalid(py, "a continuous system has no finite model")),
+        }
+    }
+
+    /// The model in Gymnasium's toy-text format: `{s: {a: [(p, s', r, terminated)]}}`
+    /// (finite systems; `terminated` says that `s'` is terminal).
+    fn toy_text_model<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let Batch::Finite(f) = &self.batch else {
+            return Err(invalid(py, "a continuous system has no finite model"));
+        };
+        let mdp = f.system();
+        let terminal = mdp.terminal_states();
+        let model = PyDict::new(py);
+        for x in 0..mdp.num_states() {
+            let actions = PyDict::new(py);
+            for u in 0..mdp.num_actions() {
+                let row = mdp.row(x, u);
+                let entries = PyList::empty(py);
+                for ((&next, &p), &r) in row.next.iter().zip(row.probability).zip(row.reward) {
+                    entries.append((p, next as usize, r, terminal[next as usize]))?;
+                }
+                actions.set_item(u, entries)?;
+            }
+            model.set_item(x, actions)?;
+        }
+        Ok(model)
+    }
+
+    fn __repr__(&self) -> String {
+        let what = match &self.source {
+            Source::Spec(s) => format!("{s:?}"),
+            Source::Mdp(_) => "FiniteMdp".into(),
+        };
+        format!(
+            "VectorEnvironment({what}, num_envs={}, discrete_actions={})",
+            self.len(),
+            if self.discrete_actions {
+                "True"
+            } else {
+                "False"
+            }
+        )
+    }
+
+    fn __copy__(&self, py: Python<'_>) -> Self {
+        self.duplicate(py)
+    }
+
+    fn __deepcopy__(&self, py: Python<'_>, _memo: &Bound<'_, PyAny>) -> Self {
+        self.duplicate(py)
+    }
+
+    /// Pickles the system, the settings and every copy's state and generator.
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        self.reduce(py)
+    }
+}

@@ -1,0 +1,380 @@
+//! Actions and states read from Python, and the batch step that writes every copy's outcome
+//! into NumPy buffers with the interpreter released.
+
+use numpy::{PyReadonlyArrayDyn, PyReadwriteArrayDyn};
+use pyo3::prelude::*;
+use pyo3::types::PyTuple;
+use rlcontrol::mdp::{Space, System, VectorEnvironment};
+
+use super::{Batch, PyVectorEnvironment, continuous_or};
+use crate::arrays::reals;
+use crate::errors::{IntoPy, invalid};
+
+/// A state given to `reset`.
+pub(super) enum StateValue {
+    Index(usize),
+    Point([f64; 2]),
+}
+
+/// The `repr` of a Python object, for messages.
+pub(super) fn repr(object: &Bound<'_, PyAny>) -> String {
+    object
+        .repr()
+        .map(|r| r.to_string())
+        .unwrap_or_else(|_| "?".into())
+}
+
+/// The one element of an array-like of size 1 (`np.array([0.5])`, `[3]`).
+fn single_element<'py>(object: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    let py = object.py();
+    let array = py.import("numpy")?.getattr("asarray")?.call1((object,))?;
+    let size: usize = array.getattr("size")?.extract()?;
+    if size != 1 {
+        return Err(invalid(
+            py,
+            format!("action {} has {size} values; expected one", repr(object)),
+        ));
+    }
+    array.call_method1("item", (0,))
+}
+
+/// The outcome buffers of a batch step: rewards and flags, one value per copy.
+struct Outcome<'a> {
+    rewards: &'a mut [f64],
+    terminated: &'a mut [bool],
+    truncated: &'a mut [bool],
+}
+
+impl Outcome<'_> {
+    fn write<S: System>(&mut self, v: &VectorEnvironment<S>) {
+        self.rewards.copy_from_slice(v.rewards());
+        self.terminated.copy_from_slice(v.terminated());
+        self.truncated.copy_from_slice(v.truncated());
+    }
+}
+
+/// Writes copy states into a float64 buffer of `2 N` values.
+fn write_points(states: &[[f64; 2]], out: &mut [f64]) {
+    for (x, o) in states.iter().zip(out.chunks_exact_mut(2)) {
+        o.copy_from_slice(x);
+    }
+}
+
+/// Writes finite states into an int64 buffer of `N` values.
+fn write_indices(states: &[usize], out: &mut [i64]) {
+    for (o, x) in out.iter_mut().zip(states) {
+        *o = *x as i64;
+    }
+}
+
+/// A writable, contiguous buffer of `len` elements.
+fn buffer<'a, T: numpy::Element>(
+    py: Python<'_>,
+    array: &'a mut PyReadwriteArrayDyn<'_, T>,
+    len: usize,
+    name: &str,
+) -> PyResult<&'a mut [T]> {
+    let slice = array
+        .as_slice_mut()
+        .map_err(|_| invalid(py, format!("{name} must be a contiguous array")))?;
+    if slice.len() != len {
+        return Err(invalid(
+            py,
+            format!("{name} has {} values; expected {len}", slice.len()),
+        ));
+    }
+    Ok(slice)
+}
+
+/// Reads a writable array of `T`, naming its expected dtype when it is another one.
+fn writable<'py, T: numpy::Element>(
+    object: &Bound<'py, PyAny>,
+    name: &str,
+    dtype: &str,
+) -> PyResult<PyReadwriteArrayDyn<'py, T>> {
+    object.extract().map_err(|_| {
+        invalid(
+            object.py(),
+            format!("{name} must be a writable {dtype} array"),
+        )
+    })
+}
+
+/// Steps copies of a continuous system and writes their states into `observations`.
+fn step_points<S: System<State = [f64; 2]>>(
+    py: Python<'_>,
+    v: &mut VectorEnvironment<S>,
+    actions: &[S::Action],
+    observations: &Bound<'_, PyAny>,
+    outcome: &mut Outcome<'_>,
+) -> PyResult<()> {
+    let mut array = writable::<f64>(observations, "observations", "float64")?;
+    let out = buffer(py, &mut array, 2 * v.len(), "observations")?;
+    py.detach(|| {
+        v.step(actions)?;
+        write_points(v.states(), out);
+        outcome.write(v);
+        Ok(())
+    })
+    .py_err(py)
+}
+
+impl PyVectorEnvironment {
+    /// Copy `i`'s observation: an int (finite) or a new float64 array of shape (2,).
+    pub(super) fn observation_of(&self, py: Python<'_>, i: usize) -> PyResult<Py<PyAny>> {
+        continuous_or!(&self.batch,
+            v => reals(py, &[2], v.states()[i].to_vec()),
+            f => Ok(f.states()[i].into_pyobject(py)?.into_any().unbind()))
+    }
+
+    /// A discrete action from Python, checked against the action count.
+    fn discrete_action(&self, py: Python<'_>, action: &Bound<'_, PyAny>) -> PyResult<usize> {
+        let n = self.action_count().unwrap_or(0);
+        let value: i64 = match action.extract::<i64>() {
+            Ok(v) => v,
+            Err(_) => single_element(action)?
+                .extract::<i64>()
+                .map_err(|_| invalid(py, format!("action {} is not an integer", repr(action))))?,
+        };
+        if value < 0 || value as usize >= n {
+            return Err(invalid(
+                py,
+                format!("action {value} is outside Discrete({n})"),
+            ));
+        }
+        Ok(value as usize)
+    }
+
+    /// A continuous action (a voltage) from Python: a number or an array of one number.
+    fn continuous_action(py: Python<'_>, action: &Bound<'_, PyAny>) -> PyResult<f64> {
+        let value: f64 = match action.extract::<f64>() {
+            Ok(v) => v,
+            Err(_) => single_element(action)?
+                .extract::<f64>()
+                .map_err(|_| invalid(py, format!("action {} is not a number", repr(action))))?,
+        };
+        if !value.is_finite() {
+            return Err(invalid(
+                py,
+                format!("action {value} is not a finite number"),
+            ));
+        }
+        Ok(value)
+    }
+
+    /// A state from Python for `reset(state=...)`.
+    pub(super) fn state_from(
+        &self,
+        py: Python<'_>,
+        state: &Bound<'_, PyAny>,
+    ) -> PyResult<StateValue> {
+        if let Batch::Finite(v) = &self.batch {
+            let n = v.system().num_states();
+            let x: i64 = state
+                .extract()
+                .or_else(|_| single_element(state)?.extract())
+                .map_err(|_| invalid(py, format!("state {} is not an integer", repr(state))))?;
+            if x < 0 || x as usize >= n {
+                return Err(invalid(py, format!("state {x} is outside Discrete({n})")));
+            }
+            return Ok(StateValue::Index(x as usize));
+        }
+        let values: Vec<f64> = crate::arrays::Real::new(state, "state")?.to_vec();
+        let [angle, velocity] = values[..] else {
+            return Err(invalid(
+                py,
+                format!(
+                    "state has {} values; expected 2 (angle, velocity)",
+                    values.len()
+                ),
+            ));
+        };
+        let (low, high) = self.bounds();
+        for (k, value) in [angle, velocity].into_iter().enumerate() {
+            if !(value.is_finite() && low[k] <= value && value <= high[k]) {
+                return Err(invalid(
+                    py,
+                    format!("state[{k}] = {value} is outside [{}, {}]", low[k], high[k]),
+                ));
+            }
+        }
+        Ok(StateValue::Point([angle, velocity]))
+    }
+
+    /// The state box (continuous systems; empty bounds for a finite one).
+    pub(super) fn bounds(&self) -> (Vec<f64>, Vec<f64>) {
+        let space = continuous_or!(&self.batch, v => v.system().state_space(), f => f.system().state_space());
+        match space {
+            Space::Box(b) => (b.low, b.high),
+            Space::Discrete { .. } => (Vec::new(), Vec::new()),
+        }
+    }
+
+    /// Steps the one copy of a single environment: `(observation, reward, terminated,
+    /// truncated)`.
+    pub(super) fn step_single(
+        &mut self,
+        py: Python<'_>,
+        action: &Bound<'_, PyAny>,
+    ) -> PyResult<Py<PyTuple>> {
+        if self.len() != 1 {
+            return Err(invalid(
+                py,
+                format!("step_one needs one environment, not {}", self.len()),
+            ));
+        }
+        let discrete = match self.action_count() {
+            Some(_) => Some(self.discrete_action(py, action)?),
+            None => None,
+        };
+        let continuous = || Self::continuous_action(py, action);
+        let stepped = match (&mut self.batch, discrete) {
+            (Batch::Finite(v), Some(u)) => v.step(&[u]),
+            (Batch::MotorDiscrete(v), Some(u)) => v.step(&[u]),
+            (Batch::PendulumDiscrete(v), Some(u)) => v.step(&[u]),
+            (Batch::Motor(v), _) => v.step(&[continuous()?]),
+            (Batch::Pendulum(v), _) => v.step(&[continuous()?]),
+            (_, None) => {
+                return Err(invalid(
+                    py,
+                    "a discrete environment needs a discrete action",
+                ));
+            }
+        };
+        stepped.py_err(py)?;
+        let observation = self.observation_of(py, 0)?;
+        let (reward, terminated, truncated) = continuous_or!(&self.batch,
+            v => (v.rewards()[0], v.terminated()[0], v.truncated()[0]),
+            f => (f.rewards()[0], f.terminated()[0], f.truncated()[0]));
+        PyTuple::new(
+            py,
+            [
+                observation,
+                reward.into_pyobject(py)?.into_any().unbind(),
+                terminated.into_pyobject(py)?.to_owned().into_any().unbind(),
+                truncated.into_pyobject(py)?.to_owned().into_any().unbind(),
+            ],
+        )
+        .map(Bound::unbind)
+    }
+
+    /// Writes every copy's observation into `observations`.
+    pub(super) fn write_observations(
+        &self,
+        py: Python<'_>,
+        observations: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        let n = self.len();
+        if let Batch::Finite(f) = &self.batch {
+            let mut array = writable::<i64>(observations, "observations", "int64")?;
+            write_indices(f.states(), buffer(py, &mut array, n, "observations")?);
+            return Ok(());
+        }
+        let mut array = writable::<f64>(observations, "observations", "float64")?;
+        let out = buffer(py, &mut array, 2 * n, "observations")?;
+        continuous_or!(&self.batch, v => write_points(v.states(), out), _f => ());
+        Ok(())
+    }
+
+    /// Checks the discrete actions of a batch step into `self.action_buffer`.
+    fn read_discrete_actions(
+        &mut self,
+        py: Python<'_>,
+        actions: &Bound<'_, PyAny>,
+        count: usize,
+    ) -> PyResult<()> {
+        let n = self.len();
+        let actions: PyReadonlyArrayDyn<'_, i64> = actions
+            .extract()
+            .map_err(|_| invalid(py, "actions must be an int64 array for discrete actions"))?;
+        let actions = actions
+            .as_slice()
+            .map_err(|_| invalid(py, "actions must be a contiguous array"))?;
+        if actions.len() != n {
+            return Err(invalid(
+                py,
+                format!("{} actions for {n} environments", actions.len()),
+            ));
+        }
+        for (i, (&a, slot)) in actions
+            .iter()
+            .zip(self.action_buffer.iter_mut())
+            .enumerate()
+        {
+            if a < 0 || a as usize >= count {
+                return Err(invalid(
+                    py,
+                    format!("action {a} of environment {i} is outside Discrete({count})"),
+                ));
+            }
+            *slot = a as usize;
+        }
+        Ok(())
+    }
+
+    /// The batch step (see the Python method `step`).
+    pub(super) fn step_batch(
+        &mut self,
+        py: Python<'_>,
+        actions: &Bound<'_, PyAny>,
+        observations: &Bound<'_, PyAny>,
+        buffers: [&Bound<'_, PyAny>; 3],
+    ) -> PyResult<()> {
+        let n = self.len();
+        let mut rewards = writable::<f64>(buffers[0], "rewards", "float64")?;
+        let mut terminated = writable::<bool>(buffers[1], "terminated", "bool")?;
+        let mut truncated = writable::<bool>(buffers[2], "truncated", "bool")?;
+        let mut outcome = Outcome {
+            rewards: buffer(py, &mut rewards, n, "rewards")?,
+            terminated: buffer(py, &mut terminated, n, "terminated")?,
+            truncated: buffer(py, &mut truncated, n, "truncated")?,
+        };
+        if let Some(count) = self.action_count() {
+            self.read_discrete_actions(py, actions, count)?;
+        }
+        let chosen = &self.action_buffer;
+        match &mut self.batch {
+            Batch::Finite(f) => {
+                let mut array = writable::<i64>(observations, "observations", "int64")?;
+                let out = buffer(py, &mut array, n, "observations")?;
+                py.detach(|| {
+                    f.step(chosen)?;
+                    write_indices(f.states(), out);
+                    outcome.write(f);
+                    Ok(())
+                })
+                .py_err(py)
+            }
+            Batch::MotorDiscrete(v) => step_points(py, v, chosen, observations, &mut outcome),
+            Batch::PendulumDiscrete(v) => step_points(py, v, chosen, observations, &mut outcome),
+            batch => {
+                let voltages: PyReadonlyArrayDyn<'_, f64> = actions.extract().map_err(|_| {
+                    invalid(py, "actions must be a float64 array for continuous actions")
+                })?;
+                let voltages = voltages
+                    .as_slice()
+                    .map_err(|_| invalid(py, "actions must be a contiguous array"))?;
+                if voltages.len() != n {
+                    return Err(invalid(
+                        py,
+                        format!("{} actions for {n} environments", voltages.len()),
+                    ));
+                }
+                if let Some(i) = voltages.iter().position(|a| !a.is_finite()) {
+                    return Err(invalid(
+                        py,
+                        format!(
+                            "action {} of environment {i} is not a finite number",
+                            voltages[i]
+                        ),
+                    ));
+                }
+                match batch {
+                    Batch::Motor(v) => step_points(py, v, voltages, observations, &mut outcome),
+                    Batch::Pendulum(v) => step_points(py, v, voltages, observations, &mut outcome),
+                    _ => Err(invalid(py, "a discrete environment needs discrete actions")),
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,196 @@
+//! The settings classes of the tabular learners, each with `learn` and `run_experiment`.
+
+use pyo3::prelude::*;
+
+use crate::mdp::PyFiniteMdp;
+use crate::settings::{SettingsView, restore_classes, settings_class};
+
+/// The settings class of a tabular learner: `learn` and `run_experiment` on a FiniteMdp, and
+/// on a continuous System when `$online` gives the learner's online form.
+macro_rules! learner_class {
+    (
+        $(#[doc = $doc:literal])*
+        $name:ident($inner:ty), $tabular:ident, $online:expr
+    ) => {
+        settings_class! {
+            $(#[doc = $doc])*
+            $name($inner) {
+                /// One seeded run of `trials` trials: on a `FiniteMdp` (trials cut after
+                /// `max_steps`, default 1000) a `LearningResult`; on a continuous `System`
+                /// (the Q-based learners, with a linear `approximator` over the discrete
+                /// `actions`) a `ControlRun`. `observer(trial, discounted_return)` sees every
+                /// trial and stops the run by returning False.
+                #[pyo3(signature = (system, trials=100, *, max_steps=None, seed=0, approximator=None, actions=None, reference=None, observer=None))]
+                #[allow(clippy::too_many_arguments)]
+                fn learn(
+                    &self,
+                    py: Python<'_>,
+                    system: &Bound<'_, PyAny>,
+                    trials: usize,
+                    max_steps: Option<usize>,
+                    seed: u64,
+                    approximator: Option<&Bound<'_, PyAny>>,
+                    actions: Option<Vec<f64>>,
+                    reference: Option<f64>,
+                    observer: Option<Py<PyAny>>,
+                ) -> PyResult<Py<PyAny>> {
+                    if let Ok(mdp) = system.cast::<PyFiniteMdp>() {
+                        $crate::learning::refuse_continuous_options(py, &[
+                            ("approximator", approximator.is_some()),
+                            ("actions", actions.is_some()),
+                            ("reference", reference.is_some()),
+                        ])?;
+                        let r = $crate::learning::learn_finite(py, &self.inner, mdp.get(), trials, max_steps, seed, observer)?;
+                        return Ok(Py::new(py, r)?.into_any());
+                    }
+                    let online: Option<rlcontrol::experiment::OnlineAlgorithm> = ($online)(&self.inner);
+                    let options = $crate::online::Options { trials, runs: 1, max_steps, seed, approximator, actions, reference };
+                    $crate::online::learn(py, online, <$inner as SettingsView>::NAME, system, options, observer)
+                }
+
+                /// `runs` seeded runs (run `i` from `derive_seed(seed, i)`) in parallel: on a
+                /// `FiniteMdp` (default 30 runs) `LearningCurves` with `‖Q − Q*‖∞` and the
+                /// wrong actions after every trial; on a continuous `System` (default 10 runs)
+                /// `ControlCurves` with the greedy return after every trial.
+                #[pyo3(signature = (system, trials=100, *, runs=None, max_steps=None, seed=0, approximator=None, actions=None, reference=None, observer=None))]
+                #[allow(clippy::too_many_arguments)]
+                fn run_experiment(
+                    &self,
+                    py: Python<'_>,
+                    system: &Bound<'_, PyAny>,
+                    trials: usize,
+                    runs: Option<usize>,
+                    max_steps: Option<usize>,
+                    seed: u64,
+                    approximator: Option<&Bound<'_, PyAny>>,
+                    actions: Option<Vec<f64>>,
+                    reference: Option<f64>,
+                    observer: Option<Py<PyAny>>,
+                ) -> PyResult<Py<PyAny>> {
+                    if let Ok(mdp) = system.cast::<PyFiniteMdp>() {
+                        $crate::learning::refuse_continuous_options(py, &[
+                            ("approximator", approximator.is_some()),
+                            ("actions", actions.is_some()),
+                            ("reference", reference.is_some()),
+                        ])?;
+                        let algorithm = rlcontrol::experiment::TabularAlgorithm::$tabular(self.inner.clone());
+                        let r = $crate::learning::experiment_finite(py, algorithm, mdp.get(), trials, runs, max_steps, seed, observer)?;
+                        return Ok(Py::new(py, r)?.into_any());
+                    }
+                    let online: Option<rlcontrol::experiment::OnlineAlgorithm> = ($online)(&self.inner);
+                    let options = $crate::online::Options { trials, runs: runs.unwrap_or(10), max_steps, seed, approximator, actions, reference };
+                    $crate::online::run_experiment(py, online, <$inner as SettingsView>::NAME, system, options, observer)
+                }
+            }
+        }
+    };
+}
+
+use rlcontrol::experiment::OnlineAlgorithm as Online;
+
+learner_class! {
+    /// Q-learning (Alg. 5.1; approximate, Alg. 9.1): `Q(x,u) += α [r + γ max_u' Q(x',u') − Q(x,u)]`.
+    ///
+    /// Keywords (defaults): `alpha=0.1` (a number, or a schedule such as
+    /// `{'kind': 'exponential', 'initial': 1.0, 'decay': 0.99, 'per': 'trial'}`),
+    /// `exploration=0.1` (ε of ε-greedy, or `{'kind': 'boltzmann', 'temperature': ...}`,
+    /// `{'kind': 'greedy'}`), `initial_q=0.0`.
+    QLearning(rlcontrol::td::QLearning), QLearning, |s: &rlcontrol::td::QLearning| Some(Online::ApproxQLearning(*s))
+}
+
+learner_class! {
+    /// SARSA (Alg. 5.2; approximate, Alg. 9.2): `Q(x,u) += α [r + γ Q(x',u') − Q(x,u)]` with
+    /// `u'` chosen before the update.
+    ///
+    /// Keywords (defaults): `alpha=0.1`, `exploration=0.1`, `initial_q=0.0`.
+    Sarsa(rlcontrol::td::Sarsa), Sarsa, |s: &rlcontrol::td::Sarsa| Some(Online::ApproxSarsa(*s))
+}
+
+learner_class! {
+    /// Expected SARSA: the target averages `Q(x', ·)` under the exploration policy.
+    ///
+    /// Keywords (defaults): `alpha=0.1`, `exploration=0.1`, `initial_q=0.0`.
+    ExpectedSarsa(rlcontrol::td::ExpectedSarsa), ExpectedSarsa, |_: &rlcontrol::td::ExpectedSarsa| None
+}
+
+learner_class! {
+    /// Watkins' Q(λ) (Alg. 6.1; approximate, Alg. 10.1) with sparse eligibility traces.
+    ///
+    /// Keywords (defaults): `alpha=0.1`, `exploration=0.1`, `lambda_=0.9`, `traces=None`
+    /// (`'replacing'` for tables, `'accumulating'` for approximators), `watkins_reset=None`
+    /// (on for tables, off for approximators, whose trace is never cut), `trace_threshold`,
+    /// `initial_q=0.0`.
+    QLambda(rlcontrol::td::QLambda), QLambda, |s: &rlcontrol::td::QLambda| Some(Online::ApproxQLambda(*s))
+}
+
+learner_class! {
+    /// SARSA(λ) (Alg. 6.2) with sparse replacing traces.
+    ///
+    /// Keywords (defaults): `alpha=0.1`, `exploration=0.1`, `lambda_=0.9`, `traces=None`,
+    /// `trace_threshold`, `initial_q=0.0`.
+    SarsaLambda(rlcontrol::td::SarsaLambda), SarsaLambda, |_: &rlcontrol::td::SarsaLambda| None
+}
+
+learner_class! {
+    /// Experience replay (Alg. 6.3; approximate, Alg. 10.2): after every update, `replays`
+    /// stored samples or trials replayed with the same rule.
+    ///
+    /// Keywords (defaults): `alpha`, `exploration`, `rule='q-learning'` (or `'sarsa'`),
+    /// `replays=10`, `unit='trial'` (or `'sample'`), `order='backward'` (`'forward'`,
+    /// `'random'`), `when='every-step'` (or `'trial-end'`), `capacity`, `initial_q=0.0`.
+    ExperienceReplay(rlcontrol::td::ExperienceReplay), Replay, |s: &rlcontrol::td::ExperienceReplay| Some(Online::ApproxReplay(*s))
+}
+
+learner_class! {
+    /// Dyna-Q (Alg. 6.4): a model learned from the data and `planning_steps` simulated
+    /// updates after every real step.
+    ///
+    /// Keywords (defaults): `alpha`, `exploration`, `planning_steps=10`,
+    /// `model='deterministic'` (or `'stochastic'`), `initial_q=0.0`.
+    DynaQ(rlcontrol::td::DynaQ), DynaQ, |_: &rlcontrol::td::DynaQ| None
+}
+
+learner_class! {
+    /// Monte Carlo policy iteration (Alg. 4.1): each policy evaluated by
+    /// `trials_per_evaluation` trials (`Q = A/C`, restarted for every policy), then improved.
+    ///
+    /// Keywords (defaults): `trials_per_evaluation=10`, `visits='first'` (or `'every'`),
+    /// `exploring_starts=True`, `initial_policy=None` (action 0 everywhere).
+    McPolicyIteration(rlcontrol::mc::McPolicyIteration), McPolicyIteration, |_: &rlcontrol::mc::McPolicyIteration| None
+}
+
+learner_class! {
+    /// Optimistic Monte Carlo (Alg. 4.2): the greedy policy improved after every trial.
+    ///
+    /// Keywords (defaults): `exploration=0.1`, `visits='first'`, `exploring_starts`.
+    OptimisticMc(rlcontrol::mc::OptimisticMc), OptimisticMc, |_: &rlcontrol::mc::OptimisticMc| None
+}
+
+/// Registers the classes.
+pub(super) fn register(module: &Bound<'_, PyModule>) -> PyResult<()> {
+    module.add_class::<QLearning>()?;
+    module.add_class::<Sarsa>()?;
+    module.add_class::<ExpectedSarsa>()?;
+    module.add_class::<QLambda>()?;
+    module.add_class::<SarsaLambda>()?;
+    module.add_class::<ExperienceReplay>()?;
+    module.add_class::<DynaQ>()?;
+    module.add_class::<McPolicyIteration>()?;
+    module.add_class::<OptimisticMc>()?;
+    Ok(())
+}
+
+/// Rebuilds pickled settings of these classes.
+pub(super) fn restore(py: Python<'_>, name: &str, text: &str) -> Option<PyResult<Py<PyAny>>> {
+    restore_classes!(py, name, text;
+        QLearning(rlcontrol::td::QLearning),
+        Sarsa(rlcontrol::td::Sarsa),
+        ExpectedSarsa(rlcontrol::td::ExpectedSarsa),
+        QLambda(rlcontrol::td::QLambda),
+        SarsaLambda(rlcontrol::td::SarsaLambda),
+        ExperienceReplay(rlcontrol::td::ExperienceReplay),
+        DynaQ(rlcontrol::td::DynaQ),
+        McPolicyIteration(rlcontrol::mc::McPolicyIteration),
+        OptimisticMc(rlcontrol::mc::OptimisticMc),
+    )
+}

@@ -1,0 +1,426 @@
+//! The settings classes of the offline methods, each with its `fit` (`evaluate`, `solve`).
+
+use pyo3::prelude::*;
+use rlcontrol::Solver;
+use rlcontrol::approx::{AnyFeatures, ApproximatorSpec, Features, Interpolating, LinearQ};
+use rlcontrol::data::VectorState;
+use rlcontrol::experiment::FittedQ;
+use rlcontrol::mdp::{DiscreteActions, Embedded, System, state_box};
+use rlcontrol::offline::{Batch, BatchPolicy, LstdqProblem, ModelBased};
+use rlcontrol::solver::Termination;
+use serde::{Deserialize, Serialize};
+
+use super::{
+    FitResult, IntoFitted, Outcome, Regressor, approximator_spec, continuous, finish, fit_result,
+    next_actions, prepare, regressor, with_regressor,
+};
+use crate::errors::IntoPy;
+use crate::mdp::PyFiniteMdp;
+use crate::observer::run_detached;
+use crate::q_function::Basis;
+use crate::rollouts::preset_of;
+use crate::settings::{SettingsView, restore_classes, settings_class};
+use crate::systems::Continuous;
+
+impl SettingsView for rlcontrol::offline::FittedQIteration {
+    const NAME: &'static str = "FittedQIteration";
+}
+
+impl SettingsView for rlcontrol::offline::Lspi {
+    const NAME: &'static str = "Lspi";
+}
+
+impl SettingsView for rlcontrol::offline::ApproximatePolicyIteration {
+    const NAME: &'static str = "ApproximatePolicyIteration";
+}
+
+impl SettingsView for rlcontrol::offline::FittedPolicyEvaluation {
+    const NAME: &'static str = "FittedPolicyEvaluation";
+}
+
+impl SettingsView for rlcontrol::offline::FuzzyQIteration {
+    const NAME: &'static str = "FuzzyQIteration";
+}
+
+/// Settings of LSTD-Q (Alg. 8.4's evaluation step): `θ` solves `(A/n_s + ridge·I) θ = b/n_s`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub(crate) struct LstdQSettings {
+    /// The ridge term (≥ 0).
+    pub(crate) ridge: f64,
+}
+
+impl rlcontrol::validate::Settings for LstdQSettings {
+    fn check(&self) -> rlcontrol::Result<()> {
+        rlcontrol::validate::tolerance("ridge", self.ridge)?;
+        Ok(())
+    }
+}
+
+impl SettingsView for LstdQSettings {
+    const NAME: &'static str = "LstdQ";
+}
+
+/// The default basis of LSPI and LSTD-Q: the literature's 15 × 9 RBFs.
+fn rbf_15_9() -> ApproximatorSpec {
+    ApproximatorSpec::Rbf {
+        centres: vec![15, 9],
+        width_factor: 1.0,
+    }
+}
+
+/// The default regressor of fitted Q-iteration: LLR with 10 neighbours.
+fn llr_10() -> ApproximatorSpec {
+    ApproximatorSpec::Llr {
+        neighbours: 10,
+        weights: None,
+    }
+}
+
+/// A linear basis of `spec` over the problem's box, or the library's error.
+fn linear_basis(
+    spec: &ApproximatorSpec,
+    p: &super::Problem,
+    method: &str,
+) -> rlcontrol::Result<Basis> {
+    if !spec.is_linear() {
+        return Err(rlcontrol::Error::Unsupported(format!(
+            "{method} needs a linear basis, not {}",
+            spec.name()
+        )));
+    }
+    Ok(Basis {
+        spec: spec.clone(),
+        low: p.low.clone(),
+        high: p.high.clone(),
+    })
+}
+
+settings_class! {
+    /// Fitted Q-iteration (Alg. 8.2): targets `q_i = r_i + γ max_u' Q̂_ℓ(x'_i, u')` (0 at a
+    /// terminal `x'_i`), then `Q̂_{ℓ+1}` fitted to them, until the targets change by at most
+    /// `tolerance` or cycle (reported as `oscillating`).
+    ///
+    /// Keywords (defaults): `tolerance=0.001`, `max_iterations=500`, `oscillation_window=10`,
+    /// `smoother_shortcut=True` (LLR iterates on precomputed smoother weights).
+    FittedQIteration(rlcontrol::offline::FittedQIteration) {
+        /// Fits `approximator` (a name or a dict: `'llr'` with K = 10 by default, `'extra-trees'`,
+        /// or a linear basis such as `{'kind': 'rbf', 'centres': [15, 9]}`) to `samples` (a
+        /// `Samples`, or `(x, u, r, x_next, terminal)` with `actions` the action values when
+        /// `u` holds values). γ and the state box come from `system`, or `gamma` and
+        /// `bounds=(low, high)`. `observer(iteration, residual)` may stop the fit.
+        #[pyo3(signature = (samples, *, approximator=None, actions=None, system=None, gamma=None, bounds=None, observer=None))]
+        #[allow(clippy::too_many_arguments)]
+        fn fit(
+            &self,
+            py: Python<'_>,
+            samples: &Bound<'_, PyAny>,
+            approximator: Option<&Bound<'_, PyAny>>,
+            actions: Option<Vec<f64>>,
+            system: Option<&Bound<'_, PyAny>>,
+            gamma: Option<f64>,
+            bounds: Option<(Vec<f64>, Vec<f64>)>,
+            observer: Option<Py<PyAny>>,
+        ) -> PyResult<FitResult> {
+            let (p, spec) = prepare(py, samples, actions, approximator, llr_10(), system, gamma, bounds)?;
+            let settings = self.inner;
+            finish(py, "fitted-q-iteration", &p, observer, |w| {
+                let (regressor, basis) = regressor(&spec, &p)?;
+                with_regressor!(regressor, |r| {
+                    let out = settings.solve_observed(&Batch::new(&p.samples.inner, p.gamma, r), w)?;
+                    Ok(Outcome::new(out.q.into_fitted(), basis, (out.iterations, out.residuals, out.termination)))
+                })
+            })
+        }
+    }
+}
+
+settings_class! {
+    /// Least-squares policy iteration (Alg. 8.4): `θ_{k+1} = LSTD-Q(h_k)`, `h_{k+1}` greedy,
+    /// until θ or the policy on the samples stops changing.
+    ///
+    /// Keywords (defaults): `ridge=0.0`, `tolerance=1e-6`, `max_iterations=100`,
+    /// `initial_policy=0` (an action index, or `'greedy'`).
+    Lspi(rlcontrol::offline::Lspi) {
+        /// Fits a linear `approximator` (default: 15 × 9 normalized RBFs) to `samples`; the
+        /// other arguments as `FittedQIteration.fit`. `observer(iteration, residual)` sees
+        /// `‖θ_{k+1} − θ_k‖∞`.
+        #[pyo3(signature = (samples, *, approximator=None, actions=None, system=None, gamma=None, bounds=None, observer=None))]
+        #[allow(clippy::too_many_arguments)]
+        fn fit(
+            &self,
+            py: Python<'_>,
+            samples: &Bound<'_, PyAny>,
+            approximator: Option<&Bound<'_, PyAny>>,
+            actions: Option<Vec<f64>>,
+            system: Option<&Bound<'_, PyAny>>,
+            gamma: Option<f64>,
+            bounds: Option<(Vec<f64>, Vec<f64>)>,
+            observer: Option<Py<PyAny>>,
+        ) -> PyResult<FitResult> {
+            let (p, spec) = prepare(py, samples, actions, approximator, rbf_15_9(), system, gamma, bounds)?;
+            let settings = self.inner.clone();
+            finish(py, "lspi", &p, observer, |w| {
+                let basis = linear_basis(&spec, &p, "LSPI")?;
+                let q = LinearQ::zeros(basis.build()?, p.samples.action_values.len());
+                let r = settings.solve_observed(&Batch::new(&p.samples.inner, p.gamma, q), w)?;
+                let mut o = Outcome::new(FittedQ::Linear(r.q), Some(basis), (r.iterations, r.residuals, r.termination));
+                o.ridge = Some(r.ridge);
+                o.policy_changes = r.policy_changes;
+                Ok(o)
+            })
+        }
+    }
+}
+
+settings_class! {
+    /// Approximate policy iteration with fitted policy evaluation (Alg. 8.3): evaluate
+    /// `Q̂^{h_k}` by fitted sweeps, improve greedily at the samples' next states, until the
+    /// policy is stable or cycles.
+    ///
+    /// Keywords (defaults): `tolerance=0.001`, `max_sweeps=500`, `max_iterations=50`,
+    /// `initial_action=0`.
+    ApproximatePolicyIteration(rlcontrol::offline::ApproximatePolicyIteration) {
+        /// Fits `approximator` (default LLR, K = 10) to `samples`; the other arguments as
+        /// `FittedQIteration.fit`. The residuals are the changed next actions per policy.
+        #[pyo3(signature = (samples, *, approximator=None, actions=None, system=None, gamma=None, bounds=None, observer=None))]
+        #[allow(clippy::too_many_arguments)]
+        fn fit(
+            &self,
+            py: Python<'_>,
+            samples: &Bound<'_, PyAny>,
+            approximator: Option<&Bound<'_, PyAny>>,
+            actions: Option<Vec<f64>>,
+            system: Option<&Bound<'_, PyAny>>,
+            gamma: Option<f64>,
+            bounds: Option<(Vec<f64>, Vec<f64>)>,
+            observer: Option<Py<PyAny>>,
+        ) -> PyResult<FitResult> {
+            let (p, spec) = prepare(py, samples, actions, approximator, llr_10(), system, gamma, bounds)?;
+            let settings = self.inner;
+            finish(py, "approximate-policy-iteration", &p, observer, |w| {
+                let (regressor, basis) = regressor(&spec, &p)?;
+                with_regressor!(regressor, |r| {
+                    let out = settings.solve_observed(&Batch::new(&p.samples.inner, p.gamma, r), w)?;
+                    let changes: Vec<f64> = out.policy_changes.iter().map(|&c| c as f64).collect();
+                    let mut o = Outcome::new(out.q.into_fitted(), basis, (out.iterations, changes, out.termination));
+                    o.policy_changes = out.policy_changes;
+                    o.evaluation_sweeps = out.evaluation_sweeps;
+                    Ok(o)
+                })
+            })
+        }
+    }
+}
+
+settings_class! {
+    /// Fitted policy evaluation: `q_i = r_i + γ Q̂(x'_i, h(x'_i))`, then `Q̂` fitted to the
+    /// targets, until they change by at most `tolerance`.
+    ///
+    /// Keywords (defaults): `tolerance=0.001`, `max_sweeps=500`.
+    FittedPolicyEvaluation(rlcontrol::offline::FittedPolicyEvaluation) {
+        /// Evaluates `policy` (an action index everywhere, a greedy `Policy`, or the action
+        /// `h(x'_i)` of every sample, int `(N,)`) on `samples` with `approximator` (default
+        /// LLR, K = 10); the other arguments as `FittedQIteration.fit`.
+        #[pyo3(signature = (samples, policy, *, approximator=None, actions=None, system=None, gamma=None, bounds=None, observer=None))]
+        #[allow(clippy::too_many_arguments)]
+        fn evaluate(
+            &self,
+            py: Python<'_>,
+            samples: &Bound<'_, PyAny>,
+            policy: &Bound<'_, PyAny>,
+            approximator: Option<&Bound<'_, PyAny>>,
+            actions: Option<Vec<f64>>,
+            system: Option<&Bound<'_, PyAny>>,
+            gamma: Option<f64>,
+            bounds: Option<(Vec<f64>, Vec<f64>)>,
+            observer: Option<Py<PyAny>>,
+        ) -> PyResult<FitResult> {
+            let (p, spec) = prepare(py, samples, actions, approximator, llr_10(), system, gamma, bounds)?;
+            let next = next_actions(py, policy, &p.samples.inner, p.samples.action_values.len())?;
+            let settings = self.inner;
+            finish(py, "fitted-policy-evaluation", &p, observer, |w| {
+                let (regressor, basis) = regressor(&spec, &p)?;
+                with_regressor!(regressor, |r| {
+                    let batch = Batch::new(&p.samples.inner, p.gamma, r);
+                    let out = settings.solve_observed(&BatchPolicy { batch, next_actions: &next }, w)?;
+                    Ok(Outcome::new(out.q.into_fitted(), basis, (out.sweeps, out.residuals, out.termination)))
+                })
+            })
+        }
+    }
+}
+
+settings_class! {
+    /// LSTD-Q (the evaluation step of Alg. 8.4): the linear `Q̂^h` whose θ solves
+    /// `(A/n_s + ridge·I) θ = b/n_s`, `A = Σ φ(x_i,u_i)[φ(x_i,u_i) − γ φ(x'_i, h(x'_i))]ᵀ`,
+    /// `b = Σ φ(x_i,u_i) r_i`.
+    ///
+    /// Keywords (defaults): `ridge=0.0`.
+    LstdQ(LstdQSettings) {
+        /// Evaluates `policy` (an action index everywhere, a greedy `Policy`, or `h(x'_i)` of
+        /// every sample) on `samples` with a linear `approximator` (default: 15 × 9 RBFs); the
+        /// other arguments as `FittedQIteration.fit`. A singular system raises `SingularError`.
+        #[pyo3(signature = (samples, policy, *, approximator=None, actions=None, system=None, gamma=None, bounds=None))]
+        #[allow(clippy::too_many_arguments)]
+        fn evaluate(
+            &self,
+            py: Python<'_>,
+            samples: &Bound<'_, PyAny>,
+            policy: &Bound<'_, PyAny>,
+            approximator: Option<&Bound<'_, PyAny>>,
+            actions: Option<Vec<f64>>,
+            system: Option<&Bound<'_, PyAny>>,
+            gamma: Option<f64>,
+            bounds: Option<(Vec<f64>, Vec<f64>)>,
+        ) -> PyResult<FitResult> {
+            let (p, spec) = prepare(py, samples, actions, approximator, rbf_15_9(), system, gamma, bounds)?;
+            let next = next_actions(py, policy, &p.samples.inner, p.samples.action_values.len())?;
+            let ridge = self.inner.ridge;
+            finish(py, "lstd-q", &p, None, |_| {
+                let basis = linear_basis(&spec, &p, "LSTD-Q")?;
+                let features = basis.build()?;
+                let actions = p.samples.action_values.len();
+                let problem = LstdqProblem::new(&features, actions, p.gamma, &p.samples.inner)?;
+                let theta = problem.evaluate(&next, ridge)?;
+                let q = LinearQ { features, actions, theta };
+                let mut o = Outcome::new(FittedQ::Linear(q), Some(basis), (1, Vec::new(), Termination::Converged));
+                o.ridge = Some(ridge);
+                Ok(o)
+            })
+        }
+    }
+}
+
+/// Fuzzy Q-iteration on `system` with an interpolating basis (triangular or one-hot).
+fn fuzzy<S>(
+    settings: &rlcontrol::offline::FuzzyQIteration,
+    system: &S,
+    features: AnyFeatures,
+    observer: &mut dyn rlcontrol::observe::Observer,
+) -> rlcontrol::Result<Outcome>
+where
+    S: System<Action = usize>,
+    S::State: VectorState,
+{
+    fn solve<S, F>(
+        settings: &rlcontrol::offline::FuzzyQIteration,
+        system: &S,
+        basis: F,
+        wrap: fn(F) -> AnyFeatures,
+        observer: &mut dyn rlcontrol::observe::Observer,
+    ) -> rlcontrol::Result<Outcome>
+    where
+        S: System<Action = usize>,
+        S::State: VectorState,
+        F: Interpolating + Clone,
+    {
+        let r = settings.solve_observed(&ModelBased { system, basis }, observer)?;
+        let q = LinearQ {
+            features: wrap(r.q.features),
+            actions: r.q.actions,
+            theta: r.q.theta,
+        };
+        Ok(Outcome::new(
+            FittedQ::Linear(q),
+            None,
+            (r.iterations, r.residuals, r.termination),
+        ))
+    }
+    match features {
+        AnyFeatures::Triangular(grid) => {
+            solve(settings, system, grid, AnyFeatures::Triangular, observer)
+        }
+        AnyFeatures::OneHot(one_hot) => {
+            solve(settings, system, one_hot, AnyFeatures::OneHot, observer)
+        }
+        other => Err(rlcontrol::Error::Unsupported(format!(
+            "fuzzy Q-iteration needs an interpolating basis (triangular, one-hot), not one of {} functions",
+            other.len()
+        ))),
+    }
+}
+
+settings_class! {
+    /// Fuzzy Q-iteration (Alg. 8.1, model-based): `θ_{ℓ+1,[i,j]} = ρ(x_i,u_j) + γ max_j'
+    /// Q̂(f(x_i,u_j), u_j'; θ_ℓ)` on the centres `x_i` of an interpolating basis, until
+    /// `‖θ_{ℓ+1} − θ_ℓ‖∞ ≤ tolerance`.
+    ///
+    /// Keywords (defaults): `tolerance=1e-6`, `max_iterations=10000`, `stopping='residual'`,
+    /// `parallelism='rayon'`.
+    FuzzyQIteration(rlcontrol::offline::FuzzyQIteration) {
+        /// Runs on the model of `system`: a continuous `System` with the discrete `actions`
+        /// (default: the system's) and a triangular basis (default 41 × 21 centres), or a
+        /// deterministic `FiniteMdp` with one-hot features (its Q-iteration).
+        #[pyo3(signature = (system, *, actions=None, approximator=None, observer=None))]
+        fn solve(
+            &self,
+            py: Python<'_>,
+            system: &Bound<'_, PyAny>,
+            actions: Option<Vec<f64>>,
+            approximator: Option<&Bound<'_, PyAny>>,
+            observer: Option<Py<PyAny>>,
+        ) -> PyResult<FitResult> {
+            let spec = approximator.map(|a| approximator_spec(py, a)).transpose()?;
+            let settings = self.inner;
+            if let Ok(mdp) = system.cast::<PyFiniteMdp>() {
+                crate::learning::refuse_continuous_options(py, &[("actions", actions.is_some())])?;
+                let embedded = Embedded(mdp.get().inner.clone());
+                let spec = spec.unwrap_or(ApproximatorSpec::OneHot);
+                let (low, high) = state_box(&embedded).py_err(py)?;
+                let basis = Basis { spec, low, high };
+                let features = basis.build().py_err(py)?;
+                let mut o = run_detached(py, observer, |w| fuzzy(&settings, &embedded, features, w))?.py_err(py)?;
+                o.basis = Some(basis);
+                let values = (0..embedded.0.num_actions()).map(|j| j as f64).collect();
+                return fit_result(py, "fuzzy-q-iteration", o, values, 0);
+            }
+            let continuous = &continuous(system)?.system;
+            let values = actions.unwrap_or_else(|| preset_of(continuous).actions);
+            let spec = spec.unwrap_or(ApproximatorSpec::Triangular { centres: vec![41, 21] });
+            let (low, high) = match continuous {
+                Continuous::DcMotor(m) => state_box(m),
+                Continuous::Pendulum(p) => state_box(p),
+            }
+            .py_err(py)?;
+            let basis = Basis { spec, low, high };
+            let features = basis.build().py_err(py)?;
+            let mut o = match continuous {
+                Continuous::DcMotor(m) => {
+                    let d = DiscreteActions::new(m.clone(), values.clone()).py_err(py)?;
+                    run_detached(py, observer, |w| fuzzy(&settings, &d, features, w))?
+                }
+                Continuous::Pendulum(p) => {
+                    let d = DiscreteActions::new(p.clone(), values.clone()).py_err(py)?;
+                    run_detached(py, observer, |w| fuzzy(&settings, &d, features, w))?
+                }
+            }
+            .py_err(py)?;
+            o.basis = Some(basis);
+            fit_result(py, "fuzzy-q-iteration", o, values, 0)
+        }
+    }
+}
+
+/// Registers the classes.
+pub(super) fn register(module: &Bound<'_, PyModule>) -> PyResult<()> {
+    module.add_class::<FittedQIteration>()?;
+    module.add_class::<Lspi>()?;
+    module.add_class::<ApproximatePolicyIteration>()?;
+    module.add_class::<FittedPolicyEvaluation>()?;
+    module.add_class::<LstdQ>()?;
+    module.add_class::<FuzzyQIteration>()?;
+    Ok(())
+}
+
+/// Rebuilds pickled settings of these classes.
+pub(super) fn restore(py: Python<'_>, name: &str, text: &str) -> Option<PyResult<Py<PyAny>>> {
+    restore_classes!(py, name, text;
+        FittedQIteration(rlcontrol::offline::FittedQIteration),
+        Lspi(rlcontrol::offline::Lspi),
+        ApproximatePolicyIteration(rlcontrol::offline::ApproximatePolicyIteration),
+        FittedPolicyEvaluation(rlcontrol::offline::FittedPolicyEvaluation),
+        LstdQ(LstdQSettings),
+        FuzzyQIteration(rlcontrol::offline::FuzzyQIteration),
+    )
+}

@@ -1,0 +1,467 @@
+//! The offline approximate methods: fuzzy Q-iteration (on a system's model), fitted
+//! Q-iteration with every regressor (linear bases, LLR, extra-trees), LSPI, LSTD-Q,
+//! approximate policy iteration and fitted policy evaluation (on samples), one settings class
+//! each; transition samples as a `Samples` class (arrays in, arrays out, the library's files)
+//! and `collect_samples` on the built-in systems. Every method returns a `FitResult` holding
+//! the learned `QFunction`, its greedy `Policy` and the history.
+//!
+//! The state box (over which bases are laid and LLR's distance is scaled) and γ come from the
+//! system the samples belong to, or from `bounds=`/`gamma=`; without either the box is that of
+//! the samples.
+
+mod methods;
+mod samples;
+
+pub(crate) use samples::{PySamples, collect_samples};
+
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use rlcontrol::approx::least_squares::FactoredLinearQ;
+use rlcontrol::approx::nonparametric::{ExtraTrees, ExtraTreesSettings, Llr, LlrSettings};
+use rlcontrol::approx::{AnyFeatures, ApproximatorSpec, LinearQ};
+use rlcontrol::data::Samples;
+use rlcontrol::experiment::FittedQ;
+use rlcontrol::mdp::{Embedded, System, state_box};
+use rlcontrol::solver::Termination;
+use serde_json::Value;
+
+use crate::arrays::{indices, reals};
+use crate::errors::{IntoPy, invalid, to_py};
+use crate::mdp::PyFiniteMdp;
+use crate::observer::run_detached;
+use crate::q_function::{Basis, PyQFunction};
+use crate::rollouts::{plot_with, plotted_result};
+use crate::settings::to_json;
+use crate::solvers::{index_vector, vector};
+use crate::systems::{Continuous, PySystem};
+use samples::samples_from_arrays;
+
+/// An approximator from Python: a name (`'llr'`, with its defaults) or a dict such as
+/// `{'kind': 'rbf', 'centres': [15, 9]}`, read as the library's `ApproximatorSpec`.
+pub(crate) fn approximator_spec(
+    py: Python<'_>,
+    value: &Bound<'_, PyAny>,
+) -> PyResult<ApproximatorSpec> {
+    let json = match to_json(py, "approximator", value)? {
+        Value::String(kind) => serde_json::json!({ "kind": kind }),
+        other => other,
+    };
+    serde_json::from_value(json.clone()).map_err(|e| {
+        to_py(
+            py,
+            rlcontrol::Error::setting("approximator", json, &format!("an approximator ({e})")),
+        )
+    })
+}
+
+/// The continuous system behind `system`, or a type error.
+pub(crate) fn continuous<'a>(system: &'a Bound<'_, PyAny>) -> PyResult<&'a PySystem> {
+    match system.cast::<PySystem>() {
+        Ok(s) => Ok(s.get()),
+        Err(_) => Err(pyo3::exceptions::PyTypeError::new_err(format!(
+            "expected a System or a FiniteMdp, got {}",
+            system.get_type().name()?
+        ))),
+    }
+}
+
+/// What a sample-based method runs on: the samples, γ, the state box.
+pub(crate) struct Problem {
+    pub(crate) samples: PySamples,
+    pub(crate) gamma: f64,
+    pub(crate) low: Vec<f64>,
+    pub(crate) high: Vec<f64>,
+}
+
+/// The samples (a `Samples` or the five arrays), γ and the state box of a fit.
+fn problem(
+    py: Python<'_>,
+    samples: &Bound<'_, PyAny>,
+    actions: Option<Vec<f64>>,
+    system: Option<&Bound<'_, PyAny>>,
+    gamma: Option<f64>,
+    bounds: Option<(Vec<f64>, Vec<f64>)>,
+) -> PyResult<Problem> {
+    let samples = if let Ok(s) = samples.cast::<PySamples>() {
+        if actions.is_some() {
+            return Err(invalid(
+                py,
+                "actions applies to sample arrays; Samples have their action values",
+            ));
+        }
+        let s = s.get();
+        PySamples {
+            inner: s.inner.clone(),
+            action_values: s.action_values.clone(),
+        }
+    } else {
+        let items: Vec<Bound<'_, PyAny>> =
+            samples.try_iter().and_then(|i| i.collect()).map_err(|_| {
+                invalid(
+                    py,
+                    "samples: a Samples, or the five arrays (x, u, r, x_next, terminal)",
+                )
+            })?;
+        let [x, u, r, xn, t] = &items[..] else {
+            return Err(invalid(
+                py,
+                format!(
+                    "samples: {} arrays; expected (x, u, r, x_next, terminal)",
+                    items.len()
+                ),
+            ));
+        };
+        samples_from_arrays(py, [x, u, r, xn, t], actions)?
+    };
+    let (system_gamma, system_box) = match system {
+        None => (None, None),
+        Some(s) => match s.cast::<PyFiniteMdp>() {
+            Ok(mdp) => {
+                let e = Embedded(mdp.get().inner.clone());
+                (Some(e.gamma()), Some(state_box(&e).py_err(py)?))
+            }
+            Err(_) => match &continuous(s)?.system {
+                Continuous::DcMotor(m) => (Some(m.gamma()), Some(state_box(m).py_err(py)?)),
+                Continuous::Pendulum(p) => (Some(p.gamma()), Some(state_box(p).py_err(py)?)),
+            },
+        },
+    };
+    let Some(gamma) = gamma.or(system_gamma) else {
+        return Err(invalid(
+            py,
+            "give gamma, or the system the samples come from",
+        ));
+    };
+    let (low, high) = match bounds.or(system_box) {
+        Some(b) => b,
+        None => sample_box(&samples.inner),
+    };
+    let d = samples.inner.dimension;
+    if low.len() != d || high.len() != d {
+        return Err(invalid(
+            py,
+            format!(
+                "bounds of dimension {} for samples of dimension {d}",
+                low.len()
+            ),
+        ));
+    }
+    Ok(Problem {
+        samples,
+        gamma,
+        low,
+        high,
+    })
+}
+
+/// The smallest box holding every state and next state.
+fn sample_box(s: &Samples) -> (Vec<f64>, Vec<f64>) {
+    let d = s.dimension.max(1);
+    let mut low = vec![f64::INFINITY; d];
+    let mut high = vec![f64::NEG_INFINITY; d];
+    for x in s.states.chunks(d).chain(s.next_states.chunks(d)) {
+        for k in 0..d {
+            low[k] = low[k].min(x[k]);
+            high[k] = high[k].max(x[k]);
+        }
+    }
+    (low, high)
+}
+
+/// The regressors of the sample-based methods.
+pub(crate) enum Regressor {
+    Linear(FactoredLinearQ<AnyFeatures>),
+    Llr(Llr),
+    Trees(ExtraTrees),
+}
+
+/// Q-functions of the regressors as the library's [`FittedQ`].
+pub(crate) trait IntoFitted {
+    /// The Q-function as a `FittedQ`.
+    fn into_fitted(self) -> FittedQ;
+}
+
+impl IntoFitted for FactoredLinearQ<AnyFeatures> {
+    fn into_fitted(self) -> FittedQ {
+        FittedQ::Linear(self.q)
+    }
+}
+
+impl IntoFitted for Llr {
+    fn into_fitted(self) -> FittedQ {
+        FittedQ::Llr(self)
+    }
+}
+
+impl IntoFitted for ExtraTrees {
+    fn into_fitted(self) -> FittedQ {
+        FittedQ::Trees(self)
+    }
+}
+
+/// Runs `$body` with `$r` bound to the regressor, whatever its type.
+macro_rules! with_regressor {
+    ($regressor:expr, |$r:ident| $body:expr) => {
+        match $regressor {
+            Regressor::Linear($r) => $body,
+            Regressor::Llr($r) => $body,
+            Regressor::Trees($r) => $body,
+        }
+    };
+}
+
+pub(crate) use with_regressor;
+
+/// The regressor of `spec` over the box, as `rlcontrol fit` builds it (LLR's distance scaled to
+/// `[−1, 1]^D` by default), and the basis of a linear one.
+pub(crate) fn regressor(
+    spec: &ApproximatorSpec,
+    p: &Problem,
+) -> rlcontrol::Result<(Regressor, Option<Basis>)> {
+    let actions = p.samples.action_values.len();
+    Ok(match spec {
+        ApproximatorSpec::Llr {
+            neighbours,
+            weights,
+        } => {
+            let weights = weights.clone().unwrap_or_else(|| {
+                p.low
+                    .iter()
+                    .zip(&p.high)
+                    .map(|(l, h)| if h > l { 2.0 / (h - l) } else { 1.0 })
+                    .collect()
+            });
+            let llr = Llr::new(LlrSettings::new(*neighbours, weights, actions))?;
+            (Regressor::Llr(llr), None)
+        }
+        ApproximatorSpec::ExtraTrees {
+            trees,
+            min_split,
+            attributes,
+            seed,
+        } => {
+            let settings = ExtraTreesSettings {
+                trees: *trees,
+                min_split: *min_split,
+                attributes: *attributes,
+                seed: *seed,
+            };
+            let forest = ExtraTrees::new(settings, p.low.len(), actions)?;
+            (Regressor::Trees(forest), None)
+        }
+        linear => {
+            let basis = Basis {
+                spec: linear.clone(),
+                low: p.low.clone(),
+                high: p.high.clone(),
+            };
+            let q = LinearQ::zeros(basis.build()?, actions);
+            (Regressor::Linear(FactoredLinearQ::new(q)), Some(basis))
+        }
+    })
+}
+
+/// What every method's run gives.
+pub(crate) struct Outcome {
+    pub(crate) q: FittedQ,
+    pub(crate) basis: Option<Basis>,
+    pub(crate) iterations: usize,
+    pub(crate) residuals: Vec<f64>,
+    pub(crate) termination: Termination,
+    pub(crate) ridge: Option<f64>,
+    pub(crate) policy_changes: Vec<usize>,
+    pub(crate) evaluation_sweeps: Vec<usize>,
+}
+
+impl Outcome {
+    pub(crate) fn new(
+        q: FittedQ,
+        basis: Option<Basis>,
+        run: (usize, Vec<f64>, Termination),
+    ) -> Self {
+        Outcome {
+            q,
+            basis,
+            iterations: run.0,
+            residuals: run.1,
+            termination: run.2,
+            ridge: None,
+            policy_changes: Vec::new(),
+            evaluation_sweeps: Vec::new(),
+        }
+    }
+}
+
+plotted_result! {
+    /// What the offline methods return.
+    FitResult("FitResult") {
+        /// The fitted Q-function (`QFunction`).
+        q: Py<PyAny>,
+        /// Its greedy policy (`Policy`), callable on states.
+        policy: Py<PyAny>,
+        /// The method: `fuzzy-q-iteration`, `fitted-q-iteration`, `lspi`, `lstd-q`,
+        /// `approximate-policy-iteration` or `fitted-policy-evaluation`.
+        algorithm: String,
+        /// Iterations (fits, policy evaluations, sweeps) performed.
+        iterations: usize,
+        /// The residual of each iteration (change of θ or of the targets), float64.
+        residuals: Py<PyAny>,
+        /// `converged`, `oscillating`, `iteration-limit`, `diverged` or `stopped`.
+        termination: String,
+        /// The period of an oscillation, else None.
+        period: Option<usize>,
+        /// The amplitude of an oscillation, else None.
+        amplitude: Option<f64>,
+        /// The ridge term used (LSPI, LSTD-Q), else None.
+        ridge: Option<f64>,
+        /// The number of parameters of a linear approximator, else None.
+        parameters: Option<usize>,
+        /// Samples whose greedy next action changed, per iteration (LSPI, approximate policy
+        /// iteration), int64.
+        policy_changes: Py<PyAny>,
+        /// Fitted sweeps of each policy evaluation (approximate policy iteration), int64.
+        evaluation_sweeps: Py<PyAny>,
+        /// The number of samples (0 for fuzzy Q-iteration).
+        samples: usize,
+    }
+    methods {
+        /// Heat maps of the greedy policy and of `V(x) = max_u Q(x, u)` over the 2-D state box
+        /// (bars for a one-dimensional, finite state set); `system=` or `bounds=` give the box
+        /// (a matplotlib Figure).
+        #[pyo3(signature = (**kwargs))]
+        fn plot<'py>(slf: &Bound<'py, Self>, kwargs: Option<&Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyAny>> {
+            plot_with(slf.as_any(), "plot_fit", kwargs)
+        }
+
+        /// `policy.rollout(system, initial, steps)`: the greedy trajectory.
+        #[pyo3(signature = (system, initial=None, steps=None))]
+        fn rollout<'py>(slf: &Bound<'py, Self>, system: &Bound<'py, PyAny>, initial: Option<&Bound<'py, PyAny>>, steps: Option<usize>) -> PyResult<Bound<'py, PyAny>> {
+            slf.getattr("policy")?.call_method1("rollout", (system, initial, steps))
+        }
+    }
+}
+
+/// The result class of an outcome.
+pub(crate) fn fit_result(
+    py: Python<'_>,
+    algorithm: &str,
+    o: Outcome,
+    values: Vec<f64>,
+    samples: usize,
+) -> PyResult<FitResult> {
+    let parameters = match &o.q {
+        FittedQ::Linear(q) => Some(q.num_parameters()),
+        _ => None,
+    };
+    let q = PyQFunction::new(o.q, o.basis, values);
+    let policy = q.greedy();
+    Ok(FitResult {
+        q: Py::new(py, q)?.into_any(),
+        policy: Py::new(py, policy)?.into_any(),
+        algorithm: algorithm.to_string(),
+        iterations: o.iterations,
+        residuals: vector(py, o.residuals)?,
+        termination: o.termination.name().to_string(),
+        period: o.termination.period(),
+        amplitude: o.termination.amplitude(),
+        ridge: o.ridge,
+        parameters,
+        policy_changes: index_vector(py, &o.policy_changes)?,
+        evaluation_sweeps: index_vector(py, &o.evaluation_sweeps)?,
+        samples,
+    })
+}
+
+/// The problem of a sample-based method (the samples, γ, the box) and its approximator.
+#[allow(clippy::too_many_arguments)]
+fn prepare(
+    py: Python<'_>,
+    samples: &Bound<'_, PyAny>,
+    actions: Option<Vec<f64>>,
+    approximator: Option<&Bound<'_, PyAny>>,
+    default: ApproximatorSpec,
+    system: Option<&Bound<'_, PyAny>>,
+    gamma: Option<f64>,
+    bounds: Option<(Vec<f64>, Vec<f64>)>,
+) -> PyResult<(Problem, ApproximatorSpec)> {
+    let p = problem(py, samples, actions, system, gamma, bounds)?;
+    let spec = match approximator {
+        Some(a) => approximator_spec(py, a)?,
+        None => default,
+    };
+    Ok((p, spec))
+}
+
+/// Runs a method on `p` detached from the interpreter, with Ctrl-C and the observer.
+fn finish<F>(
+    py: Python<'_>,
+    algorithm: &str,
+    p: &Problem,
+    observer: Option<Py<PyAny>>,
+    run: F,
+) -> PyResult<FitResult>
+where
+    F: FnOnce(&mut dyn rlcontrol::observe::Observer) -> rlcontrol::Result<Outcome> + Send,
+{
+    let o = run_detached(py, observer, |w| run(w))?.py_err(py)?;
+    fit_result(
+        py,
+        algorithm,
+        o,
+        p.samples.action_values.clone(),
+        p.samples.inner.len(),
+    )
+}
+
+/// The next actions `h(x'_i)` of an evaluated policy: an action index everywhere, one index per
+/// sample, or a greedy `Policy` evaluated at the next states.
+pub(crate) fn next_actions(
+    py: Python<'_>,
+    policy: &Bound<'_, PyAny>,
+    samples: &Samples,
+    actions: usize,
+) -> PyResult<Vec<usize>> {
+    if let Ok(p) = policy.cast::<crate::policies::PyPolicy>() {
+        let next = reals(
+            py,
+            &[samples.len(), samples.dimension],
+            samples.next_states.clone(),
+        )?;
+        let indices = p.call_method1("indices", (next,))?;
+        return crate::arrays::indices(&indices, "policy").map(|(_, v)| v);
+    }
+    if let Ok(u) = policy.extract::<usize>() {
+        return Ok(vec![u; samples.len()]);
+    }
+    let (shape, values) = indices(policy, "policy")?;
+    if shape != [samples.len()] {
+        return Err(invalid(
+            py,
+            format!(
+                "policy of shape {shape:?}: give an action index, a Policy, or h(x'_i) for every sample ({},)",
+                samples.len()
+            ),
+        ));
+    }
+    if let Some(u) = values.iter().find(|&&u| u >= actions) {
+        return Err(invalid(
+            py,
+            format!("policy holds action {u}, out of range ({actions} actions)"),
+        ));
+    }
+    Ok(values)
+}
+
+/// Registers the classes and functions.
+pub(crate) fn register(module: &Bound<'_, PyModule>) -> PyResult<()> {
+    module.add_class::<PySamples>()?;
+    module.add_class::<FitResult>()?;
+    methods::register(module)?;
+    module.add_function(wrap_pyfunction!(collect_samples, module)?)?;
+    Ok(())
+}
+
+/// Rebuilds pickled settings of these classes.
+pub(crate) fn restore(py: Python<'_>, name: &str, text: &str) -> Option<PyResult<Py<PyAny>>> {
+    methods::restore(py, name, text)
+}

@@ -1,0 +1,420 @@
+//! The online learners on the continuous systems (the DC motor, the pendulum): the Q-based
+//! learners of `learning.rs` applied to a linear basis over discrete actions (approximate
+//! Q-learning, SARSA, Q(λ), experience replay), online LSPI and actor-critic, run as the
+//! library's online experiments (`ControlExperiment`): after every trial the greedy (or actor)
+//! policy is evaluated from the system's test state. Each run returns what it learned
+//! (`ControlRun.learned` of the library) as a `QFunction`, or an actor `Policy` and a critic
+//! `ValueFunction`.
+
+use std::sync::Arc;
+
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use rlcontrol::approx::ApproximatorSpec;
+use rlcontrol::experiment::FittedQ;
+use rlcontrol::experiment::{
+    ControlExperiment, ControlResult, ControlRun, Learned, OnlineAlgorithm, OutputConfig,
+    ReferenceSpec,
+};
+use rlcontrol::mdp::{System, state_box};
+
+use crate::arrays::{index_array, reals};
+use crate::errors::{IntoPy, invalid};
+use crate::learning::{PerTrial, learner_settings};
+use crate::observer::run_detached;
+use crate::offline::approximator_spec;
+use crate::policies::{LinearFunction, PyPolicy, PyValueFunction};
+use crate::q_function::{Basis, PyQFunction};
+use crate::rollouts::{plot_with, plotted_result, preset_of, trajectory_of_record};
+use crate::settings::{SettingsView, restore_classes, settings_class};
+use crate::solvers::vector;
+use crate::systems::{Continuous, PySystem};
+
+learner_settings!(
+    rlcontrol::online::OnlineLspi => "OnlineLspi",
+    rlcontrol::online::ActorCritic => "ActorCritic",
+);
+
+/// What a learning call asks for besides the learner.
+pub(crate) struct Options<'a, 'py> {
+    /// Trials per run.
+    pub(crate) trials: usize,
+    /// Runs.
+    pub(crate) runs: usize,
+    /// Steps per trial (default: the system's trial length).
+    pub(crate) max_steps: Option<usize>,
+    /// The master seed.
+    pub(crate) seed: u64,
+    /// The linear basis (default: the CLI's for the learner).
+    pub(crate) approximator: Option<&'a Bound<'py, PyAny>>,
+    /// The discrete action values (default: the system's).
+    pub(crate) actions: Option<Vec<f64>>,
+    /// A known reference return (default: fuzzy Q-iteration on a 101 × 101 grid).
+    pub(crate) reference: Option<f64>,
+}
+
+plotted_result! {
+    /// One run of an online learner on a continuous system.
+    ControlRunResult("ControlRun") {
+        /// The greedy (or actor) policy's discounted return from the test state after each
+        /// trial, float64 `(T,)`.
+        greedy_returns: Py<PyAny>,
+        /// The discounted return of each (exploring) trial from its initial state, float64 `(T,)`.
+        trial_returns: Py<PyAny>,
+        /// The steps of each trial, int64 `(T,)`.
+        steps: Py<PyAny>,
+        /// The first trial (from 1) whose greedy return is within 5% of the reference, or None.
+        reached_at_trial: Option<usize>,
+        /// The environment steps up to and including that trial, or None.
+        reached_at_step: Option<u64>,
+        /// The mean return of the final policy over the system's evaluation states.
+        mean_return: f64,
+        /// The final policy's trajectory from the test state (`Trajectory`).
+        trajectory: Py<PyAny>,
+        /// The learned Q-function (`QFunction`), None for actor-critic.
+        q: Py<PyAny>,
+        /// The learned policy (`Policy`: greedy in `q`, or the actor).
+        policy: Py<PyAny>,
+        /// Actor-critic's critic (`ValueFunction`), None for the Q-based learners.
+        critic: Py<PyAny>,
+        /// The reference return from the test state.
+        reference: f64,
+        /// The run's seed.
+        seed: u64,
+    }
+    methods {
+        /// The greedy return after every trial against the reference (a matplotlib Figure).
+        #[pyo3(signature = (**kwargs))]
+        fn plot<'py>(slf: &Bound<'py, Self>, kwargs: Option<&Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyAny>> {
+            plot_with(slf.as_any(), "plot_control", kwargs)
+        }
+    }
+}
+
+plotted_result! {
+    /// Seeded runs of an online learner on a continuous system, with mean curves.
+    ControlCurves("ControlCurves") {
+        /// Every run (`ControlRun`), in run order.
+        runs: Py<PyAny>,
+        /// The greedy returns of every run, float64 `(R, T)`.
+        greedy_returns: Py<PyAny>,
+        /// The trial returns of every run, float64 `(R, T)`.
+        trial_returns: Py<PyAny>,
+        /// Mean, lower and upper end of the 95% interval across runs of the greedy return
+        /// (row 0) and of the trial return (row 1), float64 `(2, T, 3)`.
+        intervals: Py<PyAny>,
+        /// The reference return from the test state.
+        reference: f64,
+        /// Runs whose greedy return came within 5% of the reference.
+        runs_reaching: usize,
+        /// Environment steps over all runs.
+        total_steps: u64,
+        /// `iteration-limit` or `stopped`.
+        termination: String,
+    }
+    methods {
+        /// The mean greedy return per trial with its 95% band and the reference (a matplotlib
+        /// Figure).
+        #[pyo3(signature = (**kwargs))]
+        fn plot<'py>(slf: &Bound<'py, Self>, kwargs: Option<&Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyAny>> {
+            plot_with(slf.as_any(), "plot_control_curves", kwargs)
+        }
+    }
+}
+
+/// The experiment of `algorithm` on `system` with `options`.
+fn experiment(
+    py: Python<'_>,
+    algorithm: Option<OnlineAlgorithm>,
+    name: &str,
+    system: &Bound<'_, PyAny>,
+    options: &Options<'_, '_>,
+) -> PyResult<(ControlExperiment, Continuous)> {
+    let Some(algorithm) = algorithm else {
+        return Err(invalid(
+            py,
+            format!(
+                "{name} learns on finite MDPs only; on continuous systems use QLearning, Sarsa, QLambda, ExperienceReplay, OnlineLspi or ActorCritic"
+            ),
+        ));
+    };
+    let Ok(continuous) = system.cast::<PySystem>() else {
+        return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+            "expected a FiniteMdp or a System, got {}",
+            system.get_type().name()?
+        )));
+    };
+    let continuous = continuous.get();
+    let preset = preset_of(&continuous.system);
+    let rbf = matches!(
+        algorithm,
+        OnlineAlgorithm::OnlineLspi(_) | OnlineAlgorithm::ActorCritic(_)
+    );
+    let approximator = match options.approximator {
+        Some(a) => approximator_spec(py, a)?,
+        None if rbf => ApproximatorSpec::Rbf {
+            centres: preset.rbf_centres.clone(),
+            width_factor: 1.0,
+        },
+        None => ApproximatorSpec::Triangular {
+            centres: preset.triangular_centres.clone(),
+        },
+    };
+    let experiment = ControlExperiment {
+        name: None,
+        system: continuous.spec.clone(),
+        actions: options.actions.clone().unwrap_or(preset.actions.clone()),
+        runs: options.runs,
+        trials: options.trials,
+        max_steps: options.max_steps.unwrap_or(preset.trial_steps),
+        seed: options.seed,
+        algorithm,
+        approximator,
+        evaluation_steps: preset.evaluation_steps,
+        reference: match options.reference {
+            Some(value) => ReferenceSpec::Return { value },
+            None => ReferenceSpec::default(),
+        },
+        within: 0.05,
+        output: OutputConfig::default(),
+    };
+    Ok((experiment, continuous.system.clone()))
+}
+
+/// Runs the experiment with Ctrl-C and the per-trial observer.
+fn run(
+    py: Python<'_>,
+    experiment: &ControlExperiment,
+    observer: Option<Py<PyAny>>,
+) -> PyResult<ControlResult> {
+    run_detached(py, observer, |w| experiment.run(&mut PerTrial(w)))?.py_err(py)
+}
+
+/// One run of an online learner: `ControlRun`.
+pub(crate) fn learn(
+    py: Python<'_>,
+    algorithm: Option<OnlineAlgorithm>,
+    name: &str,
+    system: &Bound<'_, PyAny>,
+    options: Options<'_, '_>,
+    observer: Option<Py<PyAny>>,
+) -> PyResult<Py<PyAny>> {
+    let (experiment, continuous) = experiment(py, algorithm, name, system, &options)?;
+    let mut result = run(py, &experiment, observer)?;
+    let reference = result.reference;
+    let Some(first) = result.runs.pop() else {
+        return Err(invalid(py, "the run was stopped before its first trial"));
+    };
+    let r = control_run(py, &experiment, &continuous, first, reference)?;
+    Ok(Py::new(py, r)?.into_any())
+}
+
+/// `runs` seeded runs of an online learner: `ControlCurves`.
+pub(crate) fn run_experiment(
+    py: Python<'_>,
+    algorithm: Option<OnlineAlgorithm>,
+    name: &str,
+    system: &Bound<'_, PyAny>,
+    options: Options<'_, '_>,
+    observer: Option<Py<PyAny>>,
+) -> PyResult<Py<PyAny>> {
+    let (experiment, continuous) = experiment(py, algorithm, name, system, &options)?;
+    let result = run(py, &experiment, observer)?;
+    let (runs, trials) = (result.runs.len(), result.greedy_return.len());
+    let matrix = |pick: fn(&ControlRun) -> &Vec<f64>| -> PyResult<Py<PyAny>> {
+        let values = result.runs.iter().flat_map(|r| pick(r).clone());
+        reals(py, &[runs, trials], values.collect())
+    };
+    let greedy_returns = matrix(|r| &r.greedy_return)?;
+    let trial_returns = matrix(|r| &r.trial_return)?;
+    let mut intervals = Vec::with_capacity(2 * trials * 3);
+    for curve in [&result.greedy_return, &result.trial_return] {
+        for m in curve {
+            intervals.extend([m.mean, m.lower, m.upper]);
+        }
+    }
+    let runs_list = pyo3::types::PyList::empty(py);
+    let (reference, termination) = (result.reference, result.termination);
+    for r in result.runs {
+        runs_list.append(control_run(py, &experiment, &continuous, r, reference)?)?;
+    }
+    let curves = ControlCurves {
+        runs: runs_list.into_any().unbind(),
+        greedy_returns,
+        trial_returns,
+        intervals: reals(py, &[2, trials, 3], intervals)?,
+        reference,
+        runs_reaching: result.runs_reaching,
+        total_steps: result.total_steps,
+        termination: termination.name().to_string(),
+    };
+    Ok(Py::new(py, curves)?.into_any())
+}
+
+/// A library run as the Python class, its learned functions included.
+fn control_run(
+    py: Python<'_>,
+    experiment: &ControlExperiment,
+    system: &Continuous,
+    run: ControlRun,
+    reference: f64,
+) -> PyResult<ControlRunResult> {
+    let (gamma, (low, high)) = match system {
+        Continuous::DcMotor(m) => (m.gamma(), state_box(m).py_err(py)?),
+        Continuous::Pendulum(p) => (p.gamma(), state_box(p).py_err(py)?),
+    };
+    let basis = Basis {
+        spec: experiment.approximator.clone(),
+        low,
+        high,
+    };
+    let none = || py.None();
+    let (q, policy, critic) = match run.learned {
+        Some(Learned::Q(q)) => {
+            let q = PyQFunction::new(FittedQ::Linear(q), Some(basis), experiment.actions.clone());
+            let policy = q.greedy();
+            (
+                Py::new(py, q)?.into_any(),
+                Py::new(py, policy)?.into_any(),
+                none(),
+            )
+        }
+        Some(Learned::ActorCritic {
+            features,
+            actor,
+            critic,
+            bounds,
+        }) => {
+            let actor = LinearFunction {
+                basis: basis.clone(),
+                features: features.clone(),
+                theta: actor,
+            };
+            let critic = LinearFunction {
+                basis,
+                features,
+                theta: critic,
+            };
+            let policy = PyPolicy::actor(actor, bounds.0, bounds.1);
+            let critic = PyValueFunction {
+                inner: Arc::new(critic),
+            };
+            (
+                none(),
+                Py::new(py, policy)?.into_any(),
+                Py::new(py, critic)?.into_any(),
+            )
+        }
+        None => (none(), none(), none()),
+    };
+    let sampling_time = preset_of(system).sampling_time;
+    // The continuous systems have no terminal states.
+    let trajectory = trajectory_of_record(py, &run.trajectory, gamma, sampling_time, false)?;
+    let steps: Vec<usize> = run.steps.iter().map(|&s| s as usize).collect();
+    Ok(ControlRunResult {
+        greedy_returns: vector(py, run.greedy_return)?,
+        trial_returns: vector(py, run.trial_return)?,
+        steps: index_array(py, &[steps.len()], steps)?,
+        reached_at_trial: run.reached_at_trial,
+        reached_at_step: run.reached_at_step,
+        mean_return: run.mean_return,
+        trajectory: Py::new(py, trajectory)?.into_any(),
+        q,
+        policy,
+        critic,
+        reference,
+        seed: run.seed,
+    })
+}
+
+/// The settings class of a learner that runs on continuous systems only.
+macro_rules! online_class {
+    (
+        $(#[doc = $doc:literal])*
+        $name:ident($inner:ty), $variant:ident
+    ) => {
+        settings_class! {
+            $(#[doc = $doc])*
+            $name($inner) {
+                /// One seeded run of `trials` trials on a continuous `System` with a linear
+                /// `approximator` (default: the CLI's RBFs): a `ControlRun`.
+                /// `observer(trial, discounted_return)` sees every trial.
+                #[pyo3(signature = (system, trials=100, *, max_steps=None, seed=0, approximator=None, actions=None, reference=None, observer=None))]
+                #[allow(clippy::too_many_arguments)]
+                fn learn(
+                    &self,
+                    py: Python<'_>,
+                    system: &Bound<'_, PyAny>,
+                    trials: usize,
+                    max_steps: Option<usize>,
+                    seed: u64,
+                    approximator: Option<&Bound<'_, PyAny>>,
+                    actions: Option<Vec<f64>>,
+                    reference: Option<f64>,
+                    observer: Option<Py<PyAny>>,
+                ) -> PyResult<Py<PyAny>> {
+                    let options = Options { trials, runs: 1, max_steps, seed, approximator, actions, reference };
+                    let algorithm = Some(OnlineAlgorithm::$variant(self.inner.clone()));
+                    learn(py, algorithm, <$inner as SettingsView>::NAME, system, options, observer)
+                }
+
+                /// `runs` seeded runs (default 10) in parallel: `ControlCurves`.
+                #[pyo3(signature = (system, trials=100, *, runs=10, max_steps=None, seed=0, approximator=None, actions=None, reference=None, observer=None))]
+                #[allow(clippy::too_many_arguments)]
+                fn run_experiment(
+                    &self,
+                    py: Python<'_>,
+                    system: &Bound<'_, PyAny>,
+                    trials: usize,
+                    runs: usize,
+                    max_steps: Option<usize>,
+                    seed: u64,
+                    approximator: Option<&Bound<'_, PyAny>>,
+                    actions: Option<Vec<f64>>,
+                    reference: Option<f64>,
+                    observer: Option<Py<PyAny>>,
+                ) -> PyResult<Py<PyAny>> {
+                    let options = Options { trials, runs, max_steps, seed, approximator, actions, reference };
+                    let algorithm = Some(OnlineAlgorithm::$variant(self.inner.clone()));
+                    run_experiment(py, algorithm, <$inner as SettingsView>::NAME, system, options, observer)
+                }
+            }
+        }
+    };
+}
+
+online_class! {
+    /// Online LSPI: LSTD-Q statistics updated at every step, the policy improved every
+    /// `improvement_interval` steps.
+    ///
+    /// Keywords (defaults): `exploration=0.1` (ε, or a dict), `improvement_interval=100`,
+    /// `ridge=1e-6`.
+    OnlineLspi(rlcontrol::online::OnlineLspi), OnlineLspi
+}
+
+online_class! {
+    /// Actor-critic (Alg. 9.3): actor `ĥ(x) = φ(x)ᵀϑ` and critic `V̂(x) = φ(x)ᵀθ`, action
+    /// `u = sat(ĥ(x) + Δu)`, `Δu ~ N(0, σ)`.
+    ///
+    /// Keywords (defaults): `alpha_actor=0.01`, `alpha_critic=0.2`, `sigma=1.0` (numbers or
+    /// schedules), `action_low=-1.0`, `action_high=1.0` (set the system's range, e.g. ±10 V for
+    /// the DC motor), `clip_actor_output=False`, `initial_actor=None`, `initial_critic=None`.
+    ActorCritic(rlcontrol::online::ActorCritic), ActorCritic
+}
+
+/// Registers the classes.
+pub(crate) fn register(module: &Bound<'_, PyModule>) -> PyResult<()> {
+    module.add_class::<OnlineLspi>()?;
+    module.add_class::<ActorCritic>()?;
+    module.add_class::<ControlRunResult>()?;
+    module.add_class::<ControlCurves>()?;
+    Ok(())
+}
+
+/// Rebuilds pickled settings of these classes.
+pub(crate) fn restore(py: Python<'_>, name: &str, text: &str) -> Option<PyResult<Py<PyAny>>> {
+    restore_classes!(py, name, text;
+        OnlineLspi(rlcontrol::online::OnlineLspi),
+        ActorCritic(rlcontrol::online::ActorCritic),
+    )
+}

@@ -1,0 +1,87 @@
+//! `reproduce`: the literature's reference results from Python, and their report page — the
+//! same sections, checks and page as `rlcontrol reproduce` (`rlcontrol_report::reproduction`).
+//!
+//! Each section runs with the interpreter released. An optional callback sees every finished
+//! check; Ctrl-C (or an exception the callback raises) is noticed at the next check and stops
+//! the run after the section in progress, before any page is written.
+
+use std::path::PathBuf;
+
+use pyo3::prelude::*;
+use rlcontrol::reference::{Check, select};
+use rlcontrol_report::page::check_page;
+use rlcontrol_report::reproduction::{SectionRun, summary_json, write_report};
+
+use crate::errors::{IntoPy, report_error};
+
+/// A check as the callback and the result see it: a JSON object.
+fn check_json(check: &Check) -> String {
+    serde_json::json!({
+        "section": check.section,
+        "name": check.name,
+        "computed": check.computed,
+        "reference": check.literature,
+        "exact": check.exact,
+        "pass": check.pass,
+    })
+    .to_string()
+}
+
+/// Runs the reference sections named by `section` (as `rlcontrol reproduce --section`; all
+/// when `None`) and, when `report` is a directory, writes the report page there (never
+/// replacing an existing page unless `overwrite`). `progress(check_json)` is called after
+/// every check. Returns the summary of `rlcontrol reproduce --json` as a JSON string, with
+/// `report` (the page's path or null) and `figures` (its SVG files) added.
+#[pyfunction]
+#[pyo3(signature = (section=None, report=None, overwrite=false, progress=None))]
+pub(crate) fn reproduce(
+    py: Python<'_>,
+    section: Option<String>,
+    report: Option<PathBuf>,
+    overwrite: bool,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<String> {
+    let begun = std::time::Instant::now();
+    let sections = select(section.as_deref()).py_err(py)?;
+    if let (Some(directory), false) = (&report, overwrite) {
+        py.detach(|| check_page(directory))
+            .map_err(|e| report_error(py, e, "the report page"))?;
+    }
+    let mut runs = Vec::with_capacity(sections.len());
+    for &section in &sections {
+        let mut stopped: Option<PyErr> = None;
+        let run = py.detach(|| {
+            let mut on_check = |check: &Check| {
+                if stopped.is_some() {
+                    return;
+                }
+                Python::attach(|py| {
+                    let outcome = match &progress {
+                        Some(callback) => callback.call1(py, (check_json(check),)).map(|_| ()),
+                        None => Ok(()),
+                    };
+                    if let Err(e) = outcome.and_then(|()| py.check_signals()) {
+                        stopped = Some(e);
+                    }
+                });
+            };
+            SectionRun::run(section, report.is_some(), &mut on_check)
+        });
+        if let Some(error) = stopped {
+            return Err(error);
+        }
+        runs.push(run.py_err(py)?);
+        py.check_signals()?;
+    }
+    let written = match &report {
+        Some(directory) => Some(
+            py.detach(|| write_report(directory, &runs, overwrite))
+                .map_err(|e| report_error(py, e, "the report page"))?,
+        ),
+        None => None,
+    };
+    let mut summary = summary_json(&runs, begun.elapsed().as_secs_f64());
+    summary["report"] = serde_json::json!(written.as_ref().map(|w| w.index.clone()));
+    summary["figures"] = serde_json::json!(written.map(|w| w.figures).unwrap_or_default());
+    Ok(summary.to_string())
+}

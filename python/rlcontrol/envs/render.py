@@ -1,0 +1,138 @@
+"""Pictures of a system's state as RGB arrays (``render_mode="rgb_array"``), drawn with NumPy.
+
+- the DC motor: a disc seen from the shaft's end with a mark at the angle ``α`` (``α = 0``
+  straight up, the goal), and a bar under it for the velocity ``α̇`` (right: positive);
+- the pendulum swing-up: the rod and its mass at ``α`` (``α = 0`` pointing up) and the same
+  velocity bar;
+- finite systems: one cell per state — a gridworld's cells where its map puts them (walls
+  black), other models in a row (at most 24 states) or a square grid — the current state red,
+  terminal states green.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Optional, Sequence, Tuple
+
+import numpy as np
+
+#: Side of the square pictures of continuous systems, in pixels.
+SIZE = 256
+
+_BACKGROUND = np.array([255, 255, 255], dtype=np.uint8)
+_FREE = np.array([225, 225, 225], dtype=np.uint8)
+_WALL = np.array([40, 40, 40], dtype=np.uint8)
+_TERMINAL = np.array([80, 170, 90], dtype=np.uint8)
+_CURRENT = np.array([210, 50, 40], dtype=np.uint8)
+_BODY = np.array([150, 150, 160], dtype=np.uint8)
+_MARK = np.array([210, 50, 40], dtype=np.uint8)
+_BAR = np.array([60, 90, 200], dtype=np.uint8)
+
+
+def _canvas(height: int, width: int) -> np.ndarray:
+    image = np.empty((height, width, 3), dtype=np.uint8)
+    image[:] = _BACKGROUND
+    return image
+
+
+def _segment_mask(
+    yy: np.ndarray, xx: np.ndarray, start: Tuple[float, float], end: Tuple[float, float], width: float
+) -> np.ndarray:
+    """Pixels within ``width / 2`` of the segment from ``start`` to ``end`` (row, column)."""
+    (y0, x0), (y1, x1) = start, end
+    dy, dx = y1 - y0, x1 - x0
+    length2 = dy * dy + dx * dx
+    t = np.clip(((yy - y0) * dy + (xx - x0) * dx) / max(length2, 1e-12), 0.0, 1.0)
+    distance2 = (yy - (y0 + t * dy)) ** 2 + (xx - (x0 + t * dx)) ** 2
+    return distance2 <= (width / 2.0) ** 2
+
+
+def _velocity_bar(image: np.ndarray, velocity: float, max_velocity: float) -> None:
+    """A horizontal bar from the centre, proportional to ``velocity / max_velocity``."""
+    height, width, _ = image.shape
+    centre = width // 2
+    fraction = 0.0 if max_velocity <= 0 else max(-1.0, min(1.0, velocity / max_velocity))
+    end = int(round(centre + fraction * (width // 2 - 8)))
+    top, bottom = height - 20, height - 10
+    image[top:bottom, centre - 1 : centre + 1] = _WALL
+    low, high = sorted((centre, end))
+    image[top:bottom, low : high + 1] = _BAR
+
+
+def continuous(
+    state: Sequence[float], kind: str, max_velocity: float, size: int = SIZE
+) -> np.ndarray:
+    """The picture of a continuous system's state ``[α, α̇]``; ``kind`` is ``dc-motor`` or
+    ``pendulum``."""
+    angle, velocity = float(state[0]), float(state[1])
+    image = _canvas(size, size)
+    yy, xx = np.mgrid[0:size, 0:size].astype(np.float64)
+    centre = (size * 0.45, size * 0.5)
+    radius = size * 0.32
+    # α = 0 points up; positive angles turn clockwise on the picture.
+    tip = (centre[0] - radius * math.cos(angle), centre[1] + radius * math.sin(angle))
+    if kind == "pendulum":
+        image[_segment_mask(yy, xx, centre, tip, size * 0.03)] = _BODY
+        mass = (yy - tip[0]) ** 2 + (xx - tip[1]) ** 2 <= (size * 0.06) ** 2
+        image[mass] = _MARK
+        hub = (yy - centre[0]) ** 2 + (xx - centre[1]) ** 2 <= (size * 0.025) ** 2
+        image[hub] = _WALL
+    else:
+        disc = (yy - centre[0]) ** 2 + (xx - centre[1]) ** 2 <= radius**2
+        image[disc] = _BODY
+        image[_segment_mask(yy, xx, centre, tip, size * 0.04)] = _MARK
+        goal = _segment_mask(
+            yy, xx, (centre[0] - radius - size * 0.06, centre[1]), (centre[0] - radius, centre[1]), 3
+        )
+        image[goal] = _WALL
+    _velocity_bar(image, velocity, max_velocity)
+    return image
+
+
+def _layout(
+    num_states: int, state_names: Optional[Sequence[str]]
+) -> Tuple[int, int, list, bool]:
+    """Rows, columns, the (row, column) of every state and whether they come from a map."""
+    if state_names is not None and num_states > 0:
+        cells = []
+        for name in state_names:
+            text = name.strip()
+            if not (text.startswith("(") and text.endswith(")") and text.count(",") == 1):
+                cells = []
+                break
+            row, column = text[1:-1].split(",")
+            try:
+                cells.append((int(row), int(column)))
+            except ValueError:
+                cells = []
+                break
+        if cells:
+            rows = max(r for r, _ in cells) + 1
+            columns = max(c for _, c in cells) + 1
+            return rows, columns, cells, True
+    if num_states <= 24:
+        return 1, num_states, [(0, s) for s in range(num_states)], False
+    columns = int(math.ceil(math.sqrt(num_states)))
+    rows = int(math.ceil(num_states / columns))
+    return rows, columns, [(s // columns, s % columns) for s in range(num_states)], False
+
+
+def finite(
+    state: int,
+    num_states: int,
+    terminal: Sequence[bool],
+    state_names: Optional[Sequence[str]] = None,
+    cell: Optional[int] = None,
+) -> np.ndarray:
+    """The picture of a finite system in ``state``: one cell per state (see the module)."""
+    rows, columns, cells, is_map = _layout(num_states, state_names)
+    if cell is None:
+        cell = max(4, min(48, 480 // max(rows, columns)))
+    gap = 1 if cell > 6 else 0
+    image = _canvas(rows * cell, columns * cell)
+    if is_map:
+        image[:] = _WALL  # cells of the map that are no state are walls
+    for s, (r, c) in enumerate(cells):
+        colour = _CURRENT if s == state else (_TERMINAL if terminal[s] else _FREE)
+        image[r * cell + gap : (r + 1) * cell - gap, c * cell + gap : (c + 1) * cell - gap] = colour
+    return image

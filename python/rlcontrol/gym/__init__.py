@@ -1,0 +1,484 @@
+"""rlcontrol's learners on any Gymnasium environment (``pip install "rlcontrol[gym]"``).
+
+::
+
+    import gymnasium, rlcontrol.gym
+    env = gymnasium.make("FrozenLake-v1", is_slippery=False)
+    learned = rlcontrol.gym.learn(env, "q-learning", seed=0, episodes=2000, alpha=0.5)
+    learned.policy(0), learned.q.shape                  # an action; the (S, A) table
+    rlcontrol.gym.evaluate(env, learned.policy, episodes=100, seed=0).mean_return
+    exact = rlcontrol.QIteration().solve(rlcontrol.gym.to_mdp(env, gamma=0.99))
+
+- :func:`learn` runs a learner of the library on the environment. The online learners
+  (``q-learning``, ``sarsa``, ``expected-sarsa``, ``q-lambda``, ``sarsa-lambda``) are the
+  library's own, driven in Rust by the library's learning loop, which calls the Python
+  environment's ``reset`` and ``step`` (:mod:`rlcontrol._rlcontrol`'s adapter implements the
+  library's ``System`` trait over it): a Q-table on ``Discrete`` observations, a linear
+  approximator over a basis of the observation box (its declared bounds, or ``low`` and
+  ``high``) on ``Box`` observations. The offline methods (``fitted-q-iteration``, ``lspi``)
+  fit a Q-function to samples from :func:`collect`.
+- Actions: a ``Discrete`` action space as it is; a ``Box`` one discretized by ``actions`` (a
+  count of evenly spaced values per dimension, or the list of actions).
+- :func:`collect` gathers transition samples with the uniformly random policy;
+  :func:`evaluate` runs a policy (episode returns and lengths); :func:`to_mdp` turns a
+  toy-text environment's model ``P`` into a :class:`rlcontrol.FiniteMdp` for exact DP.
+
+Seeds: the environment is reset with ``seed`` at the first episode only (Gymnasium's
+convention); the learner's generator is derived from the same seed, so a run is reproducible.
+The episode's step limit is the environment's ``TimeLimit`` (``max_episode_steps``); give
+``max_steps`` for an environment without one.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable, Dict, List, Optional, Sequence, Union
+
+import numpy as np
+from gymnasium import spaces
+
+from .. import _rlcontrol
+from .._rlcontrol import FiniteMdp, GymQFunction, InvalidInputError
+
+__all__ = [
+    "OFFLINE",
+    "ONLINE",
+    "Evaluation",
+    "GreedyPolicy",
+    "GymQFunction",
+    "Learned",
+    "Samples",
+    "action_list",
+    "collect",
+    "evaluate",
+    "learn",
+    "to_mdp",
+]
+
+#: The online learners (the library's TD rules).
+ONLINE = ("q-learning", "sarsa", "expected-sarsa", "q-lambda", "sarsa-lambda")
+#: The offline fits on collected samples.
+OFFLINE = ("fitted-q-iteration", "lspi")
+
+#: The basis of a linear approximator on Box observations when none is given: normalized
+#: Gaussian RBFs, 9 centres per dimension.
+DEFAULT_CENTRES = 9
+
+
+@dataclass
+class Samples:
+    """Transition samples for the offline fits: ``x`` ``(n, D)``, ``u`` int64 ``(n,)`` (action
+    indices), ``r`` ``(n,)``, ``x_next`` ``(n, D)``, ``terminal`` bool ``(n,)`` (``x_next``
+    ends the episode: terminated, not merely truncated); ``actions`` lists what each index
+    passes to ``env.step``."""
+
+    x: np.ndarray
+    u: np.ndarray
+    r: np.ndarray
+    x_next: np.ndarray
+    terminal: np.ndarray
+    actions: List[Any] = field(default_factory=list)
+
+    def __len__(self) -> int:
+        return int(self.u.shape[0])
+
+
+@dataclass
+class Evaluation:
+    """What :func:`evaluate` returns: one return (sum of rewards) and one length per episode,
+    and whether each ended in a terminal state."""
+
+    returns: np.ndarray
+    lengths: np.ndarray
+    terminated: np.ndarray
+
+    @property
+    def mean_return(self) -> float:
+        """The mean of the returns."""
+        return float(np.mean(self.returns))
+
+
+@dataclass
+class Learned:
+    """What :func:`learn` returns.
+
+    - ``q``: the Q-table ``(S, A)`` (Discrete observations) or a
+      :class:`GymQFunction` (callable on observations: ``q(x)`` → ``(A,)``);
+    - ``policy``: the greedy policy, callable on an observation, returning the action to pass
+      to ``env.step`` (``policy.index`` gives the action's index);
+    - ``actions``: what each action index passes to ``env.step``;
+    - online learners: ``returns``, ``lengths`` (one per episode) and ``steps``;
+    - offline fits: ``samples``, ``iterations``, ``residuals`` and ``termination``.
+    """
+
+    algorithm: str
+    q: Any
+    policy: "GreedyPolicy"
+    actions: List[Any]
+    returns: Optional[np.ndarray] = None
+    lengths: Optional[np.ndarray] = None
+    steps: int = 0
+    samples: Optional[Samples] = None
+    iterations: int = 0
+    residuals: Optional[np.ndarray] = None
+    termination: Optional[str] = None
+
+
+class GreedyPolicy:
+    """The greedy policy of a Q-table or Q-function (ties to the first action)."""
+
+    def __init__(self, q: Any, actions: Sequence[Any], tabular: bool) -> None:
+        self.q = q
+        self.actions = list(actions)
+        self.tabular = tabular
+
+    def index(self, observation: Any) -> int:
+        """The index of the greedy action in ``observation``."""
+        if self.tabular:
+            return int(np.argmax(self.q[int(observation)]))
+        return int(self.q.greedy(np.asarray(observation, dtype=np.float64)))
+
+    def __call__(self, observation: Any) -> Any:
+        return self.actions[self.index(observation)]
+
+
+def action_list(action_space: spaces.Space, actions: Union[None, int, Sequence[Any]] = None) -> List[Any]:
+    """What each discrete action index passes to ``env.step``: a ``Discrete(n, start)`` space's
+    values; for a ``Box``, ``actions`` values evenly spaced per dimension (their grid) or the
+    given list of actions."""
+    if isinstance(action_space, spaces.Discrete):
+        if actions is not None:
+            raise InvalidInputError("actions applies to Box action spaces (a Discrete one is used as it is)")
+        start = int(action_space.start)
+        return [start + j for j in range(int(action_space.n))]
+    if not isinstance(action_space, spaces.Box):
+        raise InvalidInputError(
+            f"the action space {action_space} is neither Discrete nor Box"
+        )
+    if actions is None:
+        raise InvalidInputError(
+            "a Box action space needs actions: a count per dimension (actions=5) or a list of actions"
+        )
+    shape, dtype = action_space.shape, action_space.dtype
+    if isinstance(actions, (int, np.integer)) and not isinstance(actions, bool):
+        if actions < 1:
+            raise InvalidInputError(f"actions = {actions}; expected at least 1")
+        low, high = action_space.low.ravel(), action_space.high.ravel()
+        if not (np.all(np.isfinite(low)) and np.all(np.isfinite(high))):
+            raise InvalidInputError("the action box is unbounded; give the list of actions")
+        axes = [np.linspace(lo, hi, int(actions)) for lo, hi in zip(low, high)]
+        return [np.array(point, dtype=dtype).reshape(shape) for point in itertools.product(*axes)]
+    chosen = []
+    for a in actions:
+        value = np.array(a, dtype=dtype).reshape(shape)
+        if not action_space.contains(value):
+            raise InvalidInputError(f"action {a!r} is outside the action space {action_space}")
+        chosen.append(value)
+    if not chosen:
+        raise InvalidInputError("actions is empty")
+    return chosen
+
+
+def _observation_bounds(env: Any, low: Optional[Sequence[float]], high: Optional[Sequence[float]]):
+    space = env.observation_space
+    if not isinstance(space, spaces.Box):
+        raise InvalidInputError(f"the observation space {space} is neither Discrete nor Box")
+    lo = np.asarray(space.low, dtype=np.float64).ravel() if low is None else np.asarray(low, dtype=np.float64).ravel()
+    hi = np.asarray(space.high, dtype=np.float64).ravel() if high is None else np.asarray(high, dtype=np.float64).ravel()
+    if lo.shape != hi.shape or lo.size != int(np.prod(space.shape)):
+        raise InvalidInputError(
+            f"low and high need {int(np.prod(space.shape))} values each (the observation's size)"
+        )
+    if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)) and np.all(lo < hi)):
+        raise InvalidInputError(
+            "the observation box must be bounded with low < high; give low= and high= for a basis"
+        )
+    return lo.tolist(), hi.tolist()
+
+
+def _step_limit(env: Any, max_steps: Optional[int]) -> int:
+    limit = getattr(getattr(env, "spec", None), "max_episode_steps", None)
+    if max_steps is None:
+        if limit is None:
+            raise InvalidInputError(
+                "the environment has no TimeLimit (max_episode_steps); give max_steps"
+            )
+        return int(limit)
+    if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or max_steps < 1:
+        raise InvalidInputError(f"max_steps = {max_steps!r}; expected an integer of at least 1")
+    if limit is not None and max_steps > limit:
+        raise InvalidInputError(
+            f"max_steps = {max_steps} exceeds the environment's TimeLimit of {limit} steps"
+        )
+    return int(max_steps)
+
+
+def _schedule(name: str, value: Any) -> Any:
+    """A number is a constant schedule; a dict is passed as the library's schedule."""
+    if isinstance(value, bool):
+        raise InvalidInputError(f"{name} = {value!r} is not a number or a schedule")
+    if isinstance(value, (int, float, np.integer, np.floating)):
+        return {"kind": "constant", "value": float(value)}
+    return value
+
+
+def _online_settings(settings: Dict[str, Any]) -> Dict[str, Any]:
+    """Keywords → the library's settings object: ``alpha`` and ``epsilon`` as numbers or
+    schedules, ``lambda_`` for ``lambda``, ``random_ties`` (break ties of the greedy action at
+    random: with a table of zeros and a sparse reward, ties to the first action may never
+    find the reward), ``exploration`` as the library's."""
+    out = dict(settings)
+    random_ties = out.pop("random_ties", None)
+    if "lambda_" in out:
+        out["lambda"] = out.pop("lambda_")
+    if "alpha" in out:
+        out["alpha"] = _schedule("alpha", out["alpha"])
+    if "epsilon" in out:
+        if "exploration" in out:
+            raise InvalidInputError("give epsilon or exploration, not both")
+        out["exploration"] = {"kind": "epsilon-greedy", "epsilon": _schedule("epsilon", out.pop("epsilon"))}
+    if random_ties is not None:
+        exploration = out.setdefault("exploration", {"kind": "epsilon-greedy", "epsilon": _schedule("epsilon", 0.1)})
+        exploration["random_ties"] = bool(random_ties)
+    return out
+
+
+def _basis(basis: Union[None, str, Dict[str, Any]], dimension: int) -> Dict[str, Any]:
+    if basis is None:
+        return {"kind": "rbf", "centres": [DEFAULT_CENTRES] * dimension}
+    if isinstance(basis, str):
+        return {"kind": basis}
+    return dict(basis)
+
+
+def learn(
+    env: Any,
+    algorithm: str = "q-learning",
+    *,
+    seed: int = 0,
+    episodes: int = 500,
+    gamma: float = 0.99,
+    max_steps: Optional[int] = None,
+    actions: Union[None, int, Sequence[Any]] = None,
+    basis: Union[None, str, Dict[str, Any]] = None,
+    low: Optional[Sequence[float]] = None,
+    high: Optional[Sequence[float]] = None,
+    samples: Union[None, int, Samples] = None,
+    reset_options: Optional[Dict[str, Any]] = None,
+    **settings: Any,
+) -> Learned:
+    """Learns a Q-function of ``env`` with ``algorithm`` (see the module's docstring).
+
+    ``episodes``: trials of an online learner; ``gamma``: the discount ``γ ∈ [0, 1)``;
+    ``max_steps``: the step limit of an episode (default: the TimeLimit's); ``actions``: the
+    discretization of a Box action space; ``basis``: the approximator of Box observations, as
+    the library names it (``{"kind": "rbf", "centres": [9, 9]}``, ``"tiles"`` with ``tiles``
+    and ``tilings``, ``triangular``, ``polynomial``, ``fourier``; for the offline fits also
+    ``llr`` and ``extra-trees``) over ``[low, high]`` (default: the observation space's
+    bounds); ``samples``: the offline fits' samples (a :class:`Samples`, or how many to
+    :func:`collect`, default 10000); ``reset_options``: passed to every ``env.reset``.
+    Other keywords are the algorithm's settings: ``alpha`` and ``epsilon`` (numbers or the
+    library's schedules), ``random_ties``, ``lambda_``, ``initial_q``, ... for the online learners;
+    ``tolerance``, ``max_iterations``, ``ridge``, ... for the offline ones.
+    """
+    action_values = action_list(env.action_space, actions)
+    if algorithm in OFFLINE:
+        return _fit(env, algorithm, seed, gamma, max_steps, action_values, actions, basis, low, high, samples, reset_options, settings)
+    if algorithm not in ONLINE:
+        raise InvalidInputError(
+            f"unknown algorithm {algorithm!r}; expected one of {', '.join(ONLINE + OFFLINE)}"
+        )
+    if samples is not None:
+        raise InvalidInputError("samples applies to the offline fits (fitted-q-iteration, lspi)")
+    limit = _step_limit(env, max_steps)
+    options = _online_settings(settings)
+    initial_q = float(options.pop("initial_q", 0.0))
+    common = dict(
+        gamma=float(gamma),
+        trials=int(episodes),
+        max_steps=limit,
+        seed=int(seed),
+        actions=action_values,
+        reset_options=reset_options,
+    )
+    observations = env.observation_space
+    if isinstance(observations, spaces.Discrete):
+        if basis is not None or low is not None or high is not None:
+            raise InvalidInputError("basis, low and high apply to Box observations")
+        if int(observations.start) != 0:
+            raise InvalidInputError("Discrete observations must start at 0")
+        tabular = True
+        result = _rlcontrol._gym_learn(
+            env, algorithm, json.dumps(options), states=int(observations.n), initial_q=initial_q, **common
+        )
+    else:
+        if initial_q != 0.0:
+            raise InvalidInputError("initial_q applies to Q-tables (an approximator starts from θ = 0)")
+        lo, hi = _observation_bounds(env, low, high)
+        tabular = False
+        result = _rlcontrol._gym_learn(
+            env, algorithm, json.dumps(options), low=lo, high=hi, basis=json.dumps(_basis(basis, len(lo))), **common
+        )
+    q = result["q"]
+    return Learned(
+        algorithm=algorithm,
+        q=q,
+        policy=GreedyPolicy(q, action_values, tabular),
+        actions=action_values,
+        returns=np.asarray(result["returns"], dtype=np.float64),
+        lengths=np.asarray(result["lengths"], dtype=np.int64),
+        steps=int(result["steps"]),
+    )
+
+
+def _fit(env, algorithm, seed, gamma, max_steps, action_values, actions, basis, low, high, samples, reset_options, settings) -> Learned:
+    if isinstance(env.observation_space, spaces.Discrete):
+        raise InvalidInputError(
+            "the offline fits need Box observations; learn a table with an online learner or use to_mdp"
+        )
+    lo, hi = _observation_bounds(env, low, high)
+    if samples is None or isinstance(samples, (int, np.integer)):
+        count = 10000 if samples is None else int(samples)
+        samples = collect(env, count, seed=seed, actions=actions, max_steps=max_steps, reset_options=reset_options)
+    elif not isinstance(samples, Samples):
+        raise InvalidInputError("samples must be a Samples (from collect) or a count")
+    fitted = _rlcontrol._gym_fit(
+        np.ascontiguousarray(samples.x, dtype=np.float64),
+        np.ascontiguousarray(samples.u, dtype=np.int64),
+        np.ascontiguousarray(samples.r, dtype=np.float64),
+        np.ascontiguousarray(samples.x_next, dtype=np.float64),
+        np.ascontiguousarray(samples.terminal, dtype=np.bool_),
+        algorithm=json.dumps({"kind": algorithm, **settings}),
+        approximator=json.dumps(_basis(basis, len(lo))),
+        low=lo,
+        high=hi,
+        gamma=float(gamma),
+        num_actions=len(action_values),
+    )
+    q = fitted["q"]
+    return Learned(
+        algorithm=algorithm,
+        q=q,
+        policy=GreedyPolicy(q, action_values, False),
+        actions=action_values,
+        samples=samples,
+        iterations=int(fitted["iterations"]),
+        residuals=np.asarray(fitted["residuals"], dtype=np.float64),
+        termination=str(fitted["termination"]),
+    )
+
+
+def collect(
+    env: Any,
+    n: int,
+    *,
+    seed: int = 0,
+    actions: Union[None, int, Sequence[Any]] = None,
+    max_steps: Optional[int] = None,
+    reset_options: Optional[Dict[str, Any]] = None,
+) -> Samples:
+    """``n`` transitions of the uniformly random policy over the (discretized) actions, in
+    episodes from ``env.reset`` (seeded with ``seed`` at the first; ``reset_options`` passed
+    every time, e.g. MountainCar's ``{"low": -1.2, "high": 0.5}`` to start anywhere), each
+    ending when terminated or truncated (or after ``max_steps`` steps)."""
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise InvalidInputError(f"n = {n!r}; expected an integer of at least 1")
+    action_values = action_list(env.action_space, actions)
+    limit = _step_limit(env, max_steps) if max_steps is not None or getattr(getattr(env, "spec", None), "max_episode_steps", None) is not None else None
+    rng = np.random.default_rng(seed)
+    chosen = rng.integers(0, len(action_values), size=int(n))
+    xs: List[np.ndarray] = []
+    nexts: List[np.ndarray] = []
+    rewards = np.empty(int(n), dtype=np.float64)
+    terminal = np.zeros(int(n), dtype=np.bool_)
+    observation, _ = env.reset(seed=int(seed), options=reset_options)
+    steps = 0
+    for i in range(int(n)):
+        next_observation, reward, terminated, truncated, _ = env.step(action_values[chosen[i]])
+        steps += 1
+        xs.append(np.asarray(observation, dtype=np.float64).ravel())
+        nexts.append(np.asarray(next_observation, dtype=np.float64).ravel())
+        rewards[i] = float(reward)
+        terminal[i] = bool(terminated)
+        if terminated or truncated or (limit is not None and steps >= limit):
+            observation, _ = env.reset(options=reset_options)
+            steps = 0
+        else:
+            observation = next_observation
+    return Samples(
+        x=np.array(xs), u=chosen.astype(np.int64), r=rewards, x_next=np.array(nexts), terminal=terminal, actions=action_values
+    )
+
+
+def evaluate(
+    env: Any,
+    policy: Callable[[Any], Any],
+    *,
+    episodes: int = 100,
+    seed: int = 0,
+    max_steps: Optional[int] = None,
+    reset_options: Optional[Dict[str, Any]] = None,
+) -> Evaluation:
+    """Runs ``policy`` (observation → action) for ``episodes`` episodes, episode ``i`` from
+    ``env.reset(seed=seed + i)`` (so two policies meet the same first states), each until
+    terminated or truncated (or ``max_steps`` steps); returns the returns and lengths."""
+    if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)) or episodes < 1:
+        raise InvalidInputError(f"episodes = {episodes!r}; expected an integer of at least 1")
+    has_limit = getattr(getattr(env, "spec", None), "max_episode_steps", None) is not None
+    limit = _step_limit(env, max_steps) if (max_steps is not None or has_limit) else None
+    if limit is None:
+        raise InvalidInputError("the environment has no TimeLimit (max_episode_steps); give max_steps")
+    returns = np.zeros(int(episodes), dtype=np.float64)
+    lengths = np.zeros(int(episodes), dtype=np.int64)
+    ended = np.zeros(int(episodes), dtype=np.bool_)
+    for e in range(int(episodes)):
+        observation, _ = env.reset(seed=int(seed) + e, options=reset_options)
+        total, steps = 0.0, 0
+        while True:
+            observation, reward, terminated, truncated, _ = env.step(policy(observation))
+            total += float(reward)
+            steps += 1
+            if terminated or truncated or steps >= limit:
+                ended[e] = bool(terminated)
+                break
+        returns[e], lengths[e] = total, steps
+    return Evaluation(returns=returns, lengths=lengths, terminated=ended)
+
+
+def to_mdp(env: Any, gamma: float = 0.99) -> FiniteMdp:
+    """The finite MDP of a toy-text environment's model ``env.unwrapped.P``
+    (``{s: {a: [(p, s', r, done)]}}``, as FrozenLake, Taxi and CliffWalking have it).
+
+    A transition that ends the episode (``done``) goes to one added absorbing state of reward
+    0, the last one (index ``S``; named ``"end"``), so the MDP's values are the episodic ones
+    whatever the environment's states after the end; without such transitions the MDP has
+    the environment's ``S`` states. Expected rewards are ``Σ p r`` per state and action.
+    """
+    model = getattr(env.unwrapped, "P", None)
+    if not isinstance(model, dict) or not model:
+        raise InvalidInputError("the environment has no toy-text model P ({s: {a: [(p, s', r, done)]}})")
+    num_states = len(model)
+    num_actions = len(model[0]) if 0 in model else 0
+    if sorted(model) != list(range(num_states)) or num_actions == 0:
+        raise InvalidInputError("P must map the states 0 … S-1 to their actions 0 … A-1")
+    ends = any(done for s in model.values() for row in s.values() for (_, _, _, done) in row)
+    size = num_states + 1 if ends else num_states
+    P = np.zeros((num_actions, size, size), dtype=np.float64)
+    R = np.zeros((size, num_actions), dtype=np.float64)
+    for s, by_action in model.items():
+        if sorted(by_action) != list(range(num_actions)):
+            raise InvalidInputError(f"state {s} of P does not have the actions 0 … {num_actions - 1}")
+        for a, row in by_action.items():
+            for p, s_next, r, done in row:
+                target = num_states if done else int(s_next)
+                P[a, s, target] += float(p)
+                R[s, a] += float(p) * float(r)
+    if ends:
+        P[:, num_states, num_states] = 1.0
+    names = [str(s) for s in range(num_states)] + (["end"] if ends else [])
+    return FiniteMdp.from_arrays(
+        P, R, gamma, terminal=[num_states] if ends else None, state_names=names
+    )
