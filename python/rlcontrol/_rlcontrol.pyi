@@ -64,9 +64,9 @@ class FiniteMdp:
     def read(path: _Path, gamma: Optional[float] = None) -> "FiniteMdp":
         """Reads a ``.npz`` (MDPToolbox layout) or ``.json`` (sparse) model file; ``gamma``
         overrides the file's discount factor."""
-    def write(self, path: _Path) -> None:
+    def write(self, path: _Path, overwrite: bool = False) -> None:
         """Writes the model to a ``.npz`` or ``.json`` file (by extension), atomically; an
-        existing file is not overwritten (:class:`FileError`)."""
+        existing file is replaced only with ``overwrite`` (else :class:`FileError`)."""
     def with_gamma(self, gamma: float) -> "FiniteMdp":
         """The same model with discount factor ``gamma``."""
     @property
@@ -814,9 +814,9 @@ def reproduce(
     finished check as a JSON object. Returns the summary of ``rlcontrol reproduce --json`` as
     JSON, with ``report`` and ``figures`` added; ``rlcontrol.reproduce`` wraps it."""
 
-def write_q_table(q: npt.ArrayLike, path: _Path) -> None:
-    """Writes a Q-table ``(S, A)`` and its greedy policy to a ``.json`` or ``.npz`` file; an
-    existing file is not overwritten."""
+def write_q_table(q: npt.ArrayLike, path: _Path, overwrite: bool = False) -> None:
+    """Writes a Q-table ``(S, A)`` and its greedy policy to a ``.json`` or ``.npz`` file,
+    atomically; an existing file is replaced only with ``overwrite`` (else :class:`FileError`)."""
 
 def _restore_finite_mdp(state: Tuple[Any, ...]) -> FiniteMdp:
     """Rebuilds a pickled model (what unpickling calls)."""
@@ -1623,8 +1623,9 @@ class Samples:
     @staticmethod
     def read(path: _Path, action_values: Sequence[float]) -> "Samples":
         """Reads a ``.csv`` or ``.npz`` samples file of the library."""
-    def write(self, path: _Path) -> None:
-        """Writes a ``.csv`` or ``.npz`` samples file (never overwrites)."""
+    def write(self, path: _Path, overwrite: bool = False) -> None:
+        """Writes a ``.csv`` or ``.npz`` samples file, atomically; an existing file is replaced
+        only with ``overwrite`` (else :class:`FileError`)."""
     @property
     def states(self) -> _F64:
         """``x_i``, ``(N, D)``."""

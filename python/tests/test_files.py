@@ -37,6 +37,10 @@ def test_writing_never_overwrites(tmp_path, robot):
         robot.write(path)
     assert isinstance(error.value, OSError)
     assert "not overwritten" in str(error.value)
+    forest = rlcontrol.systems.build("forest:states=4")
+    forest.write(path, overwrite=True)
+    assert rlcontrol.FiniteMdp.read(path) == forest
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["robot.json"]
 
 
 def test_file_errors(tmp_path):
@@ -67,6 +71,8 @@ def test_q_tables_round_trip_bit_for_bit(tmp_path, extension):
         np.testing.assert_array_equal(np.load(path)["Q"], q)
     with pytest.raises(rlcontrol.FileError):
         rlcontrol.write_q_table(q, path)
+    rlcontrol.write_q_table(2 * q, path, overwrite=True)
+    assert rlcontrol.read_q_table(path).tobytes() == (2 * q).tobytes()
 
 
 def test_q_table_errors(tmp_path):

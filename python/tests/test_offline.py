@@ -200,6 +200,12 @@ def test_samples_files_round_trip(samples, tmp_path):
     assert rlcontrol.Samples.read(path, list(samples.action_values)) == samples
     with pytest.raises(rlcontrol.FileError):
         samples.write(path)
+    fewer = rlcontrol.Samples(
+        samples.states[:5], samples.actions[:5], samples.rewards[:5],
+        samples.next_states[:5], samples.terminal[:5], list(samples.action_values),
+    )
+    fewer.write(path, overwrite=True)
+    assert rlcontrol.Samples.read(path, list(samples.action_values)) == fewer
 
 
 def test_batches_of_states_equal_single_states(motor, samples):

@@ -52,8 +52,11 @@ enum Command {
     Export {
         /// The built-in finite system, e.g. `forest:states=5`.
         system: String,
-        /// The file to write (`.npz` or `.json`); an existing file is never overwritten.
+        /// The file to write (`.npz` or `.json`); an existing file is kept unless --overwrite.
         output: String,
+        /// Replace an existing file (atomically: the old one stays whole until the new one is).
+        #[arg(long)]
+        overwrite: bool,
     },
 }
 
@@ -113,7 +116,11 @@ fn main() -> ExitCode {
         Command::Fit(args) => commands::fit::run(&args),
 
         Command::Reproduce(args) => commands::reproduce::run(&args),
-        Command::Export { system, output } => commands::export::run(&system, &output),
+        Command::Export {
+            system,
+            output,
+            overwrite,
+        } => commands::export::run(&system, &output, overwrite),
     };
     match outcome {
         Ok(code) => code,

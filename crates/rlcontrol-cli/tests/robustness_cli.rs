@@ -384,6 +384,125 @@ fn outputs_are_checked_first_and_never_overwritten_unasked() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Every command that writes a named file keeps an existing one unless `--overwrite`, checks
+/// that before any work, and with `--overwrite` replaces it whole.
+#[test]
+fn named_outputs_are_replaced_only_with_overwrite() {
+    let dir = scratch("overwrite");
+    let model = dir.join("forest.json");
+    std::fs::write(&model, "earlier").unwrap();
+    fails(
+        &["export", "forest:states=3", text(&model)],
+        &["forest.json", "exists"],
+    );
+    assert_eq!(std::fs::read_to_string(&model).unwrap(), "earlier");
+    let exported = rlcontrol(&["export", "forest:states=3", text(&model), "--overwrite"]);
+    assert!(exported.status.success());
+    let solved = json(&["solve", text(&model), "--json"]);
+    assert_eq!(solved["q"].as_array().unwrap().len(), 3);
+
+    let saved = dir.join("q.json");
+    std::fs::write(&saved, "earlier").unwrap();
+    let learn = |extra: &[&str]| {
+        let mut args = vec![
+            "learn",
+            "cleaning-robot",
+            "--algorithm",
+            "q-learning",
+            "--trials",
+            "50",
+            "--save",
+            text(&saved),
+        ];
+        args.extend_from_slice(extra);
+        rlcontrol(&args)
+    };
+    refused(
+        learn(&[]),
+        "learn --save over a file",
+        &["q.json", "exists"],
+    );
+    assert_eq!(std::fs::read_to_string(&saved).unwrap(), "earlier");
+    assert!(learn(&["--overwrite"]).status.success());
+    let table: Value = serde_json::from_str(&std::fs::read_to_string(&saved).unwrap()).unwrap();
+    assert_eq!(table["states"], 6);
+    // clap refuses --overwrite without --save (its usage message spans several lines).
+    let alone = rlcontrol(&["learn", "cleaning-robot", "--overwrite"]);
+    assert_eq!(alone.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&alone.stderr).contains("--save"));
+
+    let samples = dir.join("samples.csv");
+    std::fs::write(&samples, "earlier").unwrap();
+    let fit = |extra: &[&str]| {
+        let mut args = vec![
+            "fit",
+            "dc-motor",
+            "--algorithm",
+            "lspi",
+            "--samples",
+            "200",
+            "--ridge",
+            "0.001",
+            "--save-samples",
+            text(&samples),
+        ];
+        args.extend_from_slice(extra);
+        rlcontrol(&args)
+    };
+    refused(
+        fit(&[]),
+        "fit --save-samples over a file",
+        &["samples.csv", "exists"],
+    );
+    assert_eq!(std::fs::read_to_string(&samples).unwrap(), "earlier");
+    assert!(fit(&["--overwrite"]).status.success());
+    assert_eq!(
+        std::fs::read_to_string(&samples).unwrap().lines().count(),
+        201
+    );
+    fails(
+        &["fit", "dc-motor", "--overwrite"],
+        &["--overwrite", "--plot", "--save-samples"],
+    );
+    // No temporary file is left beside the replaced ones.
+    let mut left: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    left.sort();
+    assert_eq!(left, ["forest.json", "q.json", "samples.csv"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// K beyond the samples is a local fit over all of them (no work beyond sorting them once
+/// per query): the same fit as K = the number of samples.
+#[test]
+fn more_neighbours_than_samples_fit_all_of_them() {
+    let fit = |k: &str| {
+        let mut out = json(&[
+            "fit",
+            "dc-motor",
+            "--algorithm",
+            "fitted-q-iteration",
+            "--approximator",
+            "llr",
+            "--samples",
+            "100",
+            "--max-iterations",
+            "5",
+            "--neighbours",
+            k,
+            "--json",
+        ]);
+        let fields = out.as_object_mut().unwrap();
+        fields.remove("fit_seconds");
+        fields.remove("seconds");
+        fields.remove("approximator");
+        out
+    };
+    assert_eq!(fit("1000000000"), fit("100"));
+}
+
 const EXPERIMENT: &str = r#"
 system = "cleaning-robot"
 runs = 4

@@ -67,9 +67,15 @@ fn read_q_table(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Py<PyAny>>
 }
 
 /// Writes a Q-table (a real array `(S, A)`) and its greedy policy to a `.json` or `.npz`
-/// file; an existing file is not overwritten.
+/// file, atomically; an existing file is replaced only with `overwrite`.
 #[pyfunction]
-fn write_q_table(py: Python<'_>, q: &Bound<'_, PyAny>, path: std::path::PathBuf) -> PyResult<()> {
+#[pyo3(signature = (q, path, overwrite=false))]
+fn write_q_table(
+    py: Python<'_>,
+    q: &Bound<'_, PyAny>,
+    path: std::path::PathBuf,
+    overwrite: bool,
+) -> PyResult<()> {
     let values = Real::new(q, "q")?;
     let [states, actions] = values.shape()[..] else {
         return Err(invalid(
@@ -79,8 +85,12 @@ fn write_q_table(py: Python<'_>, q: &Bound<'_, PyAny>, path: std::path::PathBuf)
     };
     let table =
         rlcontrol::tabular::QTable::from_values(states, actions, values.to_vec()).py_err(py)?;
-    py.detach(|| rlcontrol::files::write_q_table(&table, &path))
-        .py_err(py)
+    py.detach(|| {
+        rlcontrol::files::write_replacing(&path, overwrite, |p| {
+            rlcontrol::files::write_q_table(&table, p)
+        })
+    })
+    .py_err(py)
 }
 
 /// The extension module.

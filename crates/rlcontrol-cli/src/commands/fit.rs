@@ -73,10 +73,11 @@ pub struct FitArgs {
     /// state, into this directory (SVG and PNG).
     #[arg(long, value_name = "DIR")]
     pub plot: Option<PathBuf>,
-    /// Replace plot files left by an earlier run (they are never replaced otherwise).
-    #[arg(long, requires = "plot")]
+    /// Replace files left by an earlier run: --plot's files and the --save-samples file (they
+    /// are never replaced otherwise).
+    #[arg(long)]
     pub overwrite: bool,
-    /// Write the samples used to this .csv or .npz (never overwrites).
+    /// Write the samples used to this .csv or .npz (an existing file only with --overwrite).
     #[arg(long, value_name = "FILE")]
     pub save_samples: Option<PathBuf>,
     /// Print one JSON object instead of text.
@@ -261,9 +262,12 @@ fn experiment(args: &FitArgs) -> Result<FitExperiment> {
 
 pub fn run(args: &FitArgs) -> Result<ExitCode> {
     let experiment = experiment(args)?;
+    if args.overwrite && args.plot.is_none() && args.save_samples.is_none() {
+        bail!("--overwrite applies to the files of --plot and --save-samples; give one of them");
+    }
     if let Some(path) = &args.save_samples {
-        // Checked before the work: a new file in a directory that can be written.
-        rlcontrol::files::check_new_file(path)?;
+        // Checked before the work: a file that may be written, in a directory that can be.
+        rlcontrol::files::check_output(path, args.overwrite)?;
         if matches!(experiment.algorithm, FitAlgorithm::FuzzyQIteration(_)) {
             bail!("--save-samples: fuzzy Q-iteration uses the model, not samples");
         }
@@ -286,7 +290,9 @@ pub fn run(args: &FitArgs) -> Result<ExitCode> {
     spinner.finish();
     let seconds = start.elapsed().as_secs_f64();
     if let Some(path) = &args.save_samples {
-        rlcontrol::files::write_samples(path, &result.samples, &experiment.actions)?;
+        rlcontrol::files::write_replacing(path, args.overwrite, |p| {
+            rlcontrol::files::write_samples(p, &result.samples, &experiment.actions)
+        })?;
     }
     if let Some(dir) = &args.plot {
         write_plots(dir, &experiment, &result)?;

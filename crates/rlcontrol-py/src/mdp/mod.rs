@@ -130,11 +130,16 @@ impl PyFiniteMdp {
         Ok(PyFiniteMdp::new(mdp, None))
     }
 
-    /// Writes the model to a `.npz` or `.json` file (by extension); an existing file is not
-    /// overwritten.
-    fn write(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<()> {
-        py.detach(|| rlcontrol::files::write_mdp(&self.inner, &path))
-            .py_err(py)
+    /// Writes the model to a `.npz` or `.json` file (by extension), atomically; an existing
+    /// file is replaced only with `overwrite`.
+    #[pyo3(signature = (path, overwrite=false))]
+    fn write(&self, py: Python<'_>, path: std::path::PathBuf, overwrite: bool) -> PyResult<()> {
+        py.detach(|| {
+            rlcontrol::files::write_replacing(&path, overwrite, |p| {
+                rlcontrol::files::write_mdp(&self.inner, p)
+            })
+        })
+        .py_err(py)
     }
 
     /// The same model with discount factor `gamma`.

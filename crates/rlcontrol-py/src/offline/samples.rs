@@ -171,10 +171,16 @@ impl PySamples {
         })
     }
 
-    /// Writes the samples to a `.csv` or `.npz` file (never overwrites).
-    fn write(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<()> {
-        py.detach(|| rlcontrol::files::write_samples(&path, &self.inner, &self.action_values))
-            .py_err(py)
+    /// Writes the samples to a `.csv` or `.npz` file, atomically; an existing file is
+    /// replaced only with `overwrite`.
+    #[pyo3(signature = (path, overwrite=false))]
+    fn write(&self, py: Python<'_>, path: std::path::PathBuf, overwrite: bool) -> PyResult<()> {
+        py.detach(|| {
+            rlcontrol::files::write_replacing(&path, overwrite, |p| {
+                rlcontrol::files::write_samples(p, &self.inner, &self.action_values)
+            })
+        })
+        .py_err(py)
     }
 
     /// The states `x_i`, float64 `(N, D)`.

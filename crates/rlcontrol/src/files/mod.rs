@@ -92,7 +92,22 @@ pub fn write_mdp(mdp: &FiniteMdp, path: impl AsRef<Path>) -> Result<()> {
 /// assert!(rlcontrol::files::check_new_file(&dir.join("no-such-dir/out.json")).is_err());
 /// ```
 pub fn check_new_file(path: &Path) -> Result<()> {
-    if path.exists() {
+    check_output(path, false)
+}
+
+/// Checks, before any work, that `path` can be written: without `overwrite` as
+/// [`check_new_file`] does; with it, an existing file is allowed (a directory is not), and its
+/// directory must exist and take a new file.
+pub fn check_output(path: &Path, overwrite: bool) -> Result<()> {
+    if path.is_dir() {
+        return Err(Error::io_message(
+            "write",
+            path,
+            std::io::ErrorKind::InvalidInput,
+            "it is a directory",
+        ));
+    }
+    if !overwrite && path.exists() {
         return Err(exists_error(path));
     }
     let directory = match path.parent() {
@@ -110,6 +125,60 @@ pub fn check_new_file(path: &Path) -> Result<()> {
     let probe = write_temporary(path, |_| Ok(()))?;
     let _ = std::fs::remove_file(probe);
     Ok(())
+}
+
+/// Runs `write`, a writer of this module that refuses existing files ([`write_mdp`],
+/// [`write_q_table`], [`write_samples`] …), so that with `overwrite` an existing `path` is
+/// replaced atomically: the new file is written beside it under a temporary name with the same
+/// extension (`.<name>.replace-<process id>-<count>.<extension>`), then renamed over it. On
+/// failure the temporary file is removed and `path` is left as it was.
+///
+/// ```
+/// use rlcontrol::files::{read_q_table, write_q_table, write_replacing};
+/// use rlcontrol::tabular::QTable;
+///
+/// let path = std::env::temp_dir().join(format!("rlcontrol-replace-{}.json", std::process::id()));
+/// write_q_table(&QTable::from_values(1, 2, vec![1.0, 2.0])?, &path)?;
+/// let newer = QTable::from_values(1, 2, vec![3.0, 4.0])?;
+/// assert!(write_replacing(&path, false, |p| write_q_table(&newer, p)).is_err());
+/// write_replacing(&path, true, |p| write_q_table(&newer, p))?;
+/// assert_eq!(read_q_table(&path)?.values(), newer.values());
+/// std::fs::remove_file(&path)?;
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn write_replacing(
+    path: &Path,
+    overwrite: bool,
+    write: impl FnOnce(&Path) -> Result<()>,
+) -> Result<()> {
+    if !overwrite || !path.exists() {
+        return write(path);
+    }
+    static COUNT: AtomicUsize = AtomicUsize::new(0);
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned());
+    let Some(name) = name else {
+        return Err(Error::io_message(
+            "write",
+            path,
+            std::io::ErrorKind::InvalidInput,
+            "the path names no file",
+        ));
+    };
+    let extension = path
+        .extension()
+        .map(|e| format!(".{}", e.to_string_lossy()))
+        .unwrap_or_default();
+    let temporary = path.with_file_name(format!(
+        ".{name}.replace-{}-{}{extension}",
+        std::process::id(),
+        COUNT.fetch_add(1, Ordering::Relaxed)
+    ));
+    let placed = write(&temporary)
+        .and_then(|()| std::fs::rename(&temporary, path).map_err(|e| Error::io("write", path, e)));
+    if placed.is_err() {
+        let _ = std::fs::remove_file(&temporary);
+    }
+    placed
 }
 
 /// Writes `contents` to `path` atomically: into a temporary file in the same directory

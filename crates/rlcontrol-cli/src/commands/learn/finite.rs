@@ -8,7 +8,7 @@ use anyhow::{Context, Result, anyhow, bail};
 use rlcontrol::experiment::{
     OutputConfig, TABULAR_ALGORITHMS, TabularAlgorithm, TabularExperiment,
 };
-use rlcontrol::files::{read_transitions, write_q_table};
+use rlcontrol::files::{read_transitions, write_q_table, write_replacing};
 use rlcontrol::mc::{McPolicyIteration, OptimisticMc};
 use rlcontrol::mdp::FiniteMdp;
 use rlcontrol::tabular::QTable;
@@ -157,7 +157,7 @@ pub(super) fn run(args: &LearnArgs, system: &str) -> Result<ExitCode> {
     let q = &run.final_q;
     let policy = q.greedy_policy();
     if let Some(path) = &args.save {
-        write_q_table(q, path)?;
+        write_replacing(path, args.overwrite, |p| write_q_table(q, p))?;
     }
     if args.json {
         let out = json!({
@@ -206,9 +206,9 @@ pub(super) fn run(args: &LearnArgs, system: &str) -> Result<ExitCode> {
 }
 
 /// Fails before any work if the Q-table cannot be saved to `path`: not a .json or .npz
-/// name, a file that exists (it is never overwritten), a directory that does not exist or
-/// cannot be written.
-pub(super) fn refuse_existing(path: Option<&PathBuf>) -> Result<()> {
+/// name, a file that exists (unless `overwrite`), a directory that does not exist or cannot
+/// be written.
+pub(super) fn refuse_existing(path: Option<&PathBuf>, overwrite: bool) -> Result<()> {
     let Some(path) = path else {
         return Ok(());
     };
@@ -219,7 +219,7 @@ pub(super) fn refuse_existing(path: Option<&PathBuf>) -> Result<()> {
             path.display()
         );
     }
-    rlcontrol::files::check_new_file(path)?;
+    rlcontrol::files::check_output(path, overwrite)?;
     Ok(())
 }
 
@@ -311,7 +311,7 @@ pub(super) fn from_transitions(args: &LearnArgs, path: &PathBuf) -> Result<ExitC
     let alpha = args
         .alpha
         .ok_or_else(|| anyhow!("--transitions needs the learning rate --alpha"))?;
-    refuse_existing(args.save.as_ref())?;
+    refuse_existing(args.save.as_ref(), args.overwrite)?;
     let log = read_transitions(path, states, actions)?;
     if log.is_empty() {
         bail!("{}: the log holds no transitions", path.display());
@@ -328,7 +328,7 @@ pub(super) fn from_transitions(args: &LearnArgs, path: &PathBuf) -> Result<ExitC
     .with_context(|| path.display().to_string())?;
     let seconds = start.elapsed().as_secs_f64();
     if let Some(save) = &args.save {
-        write_q_table(&q, save)?;
+        write_replacing(save, args.overwrite, |p| write_q_table(&q, p))?;
     }
     let policy = q.greedy_policy();
     if args.json {

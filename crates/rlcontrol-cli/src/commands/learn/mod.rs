@@ -89,9 +89,12 @@ pub struct LearnArgs {
     /// Number of actions of the logged data.
     #[arg(long)]
     pub actions: Option<usize>,
-    /// Save the learned Q-table (.json or .npz; never overwrites).
+    /// Save the learned Q-table (.json or .npz; an existing file only with --overwrite).
     #[arg(long)]
     pub save: Option<PathBuf>,
+    /// Replace an existing --save file (atomically, once the learning is done).
+    #[arg(long, requires = "save")]
+    pub overwrite: bool,
     /// Start from a saved Q-table (.json or .npz, as --save writes it) instead of 0: the TD
     /// learners go on learning from it; with --evaluate it is only evaluated.
     #[arg(long, value_name = "FILE")]
@@ -182,7 +185,7 @@ pub fn run(args: &LearnArgs) -> Result<ExitCode> {
         "learning on a system (they describe a --transitions log)",
     )?;
     // The output file is checked before any work.
-    finite::refuse_existing(args.save.as_ref())?;
+    finite::refuse_existing(args.save.as_ref(), args.overwrite)?;
     if !rlcontrol::files::is_mdp_file(system) {
         if let Ok(built) = build_system(system) {
             if let Some(preset) = built.preset() {

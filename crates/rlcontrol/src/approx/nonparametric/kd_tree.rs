@@ -175,6 +175,24 @@ impl KdTree {
         // The stack holds at most one entry per level; reserving both up front means a query
         // allocates only the first time a buffer meets a bigger tree or K.
         out.reserve(k.min(self.len()));
+        if k >= self.len() {
+            // Every point is a neighbour: one sort instead of an insertion per point (which is
+            // quadratic in the number of points).
+            out.extend((0..self.len() as u32).map(|slot| {
+                Neighbour {
+                    distance2: self
+                        .point(slot)
+                        .iter()
+                        .zip(query)
+                        .map(|(p, q)| (p - q) * (p - q))
+                        .sum::<f64>(),
+                    id: self.ids[slot as usize],
+                    slot,
+                }
+            }));
+            out.sort_unstable_by(|a, b| a.distance2.total_cmp(&b.distance2).then(a.id.cmp(&b.id)));
+            return;
+        }
         stack.reserve(self.depth);
         stack.push((0, 0.0));
         while let Some((mut node, bound)) = stack.pop() {
@@ -270,7 +288,7 @@ mod tests {
                     let query: Vec<f64> = (0..dimension)
                         .map(|_| rng.random::<f64>() * 12.0 - 1.0)
                         .collect();
-                    for k in [1, 3, 5, 20] {
+                    for k in [1, 3, 5, 20, 2000] {
                         tree.nearest(&query, k, &mut stack, &mut out);
                         let found: Vec<(f64, u32)> =
                             out.iter().map(|nb| (nb.distance2, nb.id)).collect();
