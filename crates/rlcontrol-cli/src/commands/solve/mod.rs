@@ -5,13 +5,13 @@ use std::time::Instant;
 
 use anyhow::Result;
 use clap::{Args, ValueEnum};
-use rlcontrol::Solver;
 use rlcontrol::dp::{
     EvaluationMethod, FiniteHorizon, ModifiedPolicyIteration, PolicyIteration, PolicySearch,
     QIteration, RelativeValueIteration, StoppingRule, Sweep, ValueIteration, ValueStopping,
 };
 use rlcontrol::mdp::FiniteMdp;
 use rlcontrol::tabular::QTable;
+use rlcontrol::{Solver, Termination};
 use rlcontrol_plot::{HeatMap, LineChart, Series, write_heat_map, write_line_chart};
 use serde_json::{Map, Value, json};
 
@@ -231,6 +231,20 @@ pub fn run(args: &SolveArgs) -> Result<ExitCode> {
         print!("{}", report.text);
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Runs `solver` on `mdp` behind a spinner that shows `measure`, and returns its output with
+/// the seconds the run took.
+fn solve_timed<S: Solver<FiniteMdp>>(
+    solver: &S,
+    mdp: &FiniteMdp,
+    measure: &'static str,
+) -> Result<(S::Output, f64)> {
+    let start = Instant::now();
+    let mut spinner = Spinner::new(measure);
+    let result = solver.solve_observed(mdp, &mut spinner)?;
+    spinner.finish();
+    Ok((result, start.elapsed().as_secs_f64()))
 }
 
 /// Grid coordinates `(row, column)` of every state when all state names have that form.

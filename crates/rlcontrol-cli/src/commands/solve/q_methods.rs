@@ -15,11 +15,7 @@ pub(super) fn q_iteration(args: &SolveArgs, target: &FiniteTarget) -> Result<Rep
         record_iterates: args.trace && mdp.num_states() <= WIDE_STATES,
         ..defaults
     };
-    let start = Instant::now();
-    let mut spinner = Spinner::new("residual");
-    let result = solver.solve_observed(mdp, &mut spinner)?;
-    spinner.finish();
-    let seconds = start.elapsed().as_secs_f64();
+    let (result, seconds) = solve_timed(&solver, mdp, "residual")?;
     let policy = result.q.greedy_policy();
 
     let mut report = header(target, "q-iteration", args.json);
@@ -32,7 +28,7 @@ pub(super) fn q_iteration(args: &SolveArgs, target: &FiniteTarget) -> Result<Rep
         "Q-iteration: {} after {} iterations (last residual {}, tolerance {}, {guarantee})\n",
         result.termination,
         result.iterations,
-        number(result.residuals.last().copied().unwrap_or(0.0)),
+        number(last_residual(&result.residuals)),
         number(solver.tolerance),
     ));
     let rows: Vec<(String, &QTable)> = if result.iterates.is_empty() {
@@ -51,41 +47,28 @@ pub(super) fn q_iteration(args: &SolveArgs, target: &FiniteTarget) -> Result<Rep
     report
         .text
         .push_str(&solution_table(mdp, &rows, &result.q, &policy, "h", "V"));
-    report.text.push_str(&format!(
-        "cost: {} function evaluations (L |X||U| (2+|U|)); {seconds:.3} s\n",
-        result.evaluations
-    ));
+    report.push_cost(
+        format!(
+            "{} function evaluations (L |X||U| (2+|U|))",
+            result.evaluations
+        ),
+        seconds,
+    );
 
     report.insert_solution(mdp, &result.q, &policy);
-    report
-        .json
-        .insert("iterations".into(), json!(result.iterations));
-    report
-        .json
-        .insert("evaluations".into(), json!(result.evaluations));
-    report
-        .json
-        .insert("termination".into(), json!(result.termination));
-    report
-        .json
-        .insert("residuals".into(), json!(result.residuals));
-    report
-        .json
-        .insert("error_bound".into(), json!(result.error_bound));
-    report
-        .json
-        .insert("tolerance".into(), json!(solver.tolerance));
-    report.json.insert("seconds".into(), json!(seconds));
+    report.insert_run(
+        result.iterations,
+        Some(result.evaluations),
+        result.termination,
+        &result.residuals,
+    );
+    report.insert_fields([
+        ("error_bound", json!(result.error_bound)),
+        ("tolerance", json!(solver.tolerance)),
+        ("seconds", json!(seconds)),
+    ]);
     if args.trace {
-        report.insert_large("iterates", || {
-            json!(
-                result
-                    .iterates
-                    .iter()
-                    .map(QTable::to_rows)
-                    .collect::<Vec<_>>()
-            )
-        });
+        report.insert_large("iterates", || q_tables_json(&result.iterates));
     }
     Ok(report)
 }
@@ -118,18 +101,9 @@ pub(super) fn policy_iteration(args: &SolveArgs, target: &FiniteTarget) -> Resul
         warm_start: args.warm_start,
         ..PolicyIteration::default()
     };
-    let start = Instant::now();
-    let mut spinner = Spinner::new("changed actions");
-    let result = solver.solve_observed(mdp, &mut spinner)?;
-    spinner.finish();
-    let seconds = start.elapsed().as_secs_f64();
+    let (result, seconds) = solve_timed(&solver, mdp, "changed actions")?;
 
     let mut report = header(target, "policy-iteration", args.json);
-    let sweeps: Vec<String> = result
-        .evaluation_sweeps
-        .iter()
-        .map(usize::to_string)
-        .collect();
     let method = match args.evaluation {
         Evaluation::Iterative => format!("iterative evaluation to {}", number(tolerance)),
         Evaluation::Exact => "exact evaluation".into(),
@@ -138,27 +112,21 @@ pub(super) fn policy_iteration(args: &SolveArgs, target: &FiniteTarget) -> Resul
         "policy iteration ({method}): {} after {} policies; evaluation sweeps {}\n",
         result.termination,
         result.iterations,
-        if sweeps.is_empty() {
+        if result.evaluation_sweeps.is_empty() {
             "-".into()
         } else {
-            sweeps.join(", ")
+            joined_counts(&result.evaluation_sweeps)
         }
     ));
-    let labels: Vec<String> = (0..result.q_history.len())
-        .map(|k| format!("Q^h{k} ({} sweeps)", result.evaluation_sweeps[k]))
-        .collect();
     if !result.q_history.is_empty() {
-        // Each evaluated policy, then its Q-function.
-        let mut table = Table::new(state_header(mdp, ""));
-        for (k, (q, label)) in result.q_history.iter().zip(&labels).enumerate() {
-            let mut h = vec![format!("h{k}")];
-            h.extend(result.policies[k].iter().map(|&u| mdp.action_label(u)));
-            table.row(h);
-            let mut cells = vec![label.clone()];
-            cells.extend((0..mdp.num_states()).map(|x| q_cell(q, x)));
-            table.row(cells);
+        // Each evaluated policy, then its Q-function (recorded for small models only).
+        let mut rows = Vec::new();
+        for (k, q) in result.q_history.iter().enumerate() {
+            rows.push(policy_row(mdp, format!("h{k}"), &result.policies[k]));
+            let label = format!("Q^h{k} ({} sweeps)", result.evaluation_sweeps[k]);
+            rows.push(q_row(mdp, label, q));
         }
-        report.text.push_str(&table.render());
+        report.text.push_str(&wide_table(mdp, &rows));
         report.text.push_str("final:\n");
     }
     report.text.push_str(&solution_table(
@@ -169,49 +137,29 @@ pub(super) fn policy_iteration(args: &SolveArgs, target: &FiniteTarget) -> Resul
         "h",
         "V",
     ));
-    report.text.push_str(&format!(
-        "cost: {} function evaluations (sweeps × 4|X||U| + improvements × |X||U|); {seconds:.3} s\n",
-        result.evaluations
-    ));
+    report.push_cost(
+        format!(
+            "{} function evaluations (sweeps × 4|X||U| + improvements × |X||U|)",
+            result.evaluations
+        ),
+        seconds,
+    );
 
     report.insert_solution(mdp, &result.q, &result.policy);
-    report
-        .json
-        .insert("iterations".into(), json!(result.iterations));
-    report
-        .json
-        .insert("evaluations".into(), json!(result.evaluations));
-    report
-        .json
-        .insert("termination".into(), json!(result.termination));
-    report
-        .json
-        .insert("residuals".into(), json!(result.residuals));
-    report
-        .json
-        .insert("evaluation_sweeps".into(), json!(result.evaluation_sweeps));
-    report
-        .json
-        .insert("policy_changes".into(), json!(result.policy_changes));
-    report.insert_large("policies", || {
-        let policies: Vec<Vec<Value>> = result
-            .policies
-            .iter()
-            .map(|h| h.iter().map(|&u| action_json(mdp, u)).collect())
-            .collect();
-        json!(policies)
-    });
-    report.json.insert("seconds".into(), json!(seconds));
+    report.insert_run(
+        result.iterations,
+        Some(result.evaluations),
+        result.termination,
+        &result.residuals,
+    );
+    report.insert_fields([
+        ("evaluation_sweeps", json!(result.evaluation_sweeps)),
+        ("policy_changes", json!(result.policy_changes)),
+    ]);
+    report.insert_large("policies", || policies_json(mdp, &result.policies));
+    report.insert_fields([("seconds", json!(seconds))]);
     if args.trace {
-        report.insert_large("q_history", || {
-            json!(
-                result
-                    .q_history
-                    .iter()
-                    .map(QTable::to_rows)
-                    .collect::<Vec<_>>()
-            )
-        });
+        report.insert_large("q_history", || q_tables_json(&result.q_history));
     }
     Ok(report)
 }
@@ -224,14 +172,10 @@ pub(super) fn policy_search(args: &SolveArgs, target: &FiniteTarget) -> Result<R
         horizon: args.horizon,
         ..defaults
     };
-    let start = Instant::now();
-    let mut spinner = Spinner::new("best score");
-    let result = solver.solve_observed(mdp, &mut spinner)?;
-    spinner.finish();
+    let (result, seconds) = solve_timed(&solver, mdp, "best score")?;
     // Q_K^h(x,u) = r̄(x,u) + γ Σ f̃ R^h_{K−1}(x'): Q_K^h(x, h(x)) is the K-step return the
     // search scored.
     let q = &result.q;
-    let seconds = start.elapsed().as_secs_f64();
 
     let mut report = header(target, "policy-search", args.json);
     report.text.push_str(&format!(
@@ -248,29 +192,24 @@ pub(super) fn policy_search(args: &SolveArgs, target: &FiniteTarget) -> Result<R
         "h",
         "R_K",
     ));
-    report.text.push_str(&format!(
-        "cost: {} function evaluations (3 K |U|^|X| |X|); {seconds:.3} s\n",
-        result.evaluations
-    ));
+    report.push_cost(
+        format!(
+            "{} function evaluations (3 K |U|^|X| |X|)",
+            result.evaluations
+        ),
+        seconds,
+    );
 
     report.insert_solution(mdp, q, &result.policy);
     report.insert_large("returns", || json!(result.returns));
-    report.json.insert("horizon".into(), json!(result.horizon));
-    report
-        .json
-        .insert("iterations".into(), json!(result.policies));
-    report
-        .json
-        .insert("policies_evaluated".into(), json!(result.policies));
-    report
-        .json
-        .insert("evaluations".into(), json!(result.evaluations));
-    report
-        .json
-        .insert("termination".into(), json!(result.termination));
-    report
-        .json
-        .insert("residuals".into(), json!(Vec::<f64>::new()));
-    report.json.insert("seconds".into(), json!(seconds));
+    report.insert_fields([
+        ("horizon", json!(result.horizon)),
+        ("iterations", json!(result.policies)),
+        ("policies_evaluated", json!(result.policies)),
+        ("evaluations", json!(result.evaluations)),
+        ("termination", json!(result.termination)),
+        ("residuals", json!(Vec::<f64>::new())),
+        ("seconds", json!(seconds)),
+    ]);
     Ok(report)
 }

@@ -20,11 +20,7 @@ pub(super) fn value_iteration(
         sweep,
         ..defaults
     };
-    let start = Instant::now();
-    let mut spinner = Spinner::new("residual");
-    let result = solver.solve_observed(mdp, &mut spinner)?;
-    spinner.finish();
-    let seconds = start.elapsed().as_secs_f64();
+    let (result, seconds) = solve_timed(&solver, mdp, "residual")?;
 
     let (name, sweeps, extra) = match sweep {
         Sweep::Jacobi => ("value-iteration", "Jacobi sweeps", ""),
@@ -43,37 +39,37 @@ pub(super) fn value_iteration(
         "value iteration ({sweeps}): {} after {} iterations{extra} (last {stopping} of the change of V {}, tolerance {})\n",
         result.termination,
         result.iterations,
-        number(result.residuals.last().copied().unwrap_or(0.0)),
+        number(last_residual(&result.residuals)),
         number(solver.tolerance),
     ));
-    if args.trace {
-        report.text.push_str(&residual_lines(&result.residuals));
-    }
-    report.text.push_str(&vector_table(
+    report.text.push_str(&value_solution_text(
         mdp,
-        &policy_rows(mdp, &result.policy, &result.v, ""),
+        args.trace,
+        &result.residuals,
+        &result.policy,
+        &result.v,
     ));
     let passes = result.iterations + usize::from(sweep == Sweep::GaussSeidel);
-    report.text.push_str(&format!(
-        "cost: {passes} sweeps over the {} state-action pairs; {seconds:.3} s\n",
-        mdp.num_states() * mdp.num_actions()
-    ));
+    report.push_cost(
+        format!(
+            "{passes} sweeps over the {} state-action pairs",
+            mdp.num_states() * mdp.num_actions()
+        ),
+        seconds,
+    );
 
     report.insert_values(mdp, &result.v, &result.policy);
-    report
-        .json
-        .insert("iterations".into(), json!(result.iterations));
-    report
-        .json
-        .insert("termination".into(), json!(result.termination));
-    report
-        .json
-        .insert("residuals".into(), json!(result.residuals));
-    report
-        .json
-        .insert("tolerance".into(), json!(solver.tolerance));
-    report.json.insert("stopping".into(), json!(stopping));
-    report.json.insert("seconds".into(), json!(seconds));
+    report.insert_run(
+        result.iterations,
+        None,
+        result.termination,
+        &result.residuals,
+    );
+    report.insert_fields([
+        ("tolerance", json!(solver.tolerance)),
+        ("stopping", json!(stopping)),
+        ("seconds", json!(seconds)),
+    ]);
     Ok(report)
 }
 
@@ -88,57 +84,48 @@ pub(super) fn modified_policy_iteration(args: &SolveArgs, target: &FiniteTarget)
         max_iterations: args.max_iterations.unwrap_or(defaults.max_iterations),
         ..defaults
     };
-    let start = Instant::now();
-    let mut spinner = Spinner::new("span");
-    let result = solver.solve_observed(mdp, &mut spinner)?;
-    spinner.finish();
-    let seconds = start.elapsed().as_secs_f64();
+    let (result, seconds) = solve_timed(&solver, mdp, "span")?;
 
     let mut report = header(target, "modified-policy-iteration", args.json);
-    let sweeps: Vec<String> = result
-        .evaluation_sweeps
-        .iter()
-        .map(usize::to_string)
-        .collect();
     report.text.push_str(&format!(
         "modified policy iteration (at most {} evaluation sweeps, tolerance {}): {} after {} iterations (last span {}); evaluation sweeps {}\n",
         solver.evaluation_sweeps,
         number(tolerance),
         result.termination,
         result.iterations,
-        number(result.residuals.last().copied().unwrap_or(0.0)),
-        sweeps.join(", "),
+        number(last_residual(&result.residuals)),
+        joined_counts(&result.evaluation_sweeps),
     ));
-    if args.trace {
-        report.text.push_str(&residual_lines(&result.residuals));
-    }
-    report.text.push_str(&vector_table(
+    report.text.push_str(&value_solution_text(
         mdp,
-        &policy_rows(mdp, &result.policy, &result.v, ""),
+        args.trace,
+        &result.residuals,
+        &result.policy,
+        &result.v,
     ));
     let evaluation: usize = result.evaluation_sweeps.iter().sum();
-    report.text.push_str(&format!(
-        "cost: {} improvement sweeps over the {} state-action pairs and {evaluation} evaluation sweeps over the {} states; {seconds:.3} s\n",
-        result.iterations,
-        mdp.num_states() * mdp.num_actions(),
-        mdp.num_states(),
-    ));
+    report.push_cost(
+        format!(
+            "{} improvement sweeps over the {} state-action pairs and {evaluation} evaluation sweeps over the {} states",
+            result.iterations,
+            mdp.num_states() * mdp.num_actions(),
+            mdp.num_states(),
+        ),
+        seconds,
+    );
 
     report.insert_values(mdp, &result.v, &result.policy);
-    report
-        .json
-        .insert("iterations".into(), json!(result.iterations));
-    report
-        .json
-        .insert("termination".into(), json!(result.termination));
-    report
-        .json
-        .insert("residuals".into(), json!(result.residuals));
-    report
-        .json
-        .insert("evaluation_sweeps".into(), json!(result.evaluation_sweeps));
-    report.json.insert("tolerance".into(), json!(tolerance));
-    report.json.insert("seconds".into(), json!(seconds));
+    report.insert_run(
+        result.iterations,
+        None,
+        result.termination,
+        &result.residuals,
+    );
+    report.insert_fields([
+        ("evaluation_sweeps", json!(result.evaluation_sweeps)),
+        ("tolerance", json!(tolerance)),
+        ("seconds", json!(seconds)),
+    ]);
     Ok(report)
 }
 
@@ -151,11 +138,7 @@ pub(super) fn relative_value_iteration(args: &SolveArgs, target: &FiniteTarget) 
         reference_state: args.reference_state,
         ..defaults
     };
-    let start = Instant::now();
-    let mut spinner = Spinner::new("span");
-    let result = solver.solve_observed(mdp, &mut spinner)?;
-    spinner.finish();
-    let seconds = start.elapsed().as_secs_f64();
+    let (result, seconds) = solve_timed(&solver, mdp, "span")?;
     let reference = args.reference_state.unwrap_or(mdp.num_states() - 1);
 
     let mut report = header(target, "relative-value-iteration", args.json);
@@ -164,43 +147,41 @@ pub(super) fn relative_value_iteration(args: &SolveArgs, target: &FiniteTarget) 
         mdp.state_name(reference),
         result.termination,
         result.iterations,
-        number(result.residuals.last().copied().unwrap_or(0.0)),
+        number(last_residual(&result.residuals)),
         number(solver.tolerance),
         number(result.average_reward),
     ));
-    if args.trace {
-        report.text.push_str(&residual_lines(&result.residuals));
-    }
-    report.text.push_str(&vector_table(
+    report.text.push_str(&value_solution_text(
         mdp,
-        &policy_rows(mdp, &result.policy, &result.v, ""),
+        args.trace,
+        &result.residuals,
+        &result.policy,
+        &result.v,
     ));
-    report.text.push_str(&format!(
-        "cost: {} sweeps over the {} state-action pairs; {seconds:.3} s\n",
-        result.iterations,
-        mdp.num_states() * mdp.num_actions()
-    ));
+    report.push_cost(
+        format!(
+            "{} sweeps over the {} state-action pairs",
+            result.iterations,
+            mdp.num_states() * mdp.num_actions()
+        ),
+        seconds,
+    );
 
     report.insert_values(mdp, &result.v, &result.policy);
-    report
-        .json
-        .insert("average_reward".into(), json!(result.average_reward));
-    report
-        .json
-        .insert("reference_state".into(), json!(reference));
-    report
-        .json
-        .insert("iterations".into(), json!(result.iterations));
-    report
-        .json
-        .insert("termination".into(), json!(result.termination));
-    report
-        .json
-        .insert("residuals".into(), json!(result.residuals));
-    report
-        .json
-        .insert("tolerance".into(), json!(solver.tolerance));
-    report.json.insert("seconds".into(), json!(seconds));
+    report.insert_fields([
+        ("average_reward", json!(result.average_reward)),
+        ("reference_state", json!(reference)),
+    ]);
+    report.insert_run(
+        result.iterations,
+        None,
+        result.termination,
+        &result.residuals,
+    );
+    report.insert_fields([
+        ("tolerance", json!(solver.tolerance)),
+        ("seconds", json!(seconds)),
+    ]);
     Ok(report)
 }
 
@@ -210,11 +191,7 @@ pub(super) fn finite_horizon(args: &SolveArgs, target: &FiniteTarget) -> Result<
         horizon: args.horizon.unwrap_or_default(),
         ..FiniteHorizon::default()
     };
-    let start = Instant::now();
-    let mut spinner = Spinner::new("change");
-    let result = solver.solve_observed(mdp, &mut spinner)?;
-    spinner.finish();
-    let seconds = start.elapsed().as_secs_f64();
+    let (result, seconds) = solve_timed(&solver, mdp, "change")?;
     let n = solver.horizon;
     // The first stage computed: 0 unless the run was stopped.
     let first = n - result.stages;
@@ -247,36 +224,25 @@ pub(super) fn finite_horizon(args: &SolveArgs, target: &FiniteTarget) -> Result<
         ));
     }
     report.text.push_str(&vector_table(mdp, &rows));
-    report.text.push_str(&format!(
-        "cost: {} function evaluations (N |X||U| (2+|U|)); {seconds:.3} s\n",
-        result.evaluations
-    ));
+    report.push_cost(
+        format!(
+            "{} function evaluations (N |X||U| (2+|U|))",
+            result.evaluations
+        ),
+        seconds,
+    );
 
     report.insert_values(mdp, &result.v[first], &result.policy[first]);
-    report.json.insert("horizon".into(), json!(n));
-    report.json.insert("stages".into(), json!(result.stages));
+    report.insert_fields([("horizon", json!(n)), ("stages", json!(result.stages))]);
     report.insert_large("stage_values", || json!(result.v));
-    report.insert_large("stage_policies", || {
-        let labels: Vec<Vec<Value>> = result
-            .policy
-            .iter()
-            .map(|h| h.iter().map(|&u| action_json(mdp, u)).collect())
-            .collect();
-        json!(labels)
-    });
+    report.insert_large("stage_policies", || policies_json(mdp, &result.policy));
     report.insert_large("stage_policy_indices", || json!(result.policy));
-    report
-        .json
-        .insert("iterations".into(), json!(result.stages));
-    report
-        .json
-        .insert("evaluations".into(), json!(result.evaluations));
-    report
-        .json
-        .insert("termination".into(), json!(result.termination));
-    report
-        .json
-        .insert("residuals".into(), json!(result.residuals));
-    report.json.insert("seconds".into(), json!(seconds));
+    report.insert_run(
+        result.stages,
+        Some(result.evaluations),
+        result.termination,
+        &result.residuals,
+    );
+    report.insert_fields([("seconds", json!(seconds))]);
     Ok(report)
 }
