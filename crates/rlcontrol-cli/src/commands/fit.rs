@@ -48,9 +48,17 @@ pub struct FitArgs {
     /// Neighbours K (llr).
     #[arg(long)]
     pub neighbours: Option<usize>,
-    /// Trees per ensemble (extra-trees).
+    /// Trees per ensemble (extra-trees; scikit-learn's n_estimators, default 50).
     #[arg(long)]
     pub trees: Option<usize>,
+    /// Minimum samples of a node to split it, at least 2 (extra-trees; scikit-learn's
+    /// min_samples_split, default 2).
+    #[arg(long)]
+    pub min_samples_split: Option<usize>,
+    /// Inputs K drawn at each split, between 1 and the state dimension (extra-trees;
+    /// scikit-learn's integer max_features, default all).
+    #[arg(long)]
+    pub max_features: Option<usize>,
     /// Number of uniform random samples, or a .csv/.npz file of samples.
     #[arg(long)]
     pub samples: Option<String>,
@@ -86,7 +94,7 @@ pub struct FitArgs {
 }
 
 /// The flags that describe a fit; with a fit file they are refused (the file says it all).
-fn fit_flags(args: &FitArgs) -> [(bool, &'static str); 14] {
+fn fit_flags(args: &FitArgs) -> [(bool, &'static str); 16] {
     [
         (args.algorithm.is_some(), "--algorithm"),
         (args.approximator.is_some(), "--approximator"),
@@ -97,6 +105,8 @@ fn fit_flags(args: &FitArgs) -> [(bool, &'static str); 14] {
         (args.degree.is_some(), "--degree"),
         (args.neighbours.is_some(), "--neighbours"),
         (args.trees.is_some(), "--trees"),
+        (args.min_samples_split.is_some(), "--min-samples-split"),
+        (args.max_features.is_some(), "--max-features"),
         (args.samples.is_some(), "--samples"),
         (args.actions.is_some(), "--actions"),
         (args.ridge.is_some(), "--ridge"),
@@ -147,8 +157,8 @@ fn approximator(args: &FitArgs, algorithm: &str) -> Result<ApproximatorSpec> {
         },
         "extra-trees" => ApproximatorSpec::ExtraTrees {
             trees: args.trees.unwrap_or(50),
-            min_split: 2,
-            attributes: None,
+            min_split: args.min_samples_split.unwrap_or(2),
+            attributes: args.max_features,
             seed: 0,
         },
         other => bail!(
@@ -174,6 +184,14 @@ fn approximator(args: &FitArgs, algorithm: &str) -> Result<ApproximatorSpec> {
             ),
             (args.neighbours.is_some() && name != "llr", "--neighbours"),
             (args.trees.is_some() && name != "extra-trees", "--trees"),
+            (
+                args.min_samples_split.is_some() && name != "extra-trees",
+                "--min-samples-split",
+            ),
+            (
+                args.max_features.is_some() && name != "extra-trees",
+                "--max-features",
+            ),
         ],
         &format!("the {name} approximator"),
     )?;

@@ -56,15 +56,18 @@ pub enum ApproximatorSpec {
         #[serde(default)]
         weights: Option<Vec<f64>>,
     },
-    /// Extremely randomized trees, one ensemble per action.
+    /// Extremely randomized trees, one ensemble per action (every leaf keeps at least one
+    /// sample).
     ExtraTrees {
-        /// Ensemble size.
+        /// Ensemble size `M` (scikit-learn's `n_estimators`; `--trees`).
         #[serde(default = "fifty")]
         trees: usize,
-        /// Minimum samples to split a node.
+        /// Minimum samples to split a node, `n_min` (scikit-learn's `min_samples_split`;
+        /// `--min-samples-split`).
         #[serde(default = "two")]
         min_split: usize,
-        /// Attributes tried per split (default: all).
+        /// Attributes tried per split, `K` (scikit-learn's integer `max_features`;
+        /// `--max-features`; default: all).
         #[serde(default)]
         attributes: Option<usize>,
         /// Seed of the randomization.

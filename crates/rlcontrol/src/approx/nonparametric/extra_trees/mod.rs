@@ -11,6 +11,13 @@
 //! `Var(S) − |S_l|/|S| Var(S_l) − |S_r|/|S| Var(S_r)` (the first one on ties). The prediction
 //! is the average of the trees' leaf values.
 //!
+//! With a minimum leaf size `n_leaf` (scikit-learn's `min_samples_leaf`, default 1), a cut-point
+//! leaving fewer than `n_leaf` samples on one side is discarded (it still counts among the `K`
+//! draws), a node without a valid cut-point is a leaf, and so is a node with fewer than
+//! `2 n_leaf` samples. `n_leaf = 1` is the rule above. scikit-learn's `ExtraTreesRegressor`
+//! with `bootstrap=False`, `min_samples_split = n_min`, `min_samples_leaf = n_leaf` and
+//! `max_features = K` grows trees by the same rule.
+//!
 //! - [`ExtraTreesRegressor`]: one ensemble for a scalar function `g(x)`; tree `t` is grown with
 //!   the generator `seeded(derive_seed(seed, t))`.
 //! - [`ExtraTrees`]: the Q approximator, one ensemble per discrete action `u_j`, fitted on the
@@ -20,17 +27,46 @@
 //! Trees are flat node arrays in preorder (the left child of node `i` is `i + 1`), all trees of
 //! an ensemble in one array; growing allocates, prediction does not. Trees are grown in parallel
 //! on rayon's current pool; each has its own seeded generator, so the ensemble is bit-identical
-//! whatever the thread count (install a one-thread pool to grow them on one thread).
+//! whatever the thread count (install a one-thread pool to grow them on one thread). Batch
+//! prediction ([`Forest::predict_batch`], [`ExtraTrees::q_values_batch`]) runs tree-major over
+//! chunks of points, in parallel over the chunks, bit-identical to point-by-point prediction.
+
+mod forest;
+mod grow;
+#[cfg(test)]
+mod tests;
+
+pub use forest::Forest;
 
 use crate::approx::{QApproximator, QRegressor, StateActions};
 use crate::error::{Error, Result};
-use crate::random::{derive_seed, seeded};
-use rand::RngExt;
+use crate::random::derive_seed;
+use forest::{CHUNK, TreeNode, check_samples};
+use grow::grow_tree;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// Marks a leaf in [`TreeNode::attribute`].
-const LEAF: u32 = u32::MAX;
+/// Checks a minimum leaf size `n_leaf` (at least 1).
+fn validate_leaf(min_samples_leaf: usize) -> Result<()> {
+    if min_samples_leaf == 0 {
+        return Err(Error::setting(
+            "min_samples_leaf",
+            0,
+            "at least 1 (n_leaf: samples every leaf keeps)",
+        ));
+    }
+    Ok(())
+}
+
+/// Whether a minimum leaf size is the default 1 (then it is not written).
+fn is_one(n: &usize) -> bool {
+    *n == 1
+}
+
+/// The default minimum leaf size, 1.
+fn one() -> usize {
+    1
+}
 
 /// Settings of extremely randomized trees (Ernst et al. 2005).
 ///
@@ -97,289 +133,6 @@ impl ExtraTreesSettings {
     }
 }
 
-/// A node of a tree: a test `x_a ≤ c` (left child next, right child at `right`) or a leaf.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-struct TreeNode {
-    /// Tested input `a`, or [`LEAF`].
-    attribute: u32,
-    /// Index of the right child (`x_a > c`) in the ensemble's node array.
-    right: u32,
-    /// Cut-point `c`, or the leaf's prediction.
-    value: f64,
-}
-
-/// A fitted ensemble of extremely randomized trees over inputs of dimension `D`: prediction
-/// `ĝ(x) = (1/M) Σ_t ĝ_t(x)`, each `ĝ_t` the mean output of the leaf of tree `t` holding `x`.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-#[serde(try_from = "ForestData")]
-pub struct Forest {
-    dimension: usize,
-    /// All trees' nodes, tree after tree, each in preorder.
-    nodes: Vec<TreeNode>,
-    /// Index of each tree's root in `nodes`.
-    roots: Vec<u32>,
-}
-
-impl Forest {
-    /// Grows an ensemble on `states` (row-major, `dimension` values each) and `targets`.
-    /// Tree `t` uses the generator `seeded(derive_seed(settings.seed, t))`.
-    pub fn grow(
-        settings: &ExtraTreesSettings,
-        dimension: usize,
-        states: &[f64],
-        targets: &[f64],
-    ) -> Result<Forest> {
-        settings.validate(dimension)?;
-        check_samples(dimension, states, targets)?;
-        // A tree has at most 2 n − 1 nodes for n samples.
-        crate::memory::ensure(
-            "trees",
-            settings.trees,
-            crate::memory::Size::of(settings.trees, 2 * targets.len().max(1))
-                .times(std::mem::size_of::<TreeNode>()),
-        )?;
-        let trees: Vec<Vec<TreeNode>> = (0..settings.trees)
-            .into_par_iter()
-            .map(|t| {
-                grow_tree(
-                    settings,
-                    dimension,
-                    states,
-                    targets,
-                    derive_seed(settings.seed, t as u64),
-                )
-            })
-            .collect();
-        Forest::assemble(dimension, trees)
-    }
-
-    /// Concatenates trees into one node array.
-    fn assemble(dimension: usize, trees: Vec<Vec<TreeNode>>) -> Result<Forest> {
-        let total: usize = trees.iter().map(Vec::len).sum();
-        if total > u32::MAX as usize {
-            return Err(Error::TooLarge {
-                what: "the extra-trees ensemble".to_string(),
-                detail: format!("{total} nodes, at most {}", u32::MAX),
-            });
-        }
-        let mut nodes = Vec::with_capacity(total);
-        let mut roots = Vec::with_capacity(trees.len());
-        for tree in trees {
-            if tree.is_empty() {
-                continue;
-            }
-            let offset = nodes.len() as u32;
-            roots.push(offset);
-            nodes.extend(tree.into_iter().map(|node| TreeNode {
-                right: if node.attribute == LEAF {
-                    0
-                } else {
-                    node.right + offset
-                },
-                ..node
-            }));
-        }
-        Ok(Forest {
-            dimension,
-            nodes,
-            roots,
-        })
-    }
-
-    /// Input dimension `D`.
-    pub fn dimension(&self) -> usize {
-        self.dimension
-    }
-
-    /// Number of trees (0 for an ensemble grown on no samples).
-    pub fn num_trees(&self) -> usize {
-        self.roots.len()
-    }
-
-    /// Total number of nodes (tests and leaves) of all trees.
-    pub fn num_nodes(&self) -> usize {
-        self.nodes.len()
-    }
-
-    /// Total number of leaves of all trees.
-    pub fn num_leaves(&self) -> usize {
-        self.nodes.iter().filter(|n| n.attribute == LEAF).count()
-    }
-
-    /// `ĝ(x) = (1/M) Σ_t ĝ_t(x)`, 0 without trees. Allocates nothing. The average is clamped to
-    /// the range of the trees' values, so rounding never takes it outside `[min, max]` of the
-    /// targets.
-    pub fn predict(&self, x: &[f64]) -> f64 {
-        debug_assert_eq!(x.len(), self.dimension);
-        if self.roots.is_empty() {
-            return 0.0;
-        }
-        let (mut sum, mut low, mut high) = (0.0, f64::INFINITY, f64::NEG_INFINITY);
-        for &root in &self.roots {
-            let mut index = root as usize;
-            loop {
-                let node = self.nodes[index];
-                if node.attribute == LEAF {
-                    sum += node.value;
-                    low = low.min(node.value);
-                    high = high.max(node.value);
-                    break;
-                }
-                let coordinate = x.get(node.attribute as usize).copied().unwrap_or(0.0);
-                index = if coordinate <= node.value {
-                    index + 1
-                } else {
-                    node.right as usize
-                };
-            }
-        }
-        (sum / self.roots.len() as f64).clamp(low, high)
-    }
-}
-
-/// Checks a scalar-regression sample: shapes, finiteness, size.
-fn check_samples(dimension: usize, states: &[f64], targets: &[f64]) -> Result<()> {
-    if states.len() != targets.len() * dimension {
-        return Err(Error::setting(
-            "targets",
-            format!("{} values", targets.len()),
-            &format!(
-                "one target per state ({} values of dimension {dimension} given)",
-                states.len()
-            ),
-        ));
-    }
-    if targets.len() > u32::MAX as usize {
-        return Err(Error::TooLarge {
-            what: "the extra-trees sample".to_string(),
-            detail: format!("{} samples, at most {}", targets.len(), u32::MAX),
-        });
-    }
-    if let Some(x) = states.iter().find(|x| !x.is_finite()) {
-        return Err(Error::setting("states", x, "finite inputs"));
-    }
-    if let Some(y) = targets.iter().find(|y| !y.is_finite()) {
-        return Err(Error::setting("targets", y, "finite values"));
-    }
-    Ok(())
-}
-
-/// Grows one tree (see the module documentation for the rule) with the generator `seeded(seed)`.
-/// Nodes in preorder; `right` indices are relative to the tree.
-fn grow_tree(
-    settings: &ExtraTreesSettings,
-    dimension: usize,
-    states: &[f64],
-    targets: &[f64],
-    seed: u64,
-) -> Vec<TreeNode> {
-    let n = targets.len();
-    if n == 0 {
-        return Vec::new();
-    }
-    let mut rng = seeded(seed);
-    let attributes = settings.attributes_for(dimension);
-    let coordinate = |i: u32, a: usize| states[i as usize * dimension + a];
-    let mut index: Vec<u32> = (0..n as u32).collect();
-    let mut nodes: Vec<TreeNode> = Vec::new();
-    // Non-constant inputs of the node: (input, min, max).
-    let mut candidates: Vec<(usize, f64, f64)> = Vec::with_capacity(dimension);
-    // (start, end, parent whose right child this is, or u32::MAX)
-    let mut stack: Vec<(usize, usize, u32)> = vec![(0, n, u32::MAX)];
-    while let Some((start, end, parent)) = stack.pop() {
-        let here = nodes.len() as u32;
-        if parent != u32::MAX {
-            nodes[parent as usize].right = here;
-        }
-        let set = &index[start..end];
-        let (mut low, mut high, mut sum) = (f64::INFINITY, f64::NEG_INFINITY, 0.0);
-        for &i in set {
-            let y = targets[i as usize];
-            low = low.min(y);
-            high = high.max(y);
-            sum += y;
-        }
-        let count = set.len();
-        let mean = sum / count as f64;
-        let leaf = TreeNode {
-            attribute: LEAF,
-            right: 0,
-            value: if low == high {
-                low
-            } else {
-                mean.clamp(low, high)
-            },
-        };
-        if count < settings.min_split || low == high {
-            nodes.push(leaf);
-            continue;
-        }
-        candidates.clear();
-        for a in 0..dimension {
-            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-            for &i in set {
-                let c = coordinate(i, a);
-                lo = lo.min(c);
-                hi = hi.max(c);
-            }
-            if hi > lo {
-                candidates.push((a, lo, hi));
-            }
-        }
-        if candidates.is_empty() {
-            nodes.push(leaf);
-            continue;
-        }
-        // K of the non-constant inputs without replacement (partial Fisher–Yates), a uniform
-        // cut-point in [min, max) for each, the best variance reduction.
-        let mut best: Option<(f64, usize, f64)> = None;
-        for c in 0..attributes.min(candidates.len()) {
-            let pick = rng.random_range(c..candidates.len());
-            candidates.swap(c, pick);
-            let (a, lo, hi) = candidates[c];
-            let mut cut = lo + rng.random::<f64>() * (hi - lo);
-            if cut >= hi {
-                cut = lo;
-            }
-            // With centred outputs y − ȳ, s_r = −s_l and the reduction of the sum of squares
-            // is s_l²/n_l + s_r²/n_r = s_l² (1/n_l + 1/n_r); n_l, n_r ≥ 1 as lo ≤ c < hi.
-            let (mut left, mut s_left) = (0usize, 0.0);
-            for &i in set {
-                if coordinate(i, a) <= cut {
-                    left += 1;
-                    s_left += targets[i as usize] - mean;
-                }
-            }
-            let right = count - left;
-            let score = s_left * s_left * (1.0 / left as f64 + 1.0 / right as f64);
-            if best.is_none_or(|(s, _, _)| score > s) {
-                best = Some((score, a, cut));
-            }
-        }
-        let Some((_, a, cut)) = best else {
-            nodes.push(leaf);
-            continue;
-        };
-        // Partition index[start..end] into x_a ≤ c, then x_a > c.
-        let set = &mut index[start..end];
-        let mut middle = 0;
-        for k in 0..set.len() {
-            if coordinate(set[k], a) <= cut {
-                set.swap(middle, k);
-                middle += 1;
-            }
-        }
-        nodes.push(TreeNode {
-            attribute: a as u32,
-            right: 0,
-            value: cut,
-        });
-        stack.push((start + middle, end, here));
-        stack.push((start, start + middle, u32::MAX));
-    }
-    nodes
-}
-
 /// Extremely randomized trees for a scalar function `g(x)` (Ernst et al. 2005): an ensemble of
 /// `M` randomized trees grown on the whole sample, prediction the average of the trees.
 ///
@@ -394,6 +147,7 @@ fn grow_tree(
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExtraTreesRegressor {
     settings: ExtraTreesSettings,
+    min_samples_leaf: usize,
     forest: Forest,
 }
 
@@ -403,11 +157,22 @@ impl ExtraTreesRegressor {
         settings.validate(dimension)?;
         Ok(ExtraTreesRegressor {
             settings,
-            forest: Forest {
-                dimension,
-                ..Forest::default()
-            },
+            min_samples_leaf: 1,
+            forest: Forest::empty(dimension),
         })
+    }
+
+    /// The same regressor with at least `min_samples_leaf` samples in every leaf (`n_leaf`,
+    /// scikit-learn's `min_samples_leaf`; see the module documentation). An error if it is 0.
+    pub fn with_min_samples_leaf(mut self, min_samples_leaf: usize) -> Result<Self> {
+        validate_leaf(min_samples_leaf)?;
+        self.min_samples_leaf = min_samples_leaf;
+        Ok(self)
+    }
+
+    /// The minimum leaf size `n_leaf` (1 unless set).
+    pub fn min_samples_leaf(&self) -> usize {
+        self.min_samples_leaf
     }
 
     /// The settings.
@@ -417,13 +182,29 @@ impl ExtraTreesRegressor {
 
     /// Grows a new ensemble on `states` (row-major, `D` values each) and `targets`.
     pub fn fit(&mut self, states: &[f64], targets: &[f64]) -> Result<()> {
-        self.forest = Forest::grow(&self.settings, self.forest.dimension, states, targets)?;
+        self.forest = Forest::grow_with_leaf(
+            &self.settings,
+            self.min_samples_leaf,
+            self.forest.dimension,
+            states,
+            targets,
+        )?;
         Ok(())
     }
 
     /// `ĝ(x)`; allocates nothing.
     pub fn predict(&self, x: &[f64]) -> f64 {
         self.forest.predict(x)
+    }
+
+    /// `ĝ` at every point of `states` (row-major) into `out`, bit-identical to
+    /// [`ExtraTreesRegressor::predict`] ([`Forest::predict_batch`]: tree-major, in parallel).
+    ///
+    /// # Panics
+    ///
+    /// If `states.len() != out.len() · D`.
+    pub fn predict_batch(&self, states: &[f64], out: &mut [f64]) {
+        self.forest.predict_batch(states, out);
     }
 
     /// The fitted ensemble.
@@ -448,61 +229,25 @@ impl ExtraTreesRegressor {
 /// assert_eq!(out, [2.0, -1.0]);
 /// ```
 ///
-/// It serializes to its settings and trees; reading checks that every tree's links stay
+/// It serializes to its settings (with the minimum leaf size when it is not 1) and trees;
+/// reading checks that every tree's links stay
 /// within it and lead forward, so a read ensemble predicts without panicking.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "ExtraTreesData")]
 pub struct ExtraTrees {
     settings: ExtraTreesSettings,
+    #[serde(skip_serializing_if = "is_one")]
+    min_samples_leaf: usize,
     dimension: usize,
     forests: Vec<Forest>,
-}
-
-/// [`Forest`] as read, before its links are checked.
-#[derive(Deserialize)]
-struct ForestData {
-    dimension: usize,
-    nodes: Vec<TreeNode>,
-    roots: Vec<u32>,
-}
-
-impl TryFrom<ForestData> for Forest {
-    type Error = Error;
-
-    /// Checks the links: roots and right children inside the node array, every test's left
-    /// child (the next node) and right child after it, tested inputs below the dimension.
-    fn try_from(data: ForestData) -> Result<Self> {
-        let n = data.nodes.len();
-        let bad = |what: String| Err(Error::Format(format!("an extra-trees ensemble {what}")));
-        if let Some(root) = data.roots.iter().find(|&&r| r as usize >= n) {
-            return bad(format!("has a root {root} beyond its {n} nodes"));
-        }
-        for (i, node) in data.nodes.iter().enumerate() {
-            if node.attribute == LEAF {
-                continue;
-            }
-            if node.attribute as usize >= data.dimension {
-                return bad(format!(
-                    "tests input {} of {}",
-                    node.attribute, data.dimension
-                ));
-            }
-            if i + 1 >= n || (node.right as usize) <= i || node.right as usize >= n {
-                return bad(format!("has a node {i} whose children are not after it"));
-            }
-        }
-        Ok(Forest {
-            dimension: data.dimension,
-            nodes: data.nodes,
-            roots: data.roots,
-        })
-    }
 }
 
 /// [`ExtraTrees`] as read, before its parts are checked.
 #[derive(Deserialize)]
 struct ExtraTreesData {
     settings: ExtraTreesSettings,
+    #[serde(default = "one")]
+    min_samples_leaf: usize,
     dimension: usize,
     forests: Vec<Forest>,
 }
@@ -512,6 +257,7 @@ impl TryFrom<ExtraTreesData> for ExtraTrees {
 
     fn try_from(data: ExtraTreesData) -> Result<Self> {
         data.settings.validate(data.dimension)?;
+        validate_leaf(data.min_samples_leaf)?;
         if data.forests.is_empty() {
             return Err(Error::setting("actions", 0, "at least 1 discrete action"));
         }
@@ -523,6 +269,7 @@ impl TryFrom<ExtraTreesData> for ExtraTrees {
         }
         Ok(ExtraTrees {
             settings: data.settings,
+            min_samples_leaf: data.min_samples_leaf,
             dimension: data.dimension,
             forests: data.forests,
         })
@@ -537,15 +284,26 @@ impl ExtraTrees {
         if actions == 0 {
             return Err(Error::setting("actions", 0, "at least 1 discrete action"));
         }
-        let empty = Forest {
-            dimension,
-            ..Forest::default()
-        };
         Ok(ExtraTrees {
             settings,
+            min_samples_leaf: 1,
             dimension,
-            forests: vec![empty; actions],
+            forests: vec![Forest::empty(dimension); actions],
         })
+    }
+
+    /// The same approximator with at least `min_samples_leaf` samples in every leaf of every
+    /// tree (`n_leaf`, scikit-learn's `min_samples_leaf`; see the module documentation). An
+    /// error if it is 0.
+    pub fn with_min_samples_leaf(mut self, min_samples_leaf: usize) -> Result<Self> {
+        validate_leaf(min_samples_leaf)?;
+        self.min_samples_leaf = min_samples_leaf;
+        Ok(self)
+    }
+
+    /// The minimum leaf size `n_leaf` (1 unless set).
+    pub fn min_samples_leaf(&self) -> usize {
+        self.min_samples_leaf
     }
 
     /// The settings.
@@ -566,6 +324,40 @@ impl ExtraTrees {
     /// `Q̂(x, u_j)` (0 for an action out of range); allocates nothing.
     pub fn q_value(&self, x: &[f64], action: usize) -> f64 {
         self.forests.get(action).map_or(0.0, |f| f.predict(x))
+    }
+
+    /// `Q̂(x_i, u_j)` for every point `x_i` of `states` (row-major, `D` values each) and every
+    /// action `j`, into `out` row-major (`out[i·M + j]`), bit-identical to
+    /// [`QApproximator::q_values`] point by point: chunks of points in parallel on rayon, in
+    /// each chunk every action's trees one after the other over all its points. Allocates
+    /// nothing per point.
+    ///
+    /// # Panics
+    ///
+    /// If `out.len() · D != states.len() · M`.
+    pub fn q_values_batch(&self, states: &[f64], out: &mut [f64]) {
+        let (dimension, actions) = (self.dimension, self.forests.len());
+        assert_eq!(
+            out.len() * dimension,
+            states.len() * actions,
+            "q_values_batch: {} outputs for {} state values of dimension {dimension} and {actions} actions",
+            out.len(),
+            states.len()
+        );
+        out.par_chunks_mut(CHUNK * actions)
+            .enumerate()
+            .for_each(|(c, rows)| {
+                let n = rows.len() / actions;
+                let start = c * CHUNK * dimension;
+                let points = &states[start..start + n * dimension];
+                let mut values = [0.0f64; CHUNK];
+                for (j, forest) in self.forests.iter().enumerate() {
+                    forest.predict_chunk(points, &mut values[..n]);
+                    for (p, &v) in values[..n].iter().enumerate() {
+                        rows[p * actions + j] = v;
+                    }
+                }
+            });
     }
 }
 
@@ -643,7 +435,14 @@ impl QRegressor for ExtraTrees {
             .map(|job| {
                 let (j, t) = (job / trees, job % trees);
                 let seed = derive_seed(derive_seed(self.settings.seed, j as u64), t as u64);
-                grow_tree(&self.settings, dimension, &states[j], &values[j], seed)
+                grow_tree(
+                    &self.settings,
+                    self.min_samples_leaf,
+                    dimension,
+                    &states[j],
+                    &values[j],
+                    seed,
+                )
             })
             .collect();
         let mut grown = grown.into_iter();
