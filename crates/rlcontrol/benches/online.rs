@@ -1,6 +1,6 @@
 //! Environment steps per second of the online approximate learners on the pendulum swing-up:
-//! approximate Q-learning with normalized RBFs (11 × 11 × 3 actions) and actor-critic with the
-//! same RBFs for actor and critic; 20 trials of 600 steps each.
+//! approximate Q-learning, SARSA and Q(λ) with normalized RBFs (11 × 11 × 3 actions) and
+//! actor-critic with the same RBFs for actor and critic; 20 trials of 600 steps each.
 //!
 //! Run with `cargo bench -p rlcontrol --bench online`.
 
@@ -16,7 +16,7 @@ use rlcontrol::mdp::{DiscreteActions, Environment};
 use rlcontrol::observe::NoObserver;
 use rlcontrol::online::actor_critic::ActorCritic;
 use rlcontrol::systems::Pendulum;
-use rlcontrol::td::QLearning;
+use rlcontrol::td::{QLambda, QLearning, Sarsa};
 
 const TRIALS: usize = 20;
 const STEPS: usize = 600;
@@ -37,6 +37,41 @@ fn online(c: &mut Criterion) {
     group.bench_function("approx_q_learning/rbf_11x11", |b| {
         b.iter(|| {
             let mut agent = td
+                .agent_with(LinearQ::zeros(rbf.clone(), 3), pendulum.gamma, 1)
+                .unwrap();
+            let mut env = Environment::new(discrete.clone(), STEPS, 2);
+            run_trials(&mut env, &mut agent, TRIALS, &mut NoObserver, |_, _| {
+                ControlFlow::Continue(())
+            })
+        })
+    });
+
+    let sarsa = Sarsa {
+        alpha: td.alpha,
+        exploration: td.exploration,
+        initial_q: 0.0,
+    };
+    group.bench_function("approx_sarsa/rbf_11x11", |b| {
+        b.iter(|| {
+            let mut agent = sarsa
+                .agent_with(LinearQ::zeros(rbf.clone(), 3), pendulum.gamma, 1)
+                .unwrap();
+            let mut env = Environment::new(discrete.clone(), STEPS, 2);
+            run_trials(&mut env, &mut agent, TRIALS, &mut NoObserver, |_, _| {
+                ControlFlow::Continue(())
+            })
+        })
+    });
+
+    let q_lambda = QLambda {
+        alpha: td.alpha,
+        exploration: td.exploration,
+        lambda: 0.9,
+        ..QLambda::default()
+    };
+    group.bench_function("approx_q_lambda/rbf_11x11", |b| {
+        b.iter(|| {
+            let mut agent = q_lambda
                 .agent_with(LinearQ::zeros(rbf.clone(), 3), pendulum.gamma, 1)
                 .unwrap();
             let mut env = Environment::new(discrete.clone(), STEPS, 2);

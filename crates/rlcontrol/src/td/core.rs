@@ -166,7 +166,7 @@ impl<Q: ActionValues> TdCore<Q> {
     /// `δ = target − Q(x, u)`; leaves `∇_θ Q(x, u)` in `self.gradient`.
     pub(crate) fn error(&mut self, x: &Q::State, u: usize, target: f64) -> f64 {
         let delta = target - self.q.value(x, u, &mut self.scratch);
-        self.q.gradient(x, u, &mut self.gradient);
+        self.q.gradient(x, u, &mut self.scratch, &mut self.gradient);
         delta
     }
 

@@ -43,4 +43,4 @@ pub use sarsa::{ExpectedSarsa, ExpectedSarsaAgent, Sarsa, SarsaAgent};
 pub use traces::{
     QLambda, QLambdaAgent, SarsaLambda, SarsaLambdaAgent, SparseTraces, TRACE_THRESHOLD, TraceKind,
 };
-pub use values::ActionValues;
+pub use values::{ActionValues, FeatureCache};
