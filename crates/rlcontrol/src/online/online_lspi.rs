@@ -190,11 +190,30 @@ impl<X: VectorState, F: Features> Agent<X, usize> for OnlineLspiAgent<F> {
         }
         for (i, v) in self.phi.iter() {
             self.b[i] += v * t.reward;
-            for (j, w) in self.phi.iter() {
-                self.a[(i, j)] += v * w;
+        }
+        // A += φ φᵀ − γ φ φ'ᵀ, column by column: `A` is column-major, so the inner loop over the
+        // rows i of φ walks down one column. Each entry gets the same additions in the same
+        // order (the φφᵀ term, then the φφ'ᵀ term) as a row-by-row loop would give it.
+        for (j, w) in self.phi.iter() {
+            let column = self
+                .a
+                .col_mut(j)
+                .try_as_col_major_mut()
+                .expect("a Mat is contiguous");
+            let column = column.as_slice_mut();
+            for (i, v) in self.phi.iter() {
+                column[i] += v * w;
             }
-            for (j, w) in self.phi_next.iter() {
-                self.a[(i, j)] -= self.gamma * v * w;
+        }
+        for (j, w) in self.phi_next.iter() {
+            let column = self
+                .a
+                .col_mut(j)
+                .try_as_col_major_mut()
+                .expect("a Mat is contiguous");
+            let column = column.as_slice_mut();
+            for (i, v) in self.phi.iter() {
+                column[i] -= self.gamma * v * w;
             }
         }
         self.samples += 1;
