@@ -58,6 +58,7 @@ use crate::explore::{Counter, Counts, Schedule};
 use crate::learning::Agent;
 use crate::mdp::Transition;
 use crate::random::{Rng, seeded};
+use crate::td::FeatureCache;
 use crate::validate::{self, Settings};
 
 /// Settings of actor-critic (Alg. 9.3) with a linear actor and a linear critic.
@@ -217,7 +218,6 @@ impl ActorCritic {
             &self.initial_critic,
             critic_features.len(),
         )?;
-        let dimension = actor_features.dimension();
         Ok(ActorCriticAgent {
             actor_features,
             critic_features,
@@ -233,9 +233,8 @@ impl ActorCritic {
             rng: seeded(seed),
             steps: 0,
             trials: 0,
-            actor_phi: CachedFeatures::new(dimension),
-            critic_phi: CachedFeatures::new(dimension),
-            critic_next_phi: CachedFeatures::new(dimension),
+            actor_phi: FeatureCache::default(),
+            critic_phi: FeatureCache::default(),
             last_td_error: None,
         })
     }
@@ -254,43 +253,6 @@ fn initial_parameters(name: &str, given: &Option<Vec<f64>>, len: usize) -> Resul
             Some(bad) => Err(Error::setting(name, bad, "finite values")),
             None => Ok(values.clone()),
         },
-    }
-}
-
-/// `φ(x)` of the last state it was evaluated at, so that a state's features are computed once
-/// when `act` and `observe` (or two consecutive `observe`s) need them.
-#[derive(Debug, Clone)]
-struct CachedFeatures {
-    state: Vec<f64>,
-    phi: SparseFeatures,
-    valid: bool,
-}
-
-impl CachedFeatures {
-    fn new(dimension: usize) -> Self {
-        CachedFeatures {
-            state: vec![0.0; dimension],
-            phi: SparseFeatures::default(),
-            valid: false,
-        }
-    }
-
-    /// `φ(x)`, evaluated unless `x` is (bit for bit) the cached state.
-    fn eval<F: Features>(&mut self, features: &F, x: &[f64]) -> &SparseFeatures {
-        let same = self.valid
-            && self.state.len() == x.len()
-            && self
-                .state
-                .iter()
-                .zip(x)
-                .all(|(a, b)| a.to_bits() == b.to_bits());
-        if !same {
-            features.eval(x, &mut self.phi);
-            self.state.clear();
-            self.state.extend_from_slice(x);
-            self.valid = true;
-        }
-        &self.phi
     }
 }
 
@@ -316,9 +278,10 @@ pub struct ActorCriticAgent<F, G> {
     rng: Rng,
     steps: u64,
     trials: u64,
-    actor_phi: CachedFeatures,
-    critic_phi: CachedFeatures,
-    critic_next_phi: CachedFeatures,
+    /// `φ_A` of the last states evaluated (`act` and `observe` share `φ_A(x)`).
+    actor_phi: FeatureCache,
+    /// `φ_C` of the last two states evaluated: `x` and `x'`, which is the next step's `x`.
+    critic_phi: FeatureCache,
     last_td_error: Option<f64>,
 }
 
@@ -448,7 +411,7 @@ impl<F: Features, G: Features> ActorCriticAgent<F, G> {
         let next_value = if terminated {
             0.0
         } else {
-            self.critic_next_phi
+            self.critic_phi
                 .eval(&self.critic_features, next)
                 .dot(&self.critic, 0)
         };
@@ -473,16 +436,11 @@ impl<F: Features, G: Features> ActorCriticAgent<F, G> {
         // Critic: ∇V̂(x) = φ_C(x).
         let critic_step = alpha_critic * delta;
         if critic_step != 0.0 {
-            for (i, v) in self.critic_phi.phi.iter() {
+            // φ_C(x) is still cached beside φ_C(x'), which the next step's x is.
+            let phi_c = self.critic_phi.eval(&self.critic_features, x);
+            for (i, v) in phi_c.iter() {
                 self.critic[i] += critic_step * v;
             }
-        }
-
-        // x' is the next transition's x: keep its features.
-        if terminated {
-            self.critic_phi.valid = false;
-        } else {
-            std::mem::swap(&mut self.critic_phi, &mut self.critic_next_phi);
         }
         self.steps += 1;
     }
