@@ -18,7 +18,6 @@ use crate::error::Result;
 use crate::eval::greedy_return;
 use crate::experiment::{ControlExperiment, ControlResult, Experiment, TrajectoryRecord};
 use crate::mdp::{DiscreteActions, System};
-use crate::observe::NoObserver;
 use crate::offline::{FuzzyQIteration, ModelBased};
 use crate::solver::Solver;
 use crate::systems::Pendulum;
@@ -213,12 +212,28 @@ fn pendulum_reference_check(report: &mut Report<'_>) -> Result<()> {
 /// The checks of chapter 9, reported to `progress` one by one.
 pub fn checks(report: &mut Report<'_>) -> Result<()> {
     pendulum_reference_check(report)?;
+    // The learners of a system share its fuzzy-Q-iteration reference: computed once per
+    // (system, actions, reference, horizon), the result is that of `config.run`.
+    let mut references: Vec<(String, f64)> = Vec::new();
     for &(file, text) in FILES {
         let Experiment::Control(config) = experiment((file, text))? else {
             return Err(wrong_kind(file, "an online experiment"));
         };
         let pendulum = config.system.starts_with("pendulum");
-        let result = config.run(&mut NoObserver)?;
+        let key = format!(
+            "{} {:?} {:?} {}",
+            config.system, config.actions, config.reference, config.evaluation_steps
+        );
+        let reference = match references.iter().find(|(k, _)| *k == key) {
+            Some(&(_, value)) => value,
+            None => {
+                let value = config.run_block(0..0, None)?.1;
+                references.push((key, value));
+                value
+            }
+        };
+        let (runs, _) = config.run_block(0..config.runs, Some(reference))?;
+        let result = config.assemble(reference, runs);
         let name = file.trim_end_matches(".toml").trim_start_matches("online_");
         report.push(return_check(&config, &result, name));
         if pendulum {
