@@ -11,6 +11,10 @@ use serde::{Deserialize, Serialize};
 /// Marks a leaf in [`TreeNode::attribute`].
 pub(super) const LEAF: u32 = u32::MAX;
 
+/// Traversals interleaved by prediction: `LANES` independent root-to-leaf walks advance one
+/// node each per round, so their dependent loads overlap instead of waiting for each other.
+const LANES: usize = 16;
+
 /// Points per chunk of [`Forest::predict_batch`]: each tree runs over a whole chunk before the
 /// next, so its nodes stay in cache; the chunk's accumulators live on the stack.
 pub(super) const CHUNK: usize = 256;
@@ -179,20 +183,58 @@ impl Forest {
         }
     }
 
+    /// The leaf values of `G ≤ LANES` walks, walk `k` from node `start[k]` with the point
+    /// `points[k]`, advanced in lockstep (a walk at its leaf stays there).
+    #[inline]
+    fn leaf_values<const G: usize>(&self, start: [u32; G], points: [&[f64]; G]) -> [f64; G] {
+        let mut index = start.map(|i| i as usize);
+        loop {
+            let mut moving = false;
+            for k in 0..G {
+                let node = self.nodes[index[k]];
+                if node.attribute != LEAF {
+                    moving = true;
+                    let coordinate = points[k]
+                        .get(node.attribute as usize)
+                        .copied()
+                        .unwrap_or(0.0);
+                    index[k] = if coordinate <= node.value {
+                        index[k] + 1
+                    } else {
+                        node.right as usize
+                    };
+                }
+            }
+            if !moving {
+                return index.map(|i| self.nodes[i].value);
+            }
+        }
+    }
+
     /// `ĝ(x) = (1/M) Σ_t ĝ_t(x)`, 0 without trees. Allocates nothing. The average is clamped to
     /// the range of the trees' values, so rounding never takes it outside `[min, max]` of the
-    /// targets.
+    /// targets. The trees are walked 16 at a time, interleaved; their values are summed
+    /// in tree order.
     pub fn predict(&self, x: &[f64]) -> f64 {
         debug_assert_eq!(x.len(), self.dimension);
         if self.roots.is_empty() {
             return 0.0;
         }
         let (mut sum, mut low, mut high) = (0.0, f64::INFINITY, f64::NEG_INFINITY);
-        for &root in &self.roots {
-            let value = self.leaf_value(root, x);
+        let mut add = |value: f64| {
             sum += value;
             low = low.min(value);
             high = high.max(value);
+        };
+        let mut groups = self.roots.chunks_exact(LANES);
+        for group in groups.by_ref() {
+            let start: [u32; LANES] = group.try_into().expect("LANES roots");
+            self.leaf_values(start, [x; LANES])
+                .into_iter()
+                .for_each(&mut add);
+        }
+        for &root in groups.remainder() {
+            add(self.leaf_value(root, x));
         }
         (sum / self.roots.len() as f64).clamp(low, high)
     }
@@ -234,13 +276,23 @@ impl Forest {
         let mut sum = [0.0f64; CHUNK];
         let mut low = [f64::INFINITY; CHUNK];
         let mut high = [f64::NEG_INFINITY; CHUNK];
+        let point = |p: usize| &states[p * dimension..(p + 1) * dimension];
         for &root in &self.roots {
-            for p in 0..n {
-                let x = &states[p * dimension..(p + 1) * dimension];
-                let value = self.leaf_value(root, x);
+            let mut add = |p: usize, value: f64| {
                 sum[p] += value;
                 low[p] = low[p].min(value);
                 high[p] = high[p].max(value);
+            };
+            let whole = n - n % LANES;
+            for first in (0..whole).step_by(LANES) {
+                let points: [&[f64]; LANES] = std::array::from_fn(|k| point(first + k));
+                let values = self.leaf_values([root; LANES], points);
+                for (k, value) in values.into_iter().enumerate() {
+                    add(first + k, value);
+                }
+            }
+            for p in whole..n {
+                add(p, self.leaf_value(root, point(p)));
             }
         }
         let trees = self.roots.len() as f64;

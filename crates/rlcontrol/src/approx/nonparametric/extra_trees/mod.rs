@@ -30,6 +30,9 @@
 //! whatever the thread count (install a one-thread pool to grow them on one thread). Batch
 //! prediction ([`Forest::predict_batch`], [`ExtraTrees::q_values_batch`]) runs tree-major over
 //! chunks of points, in parallel over the chunks, bit-identical to point-by-point prediction.
+//! Walks are interleaved, 16 at a time in lockstep (16 trees for one point, or 16 points
+//! through one tree), so their dependent node loads overlap; the trees' values are still
+//! summed in tree order.
 
 mod forest;
 mod grow;

@@ -82,11 +82,32 @@ fn every_leaf_keeps_at_least_the_minimum() {
     );
 }
 
+/// The prediction one tree after the other, each walked alone.
+fn reference(forest: &Forest, x: &[f64]) -> f64 {
+    let (mut sum, mut low, mut high) = (0.0, f64::INFINITY, f64::NEG_INFINITY);
+    for &root in forest.roots() {
+        let mut index = root as usize;
+        while forest.nodes()[index].attribute != LEAF {
+            let node = forest.nodes()[index];
+            index = if x[node.attribute as usize] <= node.value {
+                index + 1
+            } else {
+                node.right as usize
+            };
+        }
+        let value = forest.nodes()[index].value;
+        sum += value;
+        low = low.min(value);
+        high = high.max(value);
+    }
+    (sum / forest.num_trees() as f64).clamp(low, high)
+}
+
 #[test]
 fn batch_prediction_is_bit_identical() {
     let (states, targets) = sample(700, 3);
     let settings = ExtraTreesSettings {
-        trees: 7,
+        trees: 19,
         ..ExtraTreesSettings::default()
     };
     let regressor = ExtraTreesRegressor::new(settings.clone(), 2)
@@ -100,6 +121,7 @@ fn batch_prediction_is_bit_identical() {
     regressor.predict_batch(&queries, &mut out);
     for (x, y) in queries.chunks(2).zip(&out) {
         assert_eq!(regressor.predict(x).to_bits(), y.to_bits());
+        assert_eq!(reference(regressor.forest(), x).to_bits(), y.to_bits());
     }
     let actions: Vec<usize> = (0..700).map(|i| i % 3).collect();
     let inputs = StateActions {
