@@ -20,6 +20,7 @@ dicts have no minimum leaf size and no scalar regression. scikit-learn and numpy
 into benchmarks/peers/.venv on the first run.
 
 Usage: python3 benchmarks/peers/extra_trees_sklearn.py [--train N] [--test N] [--seeds S]
+       [--fqi-seeds S]
 """
 
 import argparse
@@ -138,6 +139,8 @@ def main() -> None:
     parser.add_argument("--train", type=int, default=3000, help="Rosenbrock training samples")
     parser.add_argument("--test", type=int, default=10000, help="Rosenbrock held-out samples")
     parser.add_argument("--seeds", type=int, default=3, help="scikit-learn random states")
+    parser.add_argument("--fqi-seeds", type=int, default=1,
+                        help="seeds of the trees (both sides) of the fitted Q-iteration runs")
     args = parser.parse_args()
     ensure_venv()
     import numpy as np
@@ -157,7 +160,8 @@ def main() -> None:
         run = subprocess.run(
             ["cargo", "bench", "-q", "-p", "rlcontrol", "--bench", "offline"],
             cwd=ROOT,
-            env={**os.environ, "RLCONTROL_PEER_DIR": str(out)},
+            env={**os.environ, "RLCONTROL_PEER_DIR": str(out),
+                 "RLCONTROL_PEER_FQI_SEEDS": str(args.fqi_seeds)},
             check=True,
             stdout=subprocess.PIPE,
             text=True,
@@ -221,7 +225,7 @@ def main() -> None:
     print()
     for fqi in ours["fqi"]:
         print(f"Fitted Q-iteration on the DC motor, 50 trees, min_samples_split=5, min_samples_leaf="
-              f"{fqi['min_samples_leaf']}: {fqi['iterations']} iterations ({fqi['termination']}), "
+              f"{fqi['min_samples_leaf']}, seed {fqi['seed']}: {fqi['iterations']} iterations ({fqi['termination']}), "
               f"{fqi['seconds']:.2f} s; greedy return from [-pi, 0] over {fqi['steps']} steps "
               f"{fqi['return_from_x0']:.2f} (mushroom {MUSHROOM_RETURN}: "
               f"{'reached' if fqi['return_from_x0'] >= MUSHROOM_RETURN else 'not reached'})")
@@ -229,9 +233,10 @@ def main() -> None:
     mismatch = max(np.abs(following - motor_samples[:, 4:6]).max(), np.abs(reward - motor_samples[:, 3]).max())
     print(f"(the motor simulated here against rlcontrol's samples: largest difference {mismatch:.1e})")
     for leaf in (2, 1):
-        ret, seconds = sklearn_fitted_q(motor_samples, leaf)
-        print(f"scikit-learn's fitted Q-iteration, same samples, min_samples_leaf={leaf}: "
-              f"{seconds:.2f} s; greedy return from [-pi, 0] {ret:.2f}")
+        for seed in range(args.fqi_seeds):
+            ret, seconds = sklearn_fitted_q(motor_samples, leaf, seed=seed)
+            print(f"scikit-learn's fitted Q-iteration, same samples, min_samples_leaf={leaf}, "
+                  f"random_state {seed}: {seconds:.2f} s; greedy return from [-pi, 0] {ret:.2f}")
     print(f"R^2 within 1% of scikit-learn's: Rosenbrock {abs(ratio_rosenbrock - 1) <= 0.01}, "
           f"DC motor {abs(ratio_motor - 1) <= 0.01}")
 

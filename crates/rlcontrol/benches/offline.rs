@@ -154,7 +154,8 @@ fn main() {
 ///   `rosenbrock_rlcontrol.csv`;
 /// - DC motor: fitted Q-iteration with mushroom's settings (15000 uniform samples, 5 actions,
 ///   20 iterations), its greedy return from `[−π, 0]` over the preset's 300 steps, and the same
-///   with a minimum leaf size of 1 (the samples, rows `x1,x2,u,r,x1',x2'`, in
+///   with a minimum leaf size of 1, each for the trees' seeds 0 to `RLCONTROL_PEER_FQI_SEEDS − 1`
+///   (default: 0 only; the samples, rows `x1,x2,u,r,x1',x2'`, in
 ///   `motor_samples.csv`); then the Bellman targets `r + γ max_u Q̂(x', u)` of the
 ///   first result on those samples
 ///   (`motor_train.csv`) and on 5000 other uniform samples (`motor_test.csv`), rows
@@ -278,26 +279,44 @@ mod peer {
             }),
         );
         let steps = DcMotor::default().preset().evaluation_steps;
-        // With mushroom's minimum leaf size 2, and with 1 (what `rlcontrol fit` grows).
+        // With mushroom's minimum leaf size 2, and with 1 (what `rlcontrol fit` grows); the
+        // trees' seeds 0 … RLCONTROL_PEER_FQI_SEEDS − 1 (default 1: seed 0 only).
+        let seeds: u64 = std::env::var("RLCONTROL_PEER_FQI_SEEDS")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(1)
+            .max(1);
         let mut runs = Vec::new();
         for leaf in [2, 1] {
-            let trees = mushroom_trees(5).with_min_samples_leaf(leaf).unwrap();
-            let start = Instant::now();
-            let result = settings.solve(&Batch::new(&samples, gamma, trees)).unwrap();
-            let seconds = start.elapsed().as_secs_f64();
-            let ret = greedy_return(&motor, &result.q, motor.test_state(), steps);
-            runs.push((leaf, result, seconds, ret));
+            for seed in 0..seeds {
+                let trees = ExtraTrees::new(
+                    ExtraTreesSettings {
+                        seed,
+                        ..mushroom_trees(5).settings().clone()
+                    },
+                    2,
+                    5,
+                )
+                .unwrap()
+                .with_min_samples_leaf(leaf)
+                .unwrap();
+                let start = Instant::now();
+                let result = settings.solve(&Batch::new(&samples, gamma, trees)).unwrap();
+                let seconds = start.elapsed().as_secs_f64();
+                let ret = greedy_return(&motor, &result.q, motor.test_state(), steps);
+                runs.push((leaf, seed, result, seconds, ret));
+            }
         }
         let fqi: Vec<_> = runs
             .iter()
-            .map(|(leaf, result, seconds, ret)| {
-                serde_json::json!({"min_samples_leaf": leaf, "seconds": seconds,
+            .map(|(leaf, seed, result, seconds, ret)| {
+                serde_json::json!({"min_samples_leaf": leaf, "seed": seed, "seconds": seconds,
                     "iterations": result.iterations,
                     "termination": result.termination.to_string(), "return_from_x0": ret,
                     "steps": steps})
             })
             .collect();
-        let result = runs.swap_remove(0).1;
+        let result = runs.swap_remove(0).2;
 
         // Bellman targets of the result, fitted on the training samples.
         let held_out = Samples::uniform(&motor, 5_000, 2).unwrap();
