@@ -1140,7 +1140,7 @@ _Approximator = Union[str, Dict[str, Any]]
 dict such as ``{'kind': 'rbf', 'centres': [15, 9], 'width_factor': 1.0}``; kinds
 ``triangular`` (centres), ``rbf`` (centres, width_factor), ``tiles`` (tiles, tilings),
 ``polynomial`` (degree), ``fourier`` (order), ``one-hot``, ``llr`` (neighbours, weights),
-``extra-trees`` (trees, min_split, attributes, seed)."""
+``extra-trees`` (trees, min_split, attributes, min_samples_leaf, seed)."""
 _TrialObserver = Optional[Callable[[int, float], Optional[bool]]]
 """``f(trial, discounted_return)`` after every trial (from 1); returning False stops."""
 _States = npt.ArrayLike

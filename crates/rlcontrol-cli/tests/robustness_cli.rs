@@ -474,6 +474,57 @@ fn named_outputs_are_replaced_only_with_overwrite() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// scikit-learn's `min_samples_leaf` for extra-trees takes effect, and is refused elsewhere.
+#[test]
+fn min_samples_leaf_takes_effect_for_extra_trees_only() {
+    let fit = |leaf: &str| {
+        json(&[
+            "fit",
+            "dc-motor",
+            "--algorithm",
+            "fitted-q-iteration",
+            "--approximator",
+            "extra-trees",
+            "--samples",
+            "300",
+            "--trees",
+            "3",
+            "--max-iterations",
+            "2",
+            "--min-samples-leaf",
+            leaf,
+            "--json",
+        ])["residuals"]
+            .clone()
+    };
+    assert_eq!(fit("1"), fit("1"));
+    assert_ne!(fit("1"), fit("40"));
+    fails(
+        &[
+            "fit",
+            "dc-motor",
+            "--algorithm",
+            "lspi",
+            "--min-samples-leaf",
+            "2",
+        ],
+        &["--min-samples-leaf"],
+    );
+    fails(
+        &[
+            "fit",
+            "dc-motor",
+            "--algorithm",
+            "fitted-q-iteration",
+            "--approximator",
+            "extra-trees",
+            "--min-samples-leaf",
+            "0",
+        ],
+        &["min_samples_leaf"],
+    );
+}
+
 /// K beyond the samples is a local fit over all of them (no work beyond sorting them once
 /// per query): the same fit as K = the number of samples.
 #[test]

@@ -59,6 +59,10 @@ pub struct FitArgs {
     /// scikit-learn's integer max_features, default all).
     #[arg(long)]
     pub max_features: Option<usize>,
+    /// Minimum samples a leaf keeps, at least 1 (extra-trees; scikit-learn's
+    /// min_samples_leaf, default 1).
+    #[arg(long)]
+    pub min_samples_leaf: Option<usize>,
     /// Number of uniform random samples, or a .csv/.npz file of samples.
     #[arg(long)]
     pub samples: Option<String>,
@@ -94,7 +98,7 @@ pub struct FitArgs {
 }
 
 /// The flags that describe a fit; with a fit file they are refused (the file says it all).
-fn fit_flags(args: &FitArgs) -> [(bool, &'static str); 16] {
+fn fit_flags(args: &FitArgs) -> [(bool, &'static str); 17] {
     [
         (args.algorithm.is_some(), "--algorithm"),
         (args.approximator.is_some(), "--approximator"),
@@ -107,6 +111,7 @@ fn fit_flags(args: &FitArgs) -> [(bool, &'static str); 16] {
         (args.trees.is_some(), "--trees"),
         (args.min_samples_split.is_some(), "--min-samples-split"),
         (args.max_features.is_some(), "--max-features"),
+        (args.min_samples_leaf.is_some(), "--min-samples-leaf"),
         (args.samples.is_some(), "--samples"),
         (args.actions.is_some(), "--actions"),
         (args.ridge.is_some(), "--ridge"),
@@ -159,6 +164,7 @@ fn approximator(args: &FitArgs, algorithm: &str) -> Result<ApproximatorSpec> {
             trees: args.trees.unwrap_or(50),
             min_split: args.min_samples_split.unwrap_or(2),
             attributes: args.max_features,
+            min_samples_leaf: args.min_samples_leaf.unwrap_or(1),
             seed: 0,
         },
         other => bail!(
@@ -191,6 +197,10 @@ fn approximator(args: &FitArgs, algorithm: &str) -> Result<ApproximatorSpec> {
             (
                 args.max_features.is_some() && name != "extra-trees",
                 "--max-features",
+            ),
+            (
+                args.min_samples_leaf.is_some() && name != "extra-trees",
+                "--min-samples-leaf",
             ),
         ],
         &format!("the {name} approximator"),

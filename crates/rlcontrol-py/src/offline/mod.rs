@@ -238,6 +238,7 @@ pub(crate) fn regressor(
             trees,
             min_split,
             attributes,
+            min_samples_leaf,
             seed,
         } => {
             let settings = ExtraTreesSettings {
@@ -246,7 +247,8 @@ pub(crate) fn regressor(
                 attributes: *attributes,
                 seed: *seed,
             };
-            let forest = ExtraTrees::new(settings, p.low.len(), actions)?;
+            let forest = ExtraTrees::new(settings, p.low.len(), actions)?
+                .with_min_samples_leaf(*min_samples_leaf)?;
             (Regressor::Trees(forest), None)
         }
         linear => {

@@ -70,10 +70,18 @@ pub enum ApproximatorSpec {
         /// `--max-features`; default: all).
         #[serde(default)]
         attributes: Option<usize>,
+        /// Minimum samples a leaf keeps, `n_leaf` (scikit-learn's `min_samples_leaf`;
+        /// `--min-samples-leaf`; default 1, fully grown trees).
+        #[serde(default = "one_sample")]
+        min_samples_leaf: usize,
         /// Seed of the randomization.
         #[serde(default)]
         seed: u64,
     },
+}
+
+fn one_sample() -> usize {
+    1
 }
 
 fn one() -> f64 {

@@ -499,6 +499,7 @@ impl FitExperiment {
                         trees,
                         min_split,
                         attributes,
+                        min_samples_leaf,
                         seed,
                     } => {
                         let trees = ExtraTreesSettings {
@@ -507,7 +508,8 @@ impl FitExperiment {
                             attributes: *attributes,
                             seed: *seed,
                         };
-                        let forest = ExtraTrees::new(trees, low.len(), actions)?;
+                        let forest = ExtraTrees::new(trees, low.len(), actions)?
+                            .with_min_samples_leaf(*min_samples_leaf)?;
                         let r = settings
                             .solve_observed(&Batch::new(&samples, gamma, forest), observer)?;
                         (
