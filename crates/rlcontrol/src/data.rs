@@ -205,21 +205,46 @@ impl<'a> SamplesRef<'a> {
 }
 
 /// One recorded transition of a finite MDP (a row of a plant log).
+///
+/// States and actions are `u32` (a log's model has at most 2³² − 1 of each; the readers refuse
+/// more), so that a row takes 32 bytes and a log in memory stays below twice its CSV text.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LoggedTransition {
     /// The state `x_k`.
-    pub state: usize,
+    pub state: u32,
     /// The action `u_k` applied in `state`.
-    pub action: usize,
+    pub action: u32,
     /// The reward `r_{k+1}`.
     pub reward: f64,
     /// The state `x_{k+1}` reached.
-    pub next_state: usize,
+    pub next_state: u32,
     /// `next_state` is terminal: nothing is learned beyond it and its value is 0.
     pub terminated: bool,
     /// The episode ends with this transition (always true when `terminated`; also true when the
     /// episode was cut without reaching a terminal state).
     pub episode_end: bool,
     /// The action applied in `next_state`, when it was recorded.
-    pub next_action: Option<usize>,
+    pub next_action: Option<u32>,
+}
+
+impl LoggedTransition {
+    /// The state `x_k` as an index.
+    pub fn state_index(&self) -> usize {
+        self.state as usize
+    }
+
+    /// The action `u_k` as an index.
+    pub fn action_index(&self) -> usize {
+        self.action as usize
+    }
+
+    /// The state `x_{k+1}` as an index.
+    pub fn next_state_index(&self) -> usize {
+        self.next_state as usize
+    }
+
+    /// The recorded action in `x_{k+1}` as an index.
+    pub fn next_action_index(&self) -> Option<usize> {
+        self.next_action.map(|u| u as usize)
+    }
 }

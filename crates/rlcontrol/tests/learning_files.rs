@@ -93,13 +93,13 @@ fn t(
     next_action: Option<usize>,
 ) -> LoggedTransition {
     LoggedTransition {
-        state,
-        action,
+        state: state as u32,
+        action: action as u32,
         reward,
-        next_state,
+        next_state: next_state as u32,
         terminated,
         episode_end,
-        next_action,
+        next_action: next_action.map(|u| u as u32),
     }
 }
 
@@ -933,4 +933,11 @@ fn corrupted_or_inconsistent_npz_q_files_are_rejected() {
     std::fs::write(&path, &damaged).unwrap();
     let message = error_text(read_q_table(&path));
     assert_mentions(&message, &path, &[]);
+}
+
+/// A logged row takes 32 bytes in memory, so a log read from a CSV of rows of 17 bytes or more
+/// stays below twice the size of its text.
+#[test]
+fn a_logged_transition_takes_32_bytes() {
+    assert_eq!(std::mem::size_of::<LoggedTransition>(), 32);
 }

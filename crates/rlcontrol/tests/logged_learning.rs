@@ -34,15 +34,15 @@ fn record<A: TabularAgent>(
         loop {
             let u = agent.act(&x);
             if let Some(last) = log.last_mut().filter(|l| !l.episode_end) {
-                last.next_action = Some(u);
+                last.next_action = Some(u as u32);
             }
             let t = env.step(u);
             agent.observe(&t);
             log.push(LoggedTransition {
-                state: t.state,
-                action: t.action,
+                state: t.state as u32,
+                action: t.action as u32,
                 reward: t.reward,
-                next_state: t.next_state,
+                next_state: t.next_state as u32,
                 terminated: t.terminated,
                 episode_end: t.episode_ends(),
                 next_action: None,

@@ -173,17 +173,24 @@ pub(crate) fn learn_from_transitions(
     let states_count =
         num_states.unwrap_or_else(|| x.iter().chain(&next).max().map_or(0, |m| m + 1));
     let actions_count = num_actions.unwrap_or_else(|| u.iter().max().map_or(0, |m| m + 1));
+    // A logged transition keeps its indices as u32.
+    let narrow = |v: usize, what: &str| {
+        u32::try_from(v)
+            .map_err(|_| invalid(py, format!("{what} holds {v}; indices must be below 2^32")))
+    };
     let log: Vec<LoggedTransition> = (0..n)
-        .map(|i| LoggedTransition {
-            state: x[i],
-            action: u[i],
-            reward: r[i],
-            next_state: next[i],
-            terminated: terminated[i],
-            episode_end: ends[i],
-            next_action: next_u[i],
+        .map(|i| {
+            Ok(LoggedTransition {
+                state: narrow(x[i], "states")?,
+                action: narrow(u[i], "actions")?,
+                reward: r[i],
+                next_state: narrow(next[i], "next_states")?,
+                terminated: terminated[i],
+                episode_end: ends[i],
+                next_action: next_u[i].map(|a| narrow(a, "next_actions")).transpose()?,
+            })
         })
-        .collect();
+        .collect::<PyResult<_>>()?;
     let settings = LoggedLearning {
         rule,
         alpha,

@@ -83,20 +83,22 @@ impl LoggedLearning {
     /// ```
     pub fn learn(&self, log: &[LoggedTransition], states: usize, actions: usize) -> Result<QTable> {
         self.check()?;
-        let next_actions = self.next_actions(log, states, actions)?;
+        self.check_log(log, states, actions)?;
         let q = QTable::try_zeros(states, actions)?;
         let alpha = Schedule::constant(self.alpha);
         // The policy whose expectation expected SARSA takes; the other rules choose nothing.
         let exploration = Exploration::epsilon_greedy(Schedule::constant(self.epsilon));
-        let transitions = log.iter().map(|t| Transition {
-            state: t.state,
-            action: t.action,
-            reward: t.reward,
-            next_state: t.next_state,
-            terminated: t.terminated,
-            truncated: t.episode_end && !t.terminated,
+        let steps = log.iter().enumerate().map(|(i, t)| {
+            let transition = Transition {
+                state: t.state_index(),
+                action: t.action_index(),
+                reward: t.reward,
+                next_state: t.next_state_index(),
+                terminated: t.terminated,
+                truncated: t.episode_end && !t.terminated,
+            };
+            (transition, next_action(log, i))
         });
-        let steps = transitions.zip(next_actions);
         match self.rule {
             LoggedRule::QLearning => {
                 let settings = QLearning {
@@ -183,44 +185,47 @@ impl LoggedLearning {
         }
     }
 
-    /// Checks every row against the sizes and finds the action applied in each next state:
-    /// the row's `next_action`, else the next row's action within the episode. SARSA-type
-    /// rules need it wherever the next state is not terminal.
-    fn next_actions(
-        &self,
-        log: &[LoggedTransition],
-        states: usize,
-        actions: usize,
-    ) -> Result<Vec<Option<usize>>> {
+    /// Checks every row against the model's `states × actions` and, for the SARSA-type rules,
+    /// that a row ending its episode without termination records its next action; allocates
+    /// nothing (the next actions are read from the log as the rows are fed, [`next_action`]).
+    fn check_log(&self, log: &[LoggedTransition], states: usize, actions: usize) -> Result<()> {
         let sarsa = matches!(self.rule, LoggedRule::Sarsa | LoggedRule::SarsaLambda);
-        let mut next_actions = Vec::with_capacity(log.len());
         for (i, t) in log.iter().enumerate() {
-            if t.state >= states || t.next_state >= states || t.action >= actions {
+            if t.state_index() >= states
+                || t.next_state_index() >= states
+                || t.action_index() >= actions
+            {
                 return Err(Error::Format(format!(
                     "row {}: state, next state or action outside {states} states × {actions} actions",
                     i + 1
                 )));
             }
-            let next_action = match t.next_action {
-                Some(u) => Some(u),
-                None if !t.episode_end => log.get(i + 1).map(|n| n.action),
-                None => None,
-            };
-            if let Some(u) = next_action.filter(|&u| u >= actions) {
+            let next = next_action(log, i);
+            if let Some(u) = next.filter(|&u| u >= actions) {
                 return Err(Error::Format(format!(
                     "row {}: next action {u} out of range",
                     i + 1
                 )));
             }
-            if sarsa && !t.terminated && next_action.is_none() {
+            if sarsa && !t.terminated && next.is_none() {
                 return Err(Error::Format(format!(
                     "row {}: SARSA needs the next action of a transition that ends its episode without termination (give next_action)",
                     i + 1
                 )));
             }
-            next_actions.push(next_action);
         }
-        Ok(next_actions)
+        Ok(())
+    }
+}
+
+/// The action applied in row `i`'s next state: the row's `next_action`, else the next row's
+/// action within the episode.
+fn next_action(log: &[LoggedTransition], i: usize) -> Option<usize> {
+    let t = &log[i];
+    match t.next_action_index() {
+        Some(u) => Some(u),
+        None if !t.episode_end => log.get(i + 1).map(LoggedTransition::action_index),
+        None => None,
     }
 }
 

@@ -230,14 +230,15 @@ pub(super) fn check_row(
             place.column_word(true)
         )));
     }
+    // Indices below `states` and `actions`, which the readers keep within u32.
     Ok(LoggedTransition {
-        state,
-        action,
+        state: state as u32,
+        action: action as u32,
         reward,
-        next_state,
+        next_state: next_state as u32,
         terminated,
         episode_end,
-        next_action,
+        next_action: next_action.map(|u| u as u32),
     })
 }
 

@@ -135,6 +135,14 @@ pub fn read_transitions(
     if actions == 0 {
         return Err(Error::setting("actions", 0, "at least 1"));
     }
+    // A logged transition keeps its indices as u32.
+    const MOST: usize = u32::MAX as usize + 1;
+    if states > MOST {
+        return Err(Error::setting("states", states, "at most 2^32 in a log"));
+    }
+    if actions > MOST {
+        return Err(Error::setting("actions", actions, "at most 2^32 in a log"));
+    }
     let lower = path.to_string_lossy().to_ascii_lowercase();
     if lower.ends_with(".npz") {
         read_npz_file(path, |archive| npz::read_archive(archive, states, actions))
