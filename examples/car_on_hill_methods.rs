@@ -50,7 +50,7 @@ fn main() -> rlcontrol::Result<()> {
             panic!("{path} is not a fit file");
         };
         let result = fit.run(&mut NoObserver)?;
-        let system = DiscreteActions::new(car.clone(), fit.actions.clone())?;
+        let system = DiscreteActions::from_list(car.clone(), &fit.actions)?;
         let returns: Vec<f64> = states
             .iter()
             .map(|&x| greedy_return(&system, &result.q, x, fit.evaluation_steps))

@@ -2,6 +2,7 @@
 //! on deterministic systems, learn by reinforcement learning, run experiments, and reproduce
 //! the literature's reference results.
 
+mod actions;
 mod commands;
 mod format;
 mod progress;

@@ -542,6 +542,7 @@ fn list_names_every_system() {
         "cart-pole",
         "acrobot",
         "double-integrator",
+        "robot-arm",
     ] {
         assert!(names.contains(&name), "{name}");
     }

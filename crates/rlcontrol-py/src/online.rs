@@ -166,7 +166,10 @@ fn experiment(
     let experiment = ControlExperiment {
         name: None,
         system: continuous.spec.clone(),
-        actions: options.actions.clone().unwrap_or(preset.actions.clone()),
+        actions: match &options.actions {
+            Some(values) => values.clone().into(),
+            None => crate::errors::scalar_actions(py, &preset.actions)?.into(),
+        },
         runs: options.runs,
         trials: options.trials,
         max_steps: options.max_steps.unwrap_or(preset.trial_steps),
@@ -272,7 +275,11 @@ fn control_run(
     let none = || py.None();
     let (q, policy, critic) = match run.learned {
         Some(Learned::Q(q)) => {
-            let q = PyQFunction::new(FittedQ::Linear(q), Some(basis), experiment.actions.clone());
+            let q = PyQFunction::new(
+                FittedQ::Linear(q),
+                Some(basis),
+                crate::errors::scalar_actions(py, &experiment.actions)?,
+            );
             let policy = q.greedy();
             (
                 Py::new(py, q)?.into_any(),

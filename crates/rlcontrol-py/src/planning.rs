@@ -9,7 +9,7 @@ use rlcontrol::data::VectorState;
 use rlcontrol::dp::{
     ClosedLoop, PlanDecision as Decision, PlannedTrajectory as Trajectory, StochasticDecision,
 };
-use rlcontrol::mdp::{DiscreteActions, System};
+use rlcontrol::mdp::{ActionValue, DiscreteActions, System};
 use rlcontrol::systems::ContinuousSystem;
 use rlcontrol::with_continuous_system;
 
@@ -158,7 +158,12 @@ fn target<'a>(
     }
     if let Ok(continuous) = system.cast::<PySystem>() {
         let continuous: &'a PySystem = continuous.get();
-        let actions = actions.unwrap_or_else(|| continuous.system.preset().planning_actions);
+        let actions = match actions {
+            Some(values) => values,
+            None => {
+                crate::errors::scalar_actions(py, &continuous.system.preset().planning_actions)?
+            }
+        };
         let count = actions.len();
         return Ok((Target::Continuous(&continuous.system, actions), count));
     }
@@ -217,12 +222,12 @@ fn continuous_state<X: VectorState>(
 }
 
 /// The system with its discrete actions.
-fn discrete<S: System<Action = f64> + Clone>(
-    py: Python<'_>,
-    system: &S,
-    actions: &[f64],
-) -> PyResult<DiscreteActions<S>> {
-    DiscreteActions::new(system.clone(), actions.to_vec()).py_err(py)
+fn discrete<S>(py: Python<'_>, system: &S, actions: &[f64]) -> PyResult<DiscreteActions<S>>
+where
+    S: System + Clone,
+    S::Action: ActionValue,
+{
+    DiscreteActions::from_list(system.clone(), &actions.to_vec().into()).py_err(py)
 }
 
 settings_class! {
@@ -307,7 +312,8 @@ fn closed_loop<'a, S>(
     steps: Option<usize>,
 ) -> PyResult<ClosedLoop<'a, DiscreteActions<S>>>
 where
-    S: System<Action = f64>,
+    S: System,
+    S::Action: ActionValue,
     S::State: VectorState,
 {
     let initial = match initial {

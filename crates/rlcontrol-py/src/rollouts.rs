@@ -191,7 +191,8 @@ macro_rules! continuous_rollouts {
                 x0: <Self as System>::State,
                 steps: usize,
             ) -> rlcontrol::Result<Trajectory<<Self as System>::State, f64>> {
-                let discrete = DiscreteActions::new(self.clone(), q.action_values.clone())?;
+                let values = rlcontrol::mdp::ActionList::scalars(q.action_values.clone());
+                let discrete = DiscreteActions::from_list(self.clone(), &values)?;
                 let t = greedy_trajectory(&discrete, &q.q, x0, steps);
                 Ok(with_values(t, &q.action_values))
             }
@@ -203,7 +204,8 @@ macro_rules! continuous_rollouts {
                 steps: usize,
             ) -> rlcontrol::Result<Trajectory<<Self as System>::State, f64>> {
                 let mut rng = rlcontrol::random::seeded(0);
-                Ok(rollout(self, |x: &<Self as System>::State| actor(x), x0, steps, &mut rng))
+                let scalar = rlcontrol::mdp::ScalarInput::new(self.clone())?;
+                Ok(rollout(&scalar, |x: &<Self as System>::State| actor(x), x0, steps, &mut rng))
             }
         }
     )*};
@@ -216,7 +218,8 @@ continuous_rollouts!(
     rlcontrol::systems::MountainCar,
     rlcontrol::systems::CartPole,
     rlcontrol::systems::Acrobot,
-    rlcontrol::systems::DoubleIntegrator
+    rlcontrol::systems::DoubleIntegrator,
+    rlcontrol::systems::RobotArm
 );
 
 impl Rollouts for Embedded {

@@ -62,8 +62,15 @@ impl PySystem {
 
     /// The discrete actions (voltages, forces) of the library's Q-based methods.
     #[getter]
-    fn actions(&self) -> Vec<f64> {
-        self.system.preset().actions
+    fn actions(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        let actions = self.system.preset().actions;
+        match actions.as_scalars() {
+            Some(values) => Ok(values.into_pyobject(py)?.into_any().unbind()),
+            None => {
+                let pairs: Vec<Vec<f64>> = actions.iter().map(<[f64]>::to_vec).collect();
+                Ok(pairs.into_pyobject(py)?.into_any().unbind())
+            }
+        }
     }
 
     /// The sampling time `Ts` in seconds.

@@ -14,6 +14,7 @@ use rlcontrol::offline::{CrossEntropyPolicySearch, FittedQIteration, FuzzyQItera
 use rlcontrol::systems::build_system;
 use rlcontrol_plot::{HeatMap, TimeSeries, write_heat_map, write_time_series};
 
+use crate::actions::{ActionArg, action_list};
 use crate::format::number;
 use crate::progress::Bar;
 
@@ -81,9 +82,15 @@ pub struct FitArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Discrete actions (default: -10,-5,0,5,10 V for the DC motor, -3,0,3 V for the pendulum,
-    /// -4,4 for the car on the hill).
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-    pub actions: Option<Vec<f64>>,
+    /// -4,4 for the car on the hill); for the robot arm each action is its two torques joined
+    /// by ':' (-1.5:-1,0:0,1.5:1).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        value_name = "U,U,..."
+    )]
+    pub actions: Option<Vec<ActionArg>>,
     /// Ridge term of LSTD-Q (lspi).
     #[arg(long)]
     pub ridge: Option<f64>,
@@ -295,10 +302,10 @@ fn experiment(args: &FitArgs) -> Result<FitExperiment> {
         };
     }
     let preset = build_system(&args.target)?.into_continuous("fit")?.preset();
-    let actions = args
-        .actions
-        .clone()
-        .unwrap_or_else(|| preset.actions.clone());
+    let actions = match &args.actions {
+        Some(given) => action_list(given)?,
+        None => preset.actions.clone(),
+    };
     let name = args.algorithm.clone().unwrap_or_else(|| "lspi".into());
     let algorithm = match name.as_str() {
         "fuzzy-q-iteration" => {
@@ -422,7 +429,10 @@ pub fn run(args: &FitArgs) -> Result<ExitCode> {
     if let Some(dir) = &args.plot {
         std::fs::create_dir_all(dir)
             .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))?;
-        if let Some(existing) = plot_files(dir).iter().find(|f| f.exists()) {
+        if let Some(existing) = plot_files(dir, experiment.actions.dimension())
+            .iter()
+            .find(|f| f.exists())
+        {
             if !args.overwrite {
                 bail!(
                     "{} exists; it is not overwritten (--overwrite replaces it)",
@@ -438,8 +448,15 @@ pub fn run(args: &FitArgs) -> Result<ExitCode> {
     bar.finish();
     let seconds = start.elapsed().as_secs_f64();
     if let Some(path) = &args.save_samples {
+        let actions = experiment.actions.as_scalars().ok_or_else(|| {
+            anyhow::anyhow!(
+                "--save-samples: sample files hold one action value per sample; {} has {} inputs",
+                experiment.system,
+                experiment.actions.dimension()
+            )
+        })?;
         rlcontrol::files::write_replacing(path, args.overwrite, |p| {
-            rlcontrol::files::write_samples(p, &result.samples, &experiment.actions)
+            rlcontrol::files::write_samples(p, &result.samples, actions)
         })?;
     }
     if let Some(dir) = &args.plot {
@@ -486,7 +503,7 @@ pub fn run(args: &FitArgs) -> Result<ExitCode> {
     );
     println!(
         "state after {} steps from x0: ({})",
-        trajectory.actions.len(),
+        trajectory.actions.len() / trajectory.action_dimension.max(1),
         point(end)
     );
     if let Some(dir) = &args.plot {
@@ -495,16 +512,28 @@ pub fn run(args: &FitArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// The files `--plot DIR` writes.
-fn plot_files(dir: &Path) -> Vec<PathBuf> {
+/// The label of input `i` of `inputs`: `u`, or `u1`, `u2`, ...
+fn input_label(i: usize, inputs: usize) -> String {
+    if inputs == 1 {
+        "u".into()
+    } else {
+        format!("u{}", i + 1)
+    }
+}
+
+/// The files `--plot DIR` writes: `policy-2` too when the actions have two inputs.
+fn plot_files(dir: &Path, inputs: usize) -> Vec<PathBuf> {
+    let policies = (2..=inputs).map(|i| format!("policy-{i}"));
     ["policy", "q", "trajectory"]
-        .iter()
+        .map(String::from)
+        .into_iter()
+        .chain(policies)
         .flat_map(|name| ["svg", "png"].map(|e| dir.join(format!("{name}.{e}"))))
         .collect()
 }
 
-/// Heat maps of the greedy policy and of `Q(x, u ≈ 0)` over the first two state coordinates
-/// (any others at the test state's), and the trajectory from x0.
+/// Heat maps of the greedy policy (one per input of the system) and of `Q(x, u ≈ 0)` over the
+/// first two state coordinates (any others at the test state's), and the trajectory from x0.
 fn write_plots(dir: &Path, experiment: &FitExperiment, result: &FitResult) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let system = build_system(&experiment.system)?.into_continuous("fit")?;
@@ -522,20 +551,25 @@ fn write_plots(dir: &Path, experiment: &FitExperiment, result: &FitResult) -> Re
     };
     let (alpha, velocity) = (axis(0), axis(1));
     let actions = &experiment.actions;
+    let inputs = actions.dimension();
+    let size = |u: &[f64]| u.iter().map(|v| v.abs()).sum::<f64>();
     let zero_action = actions
         .iter()
         .enumerate()
-        .min_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+        .min_by(|a, b| size(a.1).total_cmp(&size(b.1)))
         .map_or(0, |(j, _)| j);
     let mut scratch = Default::default();
     let mut values = vec![0.0; q.num_actions()];
-    let mut policy = vec![vec![0.0; points]; points];
+    let mut policy = vec![vec![vec![0.0; points]; points]; inputs];
     let mut q_slice = vec![vec![0.0; points]; points];
     for (r, &v) in velocity.iter().enumerate() {
         for (c, &a) in alpha.iter().enumerate() {
             (x[0], x[1]) = (a, v);
             q.q_values(&x, &mut scratch, &mut values);
-            policy[r][c] = actions[first_argmax(&values)];
+            let greedy = actions.get(first_argmax(&values));
+            for (i, map) in policy.iter_mut().enumerate() {
+                map[r][c] = greedy[i];
+            }
             q_slice[r][c] = values[zero_action];
         }
     }
@@ -550,7 +584,7 @@ fn write_plots(dir: &Path, experiment: &FitExperiment, result: &FitResult) -> Re
         colorbar_label: label.into(),
     };
     let trajectory = &result.test_trajectory;
-    let steps = trajectory.actions.len();
+    let steps = trajectory.actions.len() / inputs;
     let d = trajectory.dimension;
     let state = |k: usize| {
         (0..steps)
@@ -567,18 +601,38 @@ fn write_plots(dir: &Path, experiment: &FitExperiment, result: &FitResult) -> Re
             .iter()
             .enumerate()
             .map(|(k, label)| (label.to_string(), state(k)))
-            .chain([
-                ("u".into(), trajectory.actions.clone()),
-                ("r".into(), trajectory.rewards.clone()),
-            ])
+            .chain((0..inputs).map(|i| (input_label(i, inputs), trajectory.action_coordinate(i))))
+            .chain([("r".into(), trajectory.rewards.clone())])
             .collect(),
     };
     for extension in ["svg", "png"] {
-        write_heat_map(
-            &heat("greedy policy h(x)", policy.clone(), "u"),
-            &dir.join(format!("policy.{extension}")),
-        )?;
-        let u0 = number(actions[zero_action]);
+        for (i, map) in policy.iter().enumerate() {
+            let (name, file) = match i {
+                0 if inputs == 1 => ("greedy policy h(x)".to_string(), "policy".to_string()),
+                0 => (
+                    "greedy policy h(x), input 1".to_string(),
+                    "policy".to_string(),
+                ),
+                _ => (
+                    format!("greedy policy h(x), input {}", i + 1),
+                    format!("policy-{}", i + 1),
+                ),
+            };
+            write_heat_map(
+                &heat(&name, map.clone(), &input_label(i, inputs)),
+                &dir.join(format!("{file}.{extension}")),
+            )?;
+        }
+        let u0 = actions
+            .get(zero_action)
+            .iter()
+            .map(|&v| number(v))
+            .collect::<Vec<_>>();
+        let u0 = if inputs == 1 {
+            u0.concat()
+        } else {
+            format!("({})", u0.join(", "))
+        };
         write_heat_map(
             &heat(&format!("Q(x, {u0})"), q_slice.clone(), "Q"),
             &dir.join(format!("q.{extension}")),

@@ -12,7 +12,7 @@ use rlcontrol::dp::{
     PlannedTrajectory, StochasticDecision, StochasticPlanning,
 };
 use rlcontrol::mdp::FiniteMdp;
-use rlcontrol::mdp::{DiscreteActions, System};
+use rlcontrol::mdp::{ActionValue, DiscreteActions, System};
 use rlcontrol::systems::{BuiltSystem, ContinuousPreset};
 use rlcontrol_plot::{TimeSeries, write_time_series};
 use serde_json::{Value, json};
@@ -36,14 +36,15 @@ pub struct PlanArgs {
     #[arg(long)]
     pub steps: Option<usize>,
     /// Discrete actions of a continuous system (default -10,0,10 V for the DC motor,
-    /// -3,0,3 V for the pendulum, -4,4 for the car on the hill).
+    /// -3,0,3 V for the pendulum, -4,4 for the car on the hill); for the robot arm each
+    /// action is its two torques joined by ':' (-1.5:-1,0:0,1.5:1).
     #[arg(
         long,
         value_delimiter = ',',
         allow_hyphen_values = true,
         value_name = "U,U,..."
     )]
-    pub actions: Option<Vec<f64>>,
+    pub actions: Option<Vec<crate::actions::ActionArg>>,
     /// Initial state: a state index for finite systems, the comma-separated coordinates for
     /// continuous ones (default: the system's test state, e.g. -3.14159,0 for the DC motor).
     #[arg(long, allow_hyphen_values = true, value_name = "X")]
@@ -125,8 +126,11 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
             let name = system.name();
             rlcontrol::with_continuous_system!(system, system => {
                 let preset = system.preset();
-                let actions = args.actions.clone().unwrap_or(preset.planning_actions.clone());
-                continuous(args, name, DiscreteActions::new(system, actions)?, &preset)
+                let actions = match &args.actions {
+                    Some(given) => crate::actions::action_list(given)?,
+                    None => preset.planning_actions.clone(),
+                };
+                continuous(args, name, DiscreteActions::from_list(system, &actions)?, &preset)
             })
         }
     }
@@ -139,7 +143,8 @@ fn continuous<S>(
     preset: &ContinuousPreset,
 ) -> Result<ExitCode>
 where
-    S: System<Action = f64>,
+    S: System,
+    S::Action: ActionValue,
     S::State: VectorState,
 {
     let dimension = preset.state_labels.len();
@@ -170,10 +175,14 @@ where
         }
         None => system.test_state(),
     };
-    if let Some(bad) = system.actions().iter().find(|u| !u.is_finite()) {
-        bail!("--actions: {bad} is not a finite action");
-    }
-    let labels: Vec<Value> = system.actions().iter().map(|u| json!(u)).collect();
+    let labels: Vec<Value> = system
+        .action_list()
+        .iter()
+        .map(|u| match u {
+            [value] => json!(value),
+            values => json!(values),
+        })
+        .collect();
     let view = StateView {
         text: &|x: &S::State| {
             let parts: Vec<String> = x.as_slice().iter().map(|&v| number(v)).collect();

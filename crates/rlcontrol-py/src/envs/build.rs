@@ -139,7 +139,7 @@ impl PyVectorEnvironment {
                 return Err(invalid(py, "actions must be finite numbers"));
             }
             (Some(_), Some(values)) => values,
-            (Some(p), None) => p.actions.clone(),
+            (Some(p), None) => crate::errors::scalar_actions(py, &p.actions)?,
         };
         let batch = match built {
             BuiltSystem::Finite(_, mdp) => {
@@ -221,6 +221,12 @@ impl PyVectorEnvironment {
                     Integrator,
                     IntegratorDiscrete
                 )
+            }
+            BuiltSystem::Continuous(ContinuousSystem::RobotArm(_)) => {
+                return Err(invalid(
+                    py,
+                    "robot-arm has two inputs; the environments take systems with one input",
+                ));
             }
         };
         Ok(PyVectorEnvironment {

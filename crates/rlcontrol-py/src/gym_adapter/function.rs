@@ -218,7 +218,7 @@ pub(crate) fn gym_fit<'py>(
     let experiment = FitExperiment {
         name: None,
         system: "gymnasium".into(),
-        actions: (0..num_actions).map(|a| a as f64).collect(),
+        actions: rlcontrol::mdp::ActionList::scalars((0..num_actions).map(|a| a as f64).collect()),
         algorithm,
         approximator,
         samples: Default::default(),

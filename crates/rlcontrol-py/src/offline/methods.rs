@@ -374,14 +374,17 @@ settings_class! {
                 return fit_result(py, "fuzzy-q-iteration", o, values, 0);
             }
             let continuous = &continuous(system)?.system;
-            let values = actions.unwrap_or_else(|| continuous.preset().actions);
+            let values = match actions {
+                Some(values) => values,
+                None => crate::errors::scalar_actions(py, &continuous.preset().actions)?,
+            };
             let spec = spec.unwrap_or(ApproximatorSpec::Triangular { centres: vec![41, 21] });
             let (low, high) =
                 rlcontrol::with_continuous_system!(continuous, s => state_box(s)).py_err(py)?;
             let basis = Basis { spec, low, high };
             let features = basis.build().py_err(py)?;
             let mut o = rlcontrol::with_continuous_system!(continuous, s => {
-                let d = DiscreteActions::new(s.clone(), values.clone()).py_err(py)?;
+                let d = DiscreteActions::from_list(s.clone(), &values.clone().into()).py_err(py)?;
                 run_detached(py, observer, |w| fuzzy(&settings, &d, features, w))?
             })
             .py_err(py)?;

@@ -49,9 +49,12 @@ settings_class! {
                 rlcontrol::validate::Settings::check(&settings).py_err(py)?;
             }
             let continuous = &continuous(system)?.system;
-            let values = actions.unwrap_or_else(|| continuous.preset().actions);
+            let values = match actions {
+                Some(values) => values,
+                None => crate::errors::scalar_actions(py, &continuous.preset().actions)?,
+            };
             let o = rlcontrol::with_continuous_system!(continuous, s => {
-                let d = DiscreteActions::new(s.clone(), values.clone()).py_err(py)?;
+                let d = DiscreteActions::from_list(s.clone(), &values.clone().into()).py_err(py)?;
                 run_detached(py, observer, |w| {
                     settings.solve_observed(&d, w).map(|r| {
                         let spreads = r.history.iter().map(|h| h.spread).collect();

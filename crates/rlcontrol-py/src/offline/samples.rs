@@ -298,9 +298,12 @@ pub(crate) fn collect_samples(
         });
     }
     let continuous = continuous(system)?;
-    let values = actions.unwrap_or_else(|| continuous.system.preset().actions);
+    let values = match actions {
+        Some(values) => values,
+        None => crate::errors::scalar_actions(py, &continuous.system.preset().actions)?,
+    };
     let inner = rlcontrol::with_continuous_system!(&continuous.system, s => {
-        let d = DiscreteActions::new(s.clone(), values.clone()).py_err(py)?;
+        let d = DiscreteActions::from_list(s.clone(), &values.clone().into()).py_err(py)?;
         py.detach(|| draw(&d, n, seed, trajectory_length))
     })
     .py_err(py)?;

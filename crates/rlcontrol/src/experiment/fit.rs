@@ -26,8 +26,8 @@ use crate::approx::nonparametric::{ExtraTrees, ExtraTreesSettings, Llr, LlrSetti
 use crate::approx::{AnyFeatures, ApproximatorSpec, LinearQ};
 use crate::data::{Samples, VectorState};
 use crate::error::{Error, Result};
-use crate::eval::{Trajectory, greedy_return, greedy_trajectory, mean_greedy_return};
-use crate::mdp::{DiscreteActions, System, action_count, state_box};
+use crate::eval::{greedy_return, greedy_trajectory, mean_greedy_return};
+use crate::mdp::{ActionList, ActionValue, DiscreteActions, System, action_count, state_box};
 use crate::observe::Observer;
 use crate::offline::{
     Batch, CrossEntropyPolicySearch, FittedQIteration, FuzzyQIteration, Lspi, ModelBased,
@@ -130,8 +130,9 @@ impl Default for SampleSpec {
 }
 
 impl SampleSpec {
-    /// The samples this describes for `system` with its discrete actions `actions`.
-    pub fn collect<S>(&self, system: &S, actions: &[f64]) -> Result<Samples>
+    /// The samples this describes for `system` with its discrete actions `actions` (a
+    /// file's action column is matched against them; files hold scalar actions only).
+    pub fn collect<S>(&self, system: &S, actions: &ActionList) -> Result<Samples>
     where
         S: System<Action = usize>,
         S::State: VectorState,
@@ -144,7 +145,15 @@ impl SampleSpec {
                 seed,
             } => Samples::trajectories(system, *count, *length, *seed),
             SampleSpec::File { path } => {
-                let samples = crate::files::read_samples(path, actions)?;
+                let scalars = actions.as_scalars().ok_or_else(|| {
+                    Error::Unsupported(format!(
+                        "sample files hold one action value per sample; the actions {actions} \
+                         have {} coordinates",
+                        actions.dimension()
+                    ))
+                    .in_file(path)
+                })?;
+                let samples = crate::files::read_samples(path, scalars)?;
                 let dimension = system.state_space().dimension();
                 if samples.dimension != dimension {
                     return Err(Error::Shape(format!(
@@ -172,8 +181,9 @@ pub struct FitExperiment {
     pub name: Option<String>,
     /// The continuous system (`dc-motor`, `pendulum`, with `:key=value` parameters).
     pub system: String,
-    /// The discrete action values (finite, at least one).
-    pub actions: Vec<f64>,
+    /// The discrete actions (finite, at least one; for a system with several inputs, each a
+    /// list of one value per input).
+    pub actions: ActionList,
     /// The algorithm.
     pub algorithm: FitAlgorithm,
     /// The approximator.
@@ -188,13 +198,7 @@ pub struct FitExperiment {
 
 impl Settings for FitExperiment {
     fn check(&self) -> Result<()> {
-        if self.actions.is_empty() || self.actions.iter().any(|a| !a.is_finite()) {
-            return Err(Error::setting(
-                "actions",
-                format!("{:?}", self.actions),
-                "finite action values, at least one",
-            ));
-        }
+        self.actions.check()?;
         validate::at_least("evaluation_steps", self.evaluation_steps, 1)?;
         super::ensure_rollout_fits(self.evaluation_steps)?;
         match (&self.algorithm, &self.approximator) {
@@ -238,7 +242,7 @@ impl FitExperiment {
         crate::with_continuous_system!(system, system => {
             let preset = system.preset();
             self.run_on(
-                &DiscreteActions::new(system, self.actions.clone())?,
+                &DiscreteActions::from_list(system, &self.actions)?,
                 &preset,
                 observer,
             )
@@ -252,7 +256,8 @@ impl FitExperiment {
         observer: &mut dyn Observer,
     ) -> Result<FitResult>
     where
-        S: System<Action = f64>,
+        S: System,
+        S::Action: ActionValue,
         S::State: VectorState,
     {
         let start = std::time::Instant::now();
@@ -264,17 +269,11 @@ impl FitExperiment {
         let evaluation = preset.evaluation_set::<S::State>();
         let mean_return = mean_greedy_return(system, &fitted.q, &evaluation, steps);
         let test = greedy_trajectory(system, &fitted.q, x0, preset.test_steps);
-        let test = Trajectory {
-            actions: test.actions.iter().map(|&u| self.actions[u]).collect(),
-            states: test.states,
-            rewards: test.rewards,
-            terminated: test.terminated,
-        };
         Ok(FitResult {
             return_from_x0,
             mean_return,
             evaluation_states: preset.evaluation_states.len(),
-            test_trajectory: TrajectoryRecord::of(&test),
+            test_trajectory: TrajectoryRecord::of_discrete(&test, &self.actions),
             sampling_time: preset.sampling_time,
             fit_seconds,
             ..fitted

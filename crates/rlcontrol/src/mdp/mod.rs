@@ -4,24 +4,28 @@
 //! Terminal states are never left and earn 0; a transition that reaches one is *terminated*.
 //! A transition cut by a step limit is *truncated* and still bootstraps.
 
+mod actions;
 mod builder;
 mod discrete_actions;
 mod embedded;
 mod environment;
 mod finite;
 mod initial;
+mod scalar_input;
 mod space;
 mod system;
 mod table;
 mod transition;
 mod vector;
 
+pub use actions::{ActionList, ActionValue};
 pub use builder::FiniteMdpBuilder;
 pub use discrete_actions::DiscreteActions;
 pub use embedded::Embedded;
 pub use environment::Environment;
 pub use finite::{ActionLabel, FiniteMdp, PROBABILITY_TOLERANCE, Row};
 pub use initial::InitialStates;
+pub use scalar_input::ScalarInput;
 pub use space::{BoxSpace, Space};
 pub use system::{Step, System, action_count, state_box};
 pub use table::{DenseRewards, SINGLE_PRECISION_TOLERANCE, TransitionTable};

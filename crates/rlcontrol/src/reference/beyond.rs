@@ -57,7 +57,7 @@ fn car_checks(report: &mut Report<'_>) -> crate::Result<()> {
         format!("{value:.6} (the optimum)"),
         (result.return_from_x0 - value).abs() < 1e-12,
     ));
-    let system = DiscreteActions::new(car.clone(), car.preset().actions)?;
+    let system = DiscreteActions::from_list(car.clone(), &car.preset().actions)?;
     let search = CrossEntropyPolicySearch::default().solve(&system)?;
     let ce = greedy_return(&system, &search.policy, system.test_state(), 100);
     report.push(Check::new(
@@ -77,7 +77,7 @@ fn cross_entropy_checks(report: &mut Report<'_>) -> crate::Result<()> {
     let FitAlgorithm::FuzzyQIteration(settings) = &fit.algorithm else {
         return Err(wrong_kind(MOTOR_FUZZY.0, "fuzzy Q-iteration"));
     };
-    let system = DiscreteActions::new(DcMotor::default(), fit.actions.clone())?;
+    let system = DiscreteActions::from_list(DcMotor::default(), &fit.actions)?;
     let (low, high) = crate::mdp::state_box(&system)?;
     let crate::approx::AnyFeatures::Triangular(grid) = fit.approximator.build(&low, &high)? else {
         return Err(wrong_kind(MOTOR_FUZZY.0, "a triangular grid"));

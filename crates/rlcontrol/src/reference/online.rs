@@ -344,6 +344,7 @@ mod tests {
             dimension: 2,
             states: angles.iter().flat_map(|&a| [a, 0.0]).collect(),
             actions: vec![0.0; angles.len() - 1],
+            action_dimension: 1,
             rewards: vec![0.0; angles.len() - 1],
         };
         // Up from step 2 (0.01 s) on.

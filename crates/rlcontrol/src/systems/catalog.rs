@@ -12,8 +12,8 @@ use crate::mdp::FiniteMdp;
 
 use super::{
     Acrobot, CarOnHill, CartPole, CartPoleIntegrator, ContinuousSystem, DYNA_MAZE, DcMotor,
-    DoubleIntegrator, Gridworld, MountainCar, Pendulum, cleaning_robot, forest, random_mdp,
-    stochastic_cleaning_robot_with,
+    DoubleIntegrator, Gridworld, MountainCar, Pendulum, RobotArm, cleaning_robot, forest,
+    random_mdp, stochastic_cleaning_robot_with,
 };
 
 /// A parameter of a built-in system.
@@ -191,6 +191,20 @@ pub const SYSTEMS: &[SystemInfo] = &[
         summary: "double integrator p'' = u, Ts = 0.1 s zero-order hold, u in [-1, 1], reward -(p^2 + v^2)",
         kind: SystemKind::Continuous,
         parameters: &[p("gamma", "0.95", "discount factor")],
+    },
+    SystemInfo {
+        name: "robot-arm",
+        summary: "the book's two-link arm, horizontal: torques (t1, t2) in [-1.5, 1.5] x [-1, 1] N m, Ts = 0.05 s, rest at 0",
+        kind: SystemKind::Continuous,
+        parameters: &[
+            p("gamma", "0.98", "discount factor"),
+            p(
+                "gravity",
+                "0",
+                "gravity in m/s^2 (0: horizontal plane; 9.81: vertical, angle 0 up)",
+            ),
+            p("substeps", "5", "RK4 steps per sampling period"),
+        ],
     },
 ];
 
@@ -466,6 +480,28 @@ pub fn build_system(spec: &str) -> Result<BuiltSystem> {
                 ..DoubleIntegrator::default()
             },
         ))),
+        "robot-arm" => {
+            let substeps = v.count("substeps")?;
+            if substeps == 0 {
+                return Err(Error::setting("robot-arm: substeps", 0, "at least 1"));
+            }
+            let gravity = v.number("gravity")?;
+            if !(gravity.is_finite() && gravity >= 0.0) {
+                return Err(Error::setting(
+                    "robot-arm: gravity",
+                    crate::validate::number_text(gravity),
+                    "a finite value of at least 0",
+                ));
+            }
+            Ok(BuiltSystem::Continuous(ContinuousSystem::RobotArm(
+                RobotArm {
+                    gamma: checked_gamma(v.number("gamma")?)?,
+                    gravity,
+                    substeps,
+                    ..RobotArm::default()
+                },
+            )))
+        }
         other => unreachable!("catalog entry {other} without a builder"),
     }
 }

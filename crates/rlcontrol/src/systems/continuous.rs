@@ -10,7 +10,7 @@
 
 use super::{
     Acrobot, CarOnHill, CartPole, ContinuousPreset, DcMotor, DoubleIntegrator, MountainCar,
-    Pendulum,
+    Pendulum, RobotArm,
 };
 
 /// A built-in continuous-state system.
@@ -30,6 +30,8 @@ pub enum ContinuousSystem {
     Acrobot(Acrobot),
     /// The sampled double integrator (`double-integrator`).
     DoubleIntegrator(DoubleIntegrator),
+    /// The book's two-link robot arm (`robot-arm`); its action is the pair of torques.
+    RobotArm(RobotArm),
 }
 
 /// Evaluates `$body` with `$system` bound to the concrete system a
@@ -56,6 +58,7 @@ macro_rules! with_continuous_system {
             $crate::systems::ContinuousSystem::CartPole($system) => $body,
             $crate::systems::ContinuousSystem::Acrobot($system) => $body,
             $crate::systems::ContinuousSystem::DoubleIntegrator($system) => $body,
+            $crate::systems::ContinuousSystem::RobotArm($system) => $body,
         }
     };
 }
@@ -71,6 +74,7 @@ impl ContinuousSystem {
             ContinuousSystem::CartPole(_) => "cart-pole",
             ContinuousSystem::Acrobot(_) => "acrobot",
             ContinuousSystem::DoubleIntegrator(_) => "double-integrator",
+            ContinuousSystem::RobotArm(_) => "robot-arm",
         }
     }
 
@@ -82,6 +86,11 @@ impl ContinuousSystem {
     /// The discount factor `γ`.
     pub fn gamma(&self) -> f64 {
         with_continuous_system!(self, system => crate::mdp::System::gamma(system))
+    }
+
+    /// The number of coordinates of an action (2 for the arm's torques, 1 otherwise).
+    pub fn action_dimension(&self) -> usize {
+        with_continuous_system!(self, system => action_dimension_of(system))
     }
 
     /// The state dimension.
@@ -96,6 +105,13 @@ impl ContinuousSystem {
     pub fn test_state(&self) -> Vec<f64> {
         with_continuous_system!(self, system => crate::mdp::System::test_state(system).to_vec())
     }
+}
+
+fn action_dimension_of<S: crate::mdp::System>(_: &S) -> usize
+where
+    S::Action: crate::mdp::ActionValue,
+{
+    <S::Action as crate::mdp::ActionValue>::DIMENSION
 }
 
 #[cfg(test)]
@@ -113,12 +129,13 @@ mod tests {
             ContinuousSystem::CartPole(CartPole::default()),
             ContinuousSystem::Acrobot(Acrobot::default()),
             ContinuousSystem::DoubleIntegrator(DoubleIntegrator::default()),
+            ContinuousSystem::RobotArm(RobotArm::default()),
         ];
         let gammas: Vec<f64> = systems
             .iter()
             .map(|s| with_continuous_system!(s, system => system.gamma()))
             .collect();
-        assert_eq!(gammas, [0.95, 0.98, 0.95, 0.99, 0.99, 0.99, 0.95]);
+        assert_eq!(gammas, [0.95, 0.98, 0.95, 0.99, 0.99, 0.99, 0.95, 0.98]);
         let names: Vec<&str> = systems.iter().map(ContinuousSystem::name).collect();
         assert_eq!(
             names,
@@ -129,12 +146,13 @@ mod tests {
                 "mountain-car",
                 "cart-pole",
                 "acrobot",
-                "double-integrator"
+                "double-integrator",
+                "robot-arm"
             ]
         );
         assert_eq!(systems[2].test_state(), [-0.5, 0.0]);
         let dimensions: Vec<usize> = systems.iter().map(ContinuousSystem::dimension).collect();
-        assert_eq!(dimensions, [2, 2, 2, 2, 4, 4, 2]);
+        assert_eq!(dimensions, [2, 2, 2, 2, 4, 4, 2, 4]);
         // Every preset fits its system: one label per coordinate, evaluation states of the
         // system's dimension inside its box, at least one action.
         for system in &systems {

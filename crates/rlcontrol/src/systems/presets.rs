@@ -3,15 +3,18 @@
 //! trajectory, the step limit of a learning trial, the evaluation set of initial states and
 //! the actions of optimistic planning.
 
-use super::{Acrobot, CarOnHill, CartPole, DcMotor, DoubleIntegrator, MountainCar, Pendulum};
+use super::{
+    Acrobot, CarOnHill, CartPole, DcMotor, DoubleIntegrator, MountainCar, Pendulum, RobotArm,
+};
 use crate::data::VectorState;
+use crate::mdp::ActionList;
 
 /// The defaults of experiments, fits and learning runs on a continuous system.
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub struct ContinuousPreset {
     /// The discrete actions of the Q-based methods.
-    pub actions: Vec<f64>,
+    pub actions: ActionList,
     /// The sampling time `Ts` (s), for time axes.
     pub sampling_time: f64,
     /// Steps of the test trajectory from the test state (the motor's 0.8 s, the pendulum's 3 s).
@@ -29,7 +32,7 @@ pub struct ContinuousPreset {
     pub rbf_centres: Vec<usize>,
     /// The discrete actions of optimistic planning (Alg. 3.6): `{−u_max, 0, u_max}`, or the
     /// system's own finite actions.
-    pub planning_actions: Vec<f64>,
+    pub planning_actions: ActionList,
     /// A label with its unit for each state coordinate, for plots and messages.
     pub state_labels: Vec<&'static str>,
 }
@@ -53,7 +56,7 @@ impl DcMotor {
     /// trials of 300 steps, the 45-state evaluation set.
     pub fn preset(&self) -> ContinuousPreset {
         ContinuousPreset {
-            actions: vec![-10.0, -5.0, 0.0, 5.0, 10.0],
+            actions: ActionList::scalars(vec![-10.0, -5.0, 0.0, 5.0, 10.0]),
             sampling_time: self.sampling_time,
             test_steps: DcMotor::TEST_STEPS,
             trial_steps: 300,
@@ -61,7 +64,7 @@ impl DcMotor {
             evaluation_states: coordinates(DcMotor::evaluation_states()),
             triangular_centres: vec![15, 15],
             rbf_centres: vec![9, 9],
-            planning_actions: vec![-self.max_voltage, 0.0, self.max_voltage],
+            planning_actions: ActionList::scalars(vec![-self.max_voltage, 0.0, self.max_voltage]),
             state_labels: vec!["α (rad)", "α̇ (rad/s)"],
         }
     }
@@ -72,7 +75,7 @@ impl Pendulum {
     /// 600 steps (a swing-up takes about 2 s), the 28-state evaluation set.
     pub fn preset(&self) -> ContinuousPreset {
         ContinuousPreset {
-            actions: vec![-self.max_voltage, 0.0, self.max_voltage],
+            actions: ActionList::scalars(vec![-self.max_voltage, 0.0, self.max_voltage]),
             sampling_time: self.sampling_time,
             test_steps: 600,
             trial_steps: 600,
@@ -80,7 +83,7 @@ impl Pendulum {
             evaluation_states: coordinates(Pendulum::evaluation_states()),
             triangular_centres: vec![21, 21],
             rbf_centres: vec![11, 11],
-            planning_actions: vec![-self.max_voltage, 0.0, self.max_voltage],
+            planning_actions: ActionList::scalars(vec![-self.max_voltage, 0.0, self.max_voltage]),
             state_labels: vec!["α (rad)", "α̇ (rad/s)"],
         }
     }
@@ -93,7 +96,7 @@ impl CarOnHill {
     /// same two forces for optimistic planning.
     pub fn preset(&self) -> ContinuousPreset {
         ContinuousPreset {
-            actions: vec![-self.max_force, self.max_force],
+            actions: ActionList::scalars(vec![-self.max_force, self.max_force]),
             sampling_time: self.sampling_time,
             test_steps: 100,
             trial_steps: 100,
@@ -101,7 +104,7 @@ impl CarOnHill {
             evaluation_states: coordinates(CarOnHill::evaluation_states()),
             triangular_centres: vec![17, 17],
             rbf_centres: vec![9, 9],
-            planning_actions: vec![-self.max_force, self.max_force],
+            planning_actions: ActionList::scalars(vec![-self.max_force, self.max_force]),
             state_labels: vec!["p (m)", "s (m/s)"],
         }
     }
@@ -129,7 +132,7 @@ impl MountainCar {
     /// `[−0.6, −0.4]`; the sampling time is one step (Gymnasium gives the car no time unit).
     pub fn preset(&self) -> ContinuousPreset {
         ContinuousPreset {
-            actions: MountainCar::ACTIONS.to_vec(),
+            actions: ActionList::scalars(MountainCar::ACTIONS.to_vec()),
             sampling_time: 1.0,
             test_steps: MountainCar::TIME_LIMIT,
             trial_steps: MountainCar::TIME_LIMIT,
@@ -137,7 +140,7 @@ impl MountainCar {
             evaluation_states: grid(&[&[-0.6, -0.55, -0.5, -0.45, -0.4], &[0.0]]),
             triangular_centres: vec![15, 15],
             rbf_centres: vec![9, 9],
-            planning_actions: MountainCar::ACTIONS.to_vec(),
+            planning_actions: ActionList::scalars(MountainCar::ACTIONS.to_vec()),
             state_labels: vec!["p", "v"],
         }
     }
@@ -151,7 +154,7 @@ impl CartPole {
     pub fn preset(&self) -> ContinuousPreset {
         let levels: &[f64] = &[-0.05, 0.0, 0.05];
         ContinuousPreset {
-            actions: self.gymnasium_actions(),
+            actions: ActionList::scalars(self.gymnasium_actions()),
             sampling_time: self.tau,
             test_steps: CartPole::TIME_LIMIT,
             trial_steps: CartPole::TIME_LIMIT,
@@ -159,7 +162,7 @@ impl CartPole {
             evaluation_states: grid(&[levels, levels, levels, levels]),
             triangular_centres: vec![7; 4],
             rbf_centres: vec![5; 4],
-            planning_actions: self.gymnasium_actions(),
+            planning_actions: ActionList::scalars(self.gymnasium_actions()),
             state_labels: vec!["x (m)", "ẋ (m/s)", "θ (rad)", "θ̇ (rad/s)"],
         }
     }
@@ -173,7 +176,7 @@ impl Acrobot {
     pub fn preset(&self) -> ContinuousPreset {
         let levels: &[f64] = &[-0.1, 0.0, 0.1];
         ContinuousPreset {
-            actions: Acrobot::ACTIONS.to_vec(),
+            actions: ActionList::scalars(Acrobot::ACTIONS.to_vec()),
             sampling_time: self.dt,
             test_steps: Acrobot::TIME_LIMIT,
             trial_steps: Acrobot::TIME_LIMIT,
@@ -181,7 +184,7 @@ impl Acrobot {
             evaluation_states: grid(&[levels, levels, levels, levels]),
             triangular_centres: vec![7; 4],
             rbf_centres: vec![5; 4],
-            planning_actions: Acrobot::ACTIONS.to_vec(),
+            planning_actions: ActionList::scalars(Acrobot::ACTIONS.to_vec()),
             state_labels: vec!["θ₁ (rad)", "θ₂ (rad)", "θ̇₁ (rad/s)", "θ̇₂ (rad/s)"],
         }
     }
@@ -193,7 +196,7 @@ impl DoubleIntegrator {
     pub fn preset(&self) -> ContinuousPreset {
         let bang = vec![-self.max_input, 0.0, self.max_input];
         ContinuousPreset {
-            actions: bang.clone(),
+            actions: ActionList::scalars(bang.clone()),
             sampling_time: self.sampling_time,
             test_steps: 100,
             trial_steps: 100,
@@ -201,8 +204,35 @@ impl DoubleIntegrator {
             evaluation_states: coordinates(self.evaluation_states()),
             triangular_centres: vec![15, 15],
             rbf_centres: vec![9, 9],
-            planning_actions: bang,
+            planning_actions: ActionList::scalars(bang),
             state_labels: vec!["p", "v"],
+        }
+    }
+}
+
+impl RobotArm {
+    /// The arm's defaults: the 9 torque pairs `{−τ₁,max, 0, τ₁,max} × {−τ₂,max, 0, τ₂,max}`
+    /// (the companion toolbox's discretization), 5 s test trajectories and trials (100 steps),
+    /// the toolbox's 49 initial states at rest, grids of 7 triangles and 3 RBFs per
+    /// coordinate (729 LSPI parameters over the 9 actions, a fit of seconds), the same 9
+    /// pairs for optimistic planning.
+    pub fn preset(&self) -> ContinuousPreset {
+        let [t1, t2] = self.max_torque;
+        let pairs: Vec<[f64; 2]> = [-t1, 0.0, t1]
+            .iter()
+            .flat_map(|&a| [-t2, 0.0, t2].map(|b| [a, b]))
+            .collect();
+        ContinuousPreset {
+            actions: ActionList::of(&pairs),
+            sampling_time: self.sampling_time,
+            test_steps: 100,
+            trial_steps: 100,
+            evaluation_steps: 100,
+            evaluation_states: coordinates(RobotArm::evaluation_states()),
+            triangular_centres: vec![7; 4],
+            rbf_centres: vec![3; 4],
+            planning_actions: ActionList::of(&pairs),
+            state_labels: vec!["α₁ (rad)", "α̇₁ (rad/s)", "α₂ (rad)", "α̇₂ (rad/s)"],
         }
     }
 }

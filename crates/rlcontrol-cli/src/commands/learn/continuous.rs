@@ -207,16 +207,22 @@ pub(super) fn run(args: &LearnArgs, system: &str, preset: &ContinuousPreset) -> 
         ],
         "a continuous system",
     )?;
-    let bound = preset.actions.iter().fold(0.0f64, |m, a| m.max(a.abs()));
-    let actions = args
-        .action_values
-        .clone()
-        .unwrap_or_else(|| preset.actions.clone());
-    if let Some(bad) = actions.iter().find(|a| !a.is_finite() || a.abs() > bound) {
-        bail!(
-            "--action-values: {} is outside the system's range [-{bound}, {bound}]",
-            rlcontrol::validate::number_text(*bad)
-        );
+    let bound = preset.actions.largest_magnitude();
+    let actions = match &args.action_values {
+        Some(given) => crate::actions::action_list(given)?,
+        None => preset.actions.clone(),
+    };
+    if preset.actions.dimension() == 1 {
+        if let Some(bad) = actions
+            .values()
+            .iter()
+            .find(|a| !a.is_finite() || a.abs() > bound)
+        {
+            bail!(
+                "--action-values: {} is outside the system's range [-{bound}, {bound}]",
+                rlcontrol::validate::number_text(*bad)
+            );
+        }
     }
     let experiment = ControlExperiment {
         name: None,

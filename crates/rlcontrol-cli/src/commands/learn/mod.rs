@@ -79,9 +79,10 @@ pub struct LearnArgs {
     #[arg(long, value_delimiter = ',')]
     pub centres: Option<Vec<usize>>,
     /// Discrete action values of the approximate learners on continuous systems (default
-    /// -10,-5,0,5,10 V for the DC motor, -3,0,3 V for the pendulum, -4,4 for the car).
+    /// -10,-5,0,5,10 V for the DC motor, -3,0,3 V for the pendulum, -4,4 for the car); for
+    /// the robot arm each action is its two torques joined by ':' (-1.5:-1,0:0,1.5:1).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-    pub action_values: Option<Vec<f64>>,
+    pub action_values: Option<Vec<crate::actions::ActionArg>>,
     /// Exploration σ of actor-critic (default 1).
     #[arg(long, allow_negative_numbers = true)]
     pub sigma: Option<f64>,

@@ -31,6 +31,7 @@ pub use run::{ControlResult, ControlRun, Learned, TrajectoryRecord};
 use super::OutputConfig;
 use crate::approx::ApproximatorSpec;
 use crate::error::{Error, Result};
+use crate::mdp::ActionList;
 use crate::observe::Observer;
 use crate::online::{ActorCritic, OnlineLspi};
 use crate::systems::build_system;
@@ -163,9 +164,10 @@ pub struct ControlExperiment {
     pub name: Option<String>,
     /// The continuous system (`dc-motor`, `pendulum`, with parameters).
     pub system: String,
-    /// Discrete actions of the Q-based learners (actor-critic uses the continuous range).
+    /// Discrete actions of the Q-based learners (actor-critic uses the continuous range); for
+    /// a system with several inputs, each a list of one value per input.
     #[serde(default)]
-    pub actions: Vec<f64>,
+    pub actions: ActionList,
     /// Independent runs.
     #[serde(default = "runs")]
     pub runs: usize,
@@ -208,28 +210,23 @@ impl Settings for ControlExperiment {
                 validate::finite("reference value", *value)?;
             }
             ReferenceSpec::FuzzyQIteration { centres } => {
-                if centres.len() != 2 || centres.iter().any(|&n| n < 2) {
+                if centres.is_empty() || centres.iter().any(|&n| n < 2) {
                     return Err(Error::setting(
                         "reference centres",
                         format!("{centres:?}"),
-                        "two counts of at least 2, one per state dimension",
+                        "counts of at least 2, one per state dimension",
                     ));
                 }
                 // Fuzzy Q-iteration keeps a few values per centre and action.
-                let values = crate::memory::Size::of(centres[0], centres[1])
-                    .times(self.actions.len().max(1))
-                    .times(8 * 8);
+                let values = centres
+                    .iter()
+                    .fold(crate::memory::Size::bytes(8 * 8), |size, &n| size.times(n))
+                    .times(self.actions.len().max(1));
                 crate::memory::ensure("reference centres", format!("{centres:?}"), values)?;
             }
         }
-        if !matches!(self.algorithm, OnlineAlgorithm::ActorCritic(_))
-            && (self.actions.is_empty() || self.actions.iter().any(|a| !a.is_finite()))
-        {
-            return Err(Error::setting(
-                "actions",
-                format!("{:?}", self.actions),
-                "finite discrete action values, at least one",
-            ));
+        if !matches!(self.algorithm, OnlineAlgorithm::ActorCritic(_)) {
+            self.actions.check()?;
         }
         validate::tolerance("within", self.within)?;
         if !self.approximator.is_linear() {

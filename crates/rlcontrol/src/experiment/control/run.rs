@@ -16,7 +16,9 @@ use crate::eval::{
 };
 use crate::experiment::parallel::{Reporter, parallel_runs};
 use crate::learning::{Agent, run_trials};
-use crate::mdp::{DiscreteActions, Environment, System, state_box};
+use crate::mdp::{
+    ActionList, ActionValue, DiscreteActions, Environment, ScalarInput, System, state_box,
+};
 use crate::observe::{NoObserver, Observer, TrialSummary};
 use crate::offline::{FuzzyQIteration, ModelBased};
 use crate::online::ActorCriticAgent;
@@ -80,10 +82,17 @@ pub struct TrajectoryRecord {
     pub dimension: usize,
     /// `x_0 … x_K`, row-major.
     pub states: Vec<f64>,
-    /// `u_0 … u_{K−1}` as action values.
+    /// `u_0 … u_{K−1}` as action values, row-major with `action_dimension` values each.
     pub actions: Vec<f64>,
+    /// Coordinates per action (1 for a scalar input, 2 for the arm's torques).
+    #[serde(default = "one")]
+    pub action_dimension: usize,
     /// `r_1 … r_K`.
     pub rewards: Vec<f64>,
+}
+
+fn one() -> usize {
+    1
 }
 
 impl TrajectoryRecord {
@@ -96,8 +105,38 @@ impl TrajectoryRecord {
                 .flat_map(|x| x.as_slice().to_vec())
                 .collect(),
             actions: trajectory.actions.clone(),
+            action_dimension: 1,
             rewards: trajectory.rewards.clone(),
         }
+    }
+
+    /// The record of a trajectory over discrete actions, with their values from `actions`.
+    pub(crate) fn of_discrete<X: VectorState>(
+        trajectory: &Trajectory<X, usize>,
+        actions: &ActionList,
+    ) -> Self {
+        TrajectoryRecord {
+            dimension: trajectory.states.first().map_or(0, |x| x.as_slice().len()),
+            states: trajectory
+                .states
+                .iter()
+                .flat_map(|x| x.as_slice().to_vec())
+                .collect(),
+            actions: trajectory
+                .actions
+                .iter()
+                .flat_map(|&u| actions.get(u).iter().copied())
+                .collect(),
+            action_dimension: actions.dimension(),
+            rewards: trajectory.rewards.clone(),
+        }
+    }
+
+    /// The values of coordinate `i` of the actions, in step order (`u` itself for a scalar
+    /// input).
+    pub fn action_coordinate(&self, i: usize) -> Vec<f64> {
+        let d = self.action_dimension.max(1);
+        self.actions.iter().skip(i).step_by(d).copied().collect()
     }
 
     /// The last state.
@@ -135,13 +174,21 @@ pub struct ControlResult {
 /// The reference return of `config` for `system` (restricted to the discrete actions).
 fn reference<S>(config: &ControlExperiment, system: &DiscreteActions<S>) -> Result<f64>
 where
-    S: System<Action = f64>,
+    S: System,
+    S::Action: ActionValue,
     S::State: VectorState,
 {
     match &config.reference {
         ReferenceSpec::Return { value } => Ok(*value),
         ReferenceSpec::FuzzyQIteration { centres } => {
             let (low, high) = state_box(system)?;
+            if centres.len() != low.len() {
+                return Err(crate::Error::setting(
+                    "reference centres",
+                    format!("{centres:?}"),
+                    &format!("one count per state dimension ({})", low.len()),
+                ));
+            }
             let grid = TriangularGrid::uniform(&low, &high, centres)?;
             let fuzzy = FuzzyQIteration {
                 tolerance: 1e-8,
@@ -176,20 +223,18 @@ pub(crate) fn run_on<S>(
     reference: Option<f64>,
 ) -> Result<(Vec<ControlRun>, f64, bool)>
 where
-    S: System<Action = f64> + Clone,
+    S: System + Clone,
+    S::Action: ActionValue,
     S::State: VectorState,
 {
     config.check()?;
     let (low, high) = state_box(system)?;
     let features = config.approximator.build(&low, &high)?;
-    let discrete = DiscreteActions::new(
-        system.clone(),
-        if config.actions.is_empty() {
-            vec![0.0]
-        } else {
-            config.actions.clone()
-        },
-    )?;
+    let discrete = if config.actions.is_empty() {
+        DiscreteActions::new(system.clone(), vec![S::Action::from_scalar(0.0)])?
+    } else {
+        DiscreteActions::from_list(system.clone(), &config.actions)?
+    };
     let reference = match reference {
         Some(value) => value,
         None => self::reference(config, &discrete)?,
@@ -287,7 +332,8 @@ fn one_run<S>(
     check_only: bool,
 ) -> Result<ControlRun>
 where
-    S: System<Action = f64> + Clone,
+    S: System + Clone,
+    S::Action: ActionValue,
     S::State: VectorState,
 {
     let RunContext {
@@ -352,6 +398,7 @@ where
     }
     let (trajectory, mean_return, learned) = match &config.algorithm {
         OnlineAlgorithm::ActorCritic(settings) => {
+            let system = &ScalarInput::new(system.clone())?;
             let mut agent =
                 settings.agent(features.clone(), features.clone(), gamma, agent_seed)?;
             let mut env = Environment::new(system.clone(), config.max_steps, env_seed);
@@ -424,7 +471,8 @@ fn drive_q_agent<S, A, Q>(
     on_trial: &mut dyn FnMut(&TrialSummary, f64) -> ControlFlow<()>,
 ) -> (TrajectoryRecord, f64, Q)
 where
-    S: System<Action = f64> + Clone,
+    S: System + Clone,
+    S::Action: ActionValue,
     S::State: VectorState,
     A: Agent<S::State, usize>,
     Q: QApproximator + Clone,
@@ -466,18 +514,13 @@ fn greedy_record<S, Q>(
     steps: usize,
 ) -> TrajectoryRecord
 where
-    S: System<Action = f64>,
+    S: System,
+    S::Action: ActionValue,
     S::State: VectorState,
     Q: QApproximator,
 {
     let t = greedy_trajectory(system, q, x0, steps);
-    let values = Trajectory {
-        states: t.states,
-        actions: t.actions.iter().map(|&u| system.actions()[u]).collect(),
-        rewards: t.rewards,
-        terminated: t.terminated,
-    };
-    TrajectoryRecord::of(&values)
+    TrajectoryRecord::of_discrete(&t, &system.action_list())
 }
 
 /// The discounted return of the actor's noise-free policy from `x0`.

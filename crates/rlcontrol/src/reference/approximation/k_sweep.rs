@@ -51,7 +51,7 @@ fn sweep() -> Result<Vec<Point>> {
             LLR_FILE.0
         )));
     };
-    let system = DiscreteActions::new(motor, config.actions.clone())?;
+    let system = DiscreteActions::from_list(motor, &config.actions)?;
     let samples = config.samples.collect(&system, &config.actions)?;
     let (low, high) = state_box(&system)?;
     // The experiment's distance: the state box scaled to [−1, 1]^D.

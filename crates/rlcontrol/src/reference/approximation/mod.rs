@@ -74,7 +74,11 @@ fn run_fit(file: (&str, &str)) -> Result<Evaluated> {
     };
     Ok(Evaluated {
         title: experiment.title(),
-        actions: experiment.actions.clone(),
+        actions: experiment
+            .actions
+            .as_scalars()
+            .ok_or_else(|| Error::Shape("the DC motor's actions are voltages".into()))?
+            .to_vec(),
         result,
         end,
     })
