@@ -54,7 +54,7 @@ pub fn trajectory(experiment: &ControlExperiment, result: &ControlResult) -> Opt
     let preset = rlcontrol::systems::build_system(&experiment.system)
         .ok()?
         .preset()?;
-    let steps = record.actions.len();
+    let steps = record.steps();
     let d = record.dimension.max(1);
     let state = |k: usize| {
         (0..steps)
@@ -75,10 +75,8 @@ pub fn trajectory(experiment: &ControlExperiment, result: &ControlResult) -> Opt
                 let label = preset.state_labels.get(k).copied().unwrap_or("x");
                 (label.to_string(), state(k))
             })
-            .chain([
-                ("u".into(), record.actions.clone()),
-                ("r".into(), record.rewards.clone()),
-            ])
+            .chain(record.action_series())
+            .chain([("r".into(), record.rewards.clone())])
             .collect(),
     })
 }

@@ -503,7 +503,7 @@ pub fn run(args: &FitArgs) -> Result<ExitCode> {
     );
     println!(
         "state after {} steps from x0: ({})",
-        trajectory.actions.len() / trajectory.action_dimension.max(1),
+        trajectory.steps(),
         point(end)
     );
     if let Some(dir) = &args.plot {
@@ -584,7 +584,7 @@ fn write_plots(dir: &Path, experiment: &FitExperiment, result: &FitResult) -> Re
         colorbar_label: label.into(),
     };
     let trajectory = &result.test_trajectory;
-    let steps = trajectory.actions.len() / inputs;
+    let steps = trajectory.steps();
     let d = trajectory.dimension;
     let state = |k: usize| {
         (0..steps)
@@ -601,7 +601,7 @@ fn write_plots(dir: &Path, experiment: &FitExperiment, result: &FitResult) -> Re
             .iter()
             .enumerate()
             .map(|(k, label)| (label.to_string(), state(k)))
-            .chain((0..inputs).map(|i| (input_label(i, inputs), trajectory.action_coordinate(i))))
+            .chain(trajectory.action_series())
             .chain([("r".into(), trajectory.rewards.clone())])
             .collect(),
     };

@@ -429,7 +429,8 @@ fn report<X, D: RootValues>(
     Ok(ExitCode::SUCCESS)
 }
 
-/// The trajectory as stacked panels: each state component, the action value and the reward.
+/// The trajectory as stacked panels: each state component, the action value (one panel per
+/// input) and the reward.
 fn trajectory_plot<X, D>(
     name: &str,
     trajectory: &[PlannedStep<X, D>],
@@ -449,11 +450,25 @@ fn trajectory_plot<X, D>(
         .enumerate()
         .map(|(i, panel)| (panel.to_string(), components.iter().map(|c| c[i]).collect()))
         .collect();
-    let action = |u: usize| labels[u].as_f64().unwrap_or(u as f64);
-    panels.push((
-        "u".into(),
-        trajectory.iter().map(|s| action(s.action)).collect(),
-    ));
+    // An action's value: a number, one number per input (the arm's torques), or else its
+    // index (a finite model's named actions).
+    let inputs = labels.first().and_then(Value::as_array).map_or(1, Vec::len);
+    let value = |u: usize, i: usize| match &labels[u] {
+        Value::Array(values) => values.get(i).and_then(Value::as_f64),
+        other => other.as_f64(),
+    };
+    for i in 0..inputs {
+        let label = if inputs == 1 {
+            "u".to_string()
+        } else {
+            format!("u{}", i + 1)
+        };
+        let values = trajectory
+            .iter()
+            .map(|s| value(s.action, i).unwrap_or(s.action as f64))
+            .collect();
+        panels.push((label, values));
+    }
     panels.push(("r".into(), trajectory.iter().map(|s| s.reward).collect()));
     TimeSeries {
         title: format!("optimistic planning on {name}"),

@@ -3,7 +3,8 @@
 //! references — the car on the hill's optimum by breadth-first search (Ernst et al. 2005),
 //! cross-entropy policy search against the fuzzy-Q-iteration reference of the DC motor, and
 //! the online variants against the learners they reduce to (approximate SARSA(λ) with λ = 0,
-//! replay-only ER with N = 0, approximate Dyna-Q with N = 0).
+//! replay-only ER with N = 0, approximate Dyna-Q with N = 0) — and the further benchmark
+//! systems ([`benchmarks`](super::benchmarks)).
 
 use super::{Check, Report, experiment, wrong_kind};
 use crate::eval::greedy_return;
@@ -28,7 +29,7 @@ pub fn checks(report: &mut Report<'_>) -> Result<(), crate::Error> {
     car_checks(report)?;
     cross_entropy_checks(report)?;
     online_checks(report)?;
-    Ok(())
+    super::benchmarks::checks(report)
 }
 
 fn car_checks(report: &mut Report<'_>) -> crate::Result<()> {

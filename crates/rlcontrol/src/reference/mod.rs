@@ -36,6 +36,7 @@ macro_rules! experiment_file {
 }
 
 pub mod approximation;
+mod benchmarks;
 pub mod beyond;
 pub mod classical_rl;
 pub mod exact_dp;

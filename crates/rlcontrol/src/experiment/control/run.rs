@@ -139,6 +139,26 @@ impl TrajectoryRecord {
         self.actions.iter().skip(i).step_by(d).copied().collect()
     }
 
+    /// Number of steps (actions applied).
+    pub fn steps(&self) -> usize {
+        self.rewards.len()
+    }
+
+    /// The actions as labelled series for plots: `u`, or `u1`, `u2`, ... for several inputs.
+    pub fn action_series(&self) -> Vec<(String, Vec<f64>)> {
+        let d = self.action_dimension.max(1);
+        (0..d)
+            .map(|i| {
+                let label = if d == 1 {
+                    "u".to_string()
+                } else {
+                    format!("u{}", i + 1)
+                };
+                (label, self.action_coordinate(i))
+            })
+            .collect()
+    }
+
     /// The last state.
     pub fn final_state(&self) -> &[f64] {
         &self.states[self.states.len() - self.dimension..]
