@@ -4,7 +4,7 @@
 //! cross-entropy policy search against the fuzzy-Q-iteration reference of the DC motor, and
 //! the online variants against the learners they reduce to (approximate SARSA(λ) with λ = 0,
 //! replay-only ER with N = 0, approximate Dyna-Q with N = 0) — and the further benchmark
-//! systems ([`benchmarks`](super::benchmarks)).
+//! systems: fuzzy Q-iteration on the cart-pole, mountain car, acrobot and robot arm.
 
 use super::{Check, Report, experiment, wrong_kind};
 use crate::eval::greedy_return;
