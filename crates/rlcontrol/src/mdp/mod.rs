@@ -4,6 +4,37 @@
 //! Terminal states are never left and earn 0; a transition that reaches one is *terminated*.
 //! A transition cut by a step limit is *truncated* and still bootstraps.
 
+/// The [`System`] methods of a wrapper that only changes the actions (a field `system` holding
+/// the wrapped `S`): being deterministic, terminal states, `γ`, initial and test states, the
+/// reward range are the wrapped system's.
+macro_rules! forward_to_inner {
+    () => {
+        fn is_deterministic(&self) -> bool {
+            self.system.is_deterministic()
+        }
+
+        fn is_terminal(&self, state: &S::State) -> bool {
+            self.system.is_terminal(state)
+        }
+
+        fn gamma(&self) -> f64 {
+            self.system.gamma()
+        }
+
+        fn initial_state(&self, rng: &mut crate::random::Rng) -> S::State {
+            self.system.initial_state(rng)
+        }
+
+        fn test_state(&self) -> S::State {
+            self.system.test_state()
+        }
+
+        fn reward_range(&self) -> (f64, f64) {
+            self.system.reward_range()
+        }
+    };
+}
+
 mod actions;
 mod builder;
 mod discrete_actions;

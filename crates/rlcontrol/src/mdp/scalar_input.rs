@@ -63,27 +63,5 @@ where
             .step(state, &S::Action::from_scalar(*action), rng)
     }
 
-    fn is_deterministic(&self) -> bool {
-        self.system.is_deterministic()
-    }
-
-    fn is_terminal(&self, state: &S::State) -> bool {
-        self.system.is_terminal(state)
-    }
-
-    fn gamma(&self) -> f64 {
-        self.system.gamma()
-    }
-
-    fn initial_state(&self, rng: &mut Rng) -> S::State {
-        self.system.initial_state(rng)
-    }
-
-    fn test_state(&self) -> S::State {
-        self.system.test_state()
-    }
-
-    fn reward_range(&self) -> (f64, f64) {
-        self.system.reward_range()
-    }
+    forward_to_inner!();
 }

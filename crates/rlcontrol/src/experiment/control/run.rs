@@ -98,15 +98,9 @@ fn one() -> usize {
 impl TrajectoryRecord {
     pub(crate) fn of<X: VectorState>(trajectory: &Trajectory<X, f64>) -> Self {
         TrajectoryRecord {
-            dimension: trajectory.states.first().map_or(0, |x| x.as_slice().len()),
-            states: trajectory
-                .states
-                .iter()
-                .flat_map(|x| x.as_slice().to_vec())
-                .collect(),
             actions: trajectory.actions.clone(),
             action_dimension: 1,
-            rewards: trajectory.rewards.clone(),
+            ..TrajectoryRecord::of_states(&trajectory.states, &trajectory.rewards)
         }
     }
 
@@ -116,19 +110,24 @@ impl TrajectoryRecord {
         actions: &ActionList,
     ) -> Self {
         TrajectoryRecord {
-            dimension: trajectory.states.first().map_or(0, |x| x.as_slice().len()),
-            states: trajectory
-                .states
-                .iter()
-                .flat_map(|x| x.as_slice().to_vec())
-                .collect(),
             actions: trajectory
                 .actions
                 .iter()
                 .flat_map(|&u| actions.get(u).iter().copied())
                 .collect(),
             action_dimension: actions.dimension(),
-            rewards: trajectory.rewards.clone(),
+            ..TrajectoryRecord::of_states(&trajectory.states, &trajectory.rewards)
+        }
+    }
+
+    /// The states and rewards of a record, without actions.
+    fn of_states<X: VectorState>(states: &[X], rewards: &[f64]) -> Self {
+        TrajectoryRecord {
+            dimension: states.first().map_or(0, |x| x.as_slice().len()),
+            states: states.iter().flat_map(|x| x.as_slice().to_vec()).collect(),
+            actions: Vec::new(),
+            action_dimension: 1,
+            rewards: rewards.to_vec(),
         }
     }
 
