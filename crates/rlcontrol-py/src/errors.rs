@@ -167,21 +167,3 @@ pub(crate) fn report_error(py: Python<'_>, error: rlcontrol_report::Error, what:
         ),
     }
 }
-
-/// The values of discrete actions with one coordinate each, as the Python classes take and
-/// return them; an `InvalidInputError` for a system with several inputs (the robot arm's torque
-/// pairs), whose Python front end is not there yet.
-pub(crate) fn scalar_actions(
-    py: Python<'_>,
-    actions: &rlcontrol::mdp::ActionList,
-) -> PyResult<Vec<f64>> {
-    actions.as_scalars().map(<[f64]>::to_vec).ok_or_else(|| {
-        invalid(
-            py,
-            format!(
-                "actions {actions} have {} inputs each; the Python classes take systems with one input",
-                actions.dimension()
-            ),
-        )
-    })
-}

@@ -31,6 +31,7 @@
 //! | `reproduce.rs` | the literature's reference results and their report page (`rlcontrol reproduce`) |
 //! | `sweep.rs` | parameter sweeps: whole or block by block (Ray), written as `rlcontrol run` does |
 
+mod actions;
 mod arrays;
 mod bounds;
 mod envs;

@@ -19,6 +19,7 @@ use rlcontrol::experiment::{
 };
 use rlcontrol::mdp::{System, state_box};
 
+use crate::actions::Actions;
 use crate::arrays::{index_array, reals};
 use crate::errors::{IntoPy, invalid};
 use crate::learning::{PerTrial, learner_settings};
@@ -50,8 +51,8 @@ pub(crate) struct Options<'a, 'py> {
     pub(crate) seed: u64,
     /// The linear basis (default: the CLI's for the learner).
     pub(crate) approximator: Option<&'a Bound<'py, PyAny>>,
-    /// The discrete action values (default: the system's).
-    pub(crate) actions: Option<Vec<f64>>,
+    /// The discrete actions (default: the system's).
+    pub(crate) actions: Option<Actions>,
     /// A known reference return (default: fuzzy Q-iteration on a 101 × 101 grid).
     pub(crate) reference: Option<f64>,
 }
@@ -167,8 +168,8 @@ fn experiment(
         name: None,
         system: continuous.spec.clone(),
         actions: match &options.actions {
-            Some(values) => values.clone().into(),
-            None => crate::errors::scalar_actions(py, &preset.actions)?.into(),
+            Some(values) => values.0.clone(),
+            None => preset.actions.clone(),
         },
         runs: options.runs,
         trials: options.trials,
@@ -275,11 +276,7 @@ fn control_run(
     let none = || py.None();
     let (q, policy, critic) = match run.learned {
         Some(Learned::Q(q)) => {
-            let q = PyQFunction::new(
-                FittedQ::Linear(q),
-                Some(basis),
-                crate::errors::scalar_actions(py, &experiment.actions)?,
-            );
+            let q = PyQFunction::new(FittedQ::Linear(q), Some(basis), experiment.actions.clone());
             let policy = q.greedy();
             (
                 Py::new(py, q)?.into_any(),
@@ -357,7 +354,7 @@ macro_rules! online_class {
                     max_steps: Option<usize>,
                     seed: u64,
                     approximator: Option<&Bound<'_, PyAny>>,
-                    actions: Option<Vec<f64>>,
+                    actions: Option<Actions>,
                     reference: Option<f64>,
                     observer: Option<Py<PyAny>>,
                 ) -> PyResult<Py<PyAny>> {
@@ -378,7 +375,7 @@ macro_rules! online_class {
                     max_steps: Option<usize>,
                     seed: u64,
                     approximator: Option<&Bound<'_, PyAny>>,
-                    actions: Option<Vec<f64>>,
+                    actions: Option<Actions>,
                     reference: Option<f64>,
                     observer: Option<Py<PyAny>>,
                 ) -> PyResult<Py<PyAny>> {

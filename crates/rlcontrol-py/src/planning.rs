@@ -9,10 +9,11 @@ use rlcontrol::data::VectorState;
 use rlcontrol::dp::{
     ClosedLoop, PlanDecision as Decision, PlannedTrajectory as Trajectory, StochasticDecision,
 };
-use rlcontrol::mdp::{ActionValue, DiscreteActions, System};
+use rlcontrol::mdp::{ActionList, ActionValue, DiscreteActions, System};
 use rlcontrol::systems::ContinuousSystem;
 use rlcontrol::with_continuous_system;
 
+use crate::actions::Actions;
 use crate::arrays::{Real, index_array, reals};
 use crate::errors::{IntoPy, invalid, to_py};
 use crate::mdp::PyFiniteMdp;
@@ -138,13 +139,13 @@ fn trajectory<X: Clone, D: RootValues>(
 enum Target<'a> {
     Finite(&'a rlcontrol::mdp::FiniteMdp),
     /// A continuous system with the discrete actions to plan over.
-    Continuous(&'a ContinuousSystem, Vec<f64>),
+    Continuous(&'a ContinuousSystem, ActionList),
 }
 
 fn target<'a>(
     py: Python<'_>,
     system: &'a Bound<'_, PyAny>,
-    actions: Option<Vec<f64>>,
+    actions: Option<Actions>,
 ) -> PyResult<(Target<'a>, usize)> {
     if let Ok(mdp) = system.cast::<PyFiniteMdp>() {
         if actions.is_some() {
@@ -159,10 +160,8 @@ fn target<'a>(
     if let Ok(continuous) = system.cast::<PySystem>() {
         let continuous: &'a PySystem = continuous.get();
         let actions = match actions {
-            Some(values) => values,
-            None => {
-                crate::errors::scalar_actions(py, &continuous.system.preset().planning_actions)?
-            }
+            Some(values) => values.0,
+            None => continuous.system.preset().planning_actions,
         };
         let count = actions.len();
         return Ok((Target::Continuous(&continuous.system, actions), count));
@@ -222,12 +221,12 @@ fn continuous_state<X: VectorState>(
 }
 
 /// The system with its discrete actions.
-fn discrete<S>(py: Python<'_>, system: &S, actions: &[f64]) -> PyResult<DiscreteActions<S>>
+fn discrete<S>(py: Python<'_>, system: &S, actions: &ActionList) -> PyResult<DiscreteActions<S>>
 where
     S: System + Clone,
     S::Action: ActionValue,
 {
-    DiscreteActions::from_list(system.clone(), &actions.to_vec().into()).py_err(py)
+    DiscreteActions::from_list(system.clone(), actions).py_err(py)
 }
 
 settings_class! {
@@ -239,14 +238,16 @@ settings_class! {
     OptimisticPlanning(rlcontrol::dp::OptimisticPlanning) {
         /// Plans at `state` of `system` (a FiniteMdp and a state index, or a continuous
         /// System and its coordinates, `[angle, velocity]` for the DC motor, with the
-        /// discrete `actions`, by default `[-u_max, 0, u_max]`) and returns the decision.
+        /// discrete `actions`, by default the system's planning actions such as
+        /// `[-u_max, 0, u_max]`; rows of numbers, e.g. `[[-1.5, -1], [1.5, 1]]`, for a system
+        /// of several inputs such as the robot arm) and returns the decision.
         #[pyo3(signature = (system, state, *, actions=None))]
         fn decide(
             &self,
             py: Python<'_>,
             system: &Bound<'_, PyAny>,
             state: &Bound<'_, PyAny>,
-            actions: Option<Vec<f64>>,
+            actions: Option<Actions>,
         ) -> PyResult<PlanDecision> {
             let (target, _) = target(py, system, actions)?;
             let planner = &self.inner;
@@ -276,7 +277,7 @@ settings_class! {
             system: &Bound<'_, PyAny>,
             initial: Option<&Bound<'_, PyAny>>,
             steps: Option<usize>,
-            actions: Option<Vec<f64>>,
+            actions: Option<Actions>,
             observer: Option<Py<PyAny>>,
         ) -> PyResult<PlannedTrajectory> {
             let (target, count) = target(py, system, actions)?;

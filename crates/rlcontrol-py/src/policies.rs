@@ -237,12 +237,20 @@ impl PolicyInner {
         q.rows(states).chunks(m).map(first_argmax).collect()
     }
 
-    /// The applied action of every state.
+    /// Coordinates of each action the policy applies (1 for an actor).
+    pub(crate) fn inputs(&self) -> usize {
+        match self {
+            PolicyInner::Greedy(q) => q.action_values.dimension(),
+            PolicyInner::Actor { .. } => 1,
+        }
+    }
+
+    /// The applied action of every state, coordinates one after the other.
     fn actions(&self, states: &[f64]) -> Vec<f64> {
         match self {
             PolicyInner::Greedy(q) => Self::indices(q, states)
                 .into_iter()
-                .map(|u| q.action_values[u])
+                .flat_map(|u| q.action_values.get(u).iter().copied())
                 .collect(),
             PolicyInner::Actor { actor, low, high } => {
                 actor.values(states, |y| y.clamp(*low, *high))
@@ -273,13 +281,17 @@ impl PyPolicy {
 #[pymethods]
 impl PyPolicy {
     /// The action the policy applies in each state (an action value), float64 `(N,)` (a
-    /// float for one state).
+    /// float for one state); `(N, D)` (`(D,)` for one state) for actions of `D` inputs.
     fn __call__(&self, py: Python<'_>, states: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
         let policy = Arc::clone(&self.inner);
         let states = read_states(py, states, policy.dimension())?;
         let values = &states.values;
         let actions = py.detach(|| policy.actions(values));
-        answer(py, actions, &states, &[])
+        let inputs = match policy.inputs() {
+            1 => Vec::new(),
+            d => vec![d],
+        };
+        answer(py, actions, &states, &inputs)
     }
 
     /// The greedy action indices, int64 `(N,)` (an int for one state); only for a greedy
@@ -356,7 +368,10 @@ impl PyPolicy {
     fn __repr__(&self) -> String {
         match &*self.inner {
             PolicyInner::Greedy(q) => {
-                format!("Policy(greedy, action_values={:?})", q.action_values)
+                format!(
+                    "Policy(greedy, action_values={})",
+                    crate::q_function::values_text(&q.action_values)
+                )
             }
             PolicyInner::Actor { low, high, .. } => {
                 format!("Policy(actor, bounds=({low}, {high}))")

@@ -14,9 +14,11 @@ use rlcontrol::approx::{
     AnyFeatures, ApproximatorSpec, Features, LinearQ, QApproximator, QRegressor, StateActions,
 };
 use rlcontrol::experiment::{FittedQ, FittedScratch};
+use rlcontrol::mdp::ActionList;
 use rlcontrol::numeric::first_argmax;
 use serde::{Deserialize, Serialize};
 
+use crate::actions::action_array;
 use crate::arrays::{Real, reals};
 use crate::errors::invalid;
 use crate::policies::{PolicyInner, PyPolicy, json_value, reduce};
@@ -84,13 +86,14 @@ pub(crate) struct QInner {
     pub(crate) q: FittedQ,
     /// The basis of a linear approximator (what rebuilds its features).
     pub(crate) basis: Option<Basis>,
-    pub(crate) action_values: Vec<f64>,
+    /// The discrete actions `u_j` (one coordinate each for a one-input system).
+    pub(crate) action_values: ActionList,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub(crate) struct StoredQFunction {
     q: StoredQ,
-    action_values: Vec<f64>,
+    action_values: ActionList,
 }
 
 impl QInner {
@@ -293,46 +296,62 @@ pub(crate) fn read_states(
 }
 
 /// Action indices from Python for `count` states: integers index the actions, floats are
-/// action values (each must be one of `action_values`).
+/// action values (each must be one of `action_values`; rows `(N, D)` for actions of `D`
+/// inputs).
 fn read_actions(
     py: Python<'_>,
     actions: &Bound<'_, PyAny>,
-    action_values: &[f64],
+    action_values: &ActionList,
     count: usize,
 ) -> PyResult<Vec<usize>> {
     let array = Real::new(actions, "actions")?;
     let shape = array.shape();
+    let by_value = matches!(array, Real::F64(_) | Real::F32(_));
+    let d = action_values.dimension();
+    let expected = if by_value && d > 1 {
+        vec![count, d]
+    } else {
+        vec![count]
+    };
     let n: usize = shape.iter().product();
-    if shape.len() > 1 || n != count {
+    let fits = if expected.len() == 1 {
+        shape.len() <= 1 && n == count
+    } else {
+        shape == expected || (count == 1 && shape == [d])
+    };
+    if !fits {
         return Err(invalid(
             py,
-            format!("actions of shape {shape:?} for {count} states; expected ({count},)"),
+            format!("actions of shape {shape:?} for {count} states; expected {expected:?}"),
         ));
     }
     let values = array.to_vec();
-    let by_value = matches!(array, Real::F64(_) | Real::F32(_));
+    let m = action_values.len();
+    let known = || action_values.to_string();
+    if by_value {
+        return values
+            .chunks(d)
+            .map(|a| {
+                action_values.iter().position(|v| v == a).ok_or_else(|| {
+                    let text = ActionList::vectors(&[a.to_vec()]).map(|l| l.to_string());
+                    let text = text.unwrap_or_default();
+                    let text = text.trim_start_matches('[').trim_end_matches(']');
+                    invalid(py, format!("action value {text} is not one of {}", known()))
+                })
+            })
+            .collect();
+    }
     values
         .iter()
         .map(|&a| {
-            let found = if by_value {
-                action_values.iter().position(|&v| v == a)
-            } else {
-                (a >= 0.0 && (a as usize) < action_values.len()).then_some(a as usize)
-            };
-            found.ok_or_else(|| {
-                let known = format!("{action_values:?}");
-                if by_value {
-                    invalid(py, format!("action value {a} is not one of {known}"))
-                } else {
+            (a >= 0.0 && (a as usize) < m)
+                .then_some(a as usize)
+                .ok_or_else(|| {
                     invalid(
                         py,
-                        format!(
-                            "action index {a} is out of range ({} actions)",
-                            action_values.len()
-                        ),
+                        format!("action index {a} is out of range ({m} actions)"),
                     )
-                }
-            })
+                })
         })
         .collect()
 }
@@ -364,7 +383,7 @@ pub(crate) struct PyQFunction {
 
 impl PyQFunction {
     /// Wraps a Q-function.
-    pub(crate) fn new(q: FittedQ, basis: Option<Basis>, action_values: Vec<f64>) -> Self {
+    pub(crate) fn new(q: FittedQ, basis: Option<Basis>, action_values: ActionList) -> Self {
         PyQFunction {
             inner: Arc::new(QInner {
                 q,
@@ -444,11 +463,11 @@ impl PyQFunction {
         self.inner.q.num_actions()
     }
 
-    /// The values of the discrete actions, float64 `(M,)`.
+    /// The values of the discrete actions, float64 `(M,)`; `(M, D)` for actions of `D`
+    /// inputs (the robot arm's torque pairs).
     #[getter]
     fn action_values(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        let values = self.inner.action_values.clone();
-        reals(py, &[values.len()], values)
+        action_array(py, &self.inner.action_values)
     }
 
     /// The parameters `θ` of a linear approximator (`θ[j·N + i]` for basis function `i` and
@@ -474,14 +493,23 @@ impl PyQFunction {
 
     fn __repr__(&self) -> String {
         format!(
-            "QFunction(kind={:?}, dimension={}, action_values={:?})",
+            "QFunction(kind={:?}, dimension={}, action_values={})",
             self.inner.kind(),
             self.inner.dimension(),
-            self.inner.action_values
+            values_text(&self.inner.action_values)
         )
     }
 
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (String, String))> {
         reduce(py, "QFunction", &self.inner.stored())
+    }
+}
+
+/// The action values in a `repr`: `[-10.0, 0.0, 10.0]` as before for scalars,
+/// `[(-1.5, -1), …]` for actions of several inputs.
+pub(crate) fn values_text(actions: &ActionList) -> String {
+    match actions.as_scalars() {
+        Some(values) => format!("{values:?}"),
+        None => actions.to_string(),
     }
 }

@@ -7,8 +7,9 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use rlcontrol::approx::SparseFeatures;
 use rlcontrol::eval::{Trajectory, greedy_trajectory, rollout};
-use rlcontrol::mdp::{DiscreteActions, Embedded, System};
+use rlcontrol::mdp::{ActionList, DiscreteActions, Embedded, System};
 
+use crate::actions::rows_shape;
 use crate::arrays::reals;
 use crate::errors::{IntoPy, invalid};
 use crate::mdp::PyFiniteMdp;
@@ -97,7 +98,7 @@ pub(crate) fn rollout_policy(
         };
         let gamma = embedded.gamma();
         let t = py.detach(|| simulate(&embedded, policy, x0, steps.unwrap_or(100)));
-        return trajectory(py, t.py_err(py)?, gamma, f64::NAN);
+        return trajectory(py, t.py_err(py)?, policy.inputs(), gamma, f64::NAN);
     }
     let Ok(continuous) = system.cast::<PySystem>() else {
         return Err(pyo3::exceptions::PyTypeError::new_err(format!(
@@ -114,7 +115,7 @@ pub(crate) fn rollout_policy(
             None => s.test_state(),
         };
         let t = py.detach(|| simulate(s, policy, x0, steps));
-        trajectory(py, t.py_err(py)?, s.gamma(), preset.sampling_time)
+        trajectory(py, t.py_err(py)?, policy.inputs(), s.gamma(), preset.sampling_time)
     })
 }
 
@@ -133,7 +134,8 @@ fn one_state<const D: usize>(py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResu
 }
 
 /// The trajectory of `policy` on `system`: a greedy policy on the system restricted to its
-/// action values (as the library's evaluation does), an actor on the system itself.
+/// action values (as the library's evaluation does), an actor on the system itself. The
+/// actions are flat: `PolicyInner::inputs` coordinates per step.
 fn simulate<S: Rollouts>(
     system: &S,
     policy: &PolicyInner,
@@ -172,10 +174,15 @@ trait Rollouts: System {
     ) -> rlcontrol::Result<Trajectory<Self::State, f64>>;
 }
 
-/// The trajectory with its action indices replaced by their values.
-fn with_values<X>(t: Trajectory<X, usize>, values: &[f64]) -> Trajectory<X, f64> {
+/// The trajectory with its action indices replaced by their values' coordinates, one after
+/// the other.
+fn with_values<X>(t: Trajectory<X, usize>, values: &ActionList) -> Trajectory<X, f64> {
     Trajectory {
-        actions: t.actions.iter().map(|&u| values[u]).collect(),
+        actions: t
+            .actions
+            .iter()
+            .flat_map(|&u| values.get(u).iter().copied())
+            .collect(),
         states: t.states,
         rewards: t.rewards,
         terminated: t.terminated,
@@ -191,8 +198,7 @@ macro_rules! continuous_rollouts {
                 x0: <Self as System>::State,
                 steps: usize,
             ) -> rlcontrol::Result<Trajectory<<Self as System>::State, f64>> {
-                let values = rlcontrol::mdp::ActionList::scalars(q.action_values.clone());
-                let discrete = DiscreteActions::from_list(self.clone(), &values)?;
+                let discrete = DiscreteActions::from_list(self.clone(), &q.action_values)?;
                 let t = greedy_trajectory(&discrete, &q.q, x0, steps);
                 Ok(with_values(t, &q.action_values))
             }
@@ -260,7 +266,8 @@ plotted_result! {
     TrajectoryResult("Trajectory") {
         /// The states `x_0 … x_K`, float64 `(K+1, D)`.
         states: Py<PyAny>,
-        /// The applied actions `u_0 … u_{K−1}` (action values), float64 `(K,)`.
+        /// The applied actions `u_0 … u_{K−1}` (action values), float64 `(K,)`; `(K, D)` for
+        /// actions of `D` inputs (the robot arm's torque pairs).
         actions: Py<PyAny>,
         /// The rewards `r_1 … r_K`, float64 `(K,)`.
         rewards: Py<PyAny>,
@@ -280,19 +287,21 @@ plotted_result! {
     }
 }
 
-/// A trajectory's result class, its return discounted by `gamma`.
+/// A trajectory's result class (flat actions of `inputs` coordinates each), its return
+/// discounted by `gamma`.
 fn trajectory<const D: usize>(
     py: Python<'_>,
     t: Trajectory<[f64; D], f64>,
+    inputs: usize,
     gamma: f64,
     sampling_time: f64,
 ) -> PyResult<TrajectoryResult> {
-    let k = t.actions.len();
+    let k = t.rewards.len();
     let states: Vec<f64> = t.states.iter().flatten().copied().collect();
     Ok(TrajectoryResult {
         states: reals(py, &[t.states.len(), D], states)?,
         discounted_return: t.discounted_return(gamma),
-        actions: reals(py, &[k], t.actions)?,
+        actions: reals(py, &rows_shape(k, inputs), t.actions)?,
         rewards: reals(py, &[k], t.rewards)?,
         terminated: t.terminated,
         sampling_time,
@@ -308,10 +317,11 @@ pub(crate) fn trajectory_of_record(
     terminated: bool,
 ) -> PyResult<TrajectoryResult> {
     let d = record.dimension.max(1);
-    let k = record.actions.len();
+    let k = record.rewards.len();
+    let inputs = record.action_dimension.max(1);
     Ok(TrajectoryResult {
         states: reals(py, &[record.states.len() / d, d], record.states.clone())?,
-        actions: reals(py, &[k], record.actions.clone())?,
+        actions: reals(py, &rows_shape(k, inputs), record.actions.clone())?,
         rewards: reals(py, &[k], record.rewards.clone())?,
         discounted_return: rlcontrol::eval::discounted_return(&record.rewards, gamma),
         terminated,

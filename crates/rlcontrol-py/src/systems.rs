@@ -60,17 +60,11 @@ impl PySystem {
         reals(py, &[x.len()], x)
     }
 
-    /// The discrete actions (voltages, forces) of the library's Q-based methods.
+    /// The discrete actions (voltages, forces) of the library's Q-based methods: a list of
+    /// floats, or of lists of floats for a system of several inputs (the arm's torque pairs).
     #[getter]
     fn actions(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        let actions = self.system.preset().actions;
-        match actions.as_scalars() {
-            Some(values) => Ok(values.into_pyobject(py)?.into_any().unbind()),
-            None => {
-                let pairs: Vec<Vec<f64>> = actions.iter().map(<[f64]>::to_vec).collect();
-                Ok(pairs.into_pyobject(py)?.into_any().unbind())
-            }
-        }
+        crate::actions::action_rows(py, &self.system.preset().actions)
     }
 
     /// The sampling time `Ts` in seconds.

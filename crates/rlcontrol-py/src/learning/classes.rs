@@ -30,7 +30,7 @@ macro_rules! learner_class {
                     max_steps: Option<usize>,
                     seed: u64,
                     approximator: Option<&Bound<'_, PyAny>>,
-                    actions: Option<Vec<f64>>,
+                    actions: Option<$crate::actions::Actions>,
                     reference: Option<f64>,
                     observer: Option<Py<PyAny>>,
                 ) -> PyResult<Py<PyAny>> {
@@ -63,7 +63,7 @@ macro_rules! learner_class {
                     max_steps: Option<usize>,
                     seed: u64,
                     approximator: Option<&Bound<'_, PyAny>>,
-                    actions: Option<Vec<f64>>,
+                    actions: Option<$crate::actions::Actions>,
                     reference: Option<f64>,
                     observer: Option<Py<PyAny>>,
                 ) -> PyResult<Py<PyAny>> {

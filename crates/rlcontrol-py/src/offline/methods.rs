@@ -5,7 +5,7 @@ use rlcontrol::Solver;
 use rlcontrol::approx::{AnyFeatures, ApproximatorSpec, Features, Interpolating, LinearQ};
 use rlcontrol::data::VectorState;
 use rlcontrol::experiment::FittedQ;
-use rlcontrol::mdp::{DiscreteActions, Embedded, System, state_box};
+use rlcontrol::mdp::{ActionList, DiscreteActions, Embedded, System, state_box};
 use rlcontrol::offline::{Batch, BatchPolicy, LstdqProblem, ModelBased};
 use rlcontrol::solver::Termination;
 use serde::{Deserialize, Serialize};
@@ -14,6 +14,7 @@ use super::{
     FitResult, IntoFitted, Outcome, Regressor, approximator_spec, continuous, finish, fit_result,
     next_actions, prepare, regressor, with_regressor,
 };
+use crate::actions::Actions;
 use crate::errors::IntoPy;
 use crate::mdp::PyFiniteMdp;
 use crate::observer::run_detached;
@@ -114,7 +115,7 @@ settings_class! {
             py: Python<'_>,
             samples: &Bound<'_, PyAny>,
             approximator: Option<&Bound<'_, PyAny>>,
-            actions: Option<Vec<f64>>,
+            actions: Option<Actions>,
             system: Option<&Bound<'_, PyAny>>,
             gamma: Option<f64>,
             bounds: Option<(Vec<f64>, Vec<f64>)>,
@@ -150,7 +151,7 @@ settings_class! {
             py: Python<'_>,
             samples: &Bound<'_, PyAny>,
             approximator: Option<&Bound<'_, PyAny>>,
-            actions: Option<Vec<f64>>,
+            actions: Option<Actions>,
             system: Option<&Bound<'_, PyAny>>,
             gamma: Option<f64>,
             bounds: Option<(Vec<f64>, Vec<f64>)>,
@@ -188,7 +189,7 @@ settings_class! {
             py: Python<'_>,
             samples: &Bound<'_, PyAny>,
             approximator: Option<&Bound<'_, PyAny>>,
-            actions: Option<Vec<f64>>,
+            actions: Option<Actions>,
             system: Option<&Bound<'_, PyAny>>,
             gamma: Option<f64>,
             bounds: Option<(Vec<f64>, Vec<f64>)>,
@@ -228,7 +229,7 @@ settings_class! {
             samples: &Bound<'_, PyAny>,
             policy: &Bound<'_, PyAny>,
             approximator: Option<&Bound<'_, PyAny>>,
-            actions: Option<Vec<f64>>,
+            actions: Option<Actions>,
             system: Option<&Bound<'_, PyAny>>,
             gamma: Option<f64>,
             bounds: Option<(Vec<f64>, Vec<f64>)>,
@@ -267,7 +268,7 @@ settings_class! {
             samples: &Bound<'_, PyAny>,
             policy: &Bound<'_, PyAny>,
             approximator: Option<&Bound<'_, PyAny>>,
-            actions: Option<Vec<f64>>,
+            actions: Option<Actions>,
             system: Option<&Bound<'_, PyAny>>,
             gamma: Option<f64>,
             bounds: Option<(Vec<f64>, Vec<f64>)>,
@@ -355,7 +356,7 @@ settings_class! {
             &self,
             py: Python<'_>,
             system: &Bound<'_, PyAny>,
-            actions: Option<Vec<f64>>,
+            actions: Option<Actions>,
             approximator: Option<&Bound<'_, PyAny>>,
             observer: Option<Py<PyAny>>,
         ) -> PyResult<FitResult> {
@@ -370,21 +371,26 @@ settings_class! {
                 let features = basis.build().py_err(py)?;
                 let mut o = run_detached(py, observer, |w| fuzzy(&settings, &embedded, features, w))?.py_err(py)?;
                 o.basis = Some(basis);
-                let values = (0..embedded.0.num_actions()).map(|j| j as f64).collect();
+                let values = ActionList::scalars((0..embedded.0.num_actions()).map(|j| j as f64).collect());
                 return fit_result(py, "fuzzy-q-iteration", o, values, 0);
             }
             let continuous = &continuous(system)?.system;
             let values = match actions {
-                Some(values) => values,
-                None => crate::errors::scalar_actions(py, &continuous.preset().actions)?,
+                Some(values) => values.0,
+                None => continuous.preset().actions,
             };
-            let spec = spec.unwrap_or(ApproximatorSpec::Triangular { centres: vec![41, 21] });
             let (low, high) =
                 rlcontrol::with_continuous_system!(continuous, s => state_box(s)).py_err(py)?;
+            // 41 × 21 centres on a plane; the preset's grid on more state variables (the arm).
+            let centres = match low.len() {
+                2 => vec![41, 21],
+                _ => continuous.preset().triangular_centres,
+            };
+            let spec = spec.unwrap_or(ApproximatorSpec::Triangular { centres });
             let basis = Basis { spec, low, high };
             let features = basis.build().py_err(py)?;
             let mut o = rlcontrol::with_continuous_system!(continuous, s => {
-                let d = DiscreteActions::from_list(s.clone(), &values.clone().into()).py_err(py)?;
+                let d = DiscreteActions::from_list(s.clone(), &values).py_err(py)?;
                 run_detached(py, observer, |w| fuzzy(&settings, &d, features, w))?
             })
             .py_err(py)?;

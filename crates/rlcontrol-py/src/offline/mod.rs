@@ -23,10 +23,11 @@ use rlcontrol::approx::nonparametric::{ExtraTrees, ExtraTreesSettings, Llr, LlrS
 use rlcontrol::approx::{AnyFeatures, ApproximatorSpec, LinearQ};
 use rlcontrol::data::Samples;
 use rlcontrol::experiment::FittedQ;
-use rlcontrol::mdp::{Embedded, System, state_box};
+use rlcontrol::mdp::{ActionList, Embedded, System, state_box};
 use rlcontrol::solver::Termination;
 use serde_json::Value;
 
+use crate::actions::Actions;
 use crate::arrays::{indices, reals};
 use crate::errors::{IntoPy, invalid, to_py};
 use crate::mdp::PyFiniteMdp;
@@ -79,7 +80,7 @@ pub(crate) struct Problem {
 fn problem(
     py: Python<'_>,
     samples: &Bound<'_, PyAny>,
-    actions: Option<Vec<f64>>,
+    actions: Option<Actions>,
     system: Option<&Bound<'_, PyAny>>,
     gamma: Option<f64>,
     bounds: Option<(Vec<f64>, Vec<f64>)>,
@@ -113,7 +114,7 @@ fn problem(
                 ),
             ));
         };
-        samples_from_arrays(py, [x, u, r, xn, t], actions)?
+        samples_from_arrays(py, [x, u, r, xn, t], actions.map(ActionList::from))?
     };
     let (system_gamma, system_box) = match system {
         None => (None, None),
@@ -351,7 +352,7 @@ pub(crate) fn fit_result(
     py: Python<'_>,
     algorithm: &str,
     o: Outcome,
-    values: Vec<f64>,
+    values: ActionList,
     samples: usize,
 ) -> PyResult<FitResult> {
     let parameters = match &o.q {
@@ -383,7 +384,7 @@ pub(crate) fn fit_result(
 fn prepare(
     py: Python<'_>,
     samples: &Bound<'_, PyAny>,
-    actions: Option<Vec<f64>>,
+    actions: Option<Actions>,
     approximator: Option<&Bound<'_, PyAny>>,
     default: ApproximatorSpec,
     system: Option<&Bound<'_, PyAny>>,

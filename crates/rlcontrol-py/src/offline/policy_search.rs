@@ -6,6 +6,7 @@ use rlcontrol::experiment::FittedQ;
 use rlcontrol::mdp::DiscreteActions;
 
 use super::{FitResult, Outcome, continuous, fit_result};
+use crate::actions::Actions;
 use crate::errors::IntoPy;
 use crate::observer::run_detached;
 use crate::settings::{SettingsView, restore_classes, settings_class};
@@ -39,7 +40,7 @@ settings_class! {
             &self,
             py: Python<'_>,
             system: &Bound<'_, PyAny>,
-            actions: Option<Vec<f64>>,
+            actions: Option<Actions>,
             initial_states: Option<Vec<Vec<f64>>>,
             observer: Option<Py<PyAny>>,
         ) -> PyResult<FitResult> {
@@ -50,11 +51,11 @@ settings_class! {
             }
             let continuous = &continuous(system)?.system;
             let values = match actions {
-                Some(values) => values,
-                None => crate::errors::scalar_actions(py, &continuous.preset().actions)?,
+                Some(values) => values.0,
+                None => continuous.preset().actions,
             };
             let o = rlcontrol::with_continuous_system!(continuous, s => {
-                let d = DiscreteActions::from_list(s.clone(), &values.clone().into()).py_err(py)?;
+                let d = DiscreteActions::from_list(s.clone(), &values).py_err(py)?;
                 run_detached(py, observer, |w| {
                     settings.solve_observed(&d, w).map(|r| {
                         let spreads = r.history.iter().map(|h| h.spread).collect();

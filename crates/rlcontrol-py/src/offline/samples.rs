@@ -4,9 +4,10 @@
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use rlcontrol::data::Samples;
-use rlcontrol::mdp::{DiscreteActions, Embedded, System};
+use rlcontrol::mdp::{ActionList, DiscreteActions, Embedded, System};
 
 use super::continuous;
+use crate::actions::{Actions, action_array, scalar_values};
 use crate::arrays::{Real, array, indices, reals};
 use crate::errors::{IntoPy, invalid};
 use crate::mdp::PyFiniteMdp;
@@ -17,7 +18,8 @@ use crate::solvers::{index_vector, vector};
 #[pyclass(module = "rlcontrol", name = "Samples", frozen)]
 pub(crate) struct PySamples {
     pub(crate) inner: Samples,
-    pub(crate) action_values: Vec<f64>,
+    /// The discrete actions the indices stand for.
+    pub(crate) action_values: ActionList,
 }
 
 /// The arrays of the samples, in the order of the constructor's arguments.
@@ -31,11 +33,11 @@ const FIELDS: &[&str] = &[
 ];
 
 /// Samples from arrays: `actions` as indices (integers) or as action values (floats, each one
-/// of `action_values`, which then must be given).
+/// of `action_values`, which then must be given; rows `(N, D)` for actions of `D` inputs).
 pub(crate) fn samples_from_arrays(
     py: Python<'_>,
     arrays: [&Bound<'_, PyAny>; 5],
-    action_values: Option<Vec<f64>>,
+    action_values: Option<ActionList>,
 ) -> PyResult<PySamples> {
     let [x, u, r, x_next, terminal] = arrays;
     let states = Real::new(x, "states")?;
@@ -94,13 +96,36 @@ pub(crate) fn samples_from_arrays(
                 "actions are values (floats): give action_values, the discrete actions they are",
             ));
         };
-        let indices: PyResult<Vec<usize>> = column(u, "actions")?
-            .iter()
+        let dimension = values.dimension();
+        let given = if dimension == 1 {
+            column(u, "actions")?
+        } else {
+            let a = Real::new(u, "actions")?;
+            if a.shape() != [n, dimension] {
+                return Err(invalid(
+                    py,
+                    format!(
+                        "actions of shape {:?}; expected ({n}, {dimension}), one row per sample",
+                        a.shape()
+                    ),
+                ));
+            }
+            a.to_vec()
+        };
+        let indices: PyResult<Vec<usize>> = given
+            .chunks(dimension)
             .map(|a| {
                 values.iter().position(|v| v == a).ok_or_else(|| {
+                    let shown = match a {
+                        [one] => format!("{one}"),
+                        many => format!("{many:?}"),
+                    };
                     invalid(
                         py,
-                        format!("action {a} is not one of the action values {values:?}"),
+                        format!(
+                            "action {shown} is not one of the action values {}",
+                            crate::q_function::values_text(&values)
+                        ),
                     )
                 })
             })
@@ -115,9 +140,11 @@ pub(crate) fn samples_from_arrays(
             ));
         }
         let values = action_values.unwrap_or_else(|| {
-            (0..indices.iter().max().map_or(1, |m| m + 1))
-                .map(|j| j as f64)
-                .collect()
+            ActionList::scalars(
+                (0..indices.iter().max().map_or(1, |m| m + 1))
+                    .map(|j| j as f64)
+                    .collect(),
+            )
         });
         (indices, values)
     };
@@ -139,9 +166,10 @@ pub(crate) fn samples_from_arrays(
 #[pymethods]
 impl PySamples {
     /// Samples from arrays: `states` and `next_states` float `(N, D)`, `actions` `(N,)` as
-    /// action indices (integers) or action values (floats, each one of `action_values`),
-    /// `rewards` `(N,)`, `terminal` `(N,)` booleans. `action_values` (default `0 … M−1`)
-    /// are the values of the discrete actions.
+    /// action indices (integers) or action values (floats, each one of `action_values`; rows
+    /// `(N, K)` for actions of `K` inputs), `rewards` `(N,)`, `terminal` `(N,)` booleans.
+    /// `action_values` (default `0 … M−1`) are the values of the discrete actions: numbers, or
+    /// rows of numbers (an `(M, K)` array) for a system of `K` inputs.
     #[new]
     #[pyo3(signature = (states, actions, rewards, next_states, terminal, action_values=None))]
     fn new(
@@ -151,17 +179,20 @@ impl PySamples {
         rewards: &Bound<'_, PyAny>,
         next_states: &Bound<'_, PyAny>,
         terminal: &Bound<'_, PyAny>,
-        action_values: Option<Vec<f64>>,
+        action_values: Option<Actions>,
     ) -> PyResult<Self> {
         let arrays = [states, actions, rewards, next_states, terminal];
-        samples_from_arrays(py, arrays, action_values)
+        samples_from_arrays(py, arrays, action_values.map(ActionList::from))
     }
 
-    /// Reads samples from a `.csv` or `.npz` file of the library (actions written as values).
+    /// Reads samples from a `.csv` or `.npz` file of the library (actions written as values,
+    /// one number each: the files hold the samples of one-input systems).
     #[staticmethod]
-    fn read(py: Python<'_>, path: std::path::PathBuf, action_values: Vec<f64>) -> PyResult<Self> {
+    fn read(py: Python<'_>, path: std::path::PathBuf, action_values: Actions) -> PyResult<Self> {
+        let action_values = action_values.0;
+        let scalars = scalar_values(py, &action_values, "sample files")?;
         let inner = py
-            .detach(|| rlcontrol::files::read_samples(&path, &action_values))
+            .detach(|| rlcontrol::files::read_samples(&path, scalars))
             .py_err(py)?;
         Ok(PySamples {
             inner,
@@ -171,11 +202,13 @@ impl PySamples {
 
     /// Writes the samples to a `.csv` or `.npz` file, atomically; an existing file is
     /// replaced only with `overwrite`.
+    /// Samples of a system with several inputs have no file format (an `InvalidInputError`).
     #[pyo3(signature = (path, overwrite=false))]
     fn write(&self, py: Python<'_>, path: std::path::PathBuf, overwrite: bool) -> PyResult<()> {
+        let scalars = scalar_values(py, &self.action_values, "sample files")?;
         py.detach(|| {
             rlcontrol::files::write_replacing(&path, overwrite, |p| {
-                rlcontrol::files::write_samples(p, &self.inner, &self.action_values)
+                rlcontrol::files::write_samples(p, &self.inner, scalars)
             })
         })
         .py_err(py)
@@ -213,10 +246,11 @@ impl PySamples {
         array(py, &[self.inner.len()], self.inner.terminal.clone())
     }
 
-    /// The values of the discrete actions, float64 `(M,)`.
+    /// The values of the discrete actions, float64 `(M,)`; `(M, K)` for actions of `K`
+    /// inputs.
     #[getter]
     fn action_values(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        vector(py, self.action_values.clone())
+        action_array(py, &self.action_values)
     }
 
     /// The state dimension `D`.
@@ -243,10 +277,10 @@ impl PySamples {
 
     fn __repr__(&self) -> String {
         format!(
-            "Samples({} samples of dimension {}, action_values={:?})",
+            "Samples({} samples of dimension {}, action_values={})",
             self.inner.len(),
             self.inner.dimension,
-            self.action_values
+            crate::q_function::values_text(&self.action_values)
         )
     }
 
@@ -270,7 +304,7 @@ pub(crate) fn collect_samples(
     system: &Bound<'_, PyAny>,
     n: usize,
     seed: u64,
-    actions: Option<Vec<f64>>,
+    actions: Option<Actions>,
     trajectory_length: Option<usize>,
 ) -> PyResult<PySamples> {
     fn draw<S>(s: &S, n: usize, seed: u64, length: Option<usize>) -> rlcontrol::Result<Samples>
@@ -288,7 +322,7 @@ pub(crate) fn collect_samples(
             return Err(invalid(py, "actions applies to continuous systems"));
         }
         let embedded = Embedded(mdp.get().inner.clone());
-        let values = (0..embedded.0.num_actions()).map(|j| j as f64).collect();
+        let values = ActionList::scalars((0..embedded.0.num_actions()).map(|j| j as f64).collect());
         let inner = py
             .detach(|| draw(&embedded, n, seed, trajectory_length))
             .py_err(py)?;
@@ -299,11 +333,11 @@ pub(crate) fn collect_samples(
     }
     let continuous = continuous(system)?;
     let values = match actions {
-        Some(values) => values,
-        None => crate::errors::scalar_actions(py, &continuous.system.preset().actions)?,
+        Some(values) => values.0,
+        None => continuous.system.preset().actions,
     };
     let inner = rlcontrol::with_continuous_system!(&continuous.system, s => {
-        let d = DiscreteActions::from_list(s.clone(), &values.clone().into()).py_err(py)?;
+        let d = DiscreteActions::from_list(s.clone(), &values).py_err(py)?;
         py.detach(|| draw(&d, n, seed, trajectory_length))
     })
     .py_err(py)?;
