@@ -85,7 +85,7 @@ class RustVectorEnv(VectorEnv):
         *,
         max_episode_steps: Optional[int] = None,
         discrete_actions: bool = False,
-        action_values: Optional[Sequence[float]] = None,
+        action_values: Optional[Sequence[Any]] = None,
         initial: str = "default",
         render_mode: Optional[str] = None,
         copy: bool = True,

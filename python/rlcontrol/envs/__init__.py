@@ -42,6 +42,7 @@ ENVIRONMENTS: Dict[str, tuple] = {
     "CartPole-v1": ("cart-pole", 500),
     "Acrobot-v1": ("acrobot", 500),
     "DoubleIntegrator-v0": ("double-integrator", 100),
+    "RobotArm-v0": ("robot-arm", 100),
     "CleaningRobot-v0": ("cleaning-robot", 1000),
     "StochasticCleaningRobot-v0": ("stochastic-cleaning-robot", 1000),
     "Gridworld-v0": ("gridworld", 1000),

@@ -37,7 +37,7 @@ def make_core(
     num_envs: int,
     max_steps: Optional[int],
     discrete_actions: bool,
-    action_values: Optional[Sequence[float]],
+    action_values: Optional[Sequence[Any]],
     initial: str,
     parameters: Dict[str, Any],
 ) -> _rlcontrol.VectorEnvironment:
@@ -65,7 +65,8 @@ def make_core(
         num_envs=num_envs,
         max_steps=max_steps,
         discrete_actions=discrete_actions,
-        actions=None if action_values is None else [float(a) for a in action_values],
+        # Numbers (one input), or rows of numbers for a system of several inputs (the arm).
+        actions=None if action_values is None else list(action_values),
         initial=initial,
     )
 
@@ -101,7 +102,16 @@ def spaces_of(core: _rlcontrol.VectorEnvironment) -> Tuple[spaces.Space, spaces.
         action: spaces.Space = spaces.Discrete(core.num_actions)
     else:
         low, high = core.action_bounds
-        action = spaces.Box(low=low, high=high, shape=(1,), dtype=np.float64)
+        if isinstance(low, list):
+            # Several inputs (the robot arm's two torques): one coordinate each.
+            action = spaces.Box(
+                low=np.array(low, dtype=np.float64),
+                high=np.array(high, dtype=np.float64),
+                shape=(len(low),),
+                dtype=np.float64,
+            )
+        else:
+            action = spaces.Box(low=low, high=high, shape=(1,), dtype=np.float64)
     return observation, action
 
 
@@ -132,7 +142,10 @@ class SystemEnv(gym.Env):
       ``(1,)`` over ``[−u_max, u_max]`` (values outside are saturated, as the system does), or
       with ``discrete_actions=True`` a ``Discrete`` choice among the preset's voltages
       (``[−10, −5, 0, 5, 10]`` V for the motor, ``[−3, 0, 3]`` V for the pendulum, the forces
-      ``[−4, 4]`` for the car) or the given ``action_values``.
+      ``[−4, 4]`` for the car) or the given ``action_values``. The robot arm (``"robot-arm"``)
+      has two inputs: its torques as a float64 ``Box`` of shape ``(2,)`` over
+      ``[−1.5, 1.5] × [−1, 1]``, or ``Discrete(9)`` over the pairs ``{−1.5, 0, 1.5} × {−1, 0, 1}``
+      (``action_values`` then rows of two numbers, ``[[τ₁, τ₂], ...]``).
     - ``reset(seed=..., options=...)``: a seed reseeds the Rust generator (copy ``i`` of a
       vector environment gets ``seed + i``); the first state is drawn from ``initial``:
       ``"default"`` — the system's own distribution (the motor: uniform over its state box;
@@ -159,7 +172,7 @@ class SystemEnv(gym.Env):
         system: Union[str, FiniteMdp] = "dc-motor",
         *,
         discrete_actions: bool = False,
-        action_values: Optional[Sequence[float]] = None,
+        action_values: Optional[Sequence[Any]] = None,
         initial: str = "default",
         render_mode: Optional[str] = None,
         **parameters: Any,
@@ -232,8 +245,9 @@ class SystemEnv(gym.Env):
         return self._core.gamma
 
     @property
-    def action_values(self) -> List[float]:
-        """The voltages of the discrete actions (``discrete_actions=True``); empty otherwise."""
+    def action_values(self) -> List[Any]:
+        """The discrete actions (``discrete_actions=True``; voltages, or the arm's torque
+        pairs as lists of two floats); empty otherwise."""
         return self._core.action_values if self._core.discrete_actions else []
 
     @property

@@ -3,11 +3,14 @@
 //! actions.
 
 use pyo3::prelude::*;
-use rlcontrol::mdp::{DiscreteActions, FiniteMdp, InitialStates, System, VectorEnvironment};
+use rlcontrol::mdp::{
+    ActionList, DiscreteActions, FiniteMdp, InitialStates, System, VectorEnvironment,
+};
 use rlcontrol::systems::{BuiltSystem, ContinuousPreset, ContinuousSystem};
 
 use super::stepping::repr;
 use super::{Batch, Initial, PyVectorEnvironment, Source};
+use crate::actions::Actions;
 use crate::errors::{IntoPy, invalid};
 use crate::mdp::PyFiniteMdp;
 
@@ -56,12 +59,13 @@ pub(super) struct Options {
     pub(super) num_envs: usize,
     pub(super) max_steps: Option<usize>,
     pub(super) discrete_actions: bool,
-    pub(super) actions: Option<Vec<f64>>,
+    pub(super) actions: Option<Actions>,
     pub(super) initial: Initial,
     pub(super) seed: u64,
 }
 
-/// `copies` of a continuous system, with the voltages `values` as discrete actions if asked.
+/// `copies` of a continuous system, with the discrete actions `values` (voltages, the arm's
+/// torque pairs) if asked.
 macro_rules! continuous_batch {
     ($py:expr, $system:expr, $options:expr, $preset:expr, $values:expr, $plain:ident, $discrete:ident) => {{
         let limit = $options.max_steps.unwrap_or(usize::MAX);
@@ -74,7 +78,7 @@ macro_rules! continuous_batch {
                     "actions is empty; give at least one action value",
                 ));
             }
-            let system = DiscreteActions::new($system, $values.clone()).py_err($py)?;
+            let system = DiscreteActions::from_list($system, &$values).py_err($py)?;
             Batch::$discrete(VectorEnvironment::new(system, n, limit, start, seed).py_err($py)?)
         } else {
             Batch::$plain(VectorEnvironment::new($system, n, limit, start, seed).py_err($py)?)
@@ -134,12 +138,9 @@ impl PyVectorEnvironment {
                     "actions applies to continuous systems (a finite system's actions are its own)",
                 ));
             }
-            (None, None) => Vec::new(),
-            (Some(_), Some(values)) if values.iter().any(|v| !v.is_finite()) => {
-                return Err(invalid(py, "actions must be finite numbers"));
-            }
-            (Some(_), Some(values)) => values,
-            (Some(p), None) => crate::errors::scalar_actions(py, &p.actions)?,
+            (None, None) => ActionList::default(),
+            (Some(_), Some(values)) => values.0,
+            (Some(p), None) => p.actions.clone(),
         };
         let batch = match built {
             BuiltSystem::Finite(_, mdp) => {
@@ -222,12 +223,15 @@ impl PyVectorEnvironment {
                     IntegratorDiscrete
                 )
             }
-            BuiltSystem::Continuous(ContinuousSystem::RobotArm(_)) => {
-                return Err(invalid(
-                    py,
-                    "robot-arm has two inputs; the environments take systems with one input",
-                ));
-            }
+            BuiltSystem::Continuous(ContinuousSystem::RobotArm(arm)) => continuous_batch!(
+                py,
+                arm,
+                options,
+                preset.as_ref(),
+                action_values,
+                Arm,
+                ArmDiscrete
+            ),
         };
         Ok(PyVectorEnvironment {
             batch,

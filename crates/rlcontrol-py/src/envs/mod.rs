@@ -21,10 +21,10 @@ mod python;
 mod stepping;
 
 use pyo3::prelude::*;
-use rlcontrol::mdp::{DiscreteActions, FiniteMdp, VectorEnvironment};
+use rlcontrol::mdp::{ActionList, DiscreteActions, FiniteMdp, VectorEnvironment};
 use rlcontrol::systems::{
     Acrobot, CarOnHill, CartPole, ContinuousPreset, DcMotor, DoubleIntegrator, Gridworld,
-    MountainCar, Pendulum,
+    MountainCar, Pendulum, RobotArm,
 };
 
 use crate::errors::{IntoPy, invalid};
@@ -48,6 +48,10 @@ enum Batch {
     AcrobotDiscrete(VectorEnvironment<DiscreteActions<Acrobot>>),
     Integrator(VectorEnvironment<DoubleIntegrator>),
     IntegratorDiscrete(VectorEnvironment<DiscreteActions<DoubleIntegrator>>),
+    /// The robot arm with its two torques as a continuous action.
+    Arm(VectorEnvironment<RobotArm>),
+    /// The robot arm with discrete torque pairs.
+    ArmDiscrete(VectorEnvironment<DiscreteActions<RobotArm>>),
 }
 
 /// Runs `$body` with `$v` bound to the vector environment of any continuous variant (its
@@ -70,6 +74,8 @@ macro_rules! continuous_or {
             Batch::AcrobotDiscrete($v) => $body,
             Batch::Integrator($v) => $body,
             Batch::IntegratorDiscrete($v) => $body,
+            Batch::Arm($v) => $body,
+            Batch::ArmDiscrete($v) => $body,
         }
     };
 }
@@ -126,8 +132,8 @@ pub(crate) struct PyVectorEnvironment {
     source: Source,
     max_steps: Option<usize>,
     discrete_actions: bool,
-    /// The voltages of the discrete actions (continuous systems with discrete actions).
-    action_values: Vec<f64>,
+    /// The discrete actions of a continuous system (voltages, the arm's torque pairs).
+    action_values: ActionList,
     initial: Initial,
     preset: Option<ContinuousPreset>,
     /// Discrete actions of a batch step, converted once per step without allocating.
@@ -153,14 +159,16 @@ impl PyVectorEnvironment {
             | Batch::MountainCarDiscrete(_)
             | Batch::CartPoleDiscrete(_)
             | Batch::AcrobotDiscrete(_)
-            | Batch::IntegratorDiscrete(_) => Some(self.action_values.len()),
+            | Batch::IntegratorDiscrete(_)
+            | Batch::ArmDiscrete(_) => Some(self.action_values.len()),
             Batch::Motor(_)
             | Batch::Pendulum(_)
             | Batch::Car(_)
             | Batch::MountainCar(_)
             | Batch::CartPole(_)
             | Batch::Acrobot(_)
-            | Batch::Integrator(_) => None,
+            | Batch::Integrator(_)
+            | Batch::Arm(_) => None,
         }
     }
 

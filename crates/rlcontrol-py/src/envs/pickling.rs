@@ -70,7 +70,10 @@ impl PyVectorEnvironment {
             f => saved(f, |x| vec![*x as f64]));
         let state = serde_json::to_string(&copies)
             .map_err(|e| invalid(py, format!("cannot save the environment: {e}")))?;
-        let actions = (!self.action_values.is_empty()).then(|| self.action_values.clone());
+        let actions = match self.action_values.is_empty() {
+            true => py.None(),
+            false => crate::actions::action_rows(py, &self.action_values)?,
+        };
         let args = PyTuple::new(
             py,
             [
@@ -101,7 +104,7 @@ pub(crate) fn restore_vector_environment(
     num_envs: usize,
     max_steps: Option<usize>,
     discrete_actions: bool,
-    actions: Option<Vec<f64>>,
+    actions: Option<crate::actions::Actions>,
     initial: &str,
     state: &str,
 ) -> PyResult<PyVectorEnvironment> {

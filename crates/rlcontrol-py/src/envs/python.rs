@@ -21,7 +21,7 @@ impl PyVectorEnvironment {
         num_envs: usize,
         max_steps: Option<usize>,
         discrete_actions: bool,
-        actions: Option<Vec<f64>>,
+        actions: Option<crate::actions::Actions>,
         initial: &str,
         seed: u64,
     ) -> PyResult<Self> {
@@ -81,17 +81,19 @@ impl PyVectorEnvironment {
         self.action_count()
     }
 
-    /// The voltages of the discrete actions of a continuous system (empty for a finite one).
+    /// The discrete actions of a continuous system (empty for a finite one): a list of
+    /// floats (voltages), a list of lists for a system of several inputs (the arm's pairs).
     #[getter]
-    fn action_values(&self) -> Vec<f64> {
-        self.action_values.clone()
+    fn action_values(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        crate::actions::action_rows(py, &self.action_values)
     }
 
-    /// The bounds `(low, high)` of a continuous action (the voltage or force range).
+    /// The bounds `(low, high)` of a continuous action (the voltage or force range): two
+    /// floats, or two lists of floats for a system of several inputs (the arm's torques).
     #[getter]
-    fn action_bounds(&self) -> Option<(f64, f64)> {
+    fn action_bounds(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
         let space = match &self.batch {
-            Batch::Finite(_) => return None,
+            Batch::Finite(_) => return Ok(None),
             Batch::Motor(v) => v.system().action_space(),
             Batch::MotorDiscrete(v) => v.system().inner().action_space(),
             Batch::Pendulum(v) => v.system().action_space(),
@@ -106,12 +108,22 @@ impl PyVectorEnvironment {
             Batch::AcrobotDiscrete(v) => v.system().inner().action_space(),
             Batch::Integrator(v) => v.system().action_space(),
             Batch::IntegratorDiscrete(v) => v.system().inner().action_space(),
+            Batch::Arm(v) => v.system().action_space(),
+            Batch::ArmDiscrete(v) => v.system().inner().action_space(),
         };
         let rlcontrol::mdp::Space::Box(range) = space else {
-            return None;
+            return Ok(None);
         };
-        let max = range.high[0];
-        Some((-max, max))
+        let bounds = if range.high.len() == 1 {
+            let max = range.high[0];
+            (-max, max).into_pyobject(py)?.into_any().unbind()
+        } else {
+            (range.low, range.high)
+                .into_pyobject(py)?
+                .into_any()
+                .unbind()
+        };
+        Ok(Some(bounds))
     }
 
     /// Number of states of a finite system, `None` for a continuous one.

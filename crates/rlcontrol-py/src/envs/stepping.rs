@@ -171,6 +171,33 @@ impl PyVectorEnvironment {
         Ok(value)
     }
 
+    /// A continuous action of `D` inputs (the arm's torques) from Python: `D` finite numbers.
+    fn vector_action<const D: usize>(
+        py: Python<'_>,
+        action: &Bound<'_, PyAny>,
+    ) -> PyResult<[f64; D]> {
+        let values = crate::arrays::Real::new(action, "action")?.to_vec();
+        if values.len() != D {
+            return Err(invalid(
+                py,
+                format!(
+                    "action {} has {} values; expected {D}, one per input",
+                    repr(action),
+                    values.len()
+                ),
+            ));
+        }
+        if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+            return Err(invalid(
+                py,
+                format!("action {} holds {v}, not a finite number", repr(action)),
+            ));
+        }
+        let mut u = [0.0; D];
+        u.copy_from_slice(&values);
+        Ok(u)
+    }
+
     /// A state from Python for `reset(state=...)`.
     pub(super) fn state_from(
         &self,
@@ -247,6 +274,7 @@ impl PyVectorEnvironment {
             (Batch::CartPoleDiscrete(v), Some(u)) => v.step(&[u]),
             (Batch::AcrobotDiscrete(v), Some(u)) => v.step(&[u]),
             (Batch::IntegratorDiscrete(v), Some(u)) => v.step(&[u]),
+            (Batch::ArmDiscrete(v), Some(u)) => v.step(&[u]),
             (Batch::Motor(v), _) => v.step(&[continuous()?]),
             (Batch::Pendulum(v), _) => v.step(&[continuous()?]),
             (Batch::Car(v), _) => v.step(&[continuous()?]),
@@ -254,6 +282,7 @@ impl PyVectorEnvironment {
             (Batch::CartPole(v), _) => v.step(&[continuous()?]),
             (Batch::Acrobot(v), _) => v.step(&[continuous()?]),
             (Batch::Integrator(v), _) => v.step(&[continuous()?]),
+            (Batch::Arm(v), _) => v.step(&[Self::vector_action::<2>(py, action)?]),
             (_, None) => {
                 return Err(invalid(
                     py,
@@ -373,25 +402,33 @@ impl PyVectorEnvironment {
             Batch::CartPoleDiscrete(v) => step_points(py, v, chosen, observations, &mut outcome),
             Batch::AcrobotDiscrete(v) => step_points(py, v, chosen, observations, &mut outcome),
             Batch::IntegratorDiscrete(v) => step_points(py, v, chosen, observations, &mut outcome),
+            Batch::ArmDiscrete(v) => step_points(py, v, chosen, observations, &mut outcome),
             batch => {
+                // Coordinates per action: the arm's two torques, one voltage or force otherwise.
+                let inputs = if matches!(batch, Batch::Arm(_)) { 2 } else { 1 };
                 let voltages: PyReadonlyArrayDyn<'_, f64> = actions.extract().map_err(|_| {
                     invalid(py, "actions must be a float64 array for continuous actions")
                 })?;
                 let voltages = voltages
                     .as_slice()
                     .map_err(|_| invalid(py, "actions must be a contiguous array"))?;
-                if voltages.len() != n {
-                    return Err(invalid(
-                        py,
-                        format!("{} actions for {n} environments", voltages.len()),
-                    ));
+                if voltages.len() != n * inputs {
+                    let message = match inputs {
+                        1 => format!("{} actions for {n} environments", voltages.len()),
+                        _ => format!(
+                            "{} action values for {n} environments of {inputs} inputs; expected ({n}, {inputs})",
+                            voltages.len()
+                        ),
+                    };
+                    return Err(invalid(py, message));
                 }
-                if let Some(i) = voltages.iter().position(|a| !a.is_finite()) {
+                if let Some(k) = voltages.iter().position(|a| !a.is_finite()) {
                     return Err(invalid(
                         py,
                         format!(
-                            "action {} of environment {i} is not a finite number",
-                            voltages[i]
+                            "action {} of environment {} is not a finite number",
+                            voltages[k],
+                            k / inputs
                         ),
                     ));
                 }
@@ -406,6 +443,11 @@ impl PyVectorEnvironment {
                     Batch::Acrobot(v) => step_points(py, v, voltages, observations, &mut outcome),
                     Batch::Integrator(v) => {
                         step_points(py, v, voltages, observations, &mut outcome)
+                    }
+                    Batch::Arm(v) => {
+                        let torques: Vec<[f64; 2]> =
+                            voltages.chunks_exact(2).map(|c| [c[0], c[1]]).collect();
+                        step_points(py, v, &torques, observations, &mut outcome)
                     }
                     _ => Err(invalid(py, "a discrete environment needs discrete actions")),
                 }
