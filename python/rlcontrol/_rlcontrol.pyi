@@ -14,6 +14,10 @@ _Path = Union[str, "os.PathLike[str]"]
 _Observer = Optional[Callable[[int, float], Optional[bool]]]
 _Parallelism = Literal["rayon", "sequential"]
 _Termination = Literal["converged", "iteration-limit", "oscillating", "diverged", "stopped"]
+#: Discrete actions of a continuous system: numbers (one input: voltages, forces), or rows of
+#: numbers — a list of lists or an ``(M, D)`` array — for a system of ``D`` inputs (the robot
+#: arm's torque pairs ``[[τ₁, τ₂], ...]``). Ragged or non-finite lists raise InvalidInputError.
+_Actions = Union[Sequence[float], Sequence[Sequence[float]], npt.ArrayLike]
 _F64 = npt.NDArray[np.float64]
 _I64 = npt.NDArray[np.int64]
 
@@ -129,8 +133,9 @@ class System:
     def test_state(self) -> _F64:
         """The standard test state of the literature, ``[angle, velocity]``."""
     @property
-    def actions(self) -> List[float]:
-        """The discrete actions (voltages) of the library's Q-based methods."""
+    def actions(self) -> Union[List[float], List[List[float]]]:
+        """The discrete actions (voltages) of the library's Q-based methods; lists of two
+        torques for the robot arm."""
     @property
     def sampling_time(self) -> float:
         """The sampling time ``Ts`` in seconds."""
@@ -764,7 +769,7 @@ class OptimisticPlanning(_Settings):
         system: Union[FiniteMdp, System],
         state: Union[int, Sequence[float]],
         *,
-        actions: Optional[Sequence[float]] = None,
+        actions: Optional[_Actions] = None,
     ) -> PlanDecision:
         """Plans at ``state`` (an index of a FiniteMdp, or ``[angle, velocity]`` of a System
         driven by the voltages ``actions``, default ``[-u_max, 0, u_max]``)."""
@@ -774,7 +779,7 @@ class OptimisticPlanning(_Settings):
         initial: Optional[Union[int, Sequence[float]]] = None,
         steps: Optional[int] = None,
         *,
-        actions: Optional[Sequence[float]] = None,
+        actions: Optional[_Actions] = None,
         observer: _Observer = None,
     ) -> PlannedTrajectory:
         """Receding-horizon control from ``initial`` (default: the test state) for ``steps``
@@ -949,7 +954,7 @@ class VectorEnvironment:
         num_envs: int = 1,
         max_steps: Optional[int] = None,
         discrete_actions: bool = False,
-        actions: Optional[Sequence[float]] = None,
+        actions: Optional[_Actions] = None,
         initial: Literal["default", "test", "evaluation"] = "default",
         seed: int = 0,
     ) -> None:
@@ -978,11 +983,15 @@ class VectorEnvironment:
     def num_actions(self) -> Optional[int]:
         """Number of discrete actions (``None`` for a continuous action)."""
     @property
-    def action_values(self) -> List[float]:
-        """The voltages of the discrete actions of a continuous system."""
+    def action_values(self) -> Union[List[float], List[List[float]]]:
+        """The discrete actions of a continuous system: voltages, or the robot arm's torque
+        pairs as lists of two floats."""
     @property
-    def action_bounds(self) -> Optional[Tuple[float, float]]:
-        """``(−u_max, u_max)`` of a continuous system."""
+    def action_bounds(
+        self,
+    ) -> Optional[Union[Tuple[float, float], Tuple[List[float], List[float]]]]:
+        """``(−u_max, u_max)`` of a continuous system; ``([low…], [high…])`` per input for a
+        system of several inputs (the robot arm: ``([-1.5, -1], [1.5, 1])``)."""
     @property
     def num_states(self) -> Optional[int]:
         """Number of states of a finite system."""
@@ -1226,7 +1235,8 @@ class Trajectory(_Result):
     states: _F64
     """The states ``x_0 … x_K``, ``(K+1, D)``."""
     actions: _F64
-    """The applied actions ``u_0 … u_{K−1}`` as action values, ``(K,)``."""
+    """The applied actions ``u_0 … u_{K−1}`` as action values, ``(K,)``; ``(K, D)`` for
+    actions of ``D`` inputs (the robot arm's torque pairs)."""
     rewards: _F64
     """The rewards ``r_1 … r_K``, ``(K,)``."""
     discounted_return: float
@@ -1275,7 +1285,8 @@ class QFunction:
         """The number of discrete actions ``M``."""
     @property
     def action_values(self) -> _F64:
-        """The values of the discrete actions, ``(M,)``."""
+        """The values of the discrete actions, ``(M,)``; ``(M, D)`` for actions of ``D``
+        inputs (the robot arm's torque pairs)."""
     @property
     def theta(self) -> Optional[_F64]:
         """A linear approximator's parameters (``θ[j·N + i]`` for basis function ``i`` and
@@ -1306,7 +1317,8 @@ class Policy:
 
     def __call__(self, states: _States) -> Union[_F64, float]:
         """The applied action (an action value) in each state, ``(N,)`` (a float for one
-        state); vectorized in Rust with the interpreter released."""
+        state); ``(N, D)`` (``(D,)`` for one state) for actions of ``D`` inputs (the robot
+        arm); vectorized in Rust with the interpreter released."""
     def indices(self, states: _States) -> Union[_I64, int]:
         """A greedy policy's action indices, ``(N,)`` (an int for one state); an actor has
         none (:class:`InvalidInputError`)."""
@@ -1477,7 +1489,7 @@ class _Learner(_Settings):
         max_steps: Optional[int] = None,
         seed: int = 0,
         approximator: Optional[_Approximator] = None,
-        actions: Optional[Sequence[float]] = None,
+        actions: Optional[_Actions] = None,
         reference: Optional[float] = None,
         observer: _TrialObserver = None,
     ) -> Any:
@@ -1495,7 +1507,7 @@ class _Learner(_Settings):
         max_steps: Optional[int] = None,
         seed: int = 0,
         approximator: Optional[_Approximator] = None,
-        actions: Optional[Sequence[float]] = None,
+        actions: Optional[_Actions] = None,
         reference: Optional[float] = None,
         observer: _TrialObserver = None,
     ) -> Any:
@@ -1706,17 +1718,21 @@ class Samples:
         rewards: npt.ArrayLike,
         next_states: npt.ArrayLike,
         terminal: npt.ArrayLike,
-        action_values: Optional[Sequence[float]] = None,
+        action_values: Optional[_Actions] = None,
     ) -> "Samples":
         """Samples from arrays: ``actions`` as indices (integers) or action values (floats,
-        each one of ``action_values``); ``action_values`` default to ``0 … M−1``. Bad shapes,
-        non-finite numbers and actions out of range raise :class:`InvalidInputError`."""
+        each one of ``action_values``; rows ``(N, D)`` for actions of ``D`` inputs);
+        ``action_values`` (numbers, or rows of numbers for a system of several inputs) default
+        to ``0 … M−1``. Bad shapes, non-finite numbers and actions out of range raise
+        :class:`InvalidInputError`."""
     @staticmethod
     def read(path: _Path, action_values: Sequence[float]) -> "Samples":
-        """Reads a ``.csv`` or ``.npz`` samples file of the library."""
+        """Reads a ``.csv`` or ``.npz`` samples file of the library (scalar actions only:
+        rows of several inputs raise :class:`InvalidInputError`)."""
     def write(self, path: _Path, overwrite: bool = False) -> None:
         """Writes a ``.csv`` or ``.npz`` samples file, atomically; an existing file is replaced
-        only with ``overwrite`` (else :class:`FileError`)."""
+        only with ``overwrite`` (else :class:`FileError`). Samples of a system of several
+        inputs (the robot arm) have no file format: :class:`InvalidInputError`."""
     @property
     def states(self) -> _F64:
         """``x_i``, ``(N, D)``."""
@@ -1734,7 +1750,7 @@ class Samples:
         """Whether each ``x'_i`` is terminal, ``(N,)``."""
     @property
     def action_values(self) -> _F64:
-        """The values of the discrete actions, ``(M,)``."""
+        """The values of the discrete actions, ``(M,)``; ``(M, D)`` for ``D`` inputs."""
     @property
     def dimension(self) -> int:
         """The state dimension ``D``."""
@@ -1748,7 +1764,7 @@ def collect_samples(
     n: int,
     *,
     seed: int = 1,
-    actions: Optional[Sequence[float]] = None,
+    actions: Optional[_Actions] = None,
     trajectory_length: Optional[int] = None,
 ) -> Samples:
     """``n`` samples uniform over the state box × the discrete ``actions`` (default: the
@@ -1804,7 +1820,7 @@ class _SampleMethod(_Settings):
         samples: Union[Samples, Tuple[npt.ArrayLike, ...]],
         *,
         approximator: Optional[_Approximator] = None,
-        actions: Optional[Sequence[float]] = None,
+        actions: Optional[_Actions] = None,
         system: Union["System", FiniteMdp, None] = None,
         gamma: Optional[float] = None,
         bounds: _Bounds = None,
@@ -1873,7 +1889,7 @@ class FittedPolicyEvaluation(_Settings):
         policy: Union[int, Policy, npt.ArrayLike],
         *,
         approximator: Optional[_Approximator] = None,
-        actions: Optional[Sequence[float]] = None,
+        actions: Optional[_Actions] = None,
         system: Union["System", FiniteMdp, None] = None,
         gamma: Optional[float] = None,
         bounds: _Bounds = None,
@@ -1894,7 +1910,7 @@ class LstdQ(_Settings):
         policy: Union[int, Policy, npt.ArrayLike],
         *,
         approximator: Optional[_Approximator] = None,
-        actions: Optional[Sequence[float]] = None,
+        actions: Optional[_Actions] = None,
         system: Union["System", FiniteMdp, None] = None,
         gamma: Optional[float] = None,
         bounds: _Bounds = None,
@@ -1965,7 +1981,7 @@ class CrossEntropyPolicySearch(_Settings):
         self,
         system: "System",
         *,
-        actions: Optional[Sequence[float]] = None,
+        actions: Optional[_Actions] = None,
         initial_states: Optional[Sequence[Sequence[float]]] = None,
         observer: _Observer = None,
     ) -> FitResult:
@@ -1992,7 +2008,7 @@ class FuzzyQIteration(_Settings):
         self,
         system: Union["System", FiniteMdp],
         *,
-        actions: Optional[Sequence[float]] = None,
+        actions: Optional[_Actions] = None,
         approximator: Optional[_Approximator] = None,
         observer: _Observer = None,
     ) -> FitResult:
