@@ -8,7 +8,8 @@
   top (``p = 1``) marked, and the speed bar; the mountain car likewise on Gymnasium's
   ``sin(3p)`` hill with its flag at ``p = 0.5``;
 - the cart-pole: the track, the cart at ``x`` and the pole at ``θ``; the acrobot: its two
-  links from the pivot; the double integrator: a mass at ``p`` on a line;
+  links from the pivot; the robot arm: its two links at the joint angles ``α₁``, ``α₂`` seen
+  from above; the double integrator: a mass at ``p`` on a line;
 - finite systems: one cell per state — a gridworld's cells where its map puts them (walls
   black), other models in a row (at most 24 states) or a square grid — the current state red,
   terminal states green.
@@ -22,7 +23,16 @@ from typing import Optional, Sequence, Tuple
 import numpy as np
 
 #: The continuous systems with a picture of their own (any other is drawn as the DC motor).
-KINDS = ("dc-motor", "pendulum", "car-on-hill", "mountain-car", "cart-pole", "acrobot", "double-integrator")
+KINDS = (
+    "dc-motor",
+    "pendulum",
+    "car-on-hill",
+    "mountain-car",
+    "cart-pole",
+    "acrobot",
+    "double-integrator",
+    "robot-arm",
+)
 
 #: Side of the square pictures of continuous systems, in pixels.
 SIZE = 256
@@ -88,6 +98,10 @@ def continuous(
         return image
     if kind == "acrobot":
         _acrobot(image, yy, xx, state, size)
+        return image
+    if kind == "robot-arm":
+        # The arm's state is [α₁, α̇₁, α₂, α̇₂]: its links drawn as the acrobot's, angles only.
+        _acrobot(image, yy, xx, [state[0], state[2]], size)
         return image
     if kind == "double-integrator":
         row = size * 0.5
