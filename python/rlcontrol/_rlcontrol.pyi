@@ -959,8 +959,10 @@ class VectorEnvironment:
         seed: int = 0,
     ) -> None:
         """``system``: a built-in system's specification (``"dc-motor"``,
-        ``"forest:states=10"``) or a FiniteMdp; ``actions``: the voltages of the discrete
-        actions of a continuous system (default: its preset's)."""
+        ``"forest:states=10"``) or a FiniteMdp; ``actions``: the discrete actions of a
+        continuous system (default: its preset's), voltages or, for the robot arm, rows of
+        two torques. The arm's continuous action is its two torques: ``step`` takes float64
+        ``(N, 2)`` actions."""
     @property
     def num_envs(self) -> int:
         """Number of copies ``N``."""

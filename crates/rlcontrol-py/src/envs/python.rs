@@ -259,7 +259,7 @@ impl PyVectorEnvironment {
     }
 
     /// Steps every copy with `actions` (int64 `(N,)` for discrete actions, float64 `(N,)` or
-    /// `(N, 1)` for voltages) and writes the outcome into the given arrays (observations as
+    /// `(N, 1)` for voltages, `(N, 2)` for the robot arm's torques) and writes the outcome into the given arrays (observations as
     /// in `observations`, rewards float64 `(N,)`, flags bool `(N,)`), with the interpreter
     /// released. A copy whose last step ended its episode is reset instead (next-step autoreset).
     fn step(
