@@ -772,7 +772,8 @@ class OptimisticPlanning(_Settings):
         actions: Optional[_Actions] = None,
     ) -> PlanDecision:
         """Plans at ``state`` (an index of a FiniteMdp, or ``[angle, velocity]`` of a System
-        driven by the voltages ``actions``, default ``[-u_max, 0, u_max]``)."""
+        driven by the voltages ``actions``, default ``[-u_max, 0, u_max]``; for the robot
+        arm its four coordinates and rows of two torques, default the 9 pairs)."""
     def control(
         self,
         system: Union[FiniteMdp, System],

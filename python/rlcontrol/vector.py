@@ -19,7 +19,8 @@ and returns NumPy arrays. It behaves as Gymnasium's ``SyncVectorEnv`` over
 
 Observations are float64 ``(N, D)`` for a continuous system (``D = 2`` for the DC motor and
 the pendulum, 4 for the cart-pole), int64 ``(N,)`` for the
-finite systems; actions float64 ``(N, 1)`` (voltages) or int64 ``(N,)``.
+finite systems; actions float64 ``(N, 1)`` (voltages), ``(N, 2)`` (the robot arm's torques)
+or int64 ``(N,)`` (discrete actions).
 """
 
 from __future__ import annotations
