@@ -232,3 +232,34 @@ def test_one_input_systems_keep_their_shapes():
     assert fit.rollout(motor, steps=3).actions.shape == (3,)
     assert isinstance(fit.policy(motor.test_state), float)
     assert rlcontrol.envs.SystemEnv("dc-motor", discrete_actions=True).action_values == [-10.0, -5.0, 0.0, 5.0, 10.0]
+
+
+@pytest.mark.parametrize("learner", ["Sarsa", "QLambda", "ExperienceReplay", "ApproxDyna", "OnlineLspi"])
+def test_every_q_based_online_learner_takes_pairs(arm, learner):
+    basis = {"kind": "rbf", "centres": [2, 2, 2, 2]} if learner == "OnlineLspi" else GRID
+    run = getattr(rlcontrol, learner)().learn(
+        arm, trials=2, max_steps=20, reference=0.0, approximator=basis, actions=CHOSEN
+    )
+    assert run.q.action_values.tolist() == CHOSEN
+    assert run.trajectory.actions.shape == (run.trajectory.rewards.shape[0], 2)
+    assert np.array_equal(run.trajectory.actions, run.policy(run.trajectory.states[:-1]))
+
+
+def test_sample_fits_and_policy_search_on_pairs(arm):
+    samples = rlcontrol.collect_samples(arm, 400, seed=1, actions=CHOSEN)
+    for method, keywords in [
+        (rlcontrol.FittedQIteration(max_iterations=3), {"approximator": "llr"}),
+        (rlcontrol.FittedQIteration(max_iterations=3), {"approximator": "extra-trees"}),
+        (rlcontrol.ApproximatePolicyIteration(max_iterations=3), {"approximator": {"kind": "rbf", "centres": [2, 2, 2, 2]}}),
+    ]:
+        fit = method.fit(samples, system=arm, **keywords)
+        assert fit.q.action_values.tolist() == CHOSEN
+        assert fit.rollout(arm, steps=3).actions.shape == (3, 2)
+    search = rlcontrol.CrossEntropyPolicySearch(
+        rbfs=2, population=10, max_iterations=2, steps=20, monte_carlo_runs=1
+    ).solve(arm, actions=CHOSEN)
+    assert search.q.kind == "rbf-policy" and search.q.action_values.tolist() == CHOSEN
+    assert search.policy(arm.test_state).tolist() in CHOSEN
+    # Curves of several runs keep the pairs in every run's trajectory.
+    curves = rlcontrol.QLearning().run_experiment(arm, trials=2, runs=2, max_steps=10, reference=0.0, approximator=GRID)
+    assert all(run.trajectory.actions.shape[1] == 2 for run in curves.runs)
