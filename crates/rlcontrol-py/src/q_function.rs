@@ -327,16 +327,17 @@ fn read_actions(
     }
     let values = array.to_vec();
     let m = action_values.len();
-    let known = || action_values.to_string();
     if by_value {
         return values
             .chunks(d)
             .map(|a| {
                 action_values.iter().position(|v| v == a).ok_or_else(|| {
-                    let text = ActionList::vectors(&[a.to_vec()]).map(|l| l.to_string());
-                    let text = text.unwrap_or_default();
-                    let text = text.trim_start_matches('[').trim_end_matches(']');
-                    invalid(py, format!("action value {text} is not one of {}", known()))
+                    let shown = match a {
+                        [one] => format!("{one}"),
+                        many => format!("{many:?}"),
+                    };
+                    let known = values_text(action_values);
+                    invalid(py, format!("action value {shown} is not one of {known}"))
                 })
             })
             .collect();
