@@ -151,6 +151,7 @@ def test_the_registered_arm_has_nine_discrete_pairs():
     assert gym.make("rlcontrol/RobotArm-v0").action_space.shape == (2,)
     observation, _ = env.reset(seed=1)
     assert observation.shape == (4,)
+    assert env.unwrapped.evaluation_states.shape == (49, 4)
     observation, reward, _, _, _ = env.step(8)
     assert np.isfinite(reward) and env.observation_space.contains(observation)
 

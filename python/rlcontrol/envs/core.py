@@ -258,8 +258,9 @@ class SystemEnv(gym.Env):
 
     @property
     def evaluation_states(self) -> np.ndarray:
-        """The preset's evaluation set of a continuous system, float64 ``(n, 2)``."""
-        return np.array(self._core.evaluation_states, dtype=np.float64).reshape(-1, 2)
+        """The preset's evaluation set of a continuous system, float64 ``(n, D)``."""
+        dimension = len(self._core.state_bounds[0]) if not self._core.is_finite else 2
+        return np.array(self._core.evaluation_states, dtype=np.float64).reshape(-1, dimension)
 
     def __getstate__(self) -> Dict[str, Any]:
         state = self.__dict__.copy()
