@@ -9,6 +9,7 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use rlcontrol::approx::{ApproximatorSpec, QApproximator};
 use rlcontrol::experiment::{FIT_ALGORITHMS, FitAlgorithm, FitExperiment, FitResult, SampleSpec};
+use rlcontrol::mdp::ActionList;
 use rlcontrol::numeric::first_argmax;
 use rlcontrol::offline::{CrossEntropyPolicySearch, FittedQIteration, FuzzyQIteration, Lspi};
 use rlcontrol::systems::build_system;
@@ -512,15 +513,6 @@ pub fn run(args: &FitArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// The label of input `i` of `inputs`: `u`, or `u1`, `u2`, ...
-fn input_label(i: usize, inputs: usize) -> String {
-    if inputs == 1 {
-        "u".into()
-    } else {
-        format!("u{}", i + 1)
-    }
-}
-
 /// The files `--plot DIR` writes: `policy-2` too when the actions have two inputs.
 fn plot_files(dir: &Path, inputs: usize) -> Vec<PathBuf> {
     let policies = (2..=inputs).map(|i| format!("policy-{i}"));
@@ -619,7 +611,7 @@ fn write_plots(dir: &Path, experiment: &FitExperiment, result: &FitResult) -> Re
                 ),
             };
             write_heat_map(
-                &heat(&name, map.clone(), &input_label(i, inputs)),
+                &heat(&name, map.clone(), &ActionList::input_label(i, inputs)),
                 &dir.join(format!("{file}.{extension}")),
             )?;
         }

@@ -458,11 +458,7 @@ fn trajectory_plot<X, D>(
         other => other.as_f64(),
     };
     for i in 0..inputs {
-        let label = if inputs == 1 {
-            "u".to_string()
-        } else {
-            format!("u{}", i + 1)
-        };
+        let label = rlcontrol::mdp::ActionList::input_label(i, inputs);
         let values = trajectory
             .iter()
             .map(|s| value(s.action, i).unwrap_or(s.action as f64))

@@ -177,6 +177,16 @@ impl ActionList {
         Ok(())
     }
 
+    /// The label of input `i` of actions of `inputs` coordinates, for plots: `u`, or `u1`,
+    /// `u2`, ... when there are several.
+    pub fn input_label(i: usize, inputs: usize) -> String {
+        if inputs <= 1 {
+            "u".into()
+        } else {
+            format!("u{}", i + 1)
+        }
+    }
+
     /// The absolute value of the largest coordinate (0 with no actions).
     pub fn largest_magnitude(&self) -> f64 {
         self.values.iter().fold(0.0f64, |m, a| m.max(a.abs()))

@@ -147,14 +147,7 @@ impl TrajectoryRecord {
     pub fn action_series(&self) -> Vec<(String, Vec<f64>)> {
         let d = self.action_dimension.max(1);
         (0..d)
-            .map(|i| {
-                let label = if d == 1 {
-                    "u".to_string()
-                } else {
-                    format!("u{}", i + 1)
-                };
-                (label, self.action_coordinate(i))
-            })
+            .map(|i| (ActionList::input_label(i, d), self.action_coordinate(i)))
             .collect()
     }
 
