@@ -6,6 +6,7 @@ mod actions;
 mod commands;
 mod format;
 mod progress;
+mod settings;
 mod target;
 
 use std::process::ExitCode;

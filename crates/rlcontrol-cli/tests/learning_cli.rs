@@ -440,3 +440,165 @@ fn online_learning_on_continuous_systems() {
     }
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+/// The settings a command would use, as JSON (`--show-settings`).
+fn settings(args: &[&str]) -> Value {
+    let mut args = args.to_vec();
+    args.push("--show-settings");
+    serde_json::from_str(&success(&args)).unwrap()
+}
+
+/// Every algorithm has one set of defaults: the flags of `learn` and `fit` with nothing given
+/// and an experiment file that names only the system and the algorithm resolve to the same
+/// settings (the library's preset); only the number of runs differs (`learn` is one run).
+#[test]
+fn flags_and_files_reach_the_same_defaults_for_every_algorithm() {
+    let dir = scratch("defaults");
+    let cases: Vec<(&str, &str, &str)> = [
+        "q-learning",
+        "sarsa",
+        "expected-sarsa",
+        "q-lambda",
+        "sarsa-lambda",
+        "replay",
+        "dyna-q",
+        "mc-policy-iteration",
+        "optimistic-mc",
+    ]
+    .iter()
+    .map(|&k| ("learn", "cleaning-robot", k))
+    .chain(
+        [
+            "approx-q-learning",
+            "approx-sarsa",
+            "approx-q-lambda",
+            "approx-sarsa-lambda",
+            "approx-replay",
+            "approx-dyna",
+            "online-lspi",
+            "actor-critic",
+        ]
+        .iter()
+        .map(|&k| ("learn", "dc-motor", k)),
+    )
+    .chain(
+        [
+            "fuzzy-q-iteration",
+            "fitted-q-iteration",
+            "lspi",
+            "cross-entropy",
+        ]
+        .iter()
+        .map(|&k| ("fit", "pendulum", k)),
+    )
+    .collect();
+    for (command, system, kind) in cases {
+        let file = dir.join(format!("{kind}.toml"));
+        std::fs::write(
+            &file,
+            format!("system = \"{system}\"\n[algorithm]\nkind = \"{kind}\"\n"),
+        )
+        .unwrap();
+        let file = file.to_string_lossy().into_owned();
+        let mut flags = settings(&[command, system, "--algorithm", kind]);
+        let mut from_file = if command == "fit" {
+            settings(&["fit", &file])
+        } else {
+            settings(&["run", &file])
+        };
+        for value in [&mut flags, &mut from_file] {
+            value.as_object_mut().unwrap().remove("runs");
+        }
+        assert_eq!(flags, from_file, "{command} {system} --algorithm {kind}");
+        assert_eq!(flags["algorithm"]["kind"], kind);
+        assert_eq!(
+            flags["seed"].as_u64().unwrap_or(0),
+            0,
+            "{kind}: one default seed"
+        );
+    }
+}
+
+/// `--actions` is the same flag for `learn` and `fit` (`--action-values` its older alias), and
+/// `--set` reaches any setting by its path, as in files, with the number shorthands of files.
+#[test]
+fn one_name_per_setting_on_the_command_line() {
+    let motor = |extra: &[&str]| {
+        let mut args = vec!["learn", "dc-motor", "--algorithm", "approx-q-learning"];
+        args.extend_from_slice(extra);
+        settings(&args)
+    };
+    let actions = motor(&["--actions", "-10,0,10"]);
+    assert_eq!(actions["actions"], serde_json::json!([-10.0, 0.0, 10.0]));
+    assert_eq!(motor(&["--action-values", "-10,0,10"]), actions);
+    let fit = settings(&["fit", "dc-motor", "--actions", "-10,0,10"]);
+    assert_eq!(fit["actions"], actions["actions"]);
+    let set = motor(&[
+        "--set",
+        "algorithm.alpha=0.3",
+        "--set",
+        "approximator.centres=[9,9]",
+    ]);
+    assert_eq!(
+        set["algorithm"]["alpha"],
+        serde_json::json!({"kind": "constant", "value": 0.3})
+    );
+    assert_eq!(set["approximator"]["centres"], serde_json::json!([9, 9]));
+    // --alpha keeps the preset's schedule and sets where it starts.
+    let alpha = motor(&["--alpha", "0.5"]);
+    assert_eq!(alpha["algorithm"]["alpha"]["kind"], "exponential");
+    assert_eq!(alpha["algorithm"]["alpha"]["initial"], 0.5);
+    let ridge = settings(&["fit", "dc-motor", "--set", "algorithm.ridge=1e-6"]);
+    assert_eq!(ridge["algorithm"]["ridge"], 1e-6);
+    let dyna = settings(&[
+        "learn",
+        "dc-motor",
+        "--algorithm",
+        "approx-dyna",
+        "--planning-steps",
+        "3",
+    ]);
+    assert_eq!(dyna["algorithm"]["planning_steps"], 3);
+    let trees = settings(&[
+        "fit",
+        "dc-motor",
+        "--algorithm",
+        "fitted-q-iteration",
+        "--approximator",
+        "extra-trees",
+        "--min-samples-split",
+        "5",
+        "--max-features",
+        "1",
+    ]);
+    assert_eq!(trees["approximator"]["min_samples_split"], 5);
+    assert_eq!(trees["approximator"]["max_features"], 1);
+    // A setting the algorithm does not have is refused by name.
+    let unknown = failure(&[
+        "learn",
+        "dc-motor",
+        "--algorithm",
+        "approx-q-learning",
+        "--set",
+        "algorithm.ridge=1",
+    ]);
+    assert!(unknown.contains("ridge"), "{unknown}");
+    let bad_path = failure(&["fit", "dc-motor", "--set", "trials.x=1"]);
+    assert!(bad_path.contains("trials"), "{bad_path}");
+    // And the learner runs with the actions of the flag.
+    let run = success(&[
+        "learn",
+        "dc-motor",
+        "--algorithm",
+        "approx-q-learning",
+        "--actions",
+        "-10,0,10",
+        "--trials",
+        "2",
+        "--max-steps",
+        "20",
+        "--json",
+    ]);
+    let run: Value = serde_json::from_str(&run).unwrap();
+    assert_eq!(run["actions"], serde_json::json!([-10.0, 0.0, 10.0]));
+}

@@ -14,6 +14,7 @@
 //! | `bounds.rs` | MDPToolbox's iteration bound of value iteration |
 //! | `errors.rs` | the exception family and the mapping of library errors onto it |
 //! | `mdp/` | `FiniteMdp`: from arrays (`layouts.rs`: MDPToolbox's layouts), files, properties, equality, pickling |
+//! | `presets.rs` | the library's presets as dicts (`preset`, `gym_preset`) |
 //! | `systems.rs` | `build_system`, `system_names`, `system_info`, the continuous `System` |
 //! | `settings.rs` | keywords onto settings structs through serde; the settings classes |
 //! | `results.rs` | the result classes (arrays and numbers, `==`, pickling) |
@@ -44,6 +45,7 @@ mod offline;
 mod online;
 mod planning;
 mod policies;
+mod presets;
 mod q_function;
 mod reproduce;
 mod results;
@@ -110,6 +112,8 @@ fn rlcontrol_module(module: &Bound<'_, PyModule>) -> PyResult<()> {
     envs::register(module)?;
     gym_adapter::register(module)?;
     sweep::register(module)?;
+    module.add_function(wrap_pyfunction!(presets::preset, module)?)?;
+    module.add_function(wrap_pyfunction!(presets::gym_preset, module)?)?;
     module.add_function(wrap_pyfunction!(systems::build_system, module)?)?;
     module.add_function(wrap_pyfunction!(systems::system_names, module)?)?;
     module.add_function(wrap_pyfunction!(systems::system_info, module)?)?;

@@ -11,13 +11,13 @@ use std::sync::Arc;
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use rlcontrol::approx::ApproximatorSpec;
 use rlcontrol::experiment::FittedQ;
+use rlcontrol::experiment::overrides::pick;
 use rlcontrol::experiment::{
-    ControlExperiment, ControlResult, ControlRun, Learned, OnlineAlgorithm, OutputConfig,
-    ReferenceSpec,
+    ControlExperiment, ControlResult, ControlRun, Learned, OnlineAlgorithm, ReferenceSpec,
 };
 use rlcontrol::mdp::{System, state_box};
+use rlcontrol::validate::Settings;
 
 use crate::actions::Actions;
 use crate::arrays::{index_array, reals};
@@ -39,12 +39,15 @@ learner_settings!(
     rlcontrol::td::ApproxDyna => "ApproxDyna",
 );
 
-/// What a learning call asks for besides the learner.
+/// What a learning call asks for besides the learner; what it does not give comes from the
+/// library's preset of the system and learner (`ControlExperiment::for_system`).
 pub(crate) struct Options<'a, 'py> {
+    /// The keywords the learner's settings were given (the others take the preset's values).
+    pub(crate) given: &'a [String],
     /// Trials per run.
-    pub(crate) trials: usize,
+    pub(crate) trials: Option<usize>,
     /// Runs.
-    pub(crate) runs: usize,
+    pub(crate) runs: Option<usize>,
     /// Steps per trial (default: the system's trial length).
     pub(crate) max_steps: Option<usize>,
     /// The master seed.
@@ -53,7 +56,7 @@ pub(crate) struct Options<'a, 'py> {
     pub(crate) approximator: Option<&'a Bound<'py, PyAny>>,
     /// The discrete actions (default: the system's).
     pub(crate) actions: Option<Actions>,
-    /// A known reference return (default: fuzzy Q-iteration on a 101 × 101 grid).
+    /// A known reference return (default: the preset's, fuzzy Q-iteration on a fine grid).
     pub(crate) reference: Option<f64>,
 }
 
@@ -85,6 +88,9 @@ plotted_result! {
         reference: f64,
         /// The run's seed.
         seed: u64,
+        /// The experiment's settings as the library ran them (its preset of the system and
+        /// learner with what was given on top), the dict an experiment file would hold.
+        settings: Py<PyAny>,
     }
     methods {
         /// The greedy return after every trial against the reference (a matplotlib Figure).
@@ -149,42 +155,30 @@ fn experiment(
         )));
     };
     let continuous = continuous.get();
-    let preset = continuous.system.preset();
-    let rbf = matches!(
-        algorithm,
-        OnlineAlgorithm::OnlineLspi(_) | OnlineAlgorithm::ActorCritic(_)
-    );
-    let approximator = match options.approximator {
-        Some(a) => approximator_spec(py, a)?,
-        None if rbf => ApproximatorSpec::Rbf {
-            centres: preset.rbf_centres.clone(),
-            width_factor: 1.0,
-        },
-        None => ApproximatorSpec::Triangular {
-            centres: preset.triangular_centres.clone(),
-        },
-    };
-    let experiment = ControlExperiment {
-        name: None,
-        system: continuous.spec.clone(),
-        actions: match &options.actions {
-            Some(values) => values.0.clone(),
-            None => preset.actions.clone(),
-        },
-        runs: options.runs,
-        trials: options.trials,
-        max_steps: options.max_steps.unwrap_or(preset.trial_steps),
-        seed: options.seed,
-        algorithm,
-        approximator,
-        evaluation_steps: preset.evaluation_steps,
-        reference: match options.reference {
-            Some(value) => ReferenceSpec::Return { value },
-            None => ReferenceSpec::default(),
-        },
-        within: 0.05,
-        output: OutputConfig::default(),
-    };
+    let kind = algorithm.name();
+    let mut experiment = ControlExperiment::for_system(&continuous.spec, kind).py_err(py)?;
+    // The keywords given replace the preset's; `lambda_` is the library's `lambda`.
+    let given: Vec<&str> = options
+        .given
+        .iter()
+        .map(|k| if k == "lambda_" { "lambda" } else { k.as_str() })
+        .chain(["kind"])
+        .collect();
+    experiment.algorithm = pick(&experiment.algorithm, &algorithm, &given).py_err(py)?;
+    if let Some(a) = options.approximator {
+        experiment.approximator = approximator_spec(py, a)?;
+    }
+    if let Some(values) = &options.actions {
+        experiment.actions = values.0.clone();
+    }
+    experiment.runs = options.runs.unwrap_or(experiment.runs);
+    experiment.trials = options.trials.unwrap_or(experiment.trials);
+    experiment.max_steps = options.max_steps.unwrap_or(experiment.max_steps);
+    experiment.seed = options.seed;
+    if let Some(value) = options.reference {
+        experiment.reference = ReferenceSpec::Return { value };
+    }
+    experiment.check().py_err(py)?;
     Ok((experiment, continuous.system.clone()))
 }
 
@@ -329,6 +323,10 @@ fn control_run(
         critic,
         reference,
         seed: run.seed,
+        settings: match serde_json::to_value(experiment) {
+            Ok(value) => crate::settings::to_python(py, &value)?.unbind(),
+            Err(_) => py.None(),
+        },
     })
 }
 
@@ -342,15 +340,16 @@ macro_rules! online_class {
             $(#[doc = $doc])*
             $name($inner) {
                 /// One seeded run of `trials` trials on a continuous `System` with a linear
-                /// `approximator` (default: the CLI's RBFs): a `ControlRun`.
-                /// `observer(trial, discounted_return)` sees every trial.
-                #[pyo3(signature = (system, trials=100, *, max_steps=None, seed=0, approximator=None, actions=None, reference=None, observer=None))]
+                /// `approximator`: a `ControlRun`. What is not given (the settings' keywords
+                /// included) takes the library's preset of the system and learner, as
+                /// `rlcontrol learn` does. `observer(trial, discounted_return)` sees every trial.
+                #[pyo3(signature = (system, trials=None, *, max_steps=None, seed=0, approximator=None, actions=None, reference=None, observer=None))]
                 #[allow(clippy::too_many_arguments)]
                 fn learn(
                     &self,
                     py: Python<'_>,
                     system: &Bound<'_, PyAny>,
-                    trials: usize,
+                    trials: Option<usize>,
                     max_steps: Option<usize>,
                     seed: u64,
                     approximator: Option<&Bound<'_, PyAny>>,
@@ -358,20 +357,20 @@ macro_rules! online_class {
                     reference: Option<f64>,
                     observer: Option<Py<PyAny>>,
                 ) -> PyResult<Py<PyAny>> {
-                    let options = Options { trials, runs: 1, max_steps, seed, approximator, actions, reference };
+                    let options = Options { given: &self.given, trials, runs: Some(1), max_steps, seed, approximator, actions, reference };
                     let algorithm = Some(OnlineAlgorithm::$variant(self.inner.clone()));
                     learn(py, algorithm, <$inner as SettingsView>::NAME, system, options, observer)
                 }
 
                 /// `runs` seeded runs (default 10) in parallel: `ControlCurves`.
-                #[pyo3(signature = (system, trials=100, *, runs=10, max_steps=None, seed=0, approximator=None, actions=None, reference=None, observer=None))]
+                #[pyo3(signature = (system, trials=None, *, runs=None, max_steps=None, seed=0, approximator=None, actions=None, reference=None, observer=None))]
                 #[allow(clippy::too_many_arguments)]
                 fn run_experiment(
                     &self,
                     py: Python<'_>,
                     system: &Bound<'_, PyAny>,
-                    trials: usize,
-                    runs: usize,
+                    trials: Option<usize>,
+                    runs: Option<usize>,
                     max_steps: Option<usize>,
                     seed: u64,
                     approximator: Option<&Bound<'_, PyAny>>,
@@ -379,7 +378,7 @@ macro_rules! online_class {
                     reference: Option<f64>,
                     observer: Option<Py<PyAny>>,
                 ) -> PyResult<Py<PyAny>> {
-                    let options = Options { trials, runs, max_steps, seed, approximator, actions, reference };
+                    let options = Options { given: &self.given, trials, runs, max_steps, seed, approximator, actions, reference };
                     let algorithm = Some(OnlineAlgorithm::$variant(self.inner.clone()));
                     run_experiment(py, algorithm, <$inner as SettingsView>::NAME, system, options, observer)
                 }
@@ -432,8 +431,13 @@ pub(crate) fn register(module: &Bound<'_, PyModule>) -> PyResult<()> {
 }
 
 /// Rebuilds pickled settings of these classes.
-pub(crate) fn restore(py: Python<'_>, name: &str, text: &str) -> Option<PyResult<Py<PyAny>>> {
-    restore_classes!(py, name, text;
+pub(crate) fn restore(
+    py: Python<'_>,
+    name: &str,
+    text: &str,
+    given: &[String],
+) -> Option<PyResult<Py<PyAny>>> {
+    restore_classes!(py, name, text, given;
         OnlineLspi(rlcontrol::online::OnlineLspi),
         ActorCritic(rlcontrol::online::ActorCritic),
         ApproxDyna(rlcontrol::td::ApproxDyna),

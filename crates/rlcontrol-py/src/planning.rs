@@ -456,8 +456,13 @@ settings_class! {
 }
 
 /// Rebuilds pickled planner settings: `name` is the class name.
-pub(crate) fn restore(py: Python<'_>, name: &str, text: &str) -> Option<PyResult<Py<PyAny>>> {
-    restore_classes!(py, name, text;
+pub(crate) fn restore(
+    py: Python<'_>,
+    name: &str,
+    text: &str,
+    given: &[String],
+) -> Option<PyResult<Py<PyAny>>> {
+    restore_classes!(py, name, text, given;
         OptimisticPlanning(rlcontrol::dp::OptimisticPlanning),
         StochasticOptimisticPlanning(rlcontrol::dp::StochasticPlanning),
     )

@@ -210,6 +210,23 @@ fn name_the_bad_value<S: SettingsView>(
     invalid(py, format!("invalid settings of {}: {error}", S::NAME))
 }
 
+/// The keywords given so far: `before` and the keys of `kwargs`, in order, once each.
+pub(crate) fn given_keys(
+    before: &[String],
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Vec<String>> {
+    let mut given = before.to_vec();
+    if let Some(kwargs) = kwargs {
+        for key in kwargs.keys() {
+            let key: String = key.extract()?;
+            if !given.contains(&key) {
+                given.push(key);
+            }
+        }
+    }
+    Ok(given)
+}
+
 /// `Name(key=value, ...)` with Python's reprs of the values.
 pub(crate) fn repr<S: SettingsView>(py: Python<'_>, settings: &S) -> PyResult<String> {
     let mut parts = Vec::new();
@@ -257,6 +274,9 @@ macro_rules! settings_class {
         #[pyclass(module = "rlcontrol", frozen)]
         pub(crate) struct $name {
             pub(crate) inner: $inner,
+            /// The keywords the user gave (the others are defaults, which a preset of the
+            /// problem may replace: an online learner on a continuous system).
+            pub(crate) given: Vec<String>,
         }
 
         #[pymethods]
@@ -265,14 +285,16 @@ macro_rules! settings_class {
             #[pyo3(signature = (**kwargs))]
             fn new(py: Python<'_>, kwargs: Option<&Bound<'_, ::pyo3::types::PyDict>>) -> PyResult<Self> {
                 let inner = $crate::settings::from_kwargs(py, &<$inner>::default(), kwargs)?;
-                Ok($name { inner })
+                let given = $crate::settings::given_keys(&[], kwargs)?;
+                Ok($name { inner, given })
             }
 
             /// A copy with the given settings changed.
             #[pyo3(signature = (**changes))]
             fn replace(&self, py: Python<'_>, changes: Option<&Bound<'_, ::pyo3::types::PyDict>>) -> PyResult<Self> {
                 let inner = $crate::settings::from_kwargs(py, &self.inner, changes)?;
-                Ok($name { inner })
+                let given = $crate::settings::given_keys(&self.given, changes)?;
+                Ok($name { inner, given })
             }
 
             /// The settings as a dict of keywords (what the constructor accepts).
@@ -320,13 +342,14 @@ macro_rules! settings_class {
                 hasher.finish()
             }
 
-            fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (String, String))> {
+            fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (String, String, Vec<String>))> {
                 let restore = py.import("rlcontrol._rlcontrol")?.getattr("_restore_settings")?;
                 Ok((
                     restore,
                     (
                         <$inner as $crate::settings::SettingsView>::NAME.to_string(),
                         $crate::settings::to_text(&self.inner),
+                        self.given.clone(),
                     ),
                 ))
             }
@@ -341,11 +364,11 @@ pub(crate) use settings_class;
 /// The settings class among `$class($inner)` whose name is `$name`, rebuilt from the library's
 /// JSON `$text` (what unpickling calls), or `None` when no class here has that name.
 macro_rules! restore_classes {
-    ($py:expr, $name:expr, $text:expr; $($class:ident($inner:ty)),* $(,)?) => {
+    ($py:expr, $name:expr, $text:expr, $given:expr; $($class:ident($inner:ty)),* $(,)?) => {
         match $name {
             $(n if n == <$inner as $crate::settings::SettingsView>::NAME => Some(
                 $crate::settings::from_text::<$inner>($py, $text)
-                    .and_then(|inner| Ok(::pyo3::Py::new($py, $class { inner })?.into_any())),
+                    .and_then(|inner| Ok(::pyo3::Py::new($py, $class { inner, given: $given.to_vec() })?.into_any())),
             ),)*
             _ => None,
         }

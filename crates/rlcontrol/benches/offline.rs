@@ -96,8 +96,8 @@ fn offline(c: &mut Criterion) {
 fn mushroom_trees(actions: usize) -> ExtraTrees {
     let settings = ExtraTreesSettings {
         trees: 50,
-        min_split: 5,
-        attributes: None,
+        min_samples_split: 5,
+        max_features: None,
         seed: 0,
     };
     ExtraTrees::new(settings, 2, actions)

@@ -300,8 +300,8 @@ fn extra_trees_fit_a_piecewise_constant_function_exactly_with_n_min_2() {
     let targets: Vec<f64> = states.iter().map(|&x| steps(x)).collect();
     let settings = ExtraTreesSettings {
         trees: 20,
-        min_split: 2,
-        attributes: None,
+        min_samples_split: 2,
+        max_features: None,
         seed: 3,
     };
     let mut trees = ExtraTreesRegressor::new(settings, 1).unwrap();
@@ -339,8 +339,8 @@ fn extra_trees_predictions_lie_within_the_range_of_the_targets() {
         for attributes in [Some(1), Some(2), None] {
             let settings = ExtraTreesSettings {
                 trees: 10,
-                min_split,
-                attributes,
+                min_samples_split: min_split,
+                max_features: attributes,
                 seed: 4,
             };
             let mut trees = ExtraTreesRegressor::new(settings, 3).unwrap();
@@ -374,8 +374,8 @@ fn fit_q_trees(seed: u64) -> (ExtraTrees, Vec<u64>) {
         .collect();
     let settings = ExtraTreesSettings {
         trees: 30,
-        min_split: 2,
-        attributes: Some(1),
+        min_samples_split: 2,
+        max_features: Some(1),
         seed,
     };
     let mut trees = ExtraTrees::new(settings, 2, 3).unwrap();
@@ -476,8 +476,8 @@ fn extra_trees_cross_check_with_smartcore() {
 
     let settings = ExtraTreesSettings {
         trees: 50,
-        min_split: 2,
-        attributes: Some(2),
+        min_samples_split: 2,
+        max_features: Some(2),
         seed: 1,
     };
     let mut ours = ExtraTreesRegressor::new(settings, 2).unwrap();
@@ -675,22 +675,28 @@ fn bad_settings_give_errors_naming_the_setting() {
     let trees = |trees, min_split, attributes| {
         ExtraTreesSettings {
             trees,
-            min_split,
-            attributes,
+            min_samples_split: min_split,
+            max_features: attributes,
             seed: 0,
         }
         .validate(2)
     };
     assert_eq!(setting_name(&trees(0, 2, None).unwrap_err()), "trees");
-    assert_eq!(setting_name(&trees(10, 1, None).unwrap_err()), "min_split");
-    assert_eq!(setting_name(&trees(10, 0, None).unwrap_err()), "min_split");
+    assert_eq!(
+        setting_name(&trees(10, 1, None).unwrap_err()),
+        "min_samples_split"
+    );
+    assert_eq!(
+        setting_name(&trees(10, 0, None).unwrap_err()),
+        "min_samples_split"
+    );
     assert_eq!(
         setting_name(&trees(10, 2, Some(0)).unwrap_err()),
-        "attributes"
+        "max_features"
     );
     assert_eq!(
         setting_name(&trees(10, 2, Some(3)).unwrap_err()),
-        "attributes"
+        "max_features"
     );
     assert!(trees(10, 2, Some(2)).is_ok());
     let e = ExtraTrees::new(ExtraTreesSettings::default(), 2, 0).unwrap_err();

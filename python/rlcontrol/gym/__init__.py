@@ -63,9 +63,13 @@ ONLINE = ("q-learning", "sarsa", "expected-sarsa", "q-lambda", "sarsa-lambda")
 #: The offline fits on collected samples.
 OFFLINE = ("fitted-q-iteration", "lspi")
 
+#: The library's defaults on any Gymnasium environment (trials, gamma, RBF centres per
+#: observation coordinate, samples of the offline fits, seed): ``rlcontrol.experiment.presets``.
+PRESET: Dict[str, Any] = _rlcontrol.gym_preset()
+
 #: The basis of a linear approximator on Box observations when none is given: normalized
-#: Gaussian RBFs, 9 centres per dimension.
-DEFAULT_CENTRES = 9
+#: Gaussian RBFs, the preset's centres per dimension (9).
+DEFAULT_CENTRES: int = int(PRESET["rbf_centres"])
 
 
 @dataclass
@@ -111,7 +115,9 @@ class Learned:
       to ``env.step`` (``policy.index`` gives the action's index);
     - ``actions``: what each action index passes to ``env.step``;
     - online learners: ``returns``, ``lengths`` (one per episode) and ``steps``;
-    - offline fits: ``samples``, ``iterations``, ``residuals`` and ``termination``.
+    - offline fits: ``samples``, ``iterations``, ``residuals`` and ``termination``;
+    - ``settings``: the learner's settings as the library used them (its preset with the
+      keywords given on top).
     """
 
     algorithm: str
@@ -125,6 +131,7 @@ class Learned:
     iterations: int = 0
     residuals: Optional[np.ndarray] = None
     termination: Optional[str] = None
+    settings: Optional[Dict[str, Any]] = None
 
 
 class GreedyPolicy:
@@ -241,13 +248,17 @@ def _online_settings(settings: Dict[str, Any]) -> Dict[str, Any]:
             raise InvalidInputError("give epsilon or exploration, not both")
         out["exploration"] = {"kind": "epsilon-greedy", "epsilon": _schedule("epsilon", out.pop("epsilon"))}
     if random_ties is not None:
-        exploration = out.setdefault("exploration", {"kind": "epsilon-greedy", "epsilon": _schedule("epsilon", 0.1)})
+        # Merged over the preset's exploration: its ε stays unless one is given.
+        exploration = out.setdefault("exploration", {"kind": "epsilon-greedy"})
         exploration["random_ties"] = bool(random_ties)
     return out
 
 
-def _basis(basis: Union[None, str, Dict[str, Any]], dimension: int) -> Dict[str, Any]:
+def _basis(basis: Union[None, str, Dict[str, Any]], dimension: int, algorithm: str = "") -> Dict[str, Any]:
     if basis is None:
+        if algorithm == "fitted-q-iteration":
+            # The library's default regressor of fitted Q-iteration (LLR, K = 10).
+            return {"kind": "llr"}
         return {"kind": "rbf", "centres": [DEFAULT_CENTRES] * dimension}
     if isinstance(basis, str):
         return {"kind": basis}
@@ -258,9 +269,10 @@ def learn(
     env: Any,
     algorithm: str = "q-learning",
     *,
-    seed: int = 0,
-    episodes: int = 500,
-    gamma: float = 0.99,
+    seed: int = int(PRESET["seed"]),
+    trials: Optional[int] = None,
+    episodes: Optional[int] = None,
+    gamma: float = float(PRESET["gamma"]),
     max_steps: Optional[int] = None,
     actions: Union[None, int, Sequence[Any]] = None,
     basis: Union[None, str, Dict[str, Any]] = None,
@@ -272,7 +284,8 @@ def learn(
 ) -> Learned:
     """Learns a Q-function of ``env`` with ``algorithm`` (see the module's docstring).
 
-    ``episodes``: trials of an online learner; ``gamma``: the discount ``γ ∈ [0, 1)``;
+    ``trials``: trials (episodes) of an online learner (default: the preset's 500;
+    ``episodes`` is an alias); ``gamma``: the discount ``γ ∈ [0, 1)``;
     ``max_steps``: the step limit of an episode (default: the TimeLimit's); ``actions``: the
     discretization of a Box action space; ``basis``: the approximator of Box observations, as
     the library names it (``{"kind": "rbf", "centres": [9, 9]}``, ``"tiles"`` with ``tiles``
@@ -282,8 +295,17 @@ def learn(
     :func:`collect`, default 10000); ``reset_options``: passed to every ``env.reset``.
     Other keywords are the algorithm's settings: ``alpha`` and ``epsilon`` (numbers or the
     library's schedules), ``random_ties``, ``lambda_``, ``initial_q``, ... for the online learners;
-    ``tolerance``, ``max_iterations``, ``ridge``, ... for the offline ones.
+    ``tolerance``, ``max_iterations``, ``ridge``, ... for the offline ones. Settings not given
+    are the library's presets: the tabular learner's on ``Discrete`` observations (those of
+    ``rlcontrol learn cleaning-robot --algorithm q-learning``), the approximate learner's on
+    ``Box`` ones (those of ``rlcontrol learn dc-motor --algorithm approx-q-learning``);
+    ``Learned.settings`` shows them.
     """
+    if trials is not None and episodes is not None:
+        raise InvalidInputError("give trials or episodes (its alias), not both")
+    count = trials if trials is not None else episodes
+    if count is None:
+        count = int(PRESET["trials"])
     action_values = action_list(env.action_space, actions)
     if algorithm in OFFLINE:
         return _fit(env, algorithm, seed, gamma, max_steps, action_values, actions, basis, low, high, samples, reset_options, settings)
@@ -298,7 +320,7 @@ def learn(
     initial_q = float(options.pop("initial_q", 0.0))
     common = dict(
         gamma=float(gamma),
-        trials=int(episodes),
+        trials=int(count),
         max_steps=limit,
         seed=int(seed),
         actions=action_values,
@@ -331,6 +353,7 @@ def learn(
         returns=np.asarray(result["returns"], dtype=np.float64),
         lengths=np.asarray(result["lengths"], dtype=np.int64),
         steps=int(result["steps"]),
+        settings=dict(result["settings"]),
     )
 
 
@@ -341,7 +364,7 @@ def _fit(env, algorithm, seed, gamma, max_steps, action_values, actions, basis, 
         )
     lo, hi = _observation_bounds(env, low, high)
     if samples is None or isinstance(samples, (int, np.integer)):
-        count = 10000 if samples is None else int(samples)
+        count = int(PRESET["samples"]) if samples is None else int(samples)
         samples = collect(env, count, seed=seed, actions=actions, max_steps=max_steps, reset_options=reset_options)
     elif not isinstance(samples, Samples):
         raise InvalidInputError("samples must be a Samples (from collect) or a count")
@@ -352,7 +375,7 @@ def _fit(env, algorithm, seed, gamma, max_steps, action_values, actions, basis, 
         np.ascontiguousarray(samples.x_next, dtype=np.float64),
         np.ascontiguousarray(samples.terminal, dtype=np.bool_),
         algorithm=json.dumps({"kind": algorithm, **settings}),
-        approximator=json.dumps(_basis(basis, len(lo))),
+        approximator=json.dumps(_basis(basis, len(lo), algorithm)),
         low=lo,
         high=hi,
         gamma=float(gamma),

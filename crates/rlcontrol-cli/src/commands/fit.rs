@@ -8,16 +8,18 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use rlcontrol::approx::{ApproximatorSpec, QApproximator};
-use rlcontrol::experiment::{FIT_ALGORITHMS, FitAlgorithm, FitExperiment, FitResult, SampleSpec};
+use rlcontrol::experiment::{
+    FIT_ALGORITHMS, FitAlgorithm, FitExperiment, FitResult, SampleSpec, presets,
+};
 use rlcontrol::mdp::ActionList;
 use rlcontrol::numeric::first_argmax;
-use rlcontrol::offline::{CrossEntropyPolicySearch, FittedQIteration, FuzzyQIteration, Lspi};
-use rlcontrol::systems::build_system;
+use rlcontrol::systems::{ContinuousPreset, build_system};
 use rlcontrol_plot::{HeatMap, TimeSeries, write_heat_map, write_time_series};
 
 use crate::actions::{ActionArg, action_list};
 use crate::format::number;
 use crate::progress::Bar;
+use crate::settings::Resolved;
 
 /// Options of `fit`.
 #[derive(Debug, Args)]
@@ -79,9 +81,10 @@ pub struct FitArgs {
     /// Number of uniform random samples, or a .csv/.npz file of samples.
     #[arg(long)]
     pub samples: Option<String>,
-    /// Seed of the sampling.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
+    /// Seed of everything random in the fit: the sampling, the trees or network, cross-entropy
+    /// policy search (default 0).
+    #[arg(long)]
+    pub seed: Option<u64>,
     /// Discrete actions (default: -10,-5,0,5,10 V for the DC motor, -3,0,3 V for the pendulum,
     /// -4,4 for the car on the hill); for the robot arm each action is its two torques joined
     /// by ':' (-1.5:-1,0:0,1.5:1).
@@ -127,10 +130,19 @@ pub struct FitArgs {
     /// Cross-entropy policy search: the smoothing α_CE (default 0.7).
     #[arg(long)]
     pub smoothing: Option<f64>,
+    /// Any setting of the fit by its path, as in fit files: `--set algorithm.ridge=1e-6`,
+    /// `--set approximator.width_factor=0.5`, `--set samples.count=5000` (repeatable; applied
+    /// after the other flags).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<String>,
+    /// Print the settings the fit would use (the library's presets with the flags applied) as
+    /// JSON, and stop.
+    #[arg(long)]
+    pub show_settings: bool,
 }
 
 /// The flags that describe a fit; with a fit file they are refused (the file says it all).
-fn fit_flags(args: &FitArgs) -> [(bool, &'static str); 20] {
+fn fit_flags(args: &FitArgs) -> [(bool, &'static str); 21] {
     [
         (args.algorithm.is_some(), "--algorithm"),
         (args.approximator.is_some(), "--approximator"),
@@ -152,6 +164,7 @@ fn fit_flags(args: &FitArgs) -> [(bool, &'static str); 20] {
         (args.ridge.is_some(), "--ridge"),
         (args.tolerance.is_some(), "--tolerance"),
         (args.max_iterations.is_some(), "--max-iterations"),
+        (!args.set.is_empty(), "--set"),
     ]
 }
 
@@ -162,132 +175,106 @@ fn refuse(flags: &[(bool, &str)], what: &str) -> Result<()> {
     }
 }
 
-/// The approximator the flags describe.
-fn approximator(
+/// The approximator flags on the resolved fit: `--approximator NAME` (on the system's fit
+/// grid), then each of its settings by name, refused when the approximator has none.
+fn approximator_flags(
     args: &FitArgs,
+    resolved: &mut Resolved,
     algorithm: &str,
-    preset: &rlcontrol::systems::ContinuousPreset,
-) -> Result<ApproximatorSpec> {
-    let kind = args.approximator.clone().unwrap_or_else(|| {
-        match algorithm {
-            "fuzzy-q-iteration" => "triangular",
-            "fitted-q-iteration" => "llr",
-            _ => "rbf",
-        }
-        .into()
-    });
-    // The DC motor's grids (Ex. 8.1-8.2) for a 2-D state, the system's preset grids otherwise.
-    let dimension = preset.state_labels.len();
-    let centres = |default: [usize; 2], preset: &[usize]| {
-        args.centres.clone().unwrap_or_else(|| {
-            if dimension == 2 {
-                default.to_vec()
+    preset: &ContinuousPreset,
+) -> Result<()> {
+    if let Some(name) = &args.approximator {
+        let default = presets::fit_approximator(algorithm, preset);
+        if name != default.name() {
+            let grid = if name == "rbf" {
+                &preset.fit_rbf_centres
             } else {
-                preset.to_vec()
+                &preset.fit_triangular_centres
+            };
+            if name == "neural" {
+                neural_available()?;
             }
-        })
-    };
-    let spec = match kind.as_str() {
-        "triangular" => ApproximatorSpec::Triangular {
-            centres: centres([41, 21], &preset.triangular_centres),
-        },
-        "rbf" => ApproximatorSpec::Rbf {
-            centres: centres([15, 9], &preset.rbf_centres),
-            width_factor: args.width_factor.unwrap_or(1.0),
-        },
-        "tiles" => ApproximatorSpec::Tiles {
-            tiles: args.tiles.clone().unwrap_or_else(|| vec![10; dimension]),
-            tilings: args.tilings.unwrap_or(8),
-        },
-        "polynomial" => ApproximatorSpec::Polynomial {
-            degree: args.degree.unwrap_or(4),
-        },
-        "fourier" => ApproximatorSpec::Fourier {
-            order: args.degree.unwrap_or(5),
-        },
-        "llr" => ApproximatorSpec::Llr {
-            neighbours: args.neighbours.unwrap_or(10),
-            weights: None,
-        },
-        "extra-trees" => ApproximatorSpec::ExtraTrees {
-            trees: args.trees.unwrap_or(50),
-            min_split: args.min_samples_split.unwrap_or(2),
-            attributes: args.max_features,
-            min_samples_leaf: args.min_samples_leaf.unwrap_or(1),
-            seed: 0,
-        },
-        "neural" => neural(args)?,
-        other => bail!(
-            "unknown approximator '{other}' (known: triangular, rbf, tiles, polynomial, fourier, llr, extra-trees, neural)"
-        ),
-    };
-    let name = spec.name();
-    refuse(
-        &[
-            (
-                args.centres.is_some() && !matches!(name, "triangular" | "rbf"),
-                "--centres",
-            ),
-            (
-                args.width_factor.is_some() && name != "rbf",
-                "--width-factor",
-            ),
-            (args.tiles.is_some() && name != "tiles", "--tiles"),
-            (args.tilings.is_some() && name != "tiles", "--tilings"),
-            (
-                args.degree.is_some() && !matches!(name, "polynomial" | "fourier"),
-                "--degree",
-            ),
-            (args.neighbours.is_some() && name != "llr", "--neighbours"),
-            (args.trees.is_some() && name != "extra-trees", "--trees"),
-            (
-                args.min_samples_split.is_some() && name != "extra-trees",
-                "--min-samples-split",
-            ),
-            (
-                args.max_features.is_some() && name != "extra-trees",
-                "--max-features",
-            ),
-            (
-                args.min_samples_leaf.is_some() && name != "extra-trees",
-                "--min-samples-leaf",
-            ),
-            (args.hidden.is_some() && name != "neural", "--hidden"),
-            (args.epochs.is_some() && name != "neural", "--epochs"),
-            (args.training.is_some() && name != "neural", "--training"),
-        ],
-        &format!("the {name} approximator"),
+            resolved.set(
+                "approximator",
+                presets::approximator(name, preset.state_labels.len(), grid)?,
+            )?;
+        }
+    }
+    let name = resolved
+        .get("approximator.kind")
+        .and_then(|k| k.as_str())
+        .unwrap_or_default()
+        .to_string();
+    let what = format!("the {name} approximator");
+    let degree = resolved
+        .first_of(&["approximator.degree", "approximator.order"])
+        .unwrap_or("approximator.degree");
+    resolved.flag(
+        "--centres",
+        "approximator.centres",
+        args.centres.as_ref(),
+        &what,
     )?;
-    Ok(spec)
-}
-
-/// Neural fitted Q-iteration's network (Riedmiller 2005) from `--hidden`, `--epochs` and
-/// `--training`.
-#[cfg(feature = "neural")]
-fn neural(args: &FitArgs) -> Result<ApproximatorSpec> {
-    use rlcontrol::approx::nonparametric::{NeuralSettings, Training};
-    let defaults = NeuralSettings::default();
-    let training = match args.training.as_deref() {
-        None | Some("rprop") => Training::Rprop,
-        Some("adam") => Training::Adam,
-        Some(other) => bail!("unknown training '{other}' (known: rprop, adam)"),
-    };
-    Ok(ApproximatorSpec::Neural(NeuralSettings {
-        hidden: args.hidden.clone().unwrap_or(defaults.hidden.clone()),
-        epochs: args.epochs.unwrap_or(defaults.epochs),
-        training,
-        seed: args.seed,
-        ..defaults
-    }))
+    resolved.flag(
+        "--width-factor",
+        "approximator.width_factor",
+        args.width_factor,
+        &what,
+    )?;
+    resolved.flag("--tiles", "approximator.tiles", args.tiles.as_ref(), &what)?;
+    resolved.flag("--tilings", "approximator.tilings", args.tilings, &what)?;
+    resolved.flag("--degree", degree, args.degree, &what)?;
+    resolved.flag(
+        "--neighbours",
+        "approximator.neighbours",
+        args.neighbours,
+        &what,
+    )?;
+    resolved.flag("--trees", "approximator.trees", args.trees, &what)?;
+    resolved.flag(
+        "--min-samples-split",
+        "approximator.min_samples_split",
+        args.min_samples_split,
+        &what,
+    )?;
+    resolved.flag(
+        "--max-features",
+        "approximator.max_features",
+        args.max_features,
+        &what,
+    )?;
+    resolved.flag(
+        "--min-samples-leaf",
+        "approximator.min_samples_leaf",
+        args.min_samples_leaf,
+        &what,
+    )?;
+    resolved.flag(
+        "--hidden",
+        "approximator.hidden",
+        args.hidden.as_ref(),
+        &what,
+    )?;
+    resolved.flag("--epochs", "approximator.epochs", args.epochs, &what)?;
+    resolved.flag(
+        "--training",
+        "approximator.training",
+        args.training.as_deref(),
+        &what,
+    )?;
+    Ok(())
 }
 
 /// Without the feature `neural` the network is not built in.
-#[cfg(not(feature = "neural"))]
-fn neural(_: &FitArgs) -> Result<ApproximatorSpec> {
-    bail!(
-        "the neural approximator is not in this build: build with the feature neural \
-         (cargo build --release -p rlcontrol-cli --features neural)"
-    )
+fn neural_available() -> Result<()> {
+    if cfg!(feature = "neural") {
+        Ok(())
+    } else {
+        bail!(
+            "the neural approximator is not in this build: build with the feature neural \
+             (cargo build --release -p rlcontrol-cli --features neural)"
+        )
+    }
 }
 
 /// The fit from a file or from the flags.
@@ -303,99 +290,71 @@ fn experiment(args: &FitArgs) -> Result<FitExperiment> {
         };
     }
     let preset = build_system(&args.target)?.into_continuous("fit")?.preset();
-    let actions = match &args.actions {
-        Some(given) => action_list(given)?,
-        None => preset.actions.clone(),
-    };
     let name = args.algorithm.clone().unwrap_or_else(|| "lspi".into());
-    let algorithm = match name.as_str() {
-        "fuzzy-q-iteration" => {
-            refuse(&[(args.ridge.is_some(), "--ridge")], "fuzzy-q-iteration")?;
-            let defaults = FuzzyQIteration::default();
-            FitAlgorithm::FuzzyQIteration(FuzzyQIteration {
-                tolerance: args.tolerance.unwrap_or(defaults.tolerance),
-                max_iterations: args.max_iterations.unwrap_or(defaults.max_iterations),
-                ..defaults
-            })
-        }
-        "fitted-q-iteration" => {
-            refuse(&[(args.ridge.is_some(), "--ridge")], "fitted-q-iteration")?;
-            let defaults = FittedQIteration::default();
-            FitAlgorithm::FittedQIteration(FittedQIteration {
-                tolerance: args.tolerance.unwrap_or(defaults.tolerance),
-                max_iterations: args.max_iterations.unwrap_or(defaults.max_iterations),
-                ..defaults
-            })
-        }
-        "lspi" => {
-            let defaults = Lspi::default();
-            FitAlgorithm::Lspi(Lspi {
-                ridge: args.ridge.unwrap_or(defaults.ridge),
-                tolerance: args.tolerance.unwrap_or(defaults.tolerance),
-                max_iterations: args.max_iterations.unwrap_or(defaults.max_iterations),
-                ..defaults
-            })
-        }
-        "cross-entropy" => {
-            refuse(
-                &[
-                    (args.ridge.is_some(), "--ridge"),
-                    (args.samples.is_some(), "--samples"),
-                    (args.approximator.is_some(), "--approximator"),
-                    (args.centres.is_some(), "--centres"),
-                ],
-                "cross-entropy (it simulates the system and learns its own RBFs)",
-            )?;
-            let defaults = CrossEntropyPolicySearch::default();
-            FitAlgorithm::CrossEntropy(CrossEntropyPolicySearch {
-                rbfs: args.rbfs.unwrap_or(defaults.rbfs),
-                population: args.population.or(defaults.population),
-                elite_fraction: args.elite_fraction.unwrap_or(defaults.elite_fraction),
-                smoothing: args.smoothing.unwrap_or(defaults.smoothing),
-                tolerance: args.tolerance.unwrap_or(defaults.tolerance),
-                max_iterations: args.max_iterations.unwrap_or(defaults.max_iterations),
-                seed: args.seed,
-                ..defaults
-            })
-        }
-        other => bail!(
-            "unknown algorithm '{other}' (known: {})",
+    if !FIT_ALGORITHMS.contains(&name.as_str()) {
+        bail!(
+            "unknown algorithm '{name}' (known: {})",
             FIT_ALGORITHMS.join(", ")
-        ),
-    };
-    if name != "cross-entropy" {
+        );
+    }
+    if name == "cross-entropy" {
         refuse(
             &[
-                (args.rbfs.is_some(), "--rbfs"),
-                (args.population.is_some(), "--population"),
-                (args.elite_fraction.is_some(), "--elite-fraction"),
-                (args.smoothing.is_some(), "--smoothing"),
+                (args.ridge.is_some(), "--ridge"),
+                (args.samples.is_some(), "--samples"),
+                (args.approximator.is_some(), "--approximator"),
+                (args.centres.is_some(), "--centres"),
             ],
-            &name,
+            "cross-entropy (it simulates the system and learns its own RBFs)",
         )?;
     }
-    let samples = match &args.samples {
-        None => SampleSpec::Uniform {
-            count: 15000,
-            seed: args.seed,
-        },
-        Some(text) => match text.parse::<usize>() {
+    let mut resolved = Resolved::new(&FitExperiment::for_system(&args.target, &name)?)?;
+    if let Some(given) = &args.actions {
+        resolved.set("actions", action_list(given)?)?;
+    }
+    resolved.flag("--ridge", "algorithm.ridge", args.ridge, &name)?;
+    resolved.flag("--tolerance", "algorithm.tolerance", args.tolerance, &name)?;
+    resolved.flag(
+        "--max-iterations",
+        "algorithm.max_iterations",
+        args.max_iterations,
+        &name,
+    )?;
+    resolved.flag("--rbfs", "algorithm.rbfs", args.rbfs, &name)?;
+    resolved.flag(
+        "--population",
+        "algorithm.population",
+        args.population,
+        &name,
+    )?;
+    resolved.flag(
+        "--elite-fraction",
+        "algorithm.elite_fraction",
+        args.elite_fraction,
+        &name,
+    )?;
+    resolved.flag("--smoothing", "algorithm.smoothing", args.smoothing, &name)?;
+    approximator_flags(args, &mut resolved, &name, &preset)?;
+    if let Some(text) = &args.samples {
+        let samples = match text.parse::<usize>() {
             Ok(count) => SampleSpec::Uniform {
                 count,
-                seed: args.seed,
+                seed: presets::SEED,
             },
             Err(_) => SampleSpec::File { path: text.clone() },
-        },
-    };
-    Ok(FitExperiment {
-        name: None,
-        system: args.target.clone(),
-        actions,
-        approximator: approximator(args, &name, &preset)?,
-        algorithm,
-        samples,
-        evaluation_steps: 300,
-    })
+        };
+        resolved.set("samples", samples)?;
+    }
+    // One seed for everything random in the fit.
+    if let Some(seed) = args.seed {
+        for path in ["samples.seed", "algorithm.seed", "approximator.seed"] {
+            if resolved.has(path) {
+                resolved.set(path, seed)?;
+            }
+        }
+    }
+    resolved.apply_sets(&args.set)?;
+    resolved.into_typed()
 }
 
 /// How to make a long fit shorter, named by the flags that set it.
@@ -417,6 +376,9 @@ fn shorter(experiment: &FitExperiment) -> &'static str {
 
 pub fn run(args: &FitArgs) -> Result<ExitCode> {
     let experiment = experiment(args)?;
+    if args.show_settings {
+        return crate::settings::show(&experiment);
+    }
     if args.overwrite && args.plot.is_none() && args.save_samples.is_none() {
         bail!("--overwrite applies to the files of --plot and --save-samples; give one of them");
     }

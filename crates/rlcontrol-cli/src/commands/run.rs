@@ -57,6 +57,14 @@ pub struct RunArgs {
     /// write, without running anything.
     #[arg(long)]
     pub dry_run: bool,
+    /// Any setting of the experiments by its path, after the files' own
+    /// (`--set algorithm.lambda=0.7`; repeatable).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<String>,
+    /// Print each experiment's settings as it would run (the library's presets with the file
+    /// and the flags applied) as JSON, and stop.
+    #[arg(long)]
+    pub show_settings: bool,
 }
 
 /// One experiment, prepared: its settings, its model (tabular) and where its results go.
@@ -185,11 +193,32 @@ impl Prepared {
 
 pub fn run(args: &RunArgs) -> Result<ExitCode> {
     let several = args.experiments.len() > 1;
+    let sets = args
+        .set
+        .iter()
+        .map(|text| Ok(rlcontrol::experiment::overrides::assignment(text)?))
+        .collect::<Result<Vec<_>>>()?;
     let mut parsed: Vec<(&PathBuf, Experiment)> = args
         .experiments
         .iter()
-        .map(|path| Ok((path, Experiment::from_file(path)?)))
+        .map(|path| Ok((path, Experiment::from_file_with(path, &sets)?)))
         .collect::<Result<_>>()?;
+    if args.show_settings {
+        for (_, experiment) in &parsed {
+            let shown = match experiment {
+                Experiment::Sweep(sweep) => Value::Array(
+                    sweep
+                        .cells()
+                        .iter()
+                        .map(|c| c.experiment.to_json())
+                        .collect::<rlcontrol::Result<_>>()?,
+                ),
+                other => other.to_json()?,
+            };
+            println!("{}", serde_json::to_string_pretty(&shown)?);
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
     if let [(path, Experiment::Sweep(_))] = parsed.as_slice() {
         let (path, experiment) = (path.to_path_buf(), parsed.remove(0).1);
         let directory = directory(args, &path, &experiment, false);

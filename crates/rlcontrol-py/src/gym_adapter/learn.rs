@@ -9,13 +9,14 @@ use std::ops::ControlFlow;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rlcontrol::approx::{ApproximatorSpec, LinearQ};
-use rlcontrol::experiment::FittedQ;
+use rlcontrol::experiment::{FittedQ, overrides, presets};
 use rlcontrol::learning::{Agent, Trials, run_trials};
 use rlcontrol::mdp::{Environment, System};
 use rlcontrol::random::derive_seed;
 use rlcontrol::tabular::QTable;
 use rlcontrol::td::{ExpectedSarsa, QLambda, QLearning, Sarsa, SarsaLambda};
 use serde::de::DeserializeOwned;
+use serde_json::Value;
 
 use super::function::PyGymQFunction;
 use super::{GymSystem, Indices, ObservationKind, Points, Watch};
@@ -33,6 +34,28 @@ pub(crate) const ONLINE: &[&str] = &[
 /// Settings of `T` from the JSON object `text` (unknown keys are errors naming them).
 fn parse<T: DeserializeOwned>(py: Python<'_>, algorithm: &str, text: &str) -> PyResult<T> {
     serde_json::from_str(text).map_err(|e| invalid(py, format!("{algorithm}: {e}")))
+}
+
+/// The settings of `algorithm` on a Gymnasium environment: the library's preset — the tabular
+/// learner's on a table, its approximate form's (`approx-…`) on a basis — with the keywords
+/// `given` (a JSON object) on top, as JSON.
+fn resolved_settings(algorithm: &str, given: &str, tabular: bool) -> rlcontrol::Result<Value> {
+    let as_json = |v: serde_json::Result<Value>| {
+        v.map_err(|e| rlcontrol::Error::Format(format!("settings as JSON: {e}")))
+    };
+    let mut preset = if tabular || algorithm == "expected-sarsa" {
+        as_json(serde_json::to_value(presets::tabular_algorithm(algorithm)?))?
+    } else {
+        let kind = format!("approx-{algorithm}");
+        as_json(serde_json::to_value(presets::online_algorithm(&kind, 1.0)?))?
+    };
+    if let Value::Object(map) = &mut preset {
+        map.remove("kind");
+    }
+    let given: Value = serde_json::from_str(given)
+        .map_err(|e| rlcontrol::Error::Format(format!("{algorithm}: {e}")))?;
+    overrides::merge(&mut preset, given);
+    Ok(preset)
 }
 
 /// Runs the trials of `agent` on `env`, stopping at the environment's first exception.
@@ -180,6 +203,17 @@ pub(crate) fn gym_learn<'py>(
         reset_options,
         py,
     };
+    if !ONLINE.contains(&algorithm) {
+        return Err(invalid(
+            py,
+            format!(
+                "unknown algorithm {algorithm:?} (known: {})",
+                ONLINE.join(", ")
+            ),
+        ));
+    }
+    let resolved = resolved_settings(algorithm, settings, states.is_some()).py_err(py)?;
+    let settings = &resolved.to_string();
     let agent_seed = derive_seed(seed, 1);
     let m = setup.actions.len();
     let (record, q) = match (states, low, high) {
@@ -239,5 +273,6 @@ pub(crate) fn gym_learn<'py>(
         }
     };
     record.set_item("q", q)?;
+    record.set_item("settings", crate::settings::to_python(py, &resolved)?)?;
     Ok(record)
 }

@@ -20,13 +20,13 @@ macro_rules! learner_class {
                 /// (the Q-based learners, with a linear `approximator` over the discrete
                 /// `actions`) a `ControlRun`. `observer(trial, discounted_return)` sees every
                 /// trial and stops the run by returning False.
-                #[pyo3(signature = (system, trials=100, *, max_steps=None, seed=0, approximator=None, actions=None, reference=None, observer=None))]
+                #[pyo3(signature = (system, trials=None, *, max_steps=None, seed=0, approximator=None, actions=None, reference=None, observer=None))]
                 #[allow(clippy::too_many_arguments)]
                 fn learn(
                     &self,
                     py: Python<'_>,
                     system: &Bound<'_, PyAny>,
-                    trials: usize,
+                    trials: Option<usize>,
                     max_steps: Option<usize>,
                     seed: u64,
                     approximator: Option<&Bound<'_, PyAny>>,
@@ -40,11 +40,12 @@ macro_rules! learner_class {
                             ("actions", actions.is_some()),
                             ("reference", reference.is_some()),
                         ])?;
+                        let trials = trials.unwrap_or(rlcontrol::experiment::presets::TRIALS);
                         let r = $crate::learning::learn_finite(py, &self.inner, mdp.get(), trials, max_steps, seed, observer)?;
                         return Ok(Py::new(py, r)?.into_any());
                     }
                     let online: Option<rlcontrol::experiment::OnlineAlgorithm> = ($online)(&self.inner);
-                    let options = $crate::online::Options { trials, runs: 1, max_steps, seed, approximator, actions, reference };
+                    let options = $crate::online::Options { given: &self.given, trials, runs: Some(1), max_steps, seed, approximator, actions, reference };
                     $crate::online::learn(py, online, <$inner as SettingsView>::NAME, system, options, observer)
                 }
 
@@ -52,13 +53,13 @@ macro_rules! learner_class {
                 /// `FiniteMdp` (default 30 runs) `LearningCurves` with `‖Q − Q*‖∞` and the
                 /// wrong actions after every trial; on a continuous `System` (default 10 runs)
                 /// `ControlCurves` with the greedy return after every trial.
-                #[pyo3(signature = (system, trials=100, *, runs=None, max_steps=None, seed=0, approximator=None, actions=None, reference=None, observer=None))]
+                #[pyo3(signature = (system, trials=None, *, runs=None, max_steps=None, seed=0, approximator=None, actions=None, reference=None, observer=None))]
                 #[allow(clippy::too_many_arguments)]
                 fn run_experiment(
                     &self,
                     py: Python<'_>,
                     system: &Bound<'_, PyAny>,
-                    trials: usize,
+                    trials: Option<usize>,
                     runs: Option<usize>,
                     max_steps: Option<usize>,
                     seed: u64,
@@ -74,11 +75,12 @@ macro_rules! learner_class {
                             ("reference", reference.is_some()),
                         ])?;
                         let algorithm = rlcontrol::experiment::TabularAlgorithm::$tabular(self.inner.clone());
+                        let trials = trials.unwrap_or(rlcontrol::experiment::presets::TRIALS);
                         let r = $crate::learning::experiment_finite(py, algorithm, mdp.get(), trials, runs, max_steps, seed, observer)?;
                         return Ok(Py::new(py, r)?.into_any());
                     }
                     let online: Option<rlcontrol::experiment::OnlineAlgorithm> = ($online)(&self.inner);
-                    let options = $crate::online::Options { trials, runs: runs.unwrap_or(10), max_steps, seed, approximator, actions, reference };
+                    let options = $crate::online::Options { given: &self.given, trials, runs, max_steps, seed, approximator, actions, reference };
                     $crate::online::run_experiment(py, online, <$inner as SettingsView>::NAME, system, options, observer)
                 }
             }
@@ -184,8 +186,13 @@ pub(super) fn register(module: &Bound<'_, PyModule>) -> PyResult<()> {
 }
 
 /// Rebuilds pickled settings of these classes.
-pub(super) fn restore(py: Python<'_>, name: &str, text: &str) -> Option<PyResult<Py<PyAny>>> {
-    restore_classes!(py, name, text;
+pub(super) fn restore(
+    py: Python<'_>,
+    name: &str,
+    text: &str,
+    given: &[String],
+) -> Option<PyResult<Py<PyAny>>> {
+    restore_classes!(py, name, text, given;
         QLearning(rlcontrol::td::QLearning),
         Sarsa(rlcontrol::td::Sarsa),
         ExpectedSarsa(rlcontrol::td::ExpectedSarsa),

@@ -21,7 +21,7 @@ use std::ops::ControlFlow;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rlcontrol::Solver;
-use rlcontrol::experiment::{Metric, OutputConfig, TabularAlgorithm, TabularExperiment};
+use rlcontrol::experiment::{Metric, TabularAlgorithm, TabularExperiment};
 use rlcontrol::learning::{Episodes, TabularLearner};
 use rlcontrol::observe::{Observer, TrialSummary};
 use rlcontrol::random::derive_seed;
@@ -226,7 +226,7 @@ pub(crate) fn learn_finite<L: TabularLearner + Sync>(
     observer: Option<Py<PyAny>>,
 ) -> PyResult<LearningResult> {
     let problem = Episodes::new(&mdp.inner, trials)
-        .with_max_steps(max_steps.unwrap_or(1000))
+        .with_max_steps(max_steps.unwrap_or(rlcontrol::experiment::presets::TABULAR_MAX_STEPS))
         .with_seed(derive_seed(seed, 0));
     let r = run_detached(py, observer, |w| {
         learner.solve_observed(&problem, &mut PerTrial(w))
@@ -262,16 +262,15 @@ pub(crate) fn experiment_finite(
     seed: u64,
     observer: Option<Py<PyAny>>,
 ) -> PyResult<LearningCurves> {
+    let defaults = rlcontrol::experiment::presets::TABULAR_RUNS;
     let experiment = TabularExperiment {
-        name: None,
-        system: mdp.name.clone().unwrap_or_else(|| "model".into()),
-        gamma: None,
-        runs: runs.unwrap_or(30),
+        runs: runs.unwrap_or(defaults),
         trials,
         seed,
-        max_steps: max_steps.unwrap_or(1000),
+        max_steps: max_steps.unwrap_or(rlcontrol::experiment::presets::TABULAR_MAX_STEPS),
         algorithm,
-        output: OutputConfig::default(),
+        ..TabularExperiment::for_system(mdp.name.as_deref().unwrap_or("model"), "q-learning")
+            .py_err(py)?
     };
     let model = &mdp.inner;
     let r = run_detached(py, observer, |w| {
@@ -338,6 +337,11 @@ pub(crate) fn register(module: &Bound<'_, PyModule>) -> PyResult<()> {
 }
 
 /// Rebuilds pickled settings of these classes.
-pub(crate) fn restore(py: Python<'_>, name: &str, text: &str) -> Option<PyResult<Py<PyAny>>> {
-    classes::restore(py, name, text)
+pub(crate) fn restore(
+    py: Python<'_>,
+    name: &str,
+    text: &str,
+    given: &[String],
+) -> Option<PyResult<Py<PyAny>>> {
+    classes::restore(py, name, text, given)
 }

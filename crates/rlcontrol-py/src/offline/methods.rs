@@ -60,22 +60,6 @@ impl SettingsView for LstdQSettings {
     const NAME: &'static str = "LstdQ";
 }
 
-/// The default basis of LSPI and LSTD-Q: the literature's 15 × 9 RBFs.
-fn rbf_15_9() -> ApproximatorSpec {
-    ApproximatorSpec::Rbf {
-        centres: vec![15, 9],
-        width_factor: 1.0,
-    }
-}
-
-/// The default regressor of fitted Q-iteration: LLR with 10 neighbours.
-fn llr_10() -> ApproximatorSpec {
-    ApproximatorSpec::Llr {
-        neighbours: 10,
-        weights: None,
-    }
-}
-
 /// A linear basis of `spec` over the problem's box, or the library's error.
 fn linear_basis(
     spec: &ApproximatorSpec,
@@ -121,7 +105,7 @@ settings_class! {
             bounds: Option<(Vec<f64>, Vec<f64>)>,
             observer: Option<Py<PyAny>>,
         ) -> PyResult<FitResult> {
-            let (p, spec) = prepare(py, samples, actions, approximator, llr_10(), system, gamma, bounds)?;
+            let (p, spec) = prepare(py, samples, actions, approximator, "fitted-q-iteration", system, gamma, bounds)?;
             let settings = self.inner;
             finish(py, "fitted-q-iteration", &p, observer, |w| {
                 let (regressor, basis) = regressor(&spec, &p)?;
@@ -157,7 +141,7 @@ settings_class! {
             bounds: Option<(Vec<f64>, Vec<f64>)>,
             observer: Option<Py<PyAny>>,
         ) -> PyResult<FitResult> {
-            let (p, spec) = prepare(py, samples, actions, approximator, rbf_15_9(), system, gamma, bounds)?;
+            let (p, spec) = prepare(py, samples, actions, approximator, "lspi", system, gamma, bounds)?;
             let settings = self.inner.clone();
             finish(py, "lspi", &p, observer, |w| {
                 let basis = linear_basis(&spec, &p, "LSPI")?;
@@ -195,7 +179,7 @@ settings_class! {
             bounds: Option<(Vec<f64>, Vec<f64>)>,
             observer: Option<Py<PyAny>>,
         ) -> PyResult<FitResult> {
-            let (p, spec) = prepare(py, samples, actions, approximator, llr_10(), system, gamma, bounds)?;
+            let (p, spec) = prepare(py, samples, actions, approximator, "fitted-q-iteration", system, gamma, bounds)?;
             let settings = self.inner;
             finish(py, "approximate-policy-iteration", &p, observer, |w| {
                 let (regressor, basis) = regressor(&spec, &p)?;
@@ -235,7 +219,7 @@ settings_class! {
             bounds: Option<(Vec<f64>, Vec<f64>)>,
             observer: Option<Py<PyAny>>,
         ) -> PyResult<FitResult> {
-            let (p, spec) = prepare(py, samples, actions, approximator, llr_10(), system, gamma, bounds)?;
+            let (p, spec) = prepare(py, samples, actions, approximator, "fitted-q-iteration", system, gamma, bounds)?;
             let next = next_actions(py, policy, &p.samples.inner, p.samples.action_values.len())?;
             let settings = self.inner;
             finish(py, "fitted-policy-evaluation", &p, observer, |w| {
@@ -273,7 +257,7 @@ settings_class! {
             gamma: Option<f64>,
             bounds: Option<(Vec<f64>, Vec<f64>)>,
         ) -> PyResult<FitResult> {
-            let (p, spec) = prepare(py, samples, actions, approximator, rbf_15_9(), system, gamma, bounds)?;
+            let (p, spec) = prepare(py, samples, actions, approximator, "lspi", system, gamma, bounds)?;
             let next = next_actions(py, policy, &p.samples.inner, p.samples.action_values.len())?;
             let ridge = self.inner.ridge;
             finish(py, "lstd-q", &p, None, |_| {
@@ -412,8 +396,13 @@ pub(super) fn register(module: &Bound<'_, PyModule>) -> PyResult<()> {
 }
 
 /// Rebuilds pickled settings of these classes.
-pub(super) fn restore(py: Python<'_>, name: &str, text: &str) -> Option<PyResult<Py<PyAny>>> {
-    restore_classes!(py, name, text;
+pub(super) fn restore(
+    py: Python<'_>,
+    name: &str,
+    text: &str,
+    given: &[String],
+) -> Option<PyResult<Py<PyAny>>> {
+    restore_classes!(py, name, text, given;
         FittedQIteration(rlcontrol::offline::FittedQIteration),
         Lspi(rlcontrol::offline::Lspi),
         ApproximatePolicyIteration(rlcontrol::offline::ApproximatePolicyIteration),

@@ -37,6 +37,7 @@ use crate::rollouts::{plot_with, plotted_result};
 use crate::settings::to_json;
 use crate::solvers::{index_vector, vector};
 use crate::systems::PySystem;
+use rlcontrol::experiment::presets;
 use samples::samples_from_arrays;
 
 /// An approximator from Python: a name (`'llr'`, with its defaults) or a dict such as
@@ -238,15 +239,15 @@ pub(crate) fn regressor(
         }
         ApproximatorSpec::ExtraTrees {
             trees,
-            min_split,
-            attributes,
+            min_samples_split,
+            max_features,
             min_samples_leaf,
             seed,
         } => {
             let settings = ExtraTreesSettings {
                 trees: *trees,
-                min_split: *min_split,
-                attributes: *attributes,
+                min_samples_split: *min_samples_split,
+                max_features: *max_features,
                 seed: *seed,
             };
             let forest = ExtraTrees::new(settings, p.low.len(), actions)?
@@ -386,15 +387,17 @@ fn prepare(
     samples: &Bound<'_, PyAny>,
     actions: Option<Actions>,
     approximator: Option<&Bound<'_, PyAny>>,
-    default: ApproximatorSpec,
+    algorithm: &str,
     system: Option<&Bound<'_, PyAny>>,
     gamma: Option<f64>,
     bounds: Option<(Vec<f64>, Vec<f64>)>,
 ) -> PyResult<(Problem, ApproximatorSpec)> {
     let p = problem(py, samples, actions, system, gamma, bounds)?;
-    let spec = match approximator {
-        Some(a) => approximator_spec(py, a)?,
-        None => default,
+    // The default is the library's: the system's preset, or the one for samples of a dimension.
+    let spec = match (approximator, system.and_then(|s| s.cast::<PySystem>().ok())) {
+        (Some(a), _) => approximator_spec(py, a)?,
+        (None, Some(system)) => presets::fit_approximator(algorithm, &system.get().system.preset()),
+        (None, None) => presets::samples_approximator(algorithm, p.low.len()),
     };
     Ok((p, spec))
 }
@@ -470,6 +473,12 @@ pub(crate) fn register(module: &Bound<'_, PyModule>) -> PyResult<()> {
 }
 
 /// Rebuilds pickled settings of these classes.
-pub(crate) fn restore(py: Python<'_>, name: &str, text: &str) -> Option<PyResult<Py<PyAny>>> {
-    methods::restore(py, name, text).or_else(|| policy_search::restore(py, name, text))
+pub(crate) fn restore(
+    py: Python<'_>,
+    name: &str,
+    text: &str,
+    given: &[String],
+) -> Option<PyResult<Py<PyAny>>> {
+    methods::restore(py, name, text, given)
+        .or_else(|| policy_search::restore(py, name, text, given))
 }

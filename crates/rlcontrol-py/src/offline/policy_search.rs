@@ -76,8 +76,13 @@ pub(super) fn register(module: &Bound<'_, PyModule>) -> PyResult<()> {
 }
 
 /// Rebuilds pickled settings of the class.
-pub(super) fn restore(py: Python<'_>, name: &str, text: &str) -> Option<PyResult<Py<PyAny>>> {
-    restore_classes!(py, name, text;
+pub(super) fn restore(
+    py: Python<'_>,
+    name: &str,
+    text: &str,
+    given: &[String],
+) -> Option<PyResult<Py<PyAny>>> {
+    restore_classes!(py, name, text, given;
         CrossEntropyPolicySearch(rlcontrol::offline::CrossEntropyPolicySearch),
     )
 }

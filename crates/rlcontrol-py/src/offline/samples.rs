@@ -296,9 +296,9 @@ impl PySamples {
 /// the system's; or a `FiniteMdp` seen as the one-dimensional system of its state indices):
 /// `n` samples uniform over the state box × actions, or with `trajectory_length`, `n`
 /// trajectories of the uniformly random policy from the initial-state distribution. The
-/// default seed 1 is the CLI's (`rlcontrol fit --seed`).
+/// default seed 0 is the library's (`rlcontrol fit --seed`).
 #[pyfunction]
-#[pyo3(signature = (system, n, *, seed=1, actions=None, trajectory_length=None))]
+#[pyo3(signature = (system, n, *, seed=0, actions=None, trajectory_length=None))]
 pub(crate) fn collect_samples(
     py: Python<'_>,
     system: &Bound<'_, PyAny>,

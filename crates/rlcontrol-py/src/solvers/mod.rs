@@ -93,15 +93,22 @@ pub(crate) fn register(module: &Bound<'_, PyModule>) -> PyResult<()> {
 }
 
 /// Rebuilds pickled settings of any settings class of the package (what unpickling calls):
-/// the class name and the library's JSON.
+/// the class name, the library's JSON and the keywords the user gave (none for a pickle of an
+/// older version, which did not say).
 #[pyfunction]
-#[pyo3(name = "_restore_settings")]
-pub(crate) fn restore_settings(py: Python<'_>, name: &str, text: &str) -> PyResult<Py<PyAny>> {
-    crate::planning::restore(py, name, text)
-        .or_else(|| exact::restore(py, name, text))
-        .or_else(|| value_methods::restore(py, name, text))
-        .or_else(|| crate::learning::restore(py, name, text))
-        .or_else(|| crate::online::restore(py, name, text))
-        .or_else(|| crate::offline::restore(py, name, text))
+#[pyo3(name = "_restore_settings", signature = (name, text, given=None))]
+pub(crate) fn restore_settings(
+    py: Python<'_>,
+    name: &str,
+    text: &str,
+    given: Option<Vec<String>>,
+) -> PyResult<Py<PyAny>> {
+    let given = &given.unwrap_or_default()[..];
+    crate::planning::restore(py, name, text, given)
+        .or_else(|| exact::restore(py, name, text, given))
+        .or_else(|| value_methods::restore(py, name, text, given))
+        .or_else(|| crate::learning::restore(py, name, text, given))
+        .or_else(|| crate::online::restore(py, name, text, given))
+        .or_else(|| crate::offline::restore(py, name, text, given))
         .unwrap_or_else(|| Err(invalid(py, format!("no settings class named {name:?}"))))
 }

@@ -63,13 +63,13 @@ pub enum ApproximatorSpec {
         #[serde(default = "fifty")]
         trees: usize,
         /// Minimum samples to split a node, `n_min` (scikit-learn's `min_samples_split`;
-        /// `--min-samples-split`).
-        #[serde(default = "two")]
-        min_split: usize,
+        /// `--min-samples-split`; `min_split` in older files).
+        #[serde(default = "two", alias = "min_split")]
+        min_samples_split: usize,
         /// Attributes tried per split, `K` (scikit-learn's integer `max_features`;
-        /// `--max-features`; default: all).
-        #[serde(default)]
-        attributes: Option<usize>,
+        /// `--max-features`; `attributes` in older files; default: all).
+        #[serde(default, alias = "attributes")]
+        max_features: Option<usize>,
         /// Minimum samples a leaf keeps, `n_leaf` (scikit-learn's `min_samples_leaf`;
         /// `--min-samples-leaf`; default 1, fully grown trees).
         #[serde(default = "one_sample")]

@@ -487,15 +487,15 @@ impl FitExperiment {
                     }
                     ApproximatorSpec::ExtraTrees {
                         trees,
-                        min_split,
-                        attributes,
+                        min_samples_split,
+                        max_features,
                         min_samples_leaf,
                         seed,
                     } => {
                         let trees = ExtraTreesSettings {
                             trees: *trees,
-                            min_split: *min_split,
-                            attributes: *attributes,
+                            min_samples_split: *min_samples_split,
+                            max_features: *max_features,
                             seed: *seed,
                         };
                         let forest = ExtraTrees::new(trees, low.len(), actions)?

@@ -17,13 +17,17 @@ mod control;
 mod fit;
 mod fitted_q;
 pub mod output;
+pub mod overrides;
 mod parallel;
+pub mod presets;
 mod sweep;
 mod tabular;
 
 use std::path::Path;
 
 use serde::Serialize;
+use serde::de::DeserializeOwned;
+use serde_json::Value;
 
 pub use catalog::{AlgorithmInfo, algorithms};
 pub use control::{
@@ -151,23 +155,35 @@ impl Experiment {
     /// assert!(err.to_string().contains("trails"), "{err}");
     /// ```
     pub fn from_toml(text: &str) -> Result<Self> {
+        Experiment::from_toml_with(text, &[])
+    }
+
+    /// [`Experiment::from_toml`] with settings set by their dotted paths after the file's
+    /// (`rlcontrol run FILE --set algorithm.lambda=0.7`; for a sweep, on every cell before
+    /// the swept settings).
+    pub fn from_toml_with(text: &str, sets: &[(String, Value)]) -> Result<Self> {
         let table: toml::Table = parse_toml(text)?;
         if table.contains_key("sweep") {
-            return Ok(Experiment::Sweep(Box::new(Sweep::from_table(table)?)));
+            return Ok(Experiment::Sweep(Box::new(Sweep::from_table_with(
+                table, sets,
+            )?)));
         }
-        let kind = table
-            .get("algorithm")
-            .and_then(|a| a.get("kind"))
-            .and_then(|k| k.as_str())
-            .ok_or_else(|| {
-                Error::Format("the [algorithm] table with its `kind` is missing".into())
-            })?;
-        let experiment = if TABULAR_ALGORITHMS.contains(&kind) {
-            Experiment::Tabular(parse_toml(text)?)
-        } else if ONLINE_ALGORITHMS.contains(&kind) {
-            Experiment::Control(parse_toml(text)?)
-        } else if FIT_ALGORITHMS.contains(&kind) {
-            Experiment::Fit(parse_toml(text)?)
+        let mut resolved = Experiment::resolve(overrides::toml_to_json(toml::Value::Table(table)))?;
+        for (path, value) in sets {
+            overrides::set(&mut resolved, path, value.clone())?;
+        }
+        Experiment::typed(resolved, if sets.is_empty() { Some(text) } else { None })
+    }
+
+    /// The experiment of `algorithm` on `system` at the toolbox's defaults
+    /// ([`presets`]): what an experiment file that names only these two gives.
+    pub fn preset(system: &str, algorithm: &str) -> Result<Experiment> {
+        Ok(if TABULAR_ALGORITHMS.contains(&algorithm) {
+            Experiment::Tabular(TabularExperiment::for_system(system, algorithm)?)
+        } else if ONLINE_ALGORITHMS.contains(&algorithm) {
+            Experiment::Control(ControlExperiment::for_system(system, algorithm)?)
+        } else if FIT_ALGORITHMS.contains(&algorithm) {
+            Experiment::Fit(FitExperiment::for_system(system, algorithm)?)
         } else {
             let known: Vec<&str> = TABULAR_ALGORITHMS
                 .iter()
@@ -177,9 +193,98 @@ impl Experiment {
                 .collect();
             return Err(Error::UnknownName {
                 kind: "algorithm".into(),
-                name: kind.into(),
+                name: algorithm.into(),
                 known: known.join(", "),
             });
+        })
+    }
+
+    /// The experiment `given` describes — a JSON object with at least `system` and the
+    /// `algorithm`'s `kind`, as an experiment file holds it — with every setting it does not
+    /// give taken from [`Experiment::preset`], checked.
+    pub fn from_json(given: Value) -> Result<Experiment> {
+        Experiment::typed(Experiment::resolve(given)?, None)
+    }
+
+    /// `given` merged over the preset of its system and algorithm, as JSON (what
+    /// [`Experiment::from_json`] deserializes; `--set` and sweeps change it by path first).
+    pub fn resolve(given: Value) -> Result<Value> {
+        let kind = given
+            .get("algorithm")
+            .and_then(|a| a.get("kind"))
+            .and_then(Value::as_str)
+            .ok_or_else(|| {
+                Error::Format("the [algorithm] table with its `kind` is missing".into())
+            })?
+            .to_string();
+        let Some(system) = given.get("system").and_then(Value::as_str) else {
+            // No preset without a system: serde names the missing field.
+            return Ok(given);
+        };
+        let preset = Experiment::preset(system, &kind)?;
+        let mut base = preset.to_json()?;
+        let mut grown = Vec::new();
+        overrides::merge_at(&mut base, given, "", &mut grown);
+        if !grown.is_empty() {
+            match preset {
+                Experiment::Tabular(_) => {
+                    overrides::drop_shadowed::<TabularExperiment>(&mut base, &grown)
+                }
+                Experiment::Control(_) => {
+                    overrides::drop_shadowed::<ControlExperiment>(&mut base, &grown)
+                }
+                _ => overrides::drop_shadowed::<FitExperiment>(&mut base, &grown),
+            }
+        }
+        Ok(base)
+    }
+
+    /// The experiment as the JSON object a file would hold.
+    pub fn to_json(&self) -> Result<Value> {
+        let value = match self {
+            Experiment::Tabular(e) => serde_json::to_value(e),
+            Experiment::Control(e) => serde_json::to_value(e),
+            Experiment::Fit(e) => serde_json::to_value(e),
+            Experiment::Sweep(_) => {
+                return Err(Error::Unsupported(
+                    "a sweep is many experiments, not one object".into(),
+                ));
+            }
+        };
+        value.map_err(|e| Error::Format(format!("the experiment as JSON: {e}")))
+    }
+
+    /// The typed experiment of a resolved value, chosen by its algorithm's `kind`, checked. A
+    /// value that does not deserialize is reported with its place in `text` when the text
+    /// alone fails the same way.
+    pub(crate) fn typed(value: Value, text: Option<&str>) -> Result<Experiment> {
+        fn read<T: DeserializeOwned>(value: Value, text: Option<&str>) -> Result<T> {
+            serde_json::from_value(value).map_err(|error| {
+                let message = error.to_string();
+                if let Some(Err(Error::Format(placed))) = text.map(parse_toml::<T>) {
+                    if placed.contains(&message) {
+                        return Error::Format(placed);
+                    }
+                }
+                Error::Format(message)
+            })
+        }
+        let kind = value
+            .get("algorithm")
+            .and_then(|a| a.get("kind"))
+            .and_then(Value::as_str)
+            .unwrap_or_default()
+            .to_string();
+        let experiment = if TABULAR_ALGORITHMS.contains(&kind.as_str()) {
+            Experiment::Tabular(read(value, text)?)
+        } else if ONLINE_ALGORITHMS.contains(&kind.as_str()) {
+            Experiment::Control(read(value, text)?)
+        } else if FIT_ALGORITHMS.contains(&kind.as_str()) {
+            Experiment::Fit(read(value, text)?)
+        } else {
+            return Err(Experiment::preset("", &kind).err().unwrap_or(Error::Format(
+                "the [algorithm] table with its `kind` is missing".into(),
+            )));
         };
         experiment.check()?;
         Ok(experiment)
@@ -187,8 +292,13 @@ impl Experiment {
 
     /// Reads and parses an experiment file; errors name the file.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
+        Experiment::from_file_with(path, &[])
+    }
+
+    /// [`Experiment::from_file`] with settings set by path ([`Experiment::from_toml_with`]).
+    pub fn from_file_with(path: impl AsRef<Path>, sets: &[(String, Value)]) -> Result<Self> {
         let path = path.as_ref();
-        Experiment::from_toml(&read_text(path)?).map_err(|e| e.in_file(path))
+        Experiment::from_toml_with(&read_text(path)?, sets).map_err(|e| e.in_file(path))
     }
 
     /// The title: the file's `name`, or the algorithm on the system.

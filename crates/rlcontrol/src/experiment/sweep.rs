@@ -25,7 +25,7 @@
 use serde::Serialize;
 use serde_json::{Value, json};
 
-use super::{ControlRun, Experiment, ExperimentResult, Metric, RunCurves};
+use super::{ControlRun, Experiment, ExperimentResult, Metric, RunCurves, overrides};
 use crate::error::{Error, Result};
 use crate::observe::Observer;
 use crate::solver::{Solver, Termination};
@@ -151,30 +151,6 @@ fn values_of(path: &str, value: &toml::Value) -> Result<Vec<toml::Value>> {
     }
 }
 
-/// `table` with the value at the dotted `path` set to `value`.
-fn set_path(table: &mut toml::Table, path: &str, value: toml::Value) -> Result<()> {
-    let keys: Vec<&str> = path.split('.').collect();
-    let (last, parents) = keys.split_last().expect("split yields one item at least");
-    let mut current = table;
-    for (depth, key) in parents.iter().enumerate() {
-        current = match current.get_mut(*key) {
-            Some(toml::Value::Table(inner)) => inner,
-            _ => {
-                return Err(Error::setting(
-                    "sweep",
-                    format!("\"{path}\""),
-                    &format!(
-                        "a path whose part `{}` is a table of the experiment",
-                        keys[..=depth].join(".")
-                    ),
-                ));
-            }
-        };
-    }
-    current.insert((*last).to_string(), value);
-    Ok(())
-}
-
 /// A value as a table cell: numbers and strings as they are, anything else as TOML.
 fn value_text(value: &toml::Value) -> String {
     match value {
@@ -187,7 +163,12 @@ fn value_text(value: &toml::Value) -> String {
 impl Sweep {
     /// The sweep of an experiment table that has a `[sweep]` table (removed from the base).
     /// Every cell's experiment is built and checked here, so a bad value fails before any work.
-    pub fn from_table(mut table: toml::Table) -> Result<Sweep> {
+    pub fn from_table(table: toml::Table) -> Result<Sweep> {
+        Sweep::from_table_with(table, &[])
+    }
+
+    /// [`Sweep::from_table`] with settings set by path on every cell before its swept values.
+    pub fn from_table_with(mut table: toml::Table, sets: &[(String, Value)]) -> Result<Sweep> {
         let Some(toml::Value::Table(sweep)) = table.remove("sweep") else {
             return Err(Error::Format("the [sweep] table is missing".into()));
         };
@@ -211,6 +192,12 @@ impl Sweep {
                 what: "the sweep".into(),
                 detail: format!("more than {MAX_CELLS} cells"),
             })?;
+        // Every cell is the experiment resolved over its preset, then its values set by path.
+        let mut base =
+            Experiment::resolve(overrides::toml_to_json(toml::Value::Table(table.clone())))?;
+        for (path, value) in sets {
+            overrides::set(&mut base, path, value.clone())?;
+        }
         let mut cells = Vec::with_capacity(count);
         for index in 0..count {
             let mut rest = index;
@@ -219,13 +206,19 @@ impl Sweep {
                 values[k] = (p.path.clone(), p.values[rest % p.values.len()].clone());
                 rest /= p.values.len();
             }
-            let mut cell_table = table.clone();
+            let mut cell = base.clone();
             for (path, value) in &values {
-                set_path(&mut cell_table, path, value.clone())?;
+                overrides::set(&mut cell, path, overrides::toml_to_json(value.clone())).map_err(
+                    |_| {
+                        Error::setting(
+                            "sweep",
+                            format!("\"{path}\""),
+                            "a path into the tables of the experiment (its settings, e.g. algorithm.lambda)",
+                        )
+                    },
+                )?;
             }
-            let text = toml::to_string(&cell_table)
-                .map_err(|e| Error::Format(format!("sweep cell {index}: {e}")))?;
-            let experiment = Experiment::from_toml(&text).map_err(|e| {
+            let experiment = Experiment::typed(cell, None).map_err(|e| {
                 let label: Vec<String> = values
                     .iter()
                     .map(|(p, v)| format!("{p} = {}", value_text(v)))

@@ -38,8 +38,16 @@ pub struct Choice {
 /// let never = Exploration::EpsilonGreedy { epsilon: Schedule::constant(0.0), random_ties: false };
 /// assert!(never.choose(&[0.0, 1.0], Counts::default(), &mut rng).greedy);
 /// ```
+///
+/// In files, keywords and on the command line a bare number is ε-greedy with that constant
+/// ε (ties to the first action): `exploration = 0.1`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+#[serde(
+    remote = "Self",
+    tag = "kind",
+    rename_all = "kebab-case",
+    deny_unknown_fields
+)]
 pub enum Exploration {
     /// Always greedy.
     Greedy {
@@ -60,6 +68,39 @@ pub enum Exploration {
         /// The schedule of `τ`.
         temperature: Schedule,
     },
+}
+
+impl Serialize for Exploration {
+    fn serialize<S: serde::Serializer>(
+        &self,
+        serializer: S,
+    ) -> std::result::Result<S::Ok, S::Error> {
+        Exploration::serialize(self, serializer)
+    }
+}
+
+impl<'de> Deserialize<'de> for Exploration {
+    /// A number (ε-greedy with that constant ε) or the tagged table.
+    fn deserialize<D: serde::Deserializer<'de>>(
+        deserializer: D,
+    ) -> std::result::Result<Self, D::Error> {
+        deserializer.deserialize_any(super::shorthand::NumberOr::<Exploration>::new())
+    }
+}
+
+impl super::shorthand::Shorthand for Exploration {
+    const EXPECTING: &'static str =
+        "a number (ε of ε-greedy) or an exploration table with its `kind`";
+
+    fn from_number(value: f64) -> Self {
+        Exploration::epsilon_greedy(Schedule::constant(value))
+    }
+
+    fn from_table<'de, D: serde::Deserializer<'de>>(
+        table: D,
+    ) -> std::result::Result<Self, D::Error> {
+        Exploration::deserialize(table)
+    }
 }
 
 impl Exploration {

@@ -3,6 +3,7 @@
 
 mod exploration;
 mod schedule;
+mod shorthand;
 
 pub use exploration::{Choice, Exploration, boltzmann_probabilities, greedy, is_greedy};
 pub use schedule::{Counter, Counts, Schedule};

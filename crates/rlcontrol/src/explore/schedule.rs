@@ -58,8 +58,22 @@ impl Counts {
 /// let average = Schedule::Inverse { initial: 1.0, power: 1.0, scale: 1.0, per: Counter::Visit };
 /// assert_eq!(average.value(Counts { visits: 3, ..Counts::default() }), 0.25);
 /// ```
+///
+/// In files, keywords and on the command line a bare number is the constant schedule:
+/// `alpha = 0.1` is `alpha = { kind = "constant", value = 0.1 }`.
+///
+/// ```
+/// use rlcontrol::explore::Schedule;
+/// let short: Schedule = serde_json::from_str("0.25").unwrap();
+/// assert_eq!(short, Schedule::constant(0.25));
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+#[serde(
+    remote = "Self",
+    tag = "kind",
+    rename_all = "kebab-case",
+    deny_unknown_fields
+)]
 pub enum Schedule {
     /// `c` always.
     Constant {
@@ -99,6 +113,39 @@ fn one() -> f64 {
     1.0
 }
 
+impl Serialize for Schedule {
+    fn serialize<S: serde::Serializer>(
+        &self,
+        serializer: S,
+    ) -> std::result::Result<S::Ok, S::Error> {
+        Schedule::serialize(self, serializer)
+    }
+}
+
+impl<'de> Deserialize<'de> for Schedule {
+    /// A number (the constant schedule) or the tagged table.
+    fn deserialize<D: serde::Deserializer<'de>>(
+        deserializer: D,
+    ) -> std::result::Result<Self, D::Error> {
+        deserializer.deserialize_any(crate::explore::shorthand::NumberOr::<Schedule>::new())
+    }
+}
+
+impl crate::explore::shorthand::Shorthand for Schedule {
+    const EXPECTING: &'static str =
+        "a number (a constant schedule) or a schedule table with its `kind`";
+
+    fn from_number(value: f64) -> Self {
+        Schedule::constant(value)
+    }
+
+    fn from_table<'de, D: serde::Deserializer<'de>>(
+        table: D,
+    ) -> std::result::Result<Self, D::Error> {
+        Schedule::deserialize(table)
+    }
+}
+
 impl Schedule {
     /// A constant schedule.
     pub fn constant(value: f64) -> Self {
@@ -114,6 +161,63 @@ impl Schedule {
             decay,
             minimum: 0.0,
             per,
+        }
+    }
+
+    /// Its value at `k = 0`.
+    pub fn initial(&self) -> f64 {
+        match *self {
+            Schedule::Constant { value } => value,
+            Schedule::Inverse { initial, .. } | Schedule::Exponential { initial, .. } => initial,
+        }
+    }
+
+    /// The same schedule starting from `value` (what `--alpha`, `--epsilon` and `--sigma`
+    /// set on the command line).
+    ///
+    /// ```
+    /// use rlcontrol::explore::{Counter, Schedule};
+    /// let alpha = Schedule::exponential(0.2, 0.995, Counter::Trial).with_initial(0.5);
+    /// assert_eq!(alpha, Schedule::exponential(0.5, 0.995, Counter::Trial));
+    /// assert_eq!(Schedule::constant(0.1).with_initial(0.3), Schedule::constant(0.3));
+    /// ```
+    pub fn with_initial(self, value: f64) -> Self {
+        match self {
+            Schedule::Constant { .. } => Schedule::Constant { value },
+            Schedule::Inverse {
+                power, scale, per, ..
+            } => Schedule::Inverse {
+                initial: value,
+                power,
+                scale,
+                per,
+            },
+            Schedule::Exponential {
+                decay,
+                minimum,
+                per,
+                ..
+            } => Schedule::Exponential {
+                initial: value,
+                decay,
+                minimum,
+                per,
+            },
+        }
+    }
+
+    /// From its initial value, multiplied by `decay` after every trial (with the floor of an
+    /// exponential schedule kept): what `--alpha-decay` and `--epsilon-decay` set.
+    pub fn decaying(self, decay: f64) -> Self {
+        let minimum = match self {
+            Schedule::Exponential { minimum, .. } => minimum,
+            _ => 0.0,
+        };
+        Schedule::Exponential {
+            initial: self.initial(),
+            decay,
+            minimum,
+            per: Counter::Trial,
         }
     }
 

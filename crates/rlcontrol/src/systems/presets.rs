@@ -30,6 +30,10 @@ pub struct ContinuousPreset {
     pub triangular_centres: Vec<usize>,
     /// Centres per dimension of the online learners' RBF basis.
     pub rbf_centres: Vec<usize>,
+    /// Centres per dimension of the triangular basis of fuzzy Q-iteration (`fit`).
+    pub fit_triangular_centres: Vec<usize>,
+    /// Centres per dimension of the RBF basis of LSPI (`fit`).
+    pub fit_rbf_centres: Vec<usize>,
     /// The discrete actions of optimistic planning (Alg. 3.6): `{−u_max, 0, u_max}`, or the
     /// system's own finite actions.
     pub planning_actions: ActionList,
@@ -64,6 +68,8 @@ impl DcMotor {
             evaluation_states: coordinates(DcMotor::evaluation_states()),
             triangular_centres: vec![15, 15],
             rbf_centres: vec![9, 9],
+            fit_triangular_centres: vec![41, 21],
+            fit_rbf_centres: vec![15, 9],
             planning_actions: ActionList::scalars(vec![-self.max_voltage, 0.0, self.max_voltage]),
             state_labels: vec!["α (rad)", "α̇ (rad/s)"],
         }
@@ -83,6 +89,8 @@ impl Pendulum {
             evaluation_states: coordinates(Pendulum::evaluation_states()),
             triangular_centres: vec![21, 21],
             rbf_centres: vec![11, 11],
+            fit_triangular_centres: vec![41, 21],
+            fit_rbf_centres: vec![15, 9],
             planning_actions: ActionList::scalars(vec![-self.max_voltage, 0.0, self.max_voltage]),
             state_labels: vec!["α (rad)", "α̇ (rad/s)"],
         }
@@ -104,6 +112,8 @@ impl CarOnHill {
             evaluation_states: coordinates(CarOnHill::evaluation_states()),
             triangular_centres: vec![17, 17],
             rbf_centres: vec![9, 9],
+            fit_triangular_centres: vec![41, 21],
+            fit_rbf_centres: vec![15, 9],
             planning_actions: ActionList::scalars(vec![-self.max_force, self.max_force]),
             state_labels: vec!["p (m)", "s (m/s)"],
         }
@@ -140,6 +150,8 @@ impl MountainCar {
             evaluation_states: grid(&[&[-0.6, -0.55, -0.5, -0.45, -0.4], &[0.0]]),
             triangular_centres: vec![15, 15],
             rbf_centres: vec![9, 9],
+            fit_triangular_centres: vec![41, 21],
+            fit_rbf_centres: vec![15, 9],
             planning_actions: ActionList::scalars(MountainCar::ACTIONS.to_vec()),
             state_labels: vec!["p", "v"],
         }
@@ -162,6 +174,8 @@ impl CartPole {
             evaluation_states: grid(&[levels, levels, levels, levels]),
             triangular_centres: vec![7; 4],
             rbf_centres: vec![5; 4],
+            fit_triangular_centres: vec![7; 4],
+            fit_rbf_centres: vec![5; 4],
             planning_actions: ActionList::scalars(self.gymnasium_actions()),
             state_labels: vec!["x (m)", "ẋ (m/s)", "θ (rad)", "θ̇ (rad/s)"],
         }
@@ -184,6 +198,8 @@ impl Acrobot {
             evaluation_states: grid(&[levels, levels, levels, levels]),
             triangular_centres: vec![7; 4],
             rbf_centres: vec![5; 4],
+            fit_triangular_centres: vec![7; 4],
+            fit_rbf_centres: vec![5; 4],
             planning_actions: ActionList::scalars(Acrobot::ACTIONS.to_vec()),
             state_labels: vec!["θ₁ (rad)", "θ₂ (rad)", "θ̇₁ (rad/s)", "θ̇₂ (rad/s)"],
         }
@@ -204,6 +220,8 @@ impl DoubleIntegrator {
             evaluation_states: coordinates(self.evaluation_states()),
             triangular_centres: vec![15, 15],
             rbf_centres: vec![9, 9],
+            fit_triangular_centres: vec![41, 21],
+            fit_rbf_centres: vec![15, 9],
             planning_actions: ActionList::scalars(bang),
             state_labels: vec!["p", "v"],
         }
@@ -231,6 +249,8 @@ impl RobotArm {
             evaluation_states: coordinates(RobotArm::evaluation_states()),
             triangular_centres: vec![7; 4],
             rbf_centres: vec![3; 4],
+            fit_triangular_centres: vec![7; 4],
+            fit_rbf_centres: vec![3; 4],
             planning_actions: ActionList::of(&pairs),
             state_labels: vec!["α₁ (rad)", "α̇₁ (rad/s)", "α₂ (rad)", "α̇₂ (rad/s)"],
         }

@@ -5,26 +5,21 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{Context, Result, anyhow, bail};
-use rlcontrol::experiment::{
-    OutputConfig, TABULAR_ALGORITHMS, TabularAlgorithm, TabularExperiment,
-};
+use rlcontrol::experiment::{TABULAR_ALGORITHMS, TabularExperiment};
 use rlcontrol::files::{read_transitions, write_q_table, write_replacing};
-use rlcontrol::mc::{McPolicyIteration, OptimisticMc};
 use rlcontrol::mdp::FiniteMdp;
 use rlcontrol::tabular::QTable;
-use rlcontrol::td::{
-    DynaQ, ExpectedSarsa, ExperienceReplay, LoggedLearning, LoggedRule, QLambda, QLearning, Sarsa,
-    SarsaLambda,
-};
+use rlcontrol::td::{LoggedLearning, LoggedRule};
 use serde_json::json;
 
-use super::{LearnArgs, exploration, refuse, schedule};
+use super::{LearnArgs, refuse};
 use crate::format::{Table, WIDE_STATES, number, q_cell, state_header};
 use crate::progress::Bar;
+use crate::settings::Resolved;
 use crate::target::finite_target;
 
-/// The tabular learner the flags describe.
-fn tabular_algorithm(args: &LearnArgs) -> Result<TabularAlgorithm> {
+/// The tabular experiment the flags describe: the learner's preset, one run.
+fn experiment(args: &LearnArgs, system: &str) -> Result<TabularExperiment> {
     let kind = args.algorithm();
     if !TABULAR_ALGORITHMS.contains(&kind) {
         bail!(
@@ -32,87 +27,15 @@ fn tabular_algorithm(args: &LearnArgs) -> Result<TabularAlgorithm> {
             TABULAR_ALGORITHMS.join(", ")
         );
     }
-    let monte_carlo_pi = kind == "mc-policy-iteration";
-    let monte_carlo = monte_carlo_pi || kind == "optimistic-mc";
-    let traces = kind.ends_with("-lambda");
-    let uses_replays = kind == "replay" || kind == "dyna-q";
-    refuse(
-        &[
-            (monte_carlo && args.alpha.is_some(), "--alpha"),
-            (monte_carlo && args.alpha_decay.is_some(), "--alpha-decay"),
-            (monte_carlo_pi && args.epsilon.is_some(), "--epsilon"),
-            (
-                monte_carlo_pi && args.epsilon_decay.is_some(),
-                "--epsilon-decay",
-            ),
-            (
-                monte_carlo_pi && args.temperature.is_some(),
-                "--temperature",
-            ),
-            (monte_carlo_pi && args.random_ties, "--random-ties"),
-            (!traces && args.lambda.is_some(), "--lambda"),
-            (!uses_replays && args.replays.is_some(), "--replays"),
-            (
-                !monte_carlo_pi && args.trials_per_evaluation.is_some(),
-                "--trials-per-evaluation",
-            ),
-        ],
-        kind,
-    )?;
-    let alpha = schedule(args.alpha.unwrap_or(0.1), args.alpha_decay);
-    let exploration = exploration(args, 0.1, None);
-    let lambda = args.lambda.unwrap_or(0.9);
-    let replays = args.replays.unwrap_or(10);
-    Ok(match kind {
-        "q-learning" => TabularAlgorithm::QLearning(QLearning {
-            alpha,
-            exploration,
-            initial_q: 0.0,
-        }),
-        "sarsa" => TabularAlgorithm::Sarsa(Sarsa {
-            alpha,
-            exploration,
-            initial_q: 0.0,
-        }),
-        "expected-sarsa" => TabularAlgorithm::ExpectedSarsa(ExpectedSarsa {
-            alpha,
-            exploration,
-            initial_q: 0.0,
-        }),
-        "q-lambda" => TabularAlgorithm::QLambda(QLambda {
-            alpha,
-            exploration,
-            lambda,
-            ..QLambda::default()
-        }),
-        "sarsa-lambda" => TabularAlgorithm::SarsaLambda(SarsaLambda {
-            alpha,
-            exploration,
-            lambda,
-            ..SarsaLambda::default()
-        }),
-        "replay" => TabularAlgorithm::Replay(ExperienceReplay {
-            alpha,
-            exploration,
-            replays,
-            ..ExperienceReplay::default()
-        }),
-        "dyna-q" => TabularAlgorithm::DynaQ(DynaQ {
-            alpha,
-            exploration,
-            planning_steps: replays,
-            ..DynaQ::default()
-        }),
-        "mc-policy-iteration" => TabularAlgorithm::McPolicyIteration(McPolicyIteration {
-            trials_per_evaluation: args.trials_per_evaluation.unwrap_or(10),
-            ..McPolicyIteration::default()
-        }),
-        "optimistic-mc" => TabularAlgorithm::OptimisticMc(OptimisticMc {
-            exploration,
-            ..OptimisticMc::default()
-        }),
-        _ => unreachable!("checked against TABULAR_ALGORITHMS"),
-    })
+    let mut resolved = Resolved::new(&TabularExperiment::for_system(system, kind)?)?;
+    resolved.set("runs", 1)?;
+    resolved.flag("--trials", "trials", args.trials, kind)?;
+    resolved.flag("--max-steps", "max_steps", args.max_steps, kind)?;
+    resolved.flag("--seed", "seed", args.seed, kind)?;
+    resolved.set("gamma", args.gamma)?;
+    super::learner_flags(args, &mut resolved, kind)?;
+    resolved.apply_sets(&args.set)?;
+    resolved.into_typed()
 }
 
 /// One learning run on a finite system.
@@ -121,7 +44,7 @@ pub(super) fn run(args: &LearnArgs, system: &str) -> Result<ExitCode> {
         &[
             (args.approximator.is_some(), "--approximator"),
             (args.centres.is_some(), "--centres"),
-            (args.action_values.is_some(), "--action-values"),
+            (args.actions.is_some(), "--actions"),
             (args.sigma.is_some(), "--sigma"),
             (args.model.is_some(), "--model"),
             (args.neighbours.is_some(), "--neighbours"),
@@ -136,19 +59,13 @@ pub(super) fn run(args: &LearnArgs, system: &str) -> Result<ExitCode> {
     if let (true, Some(q), Some(path)) = (args.evaluate, &loaded, &args.load) {
         return super::saved::evaluate(args, system, &target.mdp, q, path);
     }
-    let experiment = TabularExperiment {
-        name: None,
-        system: system.to_string(),
-        gamma: args.gamma,
-        runs: 1,
-        trials: args.trials(),
-        seed: args.seed(),
-        max_steps: args.max_steps.unwrap_or(1000),
-        algorithm: tabular_algorithm(args)?,
-        output: OutputConfig::default(),
-    };
+    let experiment = experiment(args, system)?;
+    if args.show_settings {
+        return crate::settings::show(&experiment);
+    }
+    let (trials, seed) = (experiment.trials, experiment.seed);
     let start = Instant::now();
-    let mut bar = Bar::trials(args.trials() as u64, "trials")
+    let mut bar = Bar::trials(trials as u64, "trials")
         .with_hint("fewer --trials or a smaller --max-steps make it shorter");
     let result = match &loaded {
         Some(q) => experiment.run_from(&target.mdp, q, &mut bar)?,
@@ -167,7 +84,7 @@ pub(super) fn run(args: &LearnArgs, system: &str) -> Result<ExitCode> {
             "system": system,
             "algorithm": experiment.algorithm,
             "gamma": target.mdp.gamma(),
-            "seed": args.seed(),
+            "seed": seed,
             "q": q.to_rows(),
             "v": q.state_values(),
             "policy": policy.iter().map(|&u| crate::format::action_json(&target.mdp, u)).collect::<Vec<_>>(),
@@ -189,7 +106,7 @@ pub(super) fn run(args: &LearnArgs, system: &str) -> Result<ExitCode> {
         experiment.algorithm.name(),
         run.trials(),
         result.total_steps,
-        args.seed(),
+        seed,
         if result.termination == rlcontrol::Termination::Stopped {
             ", stopped"
         } else {
@@ -255,13 +172,35 @@ pub(super) fn q_text(mdp: &FiniteMdp, q: &QTable, policy: &[usize]) -> String {
     }
 }
 
+/// The number of actions of a log: `--num-actions A`, or `--actions A` (its older name).
+fn logged_actions(args: &LearnArgs) -> Result<usize> {
+    let count = match &args.actions {
+        Some(given) => match given.as_slice() {
+            [one] if one.0.len() == 1 && one.0[0] >= 1.0 && one.0[0].fract() == 0.0 => {
+                Some(one.0[0] as usize)
+            }
+            _ => bail!(
+                "--actions with --transitions is the number of actions of the log: one integer \
+                 of at least 1 (or --num-actions A)"
+            ),
+        },
+        None => None,
+    };
+    match (args.num_actions, count) {
+        (Some(_), Some(_)) => bail!("give --num-actions or --actions, not both"),
+        (Some(n), None) | (None, Some(n)) => Ok(n),
+        (None, None) => bail!("--transitions needs --states S and --num-actions A"),
+    }
+}
+
 pub(super) fn from_transitions(args: &LearnArgs, path: &PathBuf) -> Result<ExitCode> {
     if args.system.is_some() {
         bail!("give either a system or --transitions, not both");
     }
-    let (Some(states), Some(actions)) = (args.states, args.actions) else {
-        bail!("--transitions needs --states S and --actions A");
+    let Some(states) = args.states else {
+        bail!("--transitions needs --states S and --num-actions A");
     };
+    let actions = logged_actions(args)?;
     let gamma = args
         .gamma
         .ok_or_else(|| anyhow!("--transitions needs the discount factor --gamma"))?;
@@ -282,6 +221,9 @@ pub(super) fn from_transitions(args: &LearnArgs, path: &PathBuf) -> Result<ExitC
             (args.temperature.is_some(), "--temperature"),
             (args.random_ties, "--random-ties"),
             (args.replays.is_some(), "--replays"),
+            (args.planning_steps.is_some(), "--planning-steps"),
+            (!args.set.is_empty(), "--set"),
+            (args.show_settings, "--show-settings"),
             (
                 args.trials_per_evaluation.is_some(),
                 "--trials-per-evaluation",
@@ -289,7 +231,6 @@ pub(super) fn from_transitions(args: &LearnArgs, path: &PathBuf) -> Result<ExitC
             (args.max_steps.is_some(), "--max-steps"),
             (args.approximator.is_some(), "--approximator"),
             (args.centres.is_some(), "--centres"),
-            (args.action_values.is_some(), "--action-values"),
             (args.sigma.is_some(), "--sigma"),
             (args.model.is_some(), "--model"),
             (args.neighbours.is_some(), "--neighbours"),

@@ -12,8 +12,9 @@ use std::process::ExitCode;
 
 use anyhow::{Result, bail};
 use clap::Args;
-use rlcontrol::explore::{Counter, Exploration, Schedule};
 use rlcontrol::systems::build_system;
+
+use crate::settings::Resolved;
 
 /// Options of `learn`.
 #[derive(Debug, Args)]
@@ -50,10 +51,13 @@ pub struct LearnArgs {
     /// actor-critic it turns on eligibility traces of actor and critic).
     #[arg(long, allow_negative_numbers = true)]
     pub lambda: Option<f64>,
-    /// Replays N per replay (replay, approx-replay) or planning steps per real step (dyna-q,
-    /// approx-dyna).
+    /// Replays N per replay (replay, approx-replay); for dyna-q and approx-dyna, an alias of
+    /// --planning-steps.
     #[arg(long)]
     pub replays: Option<usize>,
+    /// Planning steps per real step (dyna-q, approx-dyna).
+    #[arg(long)]
+    pub planning_steps: Option<usize>,
     /// The learned model of approx-dyna: llr (default) or linear.
     #[arg(long)]
     pub model: Option<String>,
@@ -78,11 +82,19 @@ pub struct LearnArgs {
     /// for the car on the hill).
     #[arg(long, value_delimiter = ',')]
     pub centres: Option<Vec<usize>>,
-    /// Discrete action values of the approximate learners on continuous systems (default
-    /// -10,-5,0,5,10 V for the DC motor, -3,0,3 V for the pendulum, -4,4 for the car); for
-    /// the robot arm each action is its two torques joined by ':' (-1.5:-1,0:0,1.5:1).
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-    pub action_values: Option<Vec<crate::actions::ActionArg>>,
+    /// Discrete actions of the approximate learners on continuous systems (default: the
+    /// system's, -10,-5,0,5,10 V for the DC motor, -3,0,3 V for the pendulum, -4,4 for the
+    /// car); for the robot arm each action is its two torques joined by ':'
+    /// (-1.5:-1,0:0,1.5:1). With --transitions, the number of actions of the log (as
+    /// --num-actions). Alias: --action-values.
+    #[arg(
+        long,
+        alias = "action-values",
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        value_name = "U,U,..."
+    )]
+    pub actions: Option<Vec<crate::actions::ActionArg>>,
     /// Exploration σ of actor-critic (default 1).
     #[arg(long, allow_negative_numbers = true)]
     pub sigma: Option<f64>,
@@ -95,12 +107,21 @@ pub struct LearnArgs {
     /// Learn from logged transitions (CSV or .npz) instead of interacting with a system.
     #[arg(long)]
     pub transitions: Option<PathBuf>,
-    /// Number of states of the logged data.
-    #[arg(long)]
+    /// Number of states of the logged data (alias: --num-states).
+    #[arg(long, alias = "num-states")]
     pub states: Option<usize>,
     /// Number of actions of the logged data.
     #[arg(long)]
-    pub actions: Option<usize>,
+    pub num_actions: Option<usize>,
+    /// Any setting of the experiment by its path, as in experiment files:
+    /// `--set algorithm.lambda=0.7`, `--set 'algorithm.alpha={ kind = "inverse", initial = 1 }'`,
+    /// `--set approximator.centres=[9,9]` (repeatable; applied after the other flags).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<String>,
+    /// Print the settings the run would use (the library's presets with the flags applied) as
+    /// JSON, and stop.
+    #[arg(long)]
+    pub show_settings: bool,
     /// Save the learned Q-table (.json or .npz; an existing file only with --overwrite).
     #[arg(long)]
     pub save: Option<PathBuf>,
@@ -125,29 +146,6 @@ impl LearnArgs {
     fn algorithm(&self) -> &str {
         self.algorithm.as_deref().unwrap_or("")
     }
-
-    /// The number of trials (100 unless given).
-    fn trials(&self) -> usize {
-        self.trials.unwrap_or(100)
-    }
-
-    /// The seed of the run (0 unless given).
-    fn seed(&self) -> u64 {
-        self.seed.unwrap_or(0)
-    }
-}
-
-/// `value`, multiplied by `decay` at the end of every trial when a decay is given.
-fn schedule(value: f64, decay: Option<f64>) -> Schedule {
-    match decay {
-        Some(decay) => Schedule::Exponential {
-            initial: value,
-            decay,
-            minimum: 0.0,
-            per: Counter::Trial,
-        },
-        None => Schedule::constant(value),
-    }
 }
 
 /// The first of the given flags that are set, for "does not apply" errors.
@@ -166,20 +164,56 @@ fn refuse(flags: &[(bool, &str)], what: &str) -> Result<()> {
     }
 }
 
-/// ε-greedy (or Boltzmann with --temperature) from the flags.
-fn exploration(args: &LearnArgs, epsilon: f64, decay: Option<f64>) -> Exploration {
-    match args.temperature {
-        Some(tau) => Exploration::Boltzmann {
-            temperature: schedule(tau, args.epsilon_decay),
-        },
-        None => Exploration::EpsilonGreedy {
-            epsilon: schedule(
-                args.epsilon.unwrap_or(epsilon),
-                args.epsilon_decay.or(decay),
-            ),
-            random_ties: args.random_ties,
-        },
-    }
+/// The learner flags (`--alpha`, `--epsilon`, `--lambda`, ...) on the resolved experiment:
+/// each sets the algorithm's setting of that name, refused when the learner has none.
+fn learner_flags(args: &LearnArgs, resolved: &mut Resolved, kind: &str) -> Result<()> {
+    let alpha = resolved.first_of(&["algorithm.alpha", "algorithm.alpha_actor"]);
+    resolved.schedule_flags(
+        ("--alpha", args.alpha),
+        ("--alpha-decay", args.alpha_decay),
+        alpha,
+        kind,
+    )?;
+    resolved.exploration_flags(
+        args.epsilon,
+        args.epsilon_decay,
+        args.temperature,
+        args.random_ties,
+        kind,
+    )?;
+    let sigma = resolved.first_of(&["algorithm.sigma"]);
+    resolved.schedule_flags(("--sigma", args.sigma), ("", None), sigma, kind)?;
+    resolved.flag("--lambda", "algorithm.lambda", args.lambda, kind)?;
+    // --replays is the number of replays, or Dyna's planning steps (its older name).
+    let replays = resolved.first_of(&["algorithm.replays", "algorithm.planning_steps"]);
+    resolved.flag(
+        "--replays",
+        replays.unwrap_or("algorithm.replays"),
+        args.replays,
+        kind,
+    )?;
+    resolved.flag(
+        "--planning-steps",
+        "algorithm.planning_steps",
+        args.planning_steps,
+        kind,
+    )?;
+    resolved.flag("--model", "algorithm.model", args.model.as_deref(), kind)?;
+    // A linear model has no neighbours.
+    let linear = resolved.get("algorithm.model").and_then(|m| m.as_str()) == Some("linear");
+    let neighbours = if linear {
+        "algorithm.no-neighbours"
+    } else {
+        "algorithm.neighbours"
+    };
+    resolved.flag("--neighbours", neighbours, args.neighbours, kind)?;
+    resolved.flag(
+        "--trials-per-evaluation",
+        "algorithm.trials_per_evaluation",
+        args.trials_per_evaluation,
+        kind,
+    )?;
+    Ok(())
 }
 
 pub fn run(args: &LearnArgs) -> Result<ExitCode> {
@@ -192,7 +226,7 @@ pub fn run(args: &LearnArgs) -> Result<ExitCode> {
     refuse(
         &[
             (args.states.is_some(), "--states"),
-            (args.actions.is_some(), "--actions"),
+            (args.num_actions.is_some(), "--num-actions"),
         ],
         "learning on a system (they describe a --transitions log)",
     )?;

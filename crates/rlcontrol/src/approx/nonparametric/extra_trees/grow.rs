@@ -25,7 +25,7 @@ pub(super) fn grow_tree(
     let mut rng = seeded(seed);
     let attributes = settings.attributes_for(dimension);
     // A node needs n_min samples, and two leaves of min_leaf, to be split.
-    let min_split = settings.min_split.max(2 * min_leaf);
+    let min_split = settings.min_samples_split.max(2 * min_leaf);
     let coordinate = |i: u32, a: usize| states[i as usize * dimension + a];
     let mut index: Vec<u32> = (0..n as u32).collect();
     let mut nodes: Vec<TreeNode> = Vec::new();

@@ -81,9 +81,11 @@ pub struct ExtraTreesSettings {
     /// Ensemble size `M` (at least 1).
     pub trees: usize,
     /// `n_min`: nodes with fewer samples are leaves (at least 2).
-    pub min_split: usize,
+    #[serde(alias = "min_split")]
+    pub min_samples_split: usize,
     /// `K`: inputs drawn per split; `None` means all input dimensions. Between 1 and `D`.
-    pub attributes: Option<usize>,
+    #[serde(alias = "attributes")]
+    pub max_features: Option<usize>,
     /// Master seed; tree `t` uses `derive_seed(seed, t)`.
     pub seed: u64,
 }
@@ -92,8 +94,8 @@ impl Default for ExtraTreesSettings {
     fn default() -> Self {
         ExtraTreesSettings {
             trees: 50,
-            min_split: 2,
-            attributes: None,
+            min_samples_split: 2,
+            max_features: None,
             seed: 0,
         }
     }
@@ -110,19 +112,19 @@ impl ExtraTreesSettings {
                 "at least 1 tree (ensemble size M)",
             ));
         }
-        if self.min_split < 2 {
+        if self.min_samples_split < 2 {
             return Err(Error::setting(
-                "min_split",
-                self.min_split,
+                "min_samples_split",
+                self.min_samples_split,
                 "at least 2 (n_min: a split needs two samples)",
             ));
         }
         if dimension == 0 {
             return Err(Error::setting("dimension", 0, "at least 1 input dimension"));
         }
-        if let Some(k) = self.attributes.filter(|k| !(1..=dimension).contains(k)) {
+        if let Some(k) = self.max_features.filter(|k| !(1..=dimension).contains(k)) {
             return Err(Error::setting(
-                "attributes",
+                "max_features",
                 k,
                 &format!("between 1 and the input dimension {dimension} (K)"),
             ));
@@ -132,7 +134,7 @@ impl ExtraTreesSettings {
 
     /// `K`, with `None` resolved to `dimension`.
     fn attributes_for(&self, dimension: usize) -> usize {
-        self.attributes.unwrap_or(dimension)
+        self.max_features.unwrap_or(dimension)
     }
 }
 

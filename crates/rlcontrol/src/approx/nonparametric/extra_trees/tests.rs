@@ -48,7 +48,7 @@ fn a_leaf_size_of_one_is_the_default_rule() {
     let (states, targets) = sample(300, 1);
     let settings = ExtraTreesSettings {
         trees: 5,
-        min_split: 3,
+        min_samples_split: 3,
         ..ExtraTreesSettings::default()
     };
     let default = Forest::grow(&settings, 2, &states, &targets).unwrap();
@@ -62,8 +62,8 @@ fn every_leaf_keeps_at_least_the_minimum() {
     for leaf in [1, 2, 5, 40] {
         let settings = ExtraTreesSettings {
             trees: 4,
-            min_split: 2,
-            attributes: Some(1),
+            min_samples_split: 2,
+            max_features: Some(1),
             seed: 9,
         };
         let forest = Forest::grow_with_leaf(&settings, leaf, 2, &states, &targets).unwrap();

@@ -1,0 +1,433 @@
+//! The toolbox's defaults, in one place: what a run gets for every setting it is not given.
+//!
+//! Every front end — the command line (`learn`, `fit`, `run`), experiment files, the Python
+//! classes and `rlcontrol.gym` — starts from these presets and applies what the user gave on
+//! top ([`super::overrides`]), so one name has one default everywhere:
+//!
+//! - **tabular learners** on finite MDPs: the settings structs' [`Default`]s (the notes'
+//!   chapters 4–6: `α = 0.1`, ε-greedy with `ε = 0.1`, `λ = 0.9`, 10 replays or planning
+//!   steps), 30 runs of trials cut after 1000 steps;
+//! - **online learners** on continuous systems ([`online_algorithm`]): `α` from 0.2 and `ε`
+//!   from 1, both multiplied by 0.995 after every trial, `λ = 0.5`, 10 replays or planning
+//!   steps on an LLR model of 5 neighbours; online LSPI at its struct's defaults;
+//!   actor-critic with `α_actor = 0.01`, `α_critic = 0.2`, `σ = 1` over the system's action
+//!   range; a triangular basis on the system's online grid (RBFs for online LSPI and
+//!   actor-critic); trials of the system's length, evaluated greedily against fuzzy
+//!   Q-iteration on a 101 × 101 grid (the system's triangular grid above two dimensions);
+//! - **offline fits** ([`fit_approximator`]): LSPI with RBFs on the system's fit grid,
+//!   fuzzy Q-iteration with triangles on it, fitted Q-iteration with LLR (`K = 10`), 15000
+//!   uniform samples;
+//! - **any Gymnasium environment** ([`GymPreset`]): 500 trials, `γ = 0.99`, 9 RBFs per
+//!   observation coordinate, 10000 samples for the offline fits.
+//!
+//! Every default seed is 0.
+//!
+//! ```
+//! use rlcontrol::experiment::{ControlExperiment, FitExperiment, OnlineAlgorithm};
+//! let learn = ControlExperiment::for_system("cart-pole", "approx-q-learning").unwrap();
+//! assert_eq!(learn.max_steps, 500);
+//! assert!(matches!(learn.algorithm, OnlineAlgorithm::ApproxQLearning(_)));
+//! let fit = FitExperiment::for_system("dc-motor", "lspi").unwrap();
+//! assert_eq!(fit.approximator.name(), "rbf");
+//! ```
+
+use serde::Serialize;
+
+use super::control::{ControlExperiment, ONLINE_ALGORITHMS, OnlineAlgorithm, ReferenceSpec};
+use super::fit::{FIT_ALGORITHMS, FitAlgorithm, FitExperiment, SampleSpec};
+use super::output::OutputConfig;
+use super::tabular::{TABULAR_ALGORITHMS, TabularAlgorithm, TabularExperiment};
+use crate::approx::ApproximatorSpec;
+use crate::error::{Error, Result};
+use crate::explore::{Counter, Exploration, Schedule};
+use crate::mc::{McPolicyIteration, OptimisticMc};
+use crate::offline::{CrossEntropyPolicySearch, FittedQIteration, FuzzyQIteration, Lspi};
+use crate::online::{ActorCritic, OnlineLspi};
+use crate::systems::{ContinuousPreset, build_system};
+use crate::td::{
+    ApproxDyna, DynaQ, ExpectedSarsa, ExperienceReplay, LearnedModel, QLambda, QLearning, Sarsa,
+    SarsaLambda,
+};
+
+/// The default seed of every run, sampling and fit.
+pub const SEED: u64 = 0;
+
+/// Trials of a learning run when none are given.
+pub const TRIALS: usize = 100;
+
+/// Independent runs of an online experiment.
+pub const CONTROL_RUNS: usize = 10;
+
+/// Independent runs of a tabular experiment.
+pub const TABULAR_RUNS: usize = 30;
+
+/// The step limit of a trial on a finite MDP.
+pub const TABULAR_MAX_STEPS: usize = 1000;
+
+/// Uniform samples of an offline fit.
+pub const SAMPLES: usize = 15_000;
+
+/// Steps of the greedy rollouts that measure a fit's returns.
+pub const FIT_EVALUATION_STEPS: usize = 300;
+
+/// A run "reaches" the reference when its greedy return is within this fraction of it.
+pub const WITHIN: f64 = 0.05;
+
+/// The schedule of `α` and of `ε` of the online learners: `initial` multiplied by 0.995
+/// after every trial.
+fn decaying(initial: f64) -> Schedule {
+    Schedule::exponential(initial, 0.995, Counter::Trial)
+}
+
+/// The tabular learner `kind` at its defaults (the notes' settings of chapters 4–6).
+pub fn tabular_algorithm(kind: &str) -> Result<TabularAlgorithm> {
+    Ok(match kind {
+        "q-learning" => TabularAlgorithm::QLearning(QLearning::default()),
+        "sarsa" => TabularAlgorithm::Sarsa(Sarsa::default()),
+        "expected-sarsa" => TabularAlgorithm::ExpectedSarsa(ExpectedSarsa::default()),
+        "q-lambda" => TabularAlgorithm::QLambda(QLambda::default()),
+        "sarsa-lambda" => TabularAlgorithm::SarsaLambda(SarsaLambda::default()),
+        "replay" => TabularAlgorithm::Replay(ExperienceReplay::default()),
+        "dyna-q" => TabularAlgorithm::DynaQ(DynaQ::default()),
+        "mc-policy-iteration" => TabularAlgorithm::McPolicyIteration(McPolicyIteration::default()),
+        "optimistic-mc" => TabularAlgorithm::OptimisticMc(OptimisticMc::default()),
+        other => return Err(unknown("tabular learner", other, TABULAR_ALGORITHMS)),
+    })
+}
+
+/// The online learner `kind` at its defaults on a system whose actions lie in
+/// `[−bound, bound]` (actor-critic acts in that range).
+pub fn online_algorithm(kind: &str, bound: f64) -> Result<OnlineAlgorithm> {
+    let alpha = decaying(0.2);
+    let exploration = Exploration::epsilon_greedy(decaying(1.0));
+    Ok(match kind {
+        "approx-q-learning" => OnlineAlgorithm::ApproxQLearning(QLearning {
+            alpha,
+            exploration,
+            initial_q: 0.0,
+        }),
+        "approx-sarsa" => OnlineAlgorithm::ApproxSarsa(Sarsa {
+            alpha,
+            exploration,
+            initial_q: 0.0,
+        }),
+        "approx-q-lambda" => OnlineAlgorithm::ApproxQLambda(QLambda {
+            alpha,
+            exploration,
+            lambda: 0.5,
+            ..QLambda::default()
+        }),
+        "approx-sarsa-lambda" => OnlineAlgorithm::ApproxSarsaLambda(SarsaLambda {
+            alpha,
+            exploration,
+            lambda: 0.5,
+            ..SarsaLambda::default()
+        }),
+        "approx-replay" => OnlineAlgorithm::ApproxReplay(ExperienceReplay {
+            alpha,
+            exploration,
+            ..ExperienceReplay::default()
+        }),
+        "approx-dyna" => OnlineAlgorithm::ApproxDyna(ApproxDyna {
+            alpha,
+            exploration,
+            model: LearnedModel::Llr,
+            ..ApproxDyna::default()
+        }),
+        "online-lspi" => OnlineAlgorithm::OnlineLspi(OnlineLspi {
+            exploration,
+            ..OnlineLspi::default()
+        }),
+        "actor-critic" => OnlineAlgorithm::ActorCritic(ActorCritic {
+            action_low: -bound,
+            action_high: bound,
+            clip_actor_output: true,
+            ..ActorCritic::default()
+        }),
+        other => return Err(unknown("online learner", other, ONLINE_ALGORITHMS)),
+    })
+}
+
+/// The linear basis of the online learner `kind` on a system with `preset`: RBFs on the
+/// system's online grid for online LSPI and actor-critic, triangles otherwise.
+pub fn online_approximator(kind: &str, preset: &ContinuousPreset) -> ApproximatorSpec {
+    if kind == "online-lspi" || kind == "actor-critic" {
+        ApproximatorSpec::Rbf {
+            centres: preset.rbf_centres.clone(),
+            width_factor: 1.0,
+        }
+    } else {
+        ApproximatorSpec::Triangular {
+            centres: preset.triangular_centres.clone(),
+        }
+    }
+}
+
+/// The reference of an online experiment: fuzzy Q-iteration on a 101 × 101 grid for a 2-D
+/// state, on the system's online triangular grid above (`101^4` centres would not fit).
+pub fn reference(preset: &ContinuousPreset) -> ReferenceSpec {
+    let centres = if preset.state_labels.len() == 2 {
+        vec![101, 101]
+    } else {
+        preset.triangular_centres.clone()
+    };
+    ReferenceSpec::FuzzyQIteration { centres }
+}
+
+/// The fit algorithm `kind` at its defaults.
+pub fn fit_algorithm(kind: &str) -> Result<FitAlgorithm> {
+    Ok(match kind {
+        "fuzzy-q-iteration" => FitAlgorithm::FuzzyQIteration(FuzzyQIteration::default()),
+        "fitted-q-iteration" => FitAlgorithm::FittedQIteration(FittedQIteration::default()),
+        "lspi" => FitAlgorithm::Lspi(Lspi::default()),
+        "cross-entropy" => FitAlgorithm::CrossEntropy(CrossEntropyPolicySearch {
+            seed: SEED,
+            ..CrossEntropyPolicySearch::default()
+        }),
+        other => return Err(unknown("fit algorithm", other, FIT_ALGORITHMS)),
+    })
+}
+
+/// The approximator of the fit algorithm `kind` on a system with `preset`: triangles on the
+/// system's fit grid for fuzzy Q-iteration, LLR with 10 neighbours for fitted Q-iteration,
+/// RBFs on the fit grid for LSPI (and, unused, for cross-entropy policy search).
+pub fn fit_approximator(kind: &str, preset: &ContinuousPreset) -> ApproximatorSpec {
+    match kind {
+        "fuzzy-q-iteration" => ApproximatorSpec::Triangular {
+            centres: preset.fit_triangular_centres.clone(),
+        },
+        "fitted-q-iteration" => llr(),
+        _ => ApproximatorSpec::Rbf {
+            centres: preset.fit_rbf_centres.clone(),
+            width_factor: 1.0,
+        },
+    }
+}
+
+/// The approximator of the fit algorithm `kind` on samples of `dimension`-D states without a
+/// system (Python's fits on arrays): the DC motor's fit grids (41 × 21 triangles, 15 × 9
+/// RBFs, Ex. 8.1–8.2) for two dimensions, 5 centres per coordinate above; LLR for fitted
+/// Q-iteration.
+pub fn samples_approximator(kind: &str, dimension: usize) -> ApproximatorSpec {
+    let (triangles, rbfs) = if dimension == 2 {
+        (vec![41, 21], vec![15, 9])
+    } else {
+        (vec![5; dimension], vec![5; dimension])
+    };
+    match kind {
+        "fuzzy-q-iteration" => ApproximatorSpec::Triangular { centres: triangles },
+        "lspi" | "lstd-q" => ApproximatorSpec::Rbf {
+            centres: rbfs,
+            width_factor: 1.0,
+        },
+        _ => llr(),
+    }
+}
+
+/// Local linear regression with `K = 10`, the default regressor of fitted Q-iteration.
+pub fn llr() -> ApproximatorSpec {
+    ApproximatorSpec::Llr {
+        neighbours: 10,
+        weights: None,
+    }
+}
+
+/// The other approximators' settings when only a name is given: 10 tiles per dimension in 8
+/// tilings, degree 4 polynomials, a Fourier basis of order 5, 50 extra-trees (scikit-learn's
+/// `min_samples_split = 2`, all features, leaves of one sample).
+pub fn approximator(name: &str, dimension: usize, grid: &[usize]) -> Result<ApproximatorSpec> {
+    Ok(match name {
+        "triangular" => ApproximatorSpec::Triangular {
+            centres: grid.to_vec(),
+        },
+        "rbf" => ApproximatorSpec::Rbf {
+            centres: grid.to_vec(),
+            width_factor: 1.0,
+        },
+        "tiles" => ApproximatorSpec::Tiles {
+            tiles: vec![10; dimension],
+            tilings: 8,
+        },
+        "polynomial" => ApproximatorSpec::Polynomial { degree: 4 },
+        "fourier" => ApproximatorSpec::Fourier { order: 5 },
+        "llr" => llr(),
+        "extra-trees" => ApproximatorSpec::ExtraTrees {
+            trees: 50,
+            min_samples_split: 2,
+            max_features: None,
+            min_samples_leaf: 1,
+            seed: SEED,
+        },
+        #[cfg(feature = "neural")]
+        "neural" => ApproximatorSpec::Neural(Default::default()),
+        other => {
+            return Err(unknown(
+                "approximator",
+                other,
+                &[
+                    "triangular",
+                    "rbf",
+                    "tiles",
+                    "polynomial",
+                    "fourier",
+                    "llr",
+                    "extra-trees",
+                    "neural",
+                ],
+            ));
+        }
+    })
+}
+
+/// The defaults of learning on any Gymnasium environment (`rlcontrol.gym`), which has no
+/// preset of its own.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
+pub struct GymPreset {
+    /// Trials (episodes) of an online learner.
+    pub trials: usize,
+    /// The discount factor (an environment has none).
+    pub gamma: f64,
+    /// RBF centres per observation coordinate of the linear basis on `Box` observations.
+    pub rbf_centres: usize,
+    /// Samples collected for the offline fits.
+    pub samples: usize,
+    /// The seed.
+    pub seed: u64,
+}
+
+impl Default for GymPreset {
+    fn default() -> Self {
+        GymPreset {
+            trials: 500,
+            gamma: 0.99,
+            rbf_centres: 9,
+            samples: 10_000,
+            seed: SEED,
+        }
+    }
+}
+
+fn unknown(kind: &str, name: &str, known: &[&str]) -> Error {
+    Error::UnknownName {
+        kind: kind.into(),
+        name: name.into(),
+        known: known.join(", "),
+    }
+}
+
+impl ControlExperiment {
+    /// The online experiment of `algorithm` on the continuous `system` (a name with its
+    /// `:key=value` parameters) at the toolbox's defaults: the system's actions, trial length,
+    /// evaluation rollouts and basis grid, [`online_algorithm`]'s settings,
+    /// [`CONTROL_RUNS`] runs of [`TRIALS`] trials from seed 0.
+    pub fn for_system(system: &str, algorithm: &str) -> Result<ControlExperiment> {
+        let preset = build_system(system)?
+            .into_continuous("an online experiment")?
+            .preset();
+        Ok(ControlExperiment {
+            name: None,
+            system: system.to_string(),
+            actions: preset.actions.clone(),
+            runs: CONTROL_RUNS,
+            trials: TRIALS,
+            max_steps: preset.trial_steps,
+            seed: SEED,
+            algorithm: online_algorithm(algorithm, preset.actions.largest_magnitude())?,
+            approximator: online_approximator(algorithm, &preset),
+            evaluation_steps: preset.evaluation_steps,
+            reference: reference(&preset),
+            within: WITHIN,
+            output: OutputConfig::default(),
+        })
+    }
+}
+
+impl FitExperiment {
+    /// The fit of `algorithm` on the continuous `system` at the toolbox's defaults: the
+    /// system's actions, [`fit_approximator`]'s approximator, [`SAMPLES`] uniform samples
+    /// from seed 0, returns over [`FIT_EVALUATION_STEPS`] steps.
+    pub fn for_system(system: &str, algorithm: &str) -> Result<FitExperiment> {
+        let preset = build_system(system)?.into_continuous("fit")?.preset();
+        Ok(FitExperiment {
+            name: None,
+            system: system.to_string(),
+            actions: preset.actions.clone(),
+            algorithm: fit_algorithm(algorithm)?,
+            approximator: fit_approximator(algorithm, &preset),
+            samples: SampleSpec::Uniform {
+                count: SAMPLES,
+                seed: SEED,
+            },
+            evaluation_steps: FIT_EVALUATION_STEPS,
+        })
+    }
+}
+
+impl TabularExperiment {
+    /// The tabular experiment of `algorithm` on `system` (a built-in finite system or a model
+    /// file) at the toolbox's defaults: [`TABULAR_RUNS`] runs of [`TRIALS`] trials cut after
+    /// [`TABULAR_MAX_STEPS`] steps, from seed 0, the learner's settings at their defaults.
+    pub fn for_system(system: &str, algorithm: &str) -> Result<TabularExperiment> {
+        Ok(TabularExperiment {
+            name: None,
+            system: system.to_string(),
+            gamma: None,
+            runs: TABULAR_RUNS,
+            trials: TRIALS,
+            seed: SEED,
+            max_steps: TABULAR_MAX_STEPS,
+            algorithm: tabular_algorithm(algorithm)?,
+            output: OutputConfig::default(),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::validate::Settings;
+
+    #[test]
+    fn every_preset_is_valid_on_every_system_it_applies_to() {
+        for system in [
+            "dc-motor",
+            "pendulum",
+            "car-on-hill",
+            "mountain-car",
+            "cart-pole",
+            "acrobot",
+            "double-integrator",
+            "robot-arm",
+        ] {
+            for &kind in ONLINE_ALGORITHMS {
+                let experiment = ControlExperiment::for_system(system, kind).unwrap();
+                if kind == "actor-critic" && system == "robot-arm" {
+                    continue; // one input only; refused when it runs
+                }
+                experiment
+                    .check()
+                    .unwrap_or_else(|e| panic!("{kind} on {system}: {e}"));
+            }
+            for &kind in FIT_ALGORITHMS {
+                let fit = FitExperiment::for_system(system, kind).unwrap();
+                fit.check()
+                    .unwrap_or_else(|e| panic!("{kind} on {system}: {e}"));
+            }
+        }
+        for &kind in TABULAR_ALGORITHMS {
+            TabularExperiment::for_system("cleaning-robot", kind)
+                .unwrap()
+                .check()
+                .unwrap();
+        }
+    }
+
+    #[test]
+    fn unknown_names_list_the_known_ones() {
+        let e = ControlExperiment::for_system("dc-motor", "q-learnin").unwrap_err();
+        assert!(e.to_string().contains("approx-q-learning"), "{e}");
+        let e = FitExperiment::for_system("cleaning-robot", "lspi").unwrap_err();
+        assert!(e.to_string().contains("fit"), "{e}");
+    }
+}
