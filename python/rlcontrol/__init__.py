@@ -50,6 +50,7 @@ from ._rlcontrol import (
     ValueIteration,
     ValueIterationResult,
     __version__,
+    preset,
     read_q_table,
     write_q_table,
 )
@@ -62,6 +63,7 @@ from .sweeps import sweep
 TERMINATIONS = ("converged", "iteration-limit", "oscillating", "diverged", "stopped")
 
 __all__ = [
+    "preset",
     "Error",
     "FileError",
     "FiniteHorizon",

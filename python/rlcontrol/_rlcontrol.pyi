@@ -877,6 +877,15 @@ def value_iteration_bound(
     (1 where the formula is undefined). ``initial_value`` is ``V_0`` (None: 0). Needs
     ``mdp.gamma < 1`` and ``epsilon > 0`` (else :class:`InvalidInputError`)."""
 
+def preset(system: str, algorithm: str) -> Dict[str, Any]:
+    """The experiment of ``algorithm`` on ``system`` at the library's defaults, as the dict an
+    experiment file would hold (``rlcontrol learn SYSTEM --algorithm ALGORITHM
+    --show-settings`` prints the same)."""
+
+def gym_preset() -> Dict[str, Any]:
+    """The defaults of ``rlcontrol.gym`` on any Gymnasium environment: ``trials``, ``gamma``,
+    ``rbf_centres`` (per observation coordinate), ``samples``, ``seed``."""
+
 def read_q_table(path: _Path) -> _F64:
     """Reads a Q-table from a ``.json`` or ``.npz`` file into a float64 array ``(S, A)``."""
 
@@ -1224,7 +1233,7 @@ _Approximator = Union[str, Dict[str, Any]]
 dict such as ``{'kind': 'rbf', 'centres': [15, 9], 'width_factor': 1.0}``; kinds
 ``triangular`` (centres), ``rbf`` (centres, width_factor), ``tiles`` (tiles, tilings),
 ``polynomial`` (degree), ``fourier`` (order), ``one-hot``, ``llr`` (neighbours, weights),
-``extra-trees`` (trees, min_split, attributes, min_samples_leaf, seed)."""
+``extra-trees`` (trees, min_samples_split, max_features, min_samples_leaf, seed)."""
 _TrialObserver = Optional[Callable[[int, float], Optional[bool]]]
 """``f(trial, discounted_return)`` after every trial (from 1); returning False stops."""
 _States = npt.ArrayLike
@@ -1448,6 +1457,9 @@ class ControlRun(_Result):
     """The reference return from the test state."""
     seed: int
     """The run's seed."""
+    settings: Dict[str, Any]
+    """The experiment's settings as they ran: the library's preset of the system and learner
+    with what was given on top (the dict an experiment file would hold)."""
 
     def __new__(cls, *fields: Any) -> "ControlRun":
         """A result from its fields, in order (what unpickling calls)."""
@@ -1487,7 +1499,7 @@ class _Learner(_Settings):
     def learn(
         self,
         system: Union[FiniteMdp, "System"],
-        trials: int = 100,
+        trials: Optional[int] = None,
         *,
         max_steps: Optional[int] = None,
         seed: int = 0,
@@ -1496,15 +1508,19 @@ class _Learner(_Settings):
         reference: Optional[float] = None,
         observer: _TrialObserver = None,
     ) -> Any:
-        """One run of ``trials`` trials: a :class:`LearningResult` on a ``FiniteMdp`` (trials
-        cut after ``max_steps``, default 1000), a :class:`ControlRun` on a continuous
-        ``System`` (a linear ``approximator``, default the CLI's basis, over the discrete
-        ``actions``; ``reference`` a known reference return, default fuzzy Q-iteration on a
-        101 × 101 grid). Runs with the interpreter released; Ctrl-C stops it."""
+        """One run of ``trials`` trials (default 100): a :class:`LearningResult` on a
+        ``FiniteMdp`` (trials cut after ``max_steps``, default 1000), a :class:`ControlRun` on
+        a continuous ``System`` (a linear ``approximator`` over the discrete ``actions``;
+        ``reference`` a known reference return). On a ``System`` everything not given — the
+        keywords of the settings included — takes the library's preset of the system and
+        learner (:func:`preset`), as ``rlcontrol learn`` does, so
+        ``QLearning().learn(system, seed=s)`` is ``rlcontrol learn SYSTEM --algorithm
+        approx-q-learning --seed s``; ``ControlRun.settings`` shows what ran. Runs with the
+        interpreter released; Ctrl-C stops it."""
     def run_experiment(
         self,
         system: Union[FiniteMdp, "System"],
-        trials: int = 100,
+        trials: Optional[int] = None,
         *,
         runs: Optional[int] = None,
         max_steps: Optional[int] = None,

@@ -10,7 +10,7 @@ use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
 use indicatif::{HumanDuration, ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rlcontrol::observe::{Observer, StopFlag, TrialSummary};
+use rlcontrol::observe::{Iteration, Observer, StopFlag, TrialSummary};
 
 /// The flag the Ctrl-C handler sets.
 pub fn interruption() -> &'static StopFlag {
@@ -51,16 +51,18 @@ impl Spinner {
 }
 
 impl Observer for Spinner {
-    fn on_iteration(&mut self, iteration: usize, residual: f64) -> ControlFlow<()> {
+    fn on_iteration(&mut self, iteration: &Iteration<'_>) -> ControlFlow<()> {
         self.bar.set_message(format!(
-            "iteration {iteration}, {} {residual:.3e}",
-            self.label
+            "iteration {}, {} {:.3e}",
+            iteration.index,
+            self.label,
+            iteration.value()
         ));
         self.bar.tick();
         interrupted()
     }
 
-    fn on_inner_iteration(&mut self, _: usize, _: f64) -> ControlFlow<()> {
+    fn on_inner_iteration(&mut self, _: &Iteration<'_>) -> ControlFlow<()> {
         interrupted()
     }
 
@@ -170,12 +172,12 @@ impl Bar {
 }
 
 impl Observer for Bar {
-    fn on_iteration(&mut self, _: usize, residual: f64) -> ControlFlow<()> {
-        self.bar.set_message(format!("{residual:.3e}"));
+    fn on_iteration(&mut self, iteration: &Iteration<'_>) -> ControlFlow<()> {
+        self.bar.set_message(format!("{:.3e}", iteration.value()));
         self.tick()
     }
 
-    fn on_inner_iteration(&mut self, _: usize, _: f64) -> ControlFlow<()> {
+    fn on_inner_iteration(&mut self, _: &Iteration<'_>) -> ControlFlow<()> {
         interrupted()
     }
 

@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 
 use pyo3::prelude::*;
 use pyo3::types::PyBool;
-use rlcontrol::observe::{Observer, TrialSummary};
+use rlcontrol::observe::{Iteration, Observer, TrialSummary};
 
 /// How often the watcher runs the signal handlers at most.
 pub(crate) const CHECK_INTERVAL: Duration = Duration::from_millis(20);
@@ -52,7 +52,7 @@ impl Watcher {
     }
 
     /// A report without a value for the callback: only the signals are checked.
-    fn quiet(&mut self) -> ControlFlow<()> {
+    pub(crate) fn quiet(&mut self) -> ControlFlow<()> {
         if self.error.is_some() {
             return ControlFlow::Break(());
         }
@@ -63,7 +63,7 @@ impl Watcher {
     }
 
     /// A report that the callback sees as `(index, value)`.
-    fn report(&mut self, index: usize, value: f64) -> ControlFlow<()> {
+    pub(crate) fn report(&mut self, index: usize, value: f64) -> ControlFlow<()> {
         if self.error.is_some() {
             return ControlFlow::Break(());
         }
@@ -97,11 +97,12 @@ impl Watcher {
 }
 
 impl Observer for Watcher {
-    fn on_iteration(&mut self, iteration: usize, residual: f64) -> ControlFlow<()> {
-        self.report(iteration, residual)
+    /// The callback sees `(index, value)`: the iteration and the quantity the solver stops on.
+    fn on_iteration(&mut self, iteration: &Iteration<'_>) -> ControlFlow<()> {
+        self.report(iteration.index, iteration.value())
     }
 
-    fn on_inner_iteration(&mut self, _: usize, _: f64) -> ControlFlow<()> {
+    fn on_inner_iteration(&mut self, _: &Iteration<'_>) -> ControlFlow<()> {
         self.quiet()
     }
 

@@ -83,7 +83,7 @@ pub mod prelude {
     pub use crate::explore::{Exploration, Schedule};
     pub use crate::learning::{Agent, TabularAgent};
     pub use crate::mdp::{DiscreteActions, Environment, FiniteMdp, System, Transition};
-    pub use crate::observe::{NoObserver, Observer, TrialSummary};
+    pub use crate::observe::{Iteration, NoObserver, Observer, TrialSummary};
     pub use crate::offline::{CrossEntropyPolicySearch, FittedQIteration, FuzzyQIteration, Lspi};
     pub use crate::solver::{Parallelism, Solver, Termination};
     pub use crate::tabular::QTable;

@@ -49,20 +49,72 @@ impl TrialSummary {
     }
 }
 
+/// What one iteration of a solver reports: its index (from 1) and the quantities that solver
+/// measures, by name; the first is the one its stopping rule looks at.
+///
+/// | solver | quantities |
+/// |---|---|
+/// | Q-iteration, value iteration, policy evaluation, fitted QI, finite horizon | `residual` |
+/// | modified policy iteration, relative value iteration | `variation` (span of the change) |
+/// | policy iteration, approximate policy iteration | `policy_changes` |
+/// | LSPI | `residual` (`‖θ_{k+1} − θ_k‖∞`), `policy_changes` |
+/// | exhaustive policy search | `best_return`, `policies_scored` |
+/// | cross-entropy policy search | `spread`, `best_score`, `threshold` |
+///
+/// ```
+/// use rlcontrol::observe::Iteration;
+/// let record = Iteration::new(3, &[("residual", 0.5), ("policy_changes", 2.0)]);
+/// assert_eq!((record.index, record.value(), record.name()), (3, 0.5, "residual"));
+/// assert_eq!(record.get("policy_changes"), Some(2.0));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Iteration<'a> {
+    /// The iteration, from 1.
+    pub index: usize,
+    /// The named quantities of the iteration; the first is the one the solver stops on.
+    pub quantities: &'a [(&'static str, f64)],
+}
+
+impl<'a> Iteration<'a> {
+    /// The report of iteration `index` with `quantities` (at least one).
+    pub fn new(index: usize, quantities: &'a [(&'static str, f64)]) -> Self {
+        Iteration { index, quantities }
+    }
+
+    /// The quantity the solver stops on (the first): the residual of Q-iteration, the spread
+    /// of cross-entropy policy search; NaN if there is none.
+    pub fn value(&self) -> f64 {
+        self.quantities.first().map_or(f64::NAN, |q| q.1)
+    }
+
+    /// The name of [`Iteration::value`].
+    pub fn name(&self) -> &'static str {
+        self.quantities.first().map_or("", |q| q.0)
+    }
+
+    /// The quantity called `name`, if the solver reports it.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        self.quantities
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|q| q.1)
+    }
+}
+
 /// Receives progress reports from solvers and may stop them.
 pub trait Observer {
-    /// Iteration `iteration` (from 1) of an iterative solver ended with `residual`
-    /// (`‖Q_ℓ − Q_{ℓ−1}‖∞` for Q-iteration, the analogous quantity elsewhere).
-    fn on_iteration(&mut self, iteration: usize, residual: f64) -> ControlFlow<()> {
-        let _ = (iteration, residual);
+    /// An iteration of an iterative solver ended ([`Iteration`]: its index from 1 and the
+    /// solver's named quantities, such as `‖Q_ℓ − Q_{ℓ−1}‖∞` for Q-iteration).
+    fn on_iteration(&mut self, iteration: &Iteration<'_>) -> ControlFlow<()> {
+        let _ = iteration;
         ControlFlow::Continue(())
     }
 
-    /// Inner iteration `iteration` (from 1) of a nested solver ended with `residual`: a sweep
-    /// of the policy evaluation inside policy iteration, a fitted evaluation sweep inside
-    /// approximate policy iteration. Lets an observer stop a long outer iteration.
-    fn on_inner_iteration(&mut self, iteration: usize, residual: f64) -> ControlFlow<()> {
-        let _ = (iteration, residual);
+    /// An inner iteration of a nested solver ended: a sweep of the policy evaluation inside
+    /// policy iteration, a fitted evaluation sweep inside approximate policy iteration. Lets
+    /// an observer stop a long outer iteration.
+    fn on_inner_iteration(&mut self, iteration: &Iteration<'_>) -> ControlFlow<()> {
+        let _ = iteration;
         ControlFlow::Continue(())
     }
 
@@ -80,12 +132,12 @@ pub trait Observer {
 }
 
 impl<O: Observer + ?Sized> Observer for &mut O {
-    fn on_iteration(&mut self, iteration: usize, residual: f64) -> ControlFlow<()> {
-        (**self).on_iteration(iteration, residual)
+    fn on_iteration(&mut self, iteration: &Iteration<'_>) -> ControlFlow<()> {
+        (**self).on_iteration(iteration)
     }
 
-    fn on_inner_iteration(&mut self, iteration: usize, residual: f64) -> ControlFlow<()> {
-        (**self).on_inner_iteration(iteration, residual)
+    fn on_inner_iteration(&mut self, iteration: &Iteration<'_>) -> ControlFlow<()> {
+        (**self).on_inner_iteration(iteration)
     }
 
     fn on_step(&mut self, step: usize, reward: f64) -> ControlFlow<()> {
@@ -98,12 +150,12 @@ impl<O: Observer + ?Sized> Observer for &mut O {
 }
 
 impl<O: Observer + ?Sized> Observer for Box<O> {
-    fn on_iteration(&mut self, iteration: usize, residual: f64) -> ControlFlow<()> {
-        (**self).on_iteration(iteration, residual)
+    fn on_iteration(&mut self, iteration: &Iteration<'_>) -> ControlFlow<()> {
+        (**self).on_iteration(iteration)
     }
 
-    fn on_inner_iteration(&mut self, iteration: usize, residual: f64) -> ControlFlow<()> {
-        (**self).on_inner_iteration(iteration, residual)
+    fn on_inner_iteration(&mut self, iteration: &Iteration<'_>) -> ControlFlow<()> {
+        (**self).on_inner_iteration(iteration)
     }
 
     fn on_step(&mut self, step: usize, reward: f64) -> ControlFlow<()> {
@@ -117,15 +169,15 @@ impl<O: Observer + ?Sized> Observer for Box<O> {
 
 /// Both observers see every report; the run stops when either asks.
 impl<A: Observer, B: Observer> Observer for (A, B) {
-    fn on_iteration(&mut self, iteration: usize, residual: f64) -> ControlFlow<()> {
-        let first = self.0.on_iteration(iteration, residual);
-        let second = self.1.on_iteration(iteration, residual);
+    fn on_iteration(&mut self, iteration: &Iteration<'_>) -> ControlFlow<()> {
+        let first = self.0.on_iteration(iteration);
+        let second = self.1.on_iteration(iteration);
         either(first, second)
     }
 
-    fn on_inner_iteration(&mut self, iteration: usize, residual: f64) -> ControlFlow<()> {
-        let first = self.0.on_inner_iteration(iteration, residual);
-        let second = self.1.on_inner_iteration(iteration, residual);
+    fn on_inner_iteration(&mut self, iteration: &Iteration<'_>) -> ControlFlow<()> {
+        let first = self.0.on_inner_iteration(iteration);
+        let second = self.1.on_inner_iteration(iteration);
         either(first, second)
     }
 
@@ -156,7 +208,8 @@ pub struct NoObserver;
 
 impl Observer for NoObserver {}
 
-/// Records every `(iteration, residual)` report; handy in tests and notebooks.
+/// Records every iteration as `(index, value)` (the quantity the solver stops on); handy in
+/// tests and notebooks.
 #[derive(Debug, Clone, Default)]
 pub struct IterationLog {
     /// The reports, in order.
@@ -164,8 +217,8 @@ pub struct IterationLog {
 }
 
 impl Observer for IterationLog {
-    fn on_iteration(&mut self, iteration: usize, residual: f64) -> ControlFlow<()> {
-        self.iterations.push((iteration, residual));
+    fn on_iteration(&mut self, iteration: &Iteration<'_>) -> ControlFlow<()> {
+        self.iterations.push((iteration.index, iteration.value()));
         ControlFlow::Continue(())
     }
 }
@@ -174,12 +227,12 @@ impl Observer for IterationLog {
 /// Python signal check. Checked at every report, so a run stops within one step or iteration.
 ///
 /// ```
-/// use rlcontrol::observe::{Observer, StopFlag};
+/// use rlcontrol::observe::{Iteration, Observer, StopFlag};
 /// let flag = StopFlag::new();
 /// let mut observer = flag.clone();
-/// assert!(observer.on_iteration(1, 0.5).is_continue());
+/// assert!(observer.on_iteration(&Iteration::new(1, &[("residual", 0.5)])).is_continue());
 /// flag.stop();
-/// assert!(observer.on_iteration(2, 0.25).is_break());
+/// assert!(observer.on_iteration(&Iteration::new(2, &[("residual", 0.25)])).is_break());
 /// ```
 #[derive(Debug, Clone, Default)]
 pub struct StopFlag(Arc<AtomicBool>);
@@ -210,11 +263,11 @@ impl StopFlag {
 }
 
 impl Observer for StopFlag {
-    fn on_iteration(&mut self, _: usize, _: f64) -> ControlFlow<()> {
+    fn on_iteration(&mut self, _: &Iteration<'_>) -> ControlFlow<()> {
         self.flow()
     }
 
-    fn on_inner_iteration(&mut self, _: usize, _: f64) -> ControlFlow<()> {
+    fn on_inner_iteration(&mut self, _: &Iteration<'_>) -> ControlFlow<()> {
         self.flow()
     }
 
@@ -254,11 +307,11 @@ impl Deadline {
 }
 
 impl Observer for Deadline {
-    fn on_iteration(&mut self, _: usize, _: f64) -> ControlFlow<()> {
+    fn on_iteration(&mut self, _: &Iteration<'_>) -> ControlFlow<()> {
         self.flow()
     }
 
-    fn on_inner_iteration(&mut self, _: usize, _: f64) -> ControlFlow<()> {
+    fn on_inner_iteration(&mut self, _: &Iteration<'_>) -> ControlFlow<()> {
         self.flow()
     }
 

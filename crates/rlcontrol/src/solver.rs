@@ -15,8 +15,8 @@
 //! // Stop Q-iteration after its second iteration.
 //! struct StopAfterTwo;
 //! impl Observer for StopAfterTwo {
-//!     fn on_iteration(&mut self, iteration: usize, _residual: f64) -> ControlFlow<()> {
-//!         if iteration == 2 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+//!     fn on_iteration(&mut self, iteration: &Iteration<'_>) -> ControlFlow<()> {
+//!         if iteration.index == 2 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
 //!     }
 //! }
 //! let robot = rlcontrol::systems::cleaning_robot();

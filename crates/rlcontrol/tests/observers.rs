@@ -34,10 +34,10 @@ fn flow(seen: &mut usize, at: Option<usize>) -> ControlFlow<()> {
 }
 
 impl Observer for BreakAt {
-    fn on_iteration(&mut self, _: usize, _: f64) -> ControlFlow<()> {
+    fn on_iteration(&mut self, _: &Iteration<'_>) -> ControlFlow<()> {
         flow(&mut self.seen[0], self.iteration)
     }
-    fn on_inner_iteration(&mut self, _: usize, _: f64) -> ControlFlow<()> {
+    fn on_inner_iteration(&mut self, _: &Iteration<'_>) -> ControlFlow<()> {
         flow(&mut self.seen[1], self.inner)
     }
     fn on_step(&mut self, _: usize, _: f64) -> ControlFlow<()> {

@@ -23,7 +23,7 @@ use pyo3::types::PyDict;
 use rlcontrol::Solver;
 use rlcontrol::experiment::{Metric, TabularAlgorithm, TabularExperiment};
 use rlcontrol::learning::{Episodes, TabularLearner};
-use rlcontrol::observe::{Observer, TrialSummary};
+use rlcontrol::observe::{Iteration, Observer, TrialSummary};
 use rlcontrol::random::derive_seed;
 use serde_json::{Map, Value};
 
@@ -120,17 +120,16 @@ learner_settings!(
 pub(crate) struct PerTrial<'a>(pub(crate) &'a mut Watcher);
 
 impl Observer for PerTrial<'_> {
-    fn on_iteration(&mut self, iteration: usize, residual: f64) -> ControlFlow<()> {
-        self.0.on_inner_iteration(iteration, residual)
+    fn on_iteration(&mut self, _: &Iteration<'_>) -> ControlFlow<()> {
+        self.0.quiet()
     }
 
-    fn on_step(&mut self, step: usize, reward: f64) -> ControlFlow<()> {
-        self.0.on_inner_iteration(step, reward)
+    fn on_step(&mut self, _: usize, _: f64) -> ControlFlow<()> {
+        self.0.quiet()
     }
 
     fn on_trial_end(&mut self, summary: &TrialSummary) -> ControlFlow<()> {
-        self.0
-            .on_iteration(summary.trial + 1, summary.discounted_return)
+        self.0.report(summary.trial + 1, summary.discounted_return)
     }
 }
 

@@ -13,7 +13,7 @@ use super::bellman::{Backup, Sweeper, sup_norm};
 use super::value_iteration::{check_values, values_for};
 use crate::error::Result;
 use crate::mdp::FiniteMdp;
-use crate::observe::Observer;
+use crate::observe::{Iteration, Observer};
 use crate::solver::{Parallelism, Solver, Termination};
 use crate::validate::{self, Settings};
 
@@ -124,7 +124,9 @@ impl Solver<FiniteMdp> for FiniteHorizon {
             v[stage] = sweeper.v.clone();
             policy[stage] = h;
             residuals.push(residual);
-            if observer.on_iteration(residuals.len(), residual).is_break() && stage > 0 {
+            let quantities = [("residual", residual)];
+            let record = Iteration::new(residuals.len(), &quantities);
+            if observer.on_iteration(&record).is_break() && stage > 0 {
                 termination = Termination::Stopped;
                 break;
             }

@@ -21,7 +21,7 @@ use super::bellman::{Backup, Sweeper, span};
 use super::value_iteration::{check_values, values_for};
 use crate::error::Result;
 use crate::mdp::FiniteMdp;
-use crate::observe::Observer;
+use crate::observe::{Iteration, Observer};
 use crate::solver::{Parallelism, Solver, Termination};
 use crate::validate::{self, Settings};
 
@@ -140,7 +140,10 @@ impl Solver<FiniteMdp> for ModifiedPolicyIteration {
             if variation <= settings.tolerance {
                 evaluation_sweeps.push(0);
                 // The run has converged; the observer's answer changes nothing.
-                let _ = observer.on_iteration(residuals.len(), variation);
+                let _ = observer.on_iteration(&Iteration::new(
+                    residuals.len(),
+                    &[("variation", variation)],
+                ));
                 termination = Termination::Converged;
                 break;
             }
@@ -155,7 +158,9 @@ impl Solver<FiniteMdp> for ModifiedPolicyIteration {
                     break;
                 }
                 sweeps += 1;
-                stop = observer.on_inner_iteration(sweeps, change).is_break();
+                stop = observer
+                    .on_inner_iteration(&Iteration::new(sweeps, &[("residual", change)]))
+                    .is_break();
                 if change <= settings.evaluation_tolerance || stop {
                     break;
                 }
@@ -165,7 +170,12 @@ impl Solver<FiniteMdp> for ModifiedPolicyIteration {
                 termination = Termination::Diverged;
                 break;
             }
-            stop |= observer.on_iteration(residuals.len(), variation).is_break();
+            stop |= observer
+                .on_iteration(&Iteration::new(
+                    residuals.len(),
+                    &[("variation", variation)],
+                ))
+                .is_break();
             if stop {
                 termination = Termination::Stopped;
                 break;

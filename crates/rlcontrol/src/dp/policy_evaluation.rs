@@ -25,7 +25,7 @@ use super::bellman::{Backup, Sweeper, check_policy, sup_norm};
 use super::krylov::{PolicySystem, bicgstab};
 use crate::error::{Error, Result};
 use crate::mdp::FiniteMdp;
-use crate::observe::Observer;
+use crate::observe::{Iteration, Observer};
 use crate::solver::{Parallelism, Solver, Termination};
 use crate::tabular::QTable;
 use crate::validate::{self, Checked, Settings};
@@ -184,7 +184,9 @@ impl Solver<FixedPolicy<'_>> for PolicyEvaluation {
             problem.mdp,
             problem.policy,
             zero,
-            &mut |sweep, residual| observer.on_iteration(sweep, residual),
+            &mut |sweep, residual| {
+                observer.on_iteration(&Iteration::new(sweep, &[("residual", residual)]))
+            },
         )
     }
 }

@@ -21,7 +21,7 @@ use super::{EvaluationMethod, PolicyEvaluation, ResidualOf};
 use crate::error::{Error, Result};
 use crate::mdp::FiniteMdp;
 use crate::numeric::first_argmax;
-use crate::observe::Observer;
+use crate::observe::{Iteration, Observer};
 use crate::solver::{Parallelism, Solver, Termination};
 use crate::tabular::QTable;
 use crate::validate::{self, Settings};
@@ -211,7 +211,7 @@ impl Solver<FiniteMdp> for PolicyIteration {
                 vec![0.0; states * actions]
             };
             let evaluated = evaluate(evaluator, mdp, &policy, start, &mut |sweep, residual| {
-                observer.on_inner_iteration(sweep, residual)
+                observer.on_inner_iteration(&Iteration::new(sweep, &[("residual", residual)]))
             })?;
             match evaluated.termination {
                 Termination::Stopped => {
@@ -258,7 +258,10 @@ impl Solver<FiniteMdp> for PolicyIteration {
                 Improvement::FirstBestOnValues => improve_on_values(mdp, &q, &mut policy),
             };
             result.policy_changes.push(changes);
-            let flow = observer.on_iteration(result.iterations, changes as f64);
+            let flow = observer.on_iteration(&Iteration::new(
+                result.iterations,
+                &[("policy_changes", changes as f64)],
+            ));
             if changes == 0 {
                 result.termination = Termination::Converged;
                 break;

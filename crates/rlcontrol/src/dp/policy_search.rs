@@ -16,7 +16,7 @@ use super::{EvaluationMethod, FixedPolicy, PolicyEvaluation};
 use crate::error::{Error, Result};
 use crate::eval::horizon;
 use crate::mdp::FiniteMdp;
-use crate::observe::Observer;
+use crate::observe::{Iteration, Observer};
 use crate::solver::{Parallelism, Solver, Termination};
 use crate::tabular::QTable;
 use crate::validate::{self, Settings};
@@ -191,7 +191,12 @@ impl Solver<FiniteMdp> for PolicySearch {
             best_so_far = better(best_so_far, block_best);
             scored = block.end;
             let report = (scored / POLICIES_PER_REPORT) as usize;
-            if scored < count && observer.on_iteration(report, best_so_far.0).is_break() {
+            let quantities = [
+                ("best_return", best_so_far.0),
+                ("policies_scored", scored as f64),
+            ];
+            let record = Iteration::new(report, &quantities);
+            if scored < count && observer.on_iteration(&record).is_break() {
                 termination = Termination::Stopped;
                 break;
             }

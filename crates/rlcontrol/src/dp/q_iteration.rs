@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 use super::bellman::{Backup, Sweeper};
 use crate::error::{Error, Result};
 use crate::mdp::FiniteMdp;
-use crate::observe::Observer;
+use crate::observe::{Iteration, Observer};
 use crate::solver::{Parallelism, Solver, Termination};
 use crate::tabular::QTable;
 use crate::validate::{self, Checked, Settings};
@@ -203,7 +203,8 @@ pub(crate) fn iterate(
             break;
         }
         residuals.push(residual);
-        let flow = observer.on_iteration(residuals.len(), residual);
+        let flow =
+            observer.on_iteration(&Iteration::new(residuals.len(), &[("residual", residual)]));
         if settings.record_iterates {
             iterates.push(sweeper.q.clone());
         }

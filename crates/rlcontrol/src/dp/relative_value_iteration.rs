@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 use super::bellman::{Backup, Sweeper, span};
 use crate::error::Result;
 use crate::mdp::FiniteMdp;
-use crate::observe::Observer;
+use crate::observe::{Iteration, Observer};
 use crate::solver::{Parallelism, Solver, Termination};
 use crate::validate::{self, Settings};
 
@@ -124,7 +124,10 @@ impl Solver<FiniteMdp> for RelativeValueIteration {
             residuals.push(variation);
             average_reward = gain + change.0;
             gain = sweeper.v[reference];
-            let flow = observer.on_iteration(residuals.len(), variation);
+            let flow = observer.on_iteration(&Iteration::new(
+                residuals.len(),
+                &[("variation", variation)],
+            ));
             if variation <= settings.tolerance {
                 termination = Termination::Converged;
                 break;

@@ -19,7 +19,7 @@ use super::bellman::{Backup, Sweeper, backed_up, span, sup_norm};
 use crate::error::{Error, Result};
 use crate::mdp::FiniteMdp;
 use crate::numeric::{max_or_nan, min_or_nan};
-use crate::observe::Observer;
+use crate::observe::{Iteration, Observer};
 use crate::solver::{Parallelism, Solver, Termination};
 use crate::validate::{self, Settings};
 
@@ -176,7 +176,8 @@ impl Solver<FiniteMdp> for ValueIteration {
                     break;
                 }
                 residuals.push(residual);
-                let flow = observer.on_iteration(residuals.len(), residual);
+                let flow = observer
+                    .on_iteration(&Iteration::new(residuals.len(), &[("residual", residual)]));
                 if residual <= settings.tolerance {
                     termination = Termination::Converged;
                     break;

@@ -175,7 +175,26 @@ pub fn assignment(text: &str) -> Result<(String, Value)> {
     Ok((path, parsed))
 }
 
-/// A TOML value as JSON (tables as objects, datetimes as their text).
+/// The first number of `value` that is not finite (NaN or ±inf), with its dotted path: such a
+/// number is no setting of an experiment (JSON has none), and is refused by name.
+pub fn non_finite(value: &toml::Value, path: &str) -> Option<(String, f64)> {
+    match value {
+        toml::Value::Float(f) if !f.is_finite() => Some((path.to_string(), *f)),
+        toml::Value::Array(items) => items.iter().find_map(|v| non_finite(v, path)),
+        toml::Value::Table(table) => table.iter().find_map(|(k, v)| {
+            let inner = if path.is_empty() {
+                k.clone()
+            } else {
+                format!("{path}.{k}")
+            };
+            non_finite(v, &inner)
+        }),
+        _ => None,
+    }
+}
+
+/// A TOML value as JSON (tables as objects, datetimes as their text; a number that is not
+/// finite becomes `null`, see [`non_finite`]).
 pub fn toml_to_json(value: toml::Value) -> Value {
     match value {
         toml::Value::String(s) => Value::String(s),

@@ -14,7 +14,7 @@ use super::batch::{Batch, NextValue, Tracker, diverged, divergence_bound, sample
 use crate::approx::QRegressor;
 use crate::error::Result;
 use crate::numeric::first_argmax;
-use crate::observe::Observer;
+use crate::observe::{Iteration, Observer};
 use crate::solver::{Solver, Termination};
 use crate::validate::{self, Settings};
 
@@ -102,7 +102,9 @@ impl<R: QRegressor + Clone> Solver<BatchPolicy<'_, R>> for FittedPolicyEvaluatio
             batch,
             &inputs,
             next,
-            &mut |sweep, residual| observer.on_iteration(sweep, residual),
+            &mut |sweep, residual| {
+                observer.on_iteration(&Iteration::new(sweep, &[("residual", residual)]))
+            },
         )?;
         Ok(FittedEvaluationResult {
             q: regressor,
@@ -245,7 +247,9 @@ impl<R: QRegressor + Clone> Solver<Batch<'_, R>> for ApproximatePolicyIteration 
                 problem,
                 &inputs,
                 NextValue::Policy(&next_actions),
-                &mut |sweep, residual| observer.on_inner_iteration(sweep, residual),
+                &mut |sweep, residual| {
+                    observer.on_inner_iteration(&Iteration::new(sweep, &[("residual", residual)]))
+                },
             )?;
             result.iterations += 1;
             result.evaluation_sweeps.push(sweeps);
@@ -273,7 +277,10 @@ impl<R: QRegressor + Clone> Solver<Batch<'_, R>> for ApproximatePolicyIteration 
             result.policy_changes.push(changes);
             next_actions = improved;
             let verdict = policies.push(&as_values(&next_actions));
-            let flow = observer.on_iteration(result.iterations, changes as f64);
+            let flow = observer.on_iteration(&Iteration::new(
+                result.iterations,
+                &[("policy_changes", changes as f64)],
+            ));
             if let Some(ending) = verdict.ending {
                 result.termination = match ending {
                     // The amplitude of a policy cycle: the most next actions changed within it.

@@ -48,7 +48,7 @@ use crate::data::VectorState;
 use crate::error::{Error, Result};
 use crate::eval::{horizon, rollout};
 use crate::mdp::{System, action_count, state_box};
-use crate::observe::Observer;
+use crate::observe::{Iteration, Observer};
 use crate::random::{derive_seed, seeded};
 use crate::solver::{Parallelism, Solver, Termination};
 use crate::validate::{self, Settings, number_text};
@@ -403,7 +403,13 @@ where
                 threshold: drawn[order[elites - 1]].1,
                 spread,
             });
-            if observer.on_iteration(iteration, spread).is_break() {
+            let quantities = [
+                ("spread", spread),
+                ("best_score", *top_score),
+                ("threshold", drawn[order[elites - 1]].1),
+            ];
+            let record = Iteration::new(iteration, &quantities);
+            if observer.on_iteration(&record).is_break() {
                 termination = Termination::Stopped;
                 break;
             }

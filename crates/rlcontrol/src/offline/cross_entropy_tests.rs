@@ -242,7 +242,8 @@ fn samples_stay_valid_and_the_policy_is_its_greedy_view() {
 fn an_observer_stops_the_search() {
     struct StopAtTwo;
     impl Observer for StopAtTwo {
-        fn on_iteration(&mut self, iteration: usize, _spread: f64) -> ControlFlow<()> {
+        fn on_iteration(&mut self, record: &crate::observe::Iteration<'_>) -> ControlFlow<()> {
+            let iteration = record.index;
             if iteration == 2 {
                 ControlFlow::Break(())
             } else {

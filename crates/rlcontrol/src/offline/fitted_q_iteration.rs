@@ -21,7 +21,7 @@ use super::batch::{Batch, NextValue, Tracker, diverged, divergence_bound, sample
 use crate::approx::QRegressor;
 use crate::error::Result;
 use crate::numeric::max;
-use crate::observe::Observer;
+use crate::observe::{Iteration, Observer};
 use crate::solver::{Solver, Termination};
 use crate::validate::{self, Settings};
 
@@ -115,7 +115,10 @@ impl<R: QRegressor + Clone> Solver<Batch<'_, R>> for FittedQIteration {
             regressor.fit(&inputs, &current)?;
             let verdict = tracker.push(&current);
             residuals.push(verdict.residual);
-            let flow = observer.on_iteration(residuals.len(), verdict.residual);
+            let flow = observer.on_iteration(&Iteration::new(
+                residuals.len(),
+                &[("residual", verdict.residual)],
+            ));
             if let Some(ending) = verdict.ending {
                 termination = ending;
                 break;
@@ -155,7 +158,9 @@ fn smoother<R: QRegressor>(
         Some(Termination::Converged) => Termination::Converged,
         _ => Termination::IterationLimit,
     };
-    if observer.on_iteration(1, first.residual).is_break() && !termination.is_converged() {
+    let quantities = [("residual", first.residual)];
+    let record = Iteration::new(1, &quantities);
+    if observer.on_iteration(&record).is_break() && !termination.is_converged() {
         termination = Termination::Stopped;
     }
     // Smoother weights of every (x'_i, u'), one list per (i, u').
@@ -214,7 +219,10 @@ fn smoother<R: QRegressor>(
         std::mem::swap(&mut current, &mut next);
         let verdict = tracker.push(&current);
         residuals.push(verdict.residual);
-        let flow = observer.on_iteration(residuals.len(), verdict.residual);
+        let flow = observer.on_iteration(&Iteration::new(
+            residuals.len(),
+            &[("residual", verdict.residual)],
+        ));
         if let Some(ending) = verdict.ending {
             termination = ending;
         } else if flow.is_break() {

@@ -10,7 +10,7 @@ use super::LstdqProblem;
 use super::batch::{Batch, Tracker};
 use crate::approx::{Features, LinearQ};
 use crate::error::Result;
-use crate::observe::Observer;
+use crate::observe::{Iteration, Observer};
 use crate::solver::{Solver, Termination};
 use crate::validate::{self, Settings};
 
@@ -166,7 +166,13 @@ impl<F: Features + Clone> Solver<Batch<'_, LinearQ<F>>> for Lspi {
                 .filter(|(a, b)| a != b)
                 .count();
             result.policy_changes.push(changes);
-            let flow = observer.on_iteration(result.iterations, verdict.residual);
+            let flow = observer.on_iteration(&Iteration::new(
+                result.iterations,
+                &[
+                    ("residual", verdict.residual),
+                    ("policy_changes", changes as f64),
+                ],
+            ));
             if changes == 0 {
                 result.termination = Termination::Converged;
                 break;
