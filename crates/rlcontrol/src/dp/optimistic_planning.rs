@@ -156,7 +156,7 @@ struct Node<X> {
 
 impl OptimisticPlanning {
     fn check_system<S: System<Action = usize>>(&self, system: &S) -> Result<usize> {
-        self.check()?;
+        let settings = self.checked()?;
         if !system.is_deterministic() {
             return Err(Error::Unsupported(
                 "optimistic planning needs a deterministic system".into(),
@@ -174,8 +174,8 @@ impl OptimisticPlanning {
         let node_bytes = std::mem::size_of::<Node<S::State>>();
         memory::ensure(
             "expansions",
-            self.expansions,
-            Size::of(self.expansions, actions)
+            settings.expansions,
+            Size::of(settings.expansions, actions)
                 .times(node_bytes)
                 .plus(Size::bytes(node_bytes)),
         )?;

@@ -160,7 +160,7 @@ impl StochasticPlanning {
     /// Checks the settings, `γ ∈ [0, 1)` of the model (the bound `1/(1−γ)` needs it),
     /// `state`, and that the tree fits in memory.
     fn check_model(&self, mdp: &FiniteMdp, state: usize) -> Result<()> {
-        self.check()?;
+        let settings = self.checked()?;
         validate::gamma("gamma", mdp.gamma())?;
         if state >= mdp.num_states() {
             return Err(Error::setting(
@@ -171,21 +171,21 @@ impl StochasticPlanning {
         }
         let widest = mdp.row_start.windows(2).map(|w| w[1] - w[0]).max();
         let widest = widest.unwrap_or(0);
-        let need = match self.lookahead {
+        let need = match settings.lookahead {
             // Every expansion adds |U| chance nodes and at most |U| · widest state nodes.
-            Lookahead::ClosedLoop => Size::of(self.expansions, mdp.num_actions())
+            Lookahead::ClosedLoop => Size::of(settings.expansions, mdp.num_actions())
                 .times(std::mem::size_of::<ChanceNode>())
                 .plus(
-                    Size::of(self.expansions, mdp.num_actions())
+                    Size::of(settings.expansions, mdp.num_actions())
                         .times(widest)
                         .times(std::mem::size_of::<StateNode>()),
                 ),
             // |U| sequences per expansion, and a dense scratch distribution.
-            Lookahead::OpenLoop => Size::of(self.expansions, mdp.num_actions())
+            Lookahead::OpenLoop => Size::of(settings.expansions, mdp.num_actions())
                 .times(std::mem::size_of::<SequenceNode>())
                 .plus(Size::of(mdp.num_states(), 16)),
         };
-        memory::ensure("expansions", self.expansions, need)
+        memory::ensure("expansions", settings.expansions, need)
     }
 
     /// Plans at `state` with `n` expansions and returns the decision.

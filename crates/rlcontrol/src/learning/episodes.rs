@@ -98,10 +98,10 @@ impl<L: TabularLearner> Solver<Episodes<'_>> for L {
         problem: &Episodes<'_>,
         observer: &mut dyn Observer,
     ) -> Result<LearningResult> {
-        self.check()?;
+        let settings = self.checked()?;
         validate::at_least("trials", problem.trials, 1)?;
         validate::at_least("max_steps", problem.max_steps, 1)?;
-        let mut agent = self.tabular_agent(problem.mdp, derive_seed(problem.seed, 1))?;
+        let mut agent = settings.tabular_agent(problem.mdp, derive_seed(problem.seed, 1))?;
         let mut env = Environment::new(
             problem.mdp.clone(),
             problem.max_steps,

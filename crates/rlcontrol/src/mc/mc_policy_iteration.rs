@@ -96,9 +96,9 @@ impl McPolicyIteration {
     /// A learner for `mdp` with its generator seeded by `seed`, after checking the settings:
     /// `N_MC ≥ 1` and an initial policy with one valid action per state.
     pub fn agent(&self, mdp: &FiniteMdp, seed: u64) -> Result<McPolicyIterationAgent> {
-        self.check()?;
+        let settings = self.checked()?;
         let (states, actions) = (mdp.num_states(), mdp.num_actions());
-        let policy = match &self.initial_policy {
+        let policy = match &settings.initial_policy {
             None => vec![0; states],
             Some(policy) => {
                 if policy.len() != states {
@@ -119,13 +119,13 @@ impl McPolicyIteration {
             }
         };
         Ok(McPolicyIterationAgent {
-            stats: ReturnStats::new(mdp, self.visits),
+            stats: ReturnStats::new(mdp, settings.visits),
             q: QTable::zeros(states, actions),
             policy,
             history: Vec::new(),
-            trials_per_evaluation: self.trials_per_evaluation,
-            exploring_starts: self.exploring_starts,
-            keep_estimates: self.keep_estimates,
+            trials_per_evaluation: settings.trials_per_evaluation,
+            exploring_starts: settings.exploring_starts,
+            keep_estimates: settings.keep_estimates,
             evaluation_trials: 0,
             trials: 0,
             rng: seeded(seed),

@@ -83,12 +83,12 @@ impl OptimisticMc {
     /// A learner for `mdp` with its generator seeded by `seed`, after checking the exploration
     /// schedule (`ε ∈ [0, 1]`, `τ ≥ 0`).
     pub fn agent(&self, mdp: &FiniteMdp, seed: u64) -> Result<OptimisticMcAgent> {
-        self.check()?;
+        let settings = self.checked()?;
         Ok(OptimisticMcAgent {
-            stats: ReturnStats::new(mdp, self.visits),
+            stats: ReturnStats::new(mdp, settings.visits),
             q: QTable::zeros(mdp.num_states(), mdp.num_actions()),
-            exploration: self.exploration,
-            exploring_starts: self.exploring_starts,
+            exploration: settings.exploration,
+            exploring_starts: settings.exploring_starts,
             state_visits: vec![0; mdp.num_states()],
             steps: 0,
             trials: 0,

@@ -79,7 +79,7 @@ impl<R: QRegressor + Clone> Solver<BatchPolicy<'_, R>> for FittedPolicyEvaluatio
         problem: &BatchPolicy<'_, R>,
         observer: &mut dyn Observer,
     ) -> Result<FittedEvaluationResult<R>> {
-        self.check()?;
+        let settings = self.checked()?;
         let batch = &problem.batch;
         let mut regressor = batch.approximator.clone();
         let actions = regressor.num_actions();
@@ -97,7 +97,7 @@ impl<R: QRegressor + Clone> Solver<BatchPolicy<'_, R>> for FittedPolicyEvaluatio
         let inputs = batch.inputs();
         let next = NextValue::Policy(problem.next_actions);
         let (sweeps, residuals, termination) = evaluate_fitted(
-            self,
+            &settings,
             &mut regressor,
             batch,
             &inputs,

@@ -199,7 +199,7 @@ impl ActorCritic {
         gamma: f64,
         seed: u64,
     ) -> Result<ActorCriticAgent<F, G>> {
-        self.check()?;
+        let settings = self.checked()?;
         validate::gamma("gamma", gamma)?;
         if actor_features.is_empty() {
             return Err(Error::setting(
@@ -225,13 +225,17 @@ impl ActorCritic {
                 ),
             ));
         }
-        let actor = initial_parameters("initial_actor", &self.initial_actor, actor_features.len())?;
+        let actor = initial_parameters(
+            "initial_actor",
+            &settings.initial_actor,
+            actor_features.len(),
+        )?;
         let critic = initial_parameters(
             "initial_critic",
-            &self.initial_critic,
+            &settings.initial_critic,
             critic_features.len(),
         )?;
-        let traces = self.lambda.map(|lambda| Traces {
+        let traces = settings.lambda.map(|lambda| Traces {
             decay: gamma * lambda,
             actor: vec![0.0; actor_features.len()],
             critic: vec![0.0; critic_features.len()],
@@ -241,12 +245,12 @@ impl ActorCritic {
             critic_features,
             actor,
             critic,
-            alpha_actor: self.alpha_actor,
-            alpha_critic: self.alpha_critic,
-            sigma: self.sigma,
-            low: self.action_low,
-            high: self.action_high,
-            clip_actor_output: self.clip_actor_output,
+            alpha_actor: settings.alpha_actor,
+            alpha_critic: settings.alpha_critic,
+            sigma: settings.sigma,
+            low: settings.action_low,
+            high: settings.action_high,
+            clip_actor_output: settings.clip_actor_output,
             gamma,
             rng: seeded(seed),
             steps: 0,

@@ -88,7 +88,7 @@ impl OnlineLspi {
         gamma: f64,
         seed: u64,
     ) -> Result<OnlineLspiAgent<F>> {
-        self.check()?;
+        let settings = self.checked()?;
         validate::gamma("gamma", gamma)?;
         validate::at_least("actions", actions, 1)?;
         let basis = features.len();
@@ -101,7 +101,7 @@ impl OnlineLspi {
         }
         Ok(OnlineLspiAgent {
             q: LinearQ::zeros(features, actions),
-            settings: *self,
+            settings: *settings,
             gamma,
             a: Mat::zeros(n, n),
             system: Mat::zeros(n, n),

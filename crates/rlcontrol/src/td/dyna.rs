@@ -86,10 +86,10 @@ impl Settings for DynaQ {
 impl DynaQ {
     /// A learner for `mdp` with its generator seeded by `seed`.
     pub fn agent(&self, mdp: &FiniteMdp, seed: u64) -> Result<DynaAgent> {
-        self.check()?;
-        let q = initial_table(mdp, self.initial_q)?;
+        let settings = self.checked()?;
+        let q = initial_table(mdp, settings.initial_q)?;
         Ok(DynaAgent {
-            core: TdCore::new(q, mdp.gamma(), self.alpha, self.exploration, seed)?,
+            core: TdCore::new(q, mdp.gamma(), settings.alpha, settings.exploration, seed)?,
             settings: *self,
             outcomes: vec![Vec::new(); mdp.num_states() * mdp.num_actions()],
             observed: Vec::new(),

@@ -82,12 +82,12 @@ impl LoggedLearning {
     /// assert_eq!((q.get(0, 0), q.get(1, 0)), (0.0, 0.5));
     /// ```
     pub fn learn(&self, log: &[LoggedTransition], states: usize, actions: usize) -> Result<QTable> {
-        self.check()?;
-        self.check_log(log, states, actions)?;
+        let checked = self.checked()?;
+        checked.check_log(log, states, actions)?;
         let q = QTable::try_zeros(states, actions)?;
-        let alpha = Schedule::constant(self.alpha);
+        let alpha = Schedule::constant(checked.alpha);
         // The policy whose expectation expected SARSA takes; the other rules choose nothing.
-        let exploration = Exploration::epsilon_greedy(Schedule::constant(self.epsilon));
+        let exploration = Exploration::epsilon_greedy(Schedule::constant(checked.epsilon));
         let steps = log.iter().enumerate().map(|(i, t)| {
             let transition = Transition {
                 state: t.state_index(),
@@ -99,14 +99,14 @@ impl LoggedLearning {
             };
             (transition, next_action(log, i))
         });
-        match self.rule {
+        match checked.rule {
             LoggedRule::QLearning => {
                 let settings = QLearning {
                     alpha,
                     exploration,
                     initial_q: 0.0,
                 };
-                let mut agent = settings.agent_with(q, self.gamma, 0)?;
+                let mut agent = settings.agent_with(q, checked.gamma, 0)?;
                 for (t, _) in steps {
                     agent.learn(&borrowed(&t));
                 }
@@ -118,7 +118,7 @@ impl LoggedLearning {
                     exploration,
                     initial_q: 0.0,
                 };
-                let mut agent = settings.agent_with(q, self.gamma, 0)?;
+                let mut agent = settings.agent_with(q, checked.gamma, 0)?;
                 for (t, next) in steps {
                     agent.learn(&borrowed(&t), next);
                 }
@@ -130,7 +130,7 @@ impl LoggedLearning {
                     exploration,
                     initial_q: 0.0,
                 };
-                let mut agent = settings.agent_with(q, self.gamma, 0)?;
+                let mut agent = settings.agent_with(q, checked.gamma, 0)?;
                 for (t, _) in steps {
                     agent.learn(&borrowed(&t), Counts::default());
                 }
@@ -140,12 +140,12 @@ impl LoggedLearning {
                 let settings = QLambda {
                     alpha,
                     exploration,
-                    lambda: self.lambda,
+                    lambda: checked.lambda,
                     traces: Some(TraceKind::Replacing),
                     watkins_reset: Some(true),
                     ..QLambda::default()
                 };
-                let mut agent = settings.agent_with(q, self.gamma, 0)?;
+                let mut agent = settings.agent_with(q, checked.gamma, 0)?;
                 for (t, next) in steps {
                     agent.learn(&borrowed(&t));
                     if !t.episode_ends() {
@@ -172,11 +172,11 @@ impl LoggedLearning {
                 let settings = SarsaLambda {
                     alpha,
                     exploration,
-                    lambda: self.lambda,
+                    lambda: checked.lambda,
                     traces: Some(TraceKind::Replacing),
                     ..SarsaLambda::default()
                 };
-                let mut agent = settings.agent_with(q, self.gamma, 0)?;
+                let mut agent = settings.agent_with(q, checked.gamma, 0)?;
                 for (t, next) in steps {
                     agent.learn(&borrowed(&t), next);
                 }

@@ -93,9 +93,9 @@ impl QLearning {
         gamma: f64,
         seed: u64,
     ) -> Result<QLearningAgent<Q>> {
-        self.check()?;
+        let settings = self.checked()?;
         Ok(QLearningAgent {
-            core: TdCore::new(q, gamma, self.alpha, self.exploration, seed)?,
+            core: TdCore::new(q, gamma, settings.alpha, settings.exploration, seed)?,
         })
     }
 }

@@ -188,11 +188,11 @@ impl ExperienceReplay {
         gamma: f64,
         seed: u64,
     ) -> Result<ReplayAgent<Q>> {
-        self.check()?;
+        let settings = self.checked()?;
         let width = q.state_width();
         Ok(ReplayAgent {
-            buffer: Buffer::new(width, self.capacity),
-            core: TdCore::new(q, gamma, self.alpha, self.exploration, seed)?,
+            buffer: Buffer::new(width, settings.capacity),
+            core: TdCore::new(q, gamma, settings.alpha, settings.exploration, seed)?,
             settings: *self,
             trials: VecDeque::new(),
             trial_start: 0,

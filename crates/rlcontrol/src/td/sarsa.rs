@@ -65,9 +65,9 @@ impl Sarsa {
         gamma: f64,
         seed: u64,
     ) -> Result<SarsaAgent<Q>> {
-        self.check()?;
+        let settings = self.checked()?;
         Ok(SarsaAgent {
-            core: TdCore::new(q, gamma, self.alpha, self.exploration, seed)?,
+            core: TdCore::new(q, gamma, settings.alpha, settings.exploration, seed)?,
             pending: Pending::default(),
         })
     }
@@ -234,10 +234,10 @@ impl ExpectedSarsa {
         gamma: f64,
         seed: u64,
     ) -> Result<ExpectedSarsaAgent<Q>> {
-        self.check()?;
+        let settings = self.checked()?;
         let actions = q.num_actions();
         Ok(ExpectedSarsaAgent {
-            core: TdCore::new(q, gamma, self.alpha, self.exploration, seed)?,
+            core: TdCore::new(q, gamma, settings.alpha, settings.exploration, seed)?,
             probabilities: vec![0.0; actions],
         })
     }

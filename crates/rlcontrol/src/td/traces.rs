@@ -251,13 +251,19 @@ impl QLambda {
         gamma: f64,
         seed: u64,
     ) -> Result<QLambdaAgent<Q>> {
-        self.check()?;
-        let traces = TraceState::new(&q, self.traces, gamma, self.lambda, self.trace_threshold);
+        let settings = self.checked()?;
+        let traces = TraceState::new(
+            &q,
+            settings.traces,
+            gamma,
+            settings.lambda,
+            settings.trace_threshold,
+        );
         let watkins_reset = self
             .watkins_reset
             .unwrap_or_else(|| q.default_watkins_reset());
         Ok(QLambdaAgent {
-            core: TdCore::new(q, gamma, self.alpha, self.exploration, seed)?,
+            core: TdCore::new(q, gamma, settings.alpha, settings.exploration, seed)?,
             traces,
             watkins_reset,
         })
@@ -407,10 +413,16 @@ impl SarsaLambda {
         gamma: f64,
         seed: u64,
     ) -> Result<SarsaLambdaAgent<Q>> {
-        self.check()?;
-        let traces = TraceState::new(&q, self.traces, gamma, self.lambda, self.trace_threshold);
+        let settings = self.checked()?;
+        let traces = TraceState::new(
+            &q,
+            settings.traces,
+            gamma,
+            settings.lambda,
+            settings.trace_threshold,
+        );
         Ok(SarsaLambdaAgent {
-            core: TdCore::new(q, gamma, self.alpha, self.exploration, seed)?,
+            core: TdCore::new(q, gamma, settings.alpha, settings.exploration, seed)?,
             traces,
         })
     }

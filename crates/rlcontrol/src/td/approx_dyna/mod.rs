@@ -122,11 +122,11 @@ impl ApproxDyna {
         high: &[f64],
         seed: u64,
     ) -> Result<ApproxDynaAgent<Q>> {
-        self.check()?;
+        let settings = self.checked()?;
         let actions = q.num_actions();
-        let model = TransitionModel::new(self.model, self.neighbours, low, high, actions)?;
+        let model = TransitionModel::new(settings.model, settings.neighbours, low, high, actions)?;
         Ok(ApproxDynaAgent {
-            core: TdCore::new(q, gamma, self.alpha, self.exploration, seed)?,
+            core: TdCore::new(q, gamma, settings.alpha, settings.exploration, seed)?,
             settings: *self,
             model,
             state: vec![0.0; low.len()],
