@@ -125,7 +125,7 @@ def test_fit_defaults_are_one(cli, kind, cls):
     flags = cli("fit", "dc-motor", "--algorithm", kind, "--show-settings")
     assert {"kind": kind, **cls().to_dict()} == flags["algorithm"]
     motor = rlcontrol.systems.build("dc-motor")
-    samples = rlcontrol.collect_samples(motor, 300)
+    samples = rlcontrol.collect_samples(motor, 3000)
     fitted = cls(max_iterations=1).fit(samples, system=motor)
     # The system's preset basis: 15 × 9 RBFs over 5 actions for LSPI, LLR (no parameters).
     assert flags["approximator"]["kind"] == ("rbf" if kind == "lspi" else "llr")
@@ -136,5 +136,5 @@ def test_one_default_seed():
     motor = rlcontrol.systems.build("dc-motor")
     a = rlcontrol.collect_samples(motor, 50)
     b = rlcontrol.collect_samples(motor, 50, seed=0)
-    assert np.array_equal(a.x, b.x)
+    assert np.array_equal(a.states, b.states)
     assert rlcontrol.gym.PRESET["seed"] == 0

@@ -223,15 +223,6 @@ def _step_limit(env: Any, max_steps: Optional[int]) -> int:
     return int(max_steps)
 
 
-def _schedule(name: str, value: Any) -> Any:
-    """A number is a constant schedule; a dict is passed as the library's schedule."""
-    if isinstance(value, bool):
-        raise InvalidInputError(f"{name} = {value!r} is not a number or a schedule")
-    if isinstance(value, (int, float, np.integer, np.floating)):
-        return {"kind": "constant", "value": float(value)}
-    return value
-
-
 def _online_settings(settings: Dict[str, Any]) -> Dict[str, Any]:
     """Keywords → the library's settings object: ``alpha`` and ``epsilon`` as numbers or
     schedules, ``lambda_`` for ``lambda``, ``random_ties`` (break ties of the greedy action at
@@ -241,12 +232,11 @@ def _online_settings(settings: Dict[str, Any]) -> Dict[str, Any]:
     random_ties = out.pop("random_ties", None)
     if "lambda_" in out:
         out["lambda"] = out.pop("lambda_")
-    if "alpha" in out:
-        out["alpha"] = _schedule("alpha", out["alpha"])
+    # Numbers are read by the library as constant schedules (and ε-greedy for exploration).
     if "epsilon" in out:
         if "exploration" in out:
             raise InvalidInputError("give epsilon or exploration, not both")
-        out["exploration"] = {"kind": "epsilon-greedy", "epsilon": _schedule("epsilon", out.pop("epsilon"))}
+        out["exploration"] = {"kind": "epsilon-greedy", "epsilon": out.pop("epsilon")}
     if random_ties is not None:
         # Merged over the preset's exploration: its ε stays unless one is given.
         exploration = out.setdefault("exploration", {"kind": "epsilon-greedy"})

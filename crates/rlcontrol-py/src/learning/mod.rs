@@ -35,9 +35,6 @@ use crate::rollouts::{plot_with, plotted_result};
 use crate::settings::SettingsView;
 use crate::solvers::{index_vector, q_array, vector};
 
-/// Keywords that hold a schedule: a bare number is the constant schedule.
-const SCHEDULES: &[&str] = &["alpha", "alpha_actor", "alpha_critic", "sigma"];
-
 /// The library's `lambda` is `lambda_` in Python (`lambda` is a keyword there).
 const LAMBDA: (&str, &str) = ("lambda", "lambda_");
 
@@ -51,31 +48,15 @@ pub(crate) fn learner_view(view: Map<String, Value>) -> Map<String, Value> {
         .collect()
 }
 
-/// The library's object from a view: `lambda_` renamed back; a number given for a schedule is
-/// the constant schedule, a number given for `exploration` is ε-greedy with that constant ε.
+/// The library's object from a view: `lambda_` renamed back (a number given for a schedule
+/// or for `exploration` is read by the library's serde shorthands).
 pub(crate) fn learner_unview(view: Map<String, Value>) -> Map<String, Value> {
-    let constant = |v: &Value| {
-        let mut schedule = Map::new();
-        schedule.insert("kind".into(), Value::from("constant"));
-        schedule.insert("value".into(), v.clone());
-        Value::Object(schedule)
-    };
     view.into_iter()
         .map(|(key, value)| {
             let key = if key == LAMBDA.1 {
                 LAMBDA.0.to_string()
             } else {
                 key
-            };
-            let value = match (&value, key.as_str()) {
-                (Value::Number(_), k) if SCHEDULES.contains(&k) => constant(&value),
-                (Value::Number(_), "exploration") => {
-                    let mut e = Map::new();
-                    e.insert("kind".into(), Value::from("epsilon-greedy"));
-                    e.insert("epsilon".into(), constant(&value));
-                    Value::Object(e)
-                }
-                _ => value,
             };
             (key, value)
         })

@@ -162,7 +162,17 @@ impl Experiment {
     /// (`rlcontrol run FILE --set algorithm.lambda=0.7`; for a sweep, on every cell before
     /// the swept settings).
     pub fn from_toml_with(text: &str, sets: &[(String, Value)]) -> Result<Self> {
-        let table: toml::Table = parse_toml(text)?;
+        let table = toml::Value::Table(parse_toml(text)?);
+        if let Some((path, value)) = overrides::non_finite(&table, "") {
+            return Err(Error::setting(
+                &path.replace('.', " "),
+                crate::validate::number_text(value),
+                "a finite number",
+            ));
+        }
+        let toml::Value::Table(table) = table else {
+            unreachable!("built as a table")
+        };
         if table.contains_key("sweep") {
             return Ok(Experiment::Sweep(Box::new(Sweep::from_table_with(
                 table, sets,
