@@ -121,7 +121,9 @@ impl Serialize for Termination {
 
 /// Whether work runs on rayon's thread pool or on the calling thread. Both give bit-identical
 /// results.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, serde::Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum Parallelism {
     /// Blocks of work on rayon's pool (size it with `rayon::ThreadPoolBuilder`).

@@ -30,7 +30,7 @@ use crate::validate::{self, Settings};
 /// assert_eq!(result.v[2], vec![0.0; 6]);
 /// assert_eq!(result.policy[0][3], 1);
 /// ```
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct FiniteHorizon {
     /// `N`, the number of stages (≥ 1).

@@ -36,7 +36,7 @@ use crate::validate::{self, Settings};
 /// assert!((result.v[2] - 1.25).abs() < 1e-9);
 /// assert_eq!(result.termination, Termination::Converged);
 /// ```
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct ModifiedPolicyIteration {
     /// The largest `span(W − V)` that stops the iteration (≥ 0).

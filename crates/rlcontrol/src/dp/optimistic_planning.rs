@@ -46,7 +46,7 @@ pub const FINITE_CLOSED_LOOP_STEPS: usize = 100;
 /// let run = planner.solve(&ClosedLoop { system: &robot, initial: 2, steps: 10 }).unwrap();
 /// assert_eq!((run.steps.len(), run.final_state, run.terminated), (3, 5, true));
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct OptimisticPlanning {
     /// Number of expansions `n` per decision (≥ 1).

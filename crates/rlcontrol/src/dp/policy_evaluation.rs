@@ -31,7 +31,7 @@ use crate::tabular::QTable;
 use crate::validate::{self, Checked, Settings};
 
 /// How a policy is evaluated.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum EvaluationMethod {
     /// Sweeps of the policy's Bellman operator until the residual is at most `tolerance`.
@@ -98,7 +98,9 @@ impl EvaluationMethod {
 }
 
 /// Which change of the iterates the iterative method compares with its tolerance.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum ResidualOf {
     /// `‖Q^h_{τ+1} − Q^h_τ‖∞` over every state-action pair (the notes' Alg. 3.4/3.5).
@@ -131,7 +133,7 @@ pub struct FixedPolicy<'a> {
 /// let q = exact.solve(&FixedPolicy { mdp: &robot, policy: &always_left }).unwrap().q;
 /// assert_eq!(q.row(4), &[0.125, 5.0]);
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct PolicyEvaluation {
     /// Iterative or exact.

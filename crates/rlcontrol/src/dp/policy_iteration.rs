@@ -27,7 +27,9 @@ use crate::tabular::QTable;
 use crate::validate::{self, Settings};
 
 /// How the improvement step chooses `h_{ℓ+1}(x)` from `Q^{h_ℓ}(x, ·)`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum Improvement {
     /// Keep `h_ℓ(x)` when it is within the tie tolerance of the best value, otherwise take the
@@ -76,7 +78,7 @@ pub fn greedy_on_rewards(mdp: &FiniteMdp) -> Vec<usize> {
 /// assert_eq!(result.evaluations, 1008);
 /// assert_eq!(result.policy, vec![0, 0, 1, 1, 1, 0]);
 /// ```
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct PolicyIteration {
     /// How each policy is evaluated.

@@ -35,7 +35,7 @@ const POLICIES_PER_REPORT: u64 = 1 << 16;
 /// assert_eq!(&result.policy[1..5], &[0, 1, 1, 1]);
 /// assert_eq!(result.q.get(4, 1), 5.0); // Q_K(4, right): 5 at once
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct PolicySearch {
     /// `ε_MC` (> 0): the accuracy of the K-step returns.

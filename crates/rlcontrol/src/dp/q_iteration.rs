@@ -18,7 +18,9 @@ use crate::tabular::QTable;
 use crate::validate::{self, Checked, Settings};
 
 /// When Q-iteration stops.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum StoppingRule {
     /// `‖Q_{ℓ+1} − Q_ℓ‖∞ ≤ ε` (exact equality allowed with `ε = 0`).
@@ -40,7 +42,7 @@ pub enum StoppingRule {
 /// assert_eq!(result.evaluations, 240);
 /// assert_eq!(result.q.row(1), &[1.0, 0.625]);
 /// ```
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct QIteration {
     /// `ε_QI` of the stopping rule (≥ 0).

@@ -37,7 +37,7 @@ use crate::validate::{self, Settings};
 /// assert!((result.average_reward - 5.0 / 3.0).abs() < 1e-9);
 /// assert_eq!(result.termination, Termination::Converged);
 /// ```
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct RelativeValueIteration {
     /// The largest span of `W − V` that stops the iteration (≥ 0).

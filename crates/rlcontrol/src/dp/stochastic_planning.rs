@@ -72,7 +72,9 @@ use crate::solver::Solver;
 use crate::validate::{self, Settings};
 
 /// Which tree [`StochasticPlanning`] grows.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum Lookahead {
     /// OP-MDP (Buşoniu & Munos 2012): state and chance nodes, a closed-loop plan that reacts
@@ -102,7 +104,7 @@ pub enum Lookahead {
 /// let open = StochasticPlanning { lookahead: Lookahead::OpenLoop, ..planner };
 /// assert_eq!(open.decide(&robot, 4).unwrap().action, 1);
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct StochasticPlanning {
     /// Number of expansions `n` per decision (≥ 1).

@@ -24,7 +24,9 @@ use crate::solver::{Parallelism, Solver, Termination};
 use crate::validate::{self, Settings};
 
 /// Which size of the change `V_{k+1} − V_k` value iteration compares with its tolerance.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum ValueStopping {
     /// `‖V_{k+1} − V_k‖∞ ≤ ε`.
@@ -36,7 +38,9 @@ pub enum ValueStopping {
 }
 
 /// How a sweep of value iteration updates `V`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum Sweep {
     /// Every `V_{k+1}(x)` from `V_k` (synchronous; in parallel blocks).
@@ -67,7 +71,7 @@ pub enum Sweep {
 /// assert_eq!(result.residuals, vec![5.0, 2.5, 0.75, 0.0]);
 /// assert_eq!(result.termination, Termination::Converged);
 /// ```
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct ValueIteration {
     /// `ε` of the stopping rule (≥ 0).

@@ -18,6 +18,7 @@ mod fit;
 mod fitted_q;
 pub mod output;
 mod parallel;
+mod schema;
 mod sweep;
 mod tabular;
 
@@ -25,7 +26,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
-pub use catalog::{AlgorithmInfo, algorithms};
+pub use catalog::{AlgorithmInfo, algorithms, settings, settings_structs};
 pub use control::{
     ControlExperiment, ControlResult, ControlRun, Learned, ONLINE_ALGORITHMS, OnlineAlgorithm,
     ReferenceSpec, TrajectoryRecord,
@@ -33,6 +34,7 @@ pub use control::{
 pub use fit::{FIT_ALGORITHMS, FitAlgorithm, FitDomain, FitExperiment, FitResult, SampleSpec};
 pub use fitted_q::{FittedQ, FittedScratch};
 pub use output::{OutputConfig, PlotFormat};
+pub use schema::{SettingInfo, settings_of};
 pub use sweep::{CellRuns, MAX_CELLS, Sweep, SweepCell, SweepParameter, SweepResult};
 pub use tabular::{
     OPTIMAL_ACTION_TOLERANCE, Optimality, RunCurves, TABULAR_ALGORITHMS, TabularAlgorithm,

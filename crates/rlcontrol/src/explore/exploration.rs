@@ -38,7 +38,7 @@ pub struct Choice {
 /// let never = Exploration::EpsilonGreedy { epsilon: Schedule::constant(0.0), random_ties: false };
 /// assert!(never.choose(&[0.0, 1.0], Counts::default(), &mut rng).greedy);
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum Exploration {
     /// Always greedy.

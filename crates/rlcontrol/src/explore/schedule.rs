@@ -16,7 +16,9 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 
 /// What a schedule counts.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum Counter {
     /// Steps taken since learning started.
@@ -58,7 +60,7 @@ impl Counts {
 /// let average = Schedule::Inverse { initial: 1.0, power: 1.0, scale: 1.0, per: Counter::Visit };
 /// assert_eq!(average.value(Counts { visits: 3, ..Counts::default() }), 0.25);
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum Schedule {
     /// `c` always.

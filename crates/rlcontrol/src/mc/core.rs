@@ -11,7 +11,9 @@ use serde::{Deserialize, Serialize};
 use crate::mdp::{FiniteMdp, Transition};
 
 /// Which visits of a state-action pair in a trial contribute a return.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum Visits {
     /// Only the first visit of `(x,u)` in each trial adds its return to `A(x,u)` and 1 to

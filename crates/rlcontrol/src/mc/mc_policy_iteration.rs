@@ -55,7 +55,7 @@ use crate::validate::{self, Settings};
 /// assert_eq!(agent.improvements(), 10);
 /// assert_eq!(agent.policy_history().len(), 10);
 /// ```
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct McPolicyIteration {
     /// `N_MC`: trials per policy evaluation (at least 1).
@@ -65,7 +65,6 @@ pub struct McPolicyIteration {
     /// Whether the first action of every trial is uniformly random.
     pub exploring_starts: bool,
     /// `h_0`, one action per state; `None` is action 0 everywhere.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub initial_policy: Option<Vec<usize>>,
     /// Keep the previous `Q` of the pairs not visited during an evaluation instead of setting
     /// it to 0 (`false`: Alg. 4.1 as written).

@@ -44,7 +44,7 @@ use crate::validate::Settings;
 /// run_trials(&mut env, &mut agent, 200, &mut NoObserver, |_, _| ControlFlow::Continue(()));
 /// assert_eq!(agent.q().get(4, 1), 5.0); // right from 4 always earns 5 and ends the trial
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct OptimisticMc {
     /// How actions are chosen from `Q` (default ε-greedy with ε = 0.1).

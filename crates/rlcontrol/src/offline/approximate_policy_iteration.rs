@@ -20,7 +20,7 @@ use crate::validate::{self, Settings};
 
 /// Settings of fitted policy evaluation: `q_i = r_i + γ Q̂(x'_i, h(x'_i))`, then `Q̂` fitted to
 /// `(x_i, u_i) ↦ q_i`, until the targets change by at most `tolerance`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct FittedPolicyEvaluation {
     /// `ε` (≥ 0) on the change of the targets.
@@ -149,7 +149,7 @@ fn evaluate_fitted<R: QRegressor>(
 
 /// Settings of approximate policy iteration with fitted policy evaluation (Alg. 8.3):
 /// evaluate `Q̂^{h_k}` by fitted policy evaluation, then `h_{k+1}(x) = argmax_u Q̂^{h_k}(x,u)`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct ApproximatePolicyIteration {
     /// `ε` (≥ 0) of each fitted policy evaluation.

@@ -84,7 +84,7 @@ use crate::validate::{self, Settings, number_text};
 /// assert_eq!(value, result.score);
 /// # Ok::<(), rlcontrol::Error>(())
 /// ```
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct CrossEntropyPolicySearch {
     /// Number of RBFs `N` (≥ 1).

@@ -27,7 +27,7 @@ use crate::validate::{self, Settings};
 
 /// Settings of fitted Q-iteration (Alg. 8.2): `q_i = r_i + γ max_u' Q̂_ℓ(x'_i, u')`, then
 /// `Q̂_{ℓ+1}` fitted to `(x_i, u_i) ↦ q_i`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct FittedQIteration {
     /// `ε` (≥ 0) on the change of the targets.

@@ -39,7 +39,7 @@ pub struct ModelBased<'a, S, F> {
 
 /// Settings of fuzzy Q-iteration (Alg. 8.1):
 /// `θ_{ℓ+1,[i,j]} = ρ(x_i,u_j) + γ max_j' Σ_k φ_k(f(x_i,u_j)) θ_{ℓ,[k,j']}`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct FuzzyQIteration {
     /// `ε_QI` (≥ 0).

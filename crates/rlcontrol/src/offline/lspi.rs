@@ -56,9 +56,33 @@ impl<'de> Deserialize<'de> for InitialPolicy {
     }
 }
 
+/// As written: an action index or `"greedy"`.
+impl schemars::JsonSchema for InitialPolicy {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "InitialPolicy".into()
+    }
+
+    fn json_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        schemars::json_schema!({
+            "oneOf": [
+                {
+                    "description": "The same action everywhere (its index).",
+                    "type": "integer",
+                    "minimum": 0
+                },
+                {
+                    "description": "Greedy in the parameters θ of the problem's approximator.",
+                    "type": "string",
+                    "const": "greedy"
+                }
+            ]
+        })
+    }
+}
+
 /// Settings of LSPI (Alg. 8.4): `θ_{k+1}` solves `(A/n_s + ridge·I) θ = b/n_s` for `h_k`
 /// (LSTD-Q), `h_{k+1}(x) = argmax_u φ(x,u)ᵀ θ_{k+1}`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct Lspi {
     /// Ridge term (≥ 0) added to `A/n_s` (0 for none; reported in the result).

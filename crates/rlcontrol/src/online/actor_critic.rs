@@ -76,7 +76,7 @@ use crate::validate::{self, Settings};
 /// The schedules count steps (transitions observed) or trials (ended); a continuous state has no
 /// visit count, so `per = "visit"` is rejected. The discount factor is not a setting: it is the
 /// system's and is passed to [`ActorCritic::agent`].
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ActorCritic {
     /// Actor learning rate `α_A ≥ 0` of `ϑ ← ϑ + α_A φ_A(x) [u − ĥ(x)] δ`.

@@ -40,7 +40,7 @@ fn ridge() -> f64 {
 }
 
 /// Settings of online LSPI.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct OnlineLspi {
     /// How actions are chosen (ε-greedy with a decaying ε in the literature).

@@ -19,7 +19,9 @@ use crate::tabular::QTable;
 use crate::validate::Settings;
 
 /// The kind of model Dyna-Q learns.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum DynaModel {
     /// Last observed outcome per pair.
@@ -35,7 +37,7 @@ fn default_planning_steps() -> usize {
 
 /// Settings of Dyna-Q (Alg. 6.4): Q-learning on each real transition, then `N` Q-learning
 /// updates on transitions drawn from the learned model.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct DynaQ {
     /// Learning-rate schedule (simulated updates use the current value without counting visits).

@@ -49,7 +49,7 @@ pub(crate) fn view<X: Borrow<S>, S: ?Sized>(t: &Transition<X, usize>) -> Transit
 
 /// Settings of Q-learning (Alg. 5.1, 9.1):
 /// `Q(x,u) += α [r + γ max_u' Q(x',u') − Q(x,u)]`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct QLearning {
     /// Learning-rate schedule `α_k ∈ [0, 1]` (per-pair visits for `Visit`).

@@ -33,7 +33,9 @@ use crate::tabular::QTable;
 use crate::validate::{self, Settings};
 
 /// The update rule that is replayed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum ReplayRule {
     /// Q-learning's `r + γ max Q(x', ·)`.
@@ -44,7 +46,9 @@ pub enum ReplayRule {
 }
 
 /// What a replay takes from the buffer.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum ReplayUnit {
     /// `N` samples.
@@ -55,7 +59,9 @@ pub enum ReplayUnit {
 }
 
 /// In which order samples are replayed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum ReplayOrder {
     /// Oldest first.
@@ -70,7 +76,9 @@ pub enum ReplayOrder {
 }
 
 /// When replays happen.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum ReplayWhen {
     /// After every normal update.
@@ -103,7 +111,7 @@ pub(crate) fn recent_age(u: f64, len: usize, half_life: f64) -> usize {
 }
 
 /// Settings of experience-replay Q-learning or SARSA (Alg. 6.3, 10.2).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ExperienceReplay {
     /// Learning-rate schedule (replayed updates use the current value without counting visits).

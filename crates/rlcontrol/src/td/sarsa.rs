@@ -21,7 +21,7 @@ use crate::validate::Settings;
 
 /// Settings of SARSA (Alg. 5.2, 9.2): `Q(x,u) += α [r + γ Q(x',u') − Q(x,u)]` with `u'`
 /// chosen before the update.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Sarsa {
     /// Learning-rate schedule `α_k ∈ [0, 1]`.
@@ -190,7 +190,7 @@ impl TabularAgent for SarsaAgent {
 
 /// Settings of expected SARSA: `Q(x,u) += α [r + γ Σ_u' π(u'|x') Q(x',u') − Q(x,u)]` under
 /// the exploring policy `π`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ExpectedSarsa {
     /// Learning-rate schedule `α_k ∈ [0, 1]`.

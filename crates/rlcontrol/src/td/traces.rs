@@ -26,7 +26,9 @@ use crate::tabular::QTable;
 use crate::validate::{self, Settings};
 
 /// How the trace of the visited pair is set.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum TraceKind {
     /// `e(x,u) ← 1`.
@@ -187,7 +189,7 @@ impl<S: ?Sized + ToOwned<Owned: Clone + std::fmt::Debug> + PartialEq> TraceState
 
 /// Settings of Watkins' Q(λ) (Alg. 6.1; approximate, Alg. 10.1): Q-learning's
 /// `δ = r + γ max_u' Q(x',u') − Q(x,u)`, `θ += α δ e`, traces decayed by `γλ`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct QLambda {
     /// Learning-rate schedule `α_k ∈ [0, 1]`.
@@ -349,7 +351,7 @@ impl TabularAgent for QLambdaAgent {
 
 /// Settings of SARSA(λ) (Alg. 6.2): SARSA's `δ = r + γ Q(x',u') − Q(x,u)`, `θ += α δ e`,
 /// traces decayed by `γλ`, no reset.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SarsaLambda {
     /// Learning-rate schedule `α_k ∈ [0, 1]`.

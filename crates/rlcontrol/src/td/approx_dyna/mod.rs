@@ -38,7 +38,9 @@ use crate::mdp::Transition;
 use crate::validate::{self, Settings};
 
 /// Which action a simulated update of approximate Dyna uses at the drawn state.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum PlanningActions {
     /// An action drawn uniformly from all discrete actions.
@@ -66,7 +68,7 @@ fn default_neighbours() -> usize {
 /// [`TransitionModel`] (the next state clipped to the state box) and applies the update with the
 /// current `α` without counting a visit; an action without samples in the model yields no
 /// update. With `planning_steps = 0` the learner is approximate Q-learning bit for bit.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ApproxDyna {
     /// Learning-rate schedule (simulated updates use the current value without counting visits).

@@ -10,7 +10,9 @@ use crate::approx::{QRegressor, StateActions};
 use crate::error::{Error, Result};
 
 /// The kind of learned model of approximate Dyna.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum LearnedModel {
     /// Local linear regression over the K nearest stored samples of the action.
