@@ -51,7 +51,8 @@ pub const FINITE_CLOSED_LOOP_STEPS: usize = 100;
 pub struct OptimisticPlanning {
     /// Number of expansions `n` per decision (≥ 1).
     pub expansions: usize,
-    /// Steps each action is held, in the tree and when applied (≥ 1; 1 is Alg. 3.6).
+    /// Steps each action is held, in the tree and when applied (≥ 1; 1 is Alg. 3.6; the
+    /// pendulum needs about 10).
     pub hold: usize,
 }
 

@@ -136,7 +136,9 @@ pub struct FixedPolicy<'a> {
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct PolicyEvaluation {
-    /// Iterative or exact.
+    /// Iterative (`{ kind = "iterative", tolerance, max_sweeps }`: sweeps of the policy's
+    /// Bellman operator), exact (`{ kind = "exact" }`: one sparse LU solve) or Krylov
+    /// (`{ kind = "krylov", tolerance, max_iterations }`: BiCGSTAB).
     pub method: EvaluationMethod,
     /// Which residual the iterative method compares with its tolerance (`Q`, the default, or
     /// `V`); the exact method ignores it.

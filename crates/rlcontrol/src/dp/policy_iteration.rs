@@ -81,7 +81,9 @@ pub fn greedy_on_rewards(mdp: &FiniteMdp) -> Vec<usize> {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct PolicyIteration {
-    /// How each policy is evaluated.
+    /// How each policy is evaluated: `{ kind = "iterative", tolerance, max_sweeps }` (sweeps
+    /// of its Bellman operator, Alg. 3.4/3.5), `{ kind = "exact" }` (one sparse LU solve) or
+    /// `{ kind = "krylov", tolerance, max_iterations }` (BiCGSTAB).
     pub evaluation: EvaluationMethod,
     /// Which residual an iterative evaluation compares with its tolerance: `Q` (default) or
     /// `V`.
@@ -97,7 +99,8 @@ pub struct PolicyIteration {
     /// `None`: `2γ ε_PE / (1−γ)` (the accuracy of an iterative or Krylov evaluation; `2 ε_PE` when
     /// `γ = 1`, where that bound is infinite) or `1e-12 · max(1, ‖Q‖∞)` for the exact method.
     pub tie_tolerance: Option<f64>,
-    /// Start each iterative or Krylov evaluation from the previous `Q^h` instead of 0.
+    /// Start each iterative or Krylov evaluation from the previous `Q^h` instead of 0 (the
+    /// notes' sweep counts assume 0).
     pub warm_start: bool,
     /// Keep `Q^{h_ℓ}` of every iteration in the result.
     pub record_q: bool,

@@ -28,6 +28,8 @@ pub struct SettingInfo {
     /// The literal values it takes, each with the first paragraph of its own doc comment, when
     /// its type is (or includes) a choice of names.
     pub choices: Vec<(String, String)>,
+    /// Whether a file must give it (serde has no default for the field).
+    pub required: bool,
 }
 
 /// The settings of `S` in the order of its fields, with the defaults of `defaults` (the
@@ -47,6 +49,11 @@ pub fn settings_of<S: JsonSchema + Serialize>(defaults: &S) -> Vec<SettingInfo> 
     let Some(properties) = root.get("properties").and_then(Value::as_object) else {
         return Vec::new();
     };
+    let required: Vec<&str> = root
+        .get("required")
+        .and_then(Value::as_array)
+        .map(|names| names.iter().filter_map(Value::as_str).collect())
+        .unwrap_or_default();
     properties
         .iter()
         .map(|(name, field)| {
@@ -62,6 +69,7 @@ pub fn settings_of<S: JsonSchema + Serialize>(defaults: &S) -> Vec<SettingInfo> 
                     .map(one_line)
                     .unwrap_or_default(),
                 choices,
+                required: required.contains(&name.as_str()),
             }
         })
         .collect()

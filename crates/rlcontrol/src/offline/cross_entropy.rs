@@ -102,7 +102,8 @@ pub struct CrossEntropyPolicySearch {
     pub patience: usize,
     /// `ε_CE` (≥ 0): the tolerance on changes of the score threshold `λ_τ`.
     pub tolerance: f64,
-    /// Master seed of the draws (and of the rollouts of a stochastic system).
+    /// Master seed of the draws (and of the rollouts of a stochastic system); the results are
+    /// bit-identical for any thread count.
     pub seed: u64,
     /// Steps `K` of each scoring rollout; `None`: the horizon formula with
     /// [`return_accuracy`](Self::return_accuracy).

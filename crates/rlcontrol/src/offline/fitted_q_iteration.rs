@@ -36,8 +36,10 @@ pub struct FittedQIteration {
     pub max_iterations: usize,
     /// How many earlier iterations are compared to detect a limit cycle (0: none).
     pub oscillation_window: usize,
-    /// With a regressor linear in its targets (LLR), iterate on precomputed smoother weights
-    /// instead of refitting (the same iterates up to rounding, much faster).
+    /// With a regressor linear in its targets (LLR), iterate on precomputed smoother weights,
+    /// `q_i ← r_i + γ max_u' Σ_k w_k q_{i_k}` (each sum clipped to the range of its `q_{i_k}`
+    /// with LLR's safeguard), instead of refitting: the same iterates up to rounding, much
+    /// faster.
     pub smoother_shortcut: bool,
 }
 

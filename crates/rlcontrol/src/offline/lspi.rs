@@ -91,7 +91,9 @@ pub struct Lspi {
     pub tolerance: f64,
     /// Iteration limit (≥ 1).
     pub max_iterations: usize,
-    /// `h_0` (`initial_action` is accepted as its name in files).
+    /// `h_0`: an action index (the constant policy; the literature starts at an end of the
+    /// action range) or `"greedy"` (greedy in the initial θ); `initial_action` is accepted as
+    /// its name in files.
     #[serde(alias = "initial_action")]
     pub initial_policy: InitialPolicy,
 }

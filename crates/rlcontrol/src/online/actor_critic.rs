@@ -106,6 +106,9 @@ pub struct ActorCritic {
     #[serde(default)]
     pub initial_critic: Option<Vec<f64>>,
     /// Eligibility traces with decay `λ ∈ [0, 1]` for actor and critic; `None`: none (Alg. 9.3).
+    /// The critic's `e_C ← γλ e_C + φ_C(x)`, `θ += α_C δ e_C`, the actor's
+    /// `e_A ← γλ e_A + φ_A(x) [u − ĥ(x)]`, `ϑ += α_A δ e_A`, both cleared at the end of a
+    /// trial (`λ = 0` is Alg. 9.3; tested).
     #[serde(default)]
     pub lambda: Option<f64>,
 }

@@ -71,7 +71,8 @@ pub enum ReplayOrder {
     Backward,
     /// Uniformly at random.
     Random,
-    /// At random, favouring recent samples: `P(age = k) ∝ 2^{−k/half_life}`.
+    /// At random, favouring recent samples: `P(age = k) ∝ 2^{−k/half_life}` (ER-SARSA learning
+    /// mostly from the current policy's samples).
     Recent,
 }
 
@@ -142,7 +143,8 @@ pub struct ExperienceReplay {
     /// to be replayed as the newest.
     #[serde(default = "default_half_life")]
     pub half_life: f64,
-    /// Learn from replays only: the fresh sample is stored but not used for an update.
+    /// Learn from replays only: the fresh sample is stored but not used for an update
+    /// (`replays = 0` then learns nothing; tested).
     #[serde(default)]
     pub replay_only: bool,
     /// Initial value of `Q` in non-terminal states (tables).
