@@ -139,6 +139,11 @@ from ._rlcontrol import (  # noqa: E402
 )
 from . import plotting  # noqa: E402
 from .reproduction import Reproduction, reproduce  # noqa: E402
+from . import _keywords  # noqa: E402
+
+# Every settings class gets the signature and the keyword section of its docstring from the
+# library's settings struct (its fields, defaults and doc comments).
+_keywords.install()
 
 __all__ += [
     "ActorCritic",

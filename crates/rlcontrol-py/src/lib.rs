@@ -119,5 +119,6 @@ fn rlcontrol_module(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_function(wrap_pyfunction!(write_q_table, module)?)?;
     module.add_function(wrap_pyfunction!(mdp::restore_finite_mdp, module)?)?;
     module.add_function(wrap_pyfunction!(solvers::restore_settings, module)?)?;
+    module.add_function(wrap_pyfunction!(settings::settings_schema, module)?)?;
     Ok(())
 }

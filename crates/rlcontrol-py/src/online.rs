@@ -391,19 +391,12 @@ macro_rules! online_class {
 online_class! {
     /// Online LSPI: LSTD-Q statistics updated at every step, the policy improved every
     /// `improvement_interval` steps.
-    ///
-    /// Keywords (defaults): `exploration=0.1` (ε, or a dict), `improvement_interval=100`,
-    /// `ridge=1e-6`.
     OnlineLspi(rlcontrol::online::OnlineLspi), OnlineLspi
 }
 
 online_class! {
     /// Actor-critic (Alg. 9.3): actor `ĥ(x) = φ(x)ᵀϑ` and critic `V̂(x) = φ(x)ᵀθ`, action
     /// `u = sat(ĥ(x) + Δu)`, `Δu ~ N(0, σ)`.
-    ///
-    /// Keywords (defaults): `alpha_actor=0.01`, `alpha_critic=0.2`, `sigma=1.0` (numbers or
-    /// schedules), `action_low=-1.0`, `action_high=1.0` (set the system's range, e.g. ±10 V for
-    /// the DC motor), `clip_actor_output=False`, `initial_actor=None`, `initial_critic=None`.
     ActorCritic(rlcontrol::online::ActorCritic), ActorCritic
 }
 
@@ -412,12 +405,6 @@ online_class! {
     /// (Alg. 9.1), `θ += α [r + γ max_u' φ(x',u')ᵀθ − φ(x,u)ᵀθ] φ(x,u)`, on every real
     /// transition, then `planning_steps` updates of the same rule on transitions predicted by
     /// a model learned from the real ones, from stored states (continuous systems only).
-    ///
-    /// Keywords (defaults): `alpha=0.1`, `exploration=0.1` (numbers or dicts),
-    /// `planning_steps=10` (0: approximate Q-learning bit for bit), `model='llr'` (local
-    /// linear regression over the K nearest stored samples of the action) or `'linear'` (one
-    /// affine least-squares model `[x'; r] ≈ W_u [x; 1]` per action), `neighbours=5` (K),
-    /// `planning_actions='uniform'` (or `'taken'`: the action of the drawn sample).
     ApproxDyna(rlcontrol::td::ApproxDyna), ApproxDyna
 }
 

@@ -232,9 +232,6 @@ where
 settings_class! {
     /// Optimistic planning (Alg. 3.6) for deterministic systems: at every step a look-ahead
     /// tree grown by `expansions` expansions of the b-greedy leaf.
-    ///
-    /// Keywords (defaults): `expansions=100` (n ≥ 1), `hold=1` (steps each action is held,
-    /// in the tree and when applied; 1 is Alg. 3.6).
     OptimisticPlanning(rlcontrol::dp::OptimisticPlanning) {
         /// Plans at `state` of `system` (a FiniteMdp and a state index, or a continuous
         /// System and its coordinates, `[angle, velocity]` for the DC motor, with the
@@ -407,9 +404,6 @@ settings_class! {
     /// `lookahead='closed-loop'` is OP-MDP (Buşoniu & Munos 2012: state and chance nodes, a
     /// plan reacting to every successor); `'open-loop'` plans over action sequences valued
     /// under their exact state distributions (OLOP of Bubeck & Munos 2010 with a known model).
-    ///
-    /// Keywords (defaults): `expansions=100` (n ≥ 1), `lookahead='closed-loop'`, `seed=0`
-    /// (draws the controlled model's successors in `control`; planning draws nothing).
     StochasticOptimisticPlanning(rlcontrol::dp::StochasticPlanning) {
         /// Plans at `state` (a state index) of the FiniteMdp `system` (γ < 1) and returns the
         /// decision.

@@ -5,6 +5,11 @@
 //! that names it, and [`Settings::check`](rlcontrol::validate::Settings::check) then rejects
 //! values outside their domain with the library's message. Each settings class shows its
 //! settings as a flat mapping of keywords (its *view*): the same names it is constructed with.
+//!
+//! Every keyword is described by the library's schema of the struct (its field's type and doc
+//! comment) with the view's default: `settings_schema(name)` gives them to the Python layer,
+//! which sets each class's `__signature__` and the keyword section of its docstring from them,
+//! and the tests hold the type stubs to them.
 
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
@@ -15,12 +20,92 @@ use serde_json::{Map, Value};
 use crate::arrays::is_ndarray;
 use crate::errors::{IntoPy, invalid, to_py};
 
+/// One keyword of a settings class: its default as the class shows it, and the type and doc
+/// comment of the library's setting behind it.
+pub(crate) struct Keyword {
+    /// The keyword.
+    pub(crate) name: String,
+    /// Its default in the view.
+    pub(crate) default: Value,
+    /// Its type in short (the library's `SettingInfo::kind`).
+    pub(crate) kind: String,
+    /// One line on what it is (the field's doc comment).
+    pub(crate) description: String,
+    /// The names it takes with their meaning, for a choice of names.
+    pub(crate) choices: Vec<(String, String)>,
+}
+
+/// A keyword of a view that stands for part of a nested setting (the evaluation method's
+/// tolerance and sweep limit of `PolicyEvaluation` and `PolicyIteration`): its type and
+/// description, which the library's struct has under another shape.
+pub(crate) struct FlatKeyword {
+    /// The keyword.
+    pub(crate) key: &'static str,
+    /// Its type in short.
+    pub(crate) kind: &'static str,
+    /// One line on what it is.
+    pub(crate) description: &'static str,
+}
+
 /// A settings struct of the library as a Python class sees it.
 pub(crate) trait SettingsView:
-    Serialize + DeserializeOwned + Default + Clone + PartialEq + rlcontrol::validate::Settings
+    Serialize
+    + DeserializeOwned
+    + Default
+    + Clone
+    + PartialEq
+    + rlcontrol::validate::Settings
+    + schemars::JsonSchema
 {
     /// The Python class name.
     const NAME: &'static str;
+
+    /// The keywords of the view that are described here rather than by a field of the struct.
+    const FLAT: &'static [FlatKeyword] = &[];
+
+    /// The library's field behind keyword `key` (the default: the keyword itself).
+    fn field_name(key: &str) -> &str {
+        key
+    }
+
+    /// Every keyword of the class in the order of its view, with its default, type and
+    /// description.
+    fn keywords() -> Vec<Keyword> {
+        let defaults = Self::default();
+        let fields = rlcontrol::experiment::settings_of(&defaults);
+        defaults
+            .view()
+            .into_iter()
+            .map(|(key, default)| {
+                if let Some(flat) = Self::FLAT.iter().find(|f| f.key == key) {
+                    return Keyword {
+                        name: key,
+                        default,
+                        kind: flat.kind.to_string(),
+                        description: flat.description.to_string(),
+                        choices: Vec::new(),
+                    };
+                }
+                match fields.iter().find(|f| f.name == Self::field_name(&key)) {
+                    Some(field) => Keyword {
+                        name: key,
+                        default,
+                        kind: field.kind.clone(),
+                        description: field.description.clone(),
+                        choices: field.choices.clone(),
+                    },
+                    // A keyword without a setting behind it: the Python tests refuse it.
+                    None => Keyword {
+                        name: key,
+                        default,
+                        kind: "any".into(),
+                        description: String::new(),
+                        choices: Vec::new(),
+                    },
+                }
+            })
+            .collect()
+    }
 
     /// The keywords and their values.
     fn view(&self) -> Map<String, Value> {
@@ -353,3 +438,97 @@ macro_rules! restore_classes {
 }
 
 pub(crate) use restore_classes;
+
+/// Every settings class by name with its keywords.
+fn every_class() -> Vec<(&'static str, Vec<Keyword>)> {
+    macro_rules! classes {
+        ($($inner:ty),* $(,)?) => {
+            vec![$((<$inner as SettingsView>::NAME, <$inner as SettingsView>::keywords())),*]
+        };
+    }
+    classes![
+        rlcontrol::dp::QIteration,
+        rlcontrol::dp::PolicyEvaluation,
+        rlcontrol::dp::PolicyIteration,
+        rlcontrol::dp::PolicySearch,
+        rlcontrol::dp::ValueIteration,
+        rlcontrol::dp::RelativeValueIteration,
+        rlcontrol::dp::ModifiedPolicyIteration,
+        rlcontrol::dp::FiniteHorizon,
+        rlcontrol::dp::OptimisticPlanning,
+        rlcontrol::dp::StochasticPlanning,
+        rlcontrol::td::QLearning,
+        rlcontrol::td::Sarsa,
+        rlcontrol::td::ExpectedSarsa,
+        rlcontrol::td::QLambda,
+        rlcontrol::td::SarsaLambda,
+        rlcontrol::td::ExperienceReplay,
+        rlcontrol::td::DynaQ,
+        rlcontrol::mc::McPolicyIteration,
+        rlcontrol::mc::OptimisticMc,
+        rlcontrol::online::OnlineLspi,
+        rlcontrol::td::ApproxDyna,
+        rlcontrol::online::ActorCritic,
+        rlcontrol::offline::FittedQIteration,
+        rlcontrol::offline::Lspi,
+        rlcontrol::offline::ApproximatePolicyIteration,
+        rlcontrol::offline::FittedPolicyEvaluation,
+        crate::offline::LstdQSettings,
+        rlcontrol::offline::CrossEntropyPolicySearch,
+        rlcontrol::offline::FuzzyQIteration,
+    ]
+}
+
+/// A keyword as a dict: `name`, `default`, `type`, `description`, `choices` (pairs of a name
+/// and its meaning).
+fn keyword_dict<'py>(py: Python<'py>, keyword: &Keyword) -> PyResult<Bound<'py, PyDict>> {
+    let dict = PyDict::new(py);
+    dict.set_item("name", &keyword.name)?;
+    dict.set_item("default", to_python(py, &keyword.default)?)?;
+    dict.set_item("type", &keyword.kind)?;
+    dict.set_item("description", &keyword.description)?;
+    dict.set_item("choices", keyword.choices.clone())?;
+    Ok(dict)
+}
+
+/// The keywords of the settings class `name` (`"QIteration"`, `"QLearning"`, ...) in the order
+/// of its constructor, each a dict with its `name`, `default` (what `to_dict()` of the default
+/// settings holds), `type` (the library's type in short: `number`, `integer`, `boolean`,
+/// `"name" | "other"`, `[T]`, `T | null`, or a structured type such as `Schedule`),
+/// `description` (the library field's doc comment) and `choices`; without a name, a dict of
+/// every settings class's keywords.
+#[pyfunction]
+#[pyo3(signature = (name=None))]
+pub(crate) fn settings_schema(py: Python<'_>, name: Option<&str>) -> PyResult<Py<PyAny>> {
+    let classes = every_class();
+    let listed = |keywords: &[Keyword]| -> PyResult<Bound<'_, PyList>> {
+        let list = PyList::empty(py);
+        for keyword in keywords {
+            list.append(keyword_dict(py, keyword)?)?;
+        }
+        Ok(list)
+    };
+    match name {
+        Some(name) => match classes.iter().find(|(class, _)| *class == name) {
+            Some((_, keywords)) => Ok(listed(keywords)?.into_any().unbind()),
+            None => {
+                let known: Vec<&str> = classes.iter().map(|(class, _)| *class).collect();
+                Err(to_py(
+                    py,
+                    rlcontrol::Error::UnknownName {
+                        kind: "settings class".into(),
+                        name: name.to_string(),
+                        known: known.join(", "),
+                    },
+                ))
+            }
+        },
+        None => {
+            let all = PyDict::new(py);
+            for (class, keywords) in &classes {
+                all.set_item(class, listed(keywords)?)?;
+            }
+            Ok(all.into_any().unbind())
+        }
+    }
+}

@@ -90,82 +90,51 @@ use rlcontrol::experiment::OnlineAlgorithm as Online;
 
 learner_class! {
     /// Q-learning (Alg. 5.1; approximate, Alg. 9.1): `Q(x,u) += α [r + γ max_u' Q(x',u') − Q(x,u)]`.
-    ///
-    /// Keywords (defaults): `alpha=0.1` (a number, or a schedule such as
-    /// `{'kind': 'exponential', 'initial': 1.0, 'decay': 0.99, 'per': 'trial'}`),
-    /// `exploration=0.1` (ε of ε-greedy, or `{'kind': 'boltzmann', 'temperature': ...}`,
-    /// `{'kind': 'greedy'}`), `initial_q=0.0`.
     QLearning(rlcontrol::td::QLearning), QLearning, |s: &rlcontrol::td::QLearning| Some(Online::ApproxQLearning(*s))
 }
 
 learner_class! {
     /// SARSA (Alg. 5.2; approximate, Alg. 9.2): `Q(x,u) += α [r + γ Q(x',u') − Q(x,u)]` with
     /// `u'` chosen before the update.
-    ///
-    /// Keywords (defaults): `alpha=0.1`, `exploration=0.1`, `initial_q=0.0`.
     Sarsa(rlcontrol::td::Sarsa), Sarsa, |s: &rlcontrol::td::Sarsa| Some(Online::ApproxSarsa(*s))
 }
 
 learner_class! {
     /// Expected SARSA: the target averages `Q(x', ·)` under the exploration policy.
-    ///
-    /// Keywords (defaults): `alpha=0.1`, `exploration=0.1`, `initial_q=0.0`.
     ExpectedSarsa(rlcontrol::td::ExpectedSarsa), ExpectedSarsa, |_: &rlcontrol::td::ExpectedSarsa| None
 }
 
 learner_class! {
     /// Watkins' Q(λ) (Alg. 6.1; approximate, Alg. 10.1) with sparse eligibility traces.
-    ///
-    /// Keywords (defaults): `alpha=0.1`, `exploration=0.1`, `lambda_=0.9`, `traces=None`
-    /// (`'replacing'` for tables, `'accumulating'` for approximators), `watkins_reset=None`
-    /// (on for tables, off for approximators, whose trace is never cut), `trace_threshold`,
-    /// `initial_q=0.0`.
     QLambda(rlcontrol::td::QLambda), QLambda, |s: &rlcontrol::td::QLambda| Some(Online::ApproxQLambda(*s))
 }
 
 learner_class! {
     /// SARSA(λ) (Alg. 6.2; approximate on a continuous system, accumulating traces over θ)
     /// with sparse traces.
-    ///
-    /// Keywords (defaults): `alpha=0.1`, `exploration=0.1`, `lambda_=0.9`, `traces=None`,
-    /// `trace_threshold`, `initial_q=0.0`.
     SarsaLambda(rlcontrol::td::SarsaLambda), SarsaLambda, |s: &rlcontrol::td::SarsaLambda| Some(Online::ApproxSarsaLambda(*s))
 }
 
 learner_class! {
     /// Experience replay (Alg. 6.3; approximate, Alg. 10.2): after every update, `replays`
     /// stored samples or trials replayed with the same rule.
-    ///
-    /// Keywords (defaults): `alpha`, `exploration`, `rule='q-learning'` (or `'sarsa'`),
-    /// `replays=10`, `unit='trial'` (or `'sample'`), `order='backward'` (`'forward'`,
-    /// `'random'`, `'recent'`: at random with `P(age k) ∝ 2^(−k/half_life)`),
-    /// `when='every-step'` (or `'trial-end'`), `capacity`, `half_life=1000.0`,
-    /// `replay_only=False` (learn from replays only), `initial_q=0.0`.
     ExperienceReplay(rlcontrol::td::ExperienceReplay), Replay, |s: &rlcontrol::td::ExperienceReplay| Some(Online::ApproxReplay(*s))
 }
 
 learner_class! {
     /// Dyna-Q (Alg. 6.4): a model learned from the data and `planning_steps` simulated
     /// updates after every real step.
-    ///
-    /// Keywords (defaults): `alpha`, `exploration`, `planning_steps=10`,
-    /// `model='deterministic'` (or `'stochastic'`), `initial_q=0.0`.
     DynaQ(rlcontrol::td::DynaQ), DynaQ, |_: &rlcontrol::td::DynaQ| None
 }
 
 learner_class! {
     /// Monte Carlo policy iteration (Alg. 4.1): each policy evaluated by
     /// `trials_per_evaluation` trials (`Q = A/C`, restarted for every policy), then improved.
-    ///
-    /// Keywords (defaults): `trials_per_evaluation=10`, `visits='first'` (or `'every'`),
-    /// `exploring_starts=True`, `initial_policy=None` (action 0 everywhere).
     McPolicyIteration(rlcontrol::mc::McPolicyIteration), McPolicyIteration, |_: &rlcontrol::mc::McPolicyIteration| None
 }
 
 learner_class! {
     /// Optimistic Monte Carlo (Alg. 4.2): the greedy policy improved after every trial.
-    ///
-    /// Keywords (defaults): `exploration=0.1`, `visits='first'`, `exploring_starts`.
     OptimisticMc(rlcontrol::mc::OptimisticMc), OptimisticMc, |_: &rlcontrol::mc::OptimisticMc| None
 }
 

@@ -39,7 +39,7 @@ use crate::solvers::{index_vector, q_array, vector};
 const SCHEDULES: &[&str] = &["alpha", "alpha_actor", "alpha_critic", "sigma"];
 
 /// The library's `lambda` is `lambda_` in Python (`lambda` is a keyword there).
-const LAMBDA: (&str, &str) = ("lambda", "lambda_");
+pub(crate) const LAMBDA: (&str, &str) = ("lambda", "lambda_");
 
 /// The view of a learner's settings: `lambda` renamed `lambda_`, in place.
 pub(crate) fn learner_view(view: Map<String, Value>) -> Map<String, Value> {
@@ -87,6 +87,10 @@ macro_rules! learner_settings {
     ($($inner:ty => $name:literal),* $(,)?) => {$(
         impl SettingsView for $inner {
             const NAME: &'static str = $name;
+
+            fn field_name(key: &str) -> &str {
+                if key == $crate::learning::LAMBDA.1 { $crate::learning::LAMBDA.0 } else { key }
+            }
 
             fn view(&self) -> serde_json::Map<String, serde_json::Value> {
                 $crate::learning::learner_view($crate::solvers::serialized(self))

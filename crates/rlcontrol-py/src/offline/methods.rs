@@ -42,7 +42,7 @@ impl SettingsView for rlcontrol::offline::FuzzyQIteration {
 }
 
 /// Settings of LSTD-Q (Alg. 8.4's evaluation step): `θ` solves `(A/n_s + ridge·I) θ = b/n_s`.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub(crate) struct LstdQSettings {
     /// The ridge term (≥ 0).
@@ -99,9 +99,6 @@ settings_class! {
     /// Fitted Q-iteration (Alg. 8.2): targets `q_i = r_i + γ max_u' Q̂_ℓ(x'_i, u')` (0 at a
     /// terminal `x'_i`), then `Q̂_{ℓ+1}` fitted to them, until the targets change by at most
     /// `tolerance` or cycle (reported as `oscillating`).
-    ///
-    /// Keywords (defaults): `tolerance=0.001`, `max_iterations=500`, `oscillation_window=10`,
-    /// `smoother_shortcut=True` (LLR iterates on precomputed smoother weights).
     FittedQIteration(rlcontrol::offline::FittedQIteration) {
         /// Fits `approximator` (a name or a dict: `'llr'` with K = 10 by default, `'extra-trees'`,
         /// or a linear basis such as `{'kind': 'rbf', 'centres': [15, 9]}`) to `samples` (a
@@ -137,9 +134,6 @@ settings_class! {
 settings_class! {
     /// Least-squares policy iteration (Alg. 8.4): `θ_{k+1} = LSTD-Q(h_k)`, `h_{k+1}` greedy,
     /// until θ or the policy on the samples stops changing.
-    ///
-    /// Keywords (defaults): `ridge=0.0`, `tolerance=1e-6`, `max_iterations=100`,
-    /// `initial_policy=0` (an action index, or `'greedy'`).
     Lspi(rlcontrol::offline::Lspi) {
         /// Fits a linear `approximator` (default: 15 × 9 normalized RBFs) to `samples`; the
         /// other arguments as `FittedQIteration.fit`. `observer(iteration, residual)` sees
@@ -176,9 +170,6 @@ settings_class! {
     /// Approximate policy iteration with fitted policy evaluation (Alg. 8.3): evaluate
     /// `Q̂^{h_k}` by fitted sweeps, improve greedily at the samples' next states, until the
     /// policy is stable or cycles.
-    ///
-    /// Keywords (defaults): `tolerance=0.001`, `max_sweeps=500`, `max_iterations=50`,
-    /// `initial_action=0`.
     ApproximatePolicyIteration(rlcontrol::offline::ApproximatePolicyIteration) {
         /// Fits `approximator` (default LLR, K = 10) to `samples`; the other arguments as
         /// `FittedQIteration.fit`. The residuals are the changed next actions per policy.
@@ -215,8 +206,6 @@ settings_class! {
 settings_class! {
     /// Fitted policy evaluation: `q_i = r_i + γ Q̂(x'_i, h(x'_i))`, then `Q̂` fitted to the
     /// targets, until they change by at most `tolerance`.
-    ///
-    /// Keywords (defaults): `tolerance=0.001`, `max_sweeps=500`.
     FittedPolicyEvaluation(rlcontrol::offline::FittedPolicyEvaluation) {
         /// Evaluates `policy` (an action index everywhere, a greedy `Policy`, or the action
         /// `h(x'_i)` of every sample, int `(N,)`) on `samples` with `approximator` (default
@@ -254,8 +243,6 @@ settings_class! {
     /// LSTD-Q (the evaluation step of Alg. 8.4): the linear `Q̂^h` whose θ solves
     /// `(A/n_s + ridge·I) θ = b/n_s`, `A = Σ φ(x_i,u_i)[φ(x_i,u_i) − γ φ(x'_i, h(x'_i))]ᵀ`,
     /// `b = Σ φ(x_i,u_i) r_i`.
-    ///
-    /// Keywords (defaults): `ridge=0.0`.
     LstdQ(LstdQSettings) {
         /// Evaluates `policy` (an action index everywhere, a greedy `Policy`, or `h(x'_i)` of
         /// every sample) on `samples` with a linear `approximator` (default: 15 × 9 RBFs); the
@@ -344,9 +331,6 @@ settings_class! {
     /// Fuzzy Q-iteration (Alg. 8.1, model-based): `θ_{ℓ+1,[i,j]} = ρ(x_i,u_j) + γ max_j'
     /// Q̂(f(x_i,u_j), u_j'; θ_ℓ)` on the centres `x_i` of an interpolating basis, until
     /// `‖θ_{ℓ+1} − θ_ℓ‖∞ ≤ tolerance`.
-    ///
-    /// Keywords (defaults): `tolerance=1e-6`, `max_iterations=10000`, `stopping='residual'`,
-    /// `parallelism='rayon'`.
     FuzzyQIteration(rlcontrol::offline::FuzzyQIteration) {
         /// Runs on the model of `system`: a continuous `System` with the discrete `actions`
         /// (default: the system's) and a triangular basis (default 41 × 21 centres), or a

@@ -14,6 +14,7 @@ mod methods;
 mod policy_search;
 mod samples;
 
+pub(crate) use methods::LstdQSettings;
 pub(crate) use samples::{PySamples, collect_samples};
 
 use pyo3::prelude::*;

@@ -23,12 +23,6 @@ settings_class! {
     /// refits the sampling distribution to the best `⌈elite_fraction · population⌉` and smooths
     /// it, `v_τ = smoothing · v_fitted + (1 − smoothing) v_{τ−1}`, until the score threshold
     /// stays within `tolerance` over `patience` iterations or after `max_iterations`.
-    ///
-    /// Keywords (defaults): `rbfs=9`, `population=None` (`10 · rbfs · (2D + 1)`),
-    /// `elite_fraction=0.05`, `smoothing=0.7`, `max_iterations=100`, `patience=5`,
-    /// `tolerance=0.001`, `seed=0`, `steps=None` (the horizon of `return_accuracy`),
-    /// `return_accuracy=0.01`, `monte_carlo_runs=1`, `initial_states=[]` (the test state),
-    /// `weights=[]` (equal), `parallelism='rayon'`.
     CrossEntropyPolicySearch(rlcontrol::offline::CrossEntropyPolicySearch) {
         /// Searches on `system` (a continuous `System`) with the discrete `actions` (default:
         /// the system's), scoring from `initial_states` (a list of states; default: the

@@ -8,7 +8,7 @@ use rlcontrol::dp::EvaluationMethod;
 use serde_json::{Map, Value};
 
 use super::{ordered, serialized};
-use crate::settings::SettingsView;
+use crate::settings::{FlatKeyword, SettingsView};
 
 /// The keywords of an evaluation method inside a flat view: the method's name and, for the
 /// iterative method, its tolerance and sweep limit (None for the exact method).
@@ -141,8 +141,36 @@ const EVALUATION_OF_PI: EvaluationKeys = EvaluationKeys {
     max_sweeps: "max_sweeps",
 };
 
+/// The flat keywords of an evaluation method: its name, tolerance and sweep limit.
+const fn evaluation_keywords(keys: &EvaluationKeys) -> [FlatKeyword; 3] {
+    [
+        FlatKeyword {
+            key: keys.method,
+            kind: "\"iterative\" | \"exact\" | \"krylov\"",
+            description: "Sweeps of the policy's Bellman operator (Alg. 3.4/3.5), one sparse LU solve, \
+                          or BiCGSTAB on `(I − γ P_h) V = r_h`.",
+        },
+        FlatKeyword {
+            key: keys.tolerance,
+            kind: "number | null",
+            description: "`ε_PE` (≥ 0) of the iterative method, `ε` on the residual (> 0) of the \
+                          Krylov method; None with the exact method.",
+        },
+        FlatKeyword {
+            key: keys.max_sweeps,
+            kind: "integer | null",
+            description: "Sweep limit of the iterative method, iteration limit of the Krylov \
+                          method (≥ 1); None with the exact method.",
+        },
+    ]
+}
+
+const FLAT_OF_PE: [FlatKeyword; 3] = evaluation_keywords(&EVALUATION_OF_PE);
+const FLAT_OF_PI: [FlatKeyword; 3] = evaluation_keywords(&EVALUATION_OF_PI);
+
 impl SettingsView for rlcontrol::dp::PolicyEvaluation {
     const NAME: &'static str = "PolicyEvaluation";
+    const FLAT: &'static [FlatKeyword] = &FLAT_OF_PE;
 
     fn view(&self) -> Map<String, Value> {
         let mut view = serialized(self);
@@ -165,6 +193,7 @@ impl SettingsView for rlcontrol::dp::PolicyEvaluation {
 
 impl SettingsView for rlcontrol::dp::PolicyIteration {
     const NAME: &'static str = "PolicyIteration";
+    const FLAT: &'static [FlatKeyword] = &FLAT_OF_PI;
 
     fn view(&self) -> Map<String, Value> {
         let mut view = serialized(self);

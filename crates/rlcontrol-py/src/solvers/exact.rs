@@ -123,10 +123,6 @@ result_class! {
 settings_class! {
     /// Q-iteration (Alg. 3.1/3.2): `Q_{ℓ+1} = T Q_ℓ` from `Q_0 = 0` until the stopping rule
     /// holds.
-    ///
-    /// Keywords (defaults): `tolerance=1e-9` (ε_QI ≥ 0), `stopping='residual'` (or
-    /// `'distance-to-optimum'`: `γ/(1−γ)` times the residual), `max_iterations=10000`,
-    /// `record_iterates=False`, `parallelism='rayon'` (or `'sequential'`; same results).
     QIteration(rlcontrol::dp::QIteration) {
         /// Runs Q-iteration on `mdp`; `observer(iteration, residual)` is called after every
         /// iteration and stops the run by returning False.
@@ -157,9 +153,6 @@ settings_class! {
 
 settings_class! {
     /// Policy evaluation (Alg. 3.4/3.5 or one sparse linear solve): `Q^h` of a fixed policy.
-    ///
-    /// Keywords (defaults): `method='iterative'` (or `'exact'`), `tolerance=1e-9` and
-    /// `max_sweeps=100000` (iterative only), `parallelism='rayon'`.
     PolicyEvaluation(rlcontrol::dp::PolicyEvaluation) {
         /// Evaluates `policy` (one action index per state) on `mdp` from `Q = 0`;
         /// `observer(sweep, residual)` sees every sweep.
@@ -191,12 +184,6 @@ settings_class! {
 settings_class! {
     /// Policy iteration (Alg. 3.3): evaluate `Q^{h_ℓ}`, improve greedily, until the policy is
     /// stable.
-    ///
-    /// Keywords (defaults): `evaluation='iterative'` (or `'exact'`),
-    /// `evaluation_tolerance=1e-9` and `max_sweeps=100000` (iterative only),
-    /// `max_iterations=1000`, `initial_policy=None` (action 0 everywhere),
-    /// `tie_tolerance=None` (from the evaluation's accuracy), `warm_start=False`,
-    /// `record_q=False`, `parallelism='rayon'`.
     PolicyIteration(rlcontrol::dp::PolicyIteration) {
         /// Runs policy iteration on `mdp`; `observer(iteration, changed_actions)` is called
         /// after every improvement.
@@ -231,10 +218,6 @@ settings_class! {
 settings_class! {
     /// Exhaustive policy search: every deterministic policy scored by its K-step returns from
     /// every state, the best kept.
-    ///
-    /// Keywords (defaults): `accuracy=0.01` (ε_MC > 0, which gives K), `horizon=None` (a K of
-    /// your own), `max_policies=16777216`, `max_backups=100000000000` (the most successor
-    /// terms of K-step backups the search accepts), `parallelism='rayon'`.
     PolicySearch(rlcontrol::dp::PolicySearch) {
         /// Scores every policy of `mdp`; `observer(block, best_score)` is called after every
         /// block of 65536 policies.

@@ -103,10 +103,6 @@ result_class! {
 settings_class! {
     /// Value iteration on `V`: `V_{k+1}(x) = max_u [r̄(x,u) + γ Σ f̃ V_k(x')]`, with Jacobi or
     /// Gauss–Seidel sweeps, until the change of `V` is at most `tolerance`.
-    ///
-    /// Keywords (defaults): `tolerance=1e-9`, `stopping='sup-norm'` (or `'span'`),
-    /// `max_iterations=10000`, `sweep='jacobi'` (or `'gauss-seidel'`), `initial_value=None`
-    /// (`V_0 = 0`), `parallelism='rayon'`.
     ValueIteration(rlcontrol::dp::ValueIteration) {
         /// Runs value iteration on `mdp`; `observer(iteration, residual)` sees every
         /// iteration and stops the run by returning False.
@@ -133,9 +129,6 @@ settings_class! {
 settings_class! {
     /// Relative value iteration for the average reward of an undiscounted model (the model's
     /// `γ` is ignored): `W = T_1 V − g` until `span(W − V) ≤ tolerance`.
-    ///
-    /// Keywords (defaults): `tolerance=1e-9`, `max_iterations=10000`,
-    /// `reference_state=None` (the last state), `parallelism='rayon'`.
     RelativeValueIteration(rlcontrol::dp::RelativeValueIteration) {
         /// Runs relative value iteration on `mdp`; `observer(iteration, span)` sees every
         /// iteration.
@@ -163,10 +156,6 @@ settings_class! {
 settings_class! {
     /// Modified policy iteration: improve, then evaluate the policy by at most
     /// `evaluation_sweeps` sweeps from the improved values, until `span(W − V) ≤ tolerance`.
-    ///
-    /// Keywords (defaults): `tolerance=1e-9`, `evaluation_tolerance=1e-9`,
-    /// `evaluation_sweeps=10`, `max_iterations=100000`, `initial_value=None`
-    /// (`(min r̄)/(1−γ)`), `parallelism='rayon'`.
     ModifiedPolicyIteration(rlcontrol::dp::ModifiedPolicyIteration) {
         /// Runs modified policy iteration on `mdp`; `observer(iteration, span)` sees every
         /// iteration.
@@ -194,9 +183,6 @@ settings_class! {
 settings_class! {
     /// Finite-horizon backward induction: `V_N = terminal_values`,
     /// `V_n(x) = max_u [r̄(x,u) + γ Σ f̃ V_{n+1}(x')]` for `n = N−1 … 0`.
-    ///
-    /// Keywords (defaults): `horizon=10` (N ≥ 1), `terminal_values=None` (0),
-    /// `parallelism='rayon'`.
     FiniteHorizon(rlcontrol::dp::FiniteHorizon) {
         /// Computes the stages of `mdp` backwards; `observer(k, residual)` sees every stage.
         #[pyo3(signature = (mdp, *, observer=None))]
