@@ -11,6 +11,7 @@ stubs from the same lists, and ``python/tests/test_keywords.py`` holds the stubs
 
 import inspect
 import json
+import textwrap
 from typing import Any, Dict, List
 
 from . import _rlcontrol
@@ -106,15 +107,19 @@ def signature(keywords: List[Dict[str, Any]]) -> inspect.Signature:
     )
 
 
+def _indented(text: str) -> str:
+    return textwrap.fill(text, width=92, initial_indent="    ", subsequent_indent="    ", break_on_hyphens=False)
+
+
 def section(keywords: List[Dict[str, Any]]) -> str:
     """The docstring section of the keywords: each with its type, default and meaning."""
     lines = [SECTION, "-" * len(SECTION)]
     shorthands = []
     for k in keywords:
         lines.append(f"{k['name']} : {annotation(k['type'])}, default {k['default']!r}")
-        lines.append(f"    {k['description']}")
+        lines.append(_indented(k["description"]))
         for name, meaning in k["choices"]:
-            lines.append(f"    ``{name!r}``: {meaning}")
+            lines.append(_indented(f"``{name!r}``: {meaning}"))
         named = [p for p in split_alternatives(k["type"]) if p in _SHORTHANDS]
         shorthands += [p for p in named if p not in shorthands]
     for name in shorthands:

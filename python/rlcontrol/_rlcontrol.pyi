@@ -216,14 +216,37 @@ class QIteration(_Settings):
     def __new__(
         cls,
         *,
-        tolerance: float = 1e-9,
+        tolerance: float = 1e-09,
         stopping: Literal["residual", "distance-to-optimum"] = "residual",
         max_iterations: int = 10000,
         record_iterates: bool = False,
         parallelism: _Parallelism = "rayon",
+        single_precision_gather: bool = False,
     ) -> "QIteration":
-        """Settings of Q-iteration; an unknown keyword or a bad value raises
-        :class:`InvalidInputError` naming it."""
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``tolerance``: `ε_QI` of the stopping rule (≥ 0).
+
+        ``stopping``: Which quantity is compared with the tolerance.
+
+        ``max_iterations``: Iteration limit `L_max` (≥ 1).
+
+        ``record_iterates``: Keep every iterate `Q_1, …, Q_L` in the result.
+
+        ``parallelism``: Rayon or one thread (the results are the same).
+
+        ``single_precision_gather``: Opt-in: the first sweeps gather the successor values
+          `V(x')` from a copy of `V` rounded to `f32` (half the bytes of the random reads of a
+          sweep, which dominate beyond the cache; `Q`, `V` and the sums stay `f64`). Such a
+          sweep is off the exact one by at most `δ = γ 2⁻²⁴ ‖V‖∞`, so its residual stalls near
+          `2δ`; once the residual is at most `64 δ` or meets the stopping rule, the remaining
+          sweeps gather in `f64`. The last sweep is thus always exact, and the stopping rule and
+          `QIterationResult::error_bound` keep their meaning (`‖Q_L − Q*‖∞ ≤ γ/(1−γ) ‖Q_L −
+          Q_{L−1}‖∞`); the iterates, their number and `Q_L` differ from the `f64` run's within
+          that bound. `false` (the default) keeps the `f64` sweeps throughout, bit for bit as
+          before."""
     def solve(self, mdp: FiniteMdp, *, observer: _Observer = None) -> QIterationResult:
         """Runs Q-iteration on ``mdp`` with the interpreter released; ``observer(iteration,
         residual)`` is called after every iteration and stops the run by returning False.
@@ -279,14 +302,29 @@ class PolicyEvaluation(_Settings):
     def __new__(
         cls,
         *,
-        method: Literal["iterative", "exact"] = "iterative",
-        tolerance: Optional[float] = 1e-9,
+        method: Literal["iterative", "exact", "krylov"] = "iterative",
+        tolerance: Optional[float] = 1e-09,
         max_sweeps: Optional[int] = 100000,
         parallelism: _Parallelism = "rayon",
         residual: Literal["q", "v"] = "q",
     ) -> "PolicyEvaluation":
-        """Settings of policy evaluation; ``tolerance`` and ``max_sweeps`` apply to the
-        iterative method only."""
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``method``: Sweeps of the policy's Bellman operator (Alg. 3.4/3.5), one sparse LU solve,
+          or BiCGSTAB on `(I − γ P_h) V = r_h`.
+
+        ``tolerance``: `ε_PE` (≥ 0) of the iterative method, `ε` on the residual (> 0) of the
+          Krylov method; None with the exact method.
+
+        ``max_sweeps``: Sweep limit of the iterative method, iteration limit of the Krylov
+          method (≥ 1); None with the exact method.
+
+        ``parallelism``: Rayon or one thread (iterative sweeps; the results are the same).
+
+        ``residual``: Which residual the iterative method compares with its tolerance (`Q`, the
+          default, or `V`); the exact method ignores it."""
     def solve(
         self, mdp: FiniteMdp, policy: Sequence[int], *, observer: _Observer = None
     ) -> PolicyEvaluationResult:
@@ -368,8 +406,8 @@ class PolicyIteration(_Settings):
     def __new__(
         cls,
         *,
-        evaluation: Literal["iterative", "exact"] = "iterative",
-        evaluation_tolerance: Optional[float] = 1e-9,
+        evaluation: Literal["iterative", "exact", "krylov"] = "iterative",
+        evaluation_tolerance: Optional[float] = 1e-09,
         max_sweeps: Optional[int] = 100000,
         max_iterations: int = 1000,
         initial_policy: Optional[Sequence[int]] = None,
@@ -377,10 +415,48 @@ class PolicyIteration(_Settings):
         warm_start: bool = False,
         record_q: bool = False,
         parallelism: _Parallelism = "rayon",
-        improvement: Literal["keep-ties", "first-best"] = "keep-ties",
+        accept_sweep_limit: bool = False,
         evaluation_residual: Literal["q", "v"] = "q",
+        improvement: Literal["keep-ties", "first-best", "first-best-on-values"] = "keep-ties",
     ) -> "PolicyIteration":
-        """Settings of policy iteration."""
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``evaluation``: Sweeps of the policy's Bellman operator (Alg. 3.4/3.5), one sparse LU
+          solve, or BiCGSTAB on `(I − γ P_h) V = r_h`.
+
+        ``evaluation_tolerance``: `ε_PE` (≥ 0) of the iterative method, `ε` on the residual (>
+          0) of the Krylov method; None with the exact method.
+
+        ``max_sweeps``: Sweep limit of the iterative method, iteration limit of the Krylov
+          method (≥ 1); None with the exact method.
+
+        ``max_iterations``: Limit on the number of evaluated policies (≥ 1).
+
+        ``initial_policy``: `h_0`; `None` is the constant policy of action 0
+          (`greedy_on_rewards` gives MDPToolbox's).
+
+        ``tie_tolerance``: Values within this distance of the best count as tied
+          (`Improvement::KeepTies`). `None`: `2γ ε_PE / (1−γ)` (the accuracy of an iterative or
+          Krylov evaluation; `2 ε_PE` when `γ = 1`, where that bound is infinite) or `1e-12 ·
+          max(1, ‖Q‖∞)` for the exact method.
+
+        ``warm_start``: Start each iterative or Krylov evaluation from the previous `Q^h`
+          instead of 0 (the notes' sweep counts assume 0).
+
+        ``record_q``: Keep `Q^{h_ℓ}` of every iteration in the result.
+
+        ``parallelism``: Rayon or one thread (the results are the same).
+
+        ``accept_sweep_limit``: Go on with the last iterate of an iterative evaluation that
+          reaches its sweep limit before its tolerance, as MDPToolbox does; `false` (the
+          default) makes that an `Error::Unsupported`.
+
+        ``evaluation_residual``: Which residual an iterative evaluation compares with its
+          tolerance: `Q` (default) or `V`.
+
+        ``improvement``: How the improvement chooses among tied actions."""
     def solve(self, mdp: FiniteMdp, *, observer: _Observer = None) -> PolicyIterationResult:
         """Runs policy iteration on ``mdp``; ``observer(iteration, changed_actions)`` is
         called after every improvement."""
@@ -451,7 +527,22 @@ class PolicySearch(_Settings):
         max_backups: int = 100000000000,
         parallelism: _Parallelism = "rayon",
     ) -> "PolicySearch":
-        """Settings of policy search."""
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``accuracy``: `ε_MC` (> 0): the accuracy of the K-step returns.
+
+        ``horizon``: A horizon to use instead of the formula's (required when `γ = 1`, where the
+          formula does not apply).
+
+        ``max_policies``: The largest number of policies the search accepts.
+
+        ``max_backups``: The most work the search accepts, in successor terms of the K-step
+          backups (`K |U|^|X|` times the successors of a policy's rows): a long horizon (γ near
+          1) or many policies are refused before the search starts instead of running for days.
+
+        ``parallelism``: Rayon or one thread."""
     def solve(self, mdp: FiniteMdp, *, observer: _Observer = None) -> PolicySearchResult:
         """Scores every policy of ``mdp``; ``observer(block, best_score)`` is called after
         every block of 65536 policies."""
@@ -502,14 +593,29 @@ class ValueIteration(_Settings):
     def __new__(
         cls,
         *,
-        tolerance: float = 1e-9,
+        tolerance: float = 1e-09,
         stopping: Literal["sup-norm", "span"] = "sup-norm",
         max_iterations: int = 10000,
         sweep: Literal["jacobi", "gauss-seidel"] = "jacobi",
         initial_value: Optional[Sequence[float]] = None,
         parallelism: _Parallelism = "rayon",
     ) -> "ValueIteration":
-        """Settings of value iteration."""
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``tolerance``: `ε` of the stopping rule (≥ 0).
+
+        ``stopping``: Which size of the change is compared with the tolerance.
+
+        ``max_iterations``: Iteration limit (≥ 1).
+
+        ``sweep``: Jacobi (synchronous) or Gauss–Seidel (in place) sweeps.
+
+        ``initial_value``: `V_0`, one value per state; `None` is 0.
+
+        ``parallelism``: Rayon or one thread for Jacobi sweeps (the results are the same);
+          Gauss–Seidel sweeps always run on one thread."""
     def solve(self, mdp: FiniteMdp, *, observer: _Observer = None) -> ValueIterationResult:
         """Runs value iteration on ``mdp``; ``observer(iteration, residual)`` sees every
         iteration and stops the run by returning False."""
@@ -559,12 +665,23 @@ class RelativeValueIteration(_Settings):
     def __new__(
         cls,
         *,
-        tolerance: float = 1e-9,
+        tolerance: float = 1e-09,
         max_iterations: int = 10000,
         reference_state: Optional[int] = None,
         parallelism: _Parallelism = "rayon",
     ) -> "RelativeValueIteration":
-        """Settings of relative value iteration."""
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``tolerance``: The largest span of `W − V` that stops the iteration (≥ 0).
+
+        ``max_iterations``: Iteration limit (≥ 1).
+
+        ``reference_state``: The state whose value becomes the gain `g` after each iteration;
+          `None` is the last state (MDPToolbox's choice).
+
+        ``parallelism``: Rayon or one thread (the results are the same)."""
     def solve(
         self, mdp: FiniteMdp, *, observer: _Observer = None
     ) -> RelativeValueIterationResult:
@@ -621,14 +738,30 @@ class ModifiedPolicyIteration(_Settings):
     def __new__(
         cls,
         *,
-        tolerance: float = 1e-9,
-        evaluation_tolerance: float = 1e-9,
+        tolerance: float = 1e-09,
+        evaluation_tolerance: float = 1e-09,
         evaluation_sweeps: int = 10,
         max_iterations: int = 100000,
         initial_value: Optional[Sequence[float]] = None,
         parallelism: _Parallelism = "rayon",
     ) -> "ModifiedPolicyIteration":
-        """Settings of modified policy iteration."""
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``tolerance``: The largest `span(W − V)` that stops the iteration (≥ 0).
+
+        ``evaluation_tolerance``: `ε_E`: an evaluation stops once a sweep changes `V` by at most
+          this in max-norm (≥ 0).
+
+        ``evaluation_sweeps``: `m`: the most sweeps of each evaluation (≥ 1).
+
+        ``max_iterations``: Limit on the iterations (improvements) (≥ 1).
+
+        ``initial_value``: `V_0`, one value per state; `None` is `(min r̄)/(1−γ)` for `γ < 1`,
+          else 0.
+
+        ``parallelism``: Rayon or one thread (the results are the same)."""
     def solve(
         self, mdp: FiniteMdp, *, observer: _Observer = None
     ) -> ModifiedPolicyIterationResult:
@@ -685,7 +818,15 @@ class FiniteHorizon(_Settings):
         terminal_values: Optional[Sequence[float]] = None,
         parallelism: _Parallelism = "rayon",
     ) -> "FiniteHorizon":
-        """Settings of backward induction."""
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``horizon``: `N`, the number of stages (≥ 1).
+
+        ``terminal_values``: `V_N`, one value per state; `None` is 0.
+
+        ``parallelism``: Rayon or one thread (the results are the same)."""
     def solve(self, mdp: FiniteMdp, *, observer: _Observer = None) -> FiniteHorizonResult:
         """Computes the stages of ``mdp`` backwards; ``observer(k, residual)`` sees every
         stage."""
@@ -762,8 +903,20 @@ class OptimisticPlanning(_Settings):
     hold: int
     """Steps each action is held, in the tree and when applied (≥ 1; 1 is Alg. 3.6)."""
 
-    def __new__(cls, *, expansions: int = 100, hold: int = 1) -> "OptimisticPlanning":
-        """Settings of optimistic planning."""
+    def __new__(
+        cls,
+        *,
+        expansions: int = 100,
+        hold: int = 1,
+    ) -> "OptimisticPlanning":
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``expansions``: Number of expansions `n` per decision (≥ 1).
+
+        ``hold``: Steps each action is held, in the tree and when applied (≥ 1; 1 is Alg. 3.6;
+          the pendulum needs about 10)."""
     def decide(
         self,
         system: Union[FiniteMdp, System],
@@ -844,7 +997,16 @@ class StochasticOptimisticPlanning(_Settings):
         lookahead: Literal["closed-loop", "open-loop"] = "closed-loop",
         seed: int = 0,
     ) -> "StochasticOptimisticPlanning":
-        """Settings of stochastic optimistic planning."""
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``expansions``: Number of expansions `n` per decision (≥ 1).
+
+        ``lookahead``: Closed-loop (OP-MDP) or open-loop tree.
+
+        ``seed``: Seed of the generator that draws the successors of the controlled model in a
+          closed loop (planning itself is deterministic)."""
     def decide(self, system: FiniteMdp, state: int) -> StochasticPlanDecision:
         """Plans at the state index ``state`` of ``system`` (γ < 1)."""
     def control(
@@ -1523,19 +1685,43 @@ class QLearning(_Learner):
     ``Q(x,u) += α [r + γ max_u' Q(x',u') − Q(x,u)]``."""
 
     def __new__(
-        cls, *, alpha: _Schedule = 0.1, exploration: _Exploration = 0.1, initial_q: float = 0.0
+        cls,
+        *,
+        alpha: _Schedule = {"kind": "constant", "value": 0.1},
+        exploration: _Exploration = {"kind": "epsilon-greedy", "epsilon": {"kind": "constant", "value": 0.1}, "random_ties": False},
+        initial_q: float = 0.0,
     ) -> "QLearning":
-        """Settings of Q-learning; an unknown keyword or a bad value raises
-        :class:`InvalidInputError` naming it."""
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``alpha``: Learning-rate schedule `α_k ∈ [0, 1]` (per-pair visits for `Visit`).
+
+        ``exploration``: How actions are chosen.
+
+        ``initial_q``: Initial value of `Q` in non-terminal states (tables; an approximator
+          starts from its θ)."""
 
 @final
 class Sarsa(_Learner):
     """SARSA (Alg. 5.2; approximate, Alg. 9.2): ``Q(x,u) += α [r + γ Q(x',u') − Q(x,u)]``."""
 
     def __new__(
-        cls, *, alpha: _Schedule = 0.1, exploration: _Exploration = 0.1, initial_q: float = 0.0
+        cls,
+        *,
+        alpha: _Schedule = {"kind": "constant", "value": 0.1},
+        exploration: _Exploration = {"kind": "epsilon-greedy", "epsilon": {"kind": "constant", "value": 0.1}, "random_ties": False},
+        initial_q: float = 0.0,
     ) -> "Sarsa":
-        """Settings of SARSA."""
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``alpha``: Learning-rate schedule `α_k ∈ [0, 1]`.
+
+        ``exploration``: How actions are chosen.
+
+        ``initial_q``: Initial value of `Q` in non-terminal states (tables)."""
 
 @final
 class ExpectedSarsa(_Learner):
@@ -1543,9 +1729,21 @@ class ExpectedSarsa(_Learner):
     MDPs only)."""
 
     def __new__(
-        cls, *, alpha: _Schedule = 0.1, exploration: _Exploration = 0.1, initial_q: float = 0.0
+        cls,
+        *,
+        alpha: _Schedule = {"kind": "constant", "value": 0.1},
+        exploration: _Exploration = {"kind": "epsilon-greedy", "epsilon": {"kind": "constant", "value": 0.1}, "random_ties": False},
+        initial_q: float = 0.0,
     ) -> "ExpectedSarsa":
-        """Settings of expected SARSA."""
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``alpha``: Learning-rate schedule `α_k ∈ [0, 1]`.
+
+        ``exploration``: How actions are chosen; the expectation is taken under this policy.
+
+        ``initial_q``: Initial value of `Q` in non-terminal states (tables)."""
 
 @final
 class QLambda(_Learner):
@@ -1554,18 +1752,35 @@ class QLambda(_Learner):
     def __new__(
         cls,
         *,
-        alpha: _Schedule = 0.1,
-        exploration: _Exploration = 0.1,
+        alpha: _Schedule = {"kind": "constant", "value": 0.1},
+        exploration: _Exploration = {"kind": "epsilon-greedy", "epsilon": {"kind": "constant", "value": 0.1}, "random_ties": False},
         lambda_: float = 0.9,
         traces: Optional[Literal["replacing", "accumulating"]] = None,
         watkins_reset: Optional[bool] = None,
-        trace_threshold: float = ...,
+        trace_threshold: float = 1e-08,
         initial_q: float = 0.0,
     ) -> "QLambda":
-        """Settings of Q(λ) (``lambda_`` is the library's ``lambda``). ``traces`` and
-        ``watkins_reset`` default to the literature's choice: replacing traces cut after
-        exploratory actions on a table (Alg. 6.1), accumulating traces never cut with an
-        approximator (Alg. 10.1)."""
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``alpha``: Learning-rate schedule `α_k ∈ [0, 1]`.
+
+        ``exploration``: How actions are chosen.
+
+        ``lambda_``: Trace decay `λ ∈ [0, 1]`.
+
+        ``traces``: Replacing or accumulating traces; `None`: the literature's choice for the
+          function — replacing on a table (Alg. 6.1), accumulating with an approximator (Alg.
+          10.1).
+
+        ``watkins_reset``: Clear the traces after an exploratory action (Watkins); `None`: the
+          literature's choice for the function — yes on a table (Alg. 6.1), no with an
+          approximator (Alg. 10.1, whose trace `e ← γλe + φ(x,u)` is never cut).
+
+        ``trace_threshold``: Traces below this (≥ 0) are dropped.
+
+        ``initial_q``: Initial value of `Q` in non-terminal states (tables)."""
 
 @final
 class SarsaLambda(_Learner):
@@ -1574,49 +1789,155 @@ class SarsaLambda(_Learner):
     def __new__(
         cls,
         *,
-        alpha: _Schedule = 0.1,
-        exploration: _Exploration = 0.1,
+        alpha: _Schedule = {"kind": "constant", "value": 0.1},
+        exploration: _Exploration = {"kind": "epsilon-greedy", "epsilon": {"kind": "constant", "value": 0.1}, "random_ties": False},
         lambda_: float = 0.9,
         traces: Optional[Literal["replacing", "accumulating"]] = None,
-        trace_threshold: float = ...,
+        trace_threshold: float = 1e-08,
         initial_q: float = 0.0,
     ) -> "SarsaLambda":
-        """Settings of SARSA(λ)."""
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``alpha``: Learning-rate schedule `α_k ∈ [0, 1]`.
+
+        ``exploration``: How actions are chosen.
+
+        ``lambda_``: Trace decay `λ ∈ [0, 1]`.
+
+        ``traces``: Replacing or accumulating traces; `None`: replacing on a table, accumulating
+          with an approximator.
+
+        ``trace_threshold``: Traces below this (≥ 0) are dropped.
+
+        ``initial_q``: Initial value of `Q` in non-terminal states (tables)."""
 
 @final
 class ExperienceReplay(_Learner):
     """Experience replay (Alg. 6.3; approximate, Alg. 10.2)."""
 
-    def __new__(cls, **settings: Any) -> "ExperienceReplay":
-        """Keywords: ``alpha``, ``exploration``, ``rule`` (``'q-learning'``, ``'sarsa'``),
-        ``replays=10``, ``unit`` (``'trial'``, ``'sample'``), ``order`` (``'backward'``,
-        ``'forward'``, ``'random'``), ``when`` (``'every-step'``, ``'trial-end'``),
-        ``capacity``, ``initial_q``."""
+    def __new__(
+        cls,
+        *,
+        alpha: _Schedule = {"kind": "constant", "value": 0.1},
+        exploration: _Exploration = {"kind": "epsilon-greedy", "epsilon": {"kind": "constant", "value": 0.1}, "random_ties": False},
+        rule: Literal["q-learning", "sarsa"] = "q-learning",
+        replays: int = 10,
+        unit: Literal["samples", "trials"] = "samples",
+        order: Literal["forward", "backward", "random", "recent"] = "backward",
+        when: Literal["every-step", "trial-end"] = "every-step",
+        capacity: int = 100000,
+        half_life: float = 1000.0,
+        replay_only: bool = False,
+        initial_q: float = 0.0,
+    ) -> "ExperienceReplay":
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``alpha``: Learning-rate schedule (replayed updates use the current value without
+          counting visits).
+
+        ``exploration``: How actions are chosen.
+
+        ``rule``: Q-learning or SARSA updates.
+
+        ``replays``: `N`: samples or trials per replay.
+
+        ``unit``: Samples or whole trials.
+
+        ``order``: Forward, backward or random order.
+
+        ``when``: After every step or at trial ends.
+
+        ``capacity``: Most samples kept (≥ 1); the oldest is evicted first.
+
+        ``half_life``: With the order `recent`: the age (in samples, > 0) at which a sample is
+          half as likely to be replayed as the newest.
+
+        ``replay_only``: Learn from replays only: the fresh sample is stored but not used for an
+          update (`replays = 0` then learns nothing; tested).
+
+        ``initial_q``: Initial value of `Q` in non-terminal states (tables)."""
 
 @final
 class DynaQ(_Learner):
     """Dyna-Q (Alg. 6.4): a learned model and ``planning_steps`` simulated updates per real
     step (finite MDPs only)."""
 
-    def __new__(cls, **settings: Any) -> "DynaQ":
-        """Keywords: ``alpha``, ``exploration``, ``planning_steps=10``, ``model``
-        (``'deterministic'``, ``'stochastic'``), ``initial_q``."""
+    def __new__(
+        cls,
+        *,
+        alpha: _Schedule = {"kind": "constant", "value": 0.1},
+        exploration: _Exploration = {"kind": "epsilon-greedy", "epsilon": {"kind": "constant", "value": 0.1}, "random_ties": False},
+        planning_steps: int = 10,
+        model: Literal["deterministic", "stochastic"] = "deterministic",
+        initial_q: float = 0.0,
+    ) -> "DynaQ":
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``alpha``: Learning-rate schedule (simulated updates use the current value without
+          counting visits).
+
+        ``exploration``: How actions are chosen.
+
+        ``planning_steps``: `N`: simulated updates per real step.
+
+        ``model``: Deterministic or stochastic model.
+
+        ``initial_q``: Initial value of `Q` in non-terminal states."""
 
 @final
 class McPolicyIteration(_Learner):
     """Monte Carlo policy iteration (Alg. 4.1; finite MDPs only)."""
 
-    def __new__(cls, **settings: Any) -> "McPolicyIteration":
-        """Keywords: ``trials_per_evaluation=10``, ``visits`` (``'first'``, ``'every'``),
-        ``exploring_starts=True``, ``initial_policy=None``, and the library's further
-        settings of the method."""
+    def __new__(
+        cls,
+        *,
+        trials_per_evaluation: int = 10,
+        visits: Literal["first-visit", "every-visit"] = "first-visit",
+        exploring_starts: bool = True,
+        initial_policy: Optional[Sequence[int]] = None,
+        keep_estimates: bool = False,
+    ) -> "McPolicyIteration":
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``trials_per_evaluation``: `N_MC`: trials per policy evaluation (at least 1).
+
+        ``visits``: First-visit or every-visit estimates.
+
+        ``exploring_starts``: Whether the first action of every trial is uniformly random.
+
+        ``initial_policy``: `h_0`, one action per state; `None` is action 0 everywhere.
+
+        ``keep_estimates``: Keep the previous `Q` of the pairs not visited during an evaluation
+          instead of setting it to 0 (`false`: Alg. 4.1 as written)."""
 
 @final
 class OptimisticMc(_Learner):
     """Optimistic Monte Carlo (Alg. 4.2; finite MDPs only)."""
 
-    def __new__(cls, **settings: Any) -> "OptimisticMc":
-        """Keywords: ``exploration``, ``visits``, ``exploring_starts``."""
+    def __new__(
+        cls,
+        *,
+        exploration: _Exploration = {"kind": "epsilon-greedy", "epsilon": {"kind": "constant", "value": 0.1}, "random_ties": False},
+        visits: Literal["first-visit", "every-visit"] = "first-visit",
+        exploring_starts: bool = False,
+    ) -> "OptimisticMc":
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``exploration``: How actions are chosen from `Q` (default ε-greedy with ε = 0.1).
+
+        ``visits``: First-visit or every-visit estimates.
+
+        ``exploring_starts``: Whether the first action of every trial is uniformly random."""
 
 @final
 class OnlineLspi(_Learner):
@@ -1624,9 +1945,21 @@ class OnlineLspi(_Learner):
     ``improvement_interval`` steps."""
 
     def __new__(
-        cls, *, exploration: _Exploration = 0.1, improvement_interval: int = 100, ridge: float = 1e-6
+        cls,
+        *,
+        exploration: _Exploration = {"kind": "epsilon-greedy", "epsilon": {"kind": "constant", "value": 0.1}, "random_ties": False},
+        improvement_interval: int = 100,
+        ridge: float = 1e-06,
     ) -> "OnlineLspi":
-        """Settings of online LSPI."""
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``exploration``: How actions are chosen (ε-greedy with a decaying ε in the literature).
+
+        ``improvement_interval``: `K`: steps between policy improvements.
+
+        ``ridge``: Ridge term added to `A/n` (keeps early solves, with few samples, well posed)."""
 
 @final
 class ApproxDyna(_Learner):
@@ -1637,15 +1970,32 @@ class ApproxDyna(_Learner):
     def __new__(
         cls,
         *,
-        alpha: _Schedule = 0.1,
-        exploration: _Exploration = 0.1,
+        alpha: _Schedule = {"kind": "constant", "value": 0.1},
+        exploration: _Exploration = {"kind": "epsilon-greedy", "epsilon": {"kind": "constant", "value": 0.1}, "random_ties": False},
         planning_steps: int = 10,
         model: Literal["llr", "linear"] = "llr",
         neighbours: int = 5,
         planning_actions: Literal["uniform", "taken"] = "uniform",
     ) -> "ApproxDyna":
-        """Settings of approximate Dyna-Q; ``planning_steps=0`` is approximate Q-learning bit
-        for bit, ``neighbours`` is K of the ``llr`` model."""
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``alpha``: Learning-rate schedule (simulated updates use the current value without
+          counting visits).
+
+        ``exploration``: How actions are chosen.
+
+        ``planning_steps``: `N`: simulated updates per real step (0: approximate Q-learning).
+
+        ``model``: The learned model: local linear regression (`llr`) or per-action linear least
+          squares (`linear`).
+
+        ``neighbours``: K: nearest stored samples of each local fit of the `llr` model (at least
+          1).
+
+        ``planning_actions``: The action of a simulated update: uniform over all actions, or the
+          one taken there."""
 
 @final
 class ActorCritic(_Learner):
@@ -1654,17 +2004,46 @@ class ActorCritic(_Learner):
     def __new__(
         cls,
         *,
-        alpha_actor: _Schedule = 0.01,
-        alpha_critic: _Schedule = 0.2,
-        sigma: _Schedule = 1.0,
+        alpha_actor: _Schedule = {"kind": "constant", "value": 0.01},
+        alpha_critic: _Schedule = {"kind": "constant", "value": 0.2},
+        sigma: _Schedule = {"kind": "constant", "value": 1.0},
         action_low: float = -1.0,
         action_high: float = 1.0,
         clip_actor_output: bool = False,
         initial_actor: Optional[Sequence[float]] = None,
         initial_critic: Optional[Sequence[float]] = None,
+        lambda_: Optional[float] = None,
     ) -> "ActorCritic":
-        """Settings of actor-critic; set ``action_low``/``action_high`` to the system's range
-        (±10 V for the DC motor)."""
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``alpha_actor``: Actor learning rate `α_A ≥ 0` of `ϑ ← ϑ + α_A φ_A(x) [u − ĥ(x)] δ`.
+
+        ``alpha_critic``: Critic learning rate `α_C ≥ 0` of `θ ← θ + α_C φ_C(x) δ`.
+
+        ``sigma``: Standard deviation `σ_k ≥ 0` of the exploration `Δu ~ N(0, σ_k)` (action
+          units); `σ = 0` applies the greedy action `sat(ĥ(x))` and draws no random number.
+
+        ``action_low``: Lower bound of the applied action (the system's, e.g. `−max_voltage`).
+
+        ``action_high``: Upper bound of the applied action (the system's, e.g. `max_voltage`).
+
+        ``clip_actor_output``: Use the saturated actor output in the actor update, `[u −
+          sat(ĥ(x))]`, instead of `[u − ĥ(x)]` (off by default: the notes' rule). With the
+          notes' rule an actor output far beyond the bounds makes `u − ĥ` grow with `ĥ` and can
+          run away; with this option the term is bounded by the action range.
+
+        ``initial_actor``: Initial actor parameters `ϑ_0` (one per actor feature); zeros when
+          absent.
+
+        ``initial_critic``: Initial critic parameters `θ_0` (one per critic feature); zeros when
+          absent.
+
+        ``lambda_``: Eligibility traces with decay `λ ∈ [0, 1]` for actor and critic; `None`:
+          none (Alg. 9.3). The critic's `e_C ← γλ e_C + φ_C(x)`, `θ += α_C δ e_C`, the actor's
+          `e_A ← γλ e_A + φ_A(x) [u − ĥ(x)]`, `ϑ += α_A δ e_A`, both cleared at the end of a
+          trial (`λ = 0` is Alg. 9.3; tested)."""
 
 @final
 class LoggedLearningResult(_Result):
@@ -1843,12 +2222,26 @@ class FittedQIteration(_SampleMethod):
     def __new__(
         cls,
         *,
-        tolerance: float = 1e-3,
+        tolerance: float = 0.001,
         max_iterations: int = 500,
         oscillation_window: int = 10,
         smoother_shortcut: bool = True,
     ) -> "FittedQIteration":
-        """Settings of fitted Q-iteration."""
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``tolerance``: `ε` (≥ 0) on the change of the targets.
+
+        ``max_iterations``: Iteration limit (≥ 1).
+
+        ``oscillation_window``: How many earlier iterations are compared to detect a limit cycle
+          (0: none).
+
+        ``smoother_shortcut``: With a regressor linear in its targets (LLR), iterate on
+          precomputed smoother weights, `q_i ← r_i + γ max_u' Σ_k w_k q_{i_k}` (each sum clipped
+          to the range of its `q_{i_k}` with LLR's safeguard), instead of refitting: the same
+          iterates up to rounding, much faster."""
 
 @final
 class Lspi(_SampleMethod):
@@ -1858,11 +2251,23 @@ class Lspi(_SampleMethod):
         cls,
         *,
         ridge: float = 0.0,
-        tolerance: float = 1e-6,
+        tolerance: float = 1e-06,
         max_iterations: int = 100,
         initial_policy: Union[int, Literal["greedy"]] = 0,
     ) -> "Lspi":
-        """Settings of LSPI."""
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``ridge``: Ridge term (≥ 0) added to `A/n_s` (0 for none; reported in the result).
+
+        ``tolerance``: `ε` (≥ 0): stop when `‖θ_{k+1} − θ_k‖∞ ≤ ε`.
+
+        ``max_iterations``: Iteration limit (≥ 1).
+
+        ``initial_policy``: `h_0`: an action index (the constant policy; the literature starts
+          at an end of the action range) or `"greedy"` (greedy in the initial θ);
+          `initial_action` is accepted as its name in files."""
 
 @final
 class ApproximatePolicyIteration(_SampleMethod):
@@ -1872,20 +2277,41 @@ class ApproximatePolicyIteration(_SampleMethod):
     def __new__(
         cls,
         *,
-        tolerance: float = 1e-3,
+        tolerance: float = 0.001,
         max_sweeps: int = 500,
         max_iterations: int = 50,
         initial_action: int = 0,
     ) -> "ApproximatePolicyIteration":
-        """Settings of approximate policy iteration."""
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``tolerance``: `ε` (≥ 0) of each fitted policy evaluation.
+
+        ``max_sweeps``: Fitted sweeps per evaluation, at most (≥ 1).
+
+        ``max_iterations``: Policy improvements, at most (≥ 1).
+
+        ``initial_action``: The action of the constant initial policy `h_0`."""
 
 @final
 class FittedPolicyEvaluation(_Settings):
     """Fitted policy evaluation: ``q_i = r_i + γ Q̂(x'_i, h(x'_i))``, refitted until the
     targets settle."""
 
-    def __new__(cls, *, tolerance: float = 1e-3, max_sweeps: int = 500) -> "FittedPolicyEvaluation":
-        """Settings of fitted policy evaluation."""
+    def __new__(
+        cls,
+        *,
+        tolerance: float = 0.001,
+        max_sweeps: int = 500,
+    ) -> "FittedPolicyEvaluation":
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``tolerance``: `ε` (≥ 0) on the change of the targets.
+
+        ``max_sweeps``: Fitted sweeps, at most (≥ 1)."""
     def evaluate(
         self,
         samples: Union[Samples, Tuple[npt.ArrayLike, ...]],
@@ -1905,8 +2331,16 @@ class FittedPolicyEvaluation(_Settings):
 class LstdQ(_Settings):
     """LSTD-Q: the linear ``Q̂^h`` solving ``(A/n_s + ridge·I) θ = b/n_s``."""
 
-    def __new__(cls, *, ridge: float = 0.0) -> "LstdQ":
-        """Settings of LSTD-Q."""
+    def __new__(
+        cls,
+        *,
+        ridge: float = 0.0,
+    ) -> "LstdQ":
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``ridge``: The ridge term (≥ 0)."""
     def evaluate(
         self,
         samples: Union[Samples, Tuple[npt.ArrayLike, ...]],
@@ -1970,16 +2404,51 @@ class CrossEntropyPolicySearch(_Settings):
         smoothing: float = 0.7,
         max_iterations: int = 100,
         patience: int = 5,
-        tolerance: float = 1e-3,
+        tolerance: float = 0.001,
         seed: int = 0,
         steps: Optional[int] = None,
         return_accuracy: float = 0.01,
         monte_carlo_runs: int = 1,
-        initial_states: Sequence[Sequence[float]] = (),
-        weights: Sequence[float] = (),
+        initial_states: Sequence[Sequence[float]] = [],
+        weights: Sequence[float] = [],
         parallelism: _Parallelism = "rayon",
     ) -> "CrossEntropyPolicySearch":
-        """Settings of cross-entropy policy search."""
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``rbfs``: Number of RBFs `N` (≥ 1).
+
+        ``population``: Policies drawn per iteration `N_CE` (≥ 1); `None`: `10 · N (2D + 1)`.
+
+        ``elite_fraction``: Elite fraction `ρ_CE ∈ (0, 1]`.
+
+        ``smoothing``: Smoothing `α_CE ∈ (0, 1]`.
+
+        ``max_iterations``: Iteration limit `τ_max` (≥ 1).
+
+        ``patience``: `d_CE` (≥ 1): stop when `λ_τ` has stayed within `ε_CE` of itself over this
+          many consecutive iterations (1: at the first iteration).
+
+        ``tolerance``: `ε_CE` (≥ 0): the tolerance on changes of the score threshold `λ_τ`.
+
+        ``seed``: Master seed of the draws (and of the rollouts of a stochastic system); the
+          results are bit-identical for any thread count.
+
+        ``steps``: Steps `K` of each scoring rollout; `None`: the horizon formula with
+          `return_accuracy`.
+
+        ``return_accuracy``: `ε_MC > 0` of the horizon formula.
+
+        ``monte_carlo_runs``: Rollouts `N_MC` (≥ 1) per initial state on a stochastic system
+          (one on a deterministic system).
+
+        ``initial_states``: The representative initial states `X0`; empty: the system's test
+          state.
+
+        ``weights``: Their weights `w(x0)` (finite, ≥ 0, not all 0); empty: `1/|X0|` each.
+
+        ``parallelism``: Rayon or one thread (the results are the same)."""
     def solve(
         self,
         system: "System",
@@ -2001,12 +2470,23 @@ class FuzzyQIteration(_Settings):
     def __new__(
         cls,
         *,
-        tolerance: float = 1e-6,
+        tolerance: float = 1e-06,
         max_iterations: int = 10000,
         stopping: Literal["residual", "distance-to-optimum"] = "residual",
         parallelism: _Parallelism = "rayon",
     ) -> "FuzzyQIteration":
-        """Settings of fuzzy Q-iteration."""
+        """Settings from keywords with the library's defaults (written by
+        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad value
+        raises :class:`InvalidInputError` naming it.
+
+        ``tolerance``: `ε_QI` (≥ 0).
+
+        ``max_iterations``: Iteration limit (≥ 1).
+
+        ``stopping``: Compare the tolerance with the residual or with the guaranteed distance to
+          the fixed point, `γ/(1−γ)` times the residual.
+
+        ``parallelism``: Rayon or one thread (the results are the same)."""
     def solve(
         self,
         system: Union["System", FiniteMdp],

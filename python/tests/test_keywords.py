@@ -70,9 +70,10 @@ def test_docstrings_list_every_keyword_with_its_default_and_meaning(name):
     assert doc.count("\nKeywords\n--------\n") == 1
     assert "Keywords (defaults)" not in doc
     section = doc.split("\nKeywords\n--------\n", 1)[1]
+    flat = " ".join(section.split())
     for k in SCHEMA[name]:
         assert f"{k['name']} : {_keywords.annotation(k['type'])}, default {k['default']!r}" in section
-        assert k["description"] in section
+        assert " ".join(k["description"].split()) in flat
 
 
 def test_docstring_of_a_learner_tells_the_shorthands():

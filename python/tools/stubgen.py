@@ -12,6 +12,7 @@ develop --release``); ``python/tools/regenerate.py`` also regenerates docs/algor
 import ast
 import re
 import sys
+import textwrap
 from pathlib import Path
 from typing import Any, Dict, List, Optional
 
@@ -21,10 +22,23 @@ STUB = Path(__file__).resolve().parents[1] / "rlcontrol" / "_rlcontrol.pyi"
 COMMAND = ".venv/bin/python python/tools/stubgen.py (or python/tools/regenerate.py)"
 
 _DOC = (
-    '        """Settings from keywords with the library\'s defaults (written by\n'
-    "        python/tools/stubgen.py from the settings struct); an unknown keyword or a bad\n"
-    '        value raises :class:`InvalidInputError` naming it."""'
+    "Settings from keywords with the library's defaults (written by python/tools/stubgen.py "
+    "from the settings struct); an unknown keyword or a bad value raises "
+    ":class:`InvalidInputError` naming it."
 )
+
+
+def _docstring(keywords: List[Dict[str, Any]]) -> List[str]:
+    """The ``__new__`` docstring: what every keyword is (the field's doc comment)."""
+    fill = lambda text, first, rest: textwrap.wrap(  # noqa: E731
+        text, width=96, initial_indent=first, subsequent_indent=rest, break_on_hyphens=False
+    )
+    lines = fill('"""' + _DOC, " " * 8, " " * 8)
+    for k in keywords:
+        lines.append("")
+        lines += fill(f"``{k['name']}``: {k['description']}", " " * 8, " " * 10)
+    lines[-1] += '"""'
+    return lines
 
 
 def schema() -> Dict[str, List[Dict[str, Any]]]:
@@ -46,7 +60,7 @@ def method(name: str, keywords: List[Dict[str, Any]]) -> List[str]:
             f"        {k['name']}: {_keywords.annotation(k['type'])} = {_keywords.literal(k['default'])},"
         )
     lines.append(f'    ) -> "{name}":')
-    lines.extend(_DOC.split("\n"))
+    lines.extend(_docstring(keywords))
     return lines
 
 

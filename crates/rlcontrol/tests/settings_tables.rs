@@ -3,7 +3,7 @@
 //! document must be what the generator writes, and every settings struct must have a table.
 //!
 //! Regenerate with `RLCONTROL_REGENERATE=1 cargo test -p rlcontrol --test settings_tables`
-//! (the repository's `python/tools/regenerate` also rewrites the Python stubs).
+//! (`.venv/bin/python python/tools/regenerate.py` also rewrites the Python stubs).
 
 use std::path::PathBuf;
 
