@@ -1065,6 +1065,16 @@ def _restore_settings(name: str, text: str) -> Any:
     """Rebuilds pickled settings from the class name and the library's JSON (what unpickling
     calls)."""
 
+def settings_schema(name: Optional[str] = None) -> Any:
+    """The keywords of the settings class ``name`` (``"QIteration"``, ``"QLearning"``, ...) in
+    the order of its constructor, each a dict with its ``name``, ``default`` (what
+    ``to_dict()`` of the default settings holds), ``type`` (the library's type in short:
+    ``number``, ``integer``, ``boolean``, ``"a" | "b"``, ``[T]``, ``T | null``, or a structured
+    type such as ``Schedule``), ``description`` (the doc comment of the library's field) and
+    ``choices`` (pairs of a name and its meaning); without a name, a dict of every settings
+    class's keywords. ``rlcontrol`` gives each class its ``__signature__`` and docstring
+    section from it."""
+
 __all__ = [
     "Error",
     "FileError",
@@ -1096,6 +1106,7 @@ __all__ = [
     "_restore_settings",
     "build_system",
     "read_q_table",
+    "settings_schema",
     "system_info",
     "system_names",
     "value_iteration_bound",

@@ -46,7 +46,8 @@ fn table(fields: &[SettingInfo]) -> String {
     let mut out = String::from("| setting | type | default | meaning |\n|---|---|---|---|\n");
     for field in fields {
         let default = match (&field.default, field.required) {
-            (_, true) => "required".to_string(),
+            (Value::Null, true) => "required".to_string(),
+            (value, true) => format!("required in files (`Default`: `{}`)", toml(value)),
             (Value::Null, false) => "none".to_string(),
             (value, false) => format!("`{}`", toml(value)),
         };

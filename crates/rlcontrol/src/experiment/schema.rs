@@ -233,13 +233,14 @@ fn unlink(text: &str) -> String {
         if c == '[' && !in_code {
             if let Some(close) = matching(&chars, i, '[', ']') {
                 let inner: String = chars[i + 1..close].iter().collect();
-                let link_target = chars.get(close + 1) == Some(&'(');
-                if link_target {
-                    if let Some(end) = matching(&chars, close + 1, '(', ')') {
-                        out.push_str(&inner);
-                        i = end + 1;
-                        continue;
-                    }
+                let target = match chars.get(close + 1) {
+                    Some('(') => matching(&chars, close + 1, '(', ')'),
+                    _ => None,
+                };
+                if let Some(end) = target {
+                    out.push_str(&inner);
+                    i = end + 1;
+                    continue;
                 }
                 let code_link = inner.len() >= 2 && inner.starts_with('`') && inner.ends_with('`');
                 if code_link {
