@@ -548,7 +548,7 @@ fn settings_read_from_json() {
     let json = serde_json::to_string(&McPolicyIteration::default()).unwrap();
     assert_eq!(
         json,
-        r#"{"trials_per_evaluation":10,"visits":"first-visit","exploring_starts":true,"keep_estimates":false}"#
+        r#"{"trials_per_evaluation":10,"visits":"first-visit","exploring_starts":true,"initial_policy":null,"keep_estimates":false}"#
     );
 }
 
