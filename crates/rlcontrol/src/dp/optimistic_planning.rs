@@ -46,12 +46,13 @@ pub const FINITE_CLOSED_LOOP_STEPS: usize = 100;
 /// let run = planner.solve(&ClosedLoop { system: &robot, initial: 2, steps: 10 }).unwrap();
 /// assert_eq!((run.steps.len(), run.final_state, run.terminated), (3, 5, true));
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct OptimisticPlanning {
     /// Number of expansions `n` per decision (≥ 1).
     pub expansions: usize,
-    /// Steps each action is held, in the tree and when applied (≥ 1; 1 is Alg. 3.6).
+    /// Steps each action is held, in the tree and when applied (≥ 1; 1 is Alg. 3.6; the
+    /// pendulum needs about 10).
     pub hold: usize,
 }
 

@@ -27,7 +27,9 @@ use crate::tabular::QTable;
 use crate::validate::{self, Settings};
 
 /// How the improvement step chooses `h_{ℓ+1}(x)` from `Q^{h_ℓ}(x, ·)`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum Improvement {
     /// Keep `h_ℓ(x)` when it is within the tie tolerance of the best value, otherwise take the
@@ -76,10 +78,12 @@ pub fn greedy_on_rewards(mdp: &FiniteMdp) -> Vec<usize> {
 /// assert_eq!(result.evaluations, 1008);
 /// assert_eq!(result.policy, vec![0, 0, 1, 1, 1, 0]);
 /// ```
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct PolicyIteration {
-    /// How each policy is evaluated.
+    /// How each policy is evaluated: `{ kind = "iterative", tolerance, max_sweeps }` (sweeps
+    /// of its Bellman operator, Alg. 3.4/3.5), `{ kind = "exact" }` (one sparse LU solve) or
+    /// `{ kind = "krylov", tolerance, max_iterations }` (BiCGSTAB).
     pub evaluation: EvaluationMethod,
     /// Which residual an iterative evaluation compares with its tolerance: `Q` (default) or
     /// `V`.
@@ -95,7 +99,8 @@ pub struct PolicyIteration {
     /// `None`: `2γ ε_PE / (1−γ)` (the accuracy of an iterative or Krylov evaluation; `2 ε_PE` when
     /// `γ = 1`, where that bound is infinite) or `1e-12 · max(1, ‖Q‖∞)` for the exact method.
     pub tie_tolerance: Option<f64>,
-    /// Start each iterative or Krylov evaluation from the previous `Q^h` instead of 0.
+    /// Start each iterative or Krylov evaluation from the previous `Q^h` instead of 0 (the
+    /// notes' sweep counts assume 0).
     pub warm_start: bool,
     /// Keep `Q^{h_ℓ}` of every iteration in the result.
     pub record_q: bool,

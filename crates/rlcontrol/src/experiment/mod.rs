@@ -20,6 +20,7 @@ pub mod output;
 pub mod overrides;
 mod parallel;
 pub mod presets;
+mod schema;
 mod sweep;
 mod tabular;
 
@@ -29,7 +30,7 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 use serde_json::Value;
 
-pub use catalog::{AlgorithmInfo, algorithms};
+pub use catalog::{AlgorithmInfo, algorithms, settings, settings_structs};
 pub use control::{
     ControlExperiment, ControlResult, ControlRun, Learned, ONLINE_ALGORITHMS, OnlineAlgorithm,
     ReferenceSpec, TrajectoryRecord,
@@ -37,6 +38,7 @@ pub use control::{
 pub use fit::{FIT_ALGORITHMS, FitAlgorithm, FitDomain, FitExperiment, FitResult, SampleSpec};
 pub use fitted_q::{FittedQ, FittedScratch};
 pub use output::{OutputConfig, PlotFormat};
+pub use schema::{SettingInfo, settings_of};
 pub use sweep::{CellRuns, MAX_CELLS, Sweep, SweepCell, SweepParameter, SweepResult};
 pub use tabular::{
     OPTIMAL_ACTION_TOLERANCE, Optimality, RunCurves, TABULAR_ALGORITHMS, TabularAlgorithm,

@@ -41,7 +41,7 @@ pub struct Choice {
 ///
 /// In files, keywords and on the command line a bare number is ε-greedy with that constant
 /// ε (ties to the first action): `exploration = 0.1`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(
     remote = "Self",
     tag = "kind",

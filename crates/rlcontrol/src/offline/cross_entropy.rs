@@ -84,7 +84,7 @@ use crate::validate::{self, Settings, number_text};
 /// assert_eq!(value, result.score);
 /// # Ok::<(), rlcontrol::Error>(())
 /// ```
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct CrossEntropyPolicySearch {
     /// Number of RBFs `N` (≥ 1).
@@ -102,7 +102,8 @@ pub struct CrossEntropyPolicySearch {
     pub patience: usize,
     /// `ε_CE` (≥ 0): the tolerance on changes of the score threshold `λ_τ`.
     pub tolerance: f64,
-    /// Master seed of the draws (and of the rollouts of a stochastic system).
+    /// Master seed of the draws (and of the rollouts of a stochastic system); the results are
+    /// bit-identical for any thread count.
     pub seed: u64,
     /// Steps `K` of each scoring rollout; `None`: the horizon formula with
     /// [`return_accuracy`](Self::return_accuracy).

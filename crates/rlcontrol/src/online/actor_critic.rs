@@ -76,7 +76,7 @@ use crate::validate::{self, Settings};
 /// The schedules count steps (transitions observed) or trials (ended); a continuous state has no
 /// visit count, so `per = "visit"` is rejected. The discount factor is not a setting: it is the
 /// system's and is passed to [`ActorCritic::agent`].
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ActorCritic {
     /// Actor learning rate `α_A ≥ 0` of `ϑ ← ϑ + α_A φ_A(x) [u − ĥ(x)] δ`.
@@ -106,6 +106,9 @@ pub struct ActorCritic {
     #[serde(default)]
     pub initial_critic: Option<Vec<f64>>,
     /// Eligibility traces with decay `λ ∈ [0, 1]` for actor and critic; `None`: none (Alg. 9.3).
+    /// The critic's `e_C ← γλ e_C + φ_C(x)`, `θ += α_C δ e_C`, the actor's
+    /// `e_A ← γλ e_A + φ_A(x) [u − ĥ(x)]`, `ϑ += α_A δ e_A`, both cleared at the end of a
+    /// trial (`λ = 0` is Alg. 9.3; tested).
     #[serde(default)]
     pub lambda: Option<f64>,
 }
