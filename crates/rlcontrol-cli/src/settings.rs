@@ -179,11 +179,26 @@ impl Resolved {
         Ok(())
     }
 
-    /// The typed experiment, checked.
+    /// The typed experiment, checked; an error names the setting's path.
     pub fn into_typed<T: DeserializeOwned + Settings>(self) -> Result<T> {
-        let typed: T = serde_json::from_value(self.0).map_err(|e| anyhow!("{e}"))?;
+        let typed: T = overrides::deserialize(self.0)?;
         typed.check()?;
         Ok(typed)
+    }
+}
+
+/// Refuses a number flag that is not finite (NaN, ±inf): settings are numbers of JSON, which
+/// has none, so it would not reach the library's own check.
+pub fn finite_flags(flags: &[(&str, Option<f64>)]) -> Result<()> {
+    match flags
+        .iter()
+        .find_map(|&(flag, value)| value.filter(|v| !v.is_finite()).map(|v| (flag, v)))
+    {
+        Some((flag, value)) => bail!(
+            "{flag} {}: expected a finite number",
+            rlcontrol::validate::number_text(value)
+        ),
+        None => Ok(()),
     }
 }
 

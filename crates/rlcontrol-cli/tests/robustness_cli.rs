@@ -221,7 +221,7 @@ fn every_flag_takes_effect_or_is_refused() {
             "--sigma",
             "nan",
         ],
-        &["sigma", "NaN", "a finite number ≥ 0"],
+        &["--sigma", "NaN", "a finite number"],
     );
     fails(
         &["solve", "cleaning-robot", "--tolerance", "-1"],

@@ -308,6 +308,13 @@ fn experiment(args: &FitArgs) -> Result<FitExperiment> {
             "cross-entropy (it simulates the system and learns its own RBFs)",
         )?;
     }
+    crate::settings::finite_flags(&[
+        ("--ridge", args.ridge),
+        ("--tolerance", args.tolerance),
+        ("--width-factor", args.width_factor),
+        ("--elite-fraction", args.elite_fraction),
+        ("--smoothing", args.smoothing),
+    ])?;
     let mut resolved = Resolved::new(&FitExperiment::for_system(&args.target, &name)?)?;
     if let Some(given) = &args.actions {
         resolved.set("actions", action_list(given)?)?;

@@ -271,14 +271,16 @@ impl Experiment {
     /// alone fails the same way.
     pub(crate) fn typed(value: Value, text: Option<&str>) -> Result<Experiment> {
         fn read<T: DeserializeOwned>(value: Value, text: Option<&str>) -> Result<T> {
-            serde_json::from_value(value).map_err(|error| {
+            overrides::deserialize(value).map_err(|error| {
                 let message = error.to_string();
+                // The text alone failing the same way gives the line and column.
                 if let Some(Err(Error::Format(placed))) = text.map(parse_toml::<T>) {
-                    if placed.contains(&message) {
+                    let reason = message.split_once(": ").map_or(message.as_str(), |m| m.1);
+                    if placed.contains(reason) {
                         return Error::Format(placed);
                     }
                 }
-                Error::Format(message)
+                error
             })
         }
         let kind = value

@@ -154,6 +154,20 @@ where
     serde_json::from_value(merged).map_err(|e| Error::Format(e.to_string()))
 }
 
+/// `value` as `T`; an error names the setting's path (`algorithm.model: unknown variant
+/// `tree`, expected `llr` or `linear``).
+pub fn deserialize<T: serde::de::DeserializeOwned>(value: Value) -> Result<T> {
+    serde_path_to_error::deserialize(value).map_err(|error| {
+        let path = error.path().to_string();
+        let inner = error.into_inner();
+        if path.is_empty() || path == "." {
+            Error::Format(inner.to_string())
+        } else {
+            Error::Format(format!("{path}: {inner}"))
+        }
+    })
+}
+
 /// `path=value` parsed: the value as TOML (`1e-6`, `[9, 9]`, `true`,
 /// `{ kind = "constant", value = 0.3 }`, `"text"`), or as a bare string when it is not TOML
 /// (`algorithm.model=linear`).

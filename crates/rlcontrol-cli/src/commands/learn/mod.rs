@@ -167,6 +167,16 @@ fn refuse(flags: &[(bool, &str)], what: &str) -> Result<()> {
 /// The learner flags (`--alpha`, `--epsilon`, `--lambda`, ...) on the resolved experiment:
 /// each sets the algorithm's setting of that name, refused when the learner has none.
 fn learner_flags(args: &LearnArgs, resolved: &mut Resolved, kind: &str) -> Result<()> {
+    crate::settings::finite_flags(&[
+        ("--alpha", args.alpha),
+        ("--alpha-decay", args.alpha_decay),
+        ("--epsilon", args.epsilon),
+        ("--epsilon-decay", args.epsilon_decay),
+        ("--temperature", args.temperature),
+        ("--lambda", args.lambda),
+        ("--sigma", args.sigma),
+        ("--gamma", args.gamma),
+    ])?;
     let alpha = resolved.first_of(&["algorithm.alpha", "algorithm.alpha_actor"]);
     resolved.schedule_flags(
         ("--alpha", args.alpha),
