@@ -76,6 +76,16 @@ pub enum Error {
     /// The operation does not apply to the given problem.
     #[error("{0}")]
     Unsupported(String),
+    /// A state outside the state box of its system (the start of a rollout).
+    #[error("the state {state} is outside the state box {low} to {high}")]
+    OutsideStateBox {
+        /// The state's coordinates.
+        state: String,
+        /// The lower corner of the box.
+        low: String,
+        /// The upper corner of the box.
+        high: String,
+    },
     /// An iterative method broke down or reached its iteration limit before its tolerance.
     #[error("{method} did not converge: {detail}")]
     NotConverged {

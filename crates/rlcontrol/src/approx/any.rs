@@ -164,7 +164,22 @@ impl ApproximatorSpec {
 }
 
 /// One of the bases; implements [`Features`] by dispatching to it.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// In files (serde) a basis is what builds it, tagged by its kind, e.g.
+/// `{"kind": "triangular", "centres": [[0.0, 0.5, 1.0]]}`; reading one rebuilds it with its
+/// constructor (so it is validated), bit for bit the basis that was written.
+///
+/// ```
+/// use rlcontrol::approx::{AnyFeatures, ApproximatorSpec};
+/// let basis = ApproximatorSpec::Rbf { centres: vec![3, 2], width_factor: 1.0 }
+///     .build(&[-1.0, 0.0], &[1.0, 2.0])?;
+/// let text = serde_json::to_string(&basis).unwrap();
+/// assert!(text.starts_with(r#"{"kind":"rbf","centres":[[-1.0,0.0,1.0],[0.0,2.0]]"#));
+/// assert_eq!(serde_json::from_str::<AnyFeatures>(&text).unwrap(), basis);
+/// # Ok::<(), rlcontrol::Error>(())
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum AnyFeatures {
     /// Pyramidal BFs.
     Triangular(TriangularGrid),
@@ -178,6 +193,21 @@ pub enum AnyFeatures {
     Fourier(FourierBasis),
     /// One-hot (tabular) features.
     OneHot(OneHot),
+}
+
+impl AnyFeatures {
+    /// The basis's name, as [`ApproximatorSpec::name`] spells it: `triangular`, `rbf`,
+    /// `tiles`, `polynomial`, `fourier` or `one-hot`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            AnyFeatures::Triangular(_) => "triangular",
+            AnyFeatures::Rbf(_) => "rbf",
+            AnyFeatures::Tiles(_) => "tiles",
+            AnyFeatures::Polynomial(_) => "polynomial",
+            AnyFeatures::Fourier(_) => "fourier",
+            AnyFeatures::OneHot(_) => "one-hot",
+        }
+    }
 }
 
 /// The one-hot basis of the integer states of the box `[0, n]`.

@@ -1,10 +1,19 @@
 //! [`LinearQ`]: the discrete-action linear Q approximator (Eq. 7.5).
 
+use serde::{Deserialize, Serialize};
+
 use super::{Features, QApproximator, SparseFeatures};
 
 /// `Q̂(x, u_j) = φ(x)ᵀ θ_j` with `θ = [θ_1; …; θ_M]`, one block of `N` parameters per discrete
 /// action: `φ(x, u_j)` is zero except block `j`, which holds `φ(x)`.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// In files (serde): `{"features": ..., "actions": M, "theta": [...]}`; reading checks that
+/// `θ` has `N·M` entries.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(
+    try_from = "LinearQParts<F>",
+    bound(deserialize = "F: Features + Deserialize<'de>")
+)]
 pub struct LinearQ<F> {
     /// The state basis functions.
     pub features: F,
@@ -12,6 +21,36 @@ pub struct LinearQ<F> {
     pub actions: usize,
     /// Parameters, `θ[j·N + i]` for BF `i` and action `j`.
     pub theta: Vec<f64>,
+}
+
+/// A [`LinearQ`] as read, before its sizes are checked.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LinearQParts<F> {
+    features: F,
+    actions: usize,
+    theta: Vec<f64>,
+}
+
+impl<F: Features> TryFrom<LinearQParts<F>> for LinearQ<F> {
+    type Error = crate::Error;
+
+    fn try_from(p: LinearQParts<F>) -> crate::Result<Self> {
+        let expected = p.features.len().checked_mul(p.actions);
+        if expected != Some(p.theta.len()) {
+            return Err(crate::Error::Shape(format!(
+                "{} parameters for {} features × {} actions",
+                p.theta.len(),
+                p.features.len(),
+                p.actions
+            )));
+        }
+        Ok(LinearQ {
+            features: p.features,
+            actions: p.actions,
+            theta: p.theta,
+        })
+    }
 }
 
 impl<F: Features> LinearQ<F> {

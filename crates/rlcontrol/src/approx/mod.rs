@@ -7,17 +7,32 @@
 //!   `φ(x, u_j)` is zero except block `j`, which holds `φ(x)`; `n = N·M` parameters.
 //! - [`QApproximator`] / [`QRegressor`]: the interface the batch algorithms use, implemented by
 //!   linear approximators, local linear regression and extremely randomized trees.
+//! - The learned functions the methods return, each serializable with serde (exact floats) and
+//!   evaluable on a batch of states in parallel with the same bits for any thread count
+//!   ([`q_values_batch`], [`greedy_batch`]): [`FittedQ`] (the Q-function of any fit),
+//!   [`RbfPolicy`] (cross-entropy policy search), [`LinearFunction`] (`φ(x)ᵀθ`, an actor or a
+//!   critic) and [`Policy`] (greedy in a [`FittedQ`] over an action list, or a saturated actor).
 
 mod any;
 pub mod basis;
+mod batch;
 mod features;
+mod fitted_q;
 pub mod least_squares;
+mod linear_function;
 mod linear_q;
 pub mod nonparametric;
+mod policy;
+mod rbf_policy;
 
 pub use any::{AnyFeatures, ApproximatorSpec};
+pub use batch::{BATCH_CHUNK, PARALLEL_BATCH, batch_len, greedy_batch, q_values_batch};
 pub use features::{Features, Interpolating, SparseFeatures};
+pub use fitted_q::{FittedQ, FittedScratch};
+pub use linear_function::LinearFunction;
 pub use linear_q::LinearQ;
+pub use policy::{Policy, PolicyScratch};
+pub use rbf_policy::RbfPolicy;
 
 use crate::error::Result;
 

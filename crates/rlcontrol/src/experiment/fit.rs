@@ -19,8 +19,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::FittedQ;
 use super::control::TrajectoryRecord;
-use super::fitted_q::FittedQ;
 use crate::approx::least_squares::FactoredLinearQ;
 use crate::approx::nonparametric::{ExtraTrees, ExtraTreesSettings, Llr, LlrSettings};
 use crate::approx::{AnyFeatures, ApproximatorSpec, LinearQ};

@@ -15,7 +15,6 @@
 mod catalog;
 mod control;
 mod fit;
-mod fitted_q;
 pub mod output;
 mod parallel;
 mod sweep;
@@ -25,13 +24,15 @@ use std::path::Path;
 
 use serde::Serialize;
 
+/// The Q-function of any fit, with its buffers (defined in [`approx`](crate::approx), where
+/// the learned functions live).
+pub use crate::approx::{FittedQ, FittedScratch};
 pub use catalog::{AlgorithmInfo, algorithms};
 pub use control::{
     ControlExperiment, ControlResult, ControlRun, Learned, ONLINE_ALGORITHMS, OnlineAlgorithm,
     ReferenceSpec, TrajectoryRecord,
 };
 pub use fit::{FIT_ALGORITHMS, FitAlgorithm, FitDomain, FitExperiment, FitResult, SampleSpec};
-pub use fitted_q::{FittedQ, FittedScratch};
 pub use output::{OutputConfig, PlotFormat};
 pub use sweep::{CellRuns, MAX_CELLS, Sweep, SweepCell, SweepParameter, SweepResult};
 pub use tabular::{

@@ -43,7 +43,8 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::cross_entropy_policy::{CrossEntropyDistribution, RbfPolicy};
+use super::cross_entropy_policy::CrossEntropyDistribution;
+use crate::approx::RbfPolicy;
 use crate::data::VectorState;
 use crate::error::{Error, Result};
 use crate::eval::{horizon, rollout};

@@ -39,13 +39,14 @@ mod lstdq;
 mod lstdq_dense;
 mod samples;
 
+pub use crate::approx::RbfPolicy;
 pub use approximate_policy_iteration::{
     ApproximatePolicyIteration, ApproximatePolicyIterationResult, BatchPolicy,
     FittedEvaluationResult, FittedPolicyEvaluation,
 };
 pub use batch::Batch;
 pub use cross_entropy::{CrossEntropyIteration, CrossEntropyPolicySearch, CrossEntropyResult};
-pub use cross_entropy_policy::{CrossEntropyDistribution, MIN_WIDTH_FRACTION, RbfPolicy};
+pub use cross_entropy_policy::{CrossEntropyDistribution, MIN_WIDTH_FRACTION};
 pub use fitted_q_iteration::{FittedQIteration, FittedQResult};
 pub use fuzzy_q_iteration::{FuzzyQIteration, FuzzyQResult, ModelBased};
 pub use lspi::{InitialPolicy, Lspi, LspiResult};

@@ -3,6 +3,34 @@
 use super::grid::{check_box, checked_product};
 use crate::approx::{Features, SparseFeatures};
 use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// What rebuilds a [`FourierBasis`].
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FourierParts {
+    low: Vec<f64>,
+    high: Vec<f64>,
+    order: usize,
+}
+
+impl From<FourierBasis> for FourierParts {
+    fn from(b: FourierBasis) -> Self {
+        FourierParts {
+            low: b.low,
+            high: b.high,
+            order: b.order,
+        }
+    }
+}
+
+impl TryFrom<FourierParts> for FourierBasis {
+    type Error = Error;
+
+    fn try_from(p: FourierParts) -> Result<Self> {
+        FourierBasis::new(&p.low, &p.high, p.order)
+    }
+}
 
 /// `φ_c(x) = cos(π cᵀ x̃)` for every integer coefficient vector `c ∈ {0, …, order}^D`, with the
 /// input rescaled by the box `[low, high]` to `x̃_d = (x_d − low_d)/(high_d − low_d) ∈ [0, 1]`
@@ -25,7 +53,11 @@ use crate::error::{Error, Result};
 /// assert!((phi.values[2] + 1.0).abs() < 1e-15);
 /// # Ok::<(), rlcontrol::Error>(())
 /// ```
-#[derive(Debug, Clone, PartialEq)]
+///
+/// In files (serde) the basis is `{"low": [...], "high": [...], "order": n}`, rebuilt by
+/// [`FourierBasis::new`] when read.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(into = "FourierParts", try_from = "FourierParts")]
 pub struct FourierBasis {
     low: Vec<f64>,
     high: Vec<f64>,

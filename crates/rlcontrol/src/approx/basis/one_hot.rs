@@ -1,6 +1,26 @@
 //! [`OneHot`]: tabular features of integer-valued 1-D states.
 
 use crate::approx::{Features, Interpolating, SparseFeatures};
+use serde::{Deserialize, Serialize};
+
+/// What rebuilds a [`OneHot`].
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct OneHotParts {
+    states: usize,
+}
+
+impl From<OneHot> for OneHotParts {
+    fn from(f: OneHot) -> Self {
+        OneHotParts { states: f.states }
+    }
+}
+
+impl From<OneHotParts> for OneHot {
+    fn from(p: OneHotParts) -> Self {
+        OneHot::new(p.states)
+    }
+}
 
 /// `φ_k(x) = 1` for `k = round(x)` (clamped to `0 … n−1`), 0 otherwise: a table as a linear
 /// approximator. With the integer states as centres it is also interpolating, so fuzzy
@@ -13,7 +33,10 @@ use crate::approx::{Features, Interpolating, SparseFeatures};
 /// OneHot::new(6).eval(&[3.0], &mut phi);
 /// assert_eq!((phi.indices.as_slice(), phi.values.as_slice()), (&[3][..], &[1.0][..]));
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+///
+/// In files (serde): `{"states": n}` (at least 1 when read back, as [`OneHot::new`] makes it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(into = "OneHotParts", from = "OneHotParts")]
 pub struct OneHot {
     states: usize,
 }

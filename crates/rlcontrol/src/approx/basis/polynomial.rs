@@ -4,6 +4,34 @@
 use super::grid::{MAX_BASIS_FUNCTIONS, check_box};
 use crate::approx::{Features, SparseFeatures};
 use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// What rebuilds a [`PolynomialBasis`].
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PolynomialParts {
+    low: Vec<f64>,
+    high: Vec<f64>,
+    degree: usize,
+}
+
+impl From<PolynomialBasis> for PolynomialParts {
+    fn from(b: PolynomialBasis) -> Self {
+        PolynomialParts {
+            low: b.low,
+            high: b.high,
+            degree: b.degree,
+        }
+    }
+}
+
+impl TryFrom<PolynomialParts> for PolynomialBasis {
+    type Error = Error;
+
+    fn try_from(p: PolynomialParts) -> Result<Self> {
+        PolynomialBasis::new(&p.low, &p.high, p.degree)
+    }
+}
 
 /// Monomials `φ_i(x) = Π_d x̃_d^{e_{i,d}}` for every exponent vector with
 /// `Σ_d e_{i,d} ≤ p`, of the input rescaled by the box `[low, high]` to
@@ -27,7 +55,11 @@ use crate::error::{Error, Result};
 /// assert_eq!(poly.exponents(4), &[1, 1]);
 /// # Ok::<(), rlcontrol::Error>(())
 /// ```
-#[derive(Debug, Clone, PartialEq)]
+///
+/// In files (serde) the basis is `{"low": [...], "high": [...], "degree": n}`, rebuilt by
+/// [`PolynomialBasis::new`] when read.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(into = "PolynomialParts", try_from = "PolynomialParts")]
 pub struct PolynomialBasis {
     low: Vec<f64>,
     high: Vec<f64>,

@@ -4,6 +4,34 @@
 use super::grid::CentreGrid;
 use crate::approx::{Features, SparseFeatures};
 use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// What rebuilds an [`RbfGrid`].
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RbfParts {
+    centres: Vec<Vec<f64>>,
+    width_factor: f64,
+}
+
+impl From<RbfGrid> for RbfParts {
+    fn from(rbf: RbfGrid) -> Self {
+        RbfParts {
+            centres: (0..rbf.grid.dimension())
+                .map(|d| rbf.grid.centres(d).to_vec())
+                .collect(),
+            width_factor: rbf.width_factor,
+        }
+    }
+}
+
+impl TryFrom<RbfParts> for RbfGrid {
+    type Error = Error;
+
+    fn try_from(parts: RbfParts) -> Result<Self> {
+        RbfGrid::new(parts.centres, parts.width_factor)
+    }
+}
 
 /// Normalized Gaussian RBFs on a [`CentreGrid`]:
 /// `φ_i(x) = φ̄_i(x) / Σ_j φ̄_j(x)` with `φ̄_i(x) = exp(−½ Σ_d ((x_d − c_{i,d}) / b_d)²)`.
@@ -38,7 +66,11 @@ use crate::error::{Error, Result};
 /// assert_eq!(phi.values, vec![0.0, 0.0, 1.0]);
 /// # Ok::<(), rlcontrol::Error>(())
 /// ```
-#[derive(Debug, Clone, PartialEq)]
+///
+/// In files (serde) the basis is its centres and width factor,
+/// `{"centres": [[...], ...], "width_factor": 1.0}`, rebuilt by [`RbfGrid::new`] when read.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(into = "RbfParts", try_from = "RbfParts")]
 pub struct RbfGrid {
     grid: CentreGrid,
     width_factor: f64,

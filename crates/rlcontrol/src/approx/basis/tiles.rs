@@ -4,11 +4,48 @@
 use super::grid::{MAX_BASIS_FUNCTIONS, check_box, checked_product, too_large};
 use crate::approx::{Features, SparseFeatures};
 use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// What rebuilds a [`TileCoding`].
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TileParts {
+    low: Vec<f64>,
+    high: Vec<f64>,
+    tiles: Vec<usize>,
+    tilings: usize,
+    offsets: TileOffsets,
+    normalize: bool,
+}
+
+impl From<TileCoding> for TileParts {
+    fn from(t: TileCoding) -> Self {
+        TileParts {
+            low: t.low,
+            high: t.high,
+            tiles: t.tiles,
+            tilings: t.tilings,
+            offsets: t.offsets,
+            normalize: t.normalize,
+        }
+    }
+}
+
+impl TryFrom<TileParts> for TileCoding {
+    type Error = Error;
+
+    fn try_from(p: TileParts) -> Result<Self> {
+        Ok(TileCoding::new(&p.low, &p.high, &p.tiles, p.tilings)?
+            .with_offsets(p.offsets)
+            .with_normalize(p.normalize))
+    }
+}
 
 /// How the tilings are displaced from each other, in units of `w_d / T` (`w_d` the tile width of
 /// dimension `d`, `T` the number of tilings): tiling `t` is shifted by `(t · a_d mod T) · w_d / T`
 /// in dimension `d`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum TileOffsets {
     /// `a_d = 1` in every dimension: tiling `t` is shifted by `t/T` of a tile along the diagonal.
     Uniform,
@@ -43,7 +80,11 @@ pub enum TileOffsets {
 /// assert!(phi.indices.iter().all(|&i| i < tiles.len()));
 /// # Ok::<(), rlcontrol::Error>(())
 /// ```
-#[derive(Debug, Clone, PartialEq)]
+///
+/// In files (serde) a tile coding is what builds it: `low`, `high`, `tiles`, `tilings`,
+/// `offsets` and `normalize`, rebuilt by [`TileCoding::new`] when read.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(into = "TileParts", try_from = "TileParts")]
 pub struct TileCoding {
     low: Vec<f64>,
     high: Vec<f64>,

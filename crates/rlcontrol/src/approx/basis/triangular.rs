@@ -3,7 +3,45 @@
 
 use super::grid::CentreGrid;
 use crate::approx::{Features, Interpolating, SparseFeatures};
-use crate::error::Result;
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// What rebuilds a grid of centres: the centres of each dimension.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GridParts {
+    centres: Vec<Vec<f64>>,
+}
+
+impl GridParts {
+    /// The centres of every dimension of `grid`.
+    fn of(grid: &CentreGrid) -> Self {
+        GridParts {
+            centres: (0..grid.dimension())
+                .map(|d| grid.centres(d).to_vec())
+                .collect(),
+        }
+    }
+
+    /// The grid, validated by [`CentreGrid::new`].
+    fn grid(self) -> Result<CentreGrid> {
+        CentreGrid::new(self.centres)
+    }
+}
+
+impl From<TriangularGrid> for GridParts {
+    fn from(grid: TriangularGrid) -> Self {
+        GridParts::of(&grid.grid)
+    }
+}
+
+impl TryFrom<GridParts> for TriangularGrid {
+    type Error = Error;
+
+    fn try_from(parts: GridParts) -> Result<Self> {
+        Ok(TriangularGrid::from_grid(parts.grid()?))
+    }
+}
 
 /// Pyramidal basis functions on a [`CentreGrid`]: `φ_i(x) = Π_d τ_{d,k_d}(x_d)` for the grid
 /// point `i = (k_1, …, k_D)`, where the 1-D triangular function `τ_{d,k}` is 1 at `c_{d,k}`,
@@ -33,7 +71,10 @@ use crate::error::Result;
 /// assert_eq!(phi.values, vec![0.375, 0.375, 0.125, 0.125]);
 /// # Ok::<(), rlcontrol::Error>(())
 /// ```
-#[derive(Debug, Clone, PartialEq)]
+/// In files (serde) a grid is its centres, `{"centres": [[...], ...]}`, rebuilt and validated
+/// by [`TriangularGrid::new`] when read.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(into = "GridParts", try_from = "GridParts")]
 pub struct TriangularGrid {
     grid: CentreGrid,
 }

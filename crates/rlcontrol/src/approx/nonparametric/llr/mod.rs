@@ -56,6 +56,7 @@ use super::kd_tree::KdTree;
 use crate::approx::{QApproximator, QRegressor, StateActions};
 use crate::error::{Error, Result};
 use rayon::prelude::*;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 /// The memory of one action: its samples' scaled states in a k-d tree and their values.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -98,6 +99,10 @@ struct Memory {
 /// llr.q_values(&[1.25], &mut scratch, &mut q); // inside: the affine values
 /// assert!((q[0] - 2.25).abs() < 1e-9 && (q[1] - 0.75).abs() < 1e-9);
 /// ```
+///
+/// In files (serde) an LLR approximator is its settings and its memory in the order of the
+/// last fit, `{"settings": ..., "states": [...], "actions": [...], "values": [...]}`; reading
+/// one fits a new approximator to that memory, which rebuilds the same trees (bit for bit).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Llr {
     settings: LlrSettings,
@@ -267,6 +272,56 @@ fn check_targets(targets: &[f64], samples: usize) -> Result<()> {
         return Err(Error::setting("targets", q, "finite values"));
     }
     Ok(())
+}
+
+/// An [`Llr`] as written: what refits it.
+#[derive(Serialize)]
+struct LlrView<'a> {
+    settings: &'a LlrSettings,
+    states: &'a [f64],
+    actions: &'a [usize],
+    values: Vec<f64>,
+}
+
+/// An [`Llr`] as read.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LlrParts {
+    settings: LlrSettings,
+    states: Vec<f64>,
+    actions: Vec<usize>,
+    values: Vec<f64>,
+}
+
+impl Serialize for Llr {
+    fn serialize<S: Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
+        LlrView {
+            settings: &self.settings,
+            states: &self.inputs.states,
+            actions: &self.inputs.actions,
+            values: (0..self.len()).filter_map(|i| self.value(i)).collect(),
+        }
+        .serialize(serializer)
+    }
+}
+
+impl<'de> Deserialize<'de> for Llr {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> std::result::Result<Self, D::Error> {
+        let parts = LlrParts::deserialize(deserializer)?;
+        let rebuilt = || -> Result<Llr> {
+            let mut llr = Llr::new(parts.settings)?;
+            let inputs = StateActions {
+                dimension: llr.dimension(),
+                states: parts.states,
+                actions: parts.actions,
+            };
+            if !(inputs.is_empty() && parts.values.is_empty()) {
+                llr.fit(&inputs, &parts.values)?;
+            }
+            Ok(llr)
+        };
+        rebuilt().map_err(serde::de::Error::custom)
+    }
 }
 
 impl QApproximator for Llr {

@@ -133,7 +133,8 @@ const STEP_MIN: f64 = 1e-6;
 const STEP_MAX: f64 = 50.0;
 
 /// One dense layer, `y = a(W x + b)`, `W` row-major `outputs × inputs`.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct Layer {
     inputs: usize,
     outputs: usize,
@@ -142,7 +143,12 @@ struct Layer {
 }
 
 /// The NFQ Q-function (Riedmiller 2005): one MLP over the scaled state and the one-hot action.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// In files (serde) the network is written whole: its settings, state box, weights and biases
+/// (exact floats), output scaling and fit count; reading one checks that the layers chain from
+/// `D + M` inputs to one output.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "NeuralParts")]
 pub struct NeuralQ {
     settings: NeuralSettings,
     low: Vec<f64>,
@@ -153,6 +159,61 @@ pub struct NeuralQ {
     scale: f64,
     offset: f64,
     fits: u64,
+}
+
+/// A [`NeuralQ`] as read, before its layers are checked.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct NeuralParts {
+    settings: NeuralSettings,
+    low: Vec<f64>,
+    high: Vec<f64>,
+    actions: usize,
+    layers: Vec<Layer>,
+    scale: f64,
+    offset: f64,
+    fits: u64,
+}
+
+impl TryFrom<NeuralParts> for NeuralQ {
+    type Error = Error;
+
+    fn try_from(p: NeuralParts) -> Result<Self> {
+        // The box, the settings and the action count as a new network checks them.
+        NeuralQ::new(p.settings.clone(), &p.low, &p.high, p.actions)?;
+        let mut inputs = p.low.len() + p.actions;
+        for (k, layer) in p.layers.iter().enumerate() {
+            if layer.inputs != inputs
+                || layer.outputs == 0
+                || layer.weights.len() != layer.inputs * layer.outputs
+                || layer.bias.len() != layer.outputs
+            {
+                return Err(Error::Shape(format!(
+                    "layer {k} of the network: {} inputs (expected {inputs}), {} outputs, {} weights, {} biases",
+                    layer.inputs,
+                    layer.outputs,
+                    layer.weights.len(),
+                    layer.bias.len()
+                )));
+            }
+            inputs = layer.outputs;
+        }
+        if inputs != 1 || p.layers.is_empty() {
+            return Err(Error::Shape(format!(
+                "the network ends in {inputs} outputs; expected 1"
+            )));
+        }
+        Ok(NeuralQ {
+            settings: p.settings,
+            low: p.low,
+            high: p.high,
+            actions: p.actions,
+            layers: p.layers,
+            scale: p.scale,
+            offset: p.offset,
+            fits: p.fits,
+        })
+    }
 }
 
 /// Buffers of one [`NeuralQ`] evaluation.
