@@ -2,7 +2,7 @@
 ``rlcontrol``)."""
 
 import os
-from typing import Any, Callable, Dict, List, Literal, Optional, Sequence, Tuple, Union, final
+from typing import Any, Callable, Dict, List, Literal, Optional, Sequence, Tuple, Union, final, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -1151,28 +1151,6 @@ def restore_sweep_plan(
 
 # rlcontrol.gym: the library's learners on Gymnasium environments (see rlcontrol.gym).
 
-@final
-class GymQFunction:
-    """A Q-function ``Q(x, u)`` of observations ``x ∈ R^D`` and discrete actions, learned
-    online or fitted offline by :mod:`rlcontrol.gym`."""
-
-    @property
-    def num_actions(self) -> int:
-        """Number of discrete actions."""
-    @property
-    def dimension(self) -> int:
-        """Dimension ``D`` of the observations."""
-    @property
-    def kind(self) -> Literal["linear", "llr", "extra-trees"]:
-        """The kind of approximator."""
-    @property
-    def theta(self) -> Optional[npt.NDArray[np.float64]]:
-        """The parameters of a linear approximator (``θ[j·N + i]``), ``None`` otherwise."""
-    def __call__(self, x: npt.ArrayLike) -> npt.NDArray[np.float64]:
-        """``Q(x, u)`` for every action: ``(A,)`` for ``(D,)``, ``(n, A)`` for ``(n, D)``."""
-    def greedy(self, x: npt.ArrayLike) -> Union[int, npt.NDArray[np.int64]]:
-        """The greedy action (ties to the first) of one observation or of a batch."""
-
 def _gym_learn(
     env: Any,
     algorithm: str,
@@ -1275,10 +1253,15 @@ class QFunction:
         ``actions`` (indices, or action values) ``Q̂(x_i, u_i)``, ``(N,)``."""
     def values(self, states: _States) -> Union[_F64, float]:
         """``V̂(x) = max_u Q̂(x, u)``, ``(N,)`` (a float for one state)."""
-    def greedy(self) -> "Policy":
-        """The greedy policy ``argmax_u Q̂(x, u)`` (ties to the first action)."""
+    @overload
+    def greedy(self) -> "Policy": ...
+    @overload
+    def greedy(self, states: _States) -> Union[_I64, int]: ...
+    def greedy(self, states: Optional[_States] = None) -> Union["Policy", _I64, int]:
+        """Without ``states``, the greedy policy ``argmax_u Q̂(x, u)`` (ties to the first
+        action); with ``states``, its action indices, ``(N,)`` (an int for one state)."""
     @property
-    def kind(self) -> Literal["linear", "llr", "extra-trees"]:
+    def kind(self) -> Literal["linear", "llr", "extra-trees", "rbf-policy"]:
         """The kind of approximator."""
     @property
     def dimension(self) -> int:
@@ -1297,6 +1280,10 @@ class QFunction:
     def to_dict(self) -> Dict[str, Any]:
         """Everything it holds as plain Python values (what pickling stores)."""
     def __eq__(self, value: object, /) -> bool: ...
+
+# The Q-functions of rlcontrol.gym are QFunction objects (over the action indices); the old
+# name stays available.
+GymQFunction = QFunction
 
 @final
 class ValueFunction:

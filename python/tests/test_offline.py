@@ -267,3 +267,16 @@ def test_ctrl_c_stops_a_long_fit(motor):
     finally:
         timer.cancel()
     assert time.monotonic() - start < delay + 1.0
+
+
+def test_learned_functions_are_the_library_s_and_a_rollout_stays_in_the_box(motor, samples):
+    from rlcontrol import _rlcontrol
+
+    fit = rlcontrol.FittedQIteration(max_iterations=5).fit(samples, system=motor)
+    states = np.array([[0.0, 0.0], [-1.0, 2.0], [2.5, -30.0]])
+    assert _rlcontrol.GymQFunction is rlcontrol.QFunction
+    assert fit.q.greedy(states).tolist() == fit.policy.indices(states).tolist()
+    assert fit.q.greedy(states[1]) == fit.policy.indices(states[1])
+    assert fit.policy.q == fit.q and fit.q.greedy() == fit.policy
+    with pytest.raises(rlcontrol.InvalidInputError, match=r"the state \[0.0, 1000.0\] is outside the state box"):
+        fit.rollout(motor, initial=[0.0, 1000.0])

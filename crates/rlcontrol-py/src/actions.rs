@@ -116,3 +116,12 @@ pub(crate) fn scalar_values<'a>(
         )
     })
 }
+
+/// The action values in a `repr`: `[-10.0, 0.0, 10.0]` for scalars, `[(-1.5, -1), …]` for
+/// actions of several inputs.
+pub(crate) fn values_text(actions: &ActionList) -> String {
+    match actions.as_scalars() {
+        Some(values) => format!("{values:?}"),
+        None => actions.to_string(),
+    }
+}

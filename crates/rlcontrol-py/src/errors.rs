@@ -106,7 +106,8 @@ fn kind(error: &rlcontrol::Error) -> Kind {
         | E::Format(_)
         | E::Shape(_)
         | E::TooLarge { .. }
-        | E::Unsupported(_) => Kind::InvalidInput,
+        | E::Unsupported(_)
+        | E::OutsideStateBox { .. } => Kind::InvalidInput,
         // A file's content is the input; an operating-system error inside stays a file error.
         E::InFile { source, .. } => match kind(source) {
             Kind::File => Kind::File,

@@ -16,18 +16,17 @@
 //! | `mdp/` | `FiniteMdp`: from arrays (`layouts.rs`: MDPToolbox's layouts), files, properties, equality, pickling |
 //! | `systems.rs` | `build_system`, `system_names`, `system_info`, the continuous `System` |
 //! | `settings.rs` | keywords onto settings structs through serde; the settings classes |
-//! | `results.rs` | the result classes (arrays and numbers, `==`, pickling) |
+//! | `results.rs` | the result classes (arrays and numbers, `==`, pickling; `plotted_result!` with `plot()`) |
 //! | `observer.rs` | running solves detached from the interpreter, with Ctrl-C |
 //! | `solvers/` | the exact DP solvers and their results |
 //! | `planning.rs` | optimistic planning on finite and continuous systems |
 //! | `learning/` | the tabular learners (one run, experiments, logged transitions) |
 //! | `online.rs` | the online learners on continuous systems, their runs and curves |
 //! | `offline/` | samples, fuzzy QI, fitted QI, LSPI, LSTD-Q, API, fitted policy evaluation |
-//! | `q_function.rs` | learned Q-functions, callable on batches of states and actions |
-//! | `policies.rs` | learned value functions and policies, callable on batches of states |
-//! | `rollouts.rs` | policies simulated on the systems (`Trajectory`); the result classes with `plot()` |
+//! | `learned/` | the library's learned functions as classes: `QFunction` (alias `GymQFunction`), `Policy`, `ValueFunction` |
+//! | `rollouts.rs` | the `Trajectory` result class (`Policy.rollout`, the online learners' runs) |
 //! | `envs/` | `VectorEnvironment`: copies of a system stepped in Rust (the Gymnasium environments) |
-//! | `gym_adapter/` | any Gymnasium environment as a `System` the library's learners drive; `GymQFunction` |
+//! | `gym_adapter/` | any Gymnasium environment as a `System` the library's learners drive |
 //! | `reproduce.rs` | the literature's reference results and their report page (`rlcontrol reproduce`) |
 //! | `sweep.rs` | parameter sweeps: whole or block by block (Ray), written as `rlcontrol run` does |
 
@@ -37,14 +36,13 @@ mod bounds;
 mod envs;
 mod errors;
 mod gym_adapter;
+mod learned;
 mod learning;
 mod mdp;
 mod observer;
 mod offline;
 mod online;
 mod planning;
-mod policies;
-mod q_function;
 mod reproduce;
 mod results;
 mod rollouts;
@@ -103,7 +101,7 @@ fn rlcontrol_module(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_class::<systems::PySystem>()?;
     solvers::register(module)?;
     planning::register(module)?;
-    policies::register(module)?;
+    learned::register(module)?;
     learning::register(module)?;
     online::register(module)?;
     offline::register(module)?;

@@ -11,23 +11,22 @@ use std::sync::Arc;
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use rlcontrol::approx::ApproximatorSpec;
+use rlcontrol::approx::{ApproximatorSpec, LinearFunction};
 use rlcontrol::experiment::FittedQ;
 use rlcontrol::experiment::{
     ControlExperiment, ControlResult, ControlRun, Learned, OnlineAlgorithm, OutputConfig,
     ReferenceSpec,
 };
-use rlcontrol::mdp::{System, state_box};
 
 use crate::actions::Actions;
 use crate::arrays::{index_array, reals};
 use crate::errors::{IntoPy, invalid};
+use crate::learned::{PyPolicy, PyQFunction, PyValueFunction};
 use crate::learning::{PerTrial, learner_settings};
 use crate::observer::run_detached;
 use crate::offline::approximator_spec;
-use crate::policies::{LinearFunction, PyPolicy, PyValueFunction};
-use crate::q_function::{Basis, PyQFunction};
-use crate::rollouts::{plot_with, plotted_result, trajectory_of_record};
+use crate::results::{plot_with, plotted_result};
+use crate::rollouts::trajectory_of_record;
 use crate::settings::{SettingsView, restore_classes, settings_class};
 use crate::solvers::vector;
 use crate::systems::PySystem;
@@ -266,18 +265,12 @@ fn control_run(
     run: ControlRun,
     reference: f64,
 ) -> PyResult<ControlRunResult> {
-    let (gamma, (low, high)) =
-        rlcontrol::with_continuous_system!(system, s => (s.gamma(), state_box(s).py_err(py)?));
-    let basis = Basis {
-        spec: experiment.approximator.clone(),
-        low,
-        high,
-    };
+    let gamma = system.gamma();
     let none = || py.None();
     let (q, policy, critic) = match run.learned {
         Some(Learned::Q(q)) => {
-            let q = PyQFunction::new(FittedQ::Linear(q), Some(basis), experiment.actions.clone());
-            let policy = q.greedy();
+            let q = PyQFunction::new(FittedQ::Linear(q), experiment.actions.clone()).py_err(py)?;
+            let policy = q.policy();
             (
                 Py::new(py, q)?.into_any(),
                 Py::new(py, policy)?.into_any(),
@@ -290,17 +283,9 @@ fn control_run(
             critic,
             bounds,
         }) => {
-            let actor = LinearFunction {
-                basis: basis.clone(),
-                features: features.clone(),
-                theta: actor,
-            };
-            let critic = LinearFunction {
-                basis,
-                features,
-                theta: critic,
-            };
-            let policy = PyPolicy::actor(actor, bounds.0, bounds.1);
+            let actor = LinearFunction::new(features.clone(), actor).py_err(py)?;
+            let critic = LinearFunction::new(features, critic).py_err(py)?;
+            let policy = PyPolicy::actor(actor, bounds.0, bounds.1).py_err(py)?;
             let critic = PyValueFunction {
                 inner: Arc::new(critic),
             };

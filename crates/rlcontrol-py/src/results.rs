@@ -1,5 +1,7 @@
 //! The results of the solvers as Python classes: NumPy arrays and plain numbers, with
-//! `to_dict()`, `repr`, `==` (contents, arrays element by element) and pickling.
+//! `to_dict()`, `repr`, `==` (contents, arrays element by element) and pickling;
+//! [`plotted_result!`], which defines the result classes of the learners and fits (read-only
+//! fields plus methods, their `plot()`), and the plotting hook of results ([`plot_with`]).
 
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
@@ -146,3 +148,79 @@ macro_rules! result_class {
 }
 
 pub(crate) use result_class;
+
+/// Defines a frozen result class `$name` (Python name `$pyname`) with read-only fields, a
+/// constructor taking every field (what unpickling calls), `to_dict()`, `repr`, `==`,
+/// `__reduce__`, and the methods `$methods`.
+macro_rules! plotted_result {
+    (
+        $(#[doc = $doc:literal])*
+        $name:ident($pyname:literal) {
+            $(
+                $(#[doc = $fdoc:literal])*
+                $field:ident: $ty:ty
+            ),* $(,)?
+        }
+        methods { $($methods:tt)* }
+    ) => {
+        $(#[doc = $doc])*
+        #[pyclass(module = "rlcontrol", name = $pyname, frozen)]
+        pub(crate) struct $name {
+            $(
+                $(#[doc = $fdoc])*
+                #[pyo3(get)]
+                pub(crate) $field: $ty,
+            )*
+        }
+
+        impl $name {
+            const FIELDS: &'static [&'static str] = &[$(stringify!($field)),*];
+        }
+
+        #[pymethods]
+        impl $name {
+            #[new]
+            #[pyo3(signature = ($($field),*))]
+            #[allow(clippy::too_many_arguments)]
+            fn new($($field: $ty),*) -> Self {
+                $name { $($field),* }
+            }
+
+            /// The fields as a dict (arrays and objects as they are).
+            fn to_dict<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+                $crate::results::fields_dict(slf.as_any(), Self::FIELDS)
+            }
+
+            fn __repr__(slf: &Bound<'_, Self>) -> PyResult<String> {
+                $crate::results::fields_repr(slf.as_any(), $pyname, Self::FIELDS)
+            }
+
+            fn __eq__(slf: &Bound<'_, Self>, other: &Bound<'_, PyAny>) -> PyResult<bool> {
+                $crate::results::fields_equal(slf.as_any(), other, Self::FIELDS)
+            }
+
+            fn __reduce__<'py>(
+                slf: &Bound<'py, Self>,
+            ) -> PyResult<(Bound<'py, pyo3::types::PyType>, Bound<'py, pyo3::types::PyTuple>)> {
+                Ok((slf.get_type(), $crate::results::fields_tuple(slf.as_any(), Self::FIELDS)?))
+            }
+
+            $($methods)*
+        }
+    };
+}
+
+pub(crate) use plotted_result;
+
+/// Calls `rlcontrol.plotting.<function>(object, **kwargs)`.
+pub(crate) fn plot_with<'py>(
+    object: &Bound<'py, PyAny>,
+    function: &str,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let py = object.py();
+    let plotting = py.import("rlcontrol.plotting")?;
+    plotting
+        .getattr(function)?
+        .call(PyTuple::new(py, [object])?, kwargs)
+}

@@ -106,7 +106,8 @@ class Learned:
     """What :func:`learn` returns.
 
     - ``q``: the Q-table ``(S, A)`` (Discrete observations) or a
-      :class:`GymQFunction` (callable on observations: ``q(x)`` → ``(A,)``);
+      :class:`QFunction` (``GymQFunction`` is the same class; callable on observations:
+      ``q(x)`` → ``(A,)``);
     - ``policy``: the greedy policy, callable on an observation, returning the action to pass
       to ``env.step`` (``policy.index`` gives the action's index);
     - ``actions``: what each action index passes to ``env.step``;
@@ -139,7 +140,7 @@ class GreedyPolicy:
         """The index of the greedy action in ``observation``."""
         if self.tabular:
             return int(np.argmax(self.q[int(observation)]))
-        return int(self.q.greedy(np.asarray(observation, dtype=np.float64)))
+        return int(self.q.greedy(np.asarray(observation, dtype=np.float64).reshape(1, -1))[0])
 
     def __call__(self, observation: Any) -> Any:
         return self.actions[self.index(observation)]

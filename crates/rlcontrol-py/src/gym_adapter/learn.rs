@@ -17,7 +17,7 @@ use rlcontrol::tabular::QTable;
 use rlcontrol::td::{ExpectedSarsa, QLambda, QLearning, Sarsa, SarsaLambda};
 use serde::de::DeserializeOwned;
 
-use super::function::PyGymQFunction;
+use super::function::q_function;
 use super::{GymSystem, Indices, ObservationKind, Points, Watch};
 use crate::errors::{IntoPy, invalid};
 
@@ -227,9 +227,7 @@ pub(crate) fn gym_learn<'py>(
             if let Some(error) = progress.take_error() {
                 return Err(error);
             }
-            let function = PyGymQFunction::new(FittedQ::Linear(q), low.len());
-            let function = Bound::new(py, function)?.into_any().unbind();
-            (trial_record(py, &run)?, function)
+            (trial_record(py, &run)?, q_function(py, FittedQ::Linear(q))?)
         }
         _ => {
             return Err(invalid(

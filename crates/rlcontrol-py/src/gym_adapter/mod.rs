@@ -15,7 +15,7 @@
 //! |---|---|
 //! | `mod.rs` | `GymSystem`, observation kinds, the stopping observer |
 //! | `learn.rs` | the online learners (tabular and linear) run on a `GymSystem` |
-//! | `function.rs` | `GymQFunction`: a learned or fitted Q-function callable from Python; fits on samples |
+//! | `function.rs` | the adapter's Q-functions (the package's `QFunction`, alias `GymQFunction`); fits on samples |
 
 mod function;
 mod learn;
@@ -365,7 +365,6 @@ impl Observer for Watch {
 
 /// Adds the functions and classes to the module.
 pub(crate) fn register(module: &Bound<'_, PyModule>) -> PyResult<()> {
-    module.add_class::<function::PyGymQFunction>()?;
     module.add_function(wrap_pyfunction!(learn::gym_learn, module)?)?;
     module.add_function(wrap_pyfunction!(function::gym_fit, module)?)?;
     Ok(())

@@ -8,7 +8,7 @@ use serde_json::Value;
 
 use crate::arrays::{Real, indices, reals};
 use crate::errors::{IntoPy, invalid, to_py};
-use crate::rollouts::plotted_result;
+use crate::results::plotted_result;
 use crate::solvers::{index_vector, q_array, vector};
 
 plotted_result! {

@@ -31,7 +31,7 @@ use crate::arrays::{array, reals};
 use crate::errors::{IntoPy, invalid};
 use crate::mdp::PyFiniteMdp;
 use crate::observer::{Watcher, run_detached};
-use crate::rollouts::{plot_with, plotted_result};
+use crate::results::{plot_with, plotted_result};
 use crate::settings::SettingsView;
 use crate::solvers::{index_vector, q_array, vector};
 

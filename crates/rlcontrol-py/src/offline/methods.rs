@@ -10,6 +10,7 @@ use rlcontrol::offline::{Batch, BatchPolicy, LstdqProblem, ModelBased};
 use rlcontrol::solver::Termination;
 use serde::{Deserialize, Serialize};
 
+use super::Basis;
 use super::{
     FitResult, IntoFitted, Outcome, Regressor, approximator_spec, continuous, finish, fit_result,
     next_actions, prepare, regressor, with_regressor,
@@ -18,7 +19,6 @@ use crate::actions::Actions;
 use crate::errors::IntoPy;
 use crate::mdp::PyFiniteMdp;
 use crate::observer::run_detached;
-use crate::q_function::Basis;
 use crate::settings::{SettingsView, restore_classes, settings_class};
 
 impl SettingsView for rlcontrol::offline::FittedQIteration {
@@ -124,10 +124,10 @@ settings_class! {
             let (p, spec) = prepare(py, samples, actions, approximator, llr_10(), system, gamma, bounds)?;
             let settings = self.inner;
             finish(py, "fitted-q-iteration", &p, observer, |w| {
-                let (regressor, basis) = regressor(&spec, &p)?;
+                let regressor = regressor(&spec, &p)?;
                 with_regressor!(regressor, |r| {
                     let out = settings.solve_observed(&Batch::new(&p.samples.inner, p.gamma, r), w)?;
-                    Ok(Outcome::new(out.q.into_fitted(), basis, (out.iterations, out.residuals, out.termination)))
+                    Ok(Outcome::new(out.q.into_fitted(), (out.iterations, out.residuals, out.termination)))
                 })
             })
         }
@@ -163,7 +163,7 @@ settings_class! {
                 let basis = linear_basis(&spec, &p, "LSPI")?;
                 let q = LinearQ::zeros(basis.build()?, p.samples.action_values.len());
                 let r = settings.solve_observed(&Batch::new(&p.samples.inner, p.gamma, q), w)?;
-                let mut o = Outcome::new(FittedQ::Linear(r.q), Some(basis), (r.iterations, r.residuals, r.termination));
+                let mut o = Outcome::new(FittedQ::Linear(r.q), (r.iterations, r.residuals, r.termination));
                 o.ridge = Some(r.ridge);
                 o.policy_changes = r.policy_changes;
                 Ok(o)
@@ -198,11 +198,11 @@ settings_class! {
             let (p, spec) = prepare(py, samples, actions, approximator, llr_10(), system, gamma, bounds)?;
             let settings = self.inner;
             finish(py, "approximate-policy-iteration", &p, observer, |w| {
-                let (regressor, basis) = regressor(&spec, &p)?;
+                let regressor = regressor(&spec, &p)?;
                 with_regressor!(regressor, |r| {
                     let out = settings.solve_observed(&Batch::new(&p.samples.inner, p.gamma, r), w)?;
                     let changes: Vec<f64> = out.policy_changes.iter().map(|&c| c as f64).collect();
-                    let mut o = Outcome::new(out.q.into_fitted(), basis, (out.iterations, changes, out.termination));
+                    let mut o = Outcome::new(out.q.into_fitted(), (out.iterations, changes, out.termination));
                     o.policy_changes = out.policy_changes;
                     o.evaluation_sweeps = out.evaluation_sweeps;
                     Ok(o)
@@ -239,11 +239,11 @@ settings_class! {
             let next = next_actions(py, policy, &p.samples.inner, p.samples.action_values.len())?;
             let settings = self.inner;
             finish(py, "fitted-policy-evaluation", &p, observer, |w| {
-                let (regressor, basis) = regressor(&spec, &p)?;
+                let regressor = regressor(&spec, &p)?;
                 with_regressor!(regressor, |r| {
                     let batch = Batch::new(&p.samples.inner, p.gamma, r);
                     let out = settings.solve_observed(&BatchPolicy { batch, next_actions: &next }, w)?;
-                    Ok(Outcome::new(out.q.into_fitted(), basis, (out.sweeps, out.residuals, out.termination)))
+                    Ok(Outcome::new(out.q.into_fitted(), (out.sweeps, out.residuals, out.termination)))
                 })
             })
         }
@@ -283,7 +283,7 @@ settings_class! {
                 let problem = LstdqProblem::new(&features, actions, p.gamma, &p.samples.inner)?;
                 let theta = problem.evaluate(&next, ridge)?;
                 let q = LinearQ { features, actions, theta };
-                let mut o = Outcome::new(FittedQ::Linear(q), Some(basis), (1, Vec::new(), Termination::Converged));
+                let mut o = Outcome::new(FittedQ::Linear(q), (1, Vec::new(), Termination::Converged));
                 o.ridge = Some(ridge);
                 Ok(o)
             })
@@ -322,7 +322,6 @@ where
         };
         Ok(Outcome::new(
             FittedQ::Linear(q),
-            None,
             (r.iterations, r.residuals, r.termination),
         ))
     }
@@ -369,8 +368,7 @@ settings_class! {
                 let (low, high) = state_box(&embedded).py_err(py)?;
                 let basis = Basis { spec, low, high };
                 let features = basis.build().py_err(py)?;
-                let mut o = run_detached(py, observer, |w| fuzzy(&settings, &embedded, features, w))?.py_err(py)?;
-                o.basis = Some(basis);
+                let o = run_detached(py, observer, |w| fuzzy(&settings, &embedded, features, w))?.py_err(py)?;
                 let values = ActionList::scalars((0..embedded.0.num_actions()).map(|j| j as f64).collect());
                 return fit_result(py, "fuzzy-q-iteration", o, values, 0);
             }
@@ -389,12 +387,11 @@ settings_class! {
             let spec = spec.unwrap_or(ApproximatorSpec::Triangular { centres });
             let basis = Basis { spec, low, high };
             let features = basis.build().py_err(py)?;
-            let mut o = rlcontrol::with_continuous_system!(continuous, s => {
+            let o = rlcontrol::with_continuous_system!(continuous, s => {
                 let d = DiscreteActions::from_list(s.clone(), &values).py_err(py)?;
                 run_detached(py, observer, |w| fuzzy(&settings, &d, features, w))?
             })
             .py_err(py)?;
-            o.basis = Some(basis);
             fit_result(py, "fuzzy-q-iteration", o, values, 0)
         }
     }

@@ -30,10 +30,10 @@ use serde_json::Value;
 use crate::actions::Actions;
 use crate::arrays::{indices, reals};
 use crate::errors::{IntoPy, invalid, to_py};
+use crate::learned::PyQFunction;
 use crate::mdp::PyFiniteMdp;
 use crate::observer::run_detached;
-use crate::q_function::{Basis, PyQFunction};
-use crate::rollouts::{plot_with, plotted_result};
+use crate::results::{plot_with, plotted_result};
 use crate::settings::to_json;
 use crate::solvers::{index_vector, vector};
 use crate::systems::PySystem;
@@ -55,6 +55,25 @@ pub(crate) fn approximator_spec(
             rlcontrol::Error::setting("approximator", json, &format!("an approximator ({e})")),
         )
     })
+}
+
+/// A linear basis as the methods build it: its specification over the state box
+/// `[low, high]`.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Basis {
+    /// The approximator specification (a linear one).
+    pub(crate) spec: ApproximatorSpec,
+    /// Lower corner of the state box.
+    pub(crate) low: Vec<f64>,
+    /// Upper corner of the state box.
+    pub(crate) high: Vec<f64>,
+}
+
+impl Basis {
+    /// The features, built as the library builds them.
+    pub(crate) fn build(&self) -> rlcontrol::Result<AnyFeatures> {
+        self.spec.build(&self.low, &self.high)
+    }
 }
 
 /// The continuous system behind `system`, or a type error.
@@ -215,11 +234,8 @@ macro_rules! with_regressor {
 pub(crate) use with_regressor;
 
 /// The regressor of `spec` over the box, as `rlcontrol fit` builds it (LLR's distance scaled to
-/// `[−1, 1]^D` by default), and the basis of a linear one.
-pub(crate) fn regressor(
-    spec: &ApproximatorSpec,
-    p: &Problem,
-) -> rlcontrol::Result<(Regressor, Option<Basis>)> {
+/// `[−1, 1]^D` by default).
+pub(crate) fn regressor(spec: &ApproximatorSpec, p: &Problem) -> rlcontrol::Result<Regressor> {
     let actions = p.samples.action_values.len();
     Ok(match spec {
         ApproximatorSpec::Llr {
@@ -234,7 +250,7 @@ pub(crate) fn regressor(
                     .collect()
             });
             let llr = Llr::new(LlrSettings::new(*neighbours, weights, actions))?;
-            (Regressor::Llr(llr), None)
+            Regressor::Llr(llr)
         }
         ApproximatorSpec::ExtraTrees {
             trees,
@@ -251,7 +267,7 @@ pub(crate) fn regressor(
             };
             let forest = ExtraTrees::new(settings, p.low.len(), actions)?
                 .with_min_samples_leaf(*min_samples_leaf)?;
-            (Regressor::Trees(forest), None)
+            Regressor::Trees(forest)
         }
         linear => {
             let basis = Basis {
@@ -260,7 +276,7 @@ pub(crate) fn regressor(
                 high: p.high.clone(),
             };
             let q = LinearQ::zeros(basis.build()?, actions);
-            (Regressor::Linear(FactoredLinearQ::new(q)), Some(basis))
+            Regressor::Linear(FactoredLinearQ::new(q))
         }
     })
 }
@@ -268,7 +284,6 @@ pub(crate) fn regressor(
 /// What every method's run gives.
 pub(crate) struct Outcome {
     pub(crate) q: FittedQ,
-    pub(crate) basis: Option<Basis>,
     pub(crate) iterations: usize,
     pub(crate) residuals: Vec<f64>,
     pub(crate) termination: Termination,
@@ -278,14 +293,9 @@ pub(crate) struct Outcome {
 }
 
 impl Outcome {
-    pub(crate) fn new(
-        q: FittedQ,
-        basis: Option<Basis>,
-        run: (usize, Vec<f64>, Termination),
-    ) -> Self {
+    pub(crate) fn new(q: FittedQ, run: (usize, Vec<f64>, Termination)) -> Self {
         Outcome {
             q,
-            basis,
             iterations: run.0,
             residuals: run.1,
             termination: run.2,
@@ -360,8 +370,8 @@ pub(crate) fn fit_result(
         FittedQ::Policy(p) => Some(p.len() * (2 * p.dimension() + 1)),
         _ => None,
     };
-    let q = PyQFunction::new(o.q, o.basis, values);
-    let policy = q.greedy();
+    let q = PyQFunction::new(o.q, values).py_err(py)?;
+    let policy = q.policy();
     Ok(FitResult {
         q: Py::new(py, q)?.into_any(),
         policy: Py::new(py, policy)?.into_any(),
@@ -428,7 +438,7 @@ pub(crate) fn next_actions(
     samples: &Samples,
     actions: usize,
 ) -> PyResult<Vec<usize>> {
-    if let Ok(p) = policy.cast::<crate::policies::PyPolicy>() {
+    if let Ok(p) = policy.cast::<crate::learned::PyPolicy>() {
         let next = reals(
             py,
             &[samples.len(), samples.dimension],

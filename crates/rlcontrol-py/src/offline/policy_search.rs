@@ -59,7 +59,7 @@ settings_class! {
                 run_detached(py, observer, |w| {
                     settings.solve_observed(&d, w).map(|r| {
                         let spreads = r.history.iter().map(|h| h.spread).collect();
-                        Outcome::new(FittedQ::Policy(r.policy), None, (r.iterations, spreads, r.termination))
+                        Outcome::new(FittedQ::Policy(r.policy), (r.iterations, spreads, r.termination))
                     })
                 })?
             })

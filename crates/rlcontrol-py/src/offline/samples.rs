@@ -124,7 +124,7 @@ pub(crate) fn samples_from_arrays(
                         py,
                         format!(
                             "action {shown} is not one of the action values {}",
-                            crate::q_function::values_text(&values)
+                            crate::actions::values_text(&values)
                         ),
                     )
                 })
@@ -280,7 +280,7 @@ impl PySamples {
             "Samples({} samples of dimension {}, action_values={})",
             self.inner.len(),
             self.inner.dimension,
-            crate::q_function::values_text(&self.action_values)
+            crate::actions::values_text(&self.action_values)
         )
     }
 
