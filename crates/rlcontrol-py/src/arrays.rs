@@ -1,4 +1,5 @@
-//! Reading NumPy arrays of real numbers in place, and making arrays of results.
+//! Reading NumPy arrays of real numbers in place, and making arrays of results (vectors of
+//! reals and indices, Q-tables), which every result class uses.
 //!
 //! [`Real`] borrows an array read-only, whatever its layout (strided and non-contiguous views
 //! are read through their strides) and whichever of the accepted element types it has:
@@ -300,4 +301,21 @@ pub(crate) fn index_array(
         shape,
         values.into_iter().map(|u| u as i64).collect::<Vec<i64>>(),
     )
+}
+
+/// A Q-table as a `(S, A)` array (its values moved, not copied).
+pub(crate) fn q_array(py: Python<'_>, q: rlcontrol::tabular::QTable) -> PyResult<Py<PyAny>> {
+    let shape = [q.num_states(), q.num_actions()];
+    reals(py, &shape, q.into_values())
+}
+
+/// A vector of reals as a 1-D array.
+pub(crate) fn vector(py: Python<'_>, values: Vec<f64>) -> PyResult<Py<PyAny>> {
+    let n = values.len();
+    reals(py, &[n], values)
+}
+
+/// A vector of indices as a 1-D int64 array.
+pub(crate) fn index_vector(py: Python<'_>, values: &[usize]) -> PyResult<Py<PyAny>> {
+    index_array(py, &[values.len()], values.iter().copied())
 }

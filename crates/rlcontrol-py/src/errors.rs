@@ -1,4 +1,5 @@
-//! The exception family of the package and the mapping of every library error onto it.
+//! The exception family of the package and the mapping of every library error onto it; the
+//! refusal of the continuous systems' options on a finite MDP.
 //!
 //! - `Error(Exception)`: the base of every error the package raises;
 //! - `InvalidInputError(Error, ValueError)`: a bad argument — an invalid model, an invalid
@@ -166,5 +167,18 @@ pub(crate) fn report_error(py: Python<'_>, error: rlcontrol_report::Error, what:
             py,
             rlcontrol::Error::io_message("write", what, std::io::ErrorKind::Other, other),
         ),
+    }
+}
+
+/// The options of the continuous systems, refused on a finite MDP.
+pub(crate) fn refuse_continuous_options(py: Python<'_>, options: &[(&str, bool)]) -> PyResult<()> {
+    match options.iter().find(|(_, given)| *given) {
+        Some((name, _)) => Err(invalid(
+            py,
+            format!(
+                "{name} applies to continuous systems; a FiniteMdp has its own states and actions"
+            ),
+        )),
+        None => Ok(()),
     }
 }

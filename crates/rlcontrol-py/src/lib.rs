@@ -20,7 +20,8 @@
 //! | `observer.rs` | running solves detached from the interpreter, with Ctrl-C |
 //! | `solvers/` | the exact DP solvers and their results |
 //! | `planning.rs` | optimistic planning on finite and continuous systems |
-//! | `learning/` | the tabular learners (one run, experiments, logged transitions) |
+//! | `learners.rs` | the learners' settings classes (`learn`, `run_experiment` on finite MDPs and continuous systems) |
+//! | `learning/` | the tabular learners' runs (one run, experiments, logged transitions) |
 //! | `online.rs` | the online learners on continuous systems, their runs and curves |
 //! | `offline/` | samples, fuzzy QI, fitted QI, LSPI, LSTD-Q, API, fitted policy evaluation |
 //! | `learned/` | the library's learned functions as classes: `QFunction` (alias `GymQFunction`), `Policy`, `ValueFunction` |
@@ -37,6 +38,7 @@ mod envs;
 mod errors;
 mod gym_adapter;
 mod learned;
+mod learners;
 mod learning;
 mod mdp;
 mod observer;
@@ -62,7 +64,7 @@ fn read_q_table(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Py<PyAny>>
     let q = py
         .detach(|| rlcontrol::files::read_q_table(&path))
         .py_err(py)?;
-    solvers::q_array(py, q)
+    arrays::q_array(py, q)
 }
 
 /// Writes a Q-table (a real array `(S, A)`) and its greedy policy to a `.json` or `.npz`
@@ -92,6 +94,19 @@ fn write_q_table(
     .py_err(py)
 }
 
+/// Rebuilds pickled settings of any settings class of the package (what unpickling calls):
+/// the class name and the library's JSON.
+#[pyfunction]
+#[pyo3(name = "_restore_settings")]
+fn restore_settings(py: Python<'_>, name: &str, text: &str) -> PyResult<Py<PyAny>> {
+    planning::restore(py, name, text)
+        .or_else(|| solvers::restore(py, name, text))
+        .or_else(|| learners::restore(py, name, text))
+        .or_else(|| online::restore(py, name, text))
+        .or_else(|| offline::restore(py, name, text))
+        .unwrap_or_else(|| Err(invalid(py, format!("no settings class named {name:?}"))))
+}
+
 /// The extension module.
 #[pymodule(name = "_rlcontrol")]
 fn rlcontrol_module(module: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -102,6 +117,7 @@ fn rlcontrol_module(module: &Bound<'_, PyModule>) -> PyResult<()> {
     solvers::register(module)?;
     planning::register(module)?;
     learned::register(module)?;
+    learners::register(module)?;
     learning::register(module)?;
     online::register(module)?;
     offline::register(module)?;
@@ -116,6 +132,6 @@ fn rlcontrol_module(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_function(wrap_pyfunction!(bounds::value_iteration_bound, module)?)?;
     module.add_function(wrap_pyfunction!(write_q_table, module)?)?;
     module.add_function(wrap_pyfunction!(mdp::restore_finite_mdp, module)?)?;
-    module.add_function(wrap_pyfunction!(solvers::restore_settings, module)?)?;
+    module.add_function(wrap_pyfunction!(restore_settings, module)?)?;
     Ok(())
 }

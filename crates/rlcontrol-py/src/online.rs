@@ -19,16 +19,16 @@ use rlcontrol::experiment::{
 };
 
 use crate::actions::Actions;
+use crate::arrays::vector;
 use crate::arrays::{index_array, reals};
 use crate::errors::{IntoPy, invalid};
 use crate::learned::{PyPolicy, PyQFunction, PyValueFunction};
 use crate::learning::{PerTrial, learner_settings};
 use crate::observer::run_detached;
-use crate::offline::approximator_spec;
 use crate::results::{plot_with, plotted_result};
 use crate::rollouts::trajectory_of_record;
+use crate::settings::approximator_spec;
 use crate::settings::{SettingsView, restore_classes, settings_class};
-use crate::solvers::vector;
 use crate::systems::PySystem;
 use rlcontrol::systems::ContinuousSystem;
 

@@ -14,13 +14,13 @@ use rlcontrol::systems::ContinuousSystem;
 use rlcontrol::with_continuous_system;
 
 use crate::actions::Actions;
+use crate::arrays::vector;
 use crate::arrays::{Real, index_array, reals};
 use crate::errors::{IntoPy, invalid, to_py};
 use crate::mdp::PyFiniteMdp;
 use crate::observer::run_detached;
 use crate::results::result_class;
 use crate::settings::{SettingsView, restore_classes, settings_class};
-use crate::solvers::vector;
 use crate::systems::PySystem;
 
 impl SettingsView for rlcontrol::dp::OptimisticPlanning {

@@ -5,6 +5,7 @@
 //! that names it, and [`Settings::check`](rlcontrol::validate::Settings::check) then rejects
 //! values outside their domain with the library's message. Each settings class shows its
 //! settings as a flat mapping of keywords (its *view*): the same names it is constructed with.
+//! The `approximator=` keyword of every class ([`approximator_spec`]) is read here too.
 
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
@@ -353,3 +354,29 @@ macro_rules! restore_classes {
 }
 
 pub(crate) use restore_classes;
+
+/// The serde object of `settings`.
+pub(crate) fn serialized<S: serde::Serialize>(settings: &S) -> Map<String, Value> {
+    match serde_json::to_value(settings) {
+        Ok(Value::Object(map)) => map,
+        _ => Map::new(),
+    }
+}
+
+/// An approximator from Python: a name (`'llr'`, with its defaults) or a dict such as
+/// `{'kind': 'rbf', 'centres': [15, 9]}`, read as the library's `ApproximatorSpec`.
+pub(crate) fn approximator_spec(
+    py: Python<'_>,
+    value: &Bound<'_, PyAny>,
+) -> PyResult<rlcontrol::approx::ApproximatorSpec> {
+    let json = match to_json(py, "approximator", value)? {
+        Value::String(kind) => serde_json::json!({ "kind": kind }),
+        other => other,
+    };
+    serde_json::from_value(json.clone()).map_err(|e| {
+        to_py(
+            py,
+            rlcontrol::Error::setting("approximator", json, &format!("an approximator ({e})")),
+        )
+    })
+}

@@ -7,9 +7,9 @@ use rlcontrol::td::{LoggedLearning, LoggedRule};
 use serde_json::Value;
 
 use crate::arrays::{Real, indices, reals};
+use crate::arrays::{index_vector, q_array, vector};
 use crate::errors::{IntoPy, invalid, to_py};
 use crate::results::plotted_result;
-use crate::solvers::{index_vector, q_array, vector};
 
 plotted_result! {
     /// What `learn_from_transitions` returns.

@@ -13,7 +13,6 @@
 //! `derive_seed(seed, i)`, so `learn(mdp, trials, seed=s)` is `rlcontrol learn ... --seed s`
 //! bit for bit and run 0 of `run_experiment(..., seed=s)`.
 
-mod classes;
 mod logged;
 
 use std::ops::ControlFlow;
@@ -28,12 +27,12 @@ use rlcontrol::random::derive_seed;
 use serde_json::{Map, Value};
 
 use crate::arrays::{array, reals};
-use crate::errors::{IntoPy, invalid};
+use crate::arrays::{index_vector, q_array, vector};
+use crate::errors::IntoPy;
 use crate::mdp::PyFiniteMdp;
 use crate::observer::{Watcher, run_detached};
 use crate::results::{plot_with, plotted_result};
 use crate::settings::SettingsView;
-use crate::solvers::{index_vector, q_array, vector};
 
 /// Keywords that hold a schedule: a bare number is the constant schedule.
 const SCHEDULES: &[&str] = &["alpha", "alpha_actor", "alpha_critic", "sigma"];
@@ -89,7 +88,7 @@ macro_rules! learner_settings {
             const NAME: &'static str = $name;
 
             fn view(&self) -> serde_json::Map<String, serde_json::Value> {
-                $crate::learning::learner_view($crate::solvers::serialized(self))
+                $crate::learning::learner_view($crate::settings::serialized(self))
             }
 
             fn unview(
@@ -313,31 +312,12 @@ pub(crate) fn experiment_finite(
     })
 }
 
-/// The options of the continuous systems, refused on a finite MDP.
-pub(crate) fn refuse_continuous_options(py: Python<'_>, options: &[(&str, bool)]) -> PyResult<()> {
-    match options.iter().find(|(_, given)| *given) {
-        Some((name, _)) => Err(invalid(
-            py,
-            format!(
-                "{name} applies to continuous systems; a FiniteMdp has its own states and actions"
-            ),
-        )),
-        None => Ok(()),
-    }
-}
-
 /// Registers the classes and functions.
 pub(crate) fn register(module: &Bound<'_, PyModule>) -> PyResult<()> {
-    classes::register(module)?;
     module.add_class::<LearningResult>()?;
     module.add_class::<LearningCurves>()?;
     module.add_class::<logged::LoggedLearningResult>()?;
     module.add_function(wrap_pyfunction!(logged::learn_from_transitions, module)?)?;
     module.add_function(wrap_pyfunction!(logged::mean_interval, module)?)?;
     Ok(())
-}
-
-/// Rebuilds pickled settings of these classes.
-pub(crate) fn restore(py: Python<'_>, name: &str, text: &str) -> Option<PyResult<Py<PyAny>>> {
-    classes::restore(py, name, text)
 }

@@ -362,7 +362,7 @@ settings_class! {
             let spec = approximator.map(|a| approximator_spec(py, a)).transpose()?;
             let settings = self.inner;
             if let Ok(mdp) = system.cast::<PyFiniteMdp>() {
-                crate::learning::refuse_continuous_options(py, &[("actions", actions.is_some())])?;
+                crate::errors::refuse_continuous_options(py, &[("actions", actions.is_some())])?;
                 let embedded = Embedded(mdp.get().inner.clone());
                 let spec = spec.unwrap_or(ApproximatorSpec::OneHot);
                 let (low, high) = state_box(&embedded).py_err(py)?;

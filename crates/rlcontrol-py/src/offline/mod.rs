@@ -14,6 +14,7 @@ mod methods;
 mod policy_search;
 mod samples;
 
+pub(crate) use crate::settings::approximator_spec;
 pub(crate) use samples::{PySamples, collect_samples};
 
 use pyo3::prelude::*;
@@ -25,37 +26,17 @@ use rlcontrol::data::Samples;
 use rlcontrol::experiment::FittedQ;
 use rlcontrol::mdp::{ActionList, Embedded, System, state_box};
 use rlcontrol::solver::Termination;
-use serde_json::Value;
 
 use crate::actions::Actions;
+use crate::arrays::{index_vector, vector};
 use crate::arrays::{indices, reals};
-use crate::errors::{IntoPy, invalid, to_py};
+use crate::errors::{IntoPy, invalid};
 use crate::learned::PyQFunction;
 use crate::mdp::PyFiniteMdp;
 use crate::observer::run_detached;
 use crate::results::{plot_with, plotted_result};
-use crate::settings::to_json;
-use crate::solvers::{index_vector, vector};
 use crate::systems::PySystem;
 use samples::samples_from_arrays;
-
-/// An approximator from Python: a name (`'llr'`, with its defaults) or a dict such as
-/// `{'kind': 'rbf', 'centres': [15, 9]}`, read as the library's `ApproximatorSpec`.
-pub(crate) fn approximator_spec(
-    py: Python<'_>,
-    value: &Bound<'_, PyAny>,
-) -> PyResult<ApproximatorSpec> {
-    let json = match to_json(py, "approximator", value)? {
-        Value::String(kind) => serde_json::json!({ "kind": kind }),
-        other => other,
-    };
-    serde_json::from_value(json.clone()).map_err(|e| {
-        to_py(
-            py,
-            rlcontrol::Error::setting("approximator", json, &format!("an approximator ({e})")),
-        )
-    })
-}
 
 /// A linear basis as the methods build it: its specification over the state box
 /// `[low, high]`.

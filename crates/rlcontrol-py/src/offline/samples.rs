@@ -9,9 +9,9 @@ use rlcontrol::mdp::{ActionList, DiscreteActions, Embedded, System};
 use super::continuous;
 use crate::actions::{Actions, action_array, scalar_values};
 use crate::arrays::{Real, array, indices, reals};
+use crate::arrays::{index_vector, vector};
 use crate::errors::{IntoPy, invalid};
 use crate::mdp::PyFiniteMdp;
-use crate::solvers::{index_vector, vector};
 
 /// Transition samples `(x_i, u_i, r_i, x'_i, terminal_i)` with the values of the discrete
 /// actions the indices `u_i` stand for.

@@ -7,7 +7,7 @@
 //! | `exact.rs` | Q-iteration, policy evaluation and iteration, policy search |
 //! | `value_methods.rs` | value iteration, relative value iteration, modified policy iteration, finite horizon |
 //! | `evaluation_keywords.rs` | the flat keywords of an evaluation method |
-//! | `mod.rs` | array helpers of the results, registration, unpickling of every settings class |
+//! | `mod.rs` | array helpers of the results, registration, unpickling of these classes |
 
 mod evaluation_keywords;
 mod exact;
@@ -17,16 +17,10 @@ use pyo3::prelude::*;
 use rlcontrol::tabular::QTable;
 use serde_json::{Map, Value};
 
-use crate::arrays::{index_array, indices, reals};
+use crate::arrays::{index_vector, q_array, vector};
+use crate::arrays::{indices, reals};
 use crate::errors::invalid;
-
-/// The serde object of `settings`.
-pub(crate) fn serialized<S: serde::Serialize>(settings: &S) -> Map<String, Value> {
-    match serde_json::to_value(settings) {
-        Ok(Value::Object(map)) => map,
-        _ => Map::new(),
-    }
-}
+use crate::settings::serialized;
 
 /// `view` with the keys in `order` first, in that order.
 pub(crate) fn ordered(mut view: Map<String, Value>, order: &[&str]) -> Map<String, Value> {
@@ -38,12 +32,6 @@ pub(crate) fn ordered(mut view: Map<String, Value>, order: &[&str]) -> Map<Strin
     }
     out.extend(view);
     out
-}
-
-/// A Q-table as a `(S, A)` array (its values moved, not copied).
-pub(crate) fn q_array(py: Python<'_>, q: QTable) -> PyResult<Py<PyAny>> {
-    let shape = [q.num_states(), q.num_actions()];
-    reals(py, &shape, q.into_values())
 }
 
 /// Q-tables as one `(L, S, A)` array.
@@ -58,17 +46,6 @@ pub(crate) fn q_stack(
         values.extend_from_slice(q.values());
     }
     reals(py, &[tables.len(), states, actions], values)
-}
-
-/// A vector of reals as a 1-D array.
-pub(crate) fn vector(py: Python<'_>, values: Vec<f64>) -> PyResult<Py<PyAny>> {
-    let n = values.len();
-    reals(py, &[n], values)
-}
-
-/// A vector of indices as a 1-D int64 array.
-pub(crate) fn index_vector(py: Python<'_>, values: &[usize]) -> PyResult<Py<PyAny>> {
-    index_array(py, &[values.len()], values.iter().copied())
 }
 
 /// A policy given from Python: one action index per state of `mdp`.
@@ -92,16 +69,7 @@ pub(crate) fn register(module: &Bound<'_, PyModule>) -> PyResult<()> {
     value_methods::register(module)
 }
 
-/// Rebuilds pickled settings of any settings class of the package (what unpickling calls):
-/// the class name and the library's JSON.
-#[pyfunction]
-#[pyo3(name = "_restore_settings")]
-pub(crate) fn restore_settings(py: Python<'_>, name: &str, text: &str) -> PyResult<Py<PyAny>> {
-    crate::planning::restore(py, name, text)
-        .or_else(|| exact::restore(py, name, text))
-        .or_else(|| value_methods::restore(py, name, text))
-        .or_else(|| crate::learning::restore(py, name, text))
-        .or_else(|| crate::online::restore(py, name, text))
-        .or_else(|| crate::offline::restore(py, name, text))
-        .unwrap_or_else(|| Err(invalid(py, format!("no settings class named {name:?}"))))
+/// Rebuilds pickled settings of these classes.
+pub(crate) fn restore(py: Python<'_>, name: &str, text: &str) -> Option<PyResult<Py<PyAny>>> {
+    exact::restore(py, name, text).or_else(|| value_methods::restore(py, name, text))
 }

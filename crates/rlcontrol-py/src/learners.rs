@@ -1,4 +1,6 @@
-//! The settings classes of the tabular learners, each with `learn` and `run_experiment`.
+//! The settings classes of the learners, each with `learn` and `run_experiment`: on a
+//! `FiniteMdp` the tabular runs of `learning/`, on a continuous `System` the online runs of
+//! `online.rs` (above both, so that neither refers to the other).
 
 use pyo3::prelude::*;
 
@@ -35,7 +37,7 @@ macro_rules! learner_class {
                     observer: Option<Py<PyAny>>,
                 ) -> PyResult<Py<PyAny>> {
                     if let Ok(mdp) = system.cast::<PyFiniteMdp>() {
-                        $crate::learning::refuse_continuous_options(py, &[
+                        $crate::errors::refuse_continuous_options(py, &[
                             ("approximator", approximator.is_some()),
                             ("actions", actions.is_some()),
                             ("reference", reference.is_some()),
@@ -68,7 +70,7 @@ macro_rules! learner_class {
                     observer: Option<Py<PyAny>>,
                 ) -> PyResult<Py<PyAny>> {
                     if let Ok(mdp) = system.cast::<PyFiniteMdp>() {
-                        $crate::learning::refuse_continuous_options(py, &[
+                        $crate::errors::refuse_continuous_options(py, &[
                             ("approximator", approximator.is_some()),
                             ("actions", actions.is_some()),
                             ("reference", reference.is_some()),
@@ -170,7 +172,7 @@ learner_class! {
 }
 
 /// Registers the classes.
-pub(super) fn register(module: &Bound<'_, PyModule>) -> PyResult<()> {
+pub(crate) fn register(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_class::<QLearning>()?;
     module.add_class::<Sarsa>()?;
     module.add_class::<ExpectedSarsa>()?;
@@ -184,7 +186,7 @@ pub(super) fn register(module: &Bound<'_, PyModule>) -> PyResult<()> {
 }
 
 /// Rebuilds pickled settings of these classes.
-pub(super) fn restore(py: Python<'_>, name: &str, text: &str) -> Option<PyResult<Py<PyAny>>> {
+pub(crate) fn restore(py: Python<'_>, name: &str, text: &str) -> Option<PyResult<Py<PyAny>>> {
     restore_classes!(py, name, text;
         QLearning(rlcontrol::td::QLearning),
         Sarsa(rlcontrol::td::Sarsa),
