@@ -97,7 +97,7 @@ impl Policy {
 
     /// The actor `sat(φ(x)ᵀϑ)` into `[low, high]`; errors unless `low ≤ high`.
     pub fn actor(actor: LinearFunction, low: f64, high: f64) -> Result<Self> {
-        if !(low <= high) {
+        if low.is_nan() || high.is_nan() || low > high {
             return Err(Error::setting(
                 "actor bounds",
                 format!("[{low}, {high}]"),
