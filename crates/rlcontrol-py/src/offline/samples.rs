@@ -9,9 +9,9 @@ use rlcontrol::mdp::{ActionList, DiscreteActions, Embedded, System};
 use super::continuous;
 use crate::actions::{Actions, action_array, scalar_values};
 use crate::arrays::{Real, array, indices, reals};
+use crate::arrays::{index_vector, vector};
 use crate::errors::{IntoPy, invalid};
 use crate::mdp::PyFiniteMdp;
-use crate::solvers::{index_vector, vector};
 
 /// Transition samples `(x_i, u_i, r_i, x'_i, terminal_i)` with the values of the discrete
 /// actions the indices `u_i` stand for.
@@ -124,7 +124,7 @@ pub(crate) fn samples_from_arrays(
                         py,
                         format!(
                             "action {shown} is not one of the action values {}",
-                            crate::q_function::values_text(&values)
+                            crate::actions::values_text(&values)
                         ),
                     )
                 })
@@ -280,7 +280,7 @@ impl PySamples {
             "Samples({} samples of dimension {}, action_values={})",
             self.inner.len(),
             self.inner.dimension,
-            crate::q_function::values_text(&self.action_values)
+            crate::actions::values_text(&self.action_values)
         )
     }
 

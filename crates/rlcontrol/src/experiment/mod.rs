@@ -15,7 +15,6 @@
 mod catalog;
 mod control;
 mod fit;
-mod fitted_q;
 pub mod output;
 pub mod overrides;
 mod parallel;
@@ -30,13 +29,16 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 use serde_json::Value;
 
+/// The Q-function of any fit, with its buffers (defined in [`approx`](crate::approx), where
+/// the learned functions live).
+pub use crate::approx::{FittedQ, FittedScratch};
 pub use catalog::{AlgorithmInfo, algorithms, settings, settings_structs};
+
 pub use control::{
     ControlExperiment, ControlResult, ControlRun, Learned, ONLINE_ALGORITHMS, OnlineAlgorithm,
     ReferenceSpec, TrajectoryRecord,
 };
 pub use fit::{FIT_ALGORITHMS, FitAlgorithm, FitDomain, FitExperiment, FitResult, SampleSpec};
-pub use fitted_q::{FittedQ, FittedScratch};
 pub use output::{OutputConfig, PlotFormat};
 pub use schema::{SettingInfo, settings_of};
 pub use sweep::{CellRuns, MAX_CELLS, Sweep, SweepCell, SweepParameter, SweepResult};
