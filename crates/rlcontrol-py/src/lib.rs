@@ -17,18 +17,18 @@
 //! | `presets.rs` | the library's presets as dicts (`preset`, `gym_preset`) |
 //! | `systems.rs` | `build_system`, `system_names`, `system_info`, the continuous `System` |
 //! | `settings.rs` | keywords onto settings structs through serde; the settings classes |
-//! | `results.rs` | the result classes (arrays and numbers, `==`, pickling) |
+//! | `results.rs` | the result classes (arrays and numbers, `==`, pickling; `plotted_result!` with `plot()`) |
 //! | `observer.rs` | running solves detached from the interpreter, with Ctrl-C |
 //! | `solvers/` | the exact DP solvers and their results |
 //! | `planning.rs` | optimistic planning on finite and continuous systems |
-//! | `learning/` | the tabular learners (one run, experiments, logged transitions) |
+//! | `learners.rs` | the learners' settings classes (`learn`, `run_experiment` on finite MDPs and continuous systems) |
+//! | `learning/` | the tabular learners' runs (one run, experiments, logged transitions) |
 //! | `online.rs` | the online learners on continuous systems, their runs and curves |
 //! | `offline/` | samples, fuzzy QI, fitted QI, LSPI, LSTD-Q, API, fitted policy evaluation |
-//! | `q_function.rs` | learned Q-functions, callable on batches of states and actions |
-//! | `policies.rs` | learned value functions and policies, callable on batches of states |
-//! | `rollouts.rs` | policies simulated on the systems (`Trajectory`); the result classes with `plot()` |
+//! | `learned/` | the library's learned functions as classes: `QFunction` (alias `GymQFunction`), `Policy`, `ValueFunction` |
+//! | `rollouts.rs` | the `Trajectory` result class (`Policy.rollout`, the online learners' runs) |
 //! | `envs/` | `VectorEnvironment`: copies of a system stepped in Rust (the Gymnasium environments) |
-//! | `gym_adapter/` | any Gymnasium environment as a `System` the library's learners drive; `GymQFunction` |
+//! | `gym_adapter/` | any Gymnasium environment as a `System` the library's learners drive |
 //! | `reproduce.rs` | the literature's reference results and their report page (`rlcontrol reproduce`) |
 //! | `sweep.rs` | parameter sweeps: whole or block by block (Ray), written as `rlcontrol run` does |
 
@@ -38,15 +38,15 @@ mod bounds;
 mod envs;
 mod errors;
 mod gym_adapter;
+mod learned;
+mod learners;
 mod learning;
 mod mdp;
 mod observer;
 mod offline;
 mod online;
 mod planning;
-mod policies;
 mod presets;
-mod q_function;
 mod reproduce;
 mod results;
 mod rollouts;
@@ -66,7 +66,7 @@ fn read_q_table(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Py<PyAny>>
     let q = py
         .detach(|| rlcontrol::files::read_q_table(&path))
         .py_err(py)?;
-    solvers::q_array(py, q)
+    arrays::q_array(py, q)
 }
 
 /// Writes a Q-table (a real array `(S, A)`) and its greedy policy to a `.json` or `.npz`
@@ -96,6 +96,26 @@ fn write_q_table(
     .py_err(py)
 }
 
+/// Rebuilds pickled settings of any settings class of the package (what unpickling calls):
+/// the class name, the library's JSON and the keywords the user gave (none for a pickle of an
+/// older version, which did not say).
+#[pyfunction]
+#[pyo3(name = "_restore_settings", signature = (name, text, given=None))]
+fn restore_settings(
+    py: Python<'_>,
+    name: &str,
+    text: &str,
+    given: Option<Vec<String>>,
+) -> PyResult<Py<PyAny>> {
+    let given = &given.unwrap_or_default()[..];
+    planning::restore(py, name, text, given)
+        .or_else(|| solvers::restore(py, name, text, given))
+        .or_else(|| learners::restore(py, name, text, given))
+        .or_else(|| online::restore(py, name, text, given))
+        .or_else(|| offline::restore(py, name, text, given))
+        .unwrap_or_else(|| Err(invalid(py, format!("no settings class named {name:?}"))))
+}
+
 /// The extension module.
 #[pymodule(name = "_rlcontrol")]
 fn rlcontrol_module(module: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -105,7 +125,8 @@ fn rlcontrol_module(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_class::<systems::PySystem>()?;
     solvers::register(module)?;
     planning::register(module)?;
-    policies::register(module)?;
+    learned::register(module)?;
+    learners::register(module)?;
     learning::register(module)?;
     online::register(module)?;
     offline::register(module)?;
@@ -122,7 +143,7 @@ fn rlcontrol_module(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_function(wrap_pyfunction!(bounds::value_iteration_bound, module)?)?;
     module.add_function(wrap_pyfunction!(write_q_table, module)?)?;
     module.add_function(wrap_pyfunction!(mdp::restore_finite_mdp, module)?)?;
-    module.add_function(wrap_pyfunction!(solvers::restore_settings, module)?)?;
+    module.add_function(wrap_pyfunction!(restore_settings, module)?)?;
     module.add_function(wrap_pyfunction!(settings::settings_schema, module)?)?;
     Ok(())
 }

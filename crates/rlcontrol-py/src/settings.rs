@@ -10,6 +10,7 @@
 //! comment) with the view's default: `settings_schema(name)` gives them to the Python layer,
 //! which sets each class's `__signature__` and the keyword section of its docstring from them,
 //! and the tests hold the type stubs to them.
+//! The `approximator=` keyword of every class ([`approximator_spec`]) is read here too.
 
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
@@ -554,4 +555,30 @@ pub(crate) fn settings_schema(py: Python<'_>, name: Option<&str>) -> PyResult<Py
             Ok(all.into_any().unbind())
         }
     }
+}
+
+/// The serde object of `settings`.
+pub(crate) fn serialized<S: serde::Serialize>(settings: &S) -> Map<String, Value> {
+    match serde_json::to_value(settings) {
+        Ok(Value::Object(map)) => map,
+        _ => Map::new(),
+    }
+}
+
+/// An approximator from Python: a name (`'llr'`, with its defaults) or a dict such as
+/// `{'kind': 'rbf', 'centres': [15, 9]}`, read as the library's `ApproximatorSpec`.
+pub(crate) fn approximator_spec(
+    py: Python<'_>,
+    value: &Bound<'_, PyAny>,
+) -> PyResult<rlcontrol::approx::ApproximatorSpec> {
+    let json = match to_json(py, "approximator", value)? {
+        Value::String(kind) => serde_json::json!({ "kind": kind }),
+        other => other,
+    };
+    serde_json::from_value(json.clone()).map_err(|e| {
+        to_py(
+            py,
+            rlcontrol::Error::setting("approximator", json, &format!("an approximator ({e})")),
+        )
+    })
 }
