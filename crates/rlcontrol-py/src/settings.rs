@@ -497,7 +497,7 @@ fn every_class() -> Vec<(&'static str, Vec<Keyword>)> {
         rlcontrol::offline::Lspi,
         rlcontrol::offline::ApproximatePolicyIteration,
         rlcontrol::offline::FittedPolicyEvaluation,
-        crate::offline::LstdQSettings,
+        rlcontrol::offline::LstdQSettings,
         rlcontrol::offline::CrossEntropyPolicySearch,
         rlcontrol::offline::FuzzyQIteration,
     ]

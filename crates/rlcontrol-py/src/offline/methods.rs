@@ -8,7 +8,6 @@ use rlcontrol::experiment::FittedQ;
 use rlcontrol::mdp::{ActionList, DiscreteActions, Embedded, System, state_box};
 use rlcontrol::offline::{Batch, BatchPolicy, LstdqProblem, ModelBased};
 use rlcontrol::solver::Termination;
-use serde::{Deserialize, Serialize};
 
 use super::Basis;
 use super::{
@@ -41,20 +40,7 @@ impl SettingsView for rlcontrol::offline::FuzzyQIteration {
     const NAME: &'static str = "FuzzyQIteration";
 }
 
-/// Settings of LSTD-Q (Alg. 8.4's evaluation step): `θ` solves `(A/n_s + ridge·I) θ = b/n_s`.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(default, deny_unknown_fields)]
-pub(crate) struct LstdQSettings {
-    /// The ridge term (≥ 0).
-    pub(crate) ridge: f64,
-}
-
-impl rlcontrol::validate::Settings for LstdQSettings {
-    fn check(&self) -> rlcontrol::Result<()> {
-        rlcontrol::validate::tolerance("ridge", self.ridge)?;
-        Ok(())
-    }
-}
+use rlcontrol::offline::LstdQSettings;
 
 impl SettingsView for LstdQSettings {
     const NAME: &'static str = "LstdQ";

@@ -15,7 +15,6 @@ mod policy_search;
 mod samples;
 
 pub(crate) use crate::settings::approximator_spec;
-pub(crate) use methods::LstdQSettings;
 pub(crate) use samples::{PySamples, collect_samples};
 
 use pyo3::prelude::*;

@@ -26,6 +26,24 @@ use crate::data::SamplesRef;
 use crate::error::{Error, Result};
 use crate::validate;
 
+/// Settings of LSTD-Q alone (Alg. 8.4's evaluation step, Python's `LstdQ`): `θ` solves
+/// `(A/n_s + ridge·I) θ = b/n_s`.
+#[derive(
+    Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
+#[serde(default, deny_unknown_fields)]
+pub struct LstdQSettings {
+    /// The ridge term (≥ 0).
+    pub ridge: f64,
+}
+
+impl validate::Settings for LstdQSettings {
+    fn check(&self) -> Result<()> {
+        validate::tolerance("ridge", self.ridge)?;
+        Ok(())
+    }
+}
+
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::lu::partial_pivoting::factor::{lu_in_place, lu_in_place_scratch};
 use faer::linalg::lu::partial_pivoting::solve::{solve_in_place, solve_in_place_scratch};

@@ -50,4 +50,4 @@ pub use cross_entropy_policy::{CrossEntropyDistribution, MIN_WIDTH_FRACTION};
 pub use fitted_q_iteration::{FittedQIteration, FittedQResult};
 pub use fuzzy_q_iteration::{FuzzyQIteration, FuzzyQResult, ModelBased};
 pub use lspi::{InitialPolicy, Lspi, LspiResult};
-pub use lstdq::LstdqProblem;
+pub use lstdq::{LstdQSettings, LstdqProblem};
