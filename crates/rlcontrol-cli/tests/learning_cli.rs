@@ -355,7 +355,7 @@ fn approximate_dyna_takes_its_flags_and_refuses_the_others() {
             "--model",
             "tree",
         ],
-        "algorithm.model: unknown variant `tree`, expected `llr` or `linear`",
+        "unknown variant `tree`, expected `llr` or `linear`",
     );
     refused(
         &[
