@@ -26,7 +26,7 @@ impl<const D: usize> VectorState for [f64; D] {
 
 /// A batch of transition samples; states are row-major with `dimension` values each, actions
 /// are indices into a discrete action list.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize)]
 pub struct Samples {
     /// State dimension `D`.
     pub dimension: usize,

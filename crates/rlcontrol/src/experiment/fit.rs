@@ -282,7 +282,7 @@ impl FitExperiment {
 }
 
 /// What a fit returns.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize)]
 #[non_exhaustive]
 pub struct FitResult {
     /// The fitted Q-function.

@@ -423,6 +423,25 @@ mod tests {
         }
     }
 
+    /// A fit at its preset runs and its result serializes (for JSON output and the binding).
+    #[test]
+    fn a_preset_fit_runs_and_its_result_serializes() {
+        let mut fit = FitExperiment::for_system("dc-motor", "lspi").unwrap();
+        fit.samples = SampleSpec::Uniform {
+            count: 2000,
+            seed: SEED,
+        };
+        if let FitAlgorithm::Lspi(lspi) = &mut fit.algorithm {
+            lspi.max_iterations = 2;
+            lspi.ridge = 1e-6;
+        }
+        let result = fit.run(&mut crate::observe::NoObserver).unwrap();
+        let json = serde_json::to_value(&result).unwrap();
+        assert_eq!(json["iterations"], 2);
+        assert_eq!(json["q"]["kind"], "linear");
+        assert_eq!(json["samples"]["dimension"], 2);
+    }
+
     #[test]
     fn unknown_names_list_the_known_ones() {
         let e = ControlExperiment::for_system("dc-motor", "q-learnin").unwrap_err();

@@ -57,7 +57,7 @@ pub struct BatchPolicy<'a, R> {
 }
 
 /// What fitted policy evaluation returns.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 #[non_exhaustive]
 pub struct FittedEvaluationResult<R> {
     /// `Q̂^h`, the last fit.
@@ -193,7 +193,7 @@ impl ApproximatePolicyIteration {
 }
 
 /// What approximate policy iteration returns.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 #[non_exhaustive]
 pub struct ApproximatePolicyIterationResult<R> {
     /// `Q̂` of the last evaluated policy.

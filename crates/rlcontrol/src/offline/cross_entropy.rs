@@ -220,7 +220,7 @@ pub struct CrossEntropyIteration {
 }
 
 /// What cross-entropy policy search returns.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 #[non_exhaustive]
 pub struct CrossEntropyResult {
     /// The best policy drawn in any iteration.

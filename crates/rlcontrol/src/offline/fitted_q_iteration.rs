@@ -63,7 +63,7 @@ impl Settings for FittedQIteration {
 }
 
 /// What fitted Q-iteration returns.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 #[non_exhaustive]
 pub struct FittedQResult<R> {
     /// The last fitted approximator.

@@ -87,7 +87,7 @@ impl FuzzyQIteration {
 }
 
 /// What fuzzy Q-iteration returns.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 #[non_exhaustive]
 pub struct FuzzyQResult<F> {
     /// `Q̂(x, u_j; θ)` with the final θ.

@@ -119,7 +119,7 @@ impl Settings for Lspi {
 }
 
 /// What LSPI returns.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 #[non_exhaustive]
 pub struct LspiResult<F> {
     /// The final approximator `Q̂(x,u) = φ(x,u)ᵀ θ`.
