@@ -36,7 +36,7 @@ pub use catalog::{AlgorithmInfo, algorithms, settings, settings_structs};
 
 pub use control::{
     ControlExperiment, ControlResult, ControlRun, Learned, ONLINE_ALGORITHMS, OnlineAlgorithm,
-    ReferenceSpec, TrajectoryRecord,
+    OnlineTrials, ReferenceSpec, TrajectoryRecord,
 };
 pub use fit::{FIT_ALGORITHMS, FitAlgorithm, FitDomain, FitExperiment, FitResult, SampleSpec};
 pub use output::{OutputConfig, PlotFormat};

@@ -23,10 +23,12 @@
 //! ```
 
 mod run;
+mod trials;
 
 use serde::{Deserialize, Serialize};
 
 pub use run::{ControlResult, ControlRun, Learned, TrajectoryRecord};
+pub use trials::OnlineTrials;
 
 use super::OutputConfig;
 use crate::approx::ApproximatorSpec;
