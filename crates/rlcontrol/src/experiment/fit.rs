@@ -123,8 +123,8 @@ pub enum SampleSpec {
 impl Default for SampleSpec {
     fn default() -> Self {
         SampleSpec::Uniform {
-            count: 15_000,
-            seed: 1,
+            count: super::presets::SAMPLES,
+            seed: super::presets::SEED,
         }
     }
 }
@@ -169,7 +169,7 @@ impl SampleSpec {
 }
 
 fn evaluation_steps() -> usize {
-    300
+    super::presets::FIT_EVALUATION_STEPS
 }
 
 /// A complete offline fit.

@@ -183,11 +183,11 @@ impl TabularAlgorithm {
 }
 
 fn default_runs() -> usize {
-    30
+    super::presets::TABULAR_RUNS
 }
 
 fn default_max_steps() -> usize {
-    1000
+    super::presets::TABULAR_MAX_STEPS
 }
 
 /// A tabular learning experiment: `runs` independent runs of `trials` trials each.

@@ -148,13 +148,13 @@ impl Default for ReferenceSpec {
 }
 
 fn runs() -> usize {
-    10
+    super::presets::CONTROL_RUNS
 }
 fn evaluation_steps() -> usize {
     300
 }
 fn within() -> f64 {
-    0.05
+    super::presets::WITHIN
 }
 
 /// An online-learning experiment on a continuous system.
