@@ -211,12 +211,15 @@ fn learner_flags(args: &LearnArgs, resolved: &mut Resolved, kind: &str) -> Resul
     resolved.flag("--model", "algorithm.model", args.model.as_deref(), kind)?;
     // A linear model has no neighbours.
     let linear = resolved.get("algorithm.model").and_then(|m| m.as_str()) == Some("linear");
-    let neighbours = if linear {
-        "algorithm.no-neighbours"
-    } else {
-        "algorithm.neighbours"
-    };
-    resolved.flag("--neighbours", neighbours, args.neighbours, kind)?;
+    if linear && args.neighbours.is_some() {
+        bail!("--neighbours does not apply to {kind} with --model linear");
+    }
+    resolved.flag(
+        "--neighbours",
+        "algorithm.neighbours",
+        args.neighbours,
+        kind,
+    )?;
     resolved.flag(
         "--trials-per-evaluation",
         "algorithm.trials_per_evaluation",
