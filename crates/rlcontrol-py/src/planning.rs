@@ -7,7 +7,8 @@ use pyo3::prelude::*;
 use rlcontrol::Solver;
 use rlcontrol::data::VectorState;
 use rlcontrol::dp::{
-    ClosedLoop, PlanDecision as Decision, PlannedTrajectory as Trajectory, StochasticDecision,
+    ClosedLoop, FINITE_CLOSED_LOOP_STEPS, PlanDecision as Decision,
+    PlannedTrajectory as Trajectory, RootValues, StochasticDecision,
 };
 use rlcontrol::mdp::{ActionList, ActionValue, DiscreteActions, System};
 use rlcontrol::systems::ContinuousSystem;
@@ -30,9 +31,6 @@ impl SettingsView for rlcontrol::dp::OptimisticPlanning {
 impl SettingsView for rlcontrol::dp::StochasticPlanning {
     const NAME: &'static str = "StochasticOptimisticPlanning";
 }
-
-/// Steps of a closed loop on a finite system when none are given (as the CLI's `plan`).
-const FINITE_STEPS: usize = 100;
 
 result_class! {
     /// One decision of optimistic planning.
@@ -86,25 +84,6 @@ impl PlanDecision {
             depth: d.depth,
             evaluations: d.evaluations,
         })
-    }
-}
-
-/// The root values a decision reports in a trajectory: the deterministic planner's values,
-/// the stochastic planner's lower bounds.
-trait RootValues {
-    /// One value per root action.
-    fn root_values(&self) -> &[f64];
-}
-
-impl RootValues for Decision {
-    fn root_values(&self) -> &[f64] {
-        &self.values
-    }
-}
-
-impl RootValues for StochasticDecision {
-    fn root_values(&self) -> &[f64] {
-        &self.lower
     }
 }
 
@@ -285,7 +264,7 @@ settings_class! {
                         Some(state) => finite_state(py, state, mdp)?,
                         None => mdp.test_state(),
                     };
-                    let problem = ClosedLoop { system: *mdp, initial: x, steps: steps.unwrap_or(FINITE_STEPS) };
+                    let problem = ClosedLoop { system: *mdp, initial: x, steps: steps.unwrap_or(FINITE_CLOSED_LOOP_STEPS) };
                     let t = run_detached(py, observer, |w| planner.solve_observed(&problem, w))?.py_err(py)?;
                     let final_state = t.final_state.into_pyobject(py)?.into_any().unbind();
                     trajectory(py, t, count, |xs| index_array(py, &[xs.len()], xs.iter().copied()), final_state)
@@ -441,7 +420,7 @@ settings_class! {
                 None => mdp.test_state(),
             };
             let planner = &self.inner;
-            let problem = ClosedLoop { system: mdp, initial: x, steps: steps.unwrap_or(FINITE_STEPS) };
+            let problem = ClosedLoop { system: mdp, initial: x, steps: steps.unwrap_or(FINITE_CLOSED_LOOP_STEPS) };
             let t = run_detached(py, observer, |w| planner.solve_observed(&problem, w))?.py_err(py)?;
             let final_state = t.final_state.into_pyobject(py)?.into_any().unbind();
             trajectory(py, t, mdp.num_actions(), |xs| index_array(py, &[xs.len()], xs.iter().copied()), final_state)

@@ -8,8 +8,8 @@ use clap::Args;
 use rlcontrol::Solver;
 use rlcontrol::data::VectorState;
 use rlcontrol::dp::{
-    ClosedLoop, FINITE_CLOSED_LOOP_STEPS, Lookahead, OptimisticPlanning, PlanDecision, PlannedStep,
-    PlannedTrajectory, StochasticDecision, StochasticPlanning,
+    ClosedLoop, FINITE_CLOSED_LOOP_STEPS, Lookahead, OptimisticPlanning, PlannedStep,
+    PlannedTrajectory, RootValues, StochasticPlanning,
 };
 use rlcontrol::mdp::FiniteMdp;
 use rlcontrol::mdp::{ActionValue, DiscreteActions, System};
@@ -300,23 +300,6 @@ fn plan_stochastic(
         &plots,
         start,
     )
-}
-
-/// The lower bounds of the root actions a planner's decision reports.
-trait RootValues {
-    fn root_values(&self) -> &[f64];
-}
-
-impl RootValues for PlanDecision {
-    fn root_values(&self) -> &[f64] {
-        &self.values
-    }
-}
-
-impl RootValues for StochasticDecision {
-    fn root_values(&self) -> &[f64] {
-        &self.lower
-    }
 }
 
 /// Prints (or writes as JSON and plots) a receding-horizon run.

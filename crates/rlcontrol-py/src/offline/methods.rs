@@ -1,19 +1,11 @@
 //! The settings classes of the offline methods, each with its `fit` (`evaluate`, `solve`).
 
 use pyo3::prelude::*;
-use rlcontrol::Solver;
-use rlcontrol::approx::{AnyFeatures, ApproximatorSpec, Features, Interpolating, LinearQ};
-use rlcontrol::data::VectorState;
-use rlcontrol::experiment::FittedQ;
-use rlcontrol::mdp::{ActionList, DiscreteActions, Embedded, System, state_box};
-use rlcontrol::offline::{Batch, BatchPolicy, LstdqProblem, ModelBased};
-use rlcontrol::solver::Termination;
+use rlcontrol::approx::ApproximatorSpec;
+use rlcontrol::experiment::{SampleMethod, fuzzy_q_iteration};
+use rlcontrol::mdp::{ActionList, DiscreteActions, Embedded, state_box};
 
-use super::Basis;
-use super::{
-    FitResult, IntoFitted, Outcome, Regressor, approximator_spec, continuous, finish, fit_result,
-    next_actions, prepare, regressor, with_regressor,
-};
+use super::{FitResult, approximator_spec, continuous, fit_result, next_actions, prepare};
 use crate::actions::Actions;
 use crate::errors::IntoPy;
 use crate::mdp::PyFiniteMdp;
@@ -46,25 +38,6 @@ impl SettingsView for LstdQSettings {
     const NAME: &'static str = "LstdQ";
 }
 
-/// A linear basis of `spec` over the problem's box, or the library's error.
-fn linear_basis(
-    spec: &ApproximatorSpec,
-    p: &super::Problem,
-    method: &str,
-) -> rlcontrol::Result<Basis> {
-    if !spec.is_linear() {
-        return Err(rlcontrol::Error::Unsupported(format!(
-            "{method} needs a linear basis, not {}",
-            spec.name()
-        )));
-    }
-    Ok(Basis {
-        spec: spec.clone(),
-        low: p.low.clone(),
-        high: p.high.clone(),
-    })
-}
-
 settings_class! {
     /// Fitted Q-iteration (Alg. 8.2): targets `q_i = r_i + γ max_u' Q̂_ℓ(x'_i, u')` (0 at a
     /// terminal `x'_i`), then `Q̂_{ℓ+1}` fitted to them, until the targets change by at most
@@ -89,14 +62,7 @@ settings_class! {
             observer: Option<Py<PyAny>>,
         ) -> PyResult<FitResult> {
             let (p, spec) = prepare(py, samples, actions, approximator, "fitted-q-iteration", system, gamma, bounds)?;
-            let settings = self.inner;
-            finish(py, "fitted-q-iteration", &p, observer, |w| {
-                let regressor = regressor(&spec, &p)?;
-                with_regressor!(regressor, |r| {
-                    let out = settings.solve_observed(&Batch::new(&p.samples.inner, p.gamma, r), w)?;
-                    Ok(Outcome::new(out.q.into_fitted(), (out.iterations, out.residuals, out.termination)))
-                })
-            })
+            super::fit_samples(py, SampleMethod::FittedQIteration(self.inner), &p, &spec, observer)
         }
     }
 }
@@ -122,16 +88,7 @@ settings_class! {
             observer: Option<Py<PyAny>>,
         ) -> PyResult<FitResult> {
             let (p, spec) = prepare(py, samples, actions, approximator, "lspi", system, gamma, bounds)?;
-            let settings = self.inner.clone();
-            finish(py, "lspi", &p, observer, |w| {
-                let basis = linear_basis(&spec, &p, "LSPI")?;
-                let q = LinearQ::zeros(basis.build()?, p.samples.action_values.len());
-                let r = settings.solve_observed(&Batch::new(&p.samples.inner, p.gamma, q), w)?;
-                let mut o = Outcome::new(FittedQ::Linear(r.q), (r.iterations, r.residuals, r.termination));
-                o.ridge = Some(r.ridge);
-                o.policy_changes = r.policy_changes;
-                Ok(o)
-            })
+            super::fit_samples(py, SampleMethod::Lspi(self.inner.clone()), &p, &spec, observer)
         }
     }
 }
@@ -157,18 +114,7 @@ settings_class! {
             observer: Option<Py<PyAny>>,
         ) -> PyResult<FitResult> {
             let (p, spec) = prepare(py, samples, actions, approximator, "fitted-q-iteration", system, gamma, bounds)?;
-            let settings = self.inner;
-            finish(py, "approximate-policy-iteration", &p, observer, |w| {
-                let regressor = regressor(&spec, &p)?;
-                with_regressor!(regressor, |r| {
-                    let out = settings.solve_observed(&Batch::new(&p.samples.inner, p.gamma, r), w)?;
-                    let changes: Vec<f64> = out.policy_changes.iter().map(|&c| c as f64).collect();
-                    let mut o = Outcome::new(out.q.into_fitted(), (out.iterations, changes, out.termination));
-                    o.policy_changes = out.policy_changes;
-                    o.evaluation_sweeps = out.evaluation_sweeps;
-                    Ok(o)
-                })
-            })
+            super::fit_samples(py, SampleMethod::ApproximatePolicyIteration(self.inner), &p, &spec, observer)
         }
     }
 }
@@ -195,16 +141,9 @@ settings_class! {
             observer: Option<Py<PyAny>>,
         ) -> PyResult<FitResult> {
             let (p, spec) = prepare(py, samples, actions, approximator, "fitted-q-iteration", system, gamma, bounds)?;
-            let next = next_actions(py, policy, &p.samples.inner, p.samples.action_values.len())?;
-            let settings = self.inner;
-            finish(py, "fitted-policy-evaluation", &p, observer, |w| {
-                let regressor = regressor(&spec, &p)?;
-                with_regressor!(regressor, |r| {
-                    let batch = Batch::new(&p.samples.inner, p.gamma, r);
-                    let out = settings.solve_observed(&BatchPolicy { batch, next_actions: &next }, w)?;
-                    Ok(Outcome::new(out.q.into_fitted(), (out.sweeps, out.residuals, out.termination)))
-                })
-            })
+            let next = next_actions(py, policy, &p.samples.inner, p.domain.actions)?;
+            let method = SampleMethod::FittedPolicyEvaluation { settings: self.inner, next_actions: &next };
+            super::fit_samples(py, method, &p, &spec, observer)
         }
     }
 }
@@ -231,68 +170,10 @@ settings_class! {
             bounds: Option<(Vec<f64>, Vec<f64>)>,
         ) -> PyResult<FitResult> {
             let (p, spec) = prepare(py, samples, actions, approximator, "lspi", system, gamma, bounds)?;
-            let next = next_actions(py, policy, &p.samples.inner, p.samples.action_values.len())?;
-            let ridge = self.inner.ridge;
-            finish(py, "lstd-q", &p, None, |_| {
-                let basis = linear_basis(&spec, &p, "LSTD-Q")?;
-                let features = basis.build()?;
-                let actions = p.samples.action_values.len();
-                let problem = LstdqProblem::new(&features, actions, p.gamma, &p.samples.inner)?;
-                let theta = problem.evaluate(&next, ridge)?;
-                let q = LinearQ { features, actions, theta };
-                let mut o = Outcome::new(FittedQ::Linear(q), (1, Vec::new(), Termination::Converged));
-                o.ridge = Some(ridge);
-                Ok(o)
-            })
+            let next = next_actions(py, policy, &p.samples.inner, p.domain.actions)?;
+            let method = SampleMethod::LstdQ { settings: self.inner.clone(), next_actions: &next };
+            super::fit_samples(py, method, &p, &spec, None)
         }
-    }
-}
-
-/// Fuzzy Q-iteration on `system` with an interpolating basis (triangular or one-hot).
-fn fuzzy<S>(
-    settings: &rlcontrol::offline::FuzzyQIteration,
-    system: &S,
-    features: AnyFeatures,
-    observer: &mut dyn rlcontrol::observe::Observer,
-) -> rlcontrol::Result<Outcome>
-where
-    S: System<Action = usize>,
-    S::State: VectorState,
-{
-    fn solve<S, F>(
-        settings: &rlcontrol::offline::FuzzyQIteration,
-        system: &S,
-        basis: F,
-        wrap: fn(F) -> AnyFeatures,
-        observer: &mut dyn rlcontrol::observe::Observer,
-    ) -> rlcontrol::Result<Outcome>
-    where
-        S: System<Action = usize>,
-        S::State: VectorState,
-        F: Interpolating + Clone,
-    {
-        let r = settings.solve_observed(&ModelBased { system, basis }, observer)?;
-        let q = LinearQ {
-            features: wrap(r.q.features),
-            actions: r.q.actions,
-            theta: r.q.theta,
-        };
-        Ok(Outcome::new(
-            FittedQ::Linear(q),
-            (r.iterations, r.residuals, r.termination),
-        ))
-    }
-    match features {
-        AnyFeatures::Triangular(grid) => {
-            solve(settings, system, grid, AnyFeatures::Triangular, observer)
-        }
-        AnyFeatures::OneHot(one_hot) => {
-            solve(settings, system, one_hot, AnyFeatures::OneHot, observer)
-        }
-        other => Err(rlcontrol::Error::Unsupported(format!(
-            "fuzzy Q-iteration needs an interpolating basis (triangular, one-hot), not one of {} functions",
-            other.len()
-        ))),
     }
 }
 
@@ -320,11 +201,10 @@ settings_class! {
                 let embedded = Embedded(mdp.get().inner.clone());
                 let spec = spec.unwrap_or(ApproximatorSpec::OneHot);
                 let (low, high) = state_box(&embedded).py_err(py)?;
-                let basis = Basis { spec, low, high };
-                let features = basis.build().py_err(py)?;
-                let o = run_detached(py, observer, |w| fuzzy(&settings, &embedded, features, w))?.py_err(py)?;
+                let features = spec.build(&low, &high).py_err(py)?;
+                let r = run_detached(py, observer, |w| fuzzy_q_iteration(&settings, &embedded, features, w))?.py_err(py)?;
                 let values = ActionList::scalars((0..embedded.0.num_actions()).map(|j| j as f64).collect());
-                return fit_result(py, "fuzzy-q-iteration", o, values, 0);
+                return fit_result(py, "fuzzy-q-iteration", r, values);
             }
             let continuous = &continuous(system)?.system;
             let values = match actions {
@@ -339,14 +219,13 @@ settings_class! {
                 _ => continuous.preset().triangular_centres,
             };
             let spec = spec.unwrap_or(ApproximatorSpec::Triangular { centres });
-            let basis = Basis { spec, low, high };
-            let features = basis.build().py_err(py)?;
-            let o = rlcontrol::with_continuous_system!(continuous, s => {
+            let features = spec.build(&low, &high).py_err(py)?;
+            let r = rlcontrol::with_continuous_system!(continuous, s => {
                 let d = DiscreteActions::from_list(s.clone(), &values).py_err(py)?;
-                run_detached(py, observer, |w| fuzzy(&settings, &d, features, w))?
+                run_detached(py, observer, |w| fuzzy_q_iteration(&settings, &d, features, w))?
             })
             .py_err(py)?;
-            fit_result(py, "fuzzy-q-iteration", o, values, 0)
+            fit_result(py, "fuzzy-q-iteration", r, values)
         }
     }
 }

@@ -19,13 +19,10 @@ pub(crate) use samples::{PySamples, collect_samples};
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use rlcontrol::approx::least_squares::FactoredLinearQ;
-use rlcontrol::approx::nonparametric::{ExtraTrees, ExtraTreesSettings, Llr, LlrSettings};
-use rlcontrol::approx::{AnyFeatures, ApproximatorSpec, LinearQ};
+use rlcontrol::approx::ApproximatorSpec;
 use rlcontrol::data::Samples;
-use rlcontrol::experiment::FittedQ;
+use rlcontrol::experiment::{FitDomain, FitResult as LibraryFit, SampleMethod};
 use rlcontrol::mdp::{ActionList, Embedded, System, state_box};
-use rlcontrol::solver::Termination;
 
 use crate::actions::Actions;
 use crate::arrays::{index_vector, vector};
@@ -39,25 +36,6 @@ use crate::systems::PySystem;
 use rlcontrol::experiment::presets;
 use samples::samples_from_arrays;
 
-/// A linear basis as the methods build it: its specification over the state box
-/// `[low, high]`.
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Basis {
-    /// The approximator specification (a linear one).
-    pub(crate) spec: ApproximatorSpec,
-    /// Lower corner of the state box.
-    pub(crate) low: Vec<f64>,
-    /// Upper corner of the state box.
-    pub(crate) high: Vec<f64>,
-}
-
-impl Basis {
-    /// The features, built as the library builds them.
-    pub(crate) fn build(&self) -> rlcontrol::Result<AnyFeatures> {
-        self.spec.build(&self.low, &self.high)
-    }
-}
-
 /// The continuous system behind `system`, or a type error.
 pub(crate) fn continuous<'a>(system: &'a Bound<'_, PyAny>) -> PyResult<&'a PySystem> {
     match system.cast::<PySystem>() {
@@ -69,12 +47,10 @@ pub(crate) fn continuous<'a>(system: &'a Bound<'_, PyAny>) -> PyResult<&'a PySys
     }
 }
 
-/// What a sample-based method runs on: the samples, γ, the state box.
+/// What a sample-based method runs on: the samples, γ and the state box.
 pub(crate) struct Problem {
     pub(crate) samples: PySamples,
-    pub(crate) gamma: f64,
-    pub(crate) low: Vec<f64>,
-    pub(crate) high: Vec<f64>,
+    pub(crate) domain: FitDomain,
 }
 
 /// The samples (a `Samples` or the five arrays), γ and the state box of a fit.
@@ -149,11 +125,15 @@ fn problem(
             ),
         ));
     }
+    let actions = samples.action_values.len();
     Ok(Problem {
         samples,
-        gamma,
-        low,
-        high,
+        domain: FitDomain {
+            low,
+            high,
+            gamma,
+            actions,
+        },
     })
 }
 
@@ -169,123 +149,6 @@ fn sample_box(s: &Samples) -> (Vec<f64>, Vec<f64>) {
         }
     }
     (low, high)
-}
-
-/// The regressors of the sample-based methods.
-pub(crate) enum Regressor {
-    Linear(FactoredLinearQ<AnyFeatures>),
-    Llr(Llr),
-    Trees(ExtraTrees),
-}
-
-/// Q-functions of the regressors as the library's [`FittedQ`].
-pub(crate) trait IntoFitted {
-    /// The Q-function as a `FittedQ`.
-    fn into_fitted(self) -> FittedQ;
-}
-
-impl IntoFitted for FactoredLinearQ<AnyFeatures> {
-    fn into_fitted(self) -> FittedQ {
-        FittedQ::Linear(self.q)
-    }
-}
-
-impl IntoFitted for Llr {
-    fn into_fitted(self) -> FittedQ {
-        FittedQ::Llr(self)
-    }
-}
-
-impl IntoFitted for ExtraTrees {
-    fn into_fitted(self) -> FittedQ {
-        FittedQ::Trees(self)
-    }
-}
-
-/// Runs `$body` with `$r` bound to the regressor, whatever its type.
-macro_rules! with_regressor {
-    ($regressor:expr, |$r:ident| $body:expr) => {
-        match $regressor {
-            Regressor::Linear($r) => $body,
-            Regressor::Llr($r) => $body,
-            Regressor::Trees($r) => $body,
-        }
-    };
-}
-
-pub(crate) use with_regressor;
-
-/// The regressor of `spec` over the box, as `rlcontrol fit` builds it (LLR's distance scaled to
-/// `[−1, 1]^D` by default).
-pub(crate) fn regressor(spec: &ApproximatorSpec, p: &Problem) -> rlcontrol::Result<Regressor> {
-    let actions = p.samples.action_values.len();
-    Ok(match spec {
-        ApproximatorSpec::Llr {
-            neighbours,
-            weights,
-        } => {
-            let weights = weights.clone().unwrap_or_else(|| {
-                p.low
-                    .iter()
-                    .zip(&p.high)
-                    .map(|(l, h)| if h > l { 2.0 / (h - l) } else { 1.0 })
-                    .collect()
-            });
-            let llr = Llr::new(LlrSettings::new(*neighbours, weights, actions))?;
-            Regressor::Llr(llr)
-        }
-        ApproximatorSpec::ExtraTrees {
-            trees,
-            min_samples_split,
-            max_features,
-            min_samples_leaf,
-            seed,
-        } => {
-            let settings = ExtraTreesSettings {
-                trees: *trees,
-                min_samples_split: *min_samples_split,
-                max_features: *max_features,
-                seed: *seed,
-            };
-            let forest = ExtraTrees::new(settings, p.low.len(), actions)?
-                .with_min_samples_leaf(*min_samples_leaf)?;
-            Regressor::Trees(forest)
-        }
-        linear => {
-            let basis = Basis {
-                spec: linear.clone(),
-                low: p.low.clone(),
-                high: p.high.clone(),
-            };
-            let q = LinearQ::zeros(basis.build()?, actions);
-            Regressor::Linear(FactoredLinearQ::new(q))
-        }
-    })
-}
-
-/// What every method's run gives.
-pub(crate) struct Outcome {
-    pub(crate) q: FittedQ,
-    pub(crate) iterations: usize,
-    pub(crate) residuals: Vec<f64>,
-    pub(crate) termination: Termination,
-    pub(crate) ridge: Option<f64>,
-    pub(crate) policy_changes: Vec<usize>,
-    pub(crate) evaluation_sweeps: Vec<usize>,
-}
-
-impl Outcome {
-    pub(crate) fn new(q: FittedQ, run: (usize, Vec<f64>, Termination)) -> Self {
-        Outcome {
-            q,
-            iterations: run.0,
-            residuals: run.1,
-            termination: run.2,
-            ridge: None,
-            policy_changes: Vec::new(),
-            evaluation_sweeps: Vec::new(),
-        }
-    }
 }
 
 plotted_result! {
@@ -339,35 +202,29 @@ plotted_result! {
     }
 }
 
-/// The result class of an outcome.
+/// The result class of a library fit (the Q-function with its action values).
 pub(crate) fn fit_result(
     py: Python<'_>,
     algorithm: &str,
-    o: Outcome,
+    r: LibraryFit,
     values: ActionList,
-    samples: usize,
 ) -> PyResult<FitResult> {
-    let parameters = match &o.q {
-        FittedQ::Linear(q) => Some(q.num_parameters()),
-        FittedQ::Policy(p) => Some(p.len() * (2 * p.dimension() + 1)),
-        _ => None,
-    };
-    let q = PyQFunction::new(o.q, values).py_err(py)?;
+    let q = PyQFunction::new(r.q, values).py_err(py)?;
     let policy = q.policy();
     Ok(FitResult {
         q: Py::new(py, q)?.into_any(),
         policy: Py::new(py, policy)?.into_any(),
         algorithm: algorithm.to_string(),
-        iterations: o.iterations,
-        residuals: vector(py, o.residuals)?,
-        termination: o.termination.name().to_string(),
-        period: o.termination.period(),
-        amplitude: o.termination.amplitude(),
-        ridge: o.ridge,
-        parameters,
-        policy_changes: index_vector(py, &o.policy_changes)?,
-        evaluation_sweeps: index_vector(py, &o.evaluation_sweeps)?,
-        samples,
+        iterations: r.iterations,
+        residuals: vector(py, r.residuals)?,
+        termination: r.termination.name().to_string(),
+        period: r.termination.period(),
+        amplitude: r.termination.amplitude(),
+        ridge: r.ridge,
+        parameters: r.parameters,
+        policy_changes: index_vector(py, &r.policy_changes)?,
+        evaluation_sweeps: index_vector(py, &r.evaluation_sweeps)?,
+        samples: r.samples.len(),
     })
 }
 
@@ -388,30 +245,23 @@ fn prepare(
     let spec = match (approximator, system.and_then(|s| s.cast::<PySystem>().ok())) {
         (Some(a), _) => approximator_spec(py, a)?,
         (None, Some(system)) => presets::fit_approximator(algorithm, &system.get().system.preset()),
-        (None, None) => presets::samples_approximator(algorithm, p.low.len()),
+        (None, None) => presets::samples_approximator(algorithm, p.domain.low.len()),
     };
     Ok((p, spec))
 }
 
-/// Runs a method on `p` detached from the interpreter, with Ctrl-C and the observer.
-fn finish<F>(
+/// Runs `method` on the problem's samples with `spec`, detached from the interpreter, with
+/// Ctrl-C and the observer.
+fn fit_samples(
     py: Python<'_>,
-    algorithm: &str,
+    method: SampleMethod<'_>,
     p: &Problem,
+    spec: &ApproximatorSpec,
     observer: Option<Py<PyAny>>,
-    run: F,
-) -> PyResult<FitResult>
-where
-    F: FnOnce(&mut dyn rlcontrol::observe::Observer) -> rlcontrol::Result<Outcome> + Send,
-{
-    let o = run_detached(py, observer, |w| run(w))?.py_err(py)?;
-    fit_result(
-        py,
-        algorithm,
-        o,
-        p.samples.action_values.clone(),
-        p.samples.inner.len(),
-    )
+) -> PyResult<FitResult> {
+    let samples = p.samples.inner.clone();
+    let r = run_detached(py, observer, |w| method.fit(spec, samples, &p.domain, w))?.py_err(py)?;
+    fit_result(py, method.name(), r, p.samples.action_values.clone())
 }
 
 /// The next actions `h(x'_i)` of an evaluated policy: an action index everywhere, one index per

@@ -1,11 +1,10 @@
 //! The settings class of cross-entropy policy search over RBF policies, with its `solve`.
 
 use pyo3::prelude::*;
-use rlcontrol::Solver;
-use rlcontrol::experiment::FittedQ;
+use rlcontrol::experiment::cross_entropy_policy_search;
 use rlcontrol::mdp::DiscreteActions;
 
-use super::{FitResult, Outcome, continuous, fit_result};
+use super::{FitResult, continuous, fit_result};
 use crate::actions::Actions;
 use crate::errors::IntoPy;
 use crate::observer::run_detached;
@@ -48,17 +47,12 @@ settings_class! {
                 Some(values) => values.0,
                 None => continuous.preset().actions,
             };
-            let o = rlcontrol::with_continuous_system!(continuous, s => {
+            let r = rlcontrol::with_continuous_system!(continuous, s => {
                 let d = DiscreteActions::from_list(s.clone(), &values).py_err(py)?;
-                run_detached(py, observer, |w| {
-                    settings.solve_observed(&d, w).map(|r| {
-                        let spreads = r.history.iter().map(|h| h.spread).collect();
-                        Outcome::new(FittedQ::Policy(r.policy), (r.iterations, spreads, r.termination))
-                    })
-                })?
+                run_detached(py, observer, |w| cross_entropy_policy_search(&settings, &d, w))?
             })
             .py_err(py)?;
-            fit_result(py, "cross-entropy", o, values, 0)
+            fit_result(py, "cross-entropy", r, values)
         }
     }
 }

@@ -94,10 +94,10 @@ impl FittedQ {
 /// Buffers of one evaluation of a [`FittedQ`].
 #[derive(Debug, Clone, Default)]
 pub struct FittedScratch {
-    features: SparseFeatures,
-    llr: LlrScratch,
+    pub(super) features: SparseFeatures,
+    pub(super) llr: LlrScratch,
     #[cfg(feature = "neural")]
-    neural: crate::approx::nonparametric::NeuralScratch,
+    pub(super) neural: crate::approx::nonparametric::NeuralScratch,
 }
 
 impl QApproximator for FittedQ {

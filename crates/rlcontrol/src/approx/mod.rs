@@ -12,6 +12,8 @@
 //!   ([`q_values_batch`], [`greedy_batch`]): [`FittedQ`] (the Q-function of any fit),
 //!   [`RbfPolicy`] (cross-entropy policy search), [`LinearFunction`] (`φ(x)ᵀθ`, an actor or a
 //!   critic) and [`Policy`] (greedy in a [`FittedQ`] over an action list, or a saturated actor).
+//! - [`AnyRegressor`]: the regressor of a sample-based fit of any kind, built from an
+//!   [`ApproximatorSpec`].
 
 mod any;
 pub mod basis;
@@ -24,6 +26,7 @@ mod linear_q;
 pub mod nonparametric;
 mod policy;
 mod rbf_policy;
+mod regressor;
 
 pub use any::{AnyFeatures, ApproximatorSpec};
 pub use batch::{BATCH_CHUNK, PARALLEL_BATCH, batch_len, greedy_batch, q_values_batch};
@@ -33,6 +36,7 @@ pub use linear_function::LinearFunction;
 pub use linear_q::LinearQ;
 pub use policy::{Policy, PolicyScratch};
 pub use rbf_policy::RbfPolicy;
+pub use regressor::AnyRegressor;
 
 use crate::error::Result;
 

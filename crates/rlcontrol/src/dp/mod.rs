@@ -52,7 +52,7 @@ pub use finite_horizon::{FiniteHorizon, FiniteHorizonResult};
 pub use modified_policy_iteration::{ModifiedPolicyIteration, ModifiedPolicyIterationResult};
 pub use optimistic_planning::{
     ClosedLoop, FINITE_CLOSED_LOOP_STEPS, OptimisticPlanning, PlanDecision, PlannedStep,
-    PlannedTrajectory,
+    PlannedTrajectory, RootValues,
 };
 pub use policy_evaluation::{
     EvaluationMethod, FixedPolicy, PolicyEvaluation, PolicyEvaluationResult, ResidualOf,

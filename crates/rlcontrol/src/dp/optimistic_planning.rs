@@ -108,6 +108,20 @@ pub struct PlanDecision {
     pub evaluations: u64,
 }
 
+/// The values a planner's decision reports for the root actions: the deterministic
+/// planner's `r_u + γ V(child_u)`, the stochastic planner's lower bounds `L(x_0, u)` — one
+/// value per action, what a receding-horizon trajectory records at every step.
+pub trait RootValues {
+    /// One value per root action.
+    fn root_values(&self) -> &[f64];
+}
+
+impl RootValues for PlanDecision {
+    fn root_values(&self) -> &[f64] {
+        &self.values
+    }
+}
+
 /// One step of a planned trajectory; `D` is the planner's decision type ([`PlanDecision`] for
 /// the deterministic planner, [`StochasticDecision`](super::StochasticDecision) for the
 /// stochastic one).

@@ -61,7 +61,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::optimistic_planning::{ClosedLoop, PlannedTrajectory, Rescaling, receding_horizon};
+use super::optimistic_planning::{
+    ClosedLoop, PlannedTrajectory, Rescaling, RootValues, receding_horizon,
+};
 use crate::error::{Error, Result};
 use crate::mdp::FiniteMdp;
 use crate::memory::{self, Size};
@@ -156,6 +158,13 @@ pub struct StochasticDecision {
     pub depth: usize,
     /// The notes' cost: one evaluation of `f̃` and of `ρ̃` per successor entry read.
     pub evaluations: u64,
+}
+
+impl RootValues for StochasticDecision {
+    /// The lower bounds `L(x_0, u)`.
+    fn root_values(&self) -> &[f64] {
+        &self.lower
+    }
 }
 
 impl StochasticPlanning {

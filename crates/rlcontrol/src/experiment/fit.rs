@@ -19,20 +19,18 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::FittedQ;
 use super::control::TrajectoryRecord;
-use crate::approx::least_squares::FactoredLinearQ;
-use crate::approx::nonparametric::{ExtraTrees, ExtraTreesSettings, Llr, LlrSettings};
-use crate::approx::{AnyFeatures, ApproximatorSpec, LinearQ};
+use super::sample_fits::{
+    FitDomain, FitResult, SampleMethod, cross_entropy_policy_search, fuzzy_q_iteration,
+};
+use crate::approx::ApproximatorSpec;
 use crate::data::{Samples, VectorState};
 use crate::error::{Error, Result};
 use crate::eval::{greedy_return, greedy_trajectory, mean_greedy_return};
 use crate::mdp::{ActionList, ActionValue, DiscreteActions, System, action_count, state_box};
 use crate::observe::Observer;
-use crate::offline::{
-    Batch, CrossEntropyPolicySearch, FittedQIteration, FuzzyQIteration, Lspi, ModelBased,
-};
-use crate::solver::{Solver, Termination};
+use crate::offline::{CrossEntropyPolicySearch, FittedQIteration, FuzzyQIteration, Lspi};
+use crate::solver::Solver;
 use crate::systems::{ContinuousPreset, build_system};
 use crate::validate::{self, Settings};
 
@@ -281,66 +279,6 @@ impl FitExperiment {
     }
 }
 
-/// What a fit returns.
-#[derive(Debug, Clone, serde::Serialize)]
-#[non_exhaustive]
-pub struct FitResult {
-    /// The fitted Q-function.
-    pub q: FittedQ,
-    /// Iterations performed.
-    pub iterations: usize,
-    /// The residual of each iteration (change of θ or of the targets; the spread of the
-    /// sampling distribution for cross-entropy policy search).
-    pub residuals: Vec<f64>,
-    /// How it ended (an oscillation with its period and amplitude).
-    pub termination: Termination,
-    /// The ridge term (LSPI).
-    pub ridge: Option<f64>,
-    /// The samples used (empty for fuzzy Q-iteration).
-    pub samples: Samples,
-    /// Number of parameters of a linear approximator.
-    pub parameters: Option<usize>,
-    /// Discounted return of the greedy policy from the test state over `evaluation_steps`
-    /// steps (NaN until evaluated).
-    pub return_from_x0: f64,
-    /// Its mean over the evaluation set (NaN until evaluated).
-    pub mean_return: f64,
-    /// Size of the evaluation set.
-    pub evaluation_states: usize,
-    /// The greedy trajectory from the test state over the preset's test steps (action values).
-    pub test_trajectory: TrajectoryRecord,
-    /// The sampling time of the system, for time axes.
-    pub sampling_time: f64,
-    /// Seconds the fit took (without the evaluation).
-    pub fit_seconds: f64,
-}
-
-impl FitResult {
-    fn fitted(
-        q: FittedQ,
-        (iterations, residuals, termination): (usize, Vec<f64>, Termination),
-        samples: Samples,
-        parameters: Option<usize>,
-        ridge: Option<f64>,
-    ) -> Self {
-        FitResult {
-            q,
-            iterations,
-            residuals,
-            termination,
-            ridge,
-            samples,
-            parameters,
-            return_from_x0: f64::NAN,
-            mean_return: f64::NAN,
-            evaluation_states: 0,
-            test_trajectory: TrajectoryRecord::default(),
-            sampling_time: f64::NAN,
-            fit_seconds: f64::NAN,
-        }
-    }
-}
-
 impl<S> Solver<S> for FitExperiment
 where
     S: System<Action = usize>,
@@ -358,42 +296,10 @@ where
         match &self.algorithm {
             FitAlgorithm::FuzzyQIteration(settings) => {
                 let features = self.approximator.build(&low, &high)?;
-                let AnyFeatures::Triangular(grid) = features else {
-                    unreachable!("checked: a triangular basis")
-                };
-                let r = settings.solve_observed(
-                    &ModelBased {
-                        system,
-                        basis: grid,
-                    },
-                    observer,
-                )?;
-                let q = LinearQ {
-                    features: AnyFeatures::Triangular(r.q.features),
-                    actions: r.q.actions,
-                    theta: r.q.theta,
-                };
-                let parameters = Some(q.num_parameters());
-                let run = (r.iterations, r.residuals, r.termination);
-                Ok(FitResult::fitted(
-                    FittedQ::Linear(q),
-                    run,
-                    Samples::default(),
-                    parameters,
-                    None,
-                ))
+                fuzzy_q_iteration(settings, system, features, observer)
             }
             FitAlgorithm::CrossEntropy(settings) => {
-                let r = settings.solve_observed(system, observer)?;
-                let parameters = Some(r.policy.len() * (2 * r.policy.dimension() + 1));
-                let spreads = r.history.iter().map(|h| h.spread).collect();
-                Ok(FitResult::fitted(
-                    FittedQ::Policy(r.policy),
-                    (r.iterations, spreads, r.termination),
-                    Samples::default(),
-                    parameters,
-                    None,
-                ))
+                cross_entropy_policy_search(settings, system, observer)
             }
             FitAlgorithm::Lspi(_) | FitAlgorithm::FittedQIteration(_) => {
                 let samples = self.samples.collect(system, &self.actions)?;
@@ -409,20 +315,6 @@ where
     }
 }
 
-/// What a sample-based fit needs besides the samples: the state box (the basis is laid over
-/// it, LLR's distance scaled by it), the discount factor and the number of discrete actions.
-#[derive(Debug, Clone, PartialEq)]
-pub struct FitDomain {
-    /// Lower corner of the state box.
-    pub low: Vec<f64>,
-    /// Upper corner of the state box.
-    pub high: Vec<f64>,
-    /// The discount factor `γ ∈ [0, 1)`.
-    pub gamma: f64,
-    /// Number of discrete actions `M`.
-    pub actions: usize,
-}
-
 impl FitExperiment {
     /// Fits the experiment's approximator to `samples` by its sample-based algorithm —
     /// fitted Q-iteration (Alg. 8.2) or LSPI (Alg. 8.4) — over `domain`, reporting every
@@ -436,108 +328,22 @@ impl FitExperiment {
         observer: &mut dyn Observer,
     ) -> Result<FitResult> {
         self.check()?;
-        let FitDomain {
-            low,
-            high,
-            gamma,
-            actions,
-        } = domain;
-        let (gamma, actions) = (*gamma, *actions);
-        match &self.algorithm {
-            FitAlgorithm::FuzzyQIteration(_) => Err(Error::Unsupported(
-                "fuzzy Q-iteration fits on the system's model, not on samples".into(),
-            )),
-            FitAlgorithm::CrossEntropy(_) => Err(Error::Unsupported(
-                "cross-entropy policy search scores policies on the system, not on samples".into(),
-            )),
-            FitAlgorithm::Lspi(settings) => {
-                let features = self.approximator.build(low, high)?;
-                let problem = Batch::new(&samples, gamma, LinearQ::zeros(features, actions));
-                let r = settings.solve_observed(&problem, observer)?;
-                let parameters = Some(r.q.num_parameters());
-                let run = (r.iterations, r.residuals, r.termination);
-                Ok(FitResult::fitted(
-                    FittedQ::Linear(r.q),
-                    run,
-                    samples,
-                    parameters,
-                    Some(r.ridge),
-                ))
+        let method = match &self.algorithm {
+            FitAlgorithm::FuzzyQIteration(_) => {
+                return Err(Error::Unsupported(
+                    "fuzzy Q-iteration fits on the system's model, not on samples".into(),
+                ));
             }
-            FitAlgorithm::FittedQIteration(settings) => {
-                let (q, run, parameters) = match &self.approximator {
-                    ApproximatorSpec::Llr {
-                        neighbours,
-                        weights,
-                    } => {
-                        let weights = weights.clone().unwrap_or_else(|| {
-                            low.iter()
-                                .zip(high)
-                                .map(|(l, h)| if h > l { 2.0 / (h - l) } else { 1.0 })
-                                .collect()
-                        });
-                        let llr = Llr::new(LlrSettings::new(*neighbours, weights, actions))?;
-                        let r =
-                            settings.solve_observed(&Batch::new(&samples, gamma, llr), observer)?;
-                        (
-                            FittedQ::Llr(r.q),
-                            (r.iterations, r.residuals, r.termination),
-                            None,
-                        )
-                    }
-                    ApproximatorSpec::ExtraTrees {
-                        trees,
-                        min_samples_split,
-                        max_features,
-                        min_samples_leaf,
-                        seed,
-                    } => {
-                        let trees = ExtraTreesSettings {
-                            trees: *trees,
-                            min_samples_split: *min_samples_split,
-                            max_features: *max_features,
-                            seed: *seed,
-                        };
-                        let forest = ExtraTrees::new(trees, low.len(), actions)?
-                            .with_min_samples_leaf(*min_samples_leaf)?;
-                        let r = settings
-                            .solve_observed(&Batch::new(&samples, gamma, forest), observer)?;
-                        (
-                            FittedQ::Trees(r.q),
-                            (r.iterations, r.residuals, r.termination),
-                            None,
-                        )
-                    }
-                    #[cfg(feature = "neural")]
-                    ApproximatorSpec::Neural(neural) => {
-                        let network = crate::approx::nonparametric::NeuralQ::new(
-                            neural.clone(),
-                            low,
-                            high,
-                            actions,
-                        )?;
-                        let parameters = Some(network.num_parameters());
-                        let r = settings
-                            .solve_observed(&Batch::new(&samples, gamma, network), observer)?;
-                        (
-                            FittedQ::Neural(r.q),
-                            (r.iterations, r.residuals, r.termination),
-                            parameters,
-                        )
-                    }
-                    linear => {
-                        let features = linear.build(low, high)?;
-                        let regressor = FactoredLinearQ::new(LinearQ::zeros(features, actions));
-                        let r = settings
-                            .solve_observed(&Batch::new(&samples, gamma, regressor), observer)?;
-                        let parameters = Some(r.q.q.num_parameters());
-                        let run = (r.iterations, r.residuals, r.termination);
-                        (FittedQ::Linear(r.q.q), run, parameters)
-                    }
-                };
-                Ok(FitResult::fitted(q, run, samples, parameters, None))
+            FitAlgorithm::CrossEntropy(_) => {
+                return Err(Error::Unsupported(
+                    "cross-entropy policy search scores policies on the system, not on samples"
+                        .into(),
+                ));
             }
-        }
+            FitAlgorithm::Lspi(settings) => SampleMethod::Lspi(settings.clone()),
+            FitAlgorithm::FittedQIteration(settings) => SampleMethod::FittedQIteration(*settings),
+        };
+        method.fit(&self.approximator, samples, domain, observer)
     }
 }
 

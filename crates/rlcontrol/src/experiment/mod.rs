@@ -19,6 +19,7 @@ pub mod output;
 pub mod overrides;
 mod parallel;
 pub mod presets;
+mod sample_fits;
 mod schema;
 mod sweep;
 mod tabular;
@@ -38,8 +39,11 @@ pub use control::{
     ControlExperiment, ControlResult, ControlRun, Learned, ONLINE_ALGORITHMS, OnlineAlgorithm,
     OnlineTrials, ReferenceSpec, TrajectoryRecord,
 };
-pub use fit::{FIT_ALGORITHMS, FitAlgorithm, FitDomain, FitExperiment, FitResult, SampleSpec};
+pub use fit::{FIT_ALGORITHMS, FitAlgorithm, FitExperiment, SampleSpec};
 pub use output::{OutputConfig, PlotFormat};
+pub use sample_fits::{
+    FitDomain, FitResult, SampleMethod, cross_entropy_policy_search, fuzzy_q_iteration,
+};
 pub use schema::{SettingInfo, settings_of};
 pub use sweep::{CellRuns, MAX_CELLS, Sweep, SweepCell, SweepParameter, SweepResult};
 pub use tabular::{
