@@ -26,11 +26,14 @@ VARIANTS = [(env_id, {}) for env_id in ids()] + [
 ]
 
 
-def strict_warnings():
+def strict_warnings(env_id=""):
     """Every warning of the checker fails the test but its advice to normalize a Box action
-    space to [-1, 1] (a voltage range is physical; Gymnasium's Pendulum-v1 gets it too)."""
+    space to [-1, 1] (a voltage range is physical; Gymnasium's Pendulum-v1 gets it too) and,
+    for the drop-in of CartPole-v1, the infinite velocity bounds of Gymnasium's own space."""
     warnings.simplefilter("error")
     warnings.filterwarnings("ignore", message=".*symmetric and normalized space")
+    if env_id.endswith("/CartPole-v1"):
+        warnings.filterwarnings("ignore", message=".*Box observation space m.*infinity")
 
 
 def rollout(env, actions_seed, steps, reset_seed=None):
@@ -61,14 +64,14 @@ def test_every_environment_is_registered():
 def test_gymnasium_checker_passes(env_id, kwargs):
     env = gym.make(env_id, render_mode="rgb_array", **kwargs)
     with warnings.catch_warnings():
-        strict_warnings()
+        strict_warnings(env_id)
         check_env(env.unwrapped)
     # Also after a seeded reset and a few steps (the checker reseeds).
     env.reset(seed=3)
     for _ in range(5):
         env.step(env.action_space.sample())
     with warnings.catch_warnings():
-        strict_warnings()
+        strict_warnings(env_id)
         check_env(env.unwrapped)
     env.close()
 
