@@ -33,7 +33,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from ._rlcontrol import FiniteMdp, InvalidInputError
-from .envs import ENVIRONMENTS, NAMESPACE
+from .envs import DROP_INS, ENVIRONMENTS, NAMESPACE
 from .envs.core import make_core, picture, spaces_of
 
 __all__ = ["RustVectorEnv", "make"]
@@ -57,6 +57,14 @@ def make(
     if name not in ENVIRONMENTS:
         known = ", ".join(ENVIRONMENTS)
         raise InvalidInputError(f"unknown environment {env_id!r}; rlcontrol has {known}")
+    if name in DROP_INS:
+        # A Gymnasium name means Gymnasium's environment, which this vector does not step.
+        library_form = {"CartPole-v1": "CartPoleForce-v0", "MountainCar-v0": "MountainCarForce-v0", "Acrobot-v1": "AcrobotTorque-v0"}[name]
+        raise InvalidInputError(
+            f"{env_id!r} is the drop-in for Gymnasium's {name}: vectorize it with "
+            f"gymnasium.make_vec('rlcontrol/{name}', num_envs); the library's system stepped "
+            f"in Rust is {library_form!r} (discrete_actions=True for Gymnasium's actions)"
+        )
     system, limit = ENVIRONMENTS[name]
     return RustVectorEnv(
         system,

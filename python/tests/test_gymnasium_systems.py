@@ -66,8 +66,13 @@ def test_the_catalog_lists_them_with_gymnasiums_actions():
     assert rlcontrol.systems.build("acrobot").state_bounds[0].shape == (4,)
 
 
+def test_the_vector_of_a_gymnasium_name_points_to_gymnasium_and_the_library_form():
+    with pytest.raises(rlcontrol.InvalidInputError, match="make_vec.*CartPoleForce-v0"):
+        rlcontrol.vector.make("CartPole-v1", num_envs=2)
+
+
 def test_vector_copies_of_a_four_dimensional_system_step_like_single_ones():
-    vector = rlcontrol.vector.make("CartPole-v1", num_envs=3, discrete_actions=True)
+    vector = rlcontrol.vector.make("CartPoleForce-v0", num_envs=3, discrete_actions=True)
     observations, _ = vector.reset(seed=5)
     assert observations.shape == (3, 4)
     singles = []
