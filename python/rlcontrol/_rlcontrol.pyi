@@ -2159,13 +2159,13 @@ def collect_samples(
     system: Union["System", FiniteMdp],
     n: int,
     *,
-    seed: int = 1,
+    seed: int = 0,
     actions: Optional[_Actions] = None,
     trajectory_length: Optional[int] = None,
 ) -> Samples:
     """``n`` samples uniform over the state box × the discrete ``actions`` (default: the
     system's), or with ``trajectory_length`` ``n`` trajectories of the uniformly random
-    policy. The default seed 1 is ``rlcontrol fit``'s."""
+    policy. The default seed 0 is the library's (``rlcontrol fit --seed``)."""
 
 @final
 class FitResult(_Result):

@@ -33,6 +33,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from ._rlcontrol import FiniteMdp, InvalidInputError
+from ._seeds import count_value, seed_value
 from .envs import DROP_INS, ENVIRONMENTS, NAMESPACE
 from .envs.core import make_core, picture, spaces_of
 
@@ -104,8 +105,7 @@ class RustVectorEnv(VectorEnv):
             raise InvalidInputError(
                 f"render_mode = {render_mode!r}; expected one of {self.metadata['render_modes']} or None"
             )
-        if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
-            raise InvalidInputError(f"num_envs = {num_envs!r}; expected an integer of at least 1")
+        num_envs = count_value(num_envs, "num_envs")
         self._core = make_core(
             system, int(num_envs), max_episode_steps, discrete_actions, action_values, initial, parameters
         )
@@ -124,6 +124,7 @@ class RustVectorEnv(VectorEnv):
         self._truncations = np.zeros(n, dtype=np.bool_)
         self._discrete = self._core.num_actions is not None
         self._seeded = False
+        self._reset_done = False
         self._names: Optional[List[str]] = self._core.finite_mdp().state_names if finite else None
 
     def reset(
@@ -136,11 +137,11 @@ class RustVectorEnv(VectorEnv):
         n = self.num_envs
         if seed is None:
             seeds: List[Optional[int]] = [None] * n
-        elif isinstance(seed, (int, np.integer)):
+        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
             super().reset(seed=int(seed))
-            seeds = [int(seed) + i for i in range(n)]
+            seeds = [seed_value(int(seed) + i) for i in range(n)]
         else:
-            seeds = list(seed)
+            seeds = [None if s is None else seed_value(s) for s in seed]
             if len(seeds) != n:
                 raise InvalidInputError(f"{len(seeds)} seeds for {n} environments")
         if not self._seeded and seed is None:
@@ -168,6 +169,7 @@ class RustVectorEnv(VectorEnv):
                 self._core.seed(i, int(seeds[i]))
             self._core.reset(i, initial=initial)
         self._core.observations(self._observations)
+        self._reset_done = True
         observations = self._observations.copy() if self.copy else self._observations
         return observations, {}
 
@@ -176,7 +178,9 @@ class RustVectorEnv(VectorEnv):
     ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, Dict[str, Any]]:
         """Steps every copy (next-step autoreset): observations, rewards, terminations,
         truncations and an empty info dict."""
-        actions = np.ascontiguousarray(actions, dtype=np.int64 if self._discrete else np.float64)
+        if not self._reset_done:
+            raise gym.error.ResetNeeded("call reset before step (as Gymnasium's SyncVectorEnv)")
+        actions = self._action_array(actions)
         self._core.step(
             actions, self._observations, self._rewards, self._terminations, self._truncations
         )
@@ -189,6 +193,24 @@ class RustVectorEnv(VectorEnv):
                 {},
             )
         return self._observations, self._rewards, self._terminations, self._truncations, {}
+
+    def _action_array(self, actions: Any) -> np.ndarray:
+        """The actions as the Rust step reads them: int64 indices (a float must be a whole
+        number: 1.7 or NaN is refused, not truncated) or float64 values."""
+        given = np.asarray(actions)
+        if not self._discrete:
+            return np.ascontiguousarray(given, dtype=np.float64)
+        if given.dtype.kind == "f":
+            whole = np.isfinite(given) & (given == np.round(given))
+            if not np.all(whole):
+                i = int(np.argmin(whole.ravel()))
+                raise InvalidInputError(
+                    f"action {given.ravel()[i]!r} of environment {i} is not an index of "
+                    f"{self.single_action_space}"
+                )
+        elif given.dtype.kind not in "iub":
+            raise InvalidInputError(f"actions of dtype {given.dtype}: expected integer indices")
+        return np.ascontiguousarray(given, dtype=np.int64)
 
     def render(self) -> Optional[Tuple[np.ndarray, ...]]:
         """One RGB picture per copy (``render_mode="rgb_array"``)."""

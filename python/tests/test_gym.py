@@ -189,8 +189,13 @@ def test_bad_input_is_invalid_input():
         rg.learn(gym.make("FrozenLake-v1"), "q-learning", episodes=1, alhpa=0.1)
     with pytest.raises(rlcontrol.InvalidInputError, match="gamma"):
         rg.learn(gym.make("FrozenLake-v1"), "q-learning", gamma=1.5)
-    with pytest.raises(rlcontrol.InvalidInputError, match="bounded"):
-        rg.learn(gym.make("CartPole-v1"), "q-learning", episodes=1)
+    with pytest.raises(rlcontrol.InvalidInputError, match="finite"):
+        rg.learn(gym.make("CartPole-v1"), "q-learning", episodes=1, low=[-1] * 4, high=[1, np.inf, 1, 1])
+    for bad in (1.7, -1, True):
+        with pytest.raises(rlcontrol.InvalidInputError, match="seed"):
+            rg.learn(gym.make("FrozenLake-v1"), "q-learning", episodes=1, seed=bad)
+    with pytest.raises(rlcontrol.InvalidInputError, match="episodes = -3"):
+        rg.learn(gym.make("FrozenLake-v1"), "q-learning", episodes=-3)
     with pytest.raises(rlcontrol.InvalidInputError, match="TimeLimit"):
         rg.learn(gym.make("FrozenLake-v1", max_episode_steps=None).unwrapped, "q-learning")
     with pytest.raises(rlcontrol.InvalidInputError, match="toy-text model"):
@@ -221,3 +226,15 @@ def test_an_exception_of_the_environment_stops_the_run():
 
     with pytest.raises(rlcontrol.InvalidInputError, match="truncated its episode after 1 steps"):
         rg.learn(EarlyCut(gym.make("CliffWalking-v1")), "q-learning", episodes=3, max_steps=50)
+
+
+def test_unbounded_observations_get_the_range_the_random_policy_visits():
+    """Gymnasium's CartPole-v1 declares its velocities unbounded: the basis is laid over what
+    the random policy visits, so Q depends on the velocities; a seed beyond 64 bits is taken
+    (as Gymnasium takes it) and reproducible."""
+    env = gym.make("CartPole-v1")
+    learned = rg.learn(env, "q-learning", episodes=5, seed=2**70)
+    again = rg.learn(gym.make("CartPole-v1"), "q-learning", episodes=5, seed=2**70)
+    slow, fast = np.array([0.0, 0.0, 0.0, 0.0]), np.array([0.0, 1.5, 0.0, -1.5])
+    assert not np.array_equal(learned.q(slow), learned.q(fast))
+    assert np.array_equal(learned.q(fast), again.q(fast))

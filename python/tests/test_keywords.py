@@ -149,3 +149,41 @@ def test_the_stubs_parse_with_every_class_once():
     names = [node.name for node in tree.body if isinstance(node, ast.ClassDef)]
     assert len(names) == len(set(names))
     assert set(SCHEMA) <= set(names)
+
+
+def stub_functions():
+    """The module-level functions of the stub: name → ast.FunctionDef."""
+    import ast
+
+    tree = ast.parse((Path(rlcontrol.__file__).parent / "_rlcontrol.pyi").read_text())
+    return {node.name: node for node in tree.body if isinstance(node, ast.FunctionDef)}
+
+
+def test_every_function_of_the_extension_has_a_stub_with_its_defaults():
+    import ast
+
+    stubs = stub_functions()
+    functions = [
+        name
+        for name in dir(_rlcontrol)
+        if not name.startswith("_") and inspect.isbuiltin(getattr(_rlcontrol, name))
+    ]
+    assert functions
+    for name in functions:
+        assert name in stubs, f"{name} has no stub"
+        runtime = inspect.signature(getattr(_rlcontrol, name))
+        node = stubs[name]
+        arguments = node.args
+        stub_names = [a.arg for a in arguments.posonlyargs + arguments.args + arguments.kwonlyargs]
+        given = [p for p in runtime.parameters.values() if p.kind not in (p.VAR_KEYWORD, p.VAR_POSITIONAL)]
+        assert stub_names == [p.name for p in given], name
+        # Defaults, by name: the positional ones align to the end, the keyword-only ones 1:1.
+        positional = arguments.posonlyargs + arguments.args
+        stub_defaults = dict(zip([a.arg for a in positional][len(positional) - len(arguments.defaults):], arguments.defaults))
+        stub_defaults.update({a.arg: d for a, d in zip(arguments.kwonlyargs, arguments.kw_defaults) if d is not None})
+        for p in given:
+            if p.default is inspect.Parameter.empty:
+                assert p.name not in stub_defaults, f"{name}({p.name}) has no default at run time"
+            else:
+                assert p.name in stub_defaults, f"{name}({p.name}={p.default!r}) has no default in the stub"
+                assert ast.literal_eval(stub_defaults[p.name]) == p.default, f"{name}({p.name})"

@@ -134,3 +134,24 @@ def test_pictures_one_per_copy():
     env.reset(seed=0)
     pictures = env.render()
     assert len(pictures) == 2 and all(p.dtype == np.uint8 and p.ndim == 3 for p in pictures)
+
+
+def test_hostile_steps_and_sizes_are_refused_by_name():
+    """As Gymnasium's SyncVectorEnv: no step before reset; a discrete action is an index
+    (1.7 and NaN are refused, not truncated); a bool is not a number of copies; seeds are
+    non-negative integers (beyond 64 bits folded, as Gymnasium takes them)."""
+    vector = rlcontrol.vector.make("DCMotor-v0", num_envs=2, discrete_actions=True)
+    with pytest.raises(gym.error.ResetNeeded):
+        vector.step(np.array([0, 1]))
+    vector.reset(seed=0)
+    for bad in ([1.7, 0.9], [np.nan, 0.0]):
+        with pytest.raises(rlcontrol.InvalidInputError, match="environment 0 is not an index"):
+            vector.step(np.array(bad))
+    vector.step(np.array([1.0, 4.0]))  # whole numbers are indices
+    with pytest.raises(rlcontrol.InvalidInputError, match="num_envs = True"):
+        rlcontrol.vector.make("DCMotor-v0", True)
+    with pytest.raises(rlcontrol.InvalidInputError, match="seed = -1"):
+        vector.reset(seed=[0, -1])
+    first, _ = vector.reset(seed=2**64 + 5)
+    again, _ = vector.reset(seed=2**64 + 5)
+    assert np.array_equal(first, again)

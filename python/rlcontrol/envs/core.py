@@ -11,6 +11,7 @@ from gymnasium import spaces
 from .. import _rlcontrol
 from .._rlcontrol import FiniteMdp, InvalidInputError
 from . import render as _render
+from .._seeds import seed_value
 
 #: Keys ``reset(options=...)`` accepts.
 RESET_OPTIONS = ("initial", "state")
@@ -199,7 +200,7 @@ class SystemEnv(gym.Env):
         """Starts an episode (see the class's docstring for ``seed`` and ``options``)."""
         super().reset(seed=seed)
         if seed is not None:
-            self._core.seed(0, int(seed))
+            self._core.seed(0, seed_value(seed))
         elif not self._seeded:
             # Unseeded: a seed from Gymnasium's generator (itself seeded from the OS).
             self._core.seed(0, int(self.np_random.integers(0, 2**63)))

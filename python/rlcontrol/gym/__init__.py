@@ -15,7 +15,8 @@
   environment's ``reset`` and ``step`` (:mod:`rlcontrol._rlcontrol`'s adapter implements the
   library's ``System`` trait over it): a Q-table on ``Discrete`` observations, a linear
   approximator over a basis of the observation box (its declared bounds, or ``low`` and
-  ``high``) on ``Box`` observations. The offline methods (``fitted-q-iteration``, ``lspi``)
+  ``high``; an unbounded coordinate, such as CartPole's velocities, gets the range the random
+  policy visits) on ``Box`` observations. The offline methods (``fitted-q-iteration``, ``lspi``)
   fit a Q-function to samples from :func:`collect`.
 - Actions: a ``Discrete`` action space as it is; a ``Box`` one discretized by ``actions`` (a
   count of evenly spaced values per dimension, or the list of actions).
@@ -42,6 +43,7 @@ from gymnasium import spaces
 
 from .. import _rlcontrol
 from .._rlcontrol import FiniteMdp, GymQFunction, InvalidInputError
+from .._seeds import count_value, seed_value
 
 __all__ = [
     "OFFLINE",
@@ -190,19 +192,50 @@ def action_list(action_space: spaces.Space, actions: Union[None, int, Sequence[A
     return chosen
 
 
-def _observation_bounds(env: Any, low: Optional[Sequence[float]], high: Optional[Sequence[float]]):
+#: A declared observation bound beyond this magnitude (or infinite) is not a range to lay a
+#: basis over: Gymnasium's CartPole-v1 declares its velocities unbounded (float32's largest
+#: value in some versions).
+UNBOUNDED = 1e6
+
+#: Random-policy steps observed to estimate the range of an unbounded coordinate.
+RANGE_STEPS = 2000
+
+
+def _observation_bounds(
+    env: Any,
+    low: Optional[Sequence[float]],
+    high: Optional[Sequence[float]],
+    seed: int = 0,
+    max_steps: Optional[int] = None,
+    reset_options: Optional[Dict[str, Any]] = None,
+):
+    """The box a basis is laid over: ``low``/``high`` where given, else the observation
+    space's bounds; a coordinate whose declared bound is infinite or beyond ``UNBOUNDED`` gets
+    the range the uniformly random policy visits over ``RANGE_STEPS`` steps (seeded with
+    ``seed``), widened by a tenth of its width on each side."""
     space = env.observation_space
     if not isinstance(space, spaces.Box):
         raise InvalidInputError(f"the observation space {space} is neither Discrete nor Box")
+    size = int(np.prod(space.shape))
     lo = np.asarray(space.low, dtype=np.float64).ravel() if low is None else np.asarray(low, dtype=np.float64).ravel()
     hi = np.asarray(space.high, dtype=np.float64).ravel() if high is None else np.asarray(high, dtype=np.float64).ravel()
-    if lo.shape != hi.shape or lo.size != int(np.prod(space.shape)):
+    if lo.shape != hi.shape or lo.size != size:
+        raise InvalidInputError(f"low and high need {size} values each (the observation's size)")
+    unbounded = ~(np.isfinite(lo) & np.isfinite(hi) & (np.abs(lo) <= UNBOUNDED) & (np.abs(hi) <= UNBOUNDED))
+    given = np.zeros(size, dtype=bool) if low is None and high is None else np.ones(size, dtype=bool)
+    if np.any(unbounded & given):
+        raise InvalidInputError("low and high must be finite numbers (at most 1e6 in magnitude)")
+    if np.any(unbounded):
+        seen = collect(env, RANGE_STEPS, seed=seed, max_steps=max_steps, reset_options=reset_options)
+        visited = np.vstack([seen.x, seen.x_next])
+        v_low, v_high = visited.min(axis=0), visited.max(axis=0)
+        margin = np.maximum(0.1 * (v_high - v_low), 1e-6)
+        lo = np.where(unbounded, v_low - margin, lo)
+        hi = np.where(unbounded, v_high + margin, hi)
+    if not np.all(lo < hi):
+        k = int(np.argmin(lo < hi))
         raise InvalidInputError(
-            f"low and high need {int(np.prod(space.shape))} values each (the observation's size)"
-        )
-    if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)) and np.all(lo < hi)):
-        raise InvalidInputError(
-            "the observation box must be bounded with low < high; give low= and high= for a basis"
+            f"the observation box needs low < high; coordinate {k} has [{lo[k]}, {hi[k]}] (give low= and high=)"
         )
     return lo.tolist(), hi.tolist()
 
@@ -297,6 +330,10 @@ def learn(
     count = trials if trials is not None else episodes
     if count is None:
         count = int(PRESET["trials"])
+    count = count_value(count, "trials" if episodes is None else "episodes")
+    seed = seed_value(seed)
+    if max_steps is not None:
+        max_steps = count_value(max_steps, "max_steps")
     action_values = action_list(env.action_space, actions)
     if algorithm in OFFLINE:
         return _fit(env, algorithm, seed, gamma, max_steps, action_values, actions, basis, low, high, samples, reset_options, settings)
@@ -330,7 +367,7 @@ def learn(
     else:
         if initial_q != 0.0:
             raise InvalidInputError("initial_q applies to Q-tables (an approximator starts from θ = 0)")
-        lo, hi = _observation_bounds(env, low, high)
+        lo, hi = _observation_bounds(env, low, high, seed, max_steps, reset_options)
         tabular = False
         result = _rlcontrol._gym_learn(
             env, algorithm, json.dumps(options), low=lo, high=hi, basis=json.dumps(_basis(basis, len(lo))), **common
@@ -353,7 +390,7 @@ def _fit(env, algorithm, seed, gamma, max_steps, action_values, actions, basis, 
         raise InvalidInputError(
             "the offline fits need Box observations; learn a table with an online learner or use to_mdp"
         )
-    lo, hi = _observation_bounds(env, low, high)
+    lo, hi = _observation_bounds(env, low, high, seed, max_steps, reset_options)
     if samples is None or isinstance(samples, (int, np.integer)):
         count = int(PRESET["samples"]) if samples is None else int(samples)
         samples = collect(env, count, seed=seed, actions=actions, max_steps=max_steps, reset_options=reset_options)
@@ -398,8 +435,8 @@ def collect(
     episodes from ``env.reset`` (seeded with ``seed`` at the first; ``reset_options`` passed
     every time, e.g. MountainCar's ``{"low": -1.2, "high": 0.5}`` to start anywhere), each
     ending when terminated or truncated (or after ``max_steps`` steps)."""
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise InvalidInputError(f"n = {n!r}; expected an integer of at least 1")
+    n = count_value(n, "n")
+    seed_value(seed)
     action_values = action_list(env.action_space, actions)
     limit = _step_limit(env, max_steps) if max_steps is not None or getattr(getattr(env, "spec", None), "max_episode_steps", None) is not None else None
     rng = np.random.default_rng(seed)
@@ -439,8 +476,8 @@ def evaluate(
     """Runs ``policy`` (observation → action) for ``episodes`` episodes, episode ``i`` from
     ``env.reset(seed=seed + i)`` (so two policies meet the same first states), each until
     terminated or truncated (or ``max_steps`` steps); returns the returns and lengths."""
-    if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)) or episodes < 1:
-        raise InvalidInputError(f"episodes = {episodes!r}; expected an integer of at least 1")
+    episodes = count_value(episodes, "episodes")
+    seed_value(seed)
     has_limit = getattr(getattr(env, "spec", None), "max_episode_steps", None) is not None
     limit = _step_limit(env, max_steps) if (max_steps is not None or has_limit) else None
     if limit is None:
