@@ -11,12 +11,13 @@ Run: python examples/python/pymdptoolbox_switch.py
 
 import time
 import warnings
+from typing import Any, Dict, Tuple
 
 import numpy as np
 
 import rlcontrol.mdptoolbox
 
-toolboxes = {"rlcontrol.mdptoolbox": rlcontrol.mdptoolbox}
+toolboxes: Dict[str, Any] = {"rlcontrol.mdptoolbox": rlcontrol.mdptoolbox}
 try:
     import mdptoolbox.example
     import mdptoolbox.mdp
@@ -26,7 +27,7 @@ except ImportError:
     print("pymdptoolbox is not installed: only rlcontrol.mdptoolbox runs")
 
 
-def solve(toolbox):
+def solve(toolbox: Any) -> Tuple[Any, Any]:
     """The code a pymdptoolbox user already has, run with `toolbox` as `mdptoolbox`."""
     P, R = toolbox.example.forest(S=2000, is_sparse=True)
     vi = toolbox.mdp.ValueIteration(P, R, 0.96)
@@ -37,7 +38,7 @@ def solve(toolbox):
     return vi, pi
 
 
-results = {}
+results: Dict[str, Tuple[Any, Any]] = {}
 for name, toolbox in toolboxes.items():
     start = time.perf_counter()
     with warnings.catch_warnings():

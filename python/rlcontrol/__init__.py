@@ -186,6 +186,26 @@ __all__ += [
     "reproduce",
 ]
 
+#: Submodules imported on first use (``rlcontrol.vector.make(...)`` after ``import
+#: rlcontrol``): those that need Gymnasium (``envs``, ``vector``, ``gym``) and the MDPToolbox
+#: drop-in. Importing one whose extra is not installed raises its ImportError then.
+_LAZY_SUBMODULES = ("envs", "gym", "mdptoolbox", "vector")
+
+
+def __getattr__(name: str):
+    if name in _LAZY_SUBMODULES:
+        import importlib
+
+        module = importlib.import_module(f".{name}", __name__)
+        globals()[name] = module
+        return module
+    raise AttributeError(f"module 'rlcontrol' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY_SUBMODULES))
+
+
 # rlcontrol's systems as Gymnasium environments (rlcontrol/DCMotor-v0, ...), registered when
 # Gymnasium is installed; without it `import rlcontrol` works the same.
 try:

@@ -7,17 +7,42 @@ systems (cleaning robot, gridworld mazes, MDPToolbox's forest, random sparse MDP
 ``names()`` lists them and ``info(name)`` tells a system's parameters and defaults.
 """
 
-from typing import Any, Dict, List, Union
+from typing import Any, Dict, List, Literal, Union, overload
 
 from ._rlcontrol import FiniteMdp, System, build_system, system_info, system_names
 
-__all__ = ["build", "info", "names"]
+__all__ = ["CONTINUOUS", "FINITE", "build", "info", "names"]
+
+#: The names of the finite systems (``build`` gives a :class:`rlcontrol.FiniteMdp`).
+FiniteName = Literal["cleaning-robot", "stochastic-cleaning-robot", "gridworld", "forest", "random"]
+#: The names of the continuous systems (``build`` gives a :class:`rlcontrol.System`).
+ContinuousName = Literal[
+    "dc-motor",
+    "pendulum",
+    "car-on-hill",
+    "mountain-car",
+    "cart-pole",
+    "acrobot",
+    "double-integrator",
+    "robot-arm",
+]
+FINITE = FiniteName.__args__  # type: ignore[attr-defined]
+CONTINUOUS = ContinuousName.__args__  # type: ignore[attr-defined]
 
 
+@overload
+def build(spec: FiniteName) -> FiniteMdp: ...
+@overload
+def build(spec: ContinuousName) -> System: ...
+@overload
+def build(spec: str) -> Union[FiniteMdp, System]: ...
 def build(spec: str) -> Union[FiniteMdp, System]:
     """The built-in system ``spec`` names: ``"name"`` or ``"name:key=value,..."``.
 
-    An unknown name or parameter, or a bad value, raises ``rlcontrol.InvalidInputError``.
+    A bare finite name (``"cleaning-robot"``) is typed as a :class:`FiniteMdp`, a bare
+    continuous one (``"dc-motor"``) as a :class:`System`, so type checkers follow the
+    README's flow; with parameters the type is the union. An unknown name or parameter, or a
+    bad value, raises ``rlcontrol.InvalidInputError``.
     """
     return build_system(spec)
 
