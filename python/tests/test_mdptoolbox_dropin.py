@@ -581,3 +581,38 @@ def test_python_examples_run(name):
     )
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip()
+
+
+def test_pymdptoolbox_s_private_policy_helpers_give_its_values():
+    """`_computePpolicyPRpolicy`, `_evalPolicyIterative`, `_evalPolicyMatrix` and
+    `_bellmanOperator`, which pymdptoolbox's own tests call, agree with pymdptoolbox."""
+    for sparse in (False, True):
+        P, R = theirs.example.forest(S=5, is_sparse=sparse)
+        a = theirs.mdp.PolicyIteration(P, R, 0.9)
+        b = ours.mdp.PolicyIteration(P, R, 0.9)
+        (Pa, Ra), (Pb, Rb) = a._computePpolicyPRpolicy(), b._computePpolicyPRpolicy()
+        np.testing.assert_array_equal(Pa, Pb)
+        np.testing.assert_array_equal(np.asarray(Ra).ravel(), np.asarray(Rb).ravel())
+        for helper in ("_evalPolicyIterative", "_evalPolicyMatrix"):
+            getattr(a, helper)()
+            getattr(b, helper)()
+            assert_close(b.V, np.asarray(a.V).ravel(), 1e-10)
+            policy_a, value_a = a._bellmanOperator()
+            policy_b, value_b = b._bellmanOperator()
+            assert policy_b.tolist() == np.asarray(policy_a).tolist()
+            assert_close(value_b, value_a, 1e-10)
+
+
+def test_a_reward_per_state_is_one_vector_for_every_action_as_pymdptoolbox_keeps_it():
+    P, _ = ours.example.small()
+    mdp = ours.mdp.MDP(P, (5, -1), None, None, None)
+    assert mdp.R[0] is mdp.R[1] and mdp.R[0].tolist() == [5.0, -1.0]
+
+
+def test_random_masks_as_pymdptoolbox_takes_them():
+    with pytest.raises(TypeError):
+        ours.example.rand(S=3, A=2, mask=True)
+    mask = scipy.sparse.csr_matrix([[1, 0, 0], [0, 1, 1], [1, 0, 1]])
+    for sparse in (False, True):
+        P, R = ours.example.rand(S=3, A=2, mask=mask, is_sparse=sparse)
+        assert ours.util.check(P, R) is None

@@ -138,7 +138,13 @@ class MDP:
         gamma = self.discount if discount is not None else 1.0
         self._mdp = finite_mdp(transitions, reward, gamma)
         expected = self._mdp.R
-        self.R = tuple(_np.ascontiguousarray(expected[:, a]) for a in range(self.A))
+        per_state = reward_arrays(reward)
+        if isinstance(per_state, _np.ndarray) and per_state.ndim == 1 and per_state.dtype != object:
+            # A reward per state is every action's: one shared vector, as pymdptoolbox keeps it.
+            shared = _np.ascontiguousarray(expected[:, 0])
+            self.R = tuple(shared for _ in range(self.A))
+        else:
+            self.R = tuple(_np.ascontiguousarray(expected[:, a]) for a in range(self.A))
         self.verbose = False
         self.time: Optional[float] = None
         self.iter = 0
@@ -162,6 +168,22 @@ class MDP:
         """Turns the verbose output on: :meth:`run` prints each iteration's variation and the
         reason it stopped, in pymdptoolbox's format."""
         self.verbose = True
+
+    def _bellmanOperator(self, V: Any = None) -> Tuple[Any, Any]:
+        """One Bellman backup of ``V`` (default: ``self.V``) by the library's value iteration:
+        ``(policy, value)`` with ``value = max_a (R_a + γ P_a V)`` and ``policy`` its first
+        best action (pymdptoolbox's private helper; ``self.V`` is not changed)."""
+        if V is None:
+            V = self.V
+        elif not hasattr(V, "shape"):
+            raise TypeError("V must be a numpy array or matrix.")
+        values = _np.asarray(V, dtype=float)
+        require(values.shape in ((self.S,), (1, self.S)), "V is not the right shape (Bellman operator).")
+        backup = _rlcontrol.ValueIteration(
+            max_iterations=1, initial_value=values.reshape(self.S).tolist()
+        )
+        result = self._solve(backup)
+        return _np.asarray(result.policy), _np.asarray(result.v)
 
     def _solve(self, solver: Any) -> Any:
         """Runs a library solver on the model (its errors as this package's)."""

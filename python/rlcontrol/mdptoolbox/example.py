@@ -156,9 +156,11 @@ def rand(S: int, A: int, is_sparse: bool = False, mask: Optional[Any] = None) ->
     if mask is not None:
         shape = getattr(mask, "shape", None)
         if shape is None:
-            raise _error.ArgumentError("'mask' must be a numpy array or matrix.")
+            # pymdptoolbox raises a TypeError here.
+            raise TypeError("'mask' must be a numpy array or matrix.")
         _require(tuple(shape) in ((S, S), (A, S, S)), "'mask' must have dimensions S×S or A×S×S.")
-        mask = _np.array(mask, dtype=float)
+        # A SciPy sparse mask (pymdptoolbox takes one) as its dense 0/1 array.
+        mask = _np.array(mask.toarray() if hasattr(mask, "toarray") else mask, dtype=float)
     if is_sparse:
         return _rand_sparse(S, A, mask)
     return _rand_dense(S, A, mask)

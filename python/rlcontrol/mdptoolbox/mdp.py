@@ -195,6 +195,56 @@ class PolicyIteration(MDP):
             **common,
         )
 
+    # ---- pymdptoolbox's private helpers, on the library's solvers ----
+
+    def _computePpolicyPRpolicy(self) -> Any:
+        """The transition matrix ``(S, S)`` and reward vector ``(S,)`` of ``self.policy``:
+        row ``s`` of ``P[policy[s]]`` and ``R[policy[s]][s]`` (a sparse reward row when the
+        rewards are sparse, as pymdptoolbox gives it)."""
+        policy = _np.asarray(self.policy).reshape(self.S)
+        Ppolicy = _np.empty((self.S, self.S))
+        Rpolicy = _np.zeros(self.S)
+        for action in range(self.A):
+            rows = (policy == action).nonzero()[0]
+            if rows.size == 0:
+                continue
+            block = self.P[action][rows, :]
+            Ppolicy[rows, :] = block.toarray() if hasattr(block, "toarray") else block
+            Rpolicy[rows] = _np.asarray(self.R[action]).reshape(self.S)[rows]
+        if any(hasattr(r, "toarray") for r in self.R):
+            import scipy.sparse as sparse
+
+            return Ppolicy, sparse.csr_matrix(Rpolicy)
+        return Ppolicy, Rpolicy
+
+    def _evaluation(self, solver: Any) -> None:
+        """``self.V`` as the library's policy evaluation of ``self.policy`` gives it."""
+        policy = [int(a) for a in _np.asarray(self.policy).reshape(self.S).tolist()]
+        with _error.translated():
+            result = solver.solve(self._mdp, _np.asarray(policy))
+        self.V = _np.asarray(result.v)
+
+    def _evalPolicyIterative(self, V0: Any = 0, epsilon: float = 0.0001, max_iter: int = 10000) -> None:
+        """``self.V`` by sweeps ``V ← R_h + γ P_h V`` from ``V0 = 0`` until a sweep changes
+        ``V`` by less than ``(1−γ)/γ · epsilon`` in max-norm or ``max_iter`` sweeps
+        (pymdptoolbox's private helper, run by the library's iterative policy evaluation; a
+        ``V0`` other than 0 is not supported)."""
+        require(_np.all(_np.asarray(V0) == 0), "the drop-in's _evalPolicyIterative starts from V0 = 0.")
+        gamma = self.discount
+        self._evaluation(
+            _rlcontrol.PolicyEvaluation(
+                method="iterative",
+                tolerance=below(((1 - gamma) / gamma) * to_float("epsilon", epsilon)),
+                max_sweeps=to_int("max_iter", max_iter),
+                residual="v",
+            )
+        )
+
+    def _evalPolicyMatrix(self) -> None:
+        """``self.V`` solving ``(I − γ P_h) V = R_h`` (pymdptoolbox's private helper, by the
+        library's exact evaluation, a sparse LU)."""
+        self._evaluation(_rlcontrol.PolicyEvaluation(method="exact"))
+
     def run(self) -> None:
         """Runs policy iteration from ``policy0``."""
         started = time.time()
