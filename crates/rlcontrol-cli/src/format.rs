@@ -119,9 +119,26 @@ pub fn plural(n: usize, noun: &str) -> String {
     }
 }
 
-/// The files a `--plot PATH` option writes: `PATH` itself when it names an `.svg` or `.png`
-/// file, otherwise `NAME.svg` and `NAME.png` in the directory `PATH` (created). Existing files
-/// are refused (nothing the user had is overwritten).
+/// The supported plot formats as the messages name them: `.svg, .png`.
+fn plot_formats() -> String {
+    rlcontrol_plot::EXTENSIONS
+        .map(|e| format!(".{e}"))
+        .join(", ")
+}
+
+/// The extension of `path` when it has one and is not an existing directory: a `--plot`
+/// directory named like a file, which is never created.
+fn file_like(path: &std::path::Path) -> Option<String> {
+    path.extension()
+        .filter(|_| !path.is_dir())
+        .map(|e| e.to_string_lossy().into_owned())
+}
+
+/// The files a `--plot PATH` option writes: `PATH` itself when it names a file of a supported
+/// format (`.svg` or `.png`), otherwise `NAME.svg` and `NAME.png` in the directory `PATH`
+/// (created). Another extension is refused before anything is created (it is neither a plot
+/// format nor a directory name), and so are existing files (nothing the user had is
+/// overwritten).
 pub fn plot_files(
     path: &std::path::Path,
     name: &str,
@@ -131,11 +148,18 @@ pub fn plot_files(
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase());
     let files = match extension.as_deref() {
-        Some("svg" | "png") => vec![path.to_path_buf()],
+        Some(e) if rlcontrol_plot::EXTENSIONS.contains(&e) => vec![path.to_path_buf()],
         _ => {
+            if let Some(extension) = file_like(path) {
+                anyhow::bail!(
+                    "--plot {}: .{extension} is not a supported plot format (supported: {}); give such a file, or a directory without an extension (or an existing one) to receive {name}.svg and {name}.png",
+                    path.display(),
+                    plot_formats()
+                );
+            }
             std::fs::create_dir_all(path)
                 .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", path.display()))?;
-            ["svg", "png"]
+            rlcontrol_plot::EXTENSIONS
                 .map(|e| path.join(format!("{name}.{e}")))
                 .to_vec()
         }
@@ -153,6 +177,21 @@ pub fn plot_files(
         rlcontrol::files::check_new_file(file)?;
     }
     Ok(files)
+}
+
+/// Creates the directory of a `--plot DIR` option that takes a directory only (its plots are
+/// several files, in every supported format); a path with an extension that is not an
+/// existing directory is refused before anything is created.
+pub fn create_plot_directory(path: &std::path::Path) -> anyhow::Result<()> {
+    if let Some(extension) = file_like(path) {
+        anyhow::bail!(
+            "--plot {}: a directory is needed (the plots are several {} files), not a name with the extension .{extension}; give a directory without an extension (or an existing one)",
+            path.display(),
+            plot_formats()
+        );
+    }
+    std::fs::create_dir_all(path)
+        .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", path.display()))
 }
 
 /// A table whose columns have a maximum width: longer cells wrap at spaces (a word longer

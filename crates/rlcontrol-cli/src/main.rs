@@ -5,8 +5,10 @@
 mod actions;
 mod commands;
 mod format;
+mod numbers;
 mod progress;
 mod settings;
+mod staging;
 mod target;
 
 use std::process::ExitCode;
@@ -18,7 +20,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 #[command(name = "rlcontrol", version, about, long_about = None)]
 struct Cli {
     /// Worker threads for parallel sweeps (default: one per core). Results do not depend on it.
-    #[arg(long, global = true, value_name = "T")]
+    #[arg(long, global = true, value_name = "T", value_parser = crate::numbers::threads)]
     threads: Option<usize>,
     #[command(subcommand)]
     command: Command,
@@ -86,19 +88,24 @@ pub enum Algorithm {
 fn main() -> ExitCode {
     // Output piped into `head` ends the process quietly, as other command-line tools do.
     sigpipe::reset();
-    let cli = Cli::parse();
+    let cli = match numbers::parse::<Cli>() {
+        Ok(cli) => cli,
+        Err(code) => return code,
+    };
     // The first Ctrl-C stops the running solver after its current iteration (results so far
-    // are reported); a second one ends the process.
+    // are reported); a second one ends the process, leaving no result file half written or
+    // half in place (the staging directories of results being written are removed).
     let flag = progress::interruption().clone();
     let _ = ctrlc::set_handler(move || {
         if flag.is_stopped() {
+            staging::abandon();
             std::process::exit(130);
         }
         flag.stop();
     });
     if let Some(threads) = cli.threads {
         if !(1..=1024).contains(&threads) {
-            eprintln!("error: --threads {threads}: expected a number of threads from 1 to 1024");
+            eprintln!("error: --threads {threads}: {}", numbers::THREADS);
             return ExitCode::FAILURE;
         }
         if let Err(e) = rayon::ThreadPoolBuilder::new()

@@ -319,7 +319,139 @@ fn files_that_are_not_what_they_claim_are_refused() {
         .as_f64()
         .unwrap();
     assert!((v - 2.0).abs() < 1e-8, "{v}");
+    // A next state beyond the 32-bit indices of the tables is the number the file gives.
+    let far = dir.join("far.json");
+    std::fs::write(
+        &far,
+        r#"{"states":2,"actions":1,"gamma":0.5,"transitions":[{"state":0,"action":0,"next":1099511627776,"reward":0},{"state":1,"action":0,"next":1,"reward":0}]}"#,
+    )
+    .unwrap();
+    fails(
+        &["solve", text(&far)],
+        &["far.json", "next state 1099511627776 is out of range"],
+    );
+    // An array where the object belongs: what the file must hold, every key named.
+    let array = dir.join("array.json");
+    std::fs::write(&array, "[2, 1, 0.9, [], null, null, null, null, null, []]").unwrap();
+    fails(
+        &["solve", text(&array)],
+        &[
+            "array.json",
+            "must hold a JSON object with the keys",
+            "\"states\", \"actions\", \"transitions\"",
+            "\"gamma\"",
+            "\"expected_rewards\"",
+            "not an array",
+        ],
+    );
+    // An empty map path is named as such, not looked up as a file called "".
+    fails(
+        &["solve", "gridworld:map="],
+        &["gridworld: map", "the path is empty"],
+    );
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn plot_paths_of_unknown_formats_are_refused_before_anything_is_created() {
+    let dir = scratch("plot-formats");
+    for (command, name, plots) in [
+        (["solve", "cleaning-robot"], "v.gif", "value.svg"),
+        (["plan", "cleaning-robot"], "p.bmp", "trajectory.svg"),
+    ] {
+        let path = dir.join(name);
+        let mut args = command.to_vec();
+        args.extend(["--plot", text(&path)]);
+        fails(
+            &args,
+            &[name, "not a supported plot format", ".svg, .png", plots],
+        );
+        assert!(!path.exists(), "{name} was created");
+    }
+    // fit's --plot is a directory of several plots: a file name is refused.
+    let png = dir.join("q.png");
+    fails(
+        &["fit", "dc-motor", "--plot", text(&png)],
+        &["q.png", "a directory is needed"],
+    );
+    assert!(!png.exists());
+    // An existing directory receives the plots whatever its name.
+    let dotted = dir.join("plots.d");
+    std::fs::create_dir(&dotted).unwrap();
+    json(&["solve", "cleaning-robot", "--plot", text(&dotted), "--json"]);
+    assert!(dotted.join("value.svg").exists() && dotted.join("value.png").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn negative_numbers_reach_the_range_checks_of_their_flags() {
+    let cases: [(&[&str], &[&str]); 10] = [
+        (
+            &["solve", "cleaning-robot", "--max-iterations", "-1"],
+            &["--max-iterations = -1", "must be ≥ 1"],
+        ),
+        (
+            &["fit", "dc-motor", "--ridge", "-1"],
+            &["--ridge = -1", "must be ≥ 0"],
+        ),
+        (
+            &["plan", "cleaning-robot", "--steps", "-3"],
+            &["--steps = -3", "must be ≥ 0"],
+        ),
+        (
+            &["run", "none.toml", "--seed", "-1"],
+            &["--seed = -1", "must be ≥ 0"],
+        ),
+        (
+            &[
+                "learn",
+                "dc-motor",
+                "--algorithm",
+                "approx-q-learning",
+                "--centres",
+                "-1,5",
+            ],
+            &["--centres = -1", "must be ≥ 1"],
+        ),
+        (
+            &["fit", "dc-motor", "--samples", "-5"],
+            &["--samples = -5", "must be ≥ 1"],
+        ),
+        (
+            &[
+                "fit",
+                "dc-motor",
+                "--algorithm",
+                "cross-entropy",
+                "--smoothing",
+                "-0.5",
+            ],
+            &["--smoothing = -0.5", "(0, 1]"],
+        ),
+        (
+            &["--threads", "-2", "list"],
+            &["--threads = -2", "from 1 to 1024"],
+        ),
+        (
+            &["solve", "cleaning-robot", "--max-iterations", "1.5"],
+            &["--max-iterations = 1.5", "a whole number"],
+        ),
+        // The library's checks of the values it judges are reached too.
+        (
+            &[
+                "learn",
+                "cleaning-robot",
+                "--algorithm",
+                "q-learning",
+                "--alpha",
+                "-1",
+            ],
+            &["alpha", "= -1", "[0, 1]"],
+        ),
+    ];
+    for (args, words) in cases {
+        fails(args, words);
+    }
 }
 
 #[test]
@@ -606,7 +738,16 @@ fn an_interrupted_run_leaves_complete_files_only() {
     };
     for path in &written {
         let name = path.file_name().unwrap().to_string_lossy();
-        assert!(!name.contains(".tmp-"), "temporary file left: {name}");
+        // Neither a temporary file nor a staging directory (`.rlcontrol-tmp-…/`) is left.
+        let relative = path
+            .strip_prefix(&out)
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
+        assert!(
+            !relative.contains("tmp-"),
+            "temporary file left: {relative}"
+        );
         if name == "runs.csv" {
             let text = std::fs::read_to_string(path).unwrap();
             assert!(text.ends_with('\n'), "runs.csv ends mid-line");

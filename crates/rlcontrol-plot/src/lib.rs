@@ -63,6 +63,7 @@ mod test_support;
 use std::path::Path;
 
 pub use error::{PlotError, Result};
+pub use output::EXTENSIONS;
 
 use heat_map::plan_heat_map;
 use line_chart::plan_line_chart;

@@ -25,6 +25,9 @@ pub(crate) enum Format {
     Png,
 }
 
+/// The file extensions the `write_*` functions accept (in any case), one per format.
+pub const EXTENSIONS: [&str; 2] = ["svg", "png"];
+
 /// The format named by `path`'s extension (in any case).
 pub(crate) fn format_of(path: &Path) -> Result<Format> {
     let extension = path
@@ -168,6 +171,15 @@ mod tests {
         let plan = plan_line_chart(&untitled).unwrap();
         let pixels = render_rgb(&plan).unwrap();
         assert!(!varied(&pixels, width, 0..10));
+    }
+
+    #[test]
+    fn every_listed_extension_has_a_format() {
+        for extension in EXTENSIONS {
+            let upper = extension.to_ascii_uppercase();
+            assert!(format_of(Path::new(&format!("plot.{extension}"))).is_ok());
+            assert!(format_of(Path::new(&format!("plot.{upper}"))).is_ok());
+        }
     }
 
     #[test]

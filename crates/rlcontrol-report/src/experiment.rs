@@ -115,28 +115,45 @@ pub fn write_experiment(
     seconds: f64,
     plots: &[PlotFormat],
 ) -> Result<Value> {
-    std::fs::create_dir_all(directory).map_err(|e| rlcontrol::Error::io("create", directory, e))?;
-    let (runs, aggregate, mut summary) = match outcome {
+    write_experiment_into(directory, directory, outcome, seconds, plots)
+}
+
+/// The summary [`write_experiment`] writes to `summary.json`: the experiment's settings and
+/// results, `seconds` and the output `directory`.
+pub fn experiment_summary(directory: &Path, outcome: &Outcome<'_>, seconds: f64) -> Value {
+    let mut summary = match outcome {
         Outcome::Tabular {
             config,
             gamma,
             result,
-        } => (
-            result.runs_csv(),
-            result.aggregate_csv(),
-            result.summary(config, *gamma, seconds),
-        ),
-        Outcome::Control { config, result } => (
-            result.runs_csv(),
-            result.aggregate_csv(),
-            result.summary(config, seconds),
-        ),
+        } => result.summary(config, *gamma, seconds),
+        Outcome::Control { config, result } => result.summary(config, seconds),
     };
     summary["output"] = json!(directory.display().to_string());
-    write_atomically(directory.join("runs.csv"), runs.as_bytes())?;
-    write_atomically(directory.join("aggregate.csv"), aggregate.as_bytes())?;
+    summary
+}
+
+/// Writes the files of [`write_experiment`] into `into` (created if needed), with the summary
+/// naming `directory` as the output: `into` is a staging directory whose complete files the
+/// caller then moves into `directory`, so that earlier results there stay whole until the new
+/// ones are. Returns the summary.
+pub fn write_experiment_into(
+    into: &Path,
+    directory: &Path,
+    outcome: &Outcome<'_>,
+    seconds: f64,
+    plots: &[PlotFormat],
+) -> Result<Value> {
+    std::fs::create_dir_all(into).map_err(|e| rlcontrol::Error::io("create", into, e))?;
+    let summary = experiment_summary(directory, outcome, seconds);
+    let (runs, aggregate) = match outcome {
+        Outcome::Tabular { result, .. } => (result.runs_csv(), result.aggregate_csv()),
+        Outcome::Control { result, .. } => (result.runs_csv(), result.aggregate_csv()),
+    };
+    write_atomically(into.join("runs.csv"), runs.as_bytes())?;
+    write_atomically(into.join("aggregate.csv"), aggregate.as_bytes())?;
     let text = serde_json::to_string_pretty(&summary)? + "\n";
-    write_atomically(directory.join("summary.json"), text.as_bytes())?;
+    write_atomically(into.join("summary.json"), text.as_bytes())?;
     for format in plots {
         let ext = format.extension();
         match outcome {
@@ -149,7 +166,7 @@ pub fn write_experiment(
                         result.curve(metric),
                         None,
                     );
-                    write_line_chart(&chart, &directory.join(format!("{}.{ext}", metric.name())))?;
+                    write_line_chart(&chart, &into.join(format!("{}.{ext}", metric.name())))?;
                 }
             }
             Outcome::Control { config, result } => {
@@ -160,9 +177,9 @@ pub fn write_experiment(
                     &result.greedy_return,
                     Some(result.reference),
                 );
-                write_line_chart(&chart, &directory.join(format!("greedy_return.{ext}")))?;
+                write_line_chart(&chart, &into.join(format!("greedy_return.{ext}")))?;
                 if let Some(series) = trajectory(config, result) {
-                    write_time_series(&series, &directory.join(format!("trajectory.{ext}")))?;
+                    write_time_series(&series, &into.join(format!("trajectory.{ext}")))?;
                 }
             }
         }

@@ -52,15 +52,37 @@ pub fn write_sweep(
     seconds: f64,
     plots: &[PlotFormat],
 ) -> Result<Value> {
-    std::fs::create_dir_all(directory).map_err(|e| rlcontrol::Error::io("create", directory, e))?;
-    write_atomically(directory.join("sweep.csv"), result.table_csv().as_bytes())?;
+    write_sweep_into(sweep, result, directory, directory, seconds, plots)
+}
+
+/// The summary [`write_sweep`] writes to `sweep.json`: the cells' final metrics, `seconds` and
+/// the output `directory`.
+pub fn sweep_summary(result: &SweepResult, directory: &Path, seconds: f64) -> Value {
     let mut summary = result.summary();
     summary["seconds"] = json!(seconds);
     summary["output"] = json!(directory.display().to_string());
+    summary
+}
+
+/// Writes the files of [`write_sweep`] into `into` (created if needed), with the summary
+/// naming `directory` as the output: `into` is a staging directory whose complete files the
+/// caller then moves into `directory`, so that earlier results there stay whole until the new
+/// ones are. Returns the summary.
+pub fn write_sweep_into(
+    sweep: &Sweep,
+    result: &SweepResult,
+    into: &Path,
+    directory: &Path,
+    seconds: f64,
+    plots: &[PlotFormat],
+) -> Result<Value> {
+    std::fs::create_dir_all(into).map_err(|e| rlcontrol::Error::io("create", into, e))?;
+    write_atomically(into.join("sweep.csv"), result.table_csv().as_bytes())?;
+    let summary = sweep_summary(result, directory, seconds);
     let text = serde_json::to_string_pretty(&summary)? + "\n";
-    write_atomically(directory.join("sweep.json"), text.as_bytes())?;
+    write_atomically(into.join("sweep.json"), text.as_bytes())?;
     for format in plots {
-        write_plots(sweep, result, directory, format.extension())?;
+        write_plots(sweep, result, into, format.extension())?;
     }
     Ok(summary)
 }

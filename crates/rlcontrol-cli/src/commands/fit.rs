@@ -37,53 +37,53 @@ pub struct FitArgs {
     #[arg(long)]
     pub approximator: Option<String>,
     /// Grid centres per dimension (triangular, rbf), e.g. 15,9.
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', value_parser = crate::numbers::count)]
     pub centres: Option<Vec<usize>>,
     /// RBF width as a multiple of the grid step.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::positive)]
     pub width_factor: Option<f64>,
     /// Tiles per dimension (tiles).
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', value_parser = crate::numbers::count)]
     pub tiles: Option<Vec<usize>>,
     /// Number of tilings (tiles).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::count)]
     pub tilings: Option<usize>,
     /// Degree (polynomial) or order (fourier).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::whole)]
     pub degree: Option<usize>,
     /// Neighbours K (llr).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::count)]
     pub neighbours: Option<usize>,
     /// Trees per ensemble (extra-trees; scikit-learn's n_estimators, default 50).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::count)]
     pub trees: Option<usize>,
     /// Minimum samples of a node to split it, at least 2 (extra-trees; scikit-learn's
     /// min_samples_split, default 2).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::count)]
     pub min_samples_split: Option<usize>,
     /// Inputs K drawn at each split, between 1 and the state dimension (extra-trees;
     /// scikit-learn's integer max_features, default all).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::count)]
     pub max_features: Option<usize>,
     /// Minimum samples a leaf keeps, at least 1 (extra-trees; scikit-learn's
     /// min_samples_leaf, default 1).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::count)]
     pub min_samples_leaf: Option<usize>,
     /// Units of each hidden layer (neural; default 5,5, Riedmiller 2005's networks).
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', value_parser = crate::numbers::count)]
     pub hidden: Option<Vec<usize>>,
     /// Full-batch training epochs per iteration (neural; default 300).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::count)]
     pub epochs: Option<usize>,
     /// Training rule: rprop (Riedmiller's, the default) or adam (neural).
     #[arg(long)]
     pub training: Option<String>,
     /// Number of uniform random samples, or a .csv/.npz file of samples.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::count_or_file)]
     pub samples: Option<String>,
     /// Seed of everything random in the fit: the sampling, the trees or network, cross-entropy
     /// policy search (default 0).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::seed)]
     pub seed: Option<u64>,
     /// Discrete actions (default: -10,-5,0,5,10 V for the DC motor, -3,0,3 V for the pendulum,
     /// -4,4 for the car on the hill); for the robot arm each action is its two torques joined
@@ -96,13 +96,13 @@ pub struct FitArgs {
     )]
     pub actions: Option<Vec<ActionArg>>,
     /// Ridge term of LSTD-Q (lspi).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::non_negative)]
     pub ridge: Option<f64>,
     /// Stopping tolerance of the algorithm.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::non_negative)]
     pub tolerance: Option<f64>,
     /// Iteration limit.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::count)]
     pub max_iterations: Option<usize>,
     /// Write heat maps of the greedy policy and of a Q slice, and the trajectory from the test
     /// state, into this directory (SVG and PNG).
@@ -119,16 +119,16 @@ pub struct FitArgs {
     #[arg(long)]
     pub json: bool,
     /// Cross-entropy policy search: the number of RBFs N of the policy (default 9).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::count)]
     pub rbfs: Option<usize>,
     /// Cross-entropy policy search: policies drawn per iteration N_CE (default 10 N (2D + 1)).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::count)]
     pub population: Option<usize>,
     /// Cross-entropy policy search: the elite fraction ρ_CE (default 0.05).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::fraction)]
     pub elite_fraction: Option<f64>,
     /// Cross-entropy policy search: the smoothing α_CE (default 0.7).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::fraction)]
     pub smoothing: Option<f64>,
     /// Any setting of the fit by its path, as in fit files: `--set algorithm.ridge=1e-6`,
     /// `--set approximator.width_factor=0.5`, `--set samples.count=5000` (repeatable; applied
@@ -397,8 +397,7 @@ pub fn run(args: &FitArgs) -> Result<ExitCode> {
         }
     }
     if let Some(dir) = &args.plot {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))?;
+        crate::format::create_plot_directory(dir)?;
         if let Some(existing) = plot_files(dir, experiment.actions.dimension())
             .iter()
             .find(|f| f.exists())

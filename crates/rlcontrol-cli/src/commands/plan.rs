@@ -29,11 +29,11 @@ pub struct PlanArgs {
     /// finite ones (`stochastic-cleaning-robot`, ...) by stochastic optimistic planning.
     pub system: String,
     /// Expansions n of the look-ahead tree per step.
-    #[arg(long, default_value_t = 50)]
+    #[arg(long, default_value_t = 50, value_parser = crate::numbers::count)]
     pub expansions: usize,
     /// Steps to control (default: 100 for finite systems, 160 = 0.8 s for the DC motor,
     /// 600 = 3 s for the pendulum, 100 = 10 s for the car). Stops earlier at a terminal state.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::whole)]
     pub steps: Option<usize>,
     /// Discrete actions of a continuous system (default -10,0,10 V for the DC motor,
     /// -3,0,3 V for the pendulum, -4,4 for the car on the hill); for the robot arm each
@@ -51,7 +51,7 @@ pub struct PlanArgs {
     pub initial: Option<String>,
     /// Steps each action is held, in the look-ahead tree and when applied (1: Alg. 3.6;
     /// more gives slow systems such as the pendulum a longer look-ahead).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = crate::numbers::count)]
     pub hold: usize,
     /// Also plot the trajectory (states, action and reward against time): a .svg or .png file,
     /// or a directory that receives trajectory.svg and trajectory.png.
@@ -72,7 +72,7 @@ pub struct PlanArgs {
     )]
     pub lookahead: String,
     /// Seed of the generator that draws a stochastic model's successors in the closed loop.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = crate::numbers::seed)]
     pub seed: u64,
 }
 

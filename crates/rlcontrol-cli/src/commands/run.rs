@@ -2,7 +2,8 @@
 //!
 //! Each file is parsed into a typed experiment (its algorithm says which family: tabular
 //! learning on a finite MDP, or online learning on a continuous system); every output file is
-//! checked before any work starts, results are written atomically, and with several files of a
+//! checked before any work starts, the files of a result are put in place only when all of
+//! them are complete (an interrupted run changes no earlier file), and with several files of a
 //! family comparison plots put their curves in one chart.
 
 use std::collections::BTreeSet;
@@ -20,12 +21,14 @@ use rlcontrol::experiment::{
 use rlcontrol::mdp::FiniteMdp;
 use rlcontrol::validate::Settings;
 use rlcontrol_report::experiment::{
-    self as report, Family, comparison_files, experiment_files, write_comparisons, write_experiment,
+    self as report, Family, comparison_files, experiment_files, experiment_summary,
+    write_comparisons, write_experiment_into,
 };
 use serde_json::{Value, json};
 
 use crate::format::{Table, number};
 use crate::progress::Bar;
+use crate::staging::Staging;
 
 /// Options of `run`.
 #[derive(Debug, Args)]
@@ -35,13 +38,13 @@ pub struct RunArgs {
     #[arg(required = true)]
     pub experiments: Vec<PathBuf>,
     /// Number of runs, overriding the files'.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::count)]
     pub runs: Option<usize>,
     /// Trials per run, overriding the files'.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::count)]
     pub trials: Option<usize>,
     /// Master seed, overriding the files'.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::seed)]
     pub seed: Option<u64>,
     /// Output directory (default: the file's `output.directory`, else out/STEM where STEM is
     /// the file name without extension; with several files, DIR/STEM for each).
@@ -175,6 +178,33 @@ impl Prepared {
         }
     }
 
+    /// Writes the files of a finished or `interrupted` experiment into its directory, all of
+    /// them complete before any is put in place; returns its summary and whether it was
+    /// written. An interrupted experiment changes no earlier file: it is written (marked
+    /// `"termination": "stopped"`) only where none of its files exists.
+    fn write(&self, outcome: &Outcome, seconds: f64, interrupted: bool) -> Result<(Value, bool)> {
+        let finished = self.outcome(outcome);
+        let directory = self.directory.display();
+        if interrupted && self.files().iter().any(|f| f.exists()) {
+            eprintln!("interrupted: nothing written; the earlier results in {directory} are kept");
+            let summary = experiment_summary(&self.directory, &finished, seconds);
+            return Ok((summary, false));
+        }
+        let staging = Staging::new(&self.directory)?;
+        let summary = write_experiment_into(
+            staging.path(),
+            &self.directory,
+            &finished,
+            seconds,
+            &self.plots,
+        )?;
+        staging.commit()?;
+        if interrupted {
+            eprintln!("interrupted: results so far written to {directory}");
+        }
+        Ok((summary, true))
+    }
+
     /// The finished experiment as the writers take it.
     fn outcome<'a>(&'a self, outcome: &'a Outcome) -> report::Outcome<'a> {
         match (&self.kind, outcome) {
@@ -280,6 +310,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     let mut bar =
         Bar::trials(total as u64, "trials").with_hint("fewer --runs or --trials make it shorter");
     let mut outcomes = Vec::with_capacity(prepared.len());
+    let mut interrupted = false;
     for p in &prepared {
         let start = Instant::now();
         let outcome = match &p.kind {
@@ -293,17 +324,13 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
             ),
         };
         let seconds = start.elapsed().as_secs_f64();
-        let summary = write_experiment(&p.directory, &p.outcome(&outcome), seconds, &p.plots)?;
-        let stopped = match &outcome {
+        interrupted = match &outcome {
             Outcome::Tabular(r) => r.termination == Termination::Stopped,
             Outcome::Control(r) => r.termination == Termination::Stopped,
         };
-        outcomes.push((outcome, seconds, summary));
-        if stopped {
-            eprintln!(
-                "interrupted: results so far written to {}",
-                p.directory.display()
-            );
+        let (summary, written) = p.write(&outcome, seconds, interrupted)?;
+        outcomes.push((outcome, seconds, summary, written));
+        if interrupted {
             break;
         }
     }
@@ -313,9 +340,20 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         let finished: Vec<report::Outcome> = done
             .iter()
             .zip(&outcomes)
-            .map(|(p, (outcome, _, _))| p.outcome(outcome))
+            .map(|(p, (outcome, ..))| p.outcome(outcome))
             .collect();
-        write_comparisons(&comparison_dir, &finished)?;
+        let mut earlier = comparison_files(&comparison_dir, Family::Tabular);
+        earlier.extend(comparison_files(&comparison_dir, Family::Control));
+        if interrupted && earlier.iter().any(|f| f.exists()) {
+            eprintln!(
+                "interrupted: the earlier comparison plots in {} are kept",
+                comparison_dir.display()
+            );
+        } else {
+            let staging = Staging::new(&comparison_dir)?;
+            write_comparisons(staging.path(), &finished)?;
+            staging.commit()?;
+        }
     }
     if args.json {
         let summaries: Vec<Value> = outcomes.iter().map(|o| o.2.clone()).collect();
@@ -326,15 +364,23 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         };
         println!("{}", serde_json::to_string(&out)?);
     } else {
-        for (p, (outcome, seconds, _)) in done.iter().zip(&outcomes) {
+        for (p, (outcome, seconds, _, written)) in done.iter().zip(&outcomes) {
             let text = match (&p.kind, outcome) {
                 (Kind::Tabular(e, _), Outcome::Tabular(r)) => tabular_text(e, r, *seconds),
                 (Kind::Control(e), Outcome::Control(r)) => control_text(e, r, *seconds),
                 _ => unreachable!("outcomes follow their experiments"),
             };
             print!("{text}");
-            let files: Vec<String> = p.files().iter().map(|f| f.display().to_string()).collect();
-            println!("wrote: {}", files.join(" "));
+            if *written {
+                let files: Vec<String> =
+                    p.files().iter().map(|f| f.display().to_string()).collect();
+                println!("wrote: {}", files.join(" "));
+            } else {
+                println!(
+                    "wrote nothing: the earlier results in {} are kept",
+                    p.directory.display()
+                );
+            }
         }
         if tabular_count > 1 || control_count > 1 {
             println!("comparison plots in {}", comparison_dir.display());

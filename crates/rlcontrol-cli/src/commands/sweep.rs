@@ -11,11 +11,12 @@ use anyhow::{Context, Result, bail};
 use rlcontrol::Termination;
 use rlcontrol::eval::MeanInterval;
 use rlcontrol::experiment::{ExperimentResult, PlotFormat, Sweep, SweepResult};
-use rlcontrol_report::sweep::{sweep_files, write_sweep};
+use rlcontrol_report::sweep::{sweep_files, sweep_summary, write_sweep_into};
 
 use super::run::RunArgs;
 use crate::format::{Table, number};
 use crate::progress::Bar;
+use crate::staging::Staging;
 
 /// Runs (or with `--dry-run` lists) a sweep file into `directory`.
 pub fn run(
@@ -67,24 +68,50 @@ pub fn run(
         .with_context(|| path.display().to_string())?;
     bar.finish();
     let seconds = start.elapsed().as_secs_f64();
-    let summary = write_sweep(&sweep, &result, &directory, seconds, &plots)?;
+    let interrupted = result.termination == Termination::Stopped;
+    // An interrupted sweep changes no earlier file; the files of a result are put in place
+    // only when all of them are complete.
+    let kept = interrupted && outputs.iter().any(|f| f.exists());
+    let summary = if kept {
+        sweep_summary(&result, &directory, seconds)
+    } else {
+        let staging = Staging::new(&directory)?;
+        let summary =
+            write_sweep_into(&sweep, &result, staging.path(), &directory, seconds, &plots)?;
+        staging.commit()?;
+        summary
+    };
     if args.json {
         println!("{}", serde_json::to_string(&summary)?);
     } else {
         print!("{}", text_summary(&sweep, &result, seconds));
-        println!(
-            "wrote: sweep.csv, sweep.json and {} plots in {}",
-            outputs.len() - 2,
-            directory.display()
-        );
+        if kept {
+            println!(
+                "wrote nothing: the earlier results in {} are kept",
+                directory.display()
+            );
+        } else {
+            println!(
+                "wrote: sweep.csv, sweep.json and {} plots in {}",
+                outputs.len() - 2,
+                directory.display()
+            );
+        }
     }
-    if result.termination == Termination::Stopped {
-        eprintln!(
-            "interrupted after {} of {} cells: results so far written to {}",
+    if interrupted {
+        let done = format!(
+            "interrupted after {} of {} cells",
             result.results.len(),
-            sweep.cells().len(),
-            directory.display()
+            sweep.cells().len()
         );
+        if kept {
+            eprintln!(
+                "{done}: nothing written; the earlier results in {} are kept",
+                directory.display()
+            );
+        } else {
+            eprintln!("{done}: results so far written to {}", directory.display());
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

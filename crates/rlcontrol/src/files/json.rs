@@ -33,7 +33,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result};
+use crate::error::{Error, ModelError, Result};
 use crate::mdp::{ActionLabel, FiniteMdp, FiniteMdpBuilder};
 use crate::memory::read_bounded_text;
 
@@ -100,6 +100,7 @@ pub(super) fn text_limit() -> u64 {
 /// ```
 pub fn parse_json(text: &str, gamma: Option<f64>) -> Result<FiniteMdp> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    not_an_object(text)?;
     let file: MdpFile = serde_json::from_str(text).map_err(|e| Error::Format(format!("{e}")))?;
     let gamma = gamma.or(file.gamma).ok_or_else(|| {
         Error::Format("no \"gamma\" key; give the discount factor (--gamma)".into())
@@ -111,6 +112,16 @@ pub fn parse_json(text: &str, gamma: Option<f64>) -> Result<FiniteMdp> {
                 "transition {i}: state {} or action {} is outside {} states × {} actions",
                 t.state, t.action, file.states, file.actions
             )));
+        }
+        // Checked here, where the number is still the file's (the table holds 32-bit indices).
+        if t.next >= file.states {
+            return Err(ModelError::NextStateOutOfRange {
+                state: t.state,
+                action: t.action,
+                next: t.next,
+                states: file.states,
+            }
+            .into());
         }
         builder.transition(t.state, t.action, t.next, t.probability, t.reward);
     }
@@ -140,6 +151,44 @@ pub fn parse_json(text: &str, gamma: Option<f64>) -> Result<FiniteMdp> {
         (None, None) => {}
     }
     Ok(mdp)
+}
+
+/// The keys of a model file: the required ones, then the optional ones.
+const REQUIRED_KEYS: [&str; 3] = ["states", "actions", "transitions"];
+const OPTIONAL_KEYS: [&str; 7] = [
+    "gamma",
+    "terminal",
+    "initial_states",
+    "state_names",
+    "action_names",
+    "action_values",
+    "expected_rewards",
+];
+
+/// Refuses a text whose JSON value is not an object (an array, a number, ...) in words that
+/// say what the file must hold, where the JSON reader would speak of its struct's fields.
+fn not_an_object(text: &str) -> Result<()> {
+    let found = match text.trim_start().chars().next() {
+        Some('{') => return Ok(()),
+        Some('[') => "an array",
+        Some('"') => "a string",
+        Some('t' | 'f') => "a boolean",
+        Some('n') => "null",
+        Some(c) if c == '-' || c.is_ascii_digit() => "a number",
+        Some(_) => "text that is not JSON",
+        None => "nothing",
+    };
+    let quoted = |keys: &[&str]| {
+        keys.iter()
+            .map(|k| format!("\"{k}\""))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    Err(Error::Format(format!(
+        "a model file must hold a JSON object with the keys {} (and optionally {}), not {found}",
+        quoted(&REQUIRED_KEYS),
+        quoted(&OPTIONAL_KEYS)
+    )))
 }
 
 /// The sparse JSON text of `mdp` (every stored transition, its terminal states and labels).
@@ -263,5 +312,52 @@ mod tests {
         let wrong = text.replacen("    0.3,\n", "    0.5,\n", 1);
         let message = parse_json(&wrong, None).unwrap_err().to_string();
         assert!(message.contains("expected reward 0.5"), "{message}");
+    }
+
+    #[test]
+    fn a_file_that_is_not_an_object_is_told_what_to_hold() {
+        // Every key of the format is listed, the required ones first.
+        let file = MdpFile {
+            states: 1,
+            actions: 1,
+            gamma: Some(0.5),
+            terminal: vec![0],
+            initial_states: Some(vec![0]),
+            state_names: Some(vec![]),
+            action_names: Some(vec![]),
+            action_values: Some(vec![]),
+            expected_rewards: Some(vec![]),
+            transitions: vec![],
+        };
+        let keys = serde_json::to_value(&file).unwrap();
+        let keys: Vec<&String> = keys.as_object().unwrap().keys().collect();
+        assert_eq!(keys.len(), REQUIRED_KEYS.len() + OPTIONAL_KEYS.len());
+        for (text, found) in [
+            (
+                "[2, 1, 0.9, [], null, null, null, null, null, []]",
+                "not an array",
+            ),
+            ("  42", "not a number"),
+            ("", "not nothing"),
+        ] {
+            let message = parse_json(text, None).unwrap_err().to_string();
+            assert!(message.contains("must hold a JSON object"), "{message}");
+            assert!(message.ends_with(found), "{message}");
+            for key in &keys {
+                assert!(message.contains(&format!("\"{key}\"")), "{key}: {message}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_next_state_out_of_range_is_the_number_in_the_file() {
+        let text = r#"{"states": 2, "actions": 1, "gamma": 0.5, "transitions": [
+            {"state": 0, "action": 0, "next": 1099511627776, "reward": 0},
+            {"state": 1, "action": 0, "next": 1, "reward": 0}]}"#;
+        let message = parse_json(text, None).unwrap_err().to_string();
+        assert!(
+            message.contains("next state 1099511627776 is out of range (the model has 2 states)"),
+            "{message}"
+        );
     }
 }

@@ -384,6 +384,12 @@ pub fn build_system(spec: &str) -> Result<BuiltSystem> {
                 Gridworld::open_room(size)?
             } else if v.text("map") == "dyna-maze" {
                 Gridworld::parse(DYNA_MAZE)?
+            } else if v.text("map").trim().is_empty() {
+                return Err(Error::setting(
+                    "gridworld: map",
+                    "\"\"",
+                    "the path of a map file, or dyna-maze for the built-in maze (the path is empty)",
+                ));
             } else {
                 Gridworld::from_file(v.text("map"))?
             };
@@ -551,6 +557,12 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(twice.contains("gives states twice"), "{twice}");
+        // An empty map path is named as such, not looked up as a file called "".
+        let empty = build_system("gridworld:map=").unwrap_err().to_string();
+        assert!(
+            empty.contains("gridworld: map") && empty.contains("the path is empty"),
+            "{empty}"
+        );
     }
 
     #[test]

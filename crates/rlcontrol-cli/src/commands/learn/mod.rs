@@ -53,26 +53,26 @@ pub struct LearnArgs {
     pub lambda: Option<f64>,
     /// Replays N per replay (replay, approx-replay); for dyna-q and approx-dyna, an alias of
     /// --planning-steps.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::whole)]
     pub replays: Option<usize>,
     /// Planning steps per real step (dyna-q, approx-dyna).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::whole)]
     pub planning_steps: Option<usize>,
     /// The learned model of approx-dyna: llr (default) or linear.
     #[arg(long)]
     pub model: Option<String>,
     /// Nearest neighbours K of approx-dyna's llr model (default 5).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::count)]
     pub neighbours: Option<usize>,
     /// Trials per evaluation N_MC (mc-policy-iteration).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::count)]
     pub trials_per_evaluation: Option<usize>,
     /// Number of trials (default 100).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::count)]
     pub trials: Option<usize>,
     /// Step limit of a trial (default: 1000; 300 for the DC motor, 600 for the pendulum, 100
     /// for the car on the hill).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::count)]
     pub max_steps: Option<usize>,
     /// Basis of the approximate learners on continuous systems: triangular (default), rbf,
     /// tiles, polynomial, fourier.
@@ -80,7 +80,7 @@ pub struct LearnArgs {
     pub approximator: Option<String>,
     /// Grid centres per dimension of the basis (default 15,15; 21,21 for the pendulum; 17,17
     /// for the car on the hill).
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', value_parser = crate::numbers::count)]
     pub centres: Option<Vec<usize>>,
     /// Discrete actions of the approximate learners on continuous systems (default: the
     /// system's, -10,-5,0,5,10 V for the DC motor, -3,0,3 V for the pendulum, -4,4 for the
@@ -99,7 +99,7 @@ pub struct LearnArgs {
     #[arg(long, allow_negative_numbers = true)]
     pub sigma: Option<f64>,
     /// Seed of the run (default 0).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::seed)]
     pub seed: Option<u64>,
     /// Discount factor, overriding the system's (required with --transitions).
     #[arg(long, allow_negative_numbers = true)]
@@ -108,10 +108,10 @@ pub struct LearnArgs {
     #[arg(long)]
     pub transitions: Option<PathBuf>,
     /// Number of states of the logged data (alias: --num-states).
-    #[arg(long, alias = "num-states")]
+    #[arg(long, alias = "num-states", value_parser = crate::numbers::count)]
     pub states: Option<usize>,
     /// Number of actions of the logged data.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::count)]
     pub num_actions: Option<usize>,
     /// Any setting of the experiment by its path, as in experiment files:
     /// `--set algorithm.lambda=0.7`, `--set 'algorithm.alpha={ kind = "inverse", initial = 1 }'`,

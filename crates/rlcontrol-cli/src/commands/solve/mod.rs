@@ -46,11 +46,11 @@ pub struct SolveArgs {
     /// iteration and relative value iteration the largest change of V that stops them, for
     /// modified policy iteration both the span that stops it and the accuracy of each
     /// evaluation (default 1e-9).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, value_parser = crate::numbers::non_negative)]
     pub tolerance: Option<f64>,
     /// Iteration limit (Q-iteration and value-iteration iterations, policy-iteration
     /// improvements).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::count)]
     pub max_iterations: Option<usize>,
     /// The stopping rule: for Q-iteration `residual` (default) or `distance`, the guaranteed
     /// distance to Q* (γ/(1−γ) times the residual, needs γ < 1); for value iteration and
@@ -61,7 +61,7 @@ pub struct SolveArgs {
     #[arg(long, value_enum, default_value = "iterative")]
     pub evaluation: Evaluation,
     /// Initial policy of policy iteration: one action index per state, or one index for all.
-    #[arg(long, value_delimiter = ',', value_name = "U,U,...")]
+    #[arg(long, value_delimiter = ',', value_name = "U,U,...", value_parser = crate::numbers::whole)]
     pub initial_policy: Option<Vec<usize>>,
     /// Start each iterative or Krylov policy evaluation from the previous Q^h instead of 0
     /// (fewer sweeps on large problems; the notes' sweep counts assume a start from 0).
@@ -75,15 +75,15 @@ pub struct SolveArgs {
     pub single_precision_gather: bool,
     /// Horizon K of policy search (default: from the accuracy by the horizon formula, which
     /// needs γ < 1), or the number of stages N of finite-horizon (required).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::numbers::whole)]
     pub horizon: Option<usize>,
     /// Modified policy iteration: the most evaluation sweeps after each improvement (default
     /// 10).
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", value_parser = crate::numbers::count)]
     pub evaluation_sweeps: Option<usize>,
     /// Relative value iteration: the state whose value is the gain subtracted at every
     /// iteration (default: the last state).
-    #[arg(long, value_name = "X")]
+    #[arg(long, value_name = "X", value_parser = crate::numbers::whole)]
     pub reference_state: Option<usize>,
     /// Print every iterate (Q-iteration) or every evaluated policy (policy iteration).
     #[arg(long)]
