@@ -1,97 +1,20 @@
-//! Building the copies: from a built-in system's specification or a `FiniteMdp`, with the
-//! first states drawn as `initial` says and, for continuous systems, continuous or discrete
-//! actions.
+//! Building the copies from a built-in system's specification or a `FiniteMdp`: the library's
+//! [`AnyVectorEnvironment::new`] with the class's keywords as [`VectorOptions`].
 
 use pyo3::prelude::*;
-use rlcontrol::mdp::{
-    ActionList, DiscreteActions, FiniteMdp, InitialStates, System, VectorEnvironment,
-};
-use rlcontrol::systems::{BuiltSystem, ContinuousPreset, ContinuousSystem};
+use rlcontrol::systems::{AnyVectorEnvironment, BuiltSystem, VectorOptions};
 
 use super::stepping::repr;
-use super::{Batch, Initial, PyVectorEnvironment, Source};
-use crate::actions::Actions;
+use super::{PyVectorEnvironment, Source};
 use crate::errors::{IntoPy, invalid};
 use crate::mdp::PyFiniteMdp;
-
-/// The first-state distribution of a continuous system for `initial`.
-pub(super) fn continuous_initial<S: System>(
-    py: Python<'_>,
-    system: &S,
-    preset: Option<&ContinuousPreset>,
-    initial: Initial,
-) -> PyResult<InitialStates<S::State>>
-where
-    S::State: rlcontrol::data::VectorState,
-{
-    match (initial, preset) {
-        (Initial::Default, _) => Ok(InitialStates::SystemDefault),
-        (Initial::Test, _) => InitialStates::uniform(vec![system.test_state()]).py_err(py),
-        (Initial::Evaluation, Some(preset)) => {
-            InitialStates::uniform(preset.evaluation_set()).py_err(py)
-        }
-        (Initial::Evaluation, None) => Err(invalid(
-            py,
-            "initial = 'evaluation' needs a system with a preset evaluation set",
-        )),
-    }
-}
-
-/// The first-state distribution of a finite system for `initial`.
-pub(super) fn finite_initial(
-    py: Python<'_>,
-    mdp: &FiniteMdp,
-    initial: Initial,
-) -> PyResult<InitialStates<usize>> {
-    match initial {
-        Initial::Default => Ok(InitialStates::SystemDefault),
-        Initial::Test => InitialStates::uniform(vec![mdp.test_state()]).py_err(py),
-        Initial::Evaluation => Err(invalid(
-            py,
-            "initial = 'evaluation' needs a continuous system (finite ones start from their \
-             initial states: 'default')",
-        )),
-    }
-}
-
-/// What the constructor was given, besides the system.
-pub(super) struct Options {
-    pub(super) num_envs: usize,
-    pub(super) max_steps: Option<usize>,
-    pub(super) discrete_actions: bool,
-    pub(super) actions: Option<Actions>,
-    pub(super) initial: Initial,
-    pub(super) seed: u64,
-}
-
-/// `copies` of a continuous system, with the discrete actions `values` (voltages, the arm's
-/// torque pairs) if asked.
-macro_rules! continuous_batch {
-    ($py:expr, $system:expr, $options:expr, $preset:expr, $values:expr, $plain:ident, $discrete:ident) => {{
-        let limit = $options.max_steps.unwrap_or(usize::MAX);
-        let start = continuous_initial($py, &$system, $preset, $options.initial)?;
-        let (n, seed) = ($options.num_envs, $options.seed);
-        if $options.discrete_actions {
-            if $values.is_empty() {
-                return Err(invalid(
-                    $py,
-                    "actions is empty; give at least one action value",
-                ));
-            }
-            let system = DiscreteActions::from_list($system, &$values).py_err($py)?;
-            Batch::$discrete(VectorEnvironment::new(system, n, limit, start, seed).py_err($py)?)
-        } else {
-            Batch::$plain(VectorEnvironment::new($system, n, limit, start, seed).py_err($py)?)
-        }
-    }};
-}
 
 impl PyVectorEnvironment {
     /// The environment of `system` (a specification or a `FiniteMdp`).
     pub(super) fn from_python(
         py: Python<'_>,
         system: &Bound<'_, PyAny>,
-        options: Options,
+        options: VectorOptions,
     ) -> PyResult<Self> {
         if let Ok(mdp) = system.cast::<PyFiniteMdp>() {
             let model = mdp.get().inner.clone();
@@ -122,117 +45,12 @@ impl PyVectorEnvironment {
         py: Python<'_>,
         source: Source,
         built: BuiltSystem,
-        options: Options,
+        options: VectorOptions,
     ) -> PyResult<Self> {
-        if options.num_envs == 0 {
-            return Err(invalid(py, "num_envs = 0; expected at least 1"));
-        }
-        if options.max_steps == Some(0) {
-            return Err(invalid(py, "max_steps = 0; expected at least 1 or None"));
-        }
         let preset = built.preset();
-        let action_values = match (&preset, options.actions.clone()) {
-            (None, Some(_)) => {
-                return Err(invalid(
-                    py,
-                    "actions applies to continuous systems (a finite system's actions are its own)",
-                ));
-            }
-            (None, None) => ActionList::default(),
-            (Some(_), Some(values)) => values.0,
-            (Some(p), None) => p.actions.clone(),
-        };
-        let batch = match built {
-            BuiltSystem::Finite(_, mdp) => {
-                if options.discrete_actions {
-                    return Err(invalid(
-                        py,
-                        "discrete_actions applies to continuous systems (a finite system's \
-                         actions are discrete already)",
-                    ));
-                }
-                let start = finite_initial(py, &mdp, options.initial)?;
-                let limit = options.max_steps.unwrap_or(usize::MAX);
-                Batch::Finite(
-                    VectorEnvironment::new(mdp, options.num_envs, limit, start, options.seed)
-                        .py_err(py)?,
-                )
-            }
-            BuiltSystem::Continuous(ContinuousSystem::DcMotor(motor)) => continuous_batch!(
-                py,
-                motor,
-                options,
-                preset.as_ref(),
-                action_values,
-                Motor,
-                MotorDiscrete
-            ),
-            BuiltSystem::Continuous(ContinuousSystem::Pendulum(pendulum)) => continuous_batch!(
-                py,
-                pendulum,
-                options,
-                preset.as_ref(),
-                action_values,
-                Pendulum,
-                PendulumDiscrete
-            ),
-            BuiltSystem::Continuous(ContinuousSystem::CarOnHill(car)) => continuous_batch!(
-                py,
-                car,
-                options,
-                preset.as_ref(),
-                action_values,
-                Car,
-                CarDiscrete
-            ),
-            BuiltSystem::Continuous(ContinuousSystem::MountainCar(car)) => continuous_batch!(
-                py,
-                car,
-                options,
-                preset.as_ref(),
-                action_values,
-                MountainCar,
-                MountainCarDiscrete
-            ),
-            BuiltSystem::Continuous(ContinuousSystem::CartPole(pole)) => continuous_batch!(
-                py,
-                pole,
-                options,
-                preset.as_ref(),
-                action_values,
-                CartPole,
-                CartPoleDiscrete
-            ),
-            BuiltSystem::Continuous(ContinuousSystem::Acrobot(acrobot)) => continuous_batch!(
-                py,
-                acrobot,
-                options,
-                preset.as_ref(),
-                action_values,
-                Acrobot,
-                AcrobotDiscrete
-            ),
-            BuiltSystem::Continuous(ContinuousSystem::DoubleIntegrator(integrator)) => {
-                continuous_batch!(
-                    py,
-                    integrator,
-                    options,
-                    preset.as_ref(),
-                    action_values,
-                    Integrator,
-                    IntegratorDiscrete
-                )
-            }
-            BuiltSystem::Continuous(ContinuousSystem::RobotArm(arm)) => continuous_batch!(
-                py,
-                arm,
-                options,
-                preset.as_ref(),
-                action_values,
-                Arm,
-                ArmDiscrete
-            ),
-        };
+        let batch = AnyVectorEnvironment::new(built, &options).py_err(py)?;
+        // The copies were built, so the values are the ones they were built with.
+        let action_values = options.action_values(preset.as_ref()).py_err(py)?;
         Ok(PyVectorEnvironment {
             batch,
             source,

@@ -1,5 +1,5 @@
 //! `VectorEnvironment`: `N` copies of a built-in system (or of a `FiniteMdp`) stepped together
-//! by the library's [`VectorEnvironment`], the engine of the Gymnasium environments of
+//! by the library's [`AnyVectorEnvironment`], the engine of the Gymnasium environments of
 //! `rlcontrol.envs` (one copy, no step limit: Gymnasium's time limit truncates) and of
 //! `rlcontrol.vector` (`N` copies, the step limit and next-step autoreset in Rust).
 //!
@@ -9,7 +9,7 @@
 //!
 //! | file | holds |
 //! |---|---|
-//! | `mod.rs` | the copies by kind of system, how first states are drawn, the class's fields |
+//! | `mod.rs` | the class's fields (the copies are the library's `AnyVectorEnvironment`) |
 //! | `build.rs` | building the copies from a specification or a `FiniteMdp` |
 //! | `python.rs` | the class's Python methods (properties, reset, step, the model) |
 //! | `stepping.rs` | actions and states read from Python; batch steps into NumPy buffers |
@@ -21,97 +21,18 @@ mod python;
 mod stepping;
 
 use pyo3::prelude::*;
-use rlcontrol::mdp::{ActionList, DiscreteActions, FiniteMdp, VectorEnvironment};
-use rlcontrol::systems::{
-    Acrobot, CarOnHill, CartPole, ContinuousPreset, DcMotor, DoubleIntegrator, Gridworld,
-    MountainCar, Pendulum, RobotArm,
-};
+use rlcontrol::mdp::ActionList;
+use rlcontrol::systems::{AnyVectorEnvironment, ContinuousPreset, Gridworld, InitialChoice};
 
 use crate::errors::{IntoPy, invalid};
 use crate::mdp::PyFiniteMdp;
 
-/// The copies, by kind of system and action.
-#[derive(Debug, Clone)]
-enum Batch {
-    Finite(VectorEnvironment<FiniteMdp>),
-    Motor(VectorEnvironment<DcMotor>),
-    MotorDiscrete(VectorEnvironment<DiscreteActions<DcMotor>>),
-    Pendulum(VectorEnvironment<Pendulum>),
-    PendulumDiscrete(VectorEnvironment<DiscreteActions<Pendulum>>),
-    Car(VectorEnvironment<CarOnHill>),
-    CarDiscrete(VectorEnvironment<DiscreteActions<CarOnHill>>),
-    MountainCar(VectorEnvironment<MountainCar>),
-    MountainCarDiscrete(VectorEnvironment<DiscreteActions<MountainCar>>),
-    CartPole(VectorEnvironment<CartPole>),
-    CartPoleDiscrete(VectorEnvironment<DiscreteActions<CartPole>>),
-    Acrobot(VectorEnvironment<Acrobot>),
-    AcrobotDiscrete(VectorEnvironment<DiscreteActions<Acrobot>>),
-    Integrator(VectorEnvironment<DoubleIntegrator>),
-    IntegratorDiscrete(VectorEnvironment<DiscreteActions<DoubleIntegrator>>),
-    /// The robot arm with its two torques as a continuous action.
-    Arm(VectorEnvironment<RobotArm>),
-    /// The robot arm with discrete torque pairs.
-    ArmDiscrete(VectorEnvironment<DiscreteActions<RobotArm>>),
-}
-
-/// Runs `$body` with `$v` bound to the vector environment of any continuous variant (its
-/// states `[f64; D]`); `$finite` for the finite one.
-macro_rules! continuous_or {
-    ($batch:expr, $v:ident => $body:expr, $f:ident => $finite:expr) => {
-        match $batch {
-            Batch::Finite($f) => $finite,
-            Batch::Motor($v) => $body,
-            Batch::MotorDiscrete($v) => $body,
-            Batch::Pendulum($v) => $body,
-            Batch::PendulumDiscrete($v) => $body,
-            Batch::Car($v) => $body,
-            Batch::CarDiscrete($v) => $body,
-            Batch::MountainCar($v) => $body,
-            Batch::MountainCarDiscrete($v) => $body,
-            Batch::CartPole($v) => $body,
-            Batch::CartPoleDiscrete($v) => $body,
-            Batch::Acrobot($v) => $body,
-            Batch::AcrobotDiscrete($v) => $body,
-            Batch::Integrator($v) => $body,
-            Batch::IntegratorDiscrete($v) => $body,
-            Batch::Arm($v) => $body,
-            Batch::ArmDiscrete($v) => $body,
-        }
-    };
-}
-pub(crate) use continuous_or;
-
-/// How an episode's first state is chosen.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Initial {
-    /// The system's own initial-state distribution.
-    Default,
-    /// The system's test state.
-    Test,
-    /// Uniform over the preset's evaluation set (continuous systems).
-    Evaluation,
-}
-
-impl Initial {
-    fn parse(py: Python<'_>, text: &str) -> PyResult<Self> {
-        match text {
-            "default" => Ok(Initial::Default),
-            "test" => Ok(Initial::Test),
-            "evaluation" => Ok(Initial::Evaluation),
-            other => Err(invalid(
-                py,
-                format!("initial = {other:?}; expected 'default', 'test' or 'evaluation'"),
-            )),
-        }
-    }
-
-    fn name(self) -> &'static str {
-        match self {
-            Initial::Default => "default",
-            Initial::Test => "test",
-            Initial::Evaluation => "evaluation",
-        }
-    }
+/// How first states are chosen, from its name (`default`, `test`, `evaluation`); an unknown
+/// name is an `InvalidInputError` naming the three.
+fn initial_choice(py: Python<'_>, text: &str) -> PyResult<InitialChoice> {
+    text.parse::<InitialChoice>()
+        .map_err(rlcontrol::Error::from)
+        .py_err(py)
 }
 
 /// The system an environment was built from (kept for pickling).
@@ -128,13 +49,13 @@ enum Source {
 /// (`"dc-motor"`, `"forest:states=10"`) or a `FiniteMdp`; copy `i` is seeded by `seed + i`.
 #[pyclass(module = "rlcontrol", name = "VectorEnvironment")]
 pub(crate) struct PyVectorEnvironment {
-    batch: Batch,
+    batch: AnyVectorEnvironment,
     source: Source,
     max_steps: Option<usize>,
     discrete_actions: bool,
     /// The discrete actions of a continuous system (voltages, the arm's torque pairs).
     action_values: ActionList,
-    initial: Initial,
+    initial: InitialChoice,
     preset: Option<ContinuousPreset>,
     /// Discrete actions of a batch step, converted once per step without allocating.
     action_buffer: Vec<usize>,
@@ -142,34 +63,7 @@ pub(crate) struct PyVectorEnvironment {
 
 impl PyVectorEnvironment {
     fn len(&self) -> usize {
-        continuous_or!(&self.batch, v => v.len(), f => f.len())
-    }
-
-    fn finite_batch(&self) -> bool {
-        matches!(self.batch, Batch::Finite(_))
-    }
-
-    /// Number of discrete actions, `None` for a continuous action.
-    fn action_count(&self) -> Option<usize> {
-        match &self.batch {
-            Batch::Finite(v) => Some(v.system().num_actions()),
-            Batch::MotorDiscrete(_)
-            | Batch::PendulumDiscrete(_)
-            | Batch::CarDiscrete(_)
-            | Batch::MountainCarDiscrete(_)
-            | Batch::CartPoleDiscrete(_)
-            | Batch::AcrobotDiscrete(_)
-            | Batch::IntegratorDiscrete(_)
-            | Batch::ArmDiscrete(_) => Some(self.action_values.len()),
-            Batch::Motor(_)
-            | Batch::Pendulum(_)
-            | Batch::Car(_)
-            | Batch::MountainCar(_)
-            | Batch::CartPole(_)
-            | Batch::Acrobot(_)
-            | Batch::Integrator(_)
-            | Batch::Arm(_) => None,
-        }
+        self.batch.len()
     }
 
     fn check_copy(&self, py: Python<'_>, i: usize) -> PyResult<()> {

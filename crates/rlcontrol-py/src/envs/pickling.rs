@@ -4,12 +4,14 @@
 
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
-use rlcontrol::mdp::{System, VectorEnvironment};
+use rlcontrol::data::VectorState;
+use rlcontrol::mdp::{ActionList, System, VectorEnvironment};
 use rlcontrol::random::Rng;
+use rlcontrol::systems::VectorOptions;
+use rlcontrol::with_any_vector_environment;
 use serde::{Deserialize, Serialize};
 
-use super::build::Options;
-use super::{Batch, Initial, PyVectorEnvironment, Source, continuous_or};
+use super::{PyVectorEnvironment, Source, initial_choice};
 use crate::errors::{IntoPy, invalid};
 
 /// A copy as saved by pickling: its state, steps, pending reset and generator.
@@ -65,7 +67,7 @@ impl PyVectorEnvironment {
             Source::Spec(s) => s.into_pyobject(py)?.into_any().unbind(),
             Source::Mdp(m) => m.clone_ref(py).into_any(),
         };
-        let copies: Vec<SavedCopy> = continuous_or!(&self.batch,
+        let copies: Vec<SavedCopy> = with_any_vector_environment!(&self.batch,
             v => saved(v, |x| x.to_vec()),
             f => saved(f, |x| vec![*x as f64]));
         let state = serde_json::to_string(&copies)
@@ -108,12 +110,12 @@ pub(crate) fn restore_vector_environment(
     initial: &str,
     state: &str,
 ) -> PyResult<PyVectorEnvironment> {
-    let options = Options {
+    let options = VectorOptions {
         num_envs,
         max_steps,
         discrete_actions,
-        actions,
-        initial: Initial::parse(py, initial)?,
+        actions: actions.map(ActionList::from),
+        initial: initial_choice(py, initial)?,
         seed: 0,
     };
     let mut env = PyVectorEnvironment::from_python(py, system, options)?;
@@ -126,31 +128,25 @@ pub(crate) fn restore_vector_environment(
         ));
     }
     for (i, c) in copies.into_iter().enumerate() {
-        let restored = match &mut env.batch {
-            Batch::Finite(f) => match c.state[..] {
-                [x] if x >= 0.0 && (x as usize) < f.system().num_states() => {
-                    f.restore_copy(i, x as usize, c.steps, c.rng, c.pending_reset)
-                }
-                _ => return Err(invalid(py, "cannot restore the environment: bad state")),
-            },
-            batch => {
-                let dimension = continuous_or!(&*batch,
-                    v => v.system().state_space().dimension(),
-                    _f => 1);
-                if c.state.len() != dimension {
-                    return Err(invalid(py, "cannot restore the environment: bad state"));
-                }
-                continuous_or!(batch,
-                    v => v.restore_copy(
-                        i,
-                        rlcontrol::data::VectorState::from_slice(&c.state),
-                        c.steps,
-                        c.rng,
-                        c.pending_reset,
-                    ),
-                    _f => Ok(()))
+        let restored = with_any_vector_environment!(&mut env.batch,
+        v => {
+            if c.state.len() != v.system().state_space().dimension() {
+                return Err(invalid(py, "cannot restore the environment: bad state"));
             }
-        };
+            v.restore_copy(
+                i,
+                VectorState::from_slice(&c.state),
+                c.steps,
+                c.rng,
+                c.pending_reset,
+            )
+        },
+        f => match c.state[..] {
+            [x] if x >= 0.0 && (x as usize) < f.system().num_states() => {
+                f.restore_copy(i, x as usize, c.steps, c.rng, c.pending_reset)
+            }
+            _ => return Err(invalid(py, "cannot restore the environment: bad state")),
+        });
         restored.py_err(py)?;
     }
     Ok(env)

@@ -3,13 +3,16 @@
 
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
-use rlcontrol::mdp::System;
+use rlcontrol::data::VectorState;
+use rlcontrol::mdp::{ActionList, Space, System};
+use rlcontrol::systems::VectorOptions;
+use rlcontrol::with_any_vector_environment;
 
-use super::build::{Options, continuous_initial, finite_initial};
 use super::stepping::StateValue;
-use super::{Batch, Initial, PyVectorEnvironment, Source, continuous_or};
+use super::{PyVectorEnvironment, Source, initial_choice};
 use crate::errors::{IntoPy, invalid};
 use crate::mdp::PyFiniteMdp;
+
 #[pymethods]
 impl PyVectorEnvironment {
     #[new]
@@ -25,12 +28,12 @@ impl PyVectorEnvironment {
         initial: &str,
         seed: u64,
     ) -> PyResult<Self> {
-        let options = Options {
+        let options = VectorOptions {
             num_envs,
             max_steps,
             discrete_actions,
-            actions,
-            initial: Initial::parse(py, initial)?,
+            actions: actions.map(ActionList::from),
+            initial: initial_choice(py, initial)?,
             seed,
         };
         Self::from_python(py, system, options)
@@ -45,7 +48,7 @@ impl PyVectorEnvironment {
     /// Whether the system is a finite MDP (observations are state indices).
     #[getter]
     fn is_finite(&self) -> bool {
-        self.finite_batch()
+        self.batch.is_finite()
     }
 
     /// The step limit of an episode, `None` for none.
@@ -78,7 +81,7 @@ impl PyVectorEnvironment {
     /// Number of discrete actions, `None` for a continuous action.
     #[getter]
     fn num_actions(&self) -> Option<usize> {
-        self.action_count()
+        self.batch.action_count()
     }
 
     /// The discrete actions of a continuous system (empty for a finite one): a list of
@@ -92,26 +95,7 @@ impl PyVectorEnvironment {
     /// floats, or two lists of floats for a system of several inputs (the arm's torques).
     #[getter]
     fn action_bounds(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
-        let space = match &self.batch {
-            Batch::Finite(_) => return Ok(None),
-            Batch::Motor(v) => v.system().action_space(),
-            Batch::MotorDiscrete(v) => v.system().inner().action_space(),
-            Batch::Pendulum(v) => v.system().action_space(),
-            Batch::PendulumDiscrete(v) => v.system().inner().action_space(),
-            Batch::Car(v) => v.system().action_space(),
-            Batch::CarDiscrete(v) => v.system().inner().action_space(),
-            Batch::MountainCar(v) => v.system().action_space(),
-            Batch::MountainCarDiscrete(v) => v.system().inner().action_space(),
-            Batch::CartPole(v) => v.system().action_space(),
-            Batch::CartPoleDiscrete(v) => v.system().inner().action_space(),
-            Batch::Acrobot(v) => v.system().action_space(),
-            Batch::AcrobotDiscrete(v) => v.system().inner().action_space(),
-            Batch::Integrator(v) => v.system().action_space(),
-            Batch::IntegratorDiscrete(v) => v.system().inner().action_space(),
-            Batch::Arm(v) => v.system().action_space(),
-            Batch::ArmDiscrete(v) => v.system().inner().action_space(),
-        };
-        let rlcontrol::mdp::Space::Box(range) = space else {
+        let Some(Space::Box(range)) = self.batch.continuous_action_space() else {
             return Ok(None);
         };
         let bounds = if range.high.len() == 1 {
@@ -129,34 +113,31 @@ impl PyVectorEnvironment {
     /// Number of states of a finite system, `None` for a continuous one.
     #[getter]
     fn num_states(&self) -> Option<usize> {
-        match &self.batch {
-            Batch::Finite(v) => Some(v.system().num_states()),
-            _ => None,
-        }
+        self.batch.finite().map(|f| f.system().num_states())
     }
 
     /// The state box `(low, high)` of a continuous system (lists of two floats).
     #[getter]
     fn state_bounds(&self) -> Option<(Vec<f64>, Vec<f64>)> {
-        (!self.finite_batch()).then(|| self.bounds())
+        (!self.batch.is_finite()).then(|| self.bounds())
     }
 
     /// The discount factor `γ` of the system.
     #[getter]
     fn gamma(&self) -> f64 {
-        continuous_or!(&self.batch, v => v.system().gamma(), f => f.system().gamma())
+        self.batch.gamma()
     }
 
     /// The bounds `(min, max)` of a step's reward.
     #[getter]
     fn reward_range(&self) -> (f64, f64) {
-        continuous_or!(&self.batch, v => v.system().reward_range(), f => f.system().reward_range())
+        self.batch.reward_range()
     }
 
     /// The test state: an int (finite) or a list `[angle, velocity]`.
     #[getter]
     fn test_state(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        continuous_or!(&self.batch,
+        with_any_vector_environment!(&self.batch,
             v => Ok(v.system().test_state().to_vec().into_pyobject(py)?.into_any().unbind()),
             f => Ok(f.system().test_state().into_pyobject(py)?.into_any().unbind()))
     }
@@ -164,10 +145,10 @@ impl PyVectorEnvironment {
     /// The terminal flags of a finite system's states (empty for a continuous one).
     #[getter]
     fn terminal_states(&self) -> Vec<bool> {
-        match &self.batch {
-            Batch::Finite(v) => v.system().terminal_states().to_vec(),
-            _ => Vec::new(),
-        }
+        self.batch
+            .finite()
+            .map(|f| f.system().terminal_states().to_vec())
+            .unwrap_or_default()
     }
 
     /// The preset's sampling time `Ts` (s) of a continuous system.
@@ -194,8 +175,7 @@ impl PyVectorEnvironment {
 
     /// Reseeds copy `i`'s generator with `seed`.
     fn seed(&mut self, py: Python<'_>, i: usize, seed: u64) -> PyResult<()> {
-        continuous_or!(&mut self.batch, v => v.seed_copy(i, seed), f => f.seed_copy(i, seed))
-            .py_err(py)
+        self.batch.seed_copy(i, seed).py_err(py)
     }
 
     /// Resets copy `i` and returns its observation: from `state` if given, else drawn from
@@ -210,32 +190,22 @@ impl PyVectorEnvironment {
     ) -> PyResult<Py<PyAny>> {
         self.check_copy(py, i)?;
         if let Some(state) = state {
-            let reset = match (self.state_from(py, state)?, &mut self.batch) {
-                (StateValue::Index(x), Batch::Finite(f)) => f.reset_copy_to(i, x),
-                (StateValue::Point(x), batch) => {
-                    continuous_or!(batch,
-                        v => v.reset_copy_to(i, rlcontrol::data::VectorState::from_slice(&x)),
-                        _f => Ok(()))
-                }
-                (StateValue::Index(_), _) => Ok(()),
+            let reset = match self.state_from(py, state)? {
+                StateValue::Index(x) => with_any_vector_environment!(&mut self.batch,
+                    _v => Ok(()),
+                    f => f.reset_copy_to(i, x)),
+                StateValue::Point(x) => with_any_vector_environment!(&mut self.batch,
+                    v => v.reset_copy_to(i, VectorState::from_slice(&x)),
+                    _f => Ok(())),
             };
             reset.py_err(py)?;
         } else if let Some(mode) = initial {
-            let mode = Initial::parse(py, mode)?;
-            let preset = self.preset.clone();
-            match &mut self.batch {
-                Batch::Finite(f) => {
-                    let start = finite_initial(py, f.system(), mode)?;
-                    f.reset_copy_from(i, &start).py_err(py)?;
-                }
-                batch => continuous_or!(batch, v => {
-                    let start = continuous_initial(py, v.system(), preset.as_ref(), mode)?;
-                    v.reset_copy_from(i, &start).py_err(py)?;
-                }, _f => ()),
-            }
-        } else {
-            continuous_or!(&mut self.batch, v => v.reset_copy(i), f => f.reset_copy(i))
+            let mode = initial_choice(py, mode)?;
+            self.batch
+                .reset_copy_as(i, mode, self.preset.as_ref())
                 .py_err(py)?;
+        } else {
+            self.batch.reset_copy(i).py_err(py)?;
         }
         self.observation_of(py, i)
     }
@@ -276,23 +246,23 @@ impl PyVectorEnvironment {
 
     /// The finite MDP the environment simulates (finite systems).
     fn finite_mdp(&self, py: Python<'_>) -> PyResult<PyFiniteMdp> {
-        match (&self.batch, &self.source) {
-            (Batch::Finite(_), Source::Mdp(mdp)) => {
+        match (self.batch.finite(), &self.source) {
+            (Some(_), Source::Mdp(mdp)) => {
                 let mdp = mdp.get();
                 Ok(PyFiniteMdp::new(mdp.inner.clone(), mdp.name.clone()))
             }
-            (Batch::Finite(f), Source::Spec(spec)) => Ok(PyFiniteMdp::new(
+            (Some(f), Source::Spec(spec)) => Ok(PyFiniteMdp::new(
                 f.system().clone(),
                 Some(spec.split(':').next().unwrap_or(spec).trim().to_string()),
             )),
-            _ => Err(invalid(py, "a continuous system has no finite model")),
+            (None, _) => Err(invalid(py, "a continuous system has no finite model")),
         }
     }
 
     /// The model in Gymnasium's toy-text format: `{s: {a: [(p, s', r, terminated)]}}`
     /// (finite systems; `terminated` says that `s'` is terminal).
     fn toy_text_model<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let Batch::Finite(f) = &self.batch else {
+        let Some(f) = self.batch.finite() else {
             return Err(invalid(py, "a continuous system has no finite model"));
         };
         let mdp = f.system();

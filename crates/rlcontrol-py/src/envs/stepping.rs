@@ -5,9 +5,10 @@ use numpy::{PyReadonlyArrayDyn, PyReadwriteArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use rlcontrol::data::VectorState;
-use rlcontrol::mdp::{Space, System, VectorEnvironment};
+use rlcontrol::mdp::{ActionValue, Space, System, VectorEnvironment};
+use rlcontrol::{with_any_vector_environment, with_vector_environment_actions};
 
-use super::{Batch, PyVectorEnvironment, continuous_or};
+use super::PyVectorEnvironment;
 use crate::arrays::reals;
 use crate::errors::{IntoPy, invalid};
 
@@ -125,10 +126,56 @@ where
     .py_err(py)
 }
 
+/// Steps copies of a continuous system with its own action: `actions` a float64 array of one
+/// coordinate per input (the arm's two torques, one voltage or force otherwise) per copy.
+fn step_continuous<S: System>(
+    py: Python<'_>,
+    v: &mut VectorEnvironment<S>,
+    actions: &Bound<'_, PyAny>,
+    observations: &Bound<'_, PyAny>,
+    outcome: &mut Outcome<'_>,
+) -> PyResult<()>
+where
+    S::State: VectorState,
+    S::Action: ActionValue,
+{
+    let n = v.len();
+    let inputs = S::Action::DIMENSION;
+    let voltages: PyReadonlyArrayDyn<'_, f64> = actions
+        .extract()
+        .map_err(|_| invalid(py, "actions must be a float64 array for continuous actions"))?;
+    let voltages = voltages
+        .as_slice()
+        .map_err(|_| invalid(py, "actions must be a contiguous array"))?;
+    if voltages.len() != n * inputs {
+        let message = match inputs {
+            1 => format!("{} actions for {n} environments", voltages.len()),
+            _ => format!(
+                "{} action values for {n} environments of {inputs} inputs; expected ({n}, {inputs})",
+                voltages.len()
+            ),
+        };
+        return Err(invalid(py, message));
+    }
+    if let Some(k) = voltages.iter().position(|a| !a.is_finite()) {
+        return Err(invalid(
+            py,
+            format!(
+                "action {} of environment {} is not a finite number",
+                voltages[k],
+                k / inputs
+            ),
+        ));
+    }
+    // The voltages themselves for one input; the arm's torque pairs copied out.
+    let actions = S::Action::slice_from_coordinates(voltages);
+    step_points(py, v, &actions, observations, outcome)
+}
+
 impl PyVectorEnvironment {
     /// Copy `i`'s observation: an int (finite) or a new float64 array of shape (D,).
     pub(super) fn observation_of(&self, py: Python<'_>, i: usize) -> PyResult<Py<PyAny>> {
-        continuous_or!(&self.batch,
+        with_any_vector_environment!(&self.batch,
             v => {
                 let x = v.states()[i].as_slice();
                 reals(py, &[x.len()], x.to_vec())
@@ -138,7 +185,7 @@ impl PyVectorEnvironment {
 
     /// A discrete action from Python, checked against the action count.
     fn discrete_action(&self, py: Python<'_>, action: &Bound<'_, PyAny>) -> PyResult<usize> {
-        let n = self.action_count().unwrap_or(0);
+        let n = self.batch.action_count().unwrap_or(0);
         let value: i64 = match action.extract::<i64>() {
             Ok(v) => v,
             Err(_) => single_element(action)?
@@ -171,17 +218,14 @@ impl PyVectorEnvironment {
         Ok(value)
     }
 
-    /// A continuous action of `D` inputs (the arm's torques) from Python: `D` finite numbers.
-    fn vector_action<const D: usize>(
-        py: Python<'_>,
-        action: &Bound<'_, PyAny>,
-    ) -> PyResult<[f64; D]> {
+    /// A continuous action of `d` inputs (the arm's torques) from Python: `d` finite numbers.
+    fn vector_action(py: Python<'_>, action: &Bound<'_, PyAny>, d: usize) -> PyResult<Vec<f64>> {
         let values = crate::arrays::Real::new(action, "action")?.to_vec();
-        if values.len() != D {
+        if values.len() != d {
             return Err(invalid(
                 py,
                 format!(
-                    "action {} has {} values; expected {D}, one per input",
+                    "action {} has {} values; expected {d}, one per input",
                     repr(action),
                     values.len()
                 ),
@@ -193,9 +237,16 @@ impl PyVectorEnvironment {
                 format!("action {} holds {v}, not a finite number", repr(action)),
             ));
         }
-        let mut u = [0.0; D];
-        u.copy_from_slice(&values);
-        Ok(u)
+        Ok(values)
+    }
+
+    /// A continuous action of the system's type from Python: a number (or an array of one
+    /// number) for one input, one number per input otherwise.
+    fn continuous_value<A: ActionValue>(py: Python<'_>, action: &Bound<'_, PyAny>) -> PyResult<A> {
+        match A::DIMENSION {
+            1 => Ok(A::from_scalar(Self::continuous_action(py, action)?)),
+            d => Ok(A::from_coordinates(&Self::vector_action(py, action, d)?)),
+        }
     }
 
     /// A state from Python for `reset(state=...)`.
@@ -204,7 +255,7 @@ impl PyVectorEnvironment {
         py: Python<'_>,
         state: &Bound<'_, PyAny>,
     ) -> PyResult<StateValue> {
-        if let Batch::Finite(v) = &self.batch {
+        if let Some(v) = self.batch.finite() {
             let n = v.system().num_states();
             let x: i64 = state
                 .extract()
@@ -240,8 +291,7 @@ impl PyVectorEnvironment {
 
     /// The state box (continuous systems; empty bounds for a finite one).
     pub(super) fn bounds(&self) -> (Vec<f64>, Vec<f64>) {
-        let space = continuous_or!(&self.batch, v => v.system().state_space(), f => f.system().state_space());
-        match space {
+        match self.batch.state_space() {
             Space::Box(b) => (b.low, b.high),
             Space::Discrete { .. } => (Vec::new(), Vec::new()),
         }
@@ -260,41 +310,23 @@ impl PyVectorEnvironment {
                 format!("step_one needs one environment, not {}", self.len()),
             ));
         }
-        let discrete = match self.action_count() {
+        let index = match self.batch.action_count() {
             Some(_) => Some(self.discrete_action(py, action)?),
             None => None,
         };
-        let continuous = || Self::continuous_action(py, action);
-        let stepped = match (&mut self.batch, discrete) {
-            (Batch::Finite(v), Some(u)) => v.step(&[u]),
-            (Batch::MotorDiscrete(v), Some(u)) => v.step(&[u]),
-            (Batch::PendulumDiscrete(v), Some(u)) => v.step(&[u]),
-            (Batch::CarDiscrete(v), Some(u)) => v.step(&[u]),
-            (Batch::MountainCarDiscrete(v), Some(u)) => v.step(&[u]),
-            (Batch::CartPoleDiscrete(v), Some(u)) => v.step(&[u]),
-            (Batch::AcrobotDiscrete(v), Some(u)) => v.step(&[u]),
-            (Batch::IntegratorDiscrete(v), Some(u)) => v.step(&[u]),
-            (Batch::ArmDiscrete(v), Some(u)) => v.step(&[u]),
-            (Batch::Motor(v), _) => v.step(&[continuous()?]),
-            (Batch::Pendulum(v), _) => v.step(&[continuous()?]),
-            (Batch::Car(v), _) => v.step(&[continuous()?]),
-            (Batch::MountainCar(v), _) => v.step(&[continuous()?]),
-            (Batch::CartPole(v), _) => v.step(&[continuous()?]),
-            (Batch::Acrobot(v), _) => v.step(&[continuous()?]),
-            (Batch::Integrator(v), _) => v.step(&[continuous()?]),
-            (Batch::Arm(v), _) => v.step(&[Self::vector_action::<2>(py, action)?]),
-            (_, None) => {
-                return Err(invalid(
-                    py,
-                    "a discrete environment needs a discrete action",
-                ));
-            }
-        };
+        let needs_index = || invalid(py, "a discrete environment needs a discrete action");
+        let stepped = with_vector_environment_actions!(&mut self.batch,
+            finite f => f.step(&[index.ok_or_else(needs_index)?]),
+            discrete d => d.step(&[index.ok_or_else(needs_index)?]),
+            continuous c => c.step(&[Self::continuous_value(py, action)?]));
         stepped.py_err(py)?;
         let observation = self.observation_of(py, 0)?;
-        let (reward, terminated, truncated) = continuous_or!(&self.batch,
-            v => (v.rewards()[0], v.terminated()[0], v.truncated()[0]),
-            f => (f.rewards()[0], f.terminated()[0], f.truncated()[0]));
+        let batch = &self.batch;
+        let (reward, terminated, truncated) = (
+            batch.rewards()[0],
+            batch.terminated()[0],
+            batch.truncated()[0],
+        );
         PyTuple::new(
             py,
             [
@@ -314,7 +346,7 @@ impl PyVectorEnvironment {
         observations: &Bound<'_, PyAny>,
     ) -> PyResult<()> {
         let n = self.len();
-        if let Batch::Finite(f) = &self.batch {
+        if let Some(f) = self.batch.finite() {
             let mut array = writable::<i64>(observations, "observations", "int64")?;
             write_indices(f.states(), buffer(py, &mut array, n, "observations")?);
             return Ok(());
@@ -322,7 +354,7 @@ impl PyVectorEnvironment {
         let d = self.bounds().0.len();
         let mut array = writable::<f64>(observations, "observations", "float64")?;
         let out = buffer(py, &mut array, d * n, "observations")?;
-        continuous_or!(&self.batch, v => write_points(v.states(), out), _f => ());
+        with_any_vector_environment!(&self.batch, v => write_points(v.states(), out), _f => ());
         Ok(())
     }
 
@@ -379,12 +411,12 @@ impl PyVectorEnvironment {
             terminated: buffer(py, &mut terminated, n, "terminated")?,
             truncated: buffer(py, &mut truncated, n, "truncated")?,
         };
-        if let Some(count) = self.action_count() {
+        if let Some(count) = self.batch.action_count() {
             self.read_discrete_actions(py, actions, count)?;
         }
         let chosen = &self.action_buffer;
-        match &mut self.batch {
-            Batch::Finite(f) => {
+        with_vector_environment_actions!(&mut self.batch,
+            finite f => {
                 let mut array = writable::<i64>(observations, "observations", "int64")?;
                 let out = buffer(py, &mut array, n, "observations")?;
                 py.detach(|| {
@@ -394,64 +426,8 @@ impl PyVectorEnvironment {
                     Ok(())
                 })
                 .py_err(py)
-            }
-            Batch::MotorDiscrete(v) => step_points(py, v, chosen, observations, &mut outcome),
-            Batch::PendulumDiscrete(v) => step_points(py, v, chosen, observations, &mut outcome),
-            Batch::CarDiscrete(v) => step_points(py, v, chosen, observations, &mut outcome),
-            Batch::MountainCarDiscrete(v) => step_points(py, v, chosen, observations, &mut outcome),
-            Batch::CartPoleDiscrete(v) => step_points(py, v, chosen, observations, &mut outcome),
-            Batch::AcrobotDiscrete(v) => step_points(py, v, chosen, observations, &mut outcome),
-            Batch::IntegratorDiscrete(v) => step_points(py, v, chosen, observations, &mut outcome),
-            Batch::ArmDiscrete(v) => step_points(py, v, chosen, observations, &mut outcome),
-            batch => {
-                // Coordinates per action: the arm's two torques, one voltage or force otherwise.
-                let inputs = if matches!(batch, Batch::Arm(_)) { 2 } else { 1 };
-                let voltages: PyReadonlyArrayDyn<'_, f64> = actions.extract().map_err(|_| {
-                    invalid(py, "actions must be a float64 array for continuous actions")
-                })?;
-                let voltages = voltages
-                    .as_slice()
-                    .map_err(|_| invalid(py, "actions must be a contiguous array"))?;
-                if voltages.len() != n * inputs {
-                    let message = match inputs {
-                        1 => format!("{} actions for {n} environments", voltages.len()),
-                        _ => format!(
-                            "{} action values for {n} environments of {inputs} inputs; expected ({n}, {inputs})",
-                            voltages.len()
-                        ),
-                    };
-                    return Err(invalid(py, message));
-                }
-                if let Some(k) = voltages.iter().position(|a| !a.is_finite()) {
-                    return Err(invalid(
-                        py,
-                        format!(
-                            "action {} of environment {} is not a finite number",
-                            voltages[k],
-                            k / inputs
-                        ),
-                    ));
-                }
-                match batch {
-                    Batch::Motor(v) => step_points(py, v, voltages, observations, &mut outcome),
-                    Batch::Pendulum(v) => step_points(py, v, voltages, observations, &mut outcome),
-                    Batch::Car(v) => step_points(py, v, voltages, observations, &mut outcome),
-                    Batch::MountainCar(v) => {
-                        step_points(py, v, voltages, observations, &mut outcome)
-                    }
-                    Batch::CartPole(v) => step_points(py, v, voltages, observations, &mut outcome),
-                    Batch::Acrobot(v) => step_points(py, v, voltages, observations, &mut outcome),
-                    Batch::Integrator(v) => {
-                        step_points(py, v, voltages, observations, &mut outcome)
-                    }
-                    Batch::Arm(v) => {
-                        let torques: Vec<[f64; 2]> =
-                            voltages.chunks_exact(2).map(|c| [c[0], c[1]]).collect();
-                        step_points(py, v, &torques, observations, &mut outcome)
-                    }
-                    _ => Err(invalid(py, "a discrete environment needs discrete actions")),
-                }
-            }
-        }
+            },
+            discrete d => step_points(py, d, chosen, observations, &mut outcome),
+            continuous c => step_continuous(py, c, actions, observations, &mut outcome))
     }
 }

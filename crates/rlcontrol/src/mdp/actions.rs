@@ -3,6 +3,8 @@
 //! [`ActionList`], the discrete actions a front end (an experiment file, a command line, a
 //! Python call) chooses for it.
 
+use std::borrow::Cow;
+
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use crate::error::{Error, Result};
@@ -19,6 +21,16 @@ pub trait ActionValue: Clone + std::fmt::Debug + Send + Sync + PartialEq {
     fn from_coordinates(c: &[f64]) -> Self;
     /// The action with every coordinate `u` (the scalar `u` itself for a one-input system).
     fn from_scalar(u: f64) -> Self;
+    /// The actions whose coordinates `c` holds, action by action (`c.len()` a multiple of
+    /// [`ActionValue::DIMENSION`]): the slice itself for scalar actions, so that a batch of
+    /// voltages steps copies without a copy of its own, and new values otherwise.
+    fn slice_from_coordinates(c: &[f64]) -> Cow<'_, [Self]> {
+        Cow::Owned(
+            c.chunks_exact(Self::DIMENSION)
+                .map(Self::from_coordinates)
+                .collect(),
+        )
+    }
 }
 
 impl ActionValue for f64 {
@@ -34,6 +46,10 @@ impl ActionValue for f64 {
 
     fn from_scalar(u: f64) -> Self {
         u
+    }
+
+    fn slice_from_coordinates(c: &[f64]) -> Cow<'_, [Self]> {
+        Cow::Borrowed(c)
     }
 }
 
@@ -270,6 +286,12 @@ mod tests {
         let wrong = torques.to_values::<f64>().unwrap_err().to_string();
         assert!(wrong.contains("actions of 1 coordinate,"), "{wrong}");
         assert_eq!(ActionList::of(&[[1.0, 2.0]]).get(0), [1.0, 2.0]);
+        let flat = [1.0, 2.0, 3.0, 4.0];
+        assert!(matches!(f64::slice_from_coordinates(&flat), Cow::Borrowed(s) if s == flat));
+        assert_eq!(
+            *<[f64; 2]>::slice_from_coordinates(&flat),
+            [[1.0, 2.0], [3.0, 4.0]]
+        );
         let scalars = ActionList::scalars(vec![-10.0, 10.0]);
         assert_eq!(serde_json::to_string(&scalars).unwrap(), "[-10.0,10.0]");
         assert_eq!(scalars.largest_magnitude(), 10.0);

@@ -1,8 +1,10 @@
 //! The built-in problems: finite MDPs (cleaning robot, gridworld, forest, random)
 //! and continuous-state systems (DC motor, pendulum swing-up, car on the hill, Gymnasium's
 //! mountain car, cart-pole and acrobot, the two-link robot arm, double integrators), plus the
-//! catalog that builds them from `name:key=value,...` specifications and
-//! [`ContinuousSystem`], the one type of the continuous ones in the catalog.
+//! catalog that builds them from `name:key=value,...` specifications,
+//! [`ContinuousSystem`], the one type of the continuous ones in the catalog, and
+//! [`AnyVectorEnvironment`], copies of any of them stepped together, built with
+//! [`VectorOptions`] (first states chosen by [`InitialChoice`]).
 
 mod acrobot;
 mod car_on_hill;
@@ -15,11 +17,15 @@ mod discrete_double_integrator;
 mod double_integrator;
 mod forest;
 mod gridworld;
+mod initial_choice;
 mod mountain_car;
 mod pendulum;
 mod presets;
 mod random_mdp;
 mod robot_arm;
+mod vector_environments;
+#[cfg(test)]
+mod vector_environments_tests;
 
 pub use acrobot::{Acrobot, AcrobotState};
 pub use car_on_hill::{CarOnHill, CarState, OptimalReturn};
@@ -37,8 +43,10 @@ pub use discrete_double_integrator::DiscreteDoubleIntegrator;
 pub use double_integrator::{DoubleIntegrator, IntegratorState};
 pub use forest::{FOREST_DEFAULTS, forest};
 pub use gridworld::{DYNA_MAZE, GRIDWORLD_GAMMA, Gridworld};
+pub use initial_choice::{InitialChoice, UnknownInitialChoice};
 pub use mountain_car::{MountainCar, MountainCarState};
 pub use pendulum::{Pendulum, PendulumState, wrap_angle};
 pub use presets::ContinuousPreset;
 pub use random_mdp::{BLOCK, random_mdp};
 pub use robot_arm::{ArmState, RobotArm};
+pub use vector_environments::{AnyVectorEnvironment, VectorOptions};
