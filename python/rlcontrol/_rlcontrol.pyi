@@ -704,6 +704,12 @@ class ModifiedPolicyIterationResult(_Result):
     """Evaluation sweeps per iteration (0 for the one that converged)."""
     termination: _Termination
     """``converged``, ``iteration-limit`` or ``stopped``."""
+    v_estimate: _F64
+    """The estimate of ``V*`` in the middle of the span rule's bounds (Puterman §6.6),
+    ``W + γ/(1−γ)·(min + max)(W − V)/2``; ``v`` may be off ``V*`` by a constant (as
+    pymdptoolbox's ``V`` is). Empty for ``γ = 1``."""
+    error_bound: float
+    """The largest distance of ``v_estimate`` from ``V*``, ``γ/(1−γ)·span(W − V)/2``."""
 
     def __new__(
         cls,
@@ -713,6 +719,8 @@ class ModifiedPolicyIterationResult(_Result):
         residuals: _F64,
         evaluation_sweeps: _I64,
         termination: _Termination,
+        v_estimate: _F64,
+        error_bound: float,
     ) -> "ModifiedPolicyIterationResult":
         """A result from its fields, in order (what unpickling calls)."""
 
@@ -1344,14 +1352,19 @@ def _gym_learn(
     seed: int,
     actions: List[Any],
     states: Optional[int] = None,
-    initial_q: float = 0.0,
     low: Optional[List[float]] = None,
     high: Optional[List[float]] = None,
     basis: Optional[str] = None,
     reset_options: Optional[Dict[str, Any]] = None,
+    on_episode: Optional[Callable[[int, float, int, bool, bool], Any]] = None,
+    total_timesteps: Optional[int] = None,
 ) -> Dict[str, Any]:
     """An online learner of the library driving the Python environment ``env`` (use
-    :func:`rlcontrol.gym.learn`)."""
+    :func:`rlcontrol.gym.learn`): ``on_episode(episode, return, length, terminated,
+    truncated)`` after every episode (``False`` stops the run); the run ends after the episode
+    in which ``total_timesteps`` steps are reached. The dict holds ``q``, ``returns``,
+    ``lengths``, ``terminated``, ``truncated``, ``steps``, ``settings``, ``termination`` and
+    ``stopped_by`` (``"callback"``, ``"total_timesteps"`` or None)."""
 
 def _gym_fit(
     x: npt.NDArray[np.float64],
@@ -1368,6 +1381,10 @@ def _gym_fit(
     num_actions: int,
 ) -> Dict[str, Any]:
     """Fitted Q-iteration or LSPI on samples (use :func:`rlcontrol.gym.learn`)."""
+
+def _restore_learned(kind: str, text: str) -> Any:
+    """A ``QFunction``, ``ValueFunction`` or ``Policy`` (``kind``) from the library's serde JSON
+    ``text`` (what their pickles hold, and :meth:`QFunction.to_dict` as JSON)."""
 
 # The learners, the offline approximate methods and what they learn.
 

@@ -280,3 +280,25 @@ def test_learned_functions_are_the_library_s_and_a_rollout_stays_in_the_box(moto
     assert fit.policy.q == fit.q and fit.q.greedy() == fit.policy
     with pytest.raises(rlcontrol.InvalidInputError, match=r"the state \[0.0, 1000.0\] is outside the state box"):
         fit.rollout(motor, initial=[0.0, 1000.0])
+
+
+def test_sample_arrays_with_a_system_act_with_the_systems_actions():
+    """`u` holding indices means the system's actions (the motor's five voltages), an index
+    beyond them is refused, and a fit on no samples or over an inverted box is refused."""
+    motor = rlcontrol.systems.build("dc-motor")
+    samples = rlcontrol.collect_samples(motor, 400)
+    arrays = (samples.states, samples.actions, samples.rewards, samples.next_states, samples.terminal)
+    fit = rlcontrol.FittedQIteration(max_iterations=3).fit(arrays, system=motor)
+    assert fit.q.action_values.tolist() == [-10.0, -5.0, 0.0, 5.0, 10.0]
+    assert float(fit.policy([0.0, 0.0])) in motor.actions
+    # The same fit as from the Samples object, which carries the voltages.
+    same = rlcontrol.FittedQIteration(max_iterations=3).fit(samples, system=motor)
+    assert bits(same.q(np.zeros((1, 2)))) == bits(fit.q(np.zeros((1, 2))))
+    shifted = (arrays[0], arrays[1] + 10, *arrays[2:])
+    with pytest.raises(rlcontrol.InvalidInputError, match="action"):
+        rlcontrol.FittedQIteration().fit(shifted, system=motor)
+    empty = (np.zeros((0, 2)), np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros((0, 2)), np.zeros(0, dtype=bool))
+    with pytest.raises(rlcontrol.InvalidInputError, match="no samples"):
+        rlcontrol.FittedQIteration().fit(empty, system=motor)
+    with pytest.raises(rlcontrol.InvalidInputError, match="bounds"):
+        rlcontrol.FittedQIteration().fit(samples, gamma=0.9, bounds=([1, 1], [-1, -1]))

@@ -91,7 +91,15 @@ fn problem(
                 ),
             ));
         };
-        samples_from_arrays(py, [x, u, r, xn, t], actions.map(ActionList::from))?
+        // The action values: those given, else the system's own (its preset's discrete
+        // actions, a finite model's indices), so that `u` holding indices means the system's
+        // actions and an index beyond them is refused.
+        let values = match (actions, system) {
+            (Some(values), _) => Some(ActionList::from(values)),
+            (None, Some(s)) => Some(system_actions(s)?),
+            (None, None) => None,
+        };
+        samples_from_arrays(py, [x, u, r, xn, t], values)?
     };
     let (system_gamma, system_box) = match system {
         None => (None, None),
@@ -135,6 +143,16 @@ fn problem(
             actions,
         },
     })
+}
+
+/// The discrete actions of the system samples come from: a continuous system's preset
+/// actions, or a finite model's action indices as values.
+fn system_actions(system: &Bound<'_, PyAny>) -> PyResult<ActionList> {
+    if let Ok(mdp) = system.cast::<PyFiniteMdp>() {
+        let count = mdp.get().inner.num_actions();
+        return Ok(ActionList::scalars((0..count).map(|j| j as f64).collect()));
+    }
+    Ok(continuous(system)?.system.preset().actions)
 }
 
 /// The smallest box holding every state and next state.

@@ -77,6 +77,12 @@ result_class! {
         evaluation_sweeps: Py<PyAny>,
         /// `converged`, `iteration-limit` or `stopped`.
         termination: String,
+        /// The estimate of `V*` in the middle of the span rule's bounds (Puterman §6.6):
+        /// `W + γ/(1−γ)·(min + max)(W − V)/2` at the last improvement, float64 `(S,)`;
+        /// `v` may be off `V*` by a constant (as pymdptoolbox's `V` is). Empty for `γ = 1`.
+        v_estimate: Py<PyAny>,
+        /// The largest distance of `v_estimate` from `V*`, `γ/(1−γ)·span(W − V)/2`.
+        error_bound: f64,
     }
 }
 
@@ -175,6 +181,8 @@ settings_class! {
                 residuals: vector(py, r.residuals)?,
                 evaluation_sweeps: index_vector(py, &r.evaluation_sweeps)?,
                 termination: r.termination.name().to_string(),
+                v_estimate: vector(py, r.v_estimate)?,
+                error_bound: r.error_bound,
             })
         }
     }

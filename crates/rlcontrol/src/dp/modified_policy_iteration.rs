@@ -92,6 +92,15 @@ pub struct ModifiedPolicyIterationResult {
     pub evaluation_sweeps: Vec<usize>,
     /// Converged, stopped by the iteration limit or by the observer.
     pub termination: Termination,
+    /// The span rule's estimate of `V*` (Puterman 1994, §6.6): with `W = T V` at the last
+    /// improvement, `V* ∈ [W + γ/(1−γ)·min(W − V), W + γ/(1−γ)·max(W − V)]`, and this is the
+    /// middle of that interval, `W + γ/(1−γ)·(min + max)/2`. `v` itself may be off `V*` by a
+    /// constant up to `γ/(1−γ)·max|W − V|` (what pymdptoolbox returns as well). Empty for
+    /// `γ = 1` or when no improvement ran.
+    pub v_estimate: Vec<f64>,
+    /// The half-width of that interval, `γ/(1−γ)·span(W − V)/2`: the largest distance of
+    /// `v_estimate` from `V*` in max-norm (∞ for `γ = 1`).
+    pub error_bound: f64,
 }
 
 impl Solver<FiniteMdp> for ModifiedPolicyIteration {
@@ -127,9 +136,12 @@ impl Solver<FiniteMdp> for ModifiedPolicyIteration {
         let mut residuals = Vec::new();
         let mut evaluation_sweeps = Vec::new();
         let mut termination = Termination::IterationLimit;
+        // `W` and `min/max (W − V)` of the last improvement.
+        let mut last: Option<(Vec<f64>, (f64, f64))> = None;
         while residuals.len() < settings.max_iterations {
             sweeper.sweep(mdp, Backup::Optimal, settings.parallelism);
-            let variation = span(sweeper.value_change());
+            let change = sweeper.value_change();
+            let variation = span(change);
             if !variation.is_finite() {
                 sweeper.undo();
                 termination = Termination::Diverged;
@@ -137,6 +149,9 @@ impl Solver<FiniteMdp> for ModifiedPolicyIteration {
             }
             sweeper.greedy_into(mdp, &mut policy);
             residuals.push(variation);
+            if gamma < 1.0 {
+                last = Some((sweeper.v.clone(), change));
+            }
             if variation <= settings.tolerance {
                 evaluation_sweeps.push(0);
                 // The run has converged; the observer's answer changes nothing.
@@ -181,6 +196,15 @@ impl Solver<FiniteMdp> for ModifiedPolicyIteration {
                 break;
             }
         }
+        let factor = gamma / (1.0 - gamma);
+        let (v_estimate, error_bound) = match last {
+            Some((w, (low, high))) => {
+                let shift = factor * (low + high) / 2.0;
+                let estimate = w.iter().map(|x| x + shift).collect();
+                (estimate, factor * (high - low) / 2.0)
+            }
+            None => (Vec::new(), f64::INFINITY),
+        };
         Ok(ModifiedPolicyIterationResult {
             v: sweeper.v,
             policy,
@@ -188,6 +212,8 @@ impl Solver<FiniteMdp> for ModifiedPolicyIteration {
             residuals,
             evaluation_sweeps,
             termination,
+            v_estimate,
+            error_bound,
         })
     }
 }
@@ -281,5 +307,45 @@ mod tests {
             ..ModifiedPolicyIteration::default()
         };
         assert!(bad.solve(&forest).is_err());
+    }
+
+    /// The span rule stops with `v` off `V*` by a constant; the estimate at the middle of
+    /// Puterman's bounds is within `error_bound` of the exact values (policy iteration's),
+    /// and much closer than `v` on pymdptoolbox's forest.
+    #[test]
+    fn the_estimate_between_the_span_bounds_is_within_its_error_bound() {
+        use crate::dp::{EvaluationMethod, PolicyIteration};
+        let forest = forest(3, 4.0, 2.0, 0.1, 0.9).unwrap();
+        let settings = ModifiedPolicyIteration {
+            tolerance: 1e-12,
+            ..ModifiedPolicyIteration::default()
+        };
+        let r = settings.solve(&forest).unwrap();
+        assert_eq!(r.termination, Termination::Converged);
+        let exact = PolicyIteration {
+            evaluation: EvaluationMethod::Exact,
+            ..PolicyIteration::default()
+        }
+        .solve(&forest)
+        .unwrap();
+        let v_star = exact.q.policy_values(&exact.policy);
+        let off = |v: &[f64]| {
+            v.iter()
+                .zip(&v_star)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max)
+        };
+        assert!(
+            off(&r.v_estimate) <= r.error_bound + 1e-9,
+            "{} > {}",
+            off(&r.v_estimate),
+            r.error_bound
+        );
+        assert!(
+            off(&r.v_estimate) < 1e-6 && off(&r.v) > 1e-3,
+            "{} {}",
+            off(&r.v_estimate),
+            off(&r.v)
+        );
     }
 }

@@ -68,6 +68,10 @@ impl Default for PolicySearch {
 impl Settings for PolicySearch {
     fn check(&self) -> Result<()> {
         validate::positive("accuracy", self.accuracy)?;
+        if let Some(horizon) = self.horizon {
+            // A horizon of 0 scores every policy 0: no search at all.
+            validate::at_least("horizon", horizon, 1)?;
+        }
         validate::at_least("max_policies", self.max_policies as usize, 1)?;
         validate::at_least("max_backups", self.max_backups as usize, 1)?;
         Ok(())

@@ -128,7 +128,7 @@ impl Solver<FiniteMdp> for QIteration {
             ));
         }
         let (states, actions) = (mdp.num_states(), mdp.num_actions());
-        let run = iterate(settings, mdp, Backup::Optimal, observer);
+        let run = iterate(settings, mdp, Backup::Optimal, observer)?;
         let iterations = run.residuals.len();
         let error_bound = if mdp.gamma() >= 1.0 {
             f64::INFINITY
@@ -185,7 +185,7 @@ pub(crate) fn iterate(
     mdp: &FiniteMdp,
     backup: Backup<'_>,
     observer: &mut dyn Observer,
-) -> Iterated {
+) -> Result<Iterated> {
     let bound_factor = error_bound_factor(mdp.gamma());
     let q0 = vec![0.0; mdp.num_states() * mdp.num_actions()];
     let mut sweeper = Sweeper::new(mdp, q0, backup);
@@ -195,6 +195,14 @@ pub(crate) fn iterate(
     }
     let mut residuals = Vec::new();
     let mut iterates = Vec::new();
+    // The recorded iterates may use at most half the available memory: the run stops with an
+    // error naming the setting rather than growing until the allocator aborts.
+    let iterate_bytes = crate::memory::Size::of(mdp.num_states() * mdp.num_actions(), 8);
+    let memory = if settings.record_iterates {
+        crate::memory::available() / 2
+    } else {
+        0
+    };
     let mut termination = Termination::IterationLimit;
     while residuals.len() < settings.max_iterations {
         let residual = sweeper.sweep(mdp, backup, settings.parallelism);
@@ -208,6 +216,15 @@ pub(crate) fn iterate(
         let flow =
             observer.on_iteration(&Iteration::new(residuals.len(), &[("residual", residual)]));
         if settings.record_iterates {
+            let need = iterate_bytes.times(iterates.len() + 1);
+            if !need.fits(memory) {
+                return Err(crate::memory::too_large(
+                    "record_iterates",
+                    format!("true over {} iterations", iterates.len() + 1),
+                    need,
+                    memory,
+                ));
+            }
             iterates.push(sweeper.q.clone());
         }
         let measured = match settings.stopping {
@@ -236,10 +253,10 @@ pub(crate) fn iterate(
             break;
         }
     }
-    Iterated {
+    Ok(Iterated {
         q: sweeper.q,
         residuals,
         termination,
         iterates,
-    }
+    })
 }

@@ -35,6 +35,34 @@ pub struct FitDomain {
     pub actions: usize,
 }
 
+impl FitDomain {
+    /// Checks the domain for samples of `dimension` coordinates: a box of that dimension with
+    /// finite corners, `low ≤ high` in every coordinate, `γ ∈ [0, 1)`, at least one action.
+    pub fn check(&self, dimension: usize) -> Result<()> {
+        if self.low.len() != dimension || self.high.len() != dimension {
+            return Err(Error::Shape(format!(
+                "a state box of dimension {} to {} for samples of dimension {dimension}",
+                self.low.len(),
+                self.high.len()
+            )));
+        }
+        for (k, (&low, &high)) in self.low.iter().zip(&self.high).enumerate() {
+            crate::validate::finite("bounds", low)?;
+            crate::validate::finite("bounds", high)?;
+            if low > high {
+                return Err(Error::setting(
+                    "bounds",
+                    format!("[{low}, {high}] in coordinate {k}"),
+                    "low <= high in every coordinate",
+                ));
+            }
+        }
+        crate::validate::gamma("gamma", self.gamma)?;
+        crate::validate::at_least("actions", self.actions, 1)?;
+        Ok(())
+    }
+}
+
 /// What a fit returns.
 #[derive(Debug, Clone, serde::Serialize)]
 #[non_exhaustive]
@@ -159,6 +187,13 @@ impl SampleMethod<'_> {
             actions,
         } = domain;
         let (gamma, actions) = (*gamma, *actions);
+        if samples.is_empty() {
+            return Err(Error::Shape(format!(
+                "no samples: {} needs at least one transition (x, u, r, x')",
+                self.name()
+            )));
+        }
+        domain.check(samples.dimension)?;
         let linear = |method: &str| -> Result<AnyFeatures> {
             if !approximator.is_linear() {
                 return Err(Error::Unsupported(format!(
@@ -467,5 +502,37 @@ mod tests {
                 .contains("LSPI needs a linear basis, not llr"),
             "{error}"
         );
+    }
+
+    /// No samples, an inverted box or γ = 1 are refused by name, whatever the method.
+    #[test]
+    fn empty_samples_and_bad_domains_are_refused() {
+        let spec = ApproximatorSpec::Llr {
+            neighbours: 3,
+            weights: None,
+        };
+        let fqi = SampleMethod::FittedQIteration(FittedQIteration::default());
+        let empty = Samples::with_dimension(1);
+        let error = fqi
+            .fit(&spec, empty, &domain(), &mut NoObserver)
+            .unwrap_err();
+        assert!(error.to_string().starts_with("no samples"), "{error}");
+        let inverted = FitDomain {
+            low: vec![1.0],
+            high: vec![-1.0],
+            ..domain()
+        };
+        let error = fqi
+            .fit(&spec, samples(), &inverted, &mut NoObserver)
+            .unwrap_err();
+        assert!(error.to_string().contains("bounds"), "{error}");
+        let undiscounted = FitDomain {
+            gamma: 1.0,
+            ..domain()
+        };
+        let error = fqi
+            .fit(&spec, samples(), &undiscounted, &mut NoObserver)
+            .unwrap_err();
+        assert!(error.to_string().contains("gamma"), "{error}");
     }
 }

@@ -128,7 +128,7 @@ where
         let n = features.len();
         let mdp = interpolated_mdp(system, &features, actions)?;
         let q_iteration = settings.as_q_iteration();
-        let run = iterate(q_iteration.checked()?, &mdp, Backup::Interpolated, observer);
+        let run = iterate(q_iteration.checked()?, &mdp, Backup::Interpolated, observer)?;
         // θ in the LinearQ layout, θ[j·N + i], from Q[i·|U| + j] (the absorbing state dropped).
         let mut theta = vec![0.0; n * actions];
         for i in 0..n {
