@@ -187,3 +187,36 @@ def test_every_function_of_the_extension_has_a_stub_with_its_defaults():
             else:
                 assert p.name in stub_defaults, f"{name}({p.name}={p.default!r}) has no default in the stub"
                 assert ast.literal_eval(stub_defaults[p.name]) == p.default, f"{name}({p.name})"
+
+
+def test_every_public_name_of_the_extension_is_in_the_stub():
+    """The stub is complete: every class and function the extension module exports, and
+    every public method and property of its classes, is declared in _rlcontrol.pyi."""
+    import ast
+
+    tree = ast.parse((Path(rlcontrol.__file__).parent / "_rlcontrol.pyi").read_text())
+    declared = {node.name: node for node in tree.body if isinstance(node, (ast.ClassDef, ast.FunctionDef))}
+    declared.update(
+        {t.id: node for node in tree.body if isinstance(node, ast.Assign) for t in node.targets if isinstance(t, ast.Name)}
+    )
+    missing = [name for name in dir(_rlcontrol) if not name.startswith("_") and name not in declared]
+    assert not missing, f"not in the stub: {missing}"
+    for name, node in declared.items():
+        runtime = getattr(_rlcontrol, name, None)
+        if not isinstance(node, ast.ClassDef) or not isinstance(runtime, type):
+            continue
+        members = {
+            item.name for item in node.body if isinstance(item, (ast.FunctionDef, ast.AsyncFunctionDef))
+        } | {
+            item.target.id for item in node.body if isinstance(item, ast.AnnAssign) and isinstance(item.target, ast.Name)
+        }
+        bases = [b.id for b in node.bases if isinstance(b, ast.Name)]
+        while bases:
+            base_node = declared.get(bases.pop())
+            if isinstance(base_node, ast.ClassDef):
+                members |= {i.name for i in base_node.body if isinstance(i, ast.FunctionDef)}
+                members |= {i.target.id for i in base_node.body if isinstance(i, ast.AnnAssign) and isinstance(i.target, ast.Name)}
+                bases += [b.id for b in base_node.bases if isinstance(b, ast.Name)]
+        public = [m for m in vars(runtime) if not m.startswith("_")]
+        absent = [m for m in public if m not in members]
+        assert not absent, f"{name}: not in the stub: {absent}"
