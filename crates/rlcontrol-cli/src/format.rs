@@ -5,6 +5,60 @@ use rlcontrol::tabular::QTable;
 
 pub use rlcontrol::numeric::compact as number;
 
+/// The width text output fits in (columns).
+pub const WIDTH: usize = 100;
+
+/// Whether `line` is a row of an aligned table: cells separated by two spaces or more after
+/// its indentation.
+fn is_table_row(line: &str) -> bool {
+    line.trim_start().contains("  ")
+}
+
+/// `text` with every line of prose longer than [`WIDTH`] broken at spaces (never inside a
+/// word), its continuation lines indented four columns deeper than the line itself; table
+/// rows and lines without a space to break at are left as they are.
+pub fn fit_width(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for line in text.split_inclusive('\n') {
+        let (body, newline) = match line.strip_suffix('\n') {
+            Some(body) => (body, "\n"),
+            None => (line, ""),
+        };
+        if body.chars().count() <= WIDTH || is_table_row(body) {
+            out.push_str(line);
+            continue;
+        }
+        let indent = body.len() - body.trim_start().len();
+        let continuation = " ".repeat(indent + 4);
+        let mut current = String::from(&body[..indent]);
+        let mut width = indent;
+        let mut first_word = true;
+        for word in body[indent..].split(' ') {
+            let length = word.chars().count();
+            if !first_word && width + 1 + length > WIDTH {
+                out.push_str(current.trim_end());
+                out.push('\n');
+                current = continuation.clone();
+                width = continuation.len();
+            } else if !first_word {
+                current.push(' ');
+                width += 1;
+            }
+            current.push_str(word);
+            width += length;
+            first_word = false;
+        }
+        out.push_str(&current);
+        out.push_str(newline);
+    }
+    out
+}
+
+/// The widest line of `text`, in characters.
+pub fn text_width(text: &str) -> usize {
+    text.lines().map(|l| l.chars().count()).max().unwrap_or(0)
+}
+
 /// Rows of cells printed with aligned columns.
 pub struct Table {
     rows: Vec<Vec<String>>,
@@ -98,6 +152,23 @@ pub fn state_header(mdp: &FiniteMdp, first: &str) -> Vec<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Prose is broken at spaces within the width, continuation lines indented; table rows
+    /// and short lines are left alone.
+    #[test]
+    fn long_prose_fits_the_width_and_tables_stay() {
+        let prose = format!("  {}\n", ["word"; 40].join(" "));
+        let fitted = fit_width(&prose);
+        assert!(text_width(&fitted) <= WIDTH, "{fitted}");
+        assert!(
+            fitted.lines().skip(1).all(|l| l.starts_with("      word")),
+            "{fitted}"
+        );
+        assert_eq!(fitted.split_whitespace().count(), 40);
+        let table = format!("{}\n", ["cell"; 40].join("  "));
+        assert_eq!(fit_width(&table), table);
+        assert_eq!(fit_width("short\nlines"), "short\nlines");
+    }
 
     #[test]
     fn numbers_print_like_the_tables() {

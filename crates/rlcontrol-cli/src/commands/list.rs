@@ -27,6 +27,26 @@ fn toml_inline(value: &Value) -> String {
     }
 }
 
+/// The lines of setting `key = value` as `list` prints them after `indent`: one inline line
+/// while it fits the width, else a table's keys one per line as dotted keys
+/// (`alpha.kind = "exponential"`, as TOML reads them too).
+fn setting_lines(indent: &str, key: &str, value: &Value, note: &str) -> Vec<String> {
+    let inline = format!("{indent}{key} = {}{note}", toml_inline(value));
+    match value {
+        Value::Object(map) if inline.chars().count() > crate::format::WIDTH => {
+            let mut lines = Vec::new();
+            for (sub, v) in map.iter().filter(|(_, v)| !v.is_null()) {
+                lines.extend(setting_lines(indent, &format!("{key}.{sub}"), v, ""));
+            }
+            if let Some(first) = lines.first_mut() {
+                first.push_str(note);
+            }
+            lines
+        }
+        _ => vec![inline],
+    }
+}
+
 fn kind_name(kind: SystemKind) -> &'static str {
     match kind {
         SystemKind::Finite => "finite",
@@ -62,17 +82,27 @@ pub fn run(as_json: bool) -> Result<ExitCode> {
         );
         return Ok(ExitCode::SUCCESS);
     }
-    println!("Systems (give parameters as name:key=value,...):\n");
+    let mut text = String::from("Systems (give parameters as name:key=value,...):\n\n");
     for s in SYSTEMS {
-        println!("  {} ({}): {}", s.name, kind_name(s.kind), s.summary);
+        text.push_str(&format!(
+            "  {} ({}): {}\n",
+            s.name,
+            kind_name(s.kind),
+            s.summary
+        ));
         for p in s.parameters {
-            println!("      {:<11} = {:<10} {}", p.name, p.default, p.description);
+            text.push_str(&format!(
+                "      {:<11} = {:<10} {}\n",
+                p.name, p.default, p.description
+            ));
         }
     }
-    println!("\nAlgorithms (the command that runs them; settings with their defaults, as in");
-    println!("experiment files):\n");
+    text.push_str(
+        "\nAlgorithms (the command that runs them; settings with their defaults, as in\n",
+    );
+    text.push_str("experiment files):\n\n");
     for a in &algorithms {
-        println!("  {} ({}): {}", a.name, a.command, a.summary);
+        text.push_str(&format!("  {} ({}): {}\n", a.name, a.command, a.summary));
         if let Value::Object(settings) = &a.settings {
             for (key, value) in settings {
                 let note = if a.required.contains(&key.as_str()) {
@@ -80,15 +110,18 @@ pub fn run(as_json: bool) -> Result<ExitCode> {
                 } else {
                     ""
                 };
-                let shown = if value.is_null() {
-                    "(not set)".to_string()
+                if value.is_null() {
+                    text.push_str(&format!("      {key} = (not set){note}\n"));
                 } else {
-                    toml_inline(value)
-                };
-                println!("      {key} = {shown}{note}");
+                    for line in setting_lines("      ", key, value, note) {
+                        text.push_str(&line);
+                        text.push('\n');
+                    }
+                }
             }
         }
     }
-    println!("\nFiles: `solve` also reads .npz (MDPToolbox P, R) and .json sparse models.");
+    text.push_str("\nFiles: `solve` also reads .npz (MDPToolbox P, R) and .json sparse models.\n");
+    print!("{}", crate::format::fit_width(&text));
     Ok(ExitCode::SUCCESS)
 }

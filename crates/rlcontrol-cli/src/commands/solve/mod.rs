@@ -243,7 +243,7 @@ pub fn run(args: &SolveArgs) -> Result<ExitCode> {
     if args.json {
         println!("{}", serde_json::to_string(&Value::Object(report.json))?);
     } else {
-        print!("{}", report.text);
+        print!("{}", crate::format::fit_width(&report.text));
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -219,6 +219,17 @@ pub(super) fn solution_table(
     value_label: &str,
 ) -> String {
     let values = final_q.policy_values(policy);
+    let long = || {
+        let columns = (0..mdp.num_actions())
+            .map(|u| format!("Q(x,{})", mdp.action_label(u)))
+            .chain([format!("{policy_label}(x)"), format!("{value_label}(x)")]);
+        long_table(mdp, columns, |x| {
+            let mut cells: Vec<String> = final_q.row(x).iter().map(|v| number(*v)).collect();
+            cells.push(greedy_cell(mdp, final_q, x, policy[x]));
+            cells.push(number(values[x]));
+            cells
+        })
+    };
     if mdp.num_states() <= WIDE_STATES {
         let mut table_rows: Vec<(String, Vec<String>)> = rows
             .iter()
@@ -237,21 +248,14 @@ pub(super) fn solution_table(
         let actions: Vec<String> = (0..mdp.num_actions())
             .map(|u| mdp.action_label(u))
             .collect();
-        format!(
-            "cells are Q(x,{})\n{}",
-            actions.join(");Q(x,"),
-            wide_table(mdp, &table_rows)
-        )
+        let wide = wide_table(mdp, &table_rows);
+        // States as columns while they fit the width; one line per state otherwise.
+        if crate::format::text_width(&wide) > crate::format::WIDTH {
+            return long();
+        }
+        format!("cells are Q(x,{})\n{wide}", actions.join(");Q(x,"))
     } else {
-        let columns = (0..mdp.num_actions())
-            .map(|u| format!("Q(x,{})", mdp.action_label(u)))
-            .chain([format!("{policy_label}(x)"), format!("{value_label}(x)")]);
-        long_table(mdp, columns, |x| {
-            let mut cells: Vec<String> = final_q.row(x).iter().map(|v| number(*v)).collect();
-            cells.push(greedy_cell(mdp, final_q, x, policy[x]));
-            cells.push(number(values[x]));
-            cells
-        })
+        long()
     }
 }
 
@@ -259,7 +263,10 @@ pub(super) fn solution_table(
 /// as columns for small models, one line per state otherwise.
 pub(super) fn vector_table(mdp: &FiniteMdp, rows: &[(String, Vec<String>)]) -> String {
     if mdp.num_states() <= WIDE_STATES {
-        return wide_table(mdp, rows);
+        let wide = wide_table(mdp, rows);
+        if crate::format::text_width(&wide) <= crate::format::WIDTH {
+            return wide;
+        }
     }
     long_table(
         mdp,
