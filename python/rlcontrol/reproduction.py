@@ -66,6 +66,8 @@ class Reproduction:
     seconds: float
     report: Optional[Path]
     figures: list = field(repr=False)
+    summary_text: str = field(default="", repr=False)
+    verbose_text: str = field(default="", repr=False)
 
     @property
     def exact(self) -> int:
@@ -97,24 +99,21 @@ class Reproduction:
         """Whether every exact check passes (what decides ``rlcontrol reproduce``'s exit status)."""
         return self.failed == 0
 
+    def text(self, verbose: bool = False) -> str:
+        """What ``rlcontrol reproduce`` prints, within 100 columns: a line per section with
+        its counts, its failures and statistical comparisons, and the totals; with
+        ``verbose`` (``--verbose``) every check."""
+        return self.verbose_text if verbose else self.summary_text
+
     def table(self) -> str:
-        """The checks as a plain-text table, one line each."""
-        rows = [("section", "check", "computed", "literature", "result")]
-        rows += [(c.section, c.name, c.computed, c.reference, c.verdict) for c in self.checks]
-        widths = [max(len(r[i]) for r in rows) for i in range(5)]
-        lines = ["  ".join(cell.ljust(w) for cell, w in zip(r, widths)).rstrip() for r in rows]
-        return "\n".join(lines)
+        """Every check as a table within 100 columns (``text(verbose=True)``)."""
+        return self.text(verbose=True)
 
     def __str__(self) -> str:
-        summary = f"{self.passed} of {self.exact} exact checks pass ({self.seconds:.2f} s)"
-        if self.statistical:
-            summary += (
-                f"\n{self.matching} of {self.statistical} statistical comparisons match"
-                " the literature's figures"
-            )
+        text = self.text().rstrip("\n")
         if self.report is not None:
-            summary += f"\nreport: {self.report}"
-        return f"{self.table()}\n{summary}"
+            text += f"\nreport: {self.report}"
+        return text
 
 
 def _print_check(check: Check) -> None:
@@ -132,7 +131,8 @@ def reproduce(
     Args:
         section: the sections to run, as ``rlcontrol reproduce --section``: chapters of the
             notes (``"1"``, ``"3,4"``, ``"§8"``) or the start of their names (``"exact"``,
-            ``"classical"``, ``"function"``, ``"fitted"``, ``"online"``); all when ``None``.
+            ``"classical"``, ``"function"``, ``"fitted"``, ``"online"``, ``"beyond"``); all
+            when ``None``.
         report: a directory to write the report page into: ``index.html`` with every check
             and the notes' figures and tables regenerated, SVG files beside it (no network
             needed to view it).
@@ -173,4 +173,6 @@ def reproduce(
         seconds=summary["seconds"],
         report=None if summary["report"] is None else Path(summary["report"]),
         figures=[Path(f) for f in summary["figures"]],
+        summary_text=summary["text"],
+        verbose_text=summary["text_verbose"],
     )

@@ -20,7 +20,17 @@ def test_exact_dp_section_is_the_clis(cli):
     ]
     text = str(result)
     assert f"{result.passed} of {result.exact} exact checks pass" in text
-    assert "Table 3.1" in text or "Q-iteration" in text
+    # The CLI's text: short by default, every check with verbose, within 100 columns.
+    import subprocess
+    from conftest import ROOT, cli_command
+
+    done = subprocess.run([*cli_command(), "reproduce", "--section", "3"], cwd=ROOT, capture_output=True, text=True)
+    # The same lines but the seconds, which differ from run to run.
+    strip = lambda t: [line.rsplit(" (", 1)[0] for line in t.strip().splitlines()]  # noqa: E731
+    assert strip(text) == strip(done.stdout)
+    verbose = result.text(verbose=True)
+    assert all(c.name.split()[0] in verbose for c in result.checks)
+    assert max(len(line) for line in (text + "\n" + verbose).splitlines()) <= 100
 
 
 def test_progress_sees_every_check_in_order():

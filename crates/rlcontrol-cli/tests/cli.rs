@@ -57,6 +57,45 @@ fn reproduce_passes_every_check() {
     assert_eq!(exact["failed"], 0);
 }
 
+/// `reproduce`, `solve` and `list` fit 100 columns with no word cut: the short default of
+/// `reproduce` (a line per section, its statistical comparisons) and its `--verbose` table;
+/// `--help` and an unknown section name every section.
+#[test]
+fn text_output_fits_100_columns() {
+    let widest = |args: &[&str]| {
+        let out = rlcontrol(args);
+        assert!(out.status.success(), "{args:?}");
+        let text = String::from_utf8_lossy(&out.stdout).to_string();
+        let width = text.lines().map(|l| l.chars().count()).max().unwrap_or(0);
+        (width, text)
+    };
+    let forest = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/mdps/forest10.npz");
+    for args in [
+        &["reproduce", "--section", "1,4"][..],
+        &["reproduce", "--section", "1,4", "--verbose"],
+        &["solve", forest],
+        &["solve", "cleaning-robot"],
+        &["list"],
+    ] {
+        let (width, text) = widest(args);
+        assert!(width <= 100, "{args:?}: {width} columns\n{text}");
+    }
+    let (_, short) = widest(&["reproduce", "--section", "1,4"]);
+    let (_, verbose) = widest(&["reproduce", "--section", "1,4", "--verbose"]);
+    assert!(short.lines().count() < verbose.lines().count(), "{short}");
+    assert!(verbose.contains("§1 horizon and gamma"), "{verbose}");
+    assert!(short.contains("--verbose"), "{short}");
+    let help = String::from_utf8_lossy(&rlcontrol(&["reproduce", "--help"]).stdout).to_string();
+    assert!(help.contains("beyond"), "{help}");
+    let unknown = rlcontrol(&["reproduce", "--section", "2"]);
+    let message = String::from_utf8_lossy(&unknown.stderr).to_string();
+    assert!(!unknown.status.success());
+    assert!(
+        message.contains("beyond (beyond the notes") && !message.contains(" ()"),
+        "{message}"
+    );
+}
+
 #[test]
 fn solve_json_has_the_documented_fields() {
     let v = json(&["solve", "cleaning-robot", "--json"]);

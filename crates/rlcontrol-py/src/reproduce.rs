@@ -11,6 +11,7 @@ use pyo3::prelude::*;
 use rlcontrol::reference::{Check, select};
 use rlcontrol_report::page::check_page;
 use rlcontrol_report::reproduction::{SectionRun, summary_json, write_report};
+use rlcontrol_report::text::reproduction_text;
 
 use crate::errors::{IntoPy, report_error};
 
@@ -31,7 +32,8 @@ fn check_json(check: &Check) -> String {
 /// when `None`) and, when `report` is a directory, writes the report page there (never
 /// replacing an existing page unless `overwrite`). `progress(check_json)` is called after
 /// every check. Returns the summary of `rlcontrol reproduce --json` as a JSON string, with
-/// `report` (the page's path or null) and `figures` (its SVG files) added.
+/// `report` (the page's path or null), `figures` (its SVG files) and the CLI's text (`text`,
+/// `text_verbose`) added.
 #[pyfunction]
 #[pyo3(signature = (section=None, report=None, overwrite=false, progress=None))]
 pub(crate) fn reproduce(
@@ -80,7 +82,11 @@ pub(crate) fn reproduce(
         ),
         None => None,
     };
-    let mut summary = summary_json(&runs, begun.elapsed().as_secs_f64());
+    let seconds = begun.elapsed().as_secs_f64();
+    let mut summary = summary_json(&runs, seconds);
+    // The text of `rlcontrol reproduce`, short and with every check (`str()`, `text()`).
+    summary["text"] = serde_json::json!(reproduction_text(&runs, seconds, false));
+    summary["text_verbose"] = serde_json::json!(reproduction_text(&runs, seconds, true));
     summary["report"] = serde_json::json!(written.as_ref().map(|w| w.index.clone()));
     summary["figures"] = serde_json::json!(written.map(|w| w.figures).unwrap_or_default());
     Ok(summary.to_string())

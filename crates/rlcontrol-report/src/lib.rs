@@ -4,15 +4,17 @@
 //! the `rlcontrol` command line or the Python package (`rlcontrol.sweep`, Ray):
 //!
 //! - [`experiment`]: one tabular or online experiment → `runs.csv` (one row per run and
-//!   trial), `aggregate.csv` (mean and 95% interval per trial), `summary.json` and a plot per
-//!   metric (learning curves with confidence bands, the controlled trajectory); comparison
+//!   trial), `aggregate.csv` (mean and 95% interval per trial), for an online one `finals.csv`
+//!   (each run's final policy: its return, within the margin at the end, the task criterion),
+//!   `summary.json` and a plot per metric (learning curves with confidence bands, the controlled trajectory); comparison
 //!   plots of several experiments of a family.
 //! - [`sweep`]: a parameter sweep → `sweep.csv` (one row per cell, run and trial),
 //!   `sweep.json` (every cell's final metrics with 95% intervals) and plots of the final
 //!   metrics against the swept values and of every cell's learning curve.
 //! - [`page`]: the reference results of `rlcontrol reproduce --report` → one static HTML page
 //!   (`index.html`) with every check and the notes' figures and tables regenerated, as SVGs
-//!   beside it; [`reproduction`] runs the reference sections for it (the CLI and Python share it).
+//!   beside it; [`reproduction`] runs the reference sections for it (the CLI and Python share it),
+//!   [`text`] prints them within 100 columns.
 //!
 //! Every file is rendered in memory and written atomically
 //! ([`rlcontrol::files::write_atomically`]): a reader never sees half a file and an
@@ -29,6 +31,7 @@ pub mod experiment;
 pub mod page;
 pub mod reproduction;
 pub mod sweep;
+pub mod text;
 
 /// What can go wrong while writing results.
 #[derive(Debug, thiserror::Error)]

@@ -1,8 +1,9 @@
 //! `rlcontrol reproduce`: every reference result of the literature, computed by the library
 //! (`rlcontrol::reference`) and printed beside the literature's value.
 //!
-//! A line per finished check goes to standard error while the sections run; the table fits
-//! 100 columns (long cells wrap); `--json` prints everything as one object; `--report DIR`
+//! A line per finished check goes to standard error while the sections run; standard output
+//! gets a line per section with its failures and statistical comparisons (every check with
+//! `--verbose`), within 100 columns (`rlcontrol_report::text`); `--json` prints everything as one object; `--report DIR`
 //! also writes the report page (`DIR/index.html` with the regenerated figures as SVGs beside
 //! it, `rlcontrol_report::reproduction`), refusing an existing page unless `--overwrite`. The exit
 //! status is non-zero when an exact check fails (statistical figures of stochastic
@@ -17,17 +18,20 @@ use clap::Args;
 use rlcontrol::reference::{Check, Summary, select};
 use rlcontrol_report::page::check_page;
 use rlcontrol_report::reproduction::{SectionRun, checks, summary_json, write_report};
-
-use crate::format::WrappedTable;
+use rlcontrol_report::text::reproduction_text;
 
 /// Options of `reproduce`.
 #[derive(Debug, Args)]
 pub struct ReproduceArgs {
     /// Run only some sections: chapters of the notes they cover (1, 3, 4, 5, 6, 7, 8 or 9, with
-    /// or without §) or the start of their names (exact, classical, function, fitted, online),
-    /// separated by commas (`--section 1,4`).
+    /// or without §) or the start of their names (exact, classical, function, fitted, online,
+    /// beyond), separated by commas (`--section 1,4`).
     #[arg(long)]
     pub section: Option<String>,
+    /// Print every check (by default: a line per section, its failures and its statistical
+    /// comparisons).
+    #[arg(long)]
+    pub verbose: bool,
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -77,34 +81,7 @@ pub fn run(args: &ReproduceArgs) -> Result<ExitCode> {
         let out = summary_json(&runs, seconds);
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
-        let mut table = WrappedTable::new(&[
-            ("section", 18),
-            ("check", 22),
-            ("computed", 22),
-            ("literature", 21),
-            ("result", 7),
-        ]);
-        for c in &checks {
-            table.row(&[
-                c.section,
-                &c.name,
-                &c.computed,
-                &c.literature,
-                c.verdict().as_str(),
-            ]);
-        }
-        print!("{}", table.render());
-        println!(
-            "{} of {} exact checks pass ({seconds:.2} s)",
-            summary.passed, summary.exact
-        );
-        if summary.statistical > 0 {
-            println!(
-                "{} of {} statistical comparisons match the literature's figures",
-                summary.matching, summary.statistical
-            );
-            println!("(stochastic experiments: they do not change the exit status)");
-        }
+        print!("{}", reproduction_text(&runs, seconds, args.verbose));
     }
     Ok(if summary.all_exact_pass() {
         ExitCode::SUCCESS

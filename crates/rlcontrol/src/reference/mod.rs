@@ -378,10 +378,14 @@ fn known_sections() -> String {
         .iter()
         .map(|s| {
             let numbers: Vec<String> = s.numbers.iter().map(u32::to_string).collect();
-            format!("{} ({})", numbers.join(", "), s.name)
+            let first_word = s.name.split(' ').next().unwrap_or(s.name);
+            match numbers.is_empty() {
+                true => format!("{first_word} ({})", s.name),
+                false => format!("{} or {first_word} ({})", numbers.join(", "), s.name),
+            }
         })
         .collect::<Vec<_>>()
-        .join(", ")
+        .join("; ")
 }
 
 /// Collects a section's checks, reporting each one to a progress callback as it is finished,
