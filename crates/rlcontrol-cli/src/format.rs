@@ -149,38 +149,6 @@ pub fn state_header(mdp: &FiniteMdp, first: &str) -> Vec<String> {
     header
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Prose is broken at spaces within the width, continuation lines indented; table rows
-    /// and short lines are left alone.
-    #[test]
-    fn long_prose_fits_the_width_and_tables_stay() {
-        let prose = format!("  {}\n", ["word"; 40].join(" "));
-        let fitted = fit_width(&prose);
-        assert!(text_width(&fitted) <= WIDTH, "{fitted}");
-        assert!(
-            fitted.lines().skip(1).all(|l| l.starts_with("      word")),
-            "{fitted}"
-        );
-        assert_eq!(fitted.split_whitespace().count(), 40);
-        let table = format!("{}\n", ["cell"; 40].join("  "));
-        assert_eq!(fit_width(&table), table);
-        assert_eq!(fit_width("short\nlines"), "short\nlines");
-    }
-
-    #[test]
-    fn numbers_print_like_the_tables() {
-        assert_eq!(number(0.625), "0.625");
-        assert_eq!(number(5.0), "5");
-        assert_eq!(number(-0.0), "0");
-        assert_eq!(number(26.244000000000014), "26.244");
-        assert_eq!(number(1e-9), "1.000e-9");
-        assert_eq!(number(-1.5), "-1.5");
-    }
-}
-
 /// `n` and the noun, singular for one: "1 action", "5 actions".
 pub fn plural(n: usize, noun: &str) -> String {
     if n == 1 {
@@ -263,4 +231,36 @@ pub fn create_plot_directory(path: &std::path::Path) -> anyhow::Result<()> {
     }
     std::fs::create_dir_all(path)
         .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Prose is broken at spaces within the width, continuation lines indented; table rows
+    /// and short lines are left alone.
+    #[test]
+    fn long_prose_fits_the_width_and_tables_stay() {
+        let prose = format!("  {}\n", ["word"; 40].join(" "));
+        let fitted = fit_width(&prose);
+        assert!(text_width(&fitted) <= WIDTH, "{fitted}");
+        assert!(
+            fitted.lines().skip(1).all(|l| l.starts_with("      word")),
+            "{fitted}"
+        );
+        assert_eq!(fitted.split_whitespace().count(), 40);
+        let table = format!("{}\n", ["cell"; 40].join("  "));
+        assert_eq!(fit_width(&table), table);
+        assert_eq!(fit_width("short\nlines"), "short\nlines");
+    }
+
+    #[test]
+    fn numbers_print_like_the_tables() {
+        assert_eq!(number(0.625), "0.625");
+        assert_eq!(number(5.0), "5");
+        assert_eq!(number(-0.0), "0");
+        assert_eq!(number(26.244000000000014), "26.244");
+        assert_eq!(number(1e-9), "1.000e-9");
+        assert_eq!(number(-1.5), "-1.5");
+    }
 }
