@@ -220,3 +220,22 @@ def test_every_public_name_of_the_extension_is_in_the_stub():
         public = [m for m in vars(runtime) if not m.startswith("_")]
         absent = [m for m in public if m not in members]
         assert not absent, f"{name}: not in the stub: {absent}"
+
+
+@pytest.mark.parametrize("name", sorted(SCHEMA))
+def test_a_settings_repr_fits_100_columns_and_rebuilds_the_settings(name):
+    settings = getattr(rlcontrol, name)()
+    text = repr(settings)
+    assert max(len(line) for line in text.splitlines()) <= 100, text
+    assert eval(text, vars(rlcontrol)) == settings
+
+
+def test_a_result_repr_fits_100_columns():
+    robot = rlcontrol.systems.build("cleaning-robot")
+    for result in (
+        rlcontrol.QIteration().solve(robot),
+        rlcontrol.PolicyIteration(record_q=True).solve(robot),
+        rlcontrol.ValueIteration().solve(robot),
+    ):
+        text = repr(result)
+        assert max(len(line) for line in text.splitlines()) <= 100, text

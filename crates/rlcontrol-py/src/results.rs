@@ -56,7 +56,8 @@ pub(crate) fn fields_dict<'py>(
     Ok(dict)
 }
 
-/// `Name(field=value, ...)`, arrays shown by shape and type.
+/// `Name(field=value, ...)`, arrays shown by shape and type; a field per line when one line
+/// would pass 100 columns.
 pub(crate) fn fields_repr(
     object: &Bound<'_, PyAny>,
     name: &str,
@@ -76,7 +77,42 @@ pub(crate) fn fields_repr(
         };
         parts.push(format!("{field}={shown}"));
     }
-    Ok(format!("{name}({})", parts.join(", ")))
+    Ok(call_text(name, &parts))
+}
+
+/// The width of `repr` text.
+const REPR_WIDTH: usize = 100;
+
+/// `Name(a=1, b=2)` on one line when it fits [`REPR_WIDTH`] columns, else a field per line
+/// (`parts` are the `key=value` texts, their own lines indented under the key).
+pub(crate) fn call_text(name: &str, parts: &[String]) -> String {
+    let one_line = format!("{name}({})", parts.join(", "));
+    if one_line.chars().count() <= REPR_WIDTH && !one_line.contains('\n') {
+        return one_line;
+    }
+    let fields: Vec<String> = parts.iter().map(|p| p.replace('\n', "\n    ")).collect();
+    format!("{name}(\n    {},\n)", fields.join(",\n    "))
+}
+
+/// `key=repr(value)`, the value laid out by `pprint` within what is left of the width after
+/// the key and the indentation of [`call_text`]'s field lines.
+pub(crate) fn field_text(key: &str, value: &Bound<'_, PyAny>) -> PyResult<String> {
+    static PFORMAT: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+    let py = value.py();
+    let indent = 4 + key.chars().count() + 1;
+    let width = REPR_WIDTH.saturating_sub(indent + 1).max(20);
+    let kwargs = pyo3::types::PyDict::new(py);
+    kwargs.set_item("width", width)?;
+    kwargs.set_item("sort_dicts", false)?;
+    let text: String = PFORMAT
+        .import(py, "pprint", "pformat")?
+        .call((value,), Some(&kwargs))?
+        .extract()?;
+    let padding = " ".repeat(key.chars().count() + 1);
+    Ok(format!(
+        "{key}={}",
+        text.replace('\n', &format!("\n{padding}"))
+    ))
 }
 
 /// The arguments that rebuild an object: its fields in order.

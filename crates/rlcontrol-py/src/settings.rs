@@ -290,10 +290,62 @@ fn name_the_bad_value<S: SettingsView>(
             continue;
         };
         if let Err(e) = serde_json::from_value::<S>(Value::Object(object)) {
-            return to_py(py, rlcontrol::Error::setting(key, value, &e.to_string()));
+            let reason = plain_reason(&e.to_string());
+            return to_py(py, rlcontrol::Error::setting(key, value, &reason));
         }
     }
     invalid(py, format!("invalid settings of {}: {error}", S::NAME))
+}
+
+/// serde's reason in Python's words: `expected usize` is `expected a non-negative integer`,
+/// `expected f64` is `expected a number`.
+fn plain_reason(reason: &str) -> String {
+    const WORDS: [(&str, &str); 6] = [
+        ("expected usize", "expected a non-negative integer"),
+        ("expected u64", "expected a non-negative integer"),
+        (
+            "expected u32",
+            "expected a non-negative integer below 2**32",
+        ),
+        ("expected i64", "expected an integer"),
+        ("expected f64", "expected a number"),
+        ("expected f32", "expected a number"),
+    ];
+    let mut text = reason.to_string();
+    for (rust, python) in WORDS {
+        text = text.replace(rust, python);
+    }
+    text
+}
+
+/// The error of an assignment to an attribute of a settings object, which is immutable:
+/// `QIteration settings are immutable; s.replace(tolerance=5) is a copy with tolerance = 5`
+/// (for a keyword of the class; otherwise the keywords it has).
+pub(crate) fn immutable<S: SettingsView>(
+    settings: &S,
+    name: &str,
+    value: Option<&Bound<'_, PyAny>>,
+) -> PyErr {
+    let view = settings.view();
+    let message = if view.contains_key(name) {
+        let shown = value
+            .and_then(|v| v.repr().ok())
+            .map_or_else(|| "...".to_string(), |r| r.to_string());
+        format!(
+            "{} settings are immutable: {name} cannot be changed in place; s.replace({name}={shown}) \
+             gives a copy with {name} = {shown}",
+            S::NAME
+        )
+    } else {
+        let known: Vec<&str> = view.keys().map(String::as_str).collect();
+        format!(
+            "{} settings are immutable and have no setting '{name}' (known: {}); s.replace(...) \
+             gives a copy with settings changed",
+            S::NAME,
+            known.join(", ")
+        )
+    };
+    pyo3::exceptions::PyAttributeError::new_err(message)
 }
 
 /// The keywords given so far: `before` and the keys of `kwargs`, in order, once each.
@@ -317,10 +369,9 @@ pub(crate) fn given_keys(
 pub(crate) fn repr<S: SettingsView>(py: Python<'_>, settings: &S) -> PyResult<String> {
     let mut parts = Vec::new();
     for (key, value) in settings.view() {
-        let shown = to_python(py, &value)?.repr()?.to_string();
-        parts.push(format!("{key}={shown}"));
+        parts.push(crate::results::field_text(&key, &to_python(py, &value)?)?);
     }
-    Ok(format!("{}({})", S::NAME, parts.join(", ")))
+    Ok(crate::results::call_text(S::NAME, &parts))
 }
 
 /// The view as a dict.
@@ -398,6 +449,16 @@ macro_rules! settings_class {
                 }
             }
 
+            /// Refused: settings are immutable (`replace` gives a changed copy).
+            fn __setattr__(&self, name: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
+                Err($crate::settings::immutable(&self.inner, name, Some(value)))
+            }
+
+            /// Refused: settings are immutable.
+            fn __delattr__(&self, name: &str) -> PyResult<()> {
+                Err($crate::settings::immutable(&self.inner, name, None))
+            }
+
             fn __dir__(slf: &Bound<'_, Self>) -> PyResult<Vec<String>> {
                 let mut names: Vec<String> =
                     $crate::settings::SettingsView::view(&slf.get().inner).keys().cloned().collect();
@@ -462,100 +523,6 @@ macro_rules! restore_classes {
 }
 
 pub(crate) use restore_classes;
-
-/// Every settings class by name with its keywords.
-fn every_class() -> Vec<(&'static str, Vec<Keyword>)> {
-    macro_rules! classes {
-        ($($inner:ty),* $(,)?) => {
-            vec![$((<$inner as SettingsView>::NAME, <$inner as SettingsView>::keywords())),*]
-        };
-    }
-    classes![
-        rlcontrol::dp::QIteration,
-        rlcontrol::dp::PolicyEvaluation,
-        rlcontrol::dp::PolicyIteration,
-        rlcontrol::dp::PolicySearch,
-        rlcontrol::dp::ValueIteration,
-        rlcontrol::dp::RelativeValueIteration,
-        rlcontrol::dp::ModifiedPolicyIteration,
-        rlcontrol::dp::FiniteHorizon,
-        rlcontrol::dp::OptimisticPlanning,
-        rlcontrol::dp::StochasticPlanning,
-        rlcontrol::td::QLearning,
-        rlcontrol::td::Sarsa,
-        rlcontrol::td::ExpectedSarsa,
-        rlcontrol::td::QLambda,
-        rlcontrol::td::SarsaLambda,
-        rlcontrol::td::ExperienceReplay,
-        rlcontrol::td::DynaQ,
-        rlcontrol::mc::McPolicyIteration,
-        rlcontrol::mc::OptimisticMc,
-        rlcontrol::online::OnlineLspi,
-        rlcontrol::td::ApproxDyna,
-        rlcontrol::online::ActorCritic,
-        rlcontrol::offline::FittedQIteration,
-        rlcontrol::offline::Lspi,
-        rlcontrol::offline::ApproximatePolicyIteration,
-        rlcontrol::offline::FittedPolicyEvaluation,
-        rlcontrol::offline::LstdQSettings,
-        rlcontrol::offline::CrossEntropyPolicySearch,
-        rlcontrol::offline::FuzzyQIteration,
-    ]
-}
-
-/// A keyword as a dict: `name`, `default`, `type`, `description`, `choices` (pairs of a name
-/// and its meaning).
-fn keyword_dict<'py>(py: Python<'py>, keyword: &Keyword) -> PyResult<Bound<'py, PyDict>> {
-    let dict = PyDict::new(py);
-    dict.set_item("name", &keyword.name)?;
-    dict.set_item("default", to_python(py, &keyword.default)?)?;
-    dict.set_item("type", &keyword.kind)?;
-    dict.set_item("description", &keyword.description)?;
-    dict.set_item("choices", keyword.choices.clone())?;
-    Ok(dict)
-}
-
-/// The keywords of the settings class `name` (`"QIteration"`, `"QLearning"`, ...) in the order
-/// of its constructor, each a dict with its `name`, `default` (what `to_dict()` of the default
-/// settings holds), `type` (the library's type in short: `number`, `integer`, `boolean`,
-/// `"name" | "other"`, `[T]`, `T | null`, or a structured type such as `Schedule`),
-/// `description` (the library field's doc comment) and `choices`; without a name, a dict of
-/// every settings class's keywords.
-#[pyfunction]
-#[pyo3(signature = (name=None))]
-pub(crate) fn settings_schema(py: Python<'_>, name: Option<&str>) -> PyResult<Py<PyAny>> {
-    let classes = every_class();
-    let listed = |keywords: &[Keyword]| -> PyResult<Bound<'_, PyList>> {
-        let list = PyList::empty(py);
-        for keyword in keywords {
-            list.append(keyword_dict(py, keyword)?)?;
-        }
-        Ok(list)
-    };
-    match name {
-        Some(name) => match classes.iter().find(|(class, _)| *class == name) {
-            Some((_, keywords)) => Ok(listed(keywords)?.into_any().unbind()),
-            None => {
-                let known: Vec<&str> = classes.iter().map(|(class, _)| *class).collect();
-                Err(to_py(
-                    py,
-                    rlcontrol::Error::UnknownName {
-                        kind: "settings class".into(),
-                        name: name.to_string(),
-                        known: known.join(", "),
-                    },
-                ))
-            }
-        },
-        None => {
-            let all = PyDict::new(py);
-            for (class, keywords) in &classes {
-                all.set_item(class, listed(keywords)?)?;
-            }
-            Ok(all.into_any().unbind())
-        }
-    }
-}
 
 /// The serde object of `settings`.
 pub(crate) fn serialized<S: serde::Serialize>(settings: &S) -> Map<String, Value> {
