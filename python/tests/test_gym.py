@@ -94,8 +94,9 @@ def test_the_rust_learner_drives_the_python_environment():
     assert np.array_equal(again.q, learned.q) and np.array_equal(again.returns, learned.returns)
 
 
-@pytest.mark.parametrize("algorithm", rg.ONLINE)
+@pytest.mark.parametrize("algorithm", rg.ON_BOXES)
 def test_every_online_learner_runs_on_tables_and_boxes(algorithm):
+    # The Monte Carlo methods (tables only, no alpha) are in test_sb3.py.
     table = rg.learn(gym.make("CliffWalking-v1"), algorithm, seed=0, episodes=5, max_steps=200, alpha=0.5)
     assert table.q.shape == (48, 4) and np.all(np.isfinite(table.q))
     car = gym.make("MountainCar-v0")

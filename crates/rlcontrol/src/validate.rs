@@ -62,6 +62,29 @@ pub fn gamma(name: &str, value: f64) -> Result<f64> {
     }
 }
 
+/// The discount factor of a learner: `γ ∈ [0, 1)`, and also `γ = 1` (undiscounted returns)
+/// when `episodic`, that is when every episode ends (the model has a terminal state, or the
+/// environment ends its episodes itself, as a Gymnasium environment with a `TimeLimit`).
+///
+/// ```
+/// use rlcontrol::validate::episodic_gamma;
+/// assert_eq!(episodic_gamma("gamma", 1.0, true).unwrap(), 1.0);
+/// let continuing = episodic_gamma("gamma", 1.0, false).unwrap_err().to_string();
+/// assert!(continuing.contains("terminal state"), "{continuing}");
+/// assert!(episodic_gamma("gamma", 1.5, true).is_err());
+/// ```
+pub fn episodic_gamma(name: &str, value: f64, episodic: bool) -> Result<f64> {
+    match (value == 1.0, episodic) {
+        (true, true) => Ok(value),
+        (true, false) => Err(Error::setting(
+            name,
+            number_text(value),
+            "a number in [0, 1) (gamma = 1 needs episodes that end: a model with a terminal state)",
+        )),
+        (false, _) => gamma(name, value),
+    }
+}
+
 /// A tolerance (or any quantity that must be a finite number ≥ 0).
 pub fn tolerance(name: &str, value: f64) -> Result<f64> {
     if value.is_finite() && value >= 0.0 {

@@ -9,20 +9,55 @@
     rlcontrol.gym.evaluate(env, learned.policy, episodes=100, seed=0).mean_return
     exact = rlcontrol.QIteration().solve(rlcontrol.gym.to_mdp(env, gamma=0.99))
 
-- :func:`learn` runs a learner of the library on the environment. The online learners
-  (``q-learning``, ``sarsa``, ``expected-sarsa``, ``q-lambda``, ``sarsa-lambda``) are the
-  library's own, driven in Rust by the library's learning loop, which calls the Python
-  environment's ``reset`` and ``step`` (:mod:`rlcontrol._rlcontrol`'s adapter implements the
-  library's ``System`` trait over it): a Q-table on ``Discrete`` observations, a linear
-  approximator over a basis of the observation box (its declared bounds, or ``low`` and
-  ``high``; an unbounded coordinate, such as CartPole's velocities, gets the range the random
-  policy visits) on ``Box`` observations. The offline methods (``fitted-q-iteration``, ``lspi``)
-  fit a Q-function to samples from :func:`collect`.
+    # stable-baselines3's vocabulary, on the same learners:
+    model = rlcontrol.gym.Model(env, "q-learning", seed=0, alpha=0.5, random_ties=True)
+    model.learn(total_timesteps=20_000, progress_bar=True)
+    action, _ = model.predict(0)                        # or a batch: model.predict([0, 4, 8])
+    model.save("frozen_lake.json")                      # JSON, not pickle
+    model = rlcontrol.gym.Model.load("frozen_lake.json", env=env)
+    mean, std = rlcontrol.gym.evaluate_policy(model, env, n_eval_episodes=100)
+
+- :func:`learn` runs a learner of the library on the environment. The online learners are
+  the library's own, every tabular learner of ``rlcontrol learn`` (``q-learning``, ``sarsa``,
+  ``expected-sarsa``, ``q-lambda``, ``sarsa-lambda``, ``replay`` (experience replay),
+  ``dyna-q``, ``mc-policy-iteration``, ``optimistic-mc``), driven in Rust by the library's
+  learning loop, which calls the Python environment's ``reset`` and ``step``
+  (:mod:`rlcontrol._rlcontrol`'s adapter implements the library's ``System`` trait over it):
+  a Q-table on ``Discrete`` observations; on ``Box`` observations the same rules (all but the
+  Monte Carlo methods, which have no approximate form; Dyna-Q as the library's
+  ``approx-dyna``, with a learned LLR model) with a linear approximator over a basis of the
+  observation box (its declared bounds, or ``low`` and ``high``; an unbounded coordinate,
+  such as CartPole's velocities, gets the range the random policy visits). The offline
+  methods (``fitted-q-iteration``, ``lspi``) fit a Q-function to samples from :func:`collect`.
+- ``gamma = 1`` (undiscounted returns) is accepted by the online learners: every episode of
+  theirs ends, terminated or truncated at the step limit (the environment is episodic). On an
+  environment that only ever truncates, the values of the TD rules grow with the episodes
+  then (they bootstrap across the truncation); the offline fits need ``gamma < 1``.
 - Actions: a ``Discrete`` action space as it is; a ``Box`` one discretized by ``actions`` (a
   count of evenly spaced values per dimension, or the list of actions).
 - :func:`collect` gathers transition samples with the uniformly random policy;
   :func:`evaluate` runs a policy (episode returns and lengths); :func:`to_mdp` turns a
   toy-text environment's model ``P`` into a :class:`rlcontrol.FiniteMdp` for exact DP.
+
+stable-baselines3's conveniences, in its vocabulary, on top of these (not a second
+implementation):
+
+- ``learn(..., total_timesteps=N)``: a step budget; the run stops at the **end of the episode**
+  in which the N-th step is taken (so it takes at least N steps, and at most N plus one
+  episode's length less one), or after ``trials`` episodes if that comes first;
+- ``callback=``: a :class:`BaseCallback` (or a list of them, or a function ``f(locals_,
+  globals_)``) called after every **episode** (SB3: after every step), which stops the run by
+  returning ``False``; ``self.locals`` holds the episode's return and length;
+- ``progress_bar=True``: a tqdm bar when tqdm is installed, else one plain line on stderr;
+- ``logger=``: a :class:`Logger` from :func:`configure` (``"csv"``: SB3's ``progress.csv``, one
+  row per episode; ``"tensorboard"`` when ``torch.utils.tensorboard`` or ``tensorboardX`` is
+  importable, skipped silently otherwise; ``"stdout"``);
+- :meth:`Learned.predict` (one observation or a batch, SB3's ``(action, state)``),
+  :meth:`Learned.save` and :meth:`Learned.load` (a documented JSON file, see
+  :mod:`rlcontrol.gym._files`: the settings, the actions, and the Q-table as exact floats or
+  the Q-function in the library's serde form; a ``format`` and a ``version``, another kind of
+  file refused), :class:`Model` (``Model(env, algorithm, **settings).learn(...)`` returns the
+  model) and :func:`evaluate_policy` (SB3's ``(mean, std)``, or the lists).
 
 Seeds: the environment is reset with ``seed`` at the first episode only (Gymnasium's
 convention); the learner's generator is derived from the same seed, so a run is reproducible.
@@ -36,7 +71,7 @@ import itertools
 import json
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, List, Optional, Sequence, Union
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 from gymnasium import spaces
@@ -44,24 +79,48 @@ from gymnasium import spaces
 from .. import _rlcontrol
 from .._rlcontrol import FiniteMdp, GymQFunction, InvalidInputError
 from .._seeds import count_value, seed_value
+from ._callbacks import BaseCallback, CallbackList, ConvertCallback, EpisodeHooks, MaybeCallback, ProgressBar, as_callback
+from ._logger import Logger, configure
 
 __all__ = [
     "OFFLINE",
     "ONLINE",
+    "ON_BOXES",
+    "BaseCallback",
+    "CallbackList",
+    "ConvertCallback",
     "Evaluation",
     "GreedyPolicy",
     "GymQFunction",
     "Learned",
+    "Logger",
+    "Model",
     "Samples",
     "action_list",
     "collect",
+    "configure",
     "evaluate",
+    "evaluate_policy",
     "learn",
     "to_mdp",
 ]
 
-#: The online learners (the library's TD rules).
-ONLINE = ("q-learning", "sarsa", "expected-sarsa", "q-lambda", "sarsa-lambda")
+#: The online learners: every tabular learner of the library (``rlcontrol learn
+#: --algorithm``): the TD rules, experience replay, Dyna-Q and the Monte Carlo methods.
+ONLINE = (
+    "q-learning",
+    "sarsa",
+    "expected-sarsa",
+    "q-lambda",
+    "sarsa-lambda",
+    "replay",
+    "dyna-q",
+    "mc-policy-iteration",
+    "optimistic-mc",
+)
+#: The online learners with a form on ``Box`` observations (a linear approximator): all but
+#: the Monte Carlo methods (Dyna-Q as the library's ``approx-dyna``).
+ON_BOXES = ONLINE[:7]
 #: The offline fits on collected samples.
 OFFLINE = ("fitted-q-iteration", "lspi")
 
@@ -117,10 +176,17 @@ class Learned:
     - ``policy``: the greedy policy, callable on an observation, returning the action to pass
       to ``env.step`` (``policy.index`` gives the action's index);
     - ``actions``: what each action index passes to ``env.step``;
-    - online learners: ``returns``, ``lengths`` (one per episode) and ``steps``;
+    - online learners: ``returns``, ``lengths`` (one per episode), ``steps``, ``termination``
+      (``iteration-limit`` when every trial ran, else ``stopped``) and ``stopped_by``
+      (``"total_timesteps"``, ``"callback"`` or None);
     - offline fits: ``samples``, ``iterations``, ``residuals`` and ``termination``;
     - ``settings``: the learner's settings as the library used them (its preset with the
-      keywords given on top).
+      keywords given on top; the keywords given, for the offline fits);
+    - ``gamma``, ``seed``, ``observation_space``, ``action_space``: what it learned with;
+    - ``exploration_rate``: the probability of a random action of ``predict(...,
+      deterministic=False)`` (SB3's DQN's rule; 0.05 by default).
+
+    ``predict``, ``save`` and ``load`` are stable-baselines3's (see the module's docstring).
     """
 
     algorithm: str
@@ -135,6 +201,55 @@ class Learned:
     residuals: Optional[np.ndarray] = None
     termination: Optional[str] = None
     settings: Optional[Dict[str, Any]] = None
+    stopped_by: Optional[str] = None
+    gamma: Optional[float] = None
+    seed: Optional[int] = None
+    observation_space: Any = None
+    action_space: Any = None
+    exploration_rate: float = 0.05
+    _rng: Optional[np.random.Generator] = field(default=None, repr=False, compare=False)
+
+    @property
+    def rng(self) -> np.random.Generator:
+        """The generator of ``predict(..., deterministic=False)`` (seeded with ``seed``)."""
+        if self._rng is None:
+            self._rng = np.random.default_rng(self.seed)
+        return self._rng
+
+    def predict(
+        self,
+        observation: Any,
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = True,
+    ) -> Tuple[Any, Any]:
+        """stable-baselines3's ``predict``: ``(action, state)`` for one observation (the
+        action to pass to ``env.step``: an ``np.int64`` for a ``Discrete`` action space, an
+        array for a ``Box`` one), or ``(actions, state)`` for a batch (one more leading axis
+        than an observation, SB3's rule). ``state`` is returned as given and
+        ``episode_start`` ignored (no recurrent state). ``deterministic=True`` (the default
+        here; SB3's is ``False``) is :attr:`policy`, the greedy action; ``False`` takes a
+        uniformly random action with probability ``exploration_rate``."""
+        from ._sb3 import predict
+
+        return predict(self, observation, state, episode_start, deterministic)
+
+    def save(self, path: Any) -> None:
+        """Writes the learned model to ``path`` as JSON (the format of
+        :mod:`rlcontrol.gym._files`: settings, actions, the Q-table as exact floats or the
+        Q-function in the library's serde form; never pickle)."""
+        from ._sb3 import save
+
+        save(self, path)
+
+    @classmethod
+    def load(cls, path: Any, env: Any = None) -> "Learned":
+        """The model saved in ``path``; ``env``, if given, must have its observation and action
+        spaces. A file of another kind (not JSON, another ``format``, a ``version`` this
+        package does not read) raises :class:`rlcontrol.InvalidInputError`."""
+        from ._sb3 import load
+
+        return load(path, env)[0]
 
 
 class GreedyPolicy:
@@ -296,6 +411,10 @@ def learn(
     seed: int = int(PRESET["seed"]),
     trials: Optional[int] = None,
     episodes: Optional[int] = None,
+    total_timesteps: Optional[int] = None,
+    callback: MaybeCallback = None,
+    progress_bar: bool = False,
+    logger: Optional[Logger] = None,
     gamma: float = float(PRESET["gamma"]),
     max_steps: Optional[int] = None,
     actions: Union[None, int, Sequence[Any]] = None,
@@ -308,8 +427,14 @@ def learn(
 ) -> Learned:
     """Learns a Q-function of ``env`` with ``algorithm`` (see the module's docstring).
 
-    ``trials``: trials (episodes) of an online learner (default: the preset's 500;
-    ``episodes`` is an alias); ``gamma``: the discount ``γ ∈ [0, 1)``;
+    ``trials``: trials (episodes) of an online learner (default: the preset's 500, or as many
+    as ``total_timesteps`` allows; ``episodes`` is an alias); ``total_timesteps``: a step
+    budget — the run stops at the end of the episode in which it is reached (SB3's name);
+    ``callback``: a :class:`BaseCallback`, a list of them or a function ``f(locals_,
+    globals_)``, called after every episode, ``False`` stopping the run; ``progress_bar``:
+    tqdm's bar (a plain line without tqdm); ``logger``: a :class:`Logger` (:func:`configure`)
+    getting one row per episode. ``gamma``: the discount, ``γ ∈ [0, 1]`` for the online
+    learners (``γ = 1``: undiscounted, as every episode ends) and ``[0, 1)`` for the fits;
     ``max_steps``: the step limit of an episode (default: the TimeLimit's); ``actions``: the
     discretization of a Box action space; ``basis``: the approximator of Box observations, as
     the library names it (``{"kind": "rbf", "centres": [9, 9]}``, ``"tiles"`` with ``tiles``
@@ -318,9 +443,10 @@ def learn(
     bounds); ``samples``: the offline fits' samples (a :class:`Samples`, or how many to
     :func:`collect`, default 10000); ``reset_options``: passed to every ``env.reset``.
     Other keywords are the algorithm's settings: ``alpha`` and ``epsilon`` (numbers or the
-    library's schedules), ``random_ties``, ``lambda_``, ``initial_q``, ... for the online learners;
-    ``tolerance``, ``max_iterations``, ``ridge``, ... for the offline ones. Settings not given
-    are the library's presets: the tabular learner's on ``Discrete`` observations (those of
+    library's schedules), ``random_ties``, ``lambda_``, ``initial_q``, ``planning_steps``,
+    ``trials_per_evaluation``, ... for the online learners; ``tolerance``,
+    ``max_iterations``, ``ridge``, ... for the offline ones. Settings not given are the
+    library's presets: the tabular learner's on ``Discrete`` observations (those of
     ``rlcontrol learn cleaning-robot --algorithm q-learning``), the approximate learner's on
     ``Box`` ones (those of ``rlcontrol learn dc-motor --algorithm approx-q-learning``);
     ``Learned.settings`` shows them.
@@ -328,14 +454,21 @@ def learn(
     if trials is not None and episodes is not None:
         raise InvalidInputError("give trials or episodes (its alias), not both")
     count = trials if trials is not None else episodes
+    if total_timesteps is not None:
+        total_timesteps = count_value(total_timesteps, "total_timesteps")
     if count is None:
-        count = int(PRESET["trials"])
+        # Every episode takes a step at least: the budget ends the run within as many episodes.
+        count = total_timesteps if total_timesteps is not None else int(PRESET["trials"])
     count = count_value(count, "trials" if episodes is None else "episodes")
     seed = seed_value(seed)
     if max_steps is not None:
         max_steps = count_value(max_steps, "max_steps")
     action_values = action_list(env.action_space, actions)
     if algorithm in OFFLINE:
+        if total_timesteps is not None or callback is not None or progress_bar or logger is not None:
+            raise InvalidInputError(
+                "total_timesteps, callback, progress_bar and logger apply to the online learners, not to the offline fits"
+            )
         return _fit(env, algorithm, seed, gamma, max_steps, action_values, actions, basis, low, high, samples, reset_options, settings)
     if algorithm not in ONLINE:
         raise InvalidInputError(
@@ -345,14 +478,14 @@ def learn(
         raise InvalidInputError("samples applies to the offline fits (fitted-q-iteration, lspi)")
     limit = _step_limit(env, max_steps)
     options = _online_settings(settings)
-    initial_q = float(options.pop("initial_q", 0.0))
-    common = dict(
+    common: Dict[str, Any] = dict(
         gamma=float(gamma),
         trials=int(count),
         max_steps=limit,
         seed=int(seed),
         actions=action_values,
         reset_options=reset_options,
+        total_timesteps=total_timesteps,
     )
     observations = env.observation_space
     if isinstance(observations, spaces.Discrete):
@@ -361,17 +494,39 @@ def learn(
         if int(observations.start) != 0:
             raise InvalidInputError("Discrete observations must start at 0")
         tabular = True
-        result = _rlcontrol._gym_learn(
-            env, algorithm, json.dumps(options), states=int(observations.n), initial_q=initial_q, **common
-        )
+        # initial_q stays among the settings: the library's learner starts from it.
+        shape: Dict[str, Any] = dict(states=int(observations.n))
     else:
-        if initial_q != 0.0:
+        if algorithm not in ON_BOXES:
+            raise InvalidInputError(
+                f"{algorithm} learns a table: Discrete observations only (on Box observations: {', '.join(ON_BOXES)})"
+            )
+        if float(options.pop("initial_q", 0.0)) != 0.0:
             raise InvalidInputError("initial_q applies to Q-tables (an approximator starts from θ = 0)")
         lo, hi = _observation_bounds(env, low, high, seed, max_steps, reset_options)
         tabular = False
-        result = _rlcontrol._gym_learn(
-            env, algorithm, json.dumps(options), low=lo, high=hi, basis=json.dumps(_basis(basis, len(lo))), **common
+        shape = dict(low=lo, high=hi, basis=json.dumps(_basis(basis, len(lo))))
+    hooks = as_callback(callback)
+    if hooks is not None:
+        if hooks.model is None and hooks.training_env is None:
+            hooks.init_callback(None, env, logger)
+        elif hooks.logger is None:
+            hooks.logger = logger
+        hooks.on_training_start(
+            {"env": env, "algorithm": algorithm, "total_timesteps": total_timesteps, "trials": count}, globals()
         )
+    bar = ProgressBar(total_timesteps, int(count)) if progress_bar else None
+    watched = hooks is not None or bar is not None or logger is not None
+    on_episode = EpisodeHooks(hooks, logger, bar) if watched else None
+    try:
+        result = _rlcontrol._gym_learn(
+            env, algorithm, json.dumps(options), on_episode=on_episode, **shape, **common
+        )
+    finally:
+        if bar is not None:
+            bar.close()
+    if hooks is not None:
+        hooks.on_training_end()
     q = result["q"]
     return Learned(
         algorithm=algorithm,
@@ -382,6 +537,12 @@ def learn(
         lengths=np.asarray(result["lengths"], dtype=np.int64),
         steps=int(result["steps"]),
         settings=dict(result["settings"]),
+        termination=str(result["termination"]),
+        stopped_by=result["stopped_by"],
+        gamma=float(gamma),
+        seed=int(seed),
+        observation_space=env.observation_space,
+        action_space=env.action_space,
     )
 
 
@@ -419,6 +580,11 @@ def _fit(env, algorithm, seed, gamma, max_steps, action_values, actions, basis, 
         iterations=int(fitted["iterations"]),
         residuals=np.asarray(fitted["residuals"], dtype=np.float64),
         termination=str(fitted["termination"]),
+        settings=dict(settings),
+        gamma=float(gamma),
+        seed=int(seed),
+        observation_space=env.observation_space,
+        action_space=env.action_space,
     )
 
 
@@ -472,10 +638,15 @@ def evaluate(
     seed: int = 0,
     max_steps: Optional[int] = None,
     reset_options: Optional[Dict[str, Any]] = None,
+    callback: Optional[Callable[[Dict[str, Any], Dict[str, Any]], Any]] = None,
+    render: bool = False,
 ) -> Evaluation:
     """Runs ``policy`` (observation → action) for ``episodes`` episodes, episode ``i`` from
     ``env.reset(seed=seed + i)`` (so two policies meet the same first states), each until
-    terminated or truncated (or ``max_steps`` steps); returns the returns and lengths."""
+    terminated or truncated (or ``max_steps`` steps); returns the returns and lengths.
+    ``callback(locals_, globals_)`` is called after every step (SB3's ``evaluate_policy``
+    convention: ``locals_`` holds ``observation``, ``reward``, ``terminated``, ``truncated``,
+    ``info``, ``episode`` and ``steps``); ``render`` calls ``env.render()`` after every step."""
     episodes = count_value(episodes, "episodes")
     seed_value(seed)
     has_limit = getattr(getattr(env, "spec", None), "max_episode_steps", None) is not None
@@ -489,9 +660,17 @@ def evaluate(
         observation, _ = env.reset(seed=int(seed) + e, options=reset_options)
         total, steps = 0.0, 0
         while True:
-            observation, reward, terminated, truncated, _ = env.step(policy(observation))
+            observation, reward, terminated, truncated, info = env.step(policy(observation))
             total += float(reward)
             steps += 1
+            if render:
+                env.render()
+            if callback is not None:
+                callback(
+                    {"observation": observation, "reward": reward, "terminated": terminated, "truncated": truncated,
+                     "info": info, "episode": e, "steps": steps},
+                    globals(),
+                )
             if terminated or truncated or steps >= limit:
                 ended[e] = bool(terminated)
                 break
@@ -533,3 +712,6 @@ def to_mdp(env: Any, gamma: float = 0.99) -> FiniteMdp:
     return FiniteMdp.from_arrays(
         P, R, gamma, terminal=[num_states] if ends else None, state_names=names
     )
+
+
+from ._sb3 import Model, evaluate_policy  # noqa: E402  (they build on learn and evaluate above)

@@ -8,26 +8,26 @@
 //! with the state the last call returned. The step limit is the environment's `TimeLimit`,
 //! repeated as the `Environment`'s `max_steps`; a truncation the environment reports at
 //! another step is an error (the learners would otherwise bootstrap across a reset). A Python
-//! exception or Ctrl-C is kept, ends the trial ([`Watch`] stops the loop) and is raised when
-//! the run returns.
+//! exception or Ctrl-C is kept, ends the trial ([`watch::Watch`] stops the loop) and is raised
+//! when the run returns.
 //!
 //! | file | holds |
 //! |---|---|
-//! | `mod.rs` | `GymSystem`, observation kinds, the stopping observer |
+//! | `mod.rs` | `GymSystem`, observation kinds, the progress shared with the observer |
+//! | `watch.rs` | the observer: Ctrl-C and exceptions, the per-episode callback, the step budget |
 //! | `learn.rs` | the online learners (tabular and linear) run on a `GymSystem` |
 //! | `function.rs` | the adapter's Q-functions (the package's `QFunction`, alias `GymQFunction`); fits on samples |
 
 mod function;
 mod learn;
+mod watch;
 
-use std::ops::ControlFlow;
 use std::sync::{Arc, Mutex};
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rlcontrol::data::VectorState;
 use rlcontrol::mdp::{BoxSpace, Space, Step, System};
-use rlcontrol::observe::{Observer, TrialSummary};
 use rlcontrol::random::Rng;
 
 use crate::errors::invalid;
@@ -333,33 +333,6 @@ impl<K: ObservationKind> System for GymSystem<K> {
 
     fn reward_range(&self) -> (f64, f64) {
         (f64::NEG_INFINITY, f64::INFINITY)
-    }
-}
-
-/// The observer of a run on a Python environment: stops the loop after the step at which the
-/// environment raised or Ctrl-C was pressed.
-pub(crate) struct Watch(pub(crate) Shared);
-
-impl Watch {
-    fn check(&mut self) -> ControlFlow<()> {
-        if let Err(error) = Python::attach(|py| py.check_signals()) {
-            self.0.fail(error);
-        }
-        if self.0.failed() {
-            ControlFlow::Break(())
-        } else {
-            ControlFlow::Continue(())
-        }
-    }
-}
-
-impl Observer for Watch {
-    fn on_step(&mut self, _: usize, _: f64) -> ControlFlow<()> {
-        self.check()
-    }
-
-    fn on_trial_end(&mut self, _: &TrialSummary) -> ControlFlow<()> {
-        self.check()
     }
 }
 

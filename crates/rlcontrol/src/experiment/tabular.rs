@@ -124,6 +124,63 @@ impl TabularAlgorithm {
         })
     }
 
+    /// A running agent over `states × actions` for an environment known only through its steps
+    /// (no model: a Gymnasium environment), with discount `gamma` and its generator seeded by
+    /// `seed`; validates the settings. The TD learners and Dyna-Q start from their `initial_q`
+    /// in every state (no state is known to be terminal), the Monte Carlo methods from 0.
+    /// `gamma = 1` is accepted (every trial of [`run_trials`] ends, terminated or at the step
+    /// limit): whoever knows the task continues forever refuses it
+    /// ([`validate::episodic_gamma`]).
+    ///
+    /// ```
+    /// use rlcontrol::experiment::presets::tabular_algorithm;
+    /// let learner = tabular_algorithm("dyna-q").unwrap();
+    /// let agent = learner.agent_for(16, 4, 1.0, 7).unwrap();
+    /// assert_eq!((agent.q().num_states(), agent.q().num_actions()), (16, 4));
+    /// assert!(learner.agent_for(16, 4, 1.5, 7).is_err());
+    /// ```
+    pub fn agent_for(
+        &self,
+        states: usize,
+        actions: usize,
+        gamma: f64,
+        seed: u64,
+    ) -> Result<Box<dyn TabularAgent + Send>> {
+        let table = |initial_q: f64| -> Result<QTable> {
+            validate::finite("initial_q", initial_q)?;
+            QTable::from_values(states, actions, vec![initial_q; states * actions])
+        };
+        Ok(match self {
+            TabularAlgorithm::QLearning(s) => {
+                Box::new(s.agent_with(table(s.initial_q)?, gamma, seed)?)
+            }
+            TabularAlgorithm::Sarsa(s) => {
+                Box::new(s.agent_with(table(s.initial_q)?, gamma, seed)?)
+            }
+            TabularAlgorithm::ExpectedSarsa(s) => {
+                Box::new(s.agent_with(table(s.initial_q)?, gamma, seed)?)
+            }
+            TabularAlgorithm::QLambda(s) => {
+                Box::new(s.agent_with(table(s.initial_q)?, gamma, seed)?)
+            }
+            TabularAlgorithm::SarsaLambda(s) => {
+                Box::new(s.agent_with(table(s.initial_q)?, gamma, seed)?)
+            }
+            TabularAlgorithm::Replay(s) => {
+                Box::new(s.agent_with(table(s.initial_q)?, gamma, seed)?)
+            }
+            TabularAlgorithm::DynaQ(s) => {
+                Box::new(s.agent_with(table(s.initial_q)?, gamma, seed)?)
+            }
+            TabularAlgorithm::McPolicyIteration(s) => {
+                Box::new(s.agent_for(states, actions, gamma, seed)?)
+            }
+            TabularAlgorithm::OptimisticMc(s) => {
+                Box::new(s.agent_for(states, actions, gamma, seed)?)
+            }
+        })
+    }
+
     /// A running agent for `mdp` that starts from the Q-table `q` (a saved table, to go on
     /// learning) instead of `initial_q`; the TD learners only (Dyna-Q and the Monte Carlo
     /// methods keep a model or returns besides Q, which a table does not hold).
@@ -162,6 +219,7 @@ impl TabularAlgorithm {
             )));
         }
         let gamma = mdp.gamma();
+        validate::episodic_gamma("gamma", gamma, mdp.terminal_states().contains(&true))?;
         Ok(match self {
             TabularAlgorithm::QLearning(s) => Box::new(s.agent_with(q, gamma, seed)?),
             TabularAlgorithm::Sarsa(s) => Box::new(s.agent_with(q, gamma, seed)?),

@@ -8,7 +8,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::mdp::{FiniteMdp, Transition};
+use crate::mdp::Transition;
 
 /// Which visits of a state-action pair in a trial contribute a return.
 #[derive(
@@ -53,12 +53,13 @@ pub(crate) struct ReturnStats {
 }
 
 impl ReturnStats {
-    pub(crate) fn new(mdp: &FiniteMdp, visits: Visits) -> Self {
-        let pairs = mdp.num_states() * mdp.num_actions();
+    /// The statistics of `states × actions` pairs, returns discounted by `gamma`.
+    pub(crate) fn new(states: usize, actions: usize, gamma: f64, visits: Visits) -> Self {
+        let pairs = states * actions;
         ReturnStats {
-            states: mdp.num_states(),
-            actions: mdp.num_actions(),
-            gamma: mdp.gamma(),
+            states,
+            actions,
+            gamma,
             visits,
             sums: vec![0.0; pairs],
             counts: vec![0; pairs],

@@ -95,8 +95,23 @@ impl McPolicyIteration {
     /// A learner for `mdp` with its generator seeded by `seed`, after checking the settings:
     /// `N_MC ≥ 1` and an initial policy with one valid action per state.
     pub fn agent(&self, mdp: &FiniteMdp, seed: u64) -> Result<McPolicyIterationAgent> {
+        self.agent_for(mdp.num_states(), mdp.num_actions(), mdp.gamma(), seed)
+    }
+
+    /// A learner over `states × actions` known only through the trials it observes (an
+    /// environment without a model, as a Gymnasium one), returns discounted by `gamma ∈ [0, 1]`
+    /// (its trials always end: terminated, or truncated at the step limit), after checking the
+    /// settings as [`McPolicyIteration::agent`] does.
+    pub fn agent_for(
+        &self,
+        states: usize,
+        actions: usize,
+        gamma: f64,
+        seed: u64,
+    ) -> Result<McPolicyIterationAgent> {
         let settings = self.checked()?;
-        let (states, actions) = (mdp.num_states(), mdp.num_actions());
+        validate::episodic_gamma("gamma", gamma, true)?;
+        validate::at_least("actions", actions, 1)?;
         let policy = match &settings.initial_policy {
             None => vec![0; states],
             Some(policy) => {
@@ -118,7 +133,7 @@ impl McPolicyIteration {
             }
         };
         Ok(McPolicyIterationAgent {
-            stats: ReturnStats::new(mdp, settings.visits),
+            stats: ReturnStats::new(states, actions, gamma, settings.visits),
             q: QTable::zeros(states, actions),
             policy,
             history: Vec::new(),

@@ -12,7 +12,7 @@ use crate::learning::{Agent, TabularAgent};
 use crate::mdp::{FiniteMdp, Transition};
 use crate::random::{Rng, seeded};
 use crate::tabular::QTable;
-use crate::validate::Settings;
+use crate::validate::{self, Settings};
 
 /// Settings of optimistic Monte Carlo (Alg. 4.2).
 ///
@@ -83,13 +83,29 @@ impl OptimisticMc {
     /// A learner for `mdp` with its generator seeded by `seed`, after checking the exploration
     /// schedule (`ε ∈ [0, 1]`, `τ ≥ 0`).
     pub fn agent(&self, mdp: &FiniteMdp, seed: u64) -> Result<OptimisticMcAgent> {
+        self.agent_for(mdp.num_states(), mdp.num_actions(), mdp.gamma(), seed)
+    }
+
+    /// A learner over `states × actions` known only through the trials it observes (an
+    /// environment without a model, as a Gymnasium one), returns discounted by `gamma ∈ [0, 1]`
+    /// (its trials always end: terminated, or truncated at the step limit), after checking the
+    /// exploration schedule as [`OptimisticMc::agent`] does.
+    pub fn agent_for(
+        &self,
+        states: usize,
+        actions: usize,
+        gamma: f64,
+        seed: u64,
+    ) -> Result<OptimisticMcAgent> {
         let settings = self.checked()?;
+        validate::episodic_gamma("gamma", gamma, true)?;
+        validate::at_least("actions", actions, 1)?;
         Ok(OptimisticMcAgent {
-            stats: ReturnStats::new(mdp, settings.visits),
-            q: QTable::zeros(mdp.num_states(), mdp.num_actions()),
+            stats: ReturnStats::new(states, actions, gamma, settings.visits),
+            q: QTable::zeros(states, actions),
             exploration: settings.exploration,
             exploring_starts: settings.exploring_starts,
-            state_visits: vec![0; mdp.num_states()],
+            state_visits: vec![0; states],
             steps: 0,
             trials: 0,
             rng: seeded(seed),

@@ -46,7 +46,10 @@ pub(crate) struct TdCore<Q: ActionValues> {
 }
 
 impl<Q: ActionValues> TdCore<Q> {
-    /// Validates the schedules and γ; the learner starts from `q`.
+    /// Validates the schedules and γ (`γ ∈ [0, 1]`: the one-step update needs no `γ < 1`;
+    /// whoever knows the task refuses `γ = 1` on a continuing one, as
+    /// [`initial_table`](super::q_learning::initial_table) does for a model without terminal
+    /// states); the learner starts from `q`.
     pub(crate) fn new(
         q: Q,
         gamma: f64,
@@ -56,7 +59,7 @@ impl<Q: ActionValues> TdCore<Q> {
     ) -> Result<Self> {
         alpha.check("alpha", 0.0, 1.0)?;
         exploration.check()?;
-        validate::gamma("gamma", gamma)?;
+        validate::episodic_gamma("gamma", gamma, true)?;
         validate::at_least("actions", q.num_actions(), 1)?;
         let (states, actions) = (q.num_states(), q.num_actions());
         Ok(TdCore {

@@ -88,12 +88,20 @@ impl Settings for DynaQ {
 impl DynaQ {
     /// A learner for `mdp` with its generator seeded by `seed`.
     pub fn agent(&self, mdp: &FiniteMdp, seed: u64) -> Result<DynaAgent> {
+        self.agent_with(initial_table(mdp, self.initial_q)?, mdp.gamma(), seed)
+    }
+
+    /// A learner starting from the table `q` (its model empty), with discount `gamma` (`γ = 1`
+    /// for episodic tasks only: [`validate::episodic_gamma`](crate::validate::episodic_gamma)),
+    /// on states and actions known only through the transitions it observes (an environment
+    /// without a model, as a Gymnasium one).
+    pub fn agent_with(&self, q: QTable, gamma: f64, seed: u64) -> Result<DynaAgent> {
         let settings = self.checked()?;
-        let q = initial_table(mdp, settings.initial_q)?;
+        let pairs = q.num_states() * q.num_actions();
         Ok(DynaAgent {
-            core: TdCore::new(q, mdp.gamma(), settings.alpha, settings.exploration, seed)?,
+            core: TdCore::new(q, gamma, settings.alpha, settings.exploration, seed)?,
             settings: *self,
-            outcomes: vec![Vec::new(); mdp.num_states() * mdp.num_actions()],
+            outcomes: vec![Vec::new(); pairs],
             observed: Vec::new(),
         })
     }

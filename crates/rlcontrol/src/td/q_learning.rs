@@ -25,9 +25,11 @@ pub(crate) fn default_exploration() -> Exploration {
 }
 
 /// The Q-table a tabular learner starts from: `initial_q` in non-terminal states, 0 in
-/// terminal ones (nothing is ever learned there).
+/// terminal ones (nothing is ever learned there); checks the model's γ, which may be 1 only
+/// when the model has a terminal state (episodes end: [`validate::episodic_gamma`]).
 pub(crate) fn initial_table(mdp: &FiniteMdp, initial_q: f64) -> Result<QTable> {
     validate::finite("initial_q", initial_q)?;
+    validate::episodic_gamma("gamma", mdp.gamma(), mdp.terminal_states().contains(&true))?;
     let mut q = QTable::zeros(mdp.num_states(), mdp.num_actions());
     for x in (0..mdp.num_states()).filter(|&x| !mdp.terminal_states()[x]) {
         q.row_mut(x).fill(initial_q);
