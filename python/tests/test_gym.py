@@ -239,3 +239,24 @@ def test_unbounded_observations_get_the_range_the_random_policy_visits():
     slow, fast = np.array([0.0, 0.0, 0.0, 0.0]), np.array([0.0, 1.5, 0.0, -1.5])
     assert not np.array_equal(learned.q(slow), learned.q(fast))
     assert np.array_equal(learned.q(fast), again.q(fast))
+
+
+def test_a_gigantic_discrete_observation_space_is_refused_before_allocating():
+    """A Q-table of 10**12 (or 2**62 x 4, whose size overflows 64 bits) states is refused by
+    name, not allocated (an abort) nor wrapped to an empty table."""
+
+    class Huge(gym.Env):
+        def __init__(self, n):
+            self.observation_space = gym.spaces.Discrete(n)
+            self.action_space = gym.spaces.Discrete(4)
+
+        def reset(self, *, seed=None, options=None):
+            super().reset(seed=seed)
+            return 0, {}
+
+        def step(self, action):
+            return 0, 0.0, True, False, {}
+
+    for n in (10**12, 2**62):
+        with pytest.raises(rlcontrol.InvalidInputError, match="states = .* too large"):
+            rg.learn(Huge(n), "q-learning", episodes=1, max_steps=1)

@@ -148,7 +148,7 @@ impl TabularAlgorithm {
     ) -> Result<Box<dyn TabularAgent + Send>> {
         let table = |initial_q: f64| -> Result<QTable> {
             validate::finite("initial_q", initial_q)?;
-            QTable::from_values(states, actions, vec![initial_q; states * actions])
+            QTable::filled(states, actions, initial_q)
         };
         Ok(match self {
             TabularAlgorithm::QLearning(s) => {

@@ -76,6 +76,21 @@ impl QTable {
         })
     }
 
+    /// A table of `states × actions` entries all equal to `value`, its size checked first:
+    /// a product that overflows, or more memory than is available, is an
+    /// [`Error::TooLarge`](crate::Error::TooLarge) naming the states (never an overflowed,
+    /// empty table or an aborted allocation).
+    pub fn filled(states: usize, actions: usize, value: f64) -> crate::Result<Self> {
+        let entries = crate::memory::Size::of(states, 8).times(actions);
+        crate::memory::ensure("states", format!("{states} (× {actions} actions)"), entries)?;
+        let len = states.saturating_mul(actions);
+        Ok(QTable {
+            states,
+            actions,
+            values: vec![value; len],
+        })
+    }
+
     /// A table from one array of action values per state.
     pub fn from_rows<const A: usize>(rows: &[[f64; A]]) -> Self {
         QTable {
@@ -213,5 +228,25 @@ impl TryFrom<QTableData> for QTable {
 
     fn try_from(data: QTableData) -> crate::Result<Self> {
         QTable::from_values(data.states, data.actions, data.values)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A table too large for memory, or whose size overflows, is refused before allocating.
+    #[test]
+    fn a_gigantic_table_is_refused_by_its_states() {
+        let error = QTable::filled(1 << 62, 4, 0.0).unwrap_err().to_string();
+        assert!(
+            error.contains("states") && error.contains("too large"),
+            "{error}"
+        );
+        let error = QTable::filled(1_000_000_000_000, 4, 0.0)
+            .unwrap_err()
+            .to_string();
+        assert!(error.contains("states = 1000000000000"), "{error}");
+        assert_eq!(QTable::filled(3, 2, 1.5).unwrap().values(), &[1.5; 6]);
     }
 }
