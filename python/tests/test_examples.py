@@ -32,3 +32,13 @@ def test_the_examples_type_check_strictly():
         ["--strict", "--ignore-missing-imports", "--no-incremental", *map(str, SCRIPTS)]
     )
     assert status == 0, stdout + stderr
+
+
+def test_the_typed_system_names_are_the_catalogs():
+    """`systems.build`'s overloads list the names by kind for type checkers; they must be the
+    catalog's, each under its kind."""
+    import rlcontrol
+
+    kinds = {name: rlcontrol.systems.info(name)["kind"] for name in rlcontrol.systems.names()}
+    assert sorted(rlcontrol.systems.FINITE) == sorted(n for n, k in kinds.items() if k == "finite")
+    assert sorted(rlcontrol.systems.CONTINUOUS) == sorted(n for n, k in kinds.items() if k == "continuous")

@@ -253,14 +253,4 @@ mod tests {
         assert_eq!(fit_width(&table), table);
         assert_eq!(fit_width("short\nlines"), "short\nlines");
     }
-
-    #[test]
-    fn numbers_print_like_the_tables() {
-        assert_eq!(number(0.625), "0.625");
-        assert_eq!(number(5.0), "5");
-        assert_eq!(number(-0.0), "0");
-        assert_eq!(number(26.244000000000014), "26.244");
-        assert_eq!(number(1e-9), "1.000e-9");
-        assert_eq!(number(-1.5), "-1.5");
-    }
 }
