@@ -144,7 +144,8 @@ class System:
 
 class _Settings:
     """What every settings class has: attributes for its keywords, ``to_dict``,
-    ``replace``, ``repr``, ``==``, ``hash`` and pickling."""
+    ``replace``, ``repr``, ``==``, ``hash`` and pickling. Settings are immutable:
+    assigning or deleting an attribute raises ``AttributeError`` pointing to ``replace``."""
 
     def to_dict(self) -> Dict[str, Any]:
         """The settings as a dict of keywords (what the constructor accepts)."""
@@ -2117,7 +2118,8 @@ def learn_from_transitions(
 def mean_interval(values: npt.ArrayLike) -> _F64:
     """The mean and 95% confidence interval across runs (the library's, as the CLI draws
     them): ``(R, T)`` gives ``(T, 3)`` (mean, lower, upper per column), ``(R,)`` gives
-    ``(3,)``."""
+    ``(3,)``. No run (``R = 0``) or a value that is not finite raises
+    ``InvalidInputError``."""
 
 @final
 class Samples:

@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any, Callable, Mapping, Optional, Union
 
 from ._rlcontrol import InvalidInputError, SweepOutcome, SweepPlan
+from ._seeds import count_value
 
 __all__ = ["sweep", "plan"]
 
@@ -120,6 +121,9 @@ def sweep(
     """
     if backend not in BACKENDS:
         raise InvalidInputError(f"unknown backend {backend!r} (known: {', '.join(BACKENDS)})")
+    if block_size is not None:
+        # Checked for every backend, so that a bad value is not silently ignored by one.
+        block_size = count_value(block_size, "block_size")
     sweep_plan = plan(source, runs=runs, trials=trials, seed=seed)
     directory = Path(out) if out is not None else _default_out(source, sweep_plan)
     sweep_plan.refuse_existing(directory, overwrite)
@@ -149,8 +153,6 @@ def _run_on_ray(
         raise ImportError(
             "backend='ray' needs Ray: pip install 'rlcontrol[ray]' (or pip install ray)"
         ) from None
-    if block_size is not None and block_size < 1:
-        raise InvalidInputError(f"block_size = {block_size}: at least 1")
     if not ray.is_initialized():
         ray.init(address=ray_address)
 

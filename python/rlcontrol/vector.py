@@ -138,12 +138,16 @@ class RustVectorEnv(VectorEnv):
         if seed is None:
             seeds: List[Optional[int]] = [None] * n
         elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            seeds = [seed_value(int(seed) + i) for i in range(n)]  # refused by name first
             super().reset(seed=int(seed))
-            seeds = [seed_value(int(seed) + i) for i in range(n)]
-        else:
+        elif isinstance(seed, (list, tuple, np.ndarray)):
             seeds = [None if s is None else seed_value(s) for s in seed]
             if len(seeds) != n:
                 raise InvalidInputError(f"{len(seeds)} seeds for {n} environments")
+        else:
+            raise InvalidInputError(
+                f"seed = {seed!r}: expected a non-negative integer, a list of one per copy, or None"
+            )
         if not self._seeded and seed is None:
             # Unseeded: copy i gets s + i for a seed s drawn from the operating system.
             base = int(np.random.SeedSequence().generate_state(1, np.uint64)[0] >> np.uint64(1))

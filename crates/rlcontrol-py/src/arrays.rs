@@ -15,7 +15,9 @@ use numpy::{
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 
-use crate::errors::invalid;
+use rlcontrol::memory::{self, Size};
+
+use crate::errors::{invalid, to_py};
 
 /// An element type the arrays of a model may hold.
 pub(crate) trait Number: Element + Copy {
@@ -98,11 +100,19 @@ macro_rules! with_view {
     };
 }
 
-/// `numpy.asarray`.
-fn asarray<'py>(object: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+/// `numpy.asarray`; a value NumPy cannot make an array of (ragged lists, objects that refuse)
+/// is an `InvalidInputError` naming `name`.
+fn asarray<'py>(object: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py, PyAny>> {
     static ASARRAY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
     let py = object.py();
-    ASARRAY.import(py, "numpy", "asarray")?.call1((object,))
+    ASARRAY
+        .import(py, "numpy", "asarray")?
+        .call1((object,))
+        .map_err(|e| {
+            let reason = e.value(py).to_string();
+            let first = reason.lines().next().unwrap_or_default().to_string();
+            invalid(py, format!("{name} is not an array of numbers: {first}"))
+        })
 }
 
 /// Whether `object` is a NumPy array.
@@ -131,8 +141,11 @@ impl<'py> Real<'py> {
         let array = if is_ndarray(object) {
             object.clone()
         } else {
-            asarray(object)?
+            asarray(object, name)?
         };
+        if let Ok(untyped) = array.cast::<PyUntypedArray>() {
+            refuse_repeated(untyped, name)?;
+        }
         if let Some(real) = Self::borrow(&array)? {
             return Ok(real);
         }
@@ -230,6 +243,39 @@ impl<'py> Real<'py> {
     }
 }
 
+/// Refuses a view that repeats its values (a stride of 0, as `numpy.broadcast_to` makes) with
+/// more elements than the memory could hold as float64: such a shape costs nothing to give,
+/// but reading or copying its elements would run out of memory or never end.
+fn refuse_repeated(array: &Bound<'_, PyUntypedArray>, name: &str) -> PyResult<()> {
+    let shape = array.shape();
+    let strides = array.strides();
+    if !shape
+        .iter()
+        .zip(strides)
+        .any(|(&n, &stride)| n > 1 && stride == 0)
+    {
+        return Ok(());
+    }
+    let elements = shape.iter().try_fold(1usize, |all, &n| all.checked_mul(n));
+    let need = elements.map_or(Size::of(usize::MAX, 16), |e| Size::of(e, 8));
+    memory::ensure(
+        name,
+        format!("an array of shape {}", shape_text(shape)),
+        need,
+    )
+    .map_err(|e| to_py(array.py(), e))
+}
+
+/// `(a, b, c)` or `(n,)`: a shape as NumPy prints it.
+pub(crate) fn shape_text(shape: &[usize]) -> String {
+    let parts: Vec<String> = shape.iter().map(usize::to_string).collect();
+    if parts.len() == 1 {
+        format!("({},)", parts[0])
+    } else {
+        format!("({})", parts.join(", "))
+    }
+}
+
 fn first_non_finite<T: Number>(view: &ArrayViewD<'_, T>) -> Option<(Vec<usize>, f64)> {
     view.indexed_iter()
         .find(|(_, x)| !x.real().is_finite())
@@ -242,7 +288,7 @@ pub(crate) fn indices(object: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<us
     let array = if is_ndarray(object) {
         object.clone()
     } else {
-        asarray(object)?
+        asarray(object, name)?
     };
     let untyped = array.cast::<PyUntypedArray>()?;
     let kind = untyped.dtype().kind();

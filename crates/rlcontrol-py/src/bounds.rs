@@ -17,7 +17,7 @@ use crate::mdp::PyFiniteMdp;
 pub(crate) fn value_iteration_bound(
     py: Python<'_>,
     mdp: &Bound<'_, PyFiniteMdp>,
-    epsilon: f64,
+    epsilon: crate::arguments::Epsilon,
     initial_value: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<usize> {
     let values = match initial_value {
@@ -37,6 +37,8 @@ pub(crate) fn value_iteration_bound(
         }
     };
     let model = &mdp.get().inner;
-    py.detach(|| rlcontrol::dp::ValueIteration::iteration_bound(model, epsilon, values.as_deref()))
-        .py_err(py)
+    py.detach(|| {
+        rlcontrol::dp::ValueIteration::iteration_bound(model, epsilon.0, values.as_deref())
+    })
+    .py_err(py)
 }

@@ -22,20 +22,22 @@ macro_rules! learner_class {
                 /// (the Q-based learners, with a linear `approximator` over the discrete
                 /// `actions`) a `ControlRun`. `observer(trial, discounted_return)` sees every
                 /// trial and stops the run by returning False.
-                #[pyo3(signature = (system, trials=None, *, max_steps=None, seed=0, approximator=None, actions=None, reference=None, observer=None))]
+                #[pyo3(signature = (system, trials=None, *, max_steps=None, seed=$crate::arguments::Seed(0), approximator=None, actions=None, reference=None, observer=None))]
+                #[pyo3(text_signature = "($self, system, trials=None, *, max_steps=None, seed=0, approximator=None, actions=None, reference=None, observer=None)")]
                 #[allow(clippy::too_many_arguments)]
                 fn learn(
                     &self,
                     py: Python<'_>,
                     system: &Bound<'_, PyAny>,
-                    trials: Option<usize>,
-                    max_steps: Option<usize>,
-                    seed: u64,
+                    trials: Option<$crate::arguments::Trials>,
+                    max_steps: Option<$crate::arguments::MaxSteps>,
+                    seed: $crate::arguments::Seed,
                     approximator: Option<&Bound<'_, PyAny>>,
                     actions: Option<$crate::actions::Actions>,
-                    reference: Option<f64>,
+                    reference: Option<$crate::arguments::Reference>,
                     observer: Option<Py<PyAny>>,
                 ) -> PyResult<Py<PyAny>> {
+                    let (trials, max_steps, seed, reference) = (trials.map(|t| t.0), max_steps.map(|m| m.0), seed.0, reference.map(|r| r.0));
                     if let Ok(mdp) = system.cast::<PyFiniteMdp>() {
                         $crate::errors::refuse_continuous_options(py, &[
                             ("approximator", approximator.is_some()),
@@ -55,21 +57,24 @@ macro_rules! learner_class {
                 /// `FiniteMdp` (default 30 runs) `LearningCurves` with `‖Q − Q*‖∞` and the
                 /// wrong actions after every trial; on a continuous `System` (default 10 runs)
                 /// `ControlCurves` with the greedy return after every trial.
-                #[pyo3(signature = (system, trials=None, *, runs=None, max_steps=None, seed=0, approximator=None, actions=None, reference=None, observer=None))]
+                #[pyo3(signature = (system, trials=None, *, runs=None, max_steps=None, seed=$crate::arguments::Seed(0), approximator=None, actions=None, reference=None, observer=None))]
+                #[pyo3(text_signature = "($self, system, trials=None, *, runs=None, max_steps=None, seed=0, approximator=None, actions=None, reference=None, observer=None)")]
                 #[allow(clippy::too_many_arguments)]
                 fn run_experiment(
                     &self,
                     py: Python<'_>,
                     system: &Bound<'_, PyAny>,
-                    trials: Option<usize>,
-                    runs: Option<usize>,
-                    max_steps: Option<usize>,
-                    seed: u64,
+                    trials: Option<$crate::arguments::Trials>,
+                    runs: Option<$crate::arguments::Runs>,
+                    max_steps: Option<$crate::arguments::MaxSteps>,
+                    seed: $crate::arguments::Seed,
                     approximator: Option<&Bound<'_, PyAny>>,
                     actions: Option<$crate::actions::Actions>,
-                    reference: Option<f64>,
+                    reference: Option<$crate::arguments::Reference>,
                     observer: Option<Py<PyAny>>,
                 ) -> PyResult<Py<PyAny>> {
+                    let (trials, max_steps, seed, reference) = (trials.map(|t| t.0), max_steps.map(|m| m.0), seed.0, reference.map(|r| r.0));
+                    let runs = runs.map(|r| r.0);
                     if let Ok(mdp) = system.cast::<PyFiniteMdp>() {
                         $crate::errors::refuse_continuous_options(py, &[
                             ("approximator", approximator.is_some()),

@@ -33,6 +33,7 @@
 //! | `sweep.rs` | parameter sweeps: whole or block by block (Ray), written as `rlcontrol run` does |
 
 mod actions;
+mod arguments;
 mod arrays;
 mod bounds;
 mod envs;
@@ -50,6 +51,7 @@ mod presets;
 mod reproduce;
 mod results;
 mod rollouts;
+mod schema;
 mod settings;
 mod solvers;
 mod sweep;
@@ -144,6 +146,6 @@ fn rlcontrol_module(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_function(wrap_pyfunction!(write_q_table, module)?)?;
     module.add_function(wrap_pyfunction!(mdp::restore_finite_mdp, module)?)?;
     module.add_function(wrap_pyfunction!(restore_settings, module)?)?;
-    module.add_function(wrap_pyfunction!(settings::settings_schema, module)?)?;
+    module.add_function(wrap_pyfunction!(schema::settings_schema, module)?)?;
     Ok(())
 }

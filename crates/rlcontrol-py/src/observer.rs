@@ -126,6 +126,19 @@ where
     T: Send,
     F: FnOnce(&mut Watcher) -> rlcontrol::Result<T> + Send,
 {
+    if let Some(callback) = &callback
+        && !callback.bind(py).is_callable()
+    {
+        let shown = callback
+            .bind(py)
+            .repr()
+            .map(|r| r.to_string())
+            .unwrap_or_default();
+        return Err(crate::errors::invalid(
+            py,
+            format!("observer = {shown}: expected a callable f(index, value) or None"),
+        ));
+    }
     let mut watcher = Watcher::new(callback);
     let result = py.detach(|| solve(&mut watcher));
     match watcher.into_error() {

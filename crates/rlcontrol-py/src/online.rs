@@ -140,6 +140,24 @@ fn experiment(
     system: &Bound<'_, PyAny>,
     options: &Options<'_, '_>,
 ) -> PyResult<(ControlExperiment, ContinuousSystem)> {
+    if system.cast::<crate::mdp::PyFiniteMdp>().is_ok() {
+        return Err(invalid(
+            py,
+            format!(
+                "system is a FiniteMdp, but {name} learns on continuous systems only ({}: \
+                 rlcontrol.systems.build(name)); on a FiniteMdp use QLearning, Sarsa, \
+                 ExpectedSarsa, QLambda, SarsaLambda, ExperienceReplay, DynaQ, \
+                 McPolicyIteration or OptimisticMc",
+                rlcontrol::systems::continuous_names()
+            ),
+        ));
+    }
+    let Ok(continuous) = system.cast::<PySystem>() else {
+        return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+            "system is a {}; expected a System (rlcontrol.systems.build(name)) or a FiniteMdp",
+            system.get_type().name()?
+        )));
+    };
     let Some(algorithm) = algorithm else {
         return Err(invalid(
             py,
@@ -147,12 +165,6 @@ fn experiment(
                 "{name} learns on finite MDPs only; on continuous systems use QLearning, Sarsa, QLambda, ExperienceReplay, ApproxDyna, OnlineLspi or ActorCritic"
             ),
         ));
-    };
-    let Ok(continuous) = system.cast::<PySystem>() else {
-        return Err(pyo3::exceptions::PyTypeError::new_err(format!(
-            "expected a FiniteMdp or a System, got {}",
-            system.get_type().name()?
-        )));
     };
     let continuous = continuous.get();
     let kind = algorithm.name();
@@ -329,41 +341,46 @@ macro_rules! online_class {
                 /// `approximator`: a `ControlRun`. What is not given (the settings' keywords
                 /// included) takes the library's preset of the system and learner, as
                 /// `rlcontrol learn` does. `observer(trial, discounted_return)` sees every trial.
-                #[pyo3(signature = (system, trials=None, *, max_steps=None, seed=0, approximator=None, actions=None, reference=None, observer=None))]
+                #[pyo3(signature = (system, trials=None, *, max_steps=None, seed=crate::arguments::Seed(0), approximator=None, actions=None, reference=None, observer=None))]
+                #[pyo3(text_signature = "($self, system, trials=None, *, max_steps=None, seed=0, approximator=None, actions=None, reference=None, observer=None)")]
                 #[allow(clippy::too_many_arguments)]
                 fn learn(
                     &self,
                     py: Python<'_>,
                     system: &Bound<'_, PyAny>,
-                    trials: Option<usize>,
-                    max_steps: Option<usize>,
-                    seed: u64,
+                    trials: Option<crate::arguments::Trials>,
+                    max_steps: Option<crate::arguments::MaxSteps>,
+                    seed: crate::arguments::Seed,
                     approximator: Option<&Bound<'_, PyAny>>,
                     actions: Option<Actions>,
-                    reference: Option<f64>,
+                    reference: Option<crate::arguments::Reference>,
                     observer: Option<Py<PyAny>>,
                 ) -> PyResult<Py<PyAny>> {
+                    let (trials, max_steps, seed, reference) = (trials.map(|t| t.0), max_steps.map(|m| m.0), seed.0, reference.map(|r| r.0));
                     let options = Options { given: &self.given, trials, runs: Some(1), max_steps, seed, approximator, actions, reference };
                     let algorithm = Some(OnlineAlgorithm::$variant(self.inner.clone()));
                     learn(py, algorithm, <$inner as SettingsView>::NAME, system, options, observer)
                 }
 
                 /// `runs` seeded runs (default 10) in parallel: `ControlCurves`.
-                #[pyo3(signature = (system, trials=None, *, runs=None, max_steps=None, seed=0, approximator=None, actions=None, reference=None, observer=None))]
+                #[pyo3(signature = (system, trials=None, *, runs=None, max_steps=None, seed=crate::arguments::Seed(0), approximator=None, actions=None, reference=None, observer=None))]
+                #[pyo3(text_signature = "($self, system, trials=None, *, runs=None, max_steps=None, seed=0, approximator=None, actions=None, reference=None, observer=None)")]
                 #[allow(clippy::too_many_arguments)]
                 fn run_experiment(
                     &self,
                     py: Python<'_>,
                     system: &Bound<'_, PyAny>,
-                    trials: Option<usize>,
-                    runs: Option<usize>,
-                    max_steps: Option<usize>,
-                    seed: u64,
+                    trials: Option<crate::arguments::Trials>,
+                    runs: Option<crate::arguments::Runs>,
+                    max_steps: Option<crate::arguments::MaxSteps>,
+                    seed: crate::arguments::Seed,
                     approximator: Option<&Bound<'_, PyAny>>,
                     actions: Option<Actions>,
-                    reference: Option<f64>,
+                    reference: Option<crate::arguments::Reference>,
                     observer: Option<Py<PyAny>>,
                 ) -> PyResult<Py<PyAny>> {
+                    let (trials, max_steps, seed, reference) = (trials.map(|t| t.0), max_steps.map(|m| m.0), seed.0, reference.map(|r| r.0));
+                    let runs = runs.map(|r| r.0);
                     let options = Options { given: &self.given, trials, runs, max_steps, seed, approximator, actions, reference };
                     let algorithm = Some(OnlineAlgorithm::$variant(self.inner.clone()));
                     run_experiment(py, algorithm, <$inner as SettingsView>::NAME, system, options, observer)

@@ -15,6 +15,7 @@ use rlcontrol::systems::ContinuousSystem;
 use rlcontrol::with_continuous_system;
 
 use crate::actions::Actions;
+use crate::arguments::Steps;
 use crate::arrays::vector;
 use crate::arrays::{Real, index_array, reals};
 use crate::errors::{IntoPy, invalid, to_py};
@@ -146,7 +147,7 @@ fn target<'a>(
         return Ok((Target::Continuous(&continuous.system, actions), count));
     }
     Err(pyo3::exceptions::PyTypeError::new_err(format!(
-        "expected a FiniteMdp or a System, got {}",
+        "system is a {}; expected a FiniteMdp or a System (rlcontrol.systems.build(name))",
         system.get_type().name()?
     )))
 }
@@ -252,10 +253,11 @@ settings_class! {
             py: Python<'_>,
             system: &Bound<'_, PyAny>,
             initial: Option<&Bound<'_, PyAny>>,
-            steps: Option<usize>,
+            steps: Option<Steps>,
             actions: Option<Actions>,
             observer: Option<Py<PyAny>>,
         ) -> PyResult<PlannedTrajectory> {
+            let steps = steps.map(|s| s.0);
             let (target, count) = target(py, system, actions)?;
             let planner = &self.inner;
             match &target {
@@ -294,7 +296,12 @@ where
     S::State: VectorState,
 {
     let initial = match initial {
-        Some(state) => continuous_state(py, state, continuous)?,
+        Some(state) => {
+            let x: S::State = continuous_state(py, state, continuous)?;
+            // A closed loop is a rollout: it starts inside the state box.
+            rlcontrol::eval::check_start(system, x.as_slice()).py_err(py)?;
+            x
+        }
         None => system.test_state(),
     };
     Ok(ClosedLoop {
@@ -371,7 +378,7 @@ fn finite_model<'a>(system: &'a Bound<'_, PyAny>) -> PyResult<&'a rlcontrol::mdp
     match system.cast::<PyFiniteMdp>() {
         Ok(mdp) => Ok(&mdp.get().inner),
         Err(_) => Err(pyo3::exceptions::PyTypeError::new_err(format!(
-            "expected a FiniteMdp, got {}",
+            "system is a {}; expected a FiniteMdp (the stochastic planner plans on finite models)",
             system.get_type().name()?
         ))),
     }
@@ -411,9 +418,10 @@ settings_class! {
             py: Python<'_>,
             system: &Bound<'_, PyAny>,
             initial: Option<&Bound<'_, PyAny>>,
-            steps: Option<usize>,
+            steps: Option<Steps>,
             observer: Option<Py<PyAny>>,
         ) -> PyResult<PlannedTrajectory> {
+            let steps = steps.map(|s| s.0);
             let mdp = finite_model(system)?;
             let x = match initial {
                 Some(state) => finite_state(py, state, mdp)?,

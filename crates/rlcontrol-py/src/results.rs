@@ -115,6 +115,26 @@ pub(crate) fn field_text(key: &str, value: &Bound<'_, PyAny>) -> PyResult<String
     ))
 }
 
+/// A constructor's argument `value` for the field `name`, or an `InvalidInputError` naming the
+/// field (`iterations = -1: expected a non-negative integer`) instead of PyO3's message, which
+/// names nothing.
+pub(crate) fn field<'py, T: pyo3::conversion::FromPyObjectOwned<'py>>(
+    value: &Bound<'py, PyAny>,
+    name: &str,
+) -> PyResult<T> {
+    value.extract::<T>().map_err(|error| {
+        let py = value.py();
+        let error: PyErr = error.into();
+        let reason = if error.is_instance_of::<pyo3::exceptions::PyOverflowError>(py) {
+            "expected a non-negative integer of at most 64 bits".to_string()
+        } else {
+            error.value(py).to_string()
+        };
+        let shown = value.repr().map(|r| r.to_string()).unwrap_or_default();
+        crate::errors::invalid(py, format!("{name} = {shown}: {reason}"))
+    })
+}
+
 /// The arguments that rebuild an object: its fields in order.
 pub(crate) fn fields_tuple<'py>(
     object: &Bound<'py, PyAny>,
@@ -157,8 +177,8 @@ macro_rules! result_class {
             #[new]
             #[pyo3(signature = ($($field),*))]
             #[allow(clippy::too_many_arguments)]
-            fn new($($field: $ty),*) -> Self {
-                $name { $($field),* }
+            fn new($($field: &Bound<'_, PyAny>),*) -> PyResult<Self> {
+                Ok($name { $($field: $crate::results::field($field, stringify!($field))?),* })
             }
 
             /// The fields as a dict (arrays as they are).
@@ -218,8 +238,8 @@ macro_rules! plotted_result {
             #[new]
             #[pyo3(signature = ($($field),*))]
             #[allow(clippy::too_many_arguments)]
-            fn new($($field: $ty),*) -> Self {
-                $name { $($field),* }
+            fn new($($field: &Bound<'_, PyAny>),*) -> PyResult<Self> {
+                Ok($name { $($field: $crate::results::field($field, stringify!($field))?),* })
             }
 
             /// The fields as a dict (arrays and objects as they are).

@@ -542,6 +542,21 @@ pub(crate) fn approximator_spec(
         Value::String(kind) => serde_json::json!({ "kind": kind }),
         other => other,
     };
+    if !json.is_object() {
+        // serde would say "expected internally tagged enum": say what is accepted instead.
+        let kinds = serde_json::from_value::<rlcontrol::approx::ApproximatorSpec>(
+            serde_json::json!({ "kind": "" }),
+        )
+        .err()
+        .map(|e| e.to_string())
+        .and_then(|e| e.split_once("expected one of ").map(|(_, k)| k.to_string()))
+        .unwrap_or_default();
+        let what = format!("a name or a dict with its `kind`, one of {kinds}");
+        return Err(to_py(
+            py,
+            rlcontrol::Error::setting("approximator", json, &what),
+        ));
+    }
     serde_json::from_value(json.clone()).map_err(|e| {
         to_py(
             py,

@@ -11,6 +11,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
 use rlcontrol::experiment::{CellRuns, Experiment, PlotFormat, Sweep, SweepResult};
 
+use crate::arguments::{Cell, Reference, Runs, Seconds, Seed, Start, Stop, Threads, Trials};
 use crate::errors::{IntoPy, invalid, report_error, to_py};
 use crate::observer::run_detached;
 
@@ -30,6 +31,15 @@ pub(crate) struct PySweepPlan {
 #[pyclass(module = "rlcontrol", name = "SweepOutcome", frozen)]
 pub(crate) struct PySweepOutcome {
     result: SweepResult,
+}
+
+/// The overrides of a plan from the checked arguments.
+fn counts(
+    runs: Option<Runs>,
+    trials: Option<Trials>,
+    seed: Option<Seed>,
+) -> (Option<usize>, Option<usize>, Option<u64>) {
+    (runs.map(|r| r.0), trials.map(|t| t.0), seed.map(|s| s.0))
 }
 
 fn plan(
@@ -62,11 +72,11 @@ impl PySweepPlan {
     fn new(
         py: Python<'_>,
         text: String,
-        runs: Option<usize>,
-        trials: Option<usize>,
-        seed: Option<u64>,
+        runs: Option<Runs>,
+        trials: Option<Trials>,
+        seed: Option<Seed>,
     ) -> PyResult<Self> {
-        plan(text, (runs, trials, seed)).py_err(py)
+        plan(text, counts(runs, trials, seed)).py_err(py)
     }
 
     /// A sweep from the JSON text of an experiment dictionary (keys as in the TOML file).
@@ -75,15 +85,15 @@ impl PySweepPlan {
     fn from_json(
         py: Python<'_>,
         json: &str,
-        runs: Option<usize>,
-        trials: Option<usize>,
-        seed: Option<u64>,
+        runs: Option<Runs>,
+        trials: Option<Trials>,
+        seed: Option<Seed>,
     ) -> PyResult<Self> {
         let table: toml::Table = serde_json::from_str(json)
             .map_err(|e| invalid(py, format!("the experiment dictionary: {e}")))?;
         let text = toml::to_string(&table)
             .map_err(|e| invalid(py, format!("the experiment dictionary: {e}")))?;
-        plan(text, (runs, trials, seed)).py_err(py)
+        plan(text, counts(runs, trials, seed)).py_err(py)
     }
 
     /// The swept settings' dotted paths, the first varying slowest.
@@ -152,18 +162,20 @@ impl PySweepPlan {
     fn run_block<'py>(
         &self,
         py: Python<'py>,
-        cell: usize,
-        start: usize,
-        stop: usize,
-        reference: Option<f64>,
-        threads: Option<usize>,
+        cell: Cell,
+        start: Start,
+        stop: Stop,
+        reference: Option<Reference>,
+        threads: Option<Threads>,
         observer: Option<Py<PyAny>>,
     ) -> PyResult<Bound<'py, PyBytes>> {
+        let (cell, start, stop) = (cell.0, start.0, stop.0);
+        let (reference, threads) = (reference.map(|r| r.0), threads.map(|t| t.0));
         let Some(sweep_cell) = self.sweep.cells().get(cell) else {
             return Err(invalid(
                 py,
                 format!(
-                    "cell {cell}: the sweep has {} cells",
+                    "cell = {cell}: the sweep has {} cells",
                     self.sweep.cells().len()
                 ),
             ));
@@ -172,7 +184,7 @@ impl PySweepPlan {
             return Err(invalid(
                 py,
                 format!(
-                    "runs {start}..{stop} of cell {cell}: a non-empty range within 0..{}",
+                    "start = {start}, stop = {stop}: runs {start}..{stop} of cell {cell}, a non-empty range within 0..{}",
                     sweep_cell.runs()
                 ),
             ));
@@ -228,15 +240,17 @@ impl PySweepPlan {
     /// Writes `outcome` into `out` — `sweep.csv`, `sweep.json` (with `seconds`) and the
     /// plots, the files `rlcontrol run` writes — and returns the summary as a dict. Existing
     /// files are kept unless `overwrite`.
-    #[pyo3(signature = (outcome, out, *, seconds=0.0, overwrite=false))]
+    #[pyo3(signature = (outcome, out, *, seconds=Seconds(0.0), overwrite=false))]
+    #[pyo3(text_signature = "($self, outcome, out, *, seconds=0.0, overwrite=False)")]
     fn write<'py>(
         &self,
         py: Python<'py>,
         outcome: &PySweepOutcome,
         out: PathBuf,
-        seconds: f64,
+        seconds: Seconds,
         overwrite: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
+        let seconds = seconds.0;
         self.refuse_existing(py, out.clone(), overwrite)?;
         let summary = py
             .detach(|| {
@@ -308,11 +322,11 @@ type Reduced = (String, Option<usize>, Option<usize>, Option<u64>);
 pub(crate) fn restore_sweep_plan(
     py: Python<'_>,
     text: String,
-    runs: Option<usize>,
-    trials: Option<usize>,
-    seed: Option<u64>,
+    runs: Option<Runs>,
+    trials: Option<Trials>,
+    seed: Option<Seed>,
 ) -> PyResult<PySweepPlan> {
-    plan(text, (runs, trials, seed)).py_err(py)
+    plan(text, counts(runs, trials, seed)).py_err(py)
 }
 
 /// Adds the sweep classes and functions to the module.

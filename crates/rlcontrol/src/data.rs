@@ -1,6 +1,7 @@
 //! Data shared by every layer: states as vectors of reals ([`VectorState`]), batches of
-//! transition samples ([`Samples`] and its borrowed view [`SamplesRef`]) and transitions logged
-//! on a finite plant ([`LoggedTransition`]).
+//! transition samples ([`Samples`] and its borrowed view [`SamplesRef`]), transitions logged
+//! on a finite plant ([`LoggedTransition`]) and closed-loop trajectories as flat numbers
+//! ([`TrajectoryRecord`]: what experiments store and the systems' task criteria judge).
 
 use crate::error::{Error, Result};
 
@@ -193,11 +194,18 @@ impl<'a> SamplesRef<'a> {
                     crate::error::plural(actions, "action")
                 )));
             }
-            let finite = self.rewards[i].is_finite()
-                && self.state(i).iter().all(|v| v.is_finite())
-                && self.next_state(i).iter().all(|v| v.is_finite());
-            if !finite {
-                return Err(Error::Format(format!("sample {i}: a value is not finite")));
+            let finite = |values: &[f64]| values.iter().all(|v| v.is_finite());
+            let bad = if !self.rewards[i].is_finite() {
+                Some("its reward (rewards)")
+            } else if !finite(self.state(i)) {
+                Some("its state (states)")
+            } else if !finite(self.next_state(i)) {
+                Some("its next state (next_states)")
+            } else {
+                None
+            };
+            if let Some(what) = bad {
+                return Err(Error::Format(format!("sample {i}: {what} is not finite")));
             }
         }
         Ok(())
@@ -246,5 +254,50 @@ impl LoggedTransition {
     /// The recorded action in `x_{k+1}` as an index.
     pub fn next_action_index(&self) -> Option<usize> {
         self.next_action.map(|u| u as usize)
+    }
+}
+
+/// A trajectory as flat numbers: the closed-loop rollout of a learned policy that experiments
+/// store and that the task criteria of the continuous systems judge.
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct TrajectoryRecord {
+    /// State dimension.
+    pub dimension: usize,
+    /// `x_0 … x_K`, row-major.
+    pub states: Vec<f64>,
+    /// `u_0 … u_{K−1}` as action values, row-major with `action_dimension` values each.
+    pub actions: Vec<f64>,
+    /// Coordinates per action (1 for a scalar input, 2 for the arm's torques).
+    #[serde(default = "one")]
+    pub action_dimension: usize,
+    /// `r_1 … r_K`.
+    pub rewards: Vec<f64>,
+}
+
+fn one() -> usize {
+    1
+}
+
+impl TrajectoryRecord {
+    /// The values of coordinate `i` of the actions, in step order (`u` itself for a scalar
+    /// input).
+    pub fn action_coordinate(&self, i: usize) -> Vec<f64> {
+        let d = self.action_dimension.max(1);
+        self.actions.iter().skip(i).step_by(d).copied().collect()
+    }
+
+    /// Number of steps (actions applied).
+    pub fn steps(&self) -> usize {
+        self.rewards.len()
+    }
+
+    /// The states `x_0 … x_K`, one slice each (none when the record is empty).
+    pub fn state_rows(&self) -> impl Iterator<Item = &[f64]> {
+        self.states.chunks_exact(self.dimension.max(1))
+    }
+
+    /// The last state (empty for an empty record).
+    pub fn final_state(&self) -> &[f64] {
+        &self.states[self.states.len().saturating_sub(self.dimension)..]
     }
 }

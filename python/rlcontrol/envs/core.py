@@ -198,9 +198,11 @@ class SystemEnv(gym.Env):
         self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
     ) -> Tuple[Observation, Dict[str, Any]]:
         """Starts an episode (see the class's docstring for ``seed`` and ``options``)."""
+        # Checked before Gymnasium sees it, so that a bad seed is refused by name.
+        folded = None if seed is None else seed_value(seed)
         super().reset(seed=seed)
-        if seed is not None:
-            self._core.seed(0, seed_value(seed))
+        if folded is not None:
+            self._core.seed(0, folded)
         elif not self._seeded:
             # Unseeded: a seed from Gymnasium's generator (itself seeded from the OS).
             self._core.seed(0, int(self.np_random.integers(0, 2**63)))

@@ -24,6 +24,7 @@ use pyo3::prelude::*;
 use rlcontrol::mdp::ActionList;
 use rlcontrol::systems::{AnyVectorEnvironment, ContinuousPreset, Gridworld, InitialChoice};
 
+use crate::arguments::{Gamma, Reward};
 use crate::errors::{IntoPy, invalid};
 use crate::mdp::PyFiniteMdp;
 
@@ -79,15 +80,16 @@ impl PyVectorEnvironment {
 
 /// The finite MDP of a gridworld given as map text (`S` start, `G` goal, `#` wall, `.` free).
 #[pyfunction]
-#[pyo3(signature = (text, reward=1.0, gamma=rlcontrol::systems::GRIDWORLD_GAMMA))]
+#[pyo3(signature = (text, reward=Reward(1.0), gamma=Gamma(rlcontrol::systems::GRIDWORLD_GAMMA)))]
+#[pyo3(text_signature = "(text, reward=1.0, gamma=...)")]
 pub(crate) fn gridworld_from_text(
     py: Python<'_>,
     text: &str,
-    reward: f64,
-    gamma: f64,
+    reward: Reward,
+    gamma: Gamma,
 ) -> PyResult<PyFiniteMdp> {
     let mdp = Gridworld::parse(text)
-        .and_then(|world| world.to_mdp(reward, gamma))
+        .and_then(|world| world.to_mdp(reward.0, gamma.0))
         .py_err(py)?;
     Ok(PyFiniteMdp::new(mdp, Some("gridworld".into())))
 }

@@ -10,31 +10,35 @@ use rlcontrol::with_any_vector_environment;
 
 use super::stepping::StateValue;
 use super::{PyVectorEnvironment, Source, initial_choice};
+use crate::arguments::{CopyIndex, MaxSteps, NumEnvs, Seed};
 use crate::errors::{IntoPy, invalid};
 use crate::mdp::PyFiniteMdp;
 
 #[pymethods]
 impl PyVectorEnvironment {
     #[new]
-    #[pyo3(signature = (system, num_envs=1, max_steps=None, discrete_actions=false, actions=None, initial="default", seed=0))]
+    #[pyo3(signature = (system, num_envs=NumEnvs(1), max_steps=None, discrete_actions=false, actions=None, initial="default", seed=Seed(0)))]
+    #[pyo3(
+        text_signature = "(system, num_envs=1, max_steps=None, discrete_actions=False, actions=None, initial=\"default\", seed=0)"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         system: &Bound<'_, PyAny>,
-        num_envs: usize,
-        max_steps: Option<usize>,
+        num_envs: NumEnvs,
+        max_steps: Option<MaxSteps>,
         discrete_actions: bool,
         actions: Option<crate::actions::Actions>,
         initial: &str,
-        seed: u64,
+        seed: Seed,
     ) -> PyResult<Self> {
         let options = VectorOptions {
-            num_envs,
-            max_steps,
+            num_envs: num_envs.0,
+            max_steps: max_steps.map(|m| m.0),
             discrete_actions,
             actions: actions.map(ActionList::from),
             initial: initial_choice(py, initial)?,
-            seed,
+            seed: seed.0,
         };
         Self::from_python(py, system, options)
     }
@@ -174,8 +178,8 @@ impl PyVectorEnvironment {
     }
 
     /// Reseeds copy `i`'s generator with `seed`.
-    fn seed(&mut self, py: Python<'_>, i: usize, seed: u64) -> PyResult<()> {
-        self.batch.seed_copy(i, seed).py_err(py)
+    fn seed(&mut self, py: Python<'_>, i: CopyIndex, seed: Seed) -> PyResult<()> {
+        self.batch.seed_copy(i.0, seed.0).py_err(py)
     }
 
     /// Resets copy `i` and returns its observation: from `state` if given, else drawn from
@@ -184,10 +188,11 @@ impl PyVectorEnvironment {
     fn reset(
         &mut self,
         py: Python<'_>,
-        i: usize,
+        i: CopyIndex,
         initial: Option<&str>,
         state: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Py<PyAny>> {
+        let i = i.0;
         self.check_copy(py, i)?;
         if let Some(state) = state {
             let reset = match self.state_from(py, state)? {
@@ -211,9 +216,9 @@ impl PyVectorEnvironment {
     }
 
     /// Copy `i`'s observation: an int (finite) or a new float64 array `[angle, velocity]`.
-    fn observation(&self, py: Python<'_>, i: usize) -> PyResult<Py<PyAny>> {
-        self.check_copy(py, i)?;
-        self.observation_of(py, i)
+    fn observation(&self, py: Python<'_>, i: CopyIndex) -> PyResult<Py<PyAny>> {
+        self.check_copy(py, i.0)?;
+        self.observation_of(py, i.0)
     }
 
     /// Steps the one copy of a single environment: `(observation, reward, terminated,

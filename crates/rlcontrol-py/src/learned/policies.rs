@@ -143,8 +143,9 @@ impl PyPolicy {
         py: Python<'_>,
         system: &Bound<'_, PyAny>,
         initial: Option<&Bound<'_, PyAny>>,
-        steps: Option<usize>,
+        steps: Option<crate::arguments::Steps>,
     ) -> PyResult<TrajectoryResult> {
+        let steps = steps.map(|s| s.0);
         let policy = &self.inner;
         let inputs = policy.inputs();
         if let Ok(mdp) = system.cast::<PyFiniteMdp>() {
@@ -159,7 +160,7 @@ impl PyPolicy {
         }
         let Ok(continuous) = system.cast::<PySystem>() else {
             return Err(pyo3::exceptions::PyTypeError::new_err(format!(
-                "expected a System or a FiniteMdp, got {}",
+                "system is a {}; expected a System (rlcontrol.systems.build(name)) or a FiniteMdp",
                 system.get_type().name()?
             )));
         };

@@ -6,6 +6,7 @@ use rlcontrol::data::LoggedTransition;
 use rlcontrol::td::{LoggedLearning, LoggedRule};
 use serde_json::Value;
 
+use crate::arguments::{Alpha, Epsilon, Gamma, Lambda, NumActions, NumStates};
 use crate::arrays::{Real, indices, reals};
 use crate::arrays::{index_vector, q_array, vector};
 use crate::errors::{IntoPy, invalid, to_py};
@@ -108,7 +109,10 @@ fn real_column(
 /// default the next row's action within the episode). `num_states` and `num_actions` default
 /// to one more than the largest index seen.
 #[pyfunction]
-#[pyo3(signature = (states, actions, rewards, next_states, terminal, *, alpha, gamma, rule="q-learning", lambda_=0.0, epsilon=0.0, episode_end=None, next_actions=None, num_states=None, num_actions=None))]
+#[pyo3(signature = (states, actions, rewards, next_states, terminal, *, alpha, gamma, rule="q-learning", lambda_=Lambda(0.0), epsilon=Epsilon(0.0), episode_end=None, next_actions=None, num_states=None, num_actions=None))]
+#[pyo3(
+    text_signature = "(states, actions, rewards, next_states, terminal, *, alpha, gamma, rule=\"q-learning\", lambda_=0.0, epsilon=0.0, episode_end=None, next_actions=None, num_states=None, num_actions=None)"
+)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn learn_from_transitions(
     py: Python<'_>,
@@ -117,16 +121,17 @@ pub(crate) fn learn_from_transitions(
     rewards: &Bound<'_, PyAny>,
     next_states: &Bound<'_, PyAny>,
     terminal: &Bound<'_, PyAny>,
-    alpha: f64,
-    gamma: f64,
+    alpha: Alpha,
+    gamma: Gamma,
     rule: &str,
-    lambda_: f64,
-    epsilon: f64,
+    lambda_: Lambda,
+    epsilon: Epsilon,
     episode_end: Option<&Bound<'_, PyAny>>,
     next_actions: Option<&Bound<'_, PyAny>>,
-    num_states: Option<usize>,
-    num_actions: Option<usize>,
+    num_states: Option<NumStates>,
+    num_actions: Option<NumActions>,
 ) -> PyResult<LoggedLearningResult> {
+    let (num_states, num_actions) = (num_states.map(|s| s.0), num_actions.map(|a| a.0));
     let rule: LoggedRule = serde_json::from_value(Value::from(rule)).map_err(|_| {
         to_py(
             py,
@@ -193,10 +198,10 @@ pub(crate) fn learn_from_transitions(
         .collect::<PyResult<_>>()?;
     let settings = LoggedLearning {
         rule,
-        alpha,
-        gamma,
-        lambda: lambda_,
-        epsilon,
+        alpha: alpha.0,
+        gamma: gamma.0,
+        lambda: lambda_.0,
+        epsilon: epsilon.0,
     };
     let q = py
         .detach(|| settings.learn(&log, states_count, actions_count))
@@ -211,12 +216,12 @@ pub(crate) fn learn_from_transitions(
 
 /// The mean and 95% confidence interval across runs (the library's, as in the CLI's curves):
 /// `values` float `(R, T)` gives float64 `(T, 3)` (mean, lower, upper per column); `(R,)` gives
-/// `(3,)`.
+/// `(3,)`. No run (`R = 0`: NumPy's mean would be NaN) or a value that is not finite is an
+/// `InvalidInputError` naming `values`.
 #[pyfunction]
 pub(crate) fn mean_interval(py: Python<'_>, values: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
     let array = Real::new(values, "values")?;
     let shape = array.shape();
-    let all = array.to_vec();
     let (runs, columns) = match shape[..] {
         [r] => (r, 1),
         [r, t] => (r, t),
@@ -227,6 +232,23 @@ pub(crate) fn mean_interval(py: Python<'_>, values: &Bound<'_, PyAny>) -> PyResu
             ));
         }
     };
+    // The mean of no run is undefined (NumPy's would be NaN with a warning).
+    if runs == 0 {
+        return Err(invalid(
+            py,
+            format!(
+                "values of shape {} holds no run; expected at least one row (R ≥ 1)",
+                crate::arrays::shape_text(&shape)
+            ),
+        ));
+    }
+    if let Some((index, value)) = array.first_non_finite() {
+        return Err(invalid(
+            py,
+            format!("values{index:?} = {value}; expected finite numbers"),
+        ));
+    }
+    let all = array.to_vec();
     let mut out = Vec::with_capacity(columns * 3);
     for c in 0..columns {
         let column: Vec<f64> = (0..runs).map(|r| all[r * columns + c]).collect();

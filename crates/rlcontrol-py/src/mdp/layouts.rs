@@ -13,7 +13,7 @@ use pyo3::types::{PyList, PyTuple};
 use rlcontrol::ModelError;
 use rlcontrol::mdp::{FiniteMdp, TransitionTable};
 
-use crate::arrays::{Real, indices, is_ndarray, is_sparse};
+use crate::arrays::{Real, indices, is_ndarray, is_sparse, shape_text};
 use crate::errors::{IntoPy, invalid, to_py};
 
 /// A matrix `(S, S)` of one action: dense or CSR.
@@ -22,11 +22,13 @@ enum Matrix<'py> {
     Sparse(Csr<'py>),
 }
 
-/// The CSR arrays of a SciPy sparse matrix in canonical form (sorted, no duplicates).
+/// The CSR arrays of a SciPy sparse matrix in canonical form (sorted, no duplicates); the
+/// column indices read as non-negative integers (a negative or fractional one is refused, not
+/// cast to a state).
 struct Csr<'py> {
     shape: (usize, usize),
     indptr: Vec<usize>,
-    indices: Real<'py>,
+    columns: Vec<usize>,
     data: Real<'py>,
 }
 
@@ -39,6 +41,17 @@ impl<'py> Csr<'py> {
         } else {
             matrix.call_method0("tocsr")?
         };
+        // Integer column indices, checked before SciPy sorts them (which fails on others).
+        let kind = csr.getattr("indices")?.getattr("dtype")?.getattr("kind")?;
+        if !matches!(kind.extract::<String>()?.as_str(), "i" | "u") {
+            return Err(invalid(
+                py,
+                format!(
+                    "{name}.indices has dtype {}; expected integer column indices",
+                    csr.getattr("indices")?.getattr("dtype")?.str()?
+                ),
+            ));
+        }
         if !csr.getattr("has_canonical_format")?.is_truthy()? {
             // Duplicates are summed and indices sorted, on a copy: the caller's matrix stays.
             csr = csr.call_method0("copy")?;
@@ -46,14 +59,15 @@ impl<'py> Csr<'py> {
         }
         let shape: (usize, usize) = csr.getattr("shape")?.extract()?;
         let (_, indptr) = indices(&csr.getattr("indptr")?, &format!("{name}.indptr"))?;
-        let indices_array = Real::new(&csr.getattr("indices")?, &format!("{name}.indices"))?;
+        let (columns_shape, columns) =
+            indices(&csr.getattr("indices")?, &format!("{name}.indices"))?;
         let data = Real::new(&csr.getattr("data")?, name)?;
         let entries = data.shape().first().copied().unwrap_or(0);
         let consistent = indptr.len() == shape.0 + 1
             && indptr.first() == Some(&0)
             && indptr.last() == Some(&entries)
             && indptr.windows(2).all(|w| w[0] <= w[1])
-            && indices_array.shape() == [entries];
+            && columns_shape == [entries];
         if !consistent {
             return Err(invalid(
                 py,
@@ -63,15 +77,16 @@ impl<'py> Csr<'py> {
         Ok(Csr {
             shape,
             indptr,
-            indices: indices_array,
+            columns,
             data,
         })
     }
 
     /// The columns and values of row `s`.
-    fn row(&self, s: usize, columns: &mut Vec<f64>, values: &mut Vec<f64>) {
+    fn row(&self, s: usize, columns: &mut Vec<usize>, values: &mut Vec<f64>) {
         let range = self.indptr[s]..self.indptr[s + 1];
-        self.indices.range(range.clone(), columns);
+        columns.clear();
+        columns.extend_from_slice(&self.columns[range.clone()]);
         self.data.range(range, values);
     }
 
@@ -80,7 +95,7 @@ impl<'py> Csr<'py> {
         let (mut lo, mut hi) = (self.indptr[s], self.indptr[s + 1]);
         while lo < hi {
             let mid = lo + (hi - lo) / 2;
-            let column = self.indices.get(&[mid]) as usize;
+            let column = self.columns[mid];
             match column.cmp(&t) {
                 std::cmp::Ordering::Less => lo = mid + 1,
                 std::cmp::Ordering::Greater => hi = mid,
@@ -129,7 +144,7 @@ impl<'py> Matrix<'py> {
                 let (index, value) = c.data.first_non_finite()?;
                 let j = index[0];
                 let s = c.indptr.partition_point(|&start| start <= j) - 1;
-                Some((s, c.indices.get(&[j]) as usize, value))
+                Some((s, c.columns[j], value))
             }
         }
     }
@@ -196,16 +211,6 @@ impl Rewards<'_> {
     }
 }
 
-/// `(a, b, c)` with the dimensions of `shape`.
-fn shape_text(shape: &[usize]) -> String {
-    let parts: Vec<String> = shape.iter().map(usize::to_string).collect();
-    if parts.len() == 1 {
-        format!("({},)", parts[0])
-    } else {
-        format!("({})", parts.join(", "))
-    }
-}
-
 /// Whether `object` is a sequence of per-action matrices rather than one array: a list, a
 /// tuple or a NumPy array of objects.
 fn is_sequence_of_matrices(object: &Bound<'_, PyAny>) -> PyResult<bool> {
@@ -228,16 +233,14 @@ fn read_transitions<'py>(p: &Bound<'py, PyAny>) -> PyResult<(Transitions<'py>, u
         ));
     }
     if is_sequence_of_matrices(p)? {
-        let mut matrices = Vec::new();
-        for (a, item) in p.try_iter()?.enumerate() {
-            matrices.push(Matrix::new(&item?, &format!("P[{a}]"))?);
-        }
-        let Some(first) = matrices.first() else {
+        let items: Vec<Bound<'py, PyAny>> = p.try_iter()?.collect::<PyResult<_>>()?;
+        let Some(item) = items.first() else {
             return Err(invalid(
                 py,
                 "P holds no matrix; expected one (S, S) matrix per action",
             ));
         };
+        let first = Matrix::new(item, "P[0]")?;
         let states = match first.shape()[..] {
             [s, t] if s == t => s,
             _ => {
@@ -250,6 +253,12 @@ fn read_transitions<'py>(p: &Bound<'py, PyAny>) -> PyResult<(Transitions<'py>, u
                 ));
             }
         };
+        // Before the other matrices are read (a list may repeat one large matrix).
+        ensure_model_fits(py, items.len(), states)?;
+        let mut matrices = vec![first];
+        for (a, item) in items.iter().enumerate().skip(1) {
+            matrices.push(Matrix::new(item, &format!("P[{a}]"))?);
+        }
         for (a, m) in matrices.iter().enumerate() {
             if m.shape() != [states, states] {
                 return Err(invalid(
@@ -388,11 +397,12 @@ fn check_rewards(py: Python<'_>, rewards: &Rewards<'_>) -> PyResult<()> {
 /// renormalized by the library's rule), and the expected reward of every row when `R` gives it
 /// per state or per state-action pair (MDPToolbox uses those values as they are).
 fn build_table(
+    py: Python<'_>,
     transitions: &Transitions<'_>,
     rewards: &Rewards<'_>,
     actions: usize,
     states: usize,
-) -> (TransitionTable, Option<Vec<f64>>) {
+) -> PyResult<(TransitionTable, Option<Vec<f64>>)> {
     let mut table = TransitionTable::new(states, actions);
     table.row_start.reserve(states * actions);
     let single: Vec<bool> = match transitions {
@@ -403,6 +413,10 @@ fn build_table(
     let mut expected = Vec::with_capacity(if constant { states * actions } else { 0 });
     let (mut columns, mut values, mut lane) = (Vec::new(), Vec::new(), Vec::new());
     for s in 0..states {
+        if s % 1024 == 1023 {
+            // A large model takes a while to read: Ctrl-C stops it.
+            py.check_signals()?;
+        }
         for (a, &single) in single.iter().enumerate() {
             match transitions {
                 Transitions::Dense(p) => {
@@ -422,11 +436,7 @@ fn build_table(
                 expected.push(r);
             }
             let successors = values.iter().enumerate().map(|(j, &probability)| {
-                let t = if columns.is_empty() {
-                    j
-                } else {
-                    columns[j] as usize
-                };
+                let t = if columns.is_empty() { j } else { columns[j] };
                 // A column beyond the states is reported by the validation as out of range.
                 let reward = if probability == 0.0 {
                     0.0
@@ -444,7 +454,16 @@ fn build_table(
             }
         }
     }
-    (table, constant.then_some(expected))
+    Ok((table, constant.then_some(expected)))
+}
+
+/// Refuses a model of `actions` × `states` rows (each with at least one successor) that the
+/// memory cannot hold, before its rows are read: a list repeating one large sparse matrix, or a
+/// broadcast view, is cheap to give.
+fn ensure_model_fits(py: Python<'_>, actions: usize, states: usize) -> PyResult<()> {
+    let shape = format!("{actions} actions × {states} states");
+    let entries = states.saturating_mul(actions);
+    TransitionTable::ensure_fits("P", shape, states, actions, entries).py_err(py)
 }
 
 /// The finite MDP of `P` and `R` in MDPToolbox's layouts (see the module documentation).
@@ -460,7 +479,8 @@ pub(super) fn model_from_arrays(
     if states == 0 {
         return Err(to_py(py, ModelError::NoStates.into()));
     }
-    let (table, expected) = build_table(&transitions, &rewards, actions, states);
+    ensure_model_fits(py, actions, states)?;
+    let (table, expected) = build_table(py, &transitions, &rewards, actions, states)?;
     py.detach(|| {
         let mdp = FiniteMdp::new(table, gamma)?;
         match expected {

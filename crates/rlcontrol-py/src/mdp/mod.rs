@@ -109,12 +109,12 @@ impl PyFiniteMdp {
         py: Python<'_>,
         P: &Bound<'_, PyAny>,
         R: &Bound<'_, PyAny>,
-        gamma: f64,
+        gamma: crate::arguments::Gamma,
         terminal: Option<&Bound<'_, PyAny>>,
         state_names: Option<Vec<String>>,
         action_names: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let mdp = layouts::model_from_arrays(py, P, R, gamma)?;
+        let mdp = layouts::model_from_arrays(py, P, R, gamma.0)?;
         let mdp = decorate(py, mdp, terminal, state_names, action_names)?;
         Ok(PyFiniteMdp::new(mdp, None))
     }
@@ -123,7 +123,12 @@ impl PyFiniteMdp {
     /// overrides the file's discount factor.
     #[staticmethod]
     #[pyo3(signature = (path, gamma=None))]
-    fn read(py: Python<'_>, path: std::path::PathBuf, gamma: Option<f64>) -> PyResult<Self> {
+    fn read(
+        py: Python<'_>,
+        path: std::path::PathBuf,
+        gamma: Option<crate::arguments::Gamma>,
+    ) -> PyResult<Self> {
+        let gamma = gamma.map(|g| g.0);
         let mdp = py
             .detach(|| rlcontrol::files::read_mdp(&path, gamma))
             .py_err(py)?;
@@ -143,7 +148,8 @@ impl PyFiniteMdp {
     }
 
     /// The same model with discount factor `gamma`.
-    fn with_gamma(&self, py: Python<'_>, gamma: f64) -> PyResult<Self> {
+    fn with_gamma(&self, py: Python<'_>, gamma: crate::arguments::Gamma) -> PyResult<Self> {
+        let gamma = gamma.0;
         let mdp = self.inner.clone().with_gamma(gamma).py_err(py)?;
         Ok(PyFiniteMdp::new(mdp, self.name.clone()))
     }

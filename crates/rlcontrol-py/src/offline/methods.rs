@@ -57,11 +57,11 @@ settings_class! {
             approximator: Option<&Bound<'_, PyAny>>,
             actions: Option<Actions>,
             system: Option<&Bound<'_, PyAny>>,
-            gamma: Option<f64>,
+            gamma: Option<crate::arguments::Gamma>,
             bounds: Option<(Vec<f64>, Vec<f64>)>,
             observer: Option<Py<PyAny>>,
         ) -> PyResult<FitResult> {
-            let (p, spec) = prepare(py, samples, actions, approximator, "fitted-q-iteration", system, gamma, bounds)?;
+            let (p, spec) = prepare(py, samples, actions, approximator, "fitted-q-iteration", system, gamma.map(|g| g.0), bounds)?;
             super::fit_samples(py, SampleMethod::FittedQIteration(self.inner), &p, &spec, observer)
         }
     }
@@ -83,11 +83,11 @@ settings_class! {
             approximator: Option<&Bound<'_, PyAny>>,
             actions: Option<Actions>,
             system: Option<&Bound<'_, PyAny>>,
-            gamma: Option<f64>,
+            gamma: Option<crate::arguments::Gamma>,
             bounds: Option<(Vec<f64>, Vec<f64>)>,
             observer: Option<Py<PyAny>>,
         ) -> PyResult<FitResult> {
-            let (p, spec) = prepare(py, samples, actions, approximator, "lspi", system, gamma, bounds)?;
+            let (p, spec) = prepare(py, samples, actions, approximator, "lspi", system, gamma.map(|g| g.0), bounds)?;
             super::fit_samples(py, SampleMethod::Lspi(self.inner.clone()), &p, &spec, observer)
         }
     }
@@ -109,11 +109,11 @@ settings_class! {
             approximator: Option<&Bound<'_, PyAny>>,
             actions: Option<Actions>,
             system: Option<&Bound<'_, PyAny>>,
-            gamma: Option<f64>,
+            gamma: Option<crate::arguments::Gamma>,
             bounds: Option<(Vec<f64>, Vec<f64>)>,
             observer: Option<Py<PyAny>>,
         ) -> PyResult<FitResult> {
-            let (p, spec) = prepare(py, samples, actions, approximator, "fitted-q-iteration", system, gamma, bounds)?;
+            let (p, spec) = prepare(py, samples, actions, approximator, "fitted-q-iteration", system, gamma.map(|g| g.0), bounds)?;
             super::fit_samples(py, SampleMethod::ApproximatePolicyIteration(self.inner), &p, &spec, observer)
         }
     }
@@ -136,11 +136,11 @@ settings_class! {
             approximator: Option<&Bound<'_, PyAny>>,
             actions: Option<Actions>,
             system: Option<&Bound<'_, PyAny>>,
-            gamma: Option<f64>,
+            gamma: Option<crate::arguments::Gamma>,
             bounds: Option<(Vec<f64>, Vec<f64>)>,
             observer: Option<Py<PyAny>>,
         ) -> PyResult<FitResult> {
-            let (p, spec) = prepare(py, samples, actions, approximator, "fitted-q-iteration", system, gamma, bounds)?;
+            let (p, spec) = prepare(py, samples, actions, approximator, "fitted-q-iteration", system, gamma.map(|g| g.0), bounds)?;
             let next = next_actions(py, policy, &p.samples.inner, p.domain.actions)?;
             let method = SampleMethod::FittedPolicyEvaluation { settings: self.inner, next_actions: &next };
             super::fit_samples(py, method, &p, &spec, observer)
@@ -166,10 +166,10 @@ settings_class! {
             approximator: Option<&Bound<'_, PyAny>>,
             actions: Option<Actions>,
             system: Option<&Bound<'_, PyAny>>,
-            gamma: Option<f64>,
+            gamma: Option<crate::arguments::Gamma>,
             bounds: Option<(Vec<f64>, Vec<f64>)>,
         ) -> PyResult<FitResult> {
-            let (p, spec) = prepare(py, samples, actions, approximator, "lspi", system, gamma, bounds)?;
+            let (p, spec) = prepare(py, samples, actions, approximator, "lspi", system, gamma.map(|g| g.0), bounds)?;
             let next = next_actions(py, policy, &p.samples.inner, p.domain.actions)?;
             let method = SampleMethod::LstdQ { settings: self.inner.clone(), next_actions: &next };
             super::fit_samples(py, method, &p, &spec, None)

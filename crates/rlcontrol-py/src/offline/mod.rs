@@ -36,15 +36,24 @@ use crate::systems::PySystem;
 use rlcontrol::experiment::presets;
 use samples::samples_from_arrays;
 
-/// The continuous system behind `system`, or a type error.
+/// The continuous system behind `system`, or a type error naming it (the callers that also
+/// take a FiniteMdp have taken it before).
 pub(crate) fn continuous<'a>(system: &'a Bound<'_, PyAny>) -> PyResult<&'a PySystem> {
-    match system.cast::<PySystem>() {
-        Ok(s) => Ok(s.get()),
-        Err(_) => Err(pyo3::exceptions::PyTypeError::new_err(format!(
-            "expected a System or a FiniteMdp, got {}",
-            system.get_type().name()?
-        ))),
+    if let Ok(s) = system.cast::<PySystem>() {
+        return Ok(s.get());
     }
+    let message = if system.cast::<PyFiniteMdp>().is_ok() {
+        "system is a FiniteMdp; this method needs a continuous System \
+         (rlcontrol.systems.build(name))"
+            .to_string()
+    } else {
+        format!(
+            "system is a {}; expected a System (rlcontrol.systems.build(name)), or a FiniteMdp \
+             where the method takes one",
+            system.get_type().name()?
+        )
+    };
+    Err(pyo3::exceptions::PyTypeError::new_err(message))
 }
 
 /// What a sample-based method runs on: the samples, γ and the state box.
@@ -214,7 +223,8 @@ plotted_result! {
 
         /// `policy.rollout(system, initial, steps)`: the greedy trajectory.
         #[pyo3(signature = (system, initial=None, steps=None))]
-        fn rollout<'py>(slf: &Bound<'py, Self>, system: &Bound<'py, PyAny>, initial: Option<&Bound<'py, PyAny>>, steps: Option<usize>) -> PyResult<Bound<'py, PyAny>> {
+        fn rollout<'py>(slf: &Bound<'py, Self>, system: &Bound<'py, PyAny>, initial: Option<&Bound<'py, PyAny>>, steps: Option<crate::arguments::Steps>) -> PyResult<Bound<'py, PyAny>> {
+            let steps = steps.map(|s| s.0);
             slf.getattr("policy")?.call_method1("rollout", (system, initial, steps))
         }
     }
@@ -300,6 +310,12 @@ pub(crate) fn next_actions(
         return crate::arrays::indices(&indices, "policy").map(|(_, v)| v);
     }
     if let Ok(u) = policy.extract::<usize>() {
+        if u >= actions {
+            return Err(invalid(
+                py,
+                format!("policy = {u}: an action index below {actions} (the samples' actions)"),
+            ));
+        }
         return Ok(vec![u; samples.len()]);
     }
     let (shape, values) = indices(policy, "policy")?;

@@ -8,6 +8,7 @@ use rlcontrol::mdp::{ActionList, DiscreteActions, Embedded, System};
 
 use super::continuous;
 use crate::actions::{Actions, action_array, scalar_values};
+use crate::arguments::{SampleCount, Seed, TrajectoryLength};
 use crate::arrays::{Real, array, indices, reals};
 use crate::arrays::{index_vector, vector};
 use crate::errors::{IntoPy, invalid};
@@ -298,15 +299,17 @@ impl PySamples {
 /// trajectories of the uniformly random policy from the initial-state distribution. The
 /// default seed 0 is the library's (`rlcontrol fit --seed`).
 #[pyfunction]
-#[pyo3(signature = (system, n, *, seed=0, actions=None, trajectory_length=None))]
+#[pyo3(signature = (system, n, *, seed=Seed(0), actions=None, trajectory_length=None))]
+#[pyo3(text_signature = "(system, n, *, seed=0, actions=None, trajectory_length=None)")]
 pub(crate) fn collect_samples(
     py: Python<'_>,
     system: &Bound<'_, PyAny>,
-    n: usize,
-    seed: u64,
+    n: SampleCount,
+    seed: Seed,
     actions: Option<Actions>,
-    trajectory_length: Option<usize>,
+    trajectory_length: Option<TrajectoryLength>,
 ) -> PyResult<PySamples> {
+    let (n, seed, trajectory_length) = (n.0, seed.0, trajectory_length.map(|t| t.0));
     fn draw<S>(s: &S, n: usize, seed: u64, length: Option<usize>) -> rlcontrol::Result<Samples>
     where
         S: System<Action = usize> + Sync,

@@ -12,7 +12,7 @@ mod statistics;
 pub use greedy::{greedy_action, greedy_return, greedy_trajectory, mean_greedy_return};
 pub use metrics::{q_error, wrong_actions};
 pub use policy_rollout::{
-    PolicyTrajectory, rollout_policy, rollout_policy_discrete, rollout_policy_on,
+    PolicyTrajectory, check_start, rollout_policy, rollout_policy_discrete, rollout_policy_on,
 };
 pub use returns::{discounted_return, gamma_for_settling, horizon};
 pub use rollout::{Trajectory, rollout};

@@ -10,6 +10,7 @@ use crate::approx::{Policy, PolicyScratch};
 use crate::data::VectorState;
 use crate::error::{Error, Result};
 use crate::mdp::{ActionValue, DiscreteActions, ScalarInput, System, state_box};
+use crate::memory::{self, Size};
 use crate::random::seeded;
 use crate::systems::ContinuousSystem;
 
@@ -20,7 +21,8 @@ pub type PolicyTrajectory = Trajectory<Vec<f64>, Vec<f64>>;
 /// (stopping at a terminal state): [`rollout_policy_on`] on whichever system it holds.
 ///
 /// Errors: a start of another dimension than the system's, or outside its state box
-/// ([`Error::OutsideStateBox`]); a greedy policy whose action values do not fit the system,
+/// ([`Error::OutsideStateBox`]); more `steps` than a trajectory in memory can hold
+/// ([`Error::TooLarge`]); a greedy policy whose action values do not fit the system,
 /// an actor on a system of several inputs.
 ///
 /// ```
@@ -64,6 +66,7 @@ where
     S::Action: ActionValue,
 {
     check_start(system, initial)?;
+    ensure_steps(steps, initial.len(), policy.inputs())?;
     let x0 = S::State::from_slice(initial);
     match (policy.q(), policy.action_values(), policy.actor_parts()) {
         (Some(q), Some(values), _) => {
@@ -119,12 +122,23 @@ where
         )));
     }
     check_start(system, initial)?;
+    ensure_steps(steps, initial.len(), policy.inputs())?;
     let t = greedy_trajectory(system, q, S::State::from_slice(initial), steps);
     Ok(coordinates(t, |u| values.get(*u).to_vec()))
 }
 
-/// Refuses a start of the wrong dimension or outside the system's state box.
-fn check_start<S: System>(system: &S, initial: &[f64]) -> Result<()> {
+/// Refuses a start of the wrong dimension ([`Error::Shape`]) or outside the system's state box
+/// ([`Error::OutsideStateBox`]): what every rollout from a given state checks first (the
+/// rollouts of a policy here, the closed loops of the planners in the Python package).
+///
+/// ```
+/// use rlcontrol::eval::check_start;
+/// use rlcontrol::systems::DcMotor;
+/// assert!(check_start(&DcMotor::default(), &[0.5, 0.0]).is_ok());
+/// let outside = check_start(&DcMotor::default(), &[100.0, 0.0]).unwrap_err();
+/// assert!(matches!(outside, rlcontrol::Error::OutsideStateBox { .. }));
+/// ```
+pub fn check_start<S: System>(system: &S, initial: &[f64]) -> Result<()> {
     let (low, high) = state_box(system)?;
     if initial.len() != low.len() {
         return Err(Error::Shape(format!(
@@ -145,6 +159,16 @@ fn check_start<S: System>(system: &S, initial: &[f64]) -> Result<()> {
         });
     }
     Ok(())
+}
+
+/// Checks that a trajectory of `steps` steps fits in memory (states of `dimension` and actions
+/// of `inputs` coordinates, kept typed and as coordinate vectors), before it is run: a step
+/// count too large is an error naming `steps`, not a trajectory growing until memory runs out.
+fn ensure_steps(steps: usize, dimension: usize, inputs: usize) -> Result<()> {
+    let coordinates = 2 * std::mem::size_of::<Vec<f64>>() + 8 * (dimension + inputs);
+    let typed = 8 * (dimension + inputs) + 8;
+    let need = Size::of(steps.saturating_add(1), coordinates + typed);
+    memory::ensure("steps", steps, need)
 }
 
 /// The trajectory with its states and actions as coordinate vectors.

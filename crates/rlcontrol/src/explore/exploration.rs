@@ -89,8 +89,9 @@ impl<'de> Deserialize<'de> for Exploration {
 }
 
 impl super::shorthand::Shorthand for Exploration {
-    const EXPECTING: &'static str =
-        "a number (ε of ε-greedy) or an exploration table with its `kind`";
+    const EXPECTING: &'static str = "a number (ε of ε-greedy) or an exploration table (a dict in \
+         Python) whose `kind` is `greedy` (with `random_ties`), `epsilon-greedy` (`epsilon`, \
+         `random_ties`) or `boltzmann` (`temperature`)";
 
     fn from_number(value: f64) -> Self {
         Exploration::epsilon_greedy(Schedule::constant(value))

@@ -134,8 +134,9 @@ impl<'de> Deserialize<'de> for Schedule {
 }
 
 impl crate::explore::shorthand::Shorthand for Schedule {
-    const EXPECTING: &'static str =
-        "a number (a constant schedule) or a schedule table with its `kind`";
+    const EXPECTING: &'static str = "a number (a constant schedule) or a schedule table (a dict \
+         in Python) whose `kind` is `constant` (with `value`), `inverse` (`initial`, `power`, \
+         `scale`, `per`) or `exponential` (`initial`, `decay`, `minimum`, `per`)";
 
     fn from_number(value: f64) -> Self {
         Schedule::constant(value)

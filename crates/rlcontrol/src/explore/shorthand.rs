@@ -89,6 +89,18 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(error.contains("a number (a constant schedule)"), "{error}");
+        // The kinds are named, with their fields.
+        assert!(
+            error.contains("`constant` (with `value`)") && error.contains("`exponential`"),
+            "{error}"
+        );
+        let exploration = serde_json::from_str::<Exploration>("[1]")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            exploration.contains("`epsilon-greedy`") && exploration.contains("`boltzmann`"),
+            "{exploration}"
+        );
         let typo = serde_json::from_str::<Schedule>(r#"{"kind": "constant", "valeu": 1}"#)
             .unwrap_err()
             .to_string();

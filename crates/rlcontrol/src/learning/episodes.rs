@@ -9,6 +9,7 @@ use serde::Serialize;
 use super::{TabularAgent, run_trials};
 use crate::error::Result;
 use crate::mdp::{Environment, FiniteMdp};
+use crate::memory::{self, Size};
 use crate::observe::{Observer, TrialSummary};
 use crate::random::derive_seed;
 use crate::solver::{Solver, Termination};
@@ -80,7 +81,8 @@ pub struct LearningResult {
 impl<L: TabularLearner> Solver<Episodes<'_>> for L {
     type Output = LearningResult;
 
-    /// Runs the trials, reporting every step and trial to `observer`.
+    /// Runs the trials, reporting every step and trial to `observer`. More trials than the
+    /// memory can hold the summaries of are an error naming `trials`, before any is run.
     ///
     /// ```
     /// use rlcontrol::learning::Episodes;
@@ -91,6 +93,8 @@ impl<L: TabularLearner> Solver<Episodes<'_>> for L {
     /// assert_eq!(run.trials.len(), 300);
     /// assert!(run.q.get(4, 1) > 4.9); // right from 4 always earns 5
     /// assert_eq!(run.termination, Termination::IterationLimit);
+    /// let huge = QLearning::default().solve(&Episodes::new(&robot, usize::MAX)).unwrap_err();
+    /// assert!(huge.to_string().starts_with("trials = 18446744073709551615 is too large"));
     /// # Ok::<(), rlcontrol::Error>(())
     /// ```
     fn solve_observed(
@@ -101,6 +105,9 @@ impl<L: TabularLearner> Solver<Episodes<'_>> for L {
         let settings = self.checked()?;
         validate::at_least("trials", problem.trials, 1)?;
         validate::at_least("max_steps", problem.max_steps, 1)?;
+        // Every trial's summary is kept: a count too large for the memory is refused first.
+        let summary = std::mem::size_of::<TrialSummary>();
+        memory::ensure("trials", problem.trials, Size::of(problem.trials, summary))?;
         let mut agent = settings.tabular_agent(problem.mdp, derive_seed(problem.seed, 1))?;
         let mut env = Environment::new(
             problem.mdp.clone(),

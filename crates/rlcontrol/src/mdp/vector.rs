@@ -8,6 +8,7 @@
 
 use super::{InitialStates, System};
 use crate::error::{Error, Result};
+use crate::memory::{self, Size};
 use crate::random::{Rng, seeded};
 
 /// `N` copies of `system`, stepped together.
@@ -54,7 +55,8 @@ pub struct VectorEnvironment<S: System> {
 impl<S: System> VectorEnvironment<S> {
     /// `copies` copies of `system` with episodes of at most `max_steps` steps (`usize::MAX`:
     /// no limit), first states drawn from `initial`, copy `i` seeded by `seed + i`; every copy
-    /// is reset.
+    /// is reset. More copies than the memory holds are an error naming `copies`
+    /// ([`VectorEnvironment::ensure_fits`]), before anything is allocated.
     pub fn new(
         system: S,
         copies: usize,
@@ -64,6 +66,7 @@ impl<S: System> VectorEnvironment<S> {
     ) -> Result<Self> {
         crate::validate::at_least("copies", copies, 1)?;
         crate::validate::at_least("max_steps", max_steps, 1)?;
+        Self::ensure_fits("copies", copies)?;
         let mut rngs: Vec<Rng> = (0..copies as u64)
             .map(|i| seeded(seed.wrapping_add(i)))
             .collect();
@@ -83,6 +86,30 @@ impl<S: System> VectorEnvironment<S> {
             truncated: vec![false; copies],
             pending_reset: vec![false; copies],
         })
+    }
+
+    /// The bytes of `copies` copies: each copy's generator, state, step count, reward and
+    /// flags (checked arithmetic: a count too large for the product does not wrap).
+    pub fn size_of(copies: usize) -> Size {
+        let per_copy = std::mem::size_of::<Rng>()
+            + std::mem::size_of::<S::State>()
+            + std::mem::size_of::<usize>()
+            + std::mem::size_of::<f64>()
+            + 3 * std::mem::size_of::<bool>();
+        Size::of(copies, per_copy)
+    }
+
+    /// Checks that `copies` copies fit in the memory available
+    /// ([`memory::ensure`]); the error names `name = copies`.
+    ///
+    /// ```
+    /// use rlcontrol::mdp::{FiniteMdp, VectorEnvironment};
+    /// assert!(VectorEnvironment::<FiniteMdp>::ensure_fits("num_envs", 8).is_ok());
+    /// let error = VectorEnvironment::<FiniteMdp>::ensure_fits("num_envs", usize::MAX).unwrap_err();
+    /// assert!(error.to_string().starts_with("num_envs = 18446744073709551615 is too large"));
+    /// ```
+    pub fn ensure_fits(name: &str, copies: usize) -> Result<()> {
+        memory::ensure(name, copies, Self::size_of(copies))
     }
 
     /// Number of copies `N`.
@@ -342,7 +369,18 @@ mod tests {
         assert!(
             VectorEnvironment::new(robot.clone(), 0, 10, InitialStates::SystemDefault, 0).is_err()
         );
-        assert!(VectorEnvironment::new(robot, 1, 0, InitialStates::SystemDefault, 0).is_err());
+        assert!(
+            VectorEnvironment::new(robot.clone(), 1, 0, InitialStates::SystemDefault, 0).is_err()
+        );
+        // More copies than any memory holds are refused before anything is allocated.
+        let huge =
+            VectorEnvironment::new(robot, usize::MAX / 2, 1, InitialStates::SystemDefault, 0)
+                .unwrap_err()
+                .to_string();
+        assert!(
+            huge.starts_with("copies = ") && huge.contains("too large"),
+            "{huge}"
+        );
         assert!(InitialStates::<usize>::uniform(vec![]).is_err());
     }
 }

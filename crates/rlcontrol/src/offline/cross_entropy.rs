@@ -311,6 +311,8 @@ where
         } else {
             settings.initial_states.iter().map(|x| {
                 if x.len() == dimension {
+                    // The scores are rollouts from these states: they start in the box.
+                    crate::eval::check_start(system, x)?;
                     Ok(S::State::from_slice(x))
                 } else {
                     Err(Error::Shape(format!(

@@ -309,7 +309,24 @@ impl Values {
             )
         })
     }
+
+    /// A count in `[minimum, maximum]` (a loop count, bounded so that a step ends).
+    fn count_in(&self, key: &str, minimum: usize, maximum: usize) -> Result<usize> {
+        let count = self.count(key)?;
+        if !(minimum..=maximum).contains(&count) {
+            return Err(Error::setting(
+                &format!("{}: {key}", self.system),
+                count,
+                &format!("an integer in [{minimum}, {maximum}]"),
+            ));
+        }
+        Ok(count)
+    }
 }
+
+/// The most integration steps per sampling period (`substeps`): far finer than any system
+/// needs, and one step of the system stays well under a second.
+const MAX_SUBSTEPS: usize = 10_000;
 
 /// Splits `name:key=value,...` and checks every key against the catalog.
 fn parse(spec: &str) -> Result<Values> {
@@ -423,10 +440,7 @@ pub fn build_system(spec: &str) -> Result<BuiltSystem> {
             Ok(BuiltSystem::Continuous(ContinuousSystem::DcMotor(motor)))
         }
         "pendulum" => {
-            let substeps = v.count("substeps")?;
-            if substeps == 0 {
-                return Err(Error::setting("pendulum: substeps", 0, "at least 1"));
-            }
+            let substeps = v.count_in("substeps", 1, MAX_SUBSTEPS)?;
             Ok(BuiltSystem::Continuous(ContinuousSystem::Pendulum(
                 Pendulum {
                     gamma: checked_gamma(v.number("gamma")?)?,
@@ -436,10 +450,7 @@ pub fn build_system(spec: &str) -> Result<BuiltSystem> {
             )))
         }
         "car-on-hill" => {
-            let substeps = v.count("substeps")?;
-            if substeps == 0 {
-                return Err(Error::setting("car-on-hill: substeps", 0, "at least 1"));
-            }
+            let substeps = v.count_in("substeps", 1, MAX_SUBSTEPS)?;
             Ok(BuiltSystem::Continuous(ContinuousSystem::CarOnHill(
                 CarOnHill {
                     gamma: checked_gamma(v.number("gamma")?)?,
@@ -487,10 +498,7 @@ pub fn build_system(spec: &str) -> Result<BuiltSystem> {
             },
         ))),
         "robot-arm" => {
-            let substeps = v.count("substeps")?;
-            if substeps == 0 {
-                return Err(Error::setting("robot-arm: substeps", 0, "at least 1"));
-            }
+            let substeps = v.count_in("substeps", 1, MAX_SUBSTEPS)?;
             let gravity = v.number("gravity")?;
             if !(gravity.is_finite() && gravity >= 0.0) {
                 return Err(Error::setting(
@@ -553,6 +561,12 @@ mod tests {
         );
         assert!(build_system("dc-motor:gamma=1.5").is_err());
         assert!(build_system("forest:states").is_err());
+        // Loop counts have an upper bound, so that a step of the system ends.
+        for spec in ["pendulum:substeps=0", "car-on-hill:substeps=1000000000000"] {
+            let error = build_system(spec).unwrap_err().to_string();
+            assert!(error.contains("substeps = ") && error.contains("in [1, 10000]"));
+        }
+        assert!(build_system("robot-arm:substeps=10000").is_ok());
         let twice = build_system("forest:states=3,states=5")
             .unwrap_err()
             .to_string();

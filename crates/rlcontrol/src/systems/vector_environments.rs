@@ -233,6 +233,7 @@ where
     S::State: crate::data::VectorState,
     S::Action: crate::mdp::ActionValue,
 {
+    VectorEnvironment::<S>::ensure_fits("num_envs", options.num_envs)?;
     let limit = options.max_steps.unwrap_or(usize::MAX);
     let start = options.initial.continuous_states(&system, preset)?;
     let (n, seed) = (options.num_envs, options.seed);
@@ -256,7 +257,8 @@ impl AnyVectorEnvironment {
     /// The copies of `built` that `options` asks for, every copy reset.
     ///
     /// The errors, in this order, worded as the Python package reports them: `num_envs = 0`
-    /// and `max_steps = Some(0)` ([`Error::Format`]); action values for a finite MDP and
+    /// and `max_steps = Some(0)` ([`Error::Format`]); more copies than the memory holds
+    /// ([`Error::TooLarge`] naming `num_envs`); action values for a finite MDP and
     /// `discrete_actions` on one ([`Error::Unsupported`]); the first states of
     /// [`InitialChoice::continuous_states`] and [`InitialChoice::finite_states`]; an empty
     /// list of values with `discrete_actions` ([`Error::Format`]) and the values
@@ -301,6 +303,7 @@ impl AnyVectorEnvironment {
                             .into(),
                     ));
                 }
+                VectorEnvironment::<FiniteMdp>::ensure_fits("num_envs", options.num_envs)?;
                 let start = options.initial.finite_states(&mdp)?;
                 let limit = options.max_steps.unwrap_or(usize::MAX);
                 let copies =

@@ -344,3 +344,20 @@ fn the_macros_reach_every_variant() {
     }
     assert!(dimensions.contains(&4) && dimensions.contains(&0));
 }
+
+#[test]
+fn more_copies_than_the_memory_holds_are_refused_by_name_before_allocating() {
+    for spec in ["forest", "dc-motor"] {
+        let options = VectorOptions {
+            num_envs: 1 << 60,
+            ..VectorOptions::default()
+        };
+        let error = copies(spec, &options).unwrap_err();
+        assert!(matches!(error, Error::TooLarge { .. }), "{error:?}");
+        let message = error.to_string();
+        assert!(
+            message.starts_with(&format!("num_envs = {} is too large", 1usize << 60)),
+            "{message}"
+        );
+    }
+}
