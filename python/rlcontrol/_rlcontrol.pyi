@@ -1617,10 +1617,23 @@ class ControlRun(_Result):
     """The return of each exploring trial from its initial state, ``(T,)``."""
     steps: _I64
     """The steps of each trial, ``(T,)``."""
+    final_return: float
+    """The final policy's greedy (actor) return from the test state (after the last trial)."""
+    within_at_end: bool
+    """Whether the final return is within 5% (the experiment's margin) of the reference."""
+    stays_within: bool
+    """Whether the greedy return stays within the margin over the last 10% of the trials."""
+    task: str
+    """The system's task criterion, named with its thresholds (``settled near 0 (...)``)."""
+    task_met: bool
+    """Whether the final policy's trajectory from the test state meets the task criterion."""
+    task_detail: str
+    """What the task criterion measured on that trajectory (``ends at (0.10, 0.007)``)."""
     reached_at_trial: Optional[int]
-    """The first trial whose greedy return is within 5% of the reference."""
+    """Secondary: the first trial whose greedy return touched the 5% band (not a measure of
+    the final policy, which may have left the band since)."""
     reached_at_step: Optional[int]
-    """The environment steps up to and including that trial."""
+    """Secondary: the environment steps up to and including that trial."""
     mean_return: float
     """The final policy's mean return over the system's evaluation states."""
     trajectory: Trajectory
@@ -1658,8 +1671,20 @@ class ControlCurves(_Result):
     """Mean, lower, upper of the greedy (row 0) and trial (row 1) returns, ``(2, T, 3)``."""
     reference: float
     """The reference return from the test state."""
+    final_return: float
+    """The mean over the runs of the final policies' greedy returns from the test state."""
+    final_return_interval: Tuple[float, float]
+    """The 95% interval ``(lower, upper)`` of that mean."""
+    fraction_within_at_end: float
+    """The fraction of runs whose final return is within 5% of the reference."""
+    fraction_staying_within: float
+    """The fraction of runs within 5% over the last 10% of the trials."""
+    task: str
+    """The system's task criterion, named with its thresholds."""
+    runs_meeting_task: int
+    """The runs whose final policy meets the task criterion from the test state."""
     runs_reaching: int
-    """Runs whose greedy return came within 5% of the reference."""
+    """Secondary: the runs whose greedy return touched the 5% band in some trial."""
     total_steps: int
     """Environment steps over all runs."""
     termination: _Termination

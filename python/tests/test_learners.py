@@ -253,6 +253,35 @@ def test_approximate_dyna_gives_the_cli_run(cli, motor):
     assert bits(run.greedy_returns) == bits(report["greedy_returns"])
 
 
+def test_a_run_measures_its_final_policy_as_the_cli_does(cli, motor):
+    report = cli(
+        "learn", "dc-motor", "--algorithm", "approx-q-learning", "--seed", "2", "--trials", "4",
+        "--max-steps", "100",
+    )
+    learner = rlcontrol.QLearning()
+    run = learner.learn(motor, 4, seed=2, max_steps=100, reference=report["reference"])
+    assert bits(run.greedy_returns) == bits(report["greedy_returns"])
+    assert run.final_return == report["final_return"] == run.greedy_returns[-1]
+    assert run.within_at_end is report["within_at_end"]
+    assert run.stays_within is report["stays_within"]
+    assert run.task_met is report["task"]["met"]
+    assert run.task_detail == report["task"]["detail"] and run.task_detail.startswith("ends at (")
+    assert run.task == f"{report['task']['name']} ({report['task']['thresholds']})"
+    assert run.task.startswith("settled near 0 (|α| < 0.15 rad and |α̇| < 0.5 rad/s")
+    assert run.reached_at_trial == report["reached_at_trial"]
+    assert pickle.loads(pickle.dumps(run)) == run
+    curves = learner.run_experiment(motor, 4, runs=3, seed=2, max_steps=100, reference=report["reference"])
+    assert curves.runs[0].final_return == run.final_return
+    finals = np.array([r.final_return for r in curves.runs])
+    assert curves.final_return == pytest.approx(finals.mean(), rel=1e-12)
+    lower, upper = curves.final_return_interval
+    assert lower <= curves.final_return <= upper
+    assert curves.runs_meeting_task == sum(r.task_met for r in curves.runs)
+    assert curves.fraction_within_at_end == np.mean([r.within_at_end for r in curves.runs])
+    assert curves.fraction_staying_within == np.mean([r.stays_within for r in curves.runs])
+    assert curves.task == run.task
+
+
 def test_online_experiments_give_curves(motor):
     curves = rlcontrol.OnlineLspi().run_experiment(motor, 2, runs=3, seed=1, max_steps=50, reference=-50.0)
     assert curves.greedy_returns.shape == curves.trial_returns.shape == (3, 2)

@@ -407,6 +407,18 @@ fn online_learning_on_continuous_systems() {
     }
     assert_eq!(v["steps"], 1000);
     assert!(v["return_from_x0"].as_f64().unwrap() < 0.0);
+    // The measures of the final policy: its return, the band at the end, the task criterion.
+    assert_eq!(v["final_return"], v["return_from_x0"]);
+    assert_eq!(v["last_trials"], 1);
+    assert!(v["within_at_end"].is_boolean() && v["stays_within"].is_boolean());
+    assert_eq!(v["task"]["name"], "settled near 0");
+    assert!(v["task"]["met"].is_boolean());
+    assert!(
+        v["task"]["detail"]
+            .as_str()
+            .unwrap()
+            .starts_with("ends at (")
+    );
     let err = failure(&["learn", "pendulum", "--algorithm", "q-learning"]);
     assert!(err.contains("unknown algorithm"), "{err}");
 
@@ -427,6 +439,22 @@ fn online_learning_on_continuous_systems() {
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["runs"], 2);
     assert!(summary["reference"].as_f64().unwrap() < -400.0);
+    assert_eq!(summary["final_return"]["n"], 2);
+    assert_eq!(summary["task_outcomes"].as_array().unwrap().len(), 2);
+    let meeting = summary["runs_meeting_task"].as_u64().unwrap();
+    assert!(meeting <= 2);
+    assert!(
+        summary["task"]
+            .as_str()
+            .unwrap()
+            .starts_with("settled near 0 (|α| < 0.15 rad")
+    );
+    let finals = std::fs::read_to_string(out.join("finals.csv")).unwrap();
+    assert!(finals.starts_with(
+        "run,seed,final_return,within_at_end,stays_within,task_met,task_detail,\
+         first_touched_at_trial\n"
+    ));
+    assert_eq!(finals.lines().count(), 3);
     for name in [
         "runs.csv",
         "aggregate.csv",
@@ -439,6 +467,70 @@ fn online_learning_on_continuous_systems() {
         );
     }
     std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// `learn` on a continuous system leads with the final policy: its greedy return against the
+/// reference, the band at the end and over the last 10% of trials, the task criterion with
+/// what it measured; the first touch of the band comes last, as a secondary figure.
+#[test]
+fn learning_on_the_motor_reports_the_final_policy_and_its_task() {
+    let args = [
+        "learn",
+        "dc-motor",
+        "--algorithm",
+        "approx-q-learning",
+        "--trials",
+        "20",
+    ];
+    let text = success(&args);
+    let lines: Vec<&str> = text.lines().collect();
+    assert!(
+        lines[0].starts_with("approx-q-learning on dc-motor: 20 trials, 6000 steps"),
+        "{text}"
+    );
+    assert!(
+        lines[1].starts_with("final greedy return from x0 ") && lines[1].contains("(reference "),
+        "{text}"
+    );
+    assert!(
+        lines[2].starts_with("within 5% of the reference at the end: ")
+            && lines[2].contains("over the last 2 trials: "),
+        "{text}"
+    );
+    assert!(
+        lines[3] == "task criterion 0/1: settled near 0"
+            || lines[3] == "task criterion 1/1: settled near 0",
+        "{text}"
+    );
+    assert_eq!(
+        lines[4],
+        "  criterion: |α| < 0.15 rad and |α̇| < 0.5 rad/s at the end of the rollout"
+    );
+    assert!(lines[5].starts_with("  measured: ends at ("), "{text}");
+    assert!(lines[7].starts_with("secondary: "), "{text}");
+    assert!(text.lines().all(|l| l.chars().count() <= 100), "{text}");
+    assert!(!text.contains("first within"), "{text}");
+    // The same run as JSON: the printed numbers are its fields.
+    let mut json_args = args.to_vec();
+    json_args.push("--json");
+    let v: Value = serde_json::from_str(&success(&json_args)).unwrap();
+    let shown = lines[1]
+        .trim_start_matches("final greedy return from x0 ")
+        .split(' ')
+        .next()
+        .unwrap();
+    let value = v["final_return"].as_f64().unwrap();
+    assert!((shown.parse::<f64>().unwrap() - value).abs() <= 1e-6 * value.abs());
+    let met = v["task"]["met"].as_bool().unwrap();
+    assert!(lines[3].starts_with(&format!("task criterion {}/1", u8::from(met))));
+    assert_eq!(
+        lines[5],
+        format!("  measured: {}", v["task"]["detail"].as_str().unwrap())
+    );
+    assert_eq!(
+        lines[2].contains("at the end: yes"),
+        v["within_at_end"].as_bool().unwrap()
+    );
 }
 
 /// The settings a command would use, as JSON (`--show-settings`).

@@ -70,9 +70,23 @@ plotted_result! {
         trial_returns: Py<PyAny>,
         /// The steps of each trial, int64 `(T,)`.
         steps: Py<PyAny>,
-        /// The first trial (from 1) whose greedy return is within 5% of the reference, or None.
+        /// The final policy's greedy (or actor) return from the test state: the greedy return
+        /// after the last trial.
+        final_return: f64,
+        /// Whether the final return is within 5% (the experiment's margin) of the reference.
+        within_at_end: bool,
+        /// Whether the greedy return stays within the margin over the last 10% of the trials.
+        stays_within: bool,
+        /// The system's task criterion, named with its thresholds (`settled near 0 (…)`).
+        task: String,
+        /// Whether the final policy's trajectory from the test state meets the task criterion.
+        task_met: bool,
+        /// What the task criterion measured on that trajectory (`ends at (0.10, 0.007)`).
+        task_detail: String,
+        /// Secondary: the first trial (from 1) whose greedy return touched the 5% band, or
+        /// None; not a measure of the final policy, which may have left the band since.
         reached_at_trial: Option<usize>,
-        /// The environment steps up to and including that trial, or None.
+        /// Secondary: the environment steps up to and including that trial, or None.
         reached_at_step: Option<u64>,
         /// The mean return of the final policy over the system's evaluation states.
         mean_return: f64,
@@ -115,7 +129,20 @@ plotted_result! {
         intervals: Py<PyAny>,
         /// The reference return from the test state.
         reference: f64,
-        /// Runs whose greedy return came within 5% of the reference.
+        /// The mean over the runs of the final policies' greedy returns from the test state.
+        final_return: f64,
+        /// The 95% interval `(lower, upper)` of that mean.
+        final_return_interval: (f64, f64),
+        /// The fraction of runs whose final return is within 5% of the reference.
+        fraction_within_at_end: f64,
+        /// The fraction of runs whose greedy return stays within 5% over the last 10% of the
+        /// trials.
+        fraction_staying_within: f64,
+        /// The system's task criterion, named with its thresholds.
+        task: String,
+        /// The runs whose final policy meets the task criterion from the test state.
+        runs_meeting_task: usize,
+        /// Secondary: the runs whose greedy return touched the 5% band in some trial.
         runs_reaching: usize,
         /// Environment steps over all runs.
         total_steps: u64,
@@ -218,7 +245,7 @@ pub(crate) fn learn(
     let Some(first) = result.runs.pop() else {
         return Err(invalid(py, "the run was stopped before its first trial"));
     };
-    let r = control_run(py, &experiment, &continuous, first, reference)?;
+    let r = control_run(py, &experiment, &continuous, first, reference, &result.task)?;
     Ok(Py::new(py, r)?.into_any())
 }
 
@@ -248,8 +275,16 @@ pub(crate) fn run_experiment(
     }
     let runs_list = pyo3::types::PyList::empty(py);
     let (reference, termination) = (result.reference, result.termination);
+    let (task, finals) = (result.task.clone(), result.final_return);
     for r in result.runs {
-        runs_list.append(control_run(py, &experiment, &continuous, r, reference)?)?;
+        runs_list.append(control_run(
+            py,
+            &experiment,
+            &continuous,
+            r,
+            reference,
+            &task,
+        )?)?;
     }
     let curves = ControlCurves {
         runs: runs_list.into_any().unbind(),
@@ -257,6 +292,12 @@ pub(crate) fn run_experiment(
         trial_returns,
         intervals: reals(py, &[2, trials, 3], intervals)?,
         reference,
+        final_return: finals.mean,
+        final_return_interval: (finals.lower, finals.upper),
+        fraction_within_at_end: result.fraction_within_at_end,
+        fraction_staying_within: result.fraction_staying_within,
+        task,
+        runs_meeting_task: result.runs_meeting_task,
         runs_reaching: result.runs_reaching,
         total_steps: result.total_steps,
         termination: termination.name().to_string(),
@@ -271,6 +312,7 @@ fn control_run(
     system: &ContinuousSystem,
     run: ControlRun,
     reference: f64,
+    task: &str,
 ) -> PyResult<ControlRunResult> {
     let gamma = system.gamma();
     let none = || py.None();
@@ -312,6 +354,12 @@ fn control_run(
         greedy_returns: vector(py, run.greedy_return)?,
         trial_returns: vector(py, run.trial_return)?,
         steps: index_array(py, &[steps.len()], steps)?,
+        final_return: run.final_return,
+        within_at_end: run.within_at_end,
+        stays_within: run.stays_within,
+        task: task.to_string(),
+        task_met: run.task.met,
+        task_detail: run.task.detail,
         reached_at_trial: run.reached_at_trial,
         reached_at_step: run.reached_at_step,
         mean_return: run.mean_return,

@@ -1,4 +1,5 @@
-//! The files of one experiment — `runs.csv`, `aggregate.csv`, `summary.json` and a plot per
+//! The files of one experiment — `runs.csv`, `aggregate.csv`, for an online experiment
+//! `finals.csv` (the measures of each run's final policy), `summary.json` and a plot per
 //! metric — and the comparison plots of several experiments of a family.
 //!
 //! ```no_run
@@ -99,6 +100,9 @@ pub fn experiment_files(directory: &Path, family: Family, plots: &[PlotFormat]) 
     let mut files = ["runs.csv", "aggregate.csv", "summary.json"]
         .map(|f| directory.join(f))
         .to_vec();
+    if family == Family::Control {
+        files.push(directory.join("finals.csv"));
+    }
     for name in family.plot_names() {
         for format in plots {
             files.push(directory.join(format!("{name}.{}", format.extension())));
@@ -152,6 +156,9 @@ pub fn write_experiment_into(
     };
     write_atomically(into.join("runs.csv"), runs.as_bytes())?;
     write_atomically(into.join("aggregate.csv"), aggregate.as_bytes())?;
+    if let Outcome::Control { result, .. } = outcome {
+        write_atomically(into.join("finals.csv"), result.finals_csv().as_bytes())?;
+    }
     let text = serde_json::to_string_pretty(&summary)? + "\n";
     write_atomically(into.join("summary.json"), text.as_bytes())?;
     for format in plots {

@@ -153,7 +153,10 @@ fn online_learning_runs_on_the_arm_and_actor_critic_says_it_needs_one_input() {
     assert_eq!(result.runs.len(), 2);
     for run in &result.runs {
         assert_eq!(run.trajectory.action_dimension, 2);
-        assert_eq!(run.trajectory.actions.len(), 2 * 40);
+        // The final rollout is as long as the arm's task criterion needs (100 steps, 5 s),
+        // beyond the 40 evaluation steps of the returns.
+        assert_eq!(run.trajectory.actions.len(), 2 * 100);
+        assert_eq!(run.final_return, *run.greedy_return.last().unwrap());
     }
     let message = online("kind = \"actor-critic\"\naction_low = -1.5\naction_high = 1.5")
         .unwrap_err()

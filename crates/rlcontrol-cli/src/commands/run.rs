@@ -16,7 +16,7 @@ use clap::Args;
 use rlcontrol::Termination;
 use rlcontrol::experiment::{
     ControlExperiment, ControlResult, Experiment, Metric, PlotFormat, TabularExperiment,
-    TabularResult,
+    TabularResult, last_tenth,
 };
 use rlcontrol::mdp::FiniteMdp;
 use rlcontrol::validate::Settings;
@@ -442,7 +442,6 @@ fn tabular_text(config: &TabularExperiment, result: &TabularResult, seconds: f64
 }
 
 fn control_text(config: &ControlExperiment, result: &ControlResult, seconds: f64) -> String {
-    let last = result.greedy_return.last();
     let mut out = format!(
         "{}: {} runs × {} trials of {} steps, {} steps in {seconds:.2} s{}\n",
         config.title(),
@@ -456,28 +455,51 @@ fn control_text(config: &ControlExperiment, result: &ControlResult, seconds: f64
             ""
         }
     );
+    let runs = result.runs.len();
+    let f = &result.final_return;
+    let gap = (f.mean - result.reference) / result.reference.abs() * 100.0;
     out.push_str(&format!(
-        "reference return {}; greedy return after the last trial {} [{}, {}]\n",
-        number(result.reference),
-        last.map_or("-".into(), |m| number(m.mean)),
-        last.map_or("-".into(), |m| number(m.lower)),
-        last.map_or("-".into(), |m| number(m.upper)),
+        "final greedy return {} [{}, {}] (mean and 95% interval over {runs} runs)\n",
+        number(f.mean),
+        number(f.lower),
+        number(f.upper),
     ));
-    let reach = match (&result.trials_to_reach, &result.steps_to_reach) {
+    out.push_str(&format!(
+        "reference return {} (final mean {gap:+.1}%)\n",
+        number(result.reference)
+    ));
+    match config.task() {
+        Ok(task) => out.push_str(&format!(
+            "task criterion {}/{runs} runs: {}\n  criterion: {}\n",
+            result.runs_meeting_task,
+            task.name,
+            task.thresholds()
+        )),
+        Err(_) => out.push_str(&format!(
+            "task criterion {}/{runs} runs: {}\n",
+            result.runs_meeting_task, result.task
+        )),
+    }
+    let margin = format!("{}%", number(config.within * 100.0));
+    let count = |fraction: f64| (fraction * runs as f64).round() as usize;
+    out.push_str(&format!(
+        "within {margin} of the reference at the end: {}/{runs} runs; staying within over the \
+         last {}: {}/{runs}\n",
+        count(result.fraction_within_at_end),
+        crate::format::plural(last_tenth(result.greedy_return.len()), "trial"),
+        count(result.fraction_staying_within),
+    ));
+    let touched = match (&result.trials_to_reach, &result.steps_to_reach) {
         (Some(t), Some(s)) => format!(
-            "first reached at trial {} [{}, {}] on average, {} steps",
+            "{}/{runs} runs touched the {margin} band, first at trial {} [{}, {}], step {}",
+            result.runs_reaching,
             number(t.mean),
             number(t.lower),
             number(t.upper),
             number(s.mean)
         ),
-        _ => "not reached".into(),
+        _ => format!("no run touched the {margin} band"),
     };
-    out.push_str(&format!(
-        "within {}% of the reference: {} of {} runs; {reach}\n",
-        config.within * 100.0,
-        result.runs_reaching,
-        config.runs
-    ));
-    out
+    out.push_str(&format!("secondary: {touched}\n"));
+    crate::format::fit_width(&out)
 }

@@ -153,7 +153,15 @@ fn text_summary(sweep: &Sweep, result: &SweepResult, seconds: f64) -> String {
             .map(String::from),
         );
     } else {
-        header.extend(["final greedy return, 95% CI", "runs reaching"].map(String::from));
+        header.extend(
+            [
+                "final greedy return, 95% CI",
+                "task met",
+                "at end",
+                "touched",
+            ]
+            .map(String::from),
+        );
     }
     let mut table = Table::new(header);
     let finals = result.finals(if tabular { "q_error" } else { "greedy_return" });
@@ -174,10 +182,16 @@ fn text_summary(sweep: &Sweep, result: &SweepResult, seconds: f64) -> String {
                         .map_or("-".into(), |t| format!("{t:.1}")),
                 ]);
             }
-            ExperimentResult::Control(r) => row.extend([
-                interval_text(last),
-                format!("{} of {}", r.runs_reaching, r.runs.len()),
-            ]),
+            ExperimentResult::Control(r) => {
+                let runs = r.runs.len();
+                let within = (r.fraction_within_at_end * runs as f64).round() as usize;
+                row.extend([
+                    interval_text(last),
+                    format!("{} of {runs}", r.runs_meeting_task),
+                    format!("{within} of {runs}"),
+                    format!("{} of {runs}", r.runs_reaching),
+                ])
+            }
             _ => {}
         }
         table.row(row);
@@ -185,6 +199,12 @@ fn text_summary(sweep: &Sweep, result: &SweepResult, seconds: f64) -> String {
     text.push_str(&table.render());
     if let Some(ExperimentResult::Control(first)) = result.results.first() {
         text.push_str(&format!("reference return {}\n", number(first.reference)));
+        text.push_str(&crate::format::fit_width(&format!(
+            "task met: runs whose final policy meets the task criterion, {}; at end: runs \
+             within the margin of the reference after the last trial; touched (secondary): runs \
+             whose greedy return touched that band in some trial\n",
+            first.task,
+        )));
     }
     text
 }

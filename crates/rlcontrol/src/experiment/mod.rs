@@ -37,7 +37,7 @@ pub use catalog::{AlgorithmInfo, algorithms, settings, settings_structs};
 
 pub use control::{
     ControlExperiment, ControlResult, ControlRun, Learned, ONLINE_ALGORITHMS, OnlineAlgorithm,
-    OnlineTrials, ReferenceSpec, TrajectoryRecord,
+    OnlineTrials, ReferenceSpec, TrajectoryRecord, last_tenth,
 };
 pub use fit::{FIT_ALGORITHMS, FitAlgorithm, FitExperiment, SampleSpec};
 pub use output::{OutputConfig, PlotFormat};

@@ -1,6 +1,6 @@
 //! Writing experiment results: `runs.csv` (one row per run and trial), `aggregate.csv` (mean
-//! and 95% interval per trial) and the summary as JSON, for tabular and online experiments and
-//! offline fits. Numbers are written in their shortest form that reads back to the same `f64`.
+//! and 95% interval per trial), for online experiments `finals.csv` (the final policy of each
+//! run) and the summary as JSON, for tabular and online experiments and offline fits. Numbers are written in their shortest form that reads back to the same `f64`.
 
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
@@ -189,7 +189,41 @@ impl ControlResult {
         csv_text(&header, rows)
     }
 
-    /// The summary: settings, reference, final greedy return, when runs reach the reference.
+    /// `finals.csv`: per run the measures of its final policy — `run, seed, final_return,
+    /// within_at_end, stays_within, task_met, task_detail` — and, secondary,
+    /// `first_touched_at_trial` (the first trial whose greedy return touched the margin, empty
+    /// for none).
+    pub fn finals_csv(&self) -> String {
+        let header = [
+            "run",
+            "seed",
+            "final_return",
+            "within_at_end",
+            "stays_within",
+            "task_met",
+            "task_detail",
+            "first_touched_at_trial",
+        ]
+        .map(String::from);
+        let rows = self.runs.iter().map(|run| {
+            vec![
+                run.run.to_string(),
+                run.seed.to_string(),
+                real(run.final_return),
+                run.within_at_end.to_string(),
+                run.stays_within.to_string(),
+                run.task.met.to_string(),
+                run.task.detail.clone(),
+                run.reached_at_trial
+                    .map_or(String::new(), |t| t.to_string()),
+            ]
+        });
+        csv_text(&header, rows)
+    }
+
+    /// The summary: settings, reference, the measures of the final policies (final return with
+    /// its 95% interval, the runs within the margin at the end and staying within, the task
+    /// criterion met) and, secondary, when runs first touched the margin.
     pub fn summary(&self, experiment: &ControlExperiment, seconds: f64) -> Value {
         let runs = &self.runs;
         json!({
@@ -206,6 +240,15 @@ impl ControlResult {
             "reference": self.reference,
             "within": experiment.within,
             "final_greedy_return": self.greedy_return.last(),
+            "final_return": self.final_return,
+            "fraction_within_at_end": self.fraction_within_at_end,
+            "fraction_staying_within": self.fraction_staying_within,
+            "task": self.task,
+            "runs_meeting_task": self.runs_meeting_task,
+            "final_returns": runs.iter().map(|r| r.final_return).collect::<Vec<_>>(),
+            "within_at_end": runs.iter().map(|r| r.within_at_end).collect::<Vec<_>>(),
+            "stays_within": runs.iter().map(|r| r.stays_within).collect::<Vec<_>>(),
+            "task_outcomes": runs.iter().map(|r| &r.task).collect::<Vec<_>>(),
             "runs_reaching": self.runs_reaching,
             "trials_to_reach": self.trials_to_reach,
             "steps_to_reach": self.steps_to_reach,

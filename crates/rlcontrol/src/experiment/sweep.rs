@@ -508,6 +508,10 @@ impl SweepResult {
                     ExperimentResult::Control(r) => [
                         ("greedy_return".to_string(), json!(r.greedy_return.last())),
                         ("trial_return".to_string(), json!(r.trial_return.last())),
+                        ("final_return".to_string(), json!(r.final_return)),
+                        ("fraction_within_at_end".to_string(), json!(r.fraction_within_at_end)),
+                        ("fraction_staying_within".to_string(), json!(r.fraction_staying_within)),
+                        ("runs_meeting_task".to_string(), json!(r.runs_meeting_task)),
                         ("runs_reaching".to_string(), json!(r.runs_reaching)),
                         ("reference".to_string(), json!(r.reference)),
                     ]

@@ -57,27 +57,41 @@ fn stays_up(record: &TrajectoryRecord, sampling_time: f64) -> Option<f64> {
     }
 }
 
-/// The final greedy return against the reference: within the experiment's band?
+/// The final greedy return against the reference: within the experiment's band? The computed
+/// side leads with the final policies (return with its 95% interval, the system's task
+/// criterion k/N, the runs within the band at the end and staying there); the first trial
+/// that touched the band follows as a secondary figure. The band is the toolbox's own margin
+/// (`within`), not a threshold of the notes.
 fn return_check(config: &ControlExperiment, result: &ControlResult, name: &str) -> Check {
     let last = result.greedy_return.last().map_or(f64::NAN, |m| m.mean);
     let gap = (last - result.reference) / result.reference.abs() * 100.0;
-    let reach = match &result.trials_to_reach {
+    let margin = format!("{:.0}%", config.within * 100.0);
+    let runs = result.runs.len();
+    let count = |fraction: f64| (fraction * runs as f64).round() as usize;
+    let touched = match &result.trials_to_reach {
         Some(t) => format!(
-            "first within {:.0}% at trial {} ({}/{} runs)",
-            config.within * 100.0,
+            "first touched the {margin} band at trial {} ({}/{runs} runs)",
             number(t.mean),
             result.runs_reaching,
-            config.runs
         ),
-        None => format!("never within {:.0}%", config.within * 100.0),
+        None => format!("never touched the {margin} band"),
     };
+    let f = &result.final_return;
     Check::statistical(
         SECTION,
         format!("{name}: final greedy return"),
-        format!("{} ({gap:+.1}%), {reach}", number(last)),
         format!(
-            "within {:.0}% of the reference {}",
-            config.within * 100.0,
+            "{} [{}, {}] ({gap:+.1}%); task criterion {}/{runs}; within {margin} at the end \
+             {}/{runs}, staying {}/{runs}; secondary: {touched}",
+            number(last),
+            number(f.lower),
+            number(f.upper),
+            result.runs_meeting_task,
+            count(result.fraction_within_at_end),
+            count(result.fraction_staying_within),
+        ),
+        format!(
+            "within {margin} of the reference {} (the toolbox's own margin, not the notes')",
             number(result.reference)
         ),
         last >= result.reference * (1.0 + config.within),

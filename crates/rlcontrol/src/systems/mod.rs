@@ -2,9 +2,11 @@
 //! and continuous-state systems (DC motor, pendulum swing-up, car on the hill, Gymnasium's
 //! mountain car, cart-pole and acrobot, the two-link robot arm, double integrators), plus the
 //! catalog that builds them from `name:key=value,...` specifications,
-//! [`ContinuousSystem`], the one type of the continuous ones in the catalog, and
+//! [`ContinuousSystem`], the one type of the continuous ones in the catalog,
 //! [`AnyVectorEnvironment`], copies of any of them stepped together, built with
-//! [`VectorOptions`] (first states chosen by [`InitialChoice`]).
+//! [`VectorOptions`] (first states chosen by [`InitialChoice`]), and each continuous system's
+//! [`TaskCriterion`] (settled, upright, at the top, balancing, at the goal), judged on a
+//! closed-loop rollout.
 
 mod acrobot;
 mod car_on_hill;
@@ -23,6 +25,7 @@ mod pendulum;
 mod presets;
 mod random_mdp;
 mod robot_arm;
+mod task;
 mod vector_environments;
 #[cfg(test)]
 mod vector_environments_tests;
@@ -49,4 +52,5 @@ pub use pendulum::{Pendulum, PendulumState, wrap_angle};
 pub use presets::ContinuousPreset;
 pub use random_mdp::{BLOCK, random_mdp};
 pub use robot_arm::{ArmState, RobotArm};
+pub use task::{Goal, StateBound, TaskCriterion, TaskOutcome, TaskRule};
 pub use vector_environments::{AnyVectorEnvironment, VectorOptions};

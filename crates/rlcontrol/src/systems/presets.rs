@@ -1,8 +1,10 @@
 //! What the literature uses with each continuous system, and the toolbox's defaults built on
 //! it: the discrete actions of the Q-based methods, the sampling time, the length of the test
-//! trajectory, the step limit of a learning trial, the evaluation set of initial states and
-//! the actions of optimistic planning.
+//! trajectory, the step limit of a learning trial, the evaluation set of initial states, the
+//! actions of optimistic planning and the task criterion a learned controller is judged by
+//! (the [`task`](super::task) module says where each criterion's thresholds come from).
 
+use super::task::{Goal, StateBound, TaskCriterion, TaskRule};
 use super::{
     Acrobot, CarOnHill, CartPole, DcMotor, DoubleIntegrator, MountainCar, Pendulum, RobotArm,
 };
@@ -39,6 +41,9 @@ pub struct ContinuousPreset {
     pub planning_actions: ActionList,
     /// A label with its unit for each state coordinate, for plots and messages.
     pub state_labels: Vec<&'static str>,
+    /// What a controller of the system is for, judged on the rollout of a learned policy from
+    /// the test state (settled, upright, at the top, balancing, at the goal).
+    pub task: TaskCriterion,
 }
 
 impl ContinuousPreset {
@@ -53,6 +58,11 @@ impl ContinuousPreset {
 
 fn coordinates<X: VectorState>(states: Vec<X>) -> Vec<Vec<f64>> {
     states.iter().map(|x| x.as_slice().to_vec()).collect()
+}
+
+/// The criterion `name`: every bound holds at the end of a rollout of `steps` steps.
+fn settled(name: &'static str, bounds: Vec<StateBound>, steps: usize) -> TaskCriterion {
+    TaskCriterion::new(name, TaskRule::SettledAtEnd { bounds }, steps)
 }
 
 impl DcMotor {
@@ -72,6 +82,16 @@ impl DcMotor {
             fit_rbf_centres: vec![15, 9],
             planning_actions: ActionList::scalars(vec![-self.max_voltage, 0.0, self.max_voltage]),
             state_labels: vec!["α (rad)", "α̇ (rad/s)"],
+            // Settled near 0 at the end of the 1.5 s rollout; the fuzzy-QI reference ends at
+            // (0.10, 0.007).
+            task: settled(
+                "settled near 0",
+                vec![
+                    StateBound::new(0, "α", "rad", 0.15),
+                    StateBound::new(1, "α̇", "rad/s", 0.5),
+                ],
+                300,
+            ),
         }
     }
 }
@@ -93,6 +113,20 @@ impl Pendulum {
             fit_rbf_centres: vec![15, 9],
             planning_actions: ActionList::scalars(vec![-self.max_voltage, 0.0, self.max_voltage]),
             state_labels: vec!["α (rad)", "α̇ (rad/s)"],
+            // Upright (α = 0) and slow at every step of the last second of the 3 s rollout; the
+            // fuzzy-QI reference ends at (−0.22, 0.05).
+            task: TaskCriterion::new(
+                "upright and slow over the last second",
+                TaskRule::HeldOver {
+                    window: ((1.0 / self.sampling_time).round() as usize).max(1),
+                    seconds: 1.0,
+                    bounds: vec![
+                        StateBound::new(0, "α", "rad", 0.3).wrapped(),
+                        StateBound::new(1, "α̇", "rad/s", 2.0),
+                    ],
+                },
+                600,
+            ),
         }
     }
 }
@@ -116,6 +150,14 @@ impl CarOnHill {
             fit_rbf_centres: vec![15, 9],
             planning_actions: ActionList::scalars(vec![-self.max_force, self.max_force]),
             state_labels: vec!["p (m)", "s (m/s)"],
+            task: TaskCriterion::new(
+                "reaches the top",
+                TaskRule::Reward {
+                    reward: 1.0,
+                    within: 100,
+                },
+                100,
+            ),
         }
     }
 }
@@ -154,6 +196,17 @@ impl MountainCar {
             fit_rbf_centres: vec![15, 9],
             planning_actions: ActionList::scalars(MountainCar::ACTIONS.to_vec()),
             state_labels: vec!["p", "v"],
+            task: TaskCriterion::new(
+                "reaches the goal",
+                TaskRule::ReachesGoal {
+                    goal: Goal::AtLeast(vec![
+                        (0, "p", self.goal_position),
+                        (1, "v", self.goal_velocity),
+                    ]),
+                    within: MountainCar::TIME_LIMIT,
+                },
+                MountainCar::TIME_LIMIT,
+            ),
         }
     }
 }
@@ -178,6 +231,17 @@ impl CartPole {
             fit_rbf_centres: vec![5; 4],
             planning_actions: ActionList::scalars(self.gymnasium_actions()),
             state_labels: vec!["x (m)", "ẋ (m/s)", "θ (rad)", "θ̇ (rad/s)"],
+            task: TaskCriterion::new(
+                "balances 500 steps",
+                TaskRule::Survives {
+                    steps: CartPole::TIME_LIMIT,
+                    failure: vec![
+                        StateBound::new(0, "x", "m", self.x_threshold),
+                        StateBound::new(2, "θ", "rad", self.theta_threshold),
+                    ],
+                },
+                CartPole::TIME_LIMIT,
+            ),
         }
     }
 }
@@ -202,6 +266,14 @@ impl Acrobot {
             fit_rbf_centres: vec![5; 4],
             planning_actions: ActionList::scalars(Acrobot::ACTIONS.to_vec()),
             state_labels: vec!["θ₁ (rad)", "θ₂ (rad)", "θ̇₁ (rad/s)", "θ̇₂ (rad/s)"],
+            task: TaskCriterion::new(
+                "swings the tip above the bar",
+                TaskRule::ReachesGoal {
+                    goal: Goal::TipAbove { height: 1.0 },
+                    within: Acrobot::TIME_LIMIT,
+                },
+                Acrobot::TIME_LIMIT,
+            ),
         }
     }
 }
@@ -224,6 +296,15 @@ impl DoubleIntegrator {
             fit_rbf_centres: vec![15, 9],
             planning_actions: ActionList::scalars(bang),
             state_labels: vec!["p", "v"],
+            // 10% of the position range; half the velocity change of one full input step.
+            task: settled(
+                "settled near 0",
+                vec![
+                    StateBound::new(0, "p", "", 0.1 * self.max_position),
+                    StateBound::new(1, "v", "", 0.5 * self.sampling_time * self.max_input),
+                ],
+                100,
+            ),
         }
     }
 }
@@ -253,6 +334,17 @@ impl RobotArm {
             fit_rbf_centres: vec![3; 4],
             planning_actions: ActionList::of(&pairs),
             state_labels: vec!["α₁ (rad)", "α̇₁ (rad/s)", "α₂ (rad)", "α̇₂ (rad/s)"],
+            // The motor's bounds per joint, at the end of the 5 s rollout.
+            task: settled(
+                "settled at rest at 0",
+                vec![
+                    StateBound::new(0, "α₁", "rad", 0.15).wrapped(),
+                    StateBound::new(1, "α̇₁", "rad/s", 0.5),
+                    StateBound::new(2, "α₂", "rad", 0.15).wrapped(),
+                    StateBound::new(3, "α̇₂", "rad/s", 0.5),
+                ],
+                100,
+            ),
         }
     }
 }

@@ -5,12 +5,12 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{Result, bail};
-use rlcontrol::experiment::{ControlExperiment, ONLINE_ALGORITHMS, presets};
+use rlcontrol::experiment::{ControlExperiment, ONLINE_ALGORITHMS, last_tenth, presets};
 use rlcontrol::systems::ContinuousPreset;
 use serde_json::json;
 
 use super::{LearnArgs, learner_flags, refuse};
-use crate::format::number;
+use crate::format::{fit_width, number, plural};
 use crate::progress::Bar;
 use crate::settings::Resolved;
 
@@ -116,8 +116,10 @@ pub(super) fn run(args: &LearnArgs, system: &str, preset: &ContinuousPreset) -> 
     bar.finish();
     let seconds = start.elapsed().as_secs_f64();
     let run = &result.runs[0];
-    let final_return = run.greedy_return.last().copied().unwrap_or(f64::NAN);
+    let final_return = run.final_return;
     let algorithm = experiment.algorithm.name();
+    let task = experiment.task()?;
+    let last_trials = last_tenth(run.greedy_return.len());
     if args.json {
         let out = json!({
             "system": system,
@@ -129,6 +131,17 @@ pub(super) fn run(args: &LearnArgs, system: &str, preset: &ContinuousPreset) -> 
             "steps": result.total_steps,
             "termination": result.termination,
             "return_from_x0": final_return,
+            "final_return": final_return,
+            "within": experiment.within,
+            "within_at_end": run.within_at_end,
+            "stays_within": run.stays_within,
+            "last_trials": last_trials,
+            "task": {
+                "name": task.name,
+                "thresholds": task.thresholds(),
+                "met": run.task.met,
+                "detail": run.task.detail,
+            },
             "mean_return": run.mean_return,
             "reference": result.reference,
             "reached_at_trial": run.reached_at_trial,
@@ -138,28 +151,45 @@ pub(super) fn run(args: &LearnArgs, system: &str, preset: &ContinuousPreset) -> 
         });
         println!("{}", serde_json::to_string(&out)?);
     } else {
-        println!(
-            "{algorithm} on {system}: {} trials, {} steps in {seconds:.2} s (seed {})",
+        let margin = format!("{}%", number(experiment.within * 100.0));
+        let yes = |b: bool| if b { "yes" } else { "no" };
+        let gap = (final_return - result.reference) / result.reference.abs() * 100.0;
+        let mut text = format!(
+            "{algorithm} on {system}: {} trials, {} steps in {seconds:.2} s (seed {})\n",
             run.steps.len(),
             result.total_steps,
             seed
         );
-        println!(
-            "greedy return from x0 {} (reference {}); mean return over the evaluation set {}",
+        text += &format!(
+            "final greedy return from x0 {} (reference {}, {gap:+.1}%)\n",
             number(final_return),
             number(result.reference),
+        );
+        text += &format!(
+            "within {margin} of the reference at the end: {}; over the last {}: {}\n",
+            yes(run.within_at_end),
+            plural(last_trials, "trial"),
+            yes(run.stays_within),
+        );
+        text += &format!(
+            "task criterion {}/1: {}\n  criterion: {}\n  measured: {}\n",
+            usize::from(run.task.met),
+            task.name,
+            task.thresholds(),
+            run.task.detail
+        );
+        text += &format!(
+            "mean return of the final policy over the evaluation set {}\n",
             number(run.mean_return)
         );
-        let end = run.trajectory.final_state();
-        println!(
-            "state after the evaluation rollout from x0: ({}, {})",
-            number(end[0]),
-            number(end[1])
-        );
-        match run.reached_at_trial {
-            Some(t) => println!("first within 5% of the reference at trial {t}"),
-            None => println!("not within 5% of the reference in any trial"),
-        }
+        text += &match run.reached_at_trial {
+            Some(t) => format!(
+                "secondary: first touched the {margin} band at trial {t} (not a measure of the \
+                 final policy)\n"
+            ),
+            None => format!("secondary: never touched the {margin} band\n"),
+        };
+        print!("{}", fit_width(&text));
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -1,9 +1,13 @@
 //! Online learning experiments on continuous systems: `runs` seeded runs of an
 //! online learner in parallel; after every trial the learned policy is evaluated greedily
 //! (without exploration) by its discounted return from the system's test state. The curves get
-//! a mean and 95% confidence interval across runs, and each run reports the first trial (and
-//! environment step) at which its greedy return is within a given fraction of a reference
-//! return — by default that of fuzzy Q-iteration on a fine grid.
+//! a mean and 95% confidence interval across runs. The final policy of each run is measured
+//! against a reference return — by default that of fuzzy Q-iteration on a fine grid — and
+//! against the system's task criterion ([`crate::systems::TaskCriterion`]): its return at the
+//! end and over the last 10% of trials, and whether its rollout from the test state settles,
+//! stays upright, reaches the top or the goal ([`ControlResult::final_return`],
+//! [`ControlResult::runs_meeting_task`]). The first trial (and environment step) at which a
+//! run's greedy return touched the margin is a secondary figure.
 //!
 //! ```toml
 //! name = "Approximate Q-learning, DC motor"
@@ -22,12 +26,15 @@
 //! centres = [15, 15]
 //! ```
 
+mod measures;
 mod run;
 mod trials;
 
 use serde::{Deserialize, Serialize};
 
-pub use run::{ControlResult, ControlRun, Learned, TrajectoryRecord};
+pub use crate::data::TrajectoryRecord;
+pub use measures::last_tenth;
+pub use run::{ControlResult, ControlRun, Learned};
 pub use trials::OnlineTrials;
 
 use super::OutputConfig;
@@ -36,7 +43,7 @@ use crate::error::{Error, Result};
 use crate::mdp::ActionList;
 use crate::observe::Observer;
 use crate::online::{ActorCritic, OnlineLspi};
-use crate::systems::build_system;
+use crate::systems::{TaskCriterion, build_system};
 use crate::td::{ApproxDyna, ExperienceReplay, QLambda, QLearning, Sarsa, SarsaLambda};
 use crate::validate::{self, Settings};
 
@@ -190,7 +197,8 @@ pub struct ControlExperiment {
     /// The reference return.
     #[serde(default)]
     pub reference: ReferenceSpec,
-    /// A run has "reached the reference" when its greedy return is within this fraction of it.
+    /// The margin around the reference: a run's greedy return is "within" when it is within
+    /// this fraction of the reference.
     #[serde(default = "within")]
     pub within: f64,
     /// What to write.
@@ -249,6 +257,13 @@ impl ControlExperiment {
             .unwrap_or_else(|| format!("{} on {}", self.algorithm.name(), self.system))
     }
 
+    /// The task criterion of the experiment's system (its preset's), which judges the final
+    /// policy's rollout from the test state.
+    pub fn task(&self) -> Result<TaskCriterion> {
+        let system = build_system(&self.system)?.into_continuous("an online experiment")?;
+        Ok(system.preset().task)
+    }
+
     /// Runs the experiment on its own system, the final policies evaluated from the system's
     /// standard evaluation set; the observer sees every trial of every run.
     pub fn run(&self, observer: &mut dyn Observer) -> Result<ControlResult> {
@@ -282,8 +297,9 @@ impl ControlExperiment {
     ) -> Result<(Vec<ControlRun>, f64, bool)> {
         let system = build_system(&self.system)?.into_continuous("an online experiment")?;
         crate::with_continuous_system!(&system, system => {
-            let evaluation = system.preset().evaluation_set();
-            run::run_on(self, system, &evaluation, observer, runs, reference)
+            let preset = system.preset();
+            let evaluation = preset.evaluation_set();
+            run::run_on(self, system, &evaluation, &preset.task, observer, runs, reference)
         })
     }
 }

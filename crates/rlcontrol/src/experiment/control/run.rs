@@ -1,15 +1,18 @@
 //! Running an online experiment: seeded runs in parallel, the greedy (or actor) policy
-//! evaluated after every trial, curves with 95% confidence intervals, and the trial at which
-//! each run comes within the margin of the reference.
+//! evaluated after every trial, curves with 95% confidence intervals, and the measures of the
+//! final policy ([`super::measures`]): its return against the reference's margin at the end and
+//! over the last 10% of trials, and the system's task criterion on its rollout from the test
+//! state; the first trial that touched the margin is kept as a secondary figure.
 
 use std::ops::ControlFlow;
 
 use serde::Serialize;
 
+use super::measures::{band_at_end, finals, target};
 use super::{ControlExperiment, OnlineAlgorithm, ReferenceSpec};
 use crate::approx::basis::TriangularGrid;
 use crate::approx::{AnyFeatures, Features, LinearQ, QApproximator};
-use crate::data::VectorState;
+use crate::data::{TrajectoryRecord, VectorState};
 use crate::error::Result;
 use crate::eval::{
     MeanInterval, Trajectory, greedy_return, greedy_trajectory, mean_interval, rollout,
@@ -24,6 +27,7 @@ use crate::offline::{FuzzyQIteration, ModelBased};
 use crate::online::ActorCriticAgent;
 use crate::random::{derive_seed, seeded};
 use crate::solver::{Solver, Termination};
+use crate::systems::{TaskCriterion, TaskOutcome};
 use crate::validate::Settings;
 
 /// One run's curves.
@@ -40,16 +44,29 @@ pub struct ControlRun {
     pub trial_return: Vec<f64>,
     /// Steps of each trial.
     pub steps: Vec<f64>,
-    /// The first trial (from 1) whose greedy return is within the margin of the reference.
+    /// Secondary: the first trial (from 1) whose greedy return touched the margin of the
+    /// reference. Not a measure of the final policy, which may have left the band since (see
+    /// [`ControlRun::within_at_end`] and [`ControlRun::stays_within`]).
     pub reached_at_trial: Option<usize>,
-    /// Environment steps taken up to and including that trial.
+    /// Secondary: environment steps taken up to and including that trial.
     pub reached_at_step: Option<u64>,
     /// Mean greedy return of the final policy over the evaluation states given to the runner
     /// (NaN when none were given).
     pub mean_return: f64,
     /// The greedy trajectory of the final policy from the test state: states (row-major,
-    /// one more than the actions), applied action values and rewards.
+    /// one more than the actions), applied action values and rewards; as long as the
+    /// evaluation rollouts, or the task criterion's rollout when that is longer.
     pub trajectory: TrajectoryRecord,
+    /// The final policy's greedy (or actor) return from the test state over the evaluation
+    /// steps: the greedy return after the last trial (NaN before any trial).
+    pub final_return: f64,
+    /// Whether the final return is within the margin of the reference.
+    pub within_at_end: bool,
+    /// Whether the greedy return is within the margin after every trial of the last 10% of
+    /// the trials (at least the last one).
+    pub stays_within: bool,
+    /// The system's task criterion (settled, upright, at the top, …) judged on `trajectory`.
+    pub task: TaskOutcome,
     /// What the run learned, for callers that use it after the experiment (not written to
     /// the experiment's files; `None` once read back from them).
     #[serde(skip)]
@@ -75,26 +92,8 @@ pub enum Learned {
     },
 }
 
-/// A trajectory as flat numbers.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, serde::Deserialize)]
-pub struct TrajectoryRecord {
-    /// State dimension.
-    pub dimension: usize,
-    /// `x_0 … x_K`, row-major.
-    pub states: Vec<f64>,
-    /// `u_0 … u_{K−1}` as action values, row-major with `action_dimension` values each.
-    pub actions: Vec<f64>,
-    /// Coordinates per action (1 for a scalar input, 2 for the arm's torques).
-    #[serde(default = "one")]
-    pub action_dimension: usize,
-    /// `r_1 … r_K`.
-    pub rewards: Vec<f64>,
-}
-
-fn one() -> usize {
-    1
-}
-
+// The records' constructors from the rollouts of `eval` (the type is shared vocabulary in
+// `data`, below the systems whose task criteria judge it).
 impl TrajectoryRecord {
     pub(crate) fn of<X: VectorState>(trajectory: &Trajectory<X, f64>) -> Self {
         TrajectoryRecord {
@@ -131,29 +130,12 @@ impl TrajectoryRecord {
         }
     }
 
-    /// The values of coordinate `i` of the actions, in step order (`u` itself for a scalar
-    /// input).
-    pub fn action_coordinate(&self, i: usize) -> Vec<f64> {
-        let d = self.action_dimension.max(1);
-        self.actions.iter().skip(i).step_by(d).copied().collect()
-    }
-
-    /// Number of steps (actions applied).
-    pub fn steps(&self) -> usize {
-        self.rewards.len()
-    }
-
     /// The actions as labelled series for plots: `u`, or `u1`, `u2`, ... for several inputs.
     pub fn action_series(&self) -> Vec<(String, Vec<f64>)> {
         let d = self.action_dimension.max(1);
         (0..d)
             .map(|i| (ActionList::input_label(i, d), self.action_coordinate(i)))
             .collect()
-    }
-
-    /// The last state.
-    pub fn final_state(&self) -> &[f64] {
-        &self.states[self.states.len() - self.dimension..]
     }
 }
 
@@ -169,11 +151,23 @@ pub struct ControlResult {
     pub greedy_return: Vec<MeanInterval>,
     /// Mean and 95% interval of the trial return per trial.
     pub trial_return: Vec<MeanInterval>,
-    /// Runs whose greedy return reached the reference margin.
+    /// Mean and 95% interval over the runs of the final policy's greedy return from the test
+    /// state ([`ControlRun::final_return`]).
+    pub final_return: MeanInterval,
+    /// Fraction of the runs whose final return is within the margin of the reference.
+    pub fraction_within_at_end: f64,
+    /// Fraction of the runs whose greedy return stays within the margin over the last 10% of
+    /// the trials.
+    pub fraction_staying_within: f64,
+    /// Runs whose final rollout from the test state meets the system's task criterion.
+    pub runs_meeting_task: usize,
+    /// The task criterion, named with its thresholds (empty when the system has none).
+    pub task: String,
+    /// Secondary: runs whose greedy return touched the reference margin in some trial.
     pub runs_reaching: usize,
-    /// Mean and interval of the trial at which the runs that reach it do.
+    /// Secondary: mean and interval of the trial at which the runs that touch it first do.
     pub trials_to_reach: Option<MeanInterval>,
-    /// Mean and interval of the environment steps until then.
+    /// Secondary: mean and interval of the environment steps until then.
     pub steps_to_reach: Option<MeanInterval>,
     /// Environment steps over all runs.
     pub total_steps: u64,
@@ -223,13 +217,15 @@ where
 
 /// Runs the runs `runs` of `config` on the continuous `system` (all of them, or a block of a
 /// sweep or distributed experiment); the observer sees every trial. The final policy of each
-/// run is also evaluated from every state of `evaluation` (e.g. `DcMotor::evaluation_states()`).
-/// `reference` is the reference return when it is already known (it is computed otherwise).
-/// Returns the runs, the reference and whether the observer stopped them.
+/// run is also evaluated from every state of `evaluation` (e.g. `DcMotor::evaluation_states()`)
+/// and judged by `task` on its rollout from the test state. `reference` is the reference
+/// return when it is already known (it is computed otherwise). Returns the runs, the
+/// reference and whether the observer stopped them.
 pub(crate) fn run_on<S>(
     config: &ControlExperiment,
     system: &S,
     evaluation: &[S::State],
+    task: &TaskCriterion,
     observer: &mut dyn Observer,
     runs: std::ops::Range<usize>,
     reference: Option<f64>,
@@ -258,6 +254,8 @@ where
         features: &features,
         reference,
         evaluation,
+        task,
+        trajectory_steps: config.evaluation_steps.max(task.steps),
     };
     // Validate the settings once before the runs.
     one_run(&context, 0, None, true)?;
@@ -288,6 +286,7 @@ pub(crate) fn result(
     };
     let greedy = curve(&|r| &r.greedy_return);
     let trial_return = curve(&|r| &r.trial_return);
+    let finals = finals(&runs);
     let reached: Vec<f64> = runs
         .iter()
         .filter_map(|r| r.reached_at_trial)
@@ -302,6 +301,11 @@ pub(crate) fn result(
         reference,
         greedy_return: greedy,
         trial_return,
+        final_return: finals.final_return,
+        fraction_within_at_end: finals.within_at_end,
+        fraction_staying_within: finals.staying_within,
+        runs_meeting_task: finals.meeting_task,
+        task: config.task().map_or(String::new(), |t| t.describe()),
         runs_reaching: reached.len(),
         trials_to_reach: (!reached.is_empty()).then(|| mean_interval(&reached).at_least(1.0)),
         steps_to_reach: (!reached_steps.is_empty())
@@ -327,6 +331,11 @@ struct RunContext<'a, S: System> {
     features: &'a AnyFeatures,
     reference: f64,
     evaluation: &'a [S::State],
+    /// The system's task criterion.
+    task: &'a TaskCriterion,
+    /// Steps of the final rollout from the test state: the evaluation steps, or the task
+    /// criterion's when longer.
+    trajectory_steps: usize,
 }
 
 fn mean<T>(items: &[T], value: impl Fn(&T) -> f64) -> f64 {
@@ -361,7 +370,7 @@ where
     let gamma = system.gamma();
     let actions = config.actions.len().max(1);
     let trials = if check_only { 0 } else { config.trials };
-    let target = reference * (1.0 + config.within.copysign(-reference));
+    let target = target(reference, config.within);
     let mut curves = ControlRun {
         run,
         seed,
@@ -372,6 +381,10 @@ where
         reached_at_step: None,
         mean_return: f64::NAN,
         trajectory: TrajectoryRecord::default(),
+        final_return: f64::NAN,
+        within_at_end: false,
+        stays_within: false,
+        task: TaskOutcome::default(),
         learned: None,
     };
     let mut steps_so_far = 0u64;
@@ -428,7 +441,7 @@ where
                 system,
                 |x: &S::State| agent.policy_action(x.as_slice()),
                 x0,
-                config.evaluation_steps,
+                context.trajectory_steps,
                 &mut seeded(0),
             );
             let mean_return = mean(evaluation, |x| {
@@ -465,6 +478,9 @@ where
             q_learner!(settings.agent_with(linear(), gamma, &low, &high, agent_seed))
         }
     };
+    curves.final_return = curves.greedy_return.last().copied().unwrap_or(f64::NAN);
+    (curves.within_at_end, curves.stays_within) = band_at_end(&curves.greedy_return, target);
+    curves.task = context.task.judge(&trajectory);
     curves.trajectory = trajectory;
     curves.mean_return = mean_return;
     curves.learned = (!check_only).then_some(learned);
@@ -505,7 +521,7 @@ where
             )
         },
     );
-    let trajectory = greedy_record(discrete, q(agent), x0, steps);
+    let trajectory = greedy_record(discrete, q(agent), x0, context.trajectory_steps);
     let mean_return = mean(context.evaluation, |x| {
         greedy_return(discrete, q(agent), x.clone(), steps)
     });
