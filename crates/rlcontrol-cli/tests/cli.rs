@@ -69,7 +69,10 @@ fn text_output_fits_100_columns() {
         let width = text.lines().map(|l| l.chars().count()).max().unwrap_or(0);
         (width, text)
     };
-    let forest = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/mdps/forest10.npz");
+    let forest = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/mdps/forest10.npz"
+    );
     for args in [
         &["reproduce", "--section", "1,4"][..],
         &["reproduce", "--section", "1,4", "--verbose"],
