@@ -350,6 +350,7 @@ impl FitExperiment {
 #[cfg(all(test, feature = "neural"))]
 mod neural_tests {
     use super::*;
+    use crate::approx::FittedQ;
     use crate::experiment::{Experiment, ExperimentResult};
     use crate::observe::NoObserver;
 
