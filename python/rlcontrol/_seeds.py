@@ -41,3 +41,11 @@ def count_value(value: Any, name: str, minimum: int = 1, maximum: Optional[int] 
         upper = "" if maximum is None else f" and at most {maximum}"
         raise InvalidInputError(f"{name} = {value}: expected an integer of at least {minimum}{upper}")
     return value
+
+
+def real_value(value: Any, name: str) -> float:
+    """``value`` as a float (a real number, not a bool or a string), or an error naming
+    ``name``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise InvalidInputError(f"{name} = {value!r}: expected a real number")
+    return float(value)

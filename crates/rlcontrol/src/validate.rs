@@ -133,6 +133,29 @@ pub fn finite(name: &str, value: f64) -> Result<f64> {
     }
 }
 
+/// A count that bounds a loop the user waits on: at least `minimum` and at most `maximum`
+/// (a larger one would run for hours without reporting), or an error naming `name` and the
+/// range.
+///
+/// ```
+/// use rlcontrol::validate::count_between;
+/// assert_eq!(count_between("planning_steps", 10, 0, 100)?, 10);
+/// let error = count_between("planning_steps", 1000, 0, 100).unwrap_err().to_string();
+/// assert!(error.contains("planning_steps = 1000") && error.contains("0 to 100"), "{error}");
+/// # Ok::<(), rlcontrol::Error>(())
+/// ```
+pub fn count_between(name: &str, value: usize, minimum: usize, maximum: usize) -> Result<usize> {
+    if (minimum..=maximum).contains(&value) {
+        Ok(value)
+    } else {
+        Err(Error::setting(
+            name,
+            value,
+            &format!("an integer from {minimum} to {maximum}"),
+        ))
+    }
+}
+
 /// A count or limit of at least `minimum` (`max_iterations`, `runs`, `trials`, ...).
 pub fn at_least(name: &str, value: usize, minimum: usize) -> Result<usize> {
     if value >= minimum {

@@ -78,7 +78,7 @@ from gymnasium import spaces
 
 from .. import _rlcontrol
 from .._rlcontrol import FiniteMdp, GymQFunction, InvalidInputError
-from .._seeds import count_value, seed_value
+from .._seeds import count_value, real_value, seed_value
 from ._callbacks import BaseCallback, CallbackList, ConvertCallback, EpisodeHooks, MaybeCallback, ProgressBar, as_callback
 from ._logger import Logger, configure
 
@@ -479,7 +479,7 @@ def learn(
     limit = _step_limit(env, max_steps)
     options = _online_settings(settings)
     common: Dict[str, Any] = dict(
-        gamma=float(gamma),
+        gamma=real_value(gamma, "gamma"),
         trials=int(count),
         max_steps=limit,
         seed=int(seed),
@@ -539,7 +539,7 @@ def learn(
         settings=dict(result["settings"]),
         termination=str(result["termination"]),
         stopped_by=result["stopped_by"],
-        gamma=float(gamma),
+        gamma=real_value(gamma, "gamma"),
         seed=int(seed),
         observation_space=env.observation_space,
         action_space=env.action_space,
@@ -567,7 +567,7 @@ def _fit(env, algorithm, seed, gamma, max_steps, action_values, actions, basis, 
         approximator=json.dumps(_basis(basis, len(lo), algorithm)),
         low=lo,
         high=hi,
-        gamma=float(gamma),
+        gamma=real_value(gamma, "gamma"),
         num_actions=len(action_values),
     )
     q = fitted["q"]
@@ -581,7 +581,7 @@ def _fit(env, algorithm, seed, gamma, max_steps, action_values, actions, basis, 
         residuals=np.asarray(fitted["residuals"], dtype=np.float64),
         termination=str(fitted["termination"]),
         settings=dict(settings),
-        gamma=float(gamma),
+        gamma=real_value(gamma, "gamma"),
         seed=int(seed),
         observation_space=env.observation_space,
         action_space=env.action_space,

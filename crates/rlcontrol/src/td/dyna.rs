@@ -16,7 +16,7 @@ use crate::explore::{Exploration, Schedule};
 use crate::learning::{Agent, TabularAgent};
 use crate::mdp::{FiniteMdp, Transition};
 use crate::tabular::QTable;
-use crate::validate::Settings;
+use crate::validate::{self, Settings};
 
 /// The kind of model Dyna-Q learns.
 #[derive(
@@ -30,6 +30,10 @@ pub enum DynaModel {
     /// Empirical next-state distribution and mean rewards.
     Stochastic,
 }
+
+/// The most planning updates per real step a Dyna learner takes (a larger count would run
+/// for hours between two observer reports).
+pub const MAX_PLANNING_STEPS: usize = 100_000;
 
 fn default_planning_steps() -> usize {
     10
@@ -81,6 +85,8 @@ impl Default for DynaQ {
 impl Settings for DynaQ {
     fn check(&self) -> Result<()> {
         check_common(&self.alpha, &self.exploration, self.initial_q)?;
+        // Each real step runs this many model updates, with no report in between.
+        validate::count_between("planning_steps", self.planning_steps, 0, MAX_PLANNING_STEPS)?;
         Ok(())
     }
 }

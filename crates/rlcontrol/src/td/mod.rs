@@ -40,7 +40,7 @@ mod values;
 pub use approx_dyna::{
     ApproxDyna, ApproxDynaAgent, LearnedModel, PlanningActions, Prediction, TransitionModel,
 };
-pub use dyna::{DynaAgent, DynaModel, DynaQ};
+pub use dyna::{DynaAgent, DynaModel, DynaQ, MAX_PLANNING_STEPS};
 pub use logged::{LoggedLearning, LoggedRule};
 pub use q_learning::{QLearning, QLearningAgent};
 pub use replay::{ExperienceReplay, ReplayAgent, ReplayOrder, ReplayRule, ReplayUnit, ReplayWhen};

@@ -109,6 +109,13 @@ impl Settings for ApproxDyna {
     fn check(&self) -> Result<()> {
         check_common(&self.alpha, &self.exploration, 0.0)?;
         validate::at_least("neighbours", self.neighbours, 1)?;
+        // Each real step runs this many model updates, with no report in between.
+        validate::count_between(
+            "planning_steps",
+            self.planning_steps,
+            0,
+            crate::td::MAX_PLANNING_STEPS,
+        )?;
         Ok(())
     }
 }
