@@ -1,5 +1,5 @@
 //! What every fuzz target checks, shared by the fuzz targets (`fuzz_targets/*.rs`) and the
-//! test that replays the saved inputs (`crates/rlcontrol/tests/fuzz_regressions.rs`): a reader
+//! test that replays the saved inputs (`crates/rlcontrol/tests/integration/fuzz_regressions.rs`): a reader
 //! given any bytes returns an error or a value, never panics, and never takes memory beyond
 //! what the input can describe (the fuzzer's `-rss_limit_mb` enforces it, run with
 //! `RLCONTROL_MEMORY_LIMIT` set); what parses is written and read back to the same object.

@@ -5,10 +5,8 @@
 use rlcontrol::experiment::Experiment;
 use rlcontrol::observe::NoObserver;
 
-mod support;
-
 fn runs(algorithm: &str) -> rlcontrol::experiment::ControlResult {
-    support::online_dc_motor(algorithm, 20)
+    crate::support::online_dc_motor(algorithm, 20)
 }
 
 #[test]
@@ -50,7 +48,7 @@ fn actor_critic(lambda: &str) -> rlcontrol::experiment::ControlResult {
         centres = [5, 5]
     "#
     );
-    support::control(&text)
+    crate::support::control(&text)
 }
 
 #[test]

@@ -12,12 +12,7 @@ use rlcontrol::approx::nonparametric::{
 use rlcontrol::approx::{QApproximator, QRegressor, StateActions};
 use rlcontrol::random::{Rng, derive_seed, seeded};
 
-mod support;
-
-use support::{CountingAllocator, allocations};
-
-#[global_allocator]
-static ALLOCATOR: CountingAllocator = CountingAllocator;
+use crate::support::allocations;
 
 /// `n` uniform points of the box `[low, high]`, row-major.
 fn uniform(rng: &mut Rng, n: usize, low: &[f64], high: &[f64]) -> Vec<f64> {

@@ -2,7 +2,7 @@
 //! fields, defaults and doc comments, through `rlcontrol::experiment::settings`): the committed
 //! document must be what the generator writes, and every settings struct must have a table.
 //!
-//! Regenerate with `RLCONTROL_REGENERATE=1 cargo test -p rlcontrol --test settings_tables`
+//! Regenerate with `RLCONTROL_REGENERATE=1 cargo test -p rlcontrol --test integration settings_tables`
 //! (`.venv/bin/python python/tools/regenerate.py` also rewrites the Python stubs).
 
 use std::path::PathBuf;
@@ -120,7 +120,7 @@ fn the_settings_tables_of_docs_algorithms_md_are_generated() {
             .unwrap_or_else(|| text.lines().count().min(generated.lines().count()));
         panic!(
             "docs/algorithms.md differs from its settings structs from line {}:\n  committed: {}\n  generated: {}\n\
-             Regenerate it with: RLCONTROL_REGENERATE=1 cargo test -p rlcontrol --test settings_tables",
+             Regenerate it with: RLCONTROL_REGENERATE=1 cargo test -p rlcontrol --test integration settings_tables",
             first + 1,
             text.lines().nth(first).unwrap_or(""),
             generated.lines().nth(first).unwrap_or("")

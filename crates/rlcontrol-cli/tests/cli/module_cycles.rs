@@ -3,7 +3,7 @@
 //! harness would link the Python library), the `crate::X` references (code and doc links, unit
 //! tests excluded) between top-level modules must form a directed acyclic graph, so that
 //! shared pieces sit below the modules that use them. The library's stricter rule (a layer
-//! table) is `crates/rlcontrol/tests/layers.rs`; this is its approach without the table.
+//! table) is `crates/rlcontrol/tests/integration/layers.rs`; this is its approach without the table.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs;

@@ -2,7 +2,7 @@
 //! the same checks the fuzz targets run (`fuzz/checks.rs`): no reader panics on them and what
 //! parses reads back the same after a write.
 
-#[path = "../../../fuzz/checks.rs"]
+#[path = "../../../../fuzz/checks.rs"]
 mod checks;
 
 use std::path::Path;

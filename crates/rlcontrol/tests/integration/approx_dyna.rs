@@ -20,12 +20,7 @@ use rlcontrol::td::{
 };
 use rlcontrol::validate::Settings;
 
-mod support;
-
-use support::{CountingAllocator, allocations};
-
-#[global_allocator]
-static ALLOCATOR: CountingAllocator = CountingAllocator;
+use crate::support::allocations;
 
 const ACTIONS: [f64; 5] = [-10.0, -5.0, 0.0, 5.0, 10.0];
 
@@ -93,7 +88,7 @@ fn no_planning_is_approximate_q_learning_bit_for_bit() {
 }
 
 fn experiment(algorithm: &str) -> ControlResult {
-    support::online_dc_motor(algorithm, 10)
+    crate::support::online_dc_motor(algorithm, 10)
 }
 
 fn learned_theta(result: &ControlResult, run: usize) -> Vec<u64> {

@@ -4,12 +4,7 @@
 use rlcontrol::mdp::{InitialStates, VectorEnvironment};
 use rlcontrol::systems::{DcMotor, stochastic_cleaning_robot};
 
-mod support;
-
-use support::{CountingAllocator, allocations};
-
-#[global_allocator]
-static ALLOCATOR: CountingAllocator = CountingAllocator;
+use crate::support::allocations;
 
 #[test]
 fn steps_allocate_nothing() {
