@@ -19,8 +19,14 @@ offline` with RLCONTROL_PEER_DIR set, a release build): the Python package's app
 dicts have no minimum leaf size and no scalar regression. scikit-learn and numpy are installed
 into benchmarks/peers/.venv (or the one RLCONTROL_PEERS_VENV names) on the first run.
 
+3. LSTD-Q (the rlcontrol side only): one policy evaluation of LSPI on the DC motor (15000
+   samples, 15 x 9 RBFs x 5 actions) in GFLOP/s against faer's matrix product here.
+
+With --summary PATH the numbers are also written to PATH as JSON (benchmarks/peers/peers.py
+reads them).
+
 Usage: python3 benchmarks/peers/extra_trees_sklearn.py [--train N] [--test N] [--seeds S]
-       [--fqi-seeds S]
+       [--fqi-seeds S] [--summary PATH]
 """
 
 import argparse
@@ -122,6 +128,7 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=3, help="scikit-learn random states")
     parser.add_argument("--fqi-seeds", type=int, default=1,
                         help="seeds of the trees (both sides) of the fitted Q-iteration runs")
+    parser.add_argument("--summary", help="also write the numbers to this JSON file")
     args = parser.parse_args()
     peer_venv.enter(__file__, ["numpy", "scikit-learn"], "numpy, sklearn")
     import numpy as np
@@ -170,8 +177,12 @@ def main() -> None:
               f"   scikit-learn / rlcontrol {theirs_fit / ours_fit:.2f}")
         print(f"  predict        rlcontrol {ours_predict * 1e3:9.1f} ms   scikit-learn {theirs_predict * 1e3:9.1f} ms"
               f"   scikit-learn / rlcontrol {theirs_predict / ours_predict:.2f}")
+        summary.append({"title": title, "r2": ours_r2, "r2_peer": theirs_r2,
+                        "fit_seconds": ours_fit, "fit_seconds_peer": theirs_fit,
+                        "predict_seconds": ours_predict, "predict_seconds_peer": theirs_predict})
         return ours_r2 / theirs_r2
 
+    summary = []
     fits = []
     for seed in range(args.seeds):
         model = sklearn_trees(seed)
@@ -220,6 +231,15 @@ def main() -> None:
                   f"random_state {seed}: {seconds:.2f} s; greedy return from [-pi, 0] {ret:.2f}")
     print(f"R^2 within 1% of scikit-learn's: Rosenbrock {abs(ratio_rosenbrock - 1) <= 0.01}, "
           f"DC motor {abs(ratio_motor - 1) <= 0.01}")
+    lstdq = ours["lstdq"]
+    print(f"\nLSTD-Q on the DC motor (15000 samples, 675 parameters): setup {lstdq['setup_seconds'] * 1e3:.1f} ms, "
+          f"one policy evaluation {lstdq['evaluate_seconds'] * 1e3:.1f} ms = {lstdq['evaluate_gflops']:.1f} GFLOP/s; "
+          f"faer's 15000 x 135 product {lstdq['gemm_gflops_1_thread']:.1f} GFLOP/s on 1 thread, "
+          f"{lstdq['gemm_gflops_2_threads']:.1f} on 2 (evaluation / 2-thread peak "
+          f"{lstdq['evaluate_gflops'] / lstdq['gemm_gflops_2_threads']:.2f})")
+    if args.summary:
+        Path(args.summary).write_text(json.dumps(
+            {"regression": summary, "lstdq": lstdq, "fqi": ours["fqi"]}, indent=1))
 
 
 if __name__ == "__main__":

@@ -18,9 +18,15 @@ rlcontrol is faster, or for returns and R^2, rlcontrol's value over the peer's):
    min_samples_split=5, min_samples_leaf=2, 20 iterations, one forest per action): rlcontrol
    against mushroom-rl's ``FQI`` with scikit-learn's ``ExtraTreesRegressor`` on the same
    samples; time and greedy return from [-pi, 0];
-5. extra-trees regression against scikit-learn (held-out R^2 and times):
-   ``benchmarks/peers/extra_trees_sklearn.py``, run from here with ``--trees`` (it runs the
-   rlcontrol side in the offline benchmark binary, a release build).
+5. extra-trees regression against scikit-learn (held-out R^2 and times) and one LSTD-Q policy
+   evaluation in GFLOP/s against faer's matrix product here:
+   ``benchmarks/peers/extra_trees_sklearn.py`` (it runs the rlcontrol side in the offline
+   benchmark binary, a release build).
+
+At the end it prints issue 25's table (the four ratios rlcontrol time / peer time of value
+iteration, policy iteration, LSPI and extra-trees fitted QI, then LSTD-Q's GFLOP/s against
+faer's product and the extra-trees regression fit time against scikit-learn's), and the table
+of every measure.
 
 The peers and rlcontrol (``pip install`` of this repository, a release build of the extension)
 are installed on the first run into a virtual environment of their own,
@@ -63,6 +69,8 @@ def median_time(f, repetitions):
 
 
 ROWS = []
+# The ratios of issue 25's table, rlcontrol's time over the peer's: workload -> (ours, theirs).
+ISSUE = {}
 
 
 def row(workload, measure, ours, theirs, ratio, note=""):
@@ -102,6 +110,7 @@ def exact_dp(which, repetitions):
     same = (tuple(theirs_model.policy) == tuple(my_model.policy)
             and theirs_model.iter == my_model.iter
             and float(np.max(np.abs(np.array(theirs_model.V) - np.array(my_model.V)))) <= 1e-10)
+    ISSUE[which] = (mine, theirs)
     row(which, "construct + run", f"{mine:.4f} s", f"{theirs:.4f} s", f"{theirs / mine:.1f}x",
         f"same policy, iterations, V within 1e-10: {same}")
 
@@ -258,6 +267,7 @@ def lspi(repetitions):
 
     mine, fit = median_time(mine_fit, repetitions)
     mine_return = greedy_return(lambda s: np.asarray(fit.q(s)).ravel())
+    ISSUE["lspi"] = (mine, theirs)
     row("lspi", "whole fit", f"{mine:.3f} s", f"{theirs:.3f} s", f"{theirs / mine:.1f}x",
         f"policy evaluations: rlcontrol {fit.iterations}, mushroom {their_evaluations}")
     per_mine, per_theirs = mine / fit.iterations, theirs / their_evaluations
@@ -308,6 +318,7 @@ def fqi(seeds):
         print(f"  seed {seed}: rlcontrol {mine_times[-1]:.2f} s, return {mine_returns[-1]:.2f}; "
               f"mushroom-rl {theirs_times[-1]:.2f} s, return {theirs_returns[-1]:.2f}")
     mine, theirs = statistics.median(mine_times), statistics.median(theirs_times)
+    ISSUE["fqi"] = (mine, theirs)
     row("fqi", "20 iterations (median)", f"{mine:.2f} s", f"{theirs:.2f} s", f"{theirs / mine:.1f}x")
     low_high = lambda v: f"{min(v):.2f}..{max(v):.2f}"
     mine_median, theirs_median = statistics.median(mine_returns), statistics.median(theirs_returns)
@@ -317,9 +328,59 @@ def fqi(seeds):
 
 
 def trees():
-    print("extra-trees regression against scikit-learn (benchmarks/peers/extra_trees_sklearn.py)")
+    import json
+    import tempfile
+
+    print("extra-trees regression against scikit-learn, and LSTD-Q against faer's matrix product "
+          "(benchmarks/peers/extra_trees_sklearn.py)")
     env = {**os.environ, "RLCONTROL_PEERS_VENV": str(peer_venv.VENV)}
-    subprocess.run([sys.executable, str(HERE / "extra_trees_sklearn.py")], check=True, env=env)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "summary.json"
+        subprocess.run([sys.executable, str(HERE / "extra_trees_sklearn.py"), "--summary", str(path)],
+                       check=True, env=env)
+        summary = json.loads(path.read_text())
+    for case in summary["regression"]:
+        name = case["title"].split(",")[0]
+        ISSUE[f"trees {name}"] = (case["fit_seconds"], case["fit_seconds_peer"])
+        row("trees", f"{name} fit (50 trees)", f"{case['fit_seconds'] * 1e3:.1f} ms",
+            f"{case['fit_seconds_peer'] * 1e3:.1f} ms",
+            f"{case['fit_seconds_peer'] / case['fit_seconds']:.1f}x",
+            f"held-out R^2 {case['r2']:.4f} vs {case['r2_peer']:.4f}")
+    lstdq = summary["lstdq"]
+    ISSUE["gflops"] = (lstdq["evaluate_gflops"], lstdq["gemm_gflops_2_threads"])
+    row("lspi", "LSTD-Q evaluation GFLOP/s", f"{lstdq['evaluate_gflops']:.1f}",
+        f"faer {lstdq['gemm_gflops_2_threads']:.1f}",
+        f"{lstdq['evaluate_gflops'] / lstdq['gemm_gflops_2_threads']:.2f}",
+        f"of faer's 15000 x 135 product on 2 threads ({lstdq['gemm_gflops_1_thread']:.1f} on 1); "
+        f"setup {lstdq['setup_seconds'] * 1e3:.0f} ms")
+
+
+def issue_table():
+    """Issue 25's table: the four workloads as rlcontrol's time over the peer's (below 1:
+    rlcontrol is faster; the issue's targets are 0.1 for fitted QI and 0.02 for LSPI), then the
+    two new measures: LSTD-Q's evaluation rate against faer's product and the extra-trees
+    regression fit time against scikit-learn's."""
+    names = [("vi", "value iteration, forest S = 10^4", "pymdptoolbox"),
+             ("pi", "policy iteration, forest S = 2000", "pymdptoolbox"),
+             ("lspi", "LSPI, DC motor, 15000 samples x 675 parameters", "mushroom-rl"),
+             ("fqi", "fitted QI with extra-trees (50 trees, split 5, leaf 2, 15000 samples, 20 iterations)",
+              "mushroom-rl + scikit-learn")]
+    print("issue 25's table (ratio: rlcontrol time / peer time)")
+    print("| workload | peer | rlcontrol | ratio |")
+    print("|---|---|---|---|")
+    for key, title, peer in names:
+        if key in ISSUE:
+            ours, theirs = ISSUE[key]
+            print(f"| {title} | {peer} {theirs:.3f} s | {ours:.3f} s | {ours / theirs:.4f} |")
+    if "gflops" in ISSUE:
+        rate, peak = ISSUE["gflops"]
+        print(f"| LSTD-Q policy evaluation (675 parameters) | faer's 15000 x 135 product, 2 threads, "
+              f"{peak:.1f} GFLOP/s | {rate:.1f} GFLOP/s | {rate / peak:.2f} of the peak |")
+    for key in [k for k in ISSUE if k.startswith("trees ")]:
+        ours, theirs = ISSUE[key]
+        print(f"| extra-trees regression fit, {key[6:]} (50 trees, split 5, leaf 2) | scikit-learn "
+              f"{theirs * 1e3:.1f} ms | {ours * 1e3:.1f} ms | {ours / theirs:.4f} |")
+    print()
 
 
 def main() -> None:
@@ -354,6 +415,7 @@ def main() -> None:
         else:
             trees()
         print()
+    issue_table()
     print("| workload | measure | rlcontrol | peer | ratio | note |")
     print("|---|---|---|---|---|---|")
     for r in ROWS:

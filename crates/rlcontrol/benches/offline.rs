@@ -160,7 +160,9 @@ fn main() {
 ///   first result on those samples
 ///   (`motor_train.csv`) and on 5000 other uniform samples (`motor_test.csv`), rows
 ///   `x1,x2,u,q`, and the held-out predictions of the per-action extra-trees fitted to the
-///   first (`motor_rlcontrol.csv`).
+///   first (`motor_rlcontrol.csv`);
+/// - LSTD-Q: the rate of one policy evaluation of LSPI on the DC motor against faer's matrix
+///   product on this machine (see `lstdq_rates`).
 ///
 /// Prints one JSON object of the timings and results.
 mod peer {
@@ -360,7 +362,74 @@ mod peer {
                     "predict_point_seconds": predict_point},
                 "fqi": fqi,
                 "motor": {"fit_seconds": motor_fit, "predict_seconds": motor_predict},
+                "lstdq": lstdq_rates(&motor),
             })
         );
+    }
+
+    /// The median of `runs` timings of `f`, in seconds.
+    fn median_seconds(runs: usize, mut f: impl FnMut()) -> f64 {
+        let mut times: Vec<f64> = (0..runs)
+            .map(|_| {
+                let start = Instant::now();
+                f();
+                start.elapsed().as_secs_f64()
+            })
+            .collect();
+        times.sort_by(f64::total_cmp);
+        times[times.len() / 2]
+    }
+
+    /// LSTD-Q on the DC motor (15000 uniform samples, 15 × 9 RBFs × 5 actions) against faer's
+    /// matrix product here: the setup (features, the policy-independent blocks), one policy
+    /// evaluation at LSPI's final policy and its rate (`2·N²` flops per non-terminal sample
+    /// for the cross blocks, `2/3·n³` for the LU), and faer's `Φᵀ Φ'` (15000 × 135, the
+    /// evaluation's kind of product) on one thread and as two independent products on two.
+    fn lstdq_rates(motor: &DiscreteActions<DcMotor>) -> serde_json::Value {
+        use faer::{Accum, Mat, Par};
+        use rlcontrol::offline::LstdqProblem;
+        let samples = Samples::uniform(motor, 15_000, 1).unwrap();
+        let rbf = RbfGrid::uniform(&[-PI, -16.0 * PI], &[PI, 16.0 * PI], &[15, 9], 1.0).unwrap();
+        let lspi = Lspi {
+            initial_policy: InitialPolicy::Constant(0),
+            ..Lspi::default()
+        };
+        let batch = Batch::new(&samples, motor.gamma(), LinearQ::zeros(rbf.clone(), 5));
+        let theta = lspi.solve(&batch).unwrap().q.theta;
+        let setup = median_seconds(5, || {
+            std::hint::black_box(LstdqProblem::new(&rbf, 5, motor.gamma(), &samples).unwrap());
+        });
+        let problem = LstdqProblem::new(&rbf, 5, motor.gamma(), &samples).unwrap();
+        let mut next_actions = vec![0; problem.num_samples()];
+        problem.greedy_next_actions(&theta, &mut next_actions);
+        let evaluate = median_seconds(10, || {
+            std::hint::black_box(problem.evaluate(&next_actions, 0.0).unwrap());
+        });
+        let (n, basis) = (problem.num_parameters() as f64, 135.0);
+        let live = samples.terminal.iter().filter(|&&t| !t).count() as f64;
+        let flops = 2.0 * basis * basis * live + 2.0 * n * n * n / 3.0;
+        let filled = |seed: usize| {
+            Mat::from_fn(15_000, 135, |i, j| {
+                ((i * 31 + j * 17 + seed * 7) % 101) as f64 / 101.0 - 0.5
+            })
+        };
+        let (lhs, rhs) = (filled(1), filled(2));
+        let mut out = [Mat::<f64>::zeros(135, 135), Mat::<f64>::zeros(135, 135)];
+        let product = |out: &mut Mat<f64>| {
+            faer::linalg::matmul::matmul(out, Accum::Replace, lhs.transpose(), &rhs, 1.0, Par::Seq)
+        };
+        let gemm_flops = 2.0 * 135.0 * 135.0 * 15_000.0;
+        let one = median_seconds(20, || product(&mut out[0]));
+        let two = median_seconds(20, || {
+            let [first, second] = &mut out;
+            rayon::join(|| product(first), || product(second));
+        });
+        serde_json::json!({
+            "setup_seconds": setup,
+            "evaluate_seconds": evaluate,
+            "evaluate_gflops": flops / evaluate / 1e9,
+            "gemm_gflops_1_thread": gemm_flops / one / 1e9,
+            "gemm_gflops_2_threads": 2.0 * gemm_flops / two / 1e9,
+        })
     }
 }

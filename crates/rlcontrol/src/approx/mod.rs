@@ -144,4 +144,59 @@ pub trait QRegressor: QApproximator {
         let _ = (x, action, scratch);
         out.clear();
     }
+
+    /// Fits like [`QRegressor::fit`], then writes `Q̂(y_k, u_j)` of the fitted approximator
+    /// for every state `y_k` of `states` (row-major, `states.len() / n` values each, with
+    /// `n = out.len() / M` states) and every action `j` into `out[k·M + j]`, bit-identical to
+    /// [`QApproximator::q_values`] state by state. Fitted Q-iteration calls it with the
+    /// samples' next states: each fit gives the next iteration's targets.
+    ///
+    /// The default fits, then runs [`QApproximator::q_values_many`] on blocks of 256 states in
+    /// parallel on rayon; extra-trees route the states down each tree as it grows instead.
+    ///
+    /// # Errors
+    ///
+    /// Those of `fit`, and a shape error when `states` are not `n` whole states.
+    fn fit_and_evaluate(
+        &mut self,
+        inputs: &StateActions,
+        targets: &[f64],
+        states: &[f64],
+        out: &mut [f64],
+    ) -> Result<()> {
+        self.fit(inputs, targets)?;
+        evaluate_in_blocks(&*self, states, out)
+    }
+}
+
+/// States per parallel block of [`QRegressor::fit_and_evaluate`]'s default.
+const EVALUATION_BLOCK: usize = 256;
+
+/// `Q̂(y_k, u_j)` of `q` for every state of `states` into `out[k·M + j]`:
+/// [`QApproximator::q_values_many`] on blocks of [`EVALUATION_BLOCK`] states in parallel.
+pub(crate) fn evaluate_in_blocks<Q: QApproximator + ?Sized>(
+    q: &Q,
+    states: &[f64],
+    out: &mut [f64],
+) -> Result<()> {
+    use rayon::prelude::*;
+    let actions = q.num_actions().max(1);
+    let points = out.len() / actions;
+    if points == 0 {
+        return Ok(());
+    }
+    let dimension = states.len() / points;
+    if dimension == 0 || states.len() != points * dimension || out.len() != points * actions {
+        return Err(crate::error::Error::Shape(format!(
+            "{} state values for {} outputs of {actions} actions",
+            states.len(),
+            out.len()
+        )));
+    }
+    out.par_chunks_mut(EVALUATION_BLOCK * actions)
+        .zip(states.par_chunks(EVALUATION_BLOCK * dimension))
+        .for_each_init(Q::Scratch::default, |scratch, (rows, block)| {
+            q.q_values_many(block, scratch, rows);
+        });
+    Ok(())
 }

@@ -157,6 +157,22 @@ impl QRegressor for AnyRegressor {
         }
     }
 
+    fn fit_and_evaluate(
+        &mut self,
+        inputs: &StateActions,
+        targets: &[f64],
+        states: &[f64],
+        out: &mut [f64],
+    ) -> Result<()> {
+        match self {
+            AnyRegressor::Linear(q) => q.fit_and_evaluate(inputs, targets, states, out),
+            AnyRegressor::Llr(q) => q.fit_and_evaluate(inputs, targets, states, out),
+            AnyRegressor::Trees(q) => q.fit_and_evaluate(inputs, targets, states, out),
+            #[cfg(feature = "neural")]
+            AnyRegressor::Neural(q) => q.fit_and_evaluate(inputs, targets, states, out),
+        }
+    }
+
     fn is_linear_smoother(&self) -> bool {
         match self {
             AnyRegressor::Linear(q) => q.is_linear_smoother(),

@@ -87,19 +87,52 @@ pub(crate) fn sample_targets<R: QApproximator>(
                 .zip(values.chunks_exact(actions.max(1)))
                 .enumerate()
             {
-                let i = first + k;
-                *slot = if samples.terminal[i] {
-                    samples.rewards[i]
-                } else {
-                    let value = match next {
-                        NextValue::Greedy => max(row),
-                        NextValue::Policy(next_actions) => row[next_actions[i]],
-                    };
-                    samples.rewards[i] + gamma * value
-                };
+                *slot = backup(gamma, samples, next, first + k, row);
             }
         },
     );
+}
+
+/// The sample backup `q_i = r_i + γ V̂(x'_i)` of sample `i` from `row = Q̂(x'_i, ·)` (`r_i`
+/// at a terminal `x'_i`).
+#[inline]
+fn backup(gamma: f64, samples: SamplesRef<'_>, next: NextValue<'_>, i: usize, row: &[f64]) -> f64 {
+    if samples.terminal[i] {
+        samples.rewards[i]
+    } else {
+        let value = match next {
+            NextValue::Greedy => max(row),
+            NextValue::Policy(next_actions) => row[next_actions[i]],
+        };
+        samples.rewards[i] + gamma * value
+    }
+}
+
+/// [`sample_targets`] from the Q-values of the next states already computed,
+/// `values[i·M + j] = Q̂(x'_i, u_j)` (as [`QRegressor::fit_and_evaluate`] gives them), in
+/// parallel over the samples: the same bits.
+///
+/// [`QRegressor::fit_and_evaluate`]: crate::approx::QRegressor::fit_and_evaluate
+pub(crate) fn targets_from_values(
+    values: &[f64],
+    actions: usize,
+    gamma: f64,
+    samples: SamplesRef<'_>,
+    next: NextValue<'_>,
+    out: &mut [f64],
+) {
+    out.par_chunks_mut(BLOCK)
+        .zip(values.par_chunks(BLOCK * actions.max(1)))
+        .enumerate()
+        .for_each(|(block, (slots, rows))| {
+            for (k, (slot, row)) in slots
+                .iter_mut()
+                .zip(rows.chunks_exact(actions.max(1)))
+                .enumerate()
+            {
+                *slot = backup(gamma, samples, next, block * BLOCK + k, row);
+            }
+        });
 }
 
 /// `10 (max |r| + 1) / (1 − γ)`, well above `max |r| / (1 − γ)`, which bounds every true

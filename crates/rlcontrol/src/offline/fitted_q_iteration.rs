@@ -5,7 +5,9 @@
 //! an earlier iteration, the iterates cycle between nearby solutions and the run stops as
 //! oscillating, with the period and the amplitude (the largest change between consecutive
 //! iterations of the cycle). Targets beyond `10 (max |r| + 1)/(1−γ)` (far above every true
-//! Q-value) stop the run as diverged, keeping the last iterate within the bound.
+//! Q-value) stop the run as diverged, keeping the last iterate within the bound. Each fit but
+//! the last also gives `Q̂_{ℓ+1}(x'_i, u)` ([`QRegressor::fit_and_evaluate`]), from which the
+//! next targets follow: extra-trees route the next states down their trees as they grow.
 //!
 //! For a regressor linear in its targets (local linear regression), the smoother weights of
 //! every `(x'_i, u')` are computed once after the first fit and each iteration is
@@ -17,7 +19,9 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::batch::{Batch, NextValue, Tracker, diverged, divergence_bound, sample_targets};
+use super::batch::{
+    Batch, NextValue, Tracker, diverged, divergence_bound, sample_targets, targets_from_values,
+};
 use crate::approx::QRegressor;
 use crate::error::Result;
 use crate::numeric::max;
@@ -102,19 +106,38 @@ impl<R: QRegressor + Clone> Solver<Batch<'_, R>> for FittedQIteration {
         let mut residuals = Vec::new();
         let mut termination = Termination::IterationLimit;
         let bound = divergence_bound(samples.rewards, problem.gamma);
+        // Q̂_ℓ(x'_i, u) of the last fit, from which the next targets follow (the first targets
+        // come from Q̂_0; a fit but the last also evaluates the next states).
+        let actions = regressor.num_actions();
+        let mut next_values: Option<Vec<f64>> = None;
         while residuals.len() < settings.max_iterations {
-            sample_targets(
-                &regressor,
-                problem.gamma,
-                samples,
-                NextValue::Greedy,
-                &mut current,
-            );
+            match &next_values {
+                Some(values) => targets_from_values(
+                    values,
+                    actions,
+                    problem.gamma,
+                    samples,
+                    NextValue::Greedy,
+                    &mut current,
+                ),
+                None => sample_targets(
+                    &regressor,
+                    problem.gamma,
+                    samples,
+                    NextValue::Greedy,
+                    &mut current,
+                ),
+            }
             if diverged(&current, bound) {
                 termination = Termination::Diverged;
                 break;
             }
-            regressor.fit(&inputs, &current)?;
+            if residuals.len() + 1 < settings.max_iterations {
+                let values = next_values.get_or_insert_with(|| vec![0.0; n * actions]);
+                regressor.fit_and_evaluate(&inputs, &current, samples.next_states, values)?;
+            } else {
+                regressor.fit(&inputs, &current)?;
+            }
             let verdict = tracker.push(&current);
             residuals.push(verdict.residual);
             let flow = observer.on_iteration(&Iteration::new(

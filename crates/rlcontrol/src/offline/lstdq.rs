@@ -72,42 +72,74 @@ impl SolveWorkspace {
     }
 }
 
-/// Rows of sparse feature vectors in compressed form.
+/// Rows of sparse feature vectors in compressed form, in chunks of [`FEATURE_CHUNK`] rows
+/// (each chunk computed by one task, kept where it was made).
 #[derive(Debug, Clone, Default)]
 struct FeatureRows {
+    chunks: Vec<FeatureChunk>,
+    nonzeros: usize,
+    rows: usize,
+}
+
+/// [`FEATURE_CHUNK`] rows (fewer in the last chunk): row `r` has the entries
+/// `start[r]..start[r + 1]` of `index` and `value`.
+#[derive(Debug, Clone, Default)]
+struct FeatureChunk {
     start: Vec<usize>,
     index: Vec<usize>,
     value: Vec<f64>,
 }
 
+/// Rows per parallel task of [`FeatureRows::of`] (fixed, so the rows are the same for any
+/// thread count; each row depends on its state only).
+const FEATURE_CHUNK: usize = 512;
+
 impl FeatureRows {
-    fn of<'s, F: Features>(features: &F, rows: usize, state: impl Fn(usize) -> &'s [f64]) -> Self {
-        let mut out = FeatureRows {
-            start: Vec::with_capacity(rows + 1),
-            ..FeatureRows::default()
-        };
-        let mut phi = SparseFeatures::default();
-        out.start.push(0);
-        for i in 0..rows {
-            features.eval(state(i), &mut phi);
-            out.index.extend_from_slice(&phi.indices);
-            out.value.extend_from_slice(&phi.values);
-            out.start.push(out.index.len());
+    /// The features of `rows` states, in fixed chunks of rows in parallel on rayon.
+    fn of<'s, F: Features>(
+        features: &F,
+        rows: usize,
+        state: impl Fn(usize) -> &'s [f64] + Sync,
+    ) -> Self {
+        let chunks: Vec<FeatureChunk> = (0..rows.div_ceil(FEATURE_CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let range = c * FEATURE_CHUNK..((c + 1) * FEATURE_CHUNK).min(rows);
+                let mut out = FeatureChunk {
+                    start: Vec::with_capacity(range.len() + 1),
+                    ..FeatureChunk::default()
+                };
+                let mut phi = SparseFeatures::default();
+                out.start.push(0);
+                for i in range {
+                    features.eval(state(i), &mut phi);
+                    out.index.extend_from_slice(&phi.indices);
+                    out.value.extend_from_slice(&phi.values);
+                    out.start.push(out.index.len());
+                }
+                out
+            })
+            .collect();
+        let nonzeros = chunks.iter().map(|c| c.index.len()).sum();
+        FeatureRows {
+            chunks,
+            nonzeros,
+            rows,
         }
-        out
     }
 
     fn row(&self, i: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
-        let range = self.start[i]..self.start[i + 1];
-        self.index[range.clone()]
+        let chunk = &self.chunks[i / FEATURE_CHUNK];
+        let r = i % FEATURE_CHUNK;
+        let range = chunk.start[r]..chunk.start[r + 1];
+        chunk.index[range.clone()]
             .iter()
             .copied()
-            .zip(self.value[range].iter().copied())
+            .zip(chunk.value[range].iter().copied())
     }
 
     fn average_nonzeros(&self) -> f64 {
-        let rows = self.start.len().saturating_sub(1).max(1);
-        self.index.len() as f64 / rows as f64
+        self.nonzeros as f64 / self.rows.max(1) as f64
     }
 }
 
@@ -160,8 +192,10 @@ impl LstdqProblem {
             parameters,
             crate::memory::Size::of(parameters, parameters).times(2 * 8),
         )?;
-        let phi = FeatureRows::of(features, n, |i| samples.state(i));
-        let phi_next = FeatureRows::of(features, n, |i| samples.next_state(i));
+        let (phi, phi_next) = rayon::join(
+            || FeatureRows::of(features, n, |i| samples.state(i)),
+            || FeatureRows::of(features, n, |i| samples.next_state(i)),
+        );
         let mut problem = LstdqProblem {
             basis,
             actions,

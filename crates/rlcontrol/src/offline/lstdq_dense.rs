@@ -129,29 +129,38 @@ impl DenseBlocks {
             }
             m
         };
-        let phi: Vec<Mat<f64>> = members.iter().map(|g| dense(g, &phi_row)).collect();
-        let phi_next: Vec<Mat<f64>> = members.iter().map(|g| dense(g, &phi_next_row)).collect();
-        let mut gram = Vec::with_capacity(actions);
-        let mut b = Vec::with_capacity(actions);
-        for (group, phi) in members.iter().zip(&phi) {
-            let mut g = Mat::<f64>::zeros(basis, basis);
-            faer::linalg::matmul::matmul(
-                &mut g,
-                Accum::Replace,
-                phi.transpose(),
-                phi,
-                1.0,
-                Par::Seq,
-            );
-            gram.push(g);
-            let mut bu = vec![0.0; basis];
-            for (r, &i) in group.iter().enumerate() {
-                for (k, slot) in bu.iter_mut().enumerate() {
-                    *slot += phi[(r, k)] * rewards[i];
-                }
-            }
-            b.push(bu);
-        }
+        // Every action's matrices, Gram block and reward block in parallel, each on one
+        // thread (the same bits for any thread count).
+        let (phi, phi_next): (Vec<Mat<f64>>, Vec<Mat<f64>>) = members
+            .par_iter()
+            .map(|g| rayon::join(|| dense(g, &phi_row), || dense(g, &phi_next_row)))
+            .unzip();
+        let (gram, b): (Vec<Mat<f64>>, Vec<Vec<f64>>) = members
+            .par_iter()
+            .zip(&phi)
+            .map(|(group, phi)| {
+                let mut g = Mat::<f64>::zeros(basis, basis);
+                faer::linalg::matmul::matmul(
+                    &mut g,
+                    Accum::Replace,
+                    phi.transpose(),
+                    phi,
+                    1.0,
+                    Par::Seq,
+                );
+                // Each b_u[k] summed over the group's rows in order, column by column.
+                let bu = (0..basis)
+                    .map(|k| {
+                        let column = phi.col(k);
+                        group
+                            .iter()
+                            .enumerate()
+                            .fold(0.0, |sum, (r, &i)| sum + column[r] * rewards[i])
+                    })
+                    .collect();
+                (g, bu)
+            })
+            .unzip();
         DenseBlocks {
             basis,
             members,

@@ -33,6 +33,8 @@ mod cross_entropy_policy;
 #[cfg(test)]
 mod cross_entropy_tests;
 mod fitted_q_iteration;
+#[cfg(test)]
+mod fitted_q_iteration_tests;
 mod fuzzy_q_iteration;
 mod lspi;
 mod lstdq;

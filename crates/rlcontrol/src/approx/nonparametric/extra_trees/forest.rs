@@ -2,7 +2,7 @@
 //! or tree-major over a batch of points, and the checks of an ensemble read from a file.
 
 use super::ExtraTreesSettings;
-use super::grow::grow_tree;
+use super::grow::{Scratch, grow_tree};
 use crate::error::{Error, Result};
 use crate::random::derive_seed;
 use rayon::prelude::*;
@@ -86,7 +86,7 @@ impl Forest {
         )?;
         let trees: Vec<Vec<TreeNode>> = (0..settings.trees)
             .into_par_iter()
-            .map(|t| {
+            .map_init(Scratch::default, |scratch, t| {
                 grow_tree(
                     settings,
                     min_samples_leaf,
@@ -94,6 +94,8 @@ impl Forest {
                     states,
                     targets,
                     derive_seed(settings.seed, t as u64),
+                    scratch,
+                    None,
                 )
             })
             .collect();
