@@ -79,6 +79,10 @@ const LONG_RUN: Duration = Duration::from_secs(10);
 /// is not a terminal): one tick per trial (or per step with [`Bar::per_step`], per iteration
 /// with [`Bar::iterations`]). With [`Bar::with_hint`], a run estimated to take more than 10 s
 /// prints one note, terminal or not, with the estimate and the hint.
+///
+/// The estimate extrapolates the pace since the first tick. Ticks of unequal cost (the trials
+/// of several experiment files) carry weights ([`Bar::weighted`]); a solver that stops at a
+/// tolerance ([`Bar::until`]) projects the iterations it needs from its residual's decay.
 pub struct Bar {
     bar: ProgressBar,
     per_step: bool,
@@ -88,6 +92,37 @@ pub struct Bar {
     first_tick: Option<Instant>,
     /// Whether the total is a limit the run may stop before (iterations).
     limit: bool,
+    /// The cost of the ticks, in order: `(count, seconds per tick)` for each segment (one
+    /// per experiment file); empty when every tick costs the same.
+    segments: Vec<(u64, f64)>,
+    /// The residual at which the solver stops, for [`Bar::until`].
+    tolerance: Option<f64>,
+    /// The last residuals (at most [`DECAY_WINDOW`] + 1), oldest first.
+    residuals: Vec<f64>,
+}
+
+/// The residuals over which the decay rate of [`Bar::until`] is measured.
+const DECAY_WINDOW: usize = 5;
+
+/// The iterations a solver still needs to bring its residual from the last of `residuals`
+/// to `tolerance`, if the residuals fall geometrically: with the rate
+/// `ρ = (r_k / r_{k−m})^{1/m}` over the window (the contraction factor the iterates show, at
+/// most γ for Q-iteration), `⌈ln(tolerance / r_k) / ln ρ⌉`. `None` when they do not fall.
+pub fn iterations_left(residuals: &[f64], tolerance: f64) -> Option<u64> {
+    let (&first, &last) = (residuals.first()?, residuals.last()?);
+    let m = residuals.len().checked_sub(1).filter(|&m| m > 0)? as f64;
+    if !(tolerance > 0.0 && last.is_finite() && first.is_finite() && last > 0.0) {
+        return None;
+    }
+    if last <= tolerance {
+        return Some(0);
+    }
+    let rate = (last / first).powf(1.0 / m);
+    if !(rate > 0.0 && rate < 1.0) {
+        return None;
+    }
+    let left = ((tolerance / last).ln() / rate.ln()).ceil();
+    (left.is_finite() && left >= 0.0).then(|| left.min(u64::MAX as f64) as u64)
 }
 
 impl Bar {
@@ -99,6 +134,9 @@ impl Bar {
             start: Instant::now(),
             first_tick: None,
             limit: false,
+            segments: Vec::new(),
+            tolerance: None,
+            residuals: Vec::with_capacity(DECAY_WINDOW + 1),
         }
     }
 
@@ -128,6 +166,48 @@ impl Bar {
         }
     }
 
+    /// Ticks of unequal cost: `segments` gives, in the order the ticks come, how many ticks
+    /// cost how many seconds each (measured on a pilot; only the ratios matter, the pace
+    /// since the first tick sets the scale). The counts must add up to the bar's total.
+    pub fn weighted(mut self, segments: Vec<(u64, f64)>) -> Self {
+        self.segments = segments;
+        self
+    }
+
+    /// The solver stops once its residual is at most `tolerance`: the estimate counts the
+    /// iterations [`iterations_left`] projects, not all of the limit.
+    pub fn until(mut self, tolerance: f64) -> Self {
+        self.tolerance = Some(tolerance);
+        self
+    }
+
+    /// The work of the first `done` ticks and of all `total`, in the units of the segments'
+    /// costs (ticks when there are none).
+    fn work(&self, done: u64, total: u64) -> (f64, f64) {
+        if self.segments.is_empty() {
+            return (done as f64, total as f64);
+        }
+        let (mut before, mut all, mut left) = (0.0, 0.0, done);
+        for &(count, cost) in &self.segments {
+            before += count.min(left) as f64 * cost;
+            left = left.saturating_sub(count);
+            all += count as f64 * cost;
+        }
+        (before, all)
+    }
+
+    /// The cost of tick `index` (from 0).
+    fn cost_of(&self, index: u64) -> f64 {
+        let mut left = index;
+        for &(count, cost) in &self.segments {
+            if left < count {
+                return cost;
+            }
+            left -= count;
+        }
+        1.0
+    }
+
     /// Prints `hint` (how to make the run shorter) once the run is estimated to take more
     /// than 10 s.
     pub fn with_hint(mut self, hint: impl Into<String>) -> Self {
@@ -150,11 +230,27 @@ impl Bar {
             let pace = first.elapsed();
             if pace >= Duration::from_secs(2) {
                 let setup = first.duration_since(self.start);
-                let estimate = setup + pace.mul_f64((total - 1) as f64 / (done - 1) as f64);
+                let projected = match self.tolerance {
+                    Some(tolerance) if self.limit => iterations_left(&self.residuals, tolerance)
+                        .map_or(total, |left| done.saturating_add(left).min(total)),
+                    _ => total,
+                };
+                // The pace is that of the ticks after the first one.
+                let (done_work, all_work) = self.work(done, projected);
+                let first_work = if self.segments.is_empty() {
+                    1.0
+                } else {
+                    self.cost_of(0)
+                };
+                let ratio =
+                    (all_work - first_work) / (done_work - first_work).max(f64::MIN_POSITIVE);
+                let estimate = setup + pace.mul_f64(ratio.clamp(0.0, 1e9));
                 if estimate > LONG_RUN {
                     let hint = self.hint.take().unwrap_or_default();
-                    let (takes, unit) = if self.limit {
+                    let (takes, unit) = if self.limit && projected == total {
                         ("up to", "iterations")
+                    } else if self.limit {
+                        ("about", "iterations")
                     } else {
                         ("about", "done")
                     };
@@ -174,6 +270,10 @@ impl Bar {
 impl Observer for Bar {
     fn on_iteration(&mut self, iteration: &Iteration<'_>) -> ControlFlow<()> {
         self.bar.set_message(format!("{:.3e}", iteration.value()));
+        if self.residuals.len() > DECAY_WINDOW {
+            self.residuals.remove(0);
+        }
+        self.residuals.push(iteration.value());
         self.tick()
     }
 
@@ -206,4 +306,36 @@ pub fn step_bar(steps: u64, what: &str) -> ProgressBar {
             .expect("valid template"),
     );
     bar
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_geometric_residual_projects_the_iterations_it_needs() {
+        // r_k = 0.9^k: from 0.9^10 to 1e-6 takes ln(1e-6 / 0.9^10) / ln 0.9 more.
+        let residuals: Vec<f64> = (5..=10).map(|k| 0.9f64.powi(k)).collect();
+        let exact = ((1e-6f64).ln() / 0.9f64.ln()).ceil() as u64 - 10;
+        let left = iterations_left(&residuals, 1e-6).unwrap();
+        assert!(left.abs_diff(exact) <= 1, "{left} against {exact}");
+        assert_eq!(iterations_left(&residuals, 1.0), Some(0));
+        // Residuals that do not fall, or too few of them, project nothing.
+        assert_eq!(iterations_left(&[1.0, 1.0, 1.0], 1e-6), None);
+        assert_eq!(iterations_left(&[1.0, 2.0], 1e-6), None);
+        assert_eq!(iterations_left(&[0.5], 1e-6), None);
+        assert_eq!(iterations_left(&[1.0, f64::NAN], 1e-6), None);
+    }
+
+    #[test]
+    fn weighted_ticks_count_their_cost() {
+        let bar = Bar::trials(30, "trials").weighted(vec![(10, 1.0), (20, 5.0)]);
+        assert_eq!(bar.work(0, 30), (0.0, 110.0));
+        assert_eq!(bar.work(10, 30), (10.0, 110.0));
+        assert_eq!(bar.work(12, 30), (20.0, 110.0));
+        assert_eq!(bar.cost_of(9), 1.0);
+        assert_eq!(bar.cost_of(10), 5.0);
+        let plain = Bar::trials(30, "trials");
+        assert_eq!(plain.work(12, 30), (12.0, 30.0));
+    }
 }

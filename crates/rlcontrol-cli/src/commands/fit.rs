@@ -413,6 +413,9 @@ pub fn run(args: &FitArgs) -> Result<ExitCode> {
     let start = Instant::now();
     let mut bar = Bar::iterations(experiment.algorithm.max_iterations() as u64, "residual")
         .with_hint(shorter(&experiment));
+    if let Some(tolerance) = experiment.algorithm.residual_tolerance() {
+        bar = bar.until(tolerance);
+    }
     let result = experiment.run(&mut bar)?;
     bar.finish();
     let seconds = start.elapsed().as_secs_f64();

@@ -166,6 +166,53 @@ impl Prepared {
         }
     }
 
+    /// The wall time of one trial of one run, in seconds, for the estimate of a `run` of
+    /// several files: pilots of 1 and 3 trials of a single run (without the reference, which
+    /// is computed once per file) give the cost of a trial beside the fixed cost of a run;
+    /// the runs share the thread pool, `⌈runs / threads⌉` at a time. The pilots' results are
+    /// thrown away: the run itself is the same as without them.
+    fn tick_cost(&self) -> Result<f64> {
+        let pilot = |trials: usize| -> Result<f64> {
+            let start = Instant::now();
+            match &self.kind {
+                Kind::Tabular(e, mdp) => {
+                    let mut e = e.clone();
+                    (e.runs, e.trials) = (1, trials);
+                    rlcontrol::Solver::solve_observed(
+                        &e,
+                        mdp,
+                        &mut rlcontrol::observe::NoObserver,
+                    )?;
+                }
+                Kind::Control(e) => {
+                    let mut e = e.clone();
+                    (e.runs, e.trials) = (1, trials);
+                    e.run_block(0..1, Some(0.0))?;
+                }
+            }
+            Ok(start.elapsed().as_secs_f64())
+        };
+        let (runs, trials) = match &self.kind {
+            Kind::Tabular(e, _) => (e.runs, e.trials),
+            Kind::Control(e) => (e.runs, e.trials),
+        };
+        let one = pilot(1)?;
+        let per_trial = if trials >= 3 {
+            let three = pilot(3)?;
+            let difference = (three - one) / 2.0;
+            if difference > 0.0 {
+                difference
+            } else {
+                three / 3.0
+            }
+        } else {
+            one
+        };
+        let threads = rayon::current_num_threads().max(1);
+        let rounds = runs.div_ceil(threads) as f64;
+        Ok(per_trial * rounds / runs.max(1) as f64)
+    }
+
     /// Every file the experiment writes, checked before anything is computed.
     fn files(&self) -> Vec<PathBuf> {
         experiment_files(&self.directory, self.family(), &self.plots)
@@ -309,6 +356,18 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     let total: usize = prepared.iter().map(Prepared::trials).sum();
     let mut bar =
         Bar::trials(total as u64, "trials").with_hint("fewer --runs or --trials make it shorter");
+    if prepared.len() > 1 {
+        // The files' trials cost very different times (a Dyna step plans ten more): weigh
+        // each file's by a pilot, so the estimate holds over the whole set.
+        let mut segments = Vec::with_capacity(prepared.len());
+        for p in &prepared {
+            let cost = p
+                .tick_cost()
+                .with_context(|| p.path.display().to_string())?;
+            segments.push((p.trials() as u64, cost));
+        }
+        bar = bar.weighted(segments);
+    }
     let mut outcomes = Vec::with_capacity(prepared.len());
     let mut interrupted = false;
     for p in &prepared {

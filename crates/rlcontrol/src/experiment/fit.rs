@@ -78,6 +78,24 @@ impl FitAlgorithm {
         }
     }
 
+    /// The residual at which a contraction-type fit stops: fuzzy Q-iteration with the
+    /// [`StoppingRule::Residual`] rule (`‖θ_{ℓ+1} − θ_ℓ‖∞ ≤ ε_QI`) and fitted Q-iteration
+    /// (`‖Q̂_{ℓ+1} − Q̂_ℓ‖∞ ≤ ε` on the samples). `None` for the others, whose iterations do
+    /// not shrink a residual geometrically (LSPI's policy changes, cross-entropy's spread), and
+    /// for the distance rule, whose threshold involves γ. A progress display projects the
+    /// iterations left from it.
+    ///
+    /// [`StoppingRule::Residual`]: crate::dp::StoppingRule::Residual
+    pub fn residual_tolerance(&self) -> Option<f64> {
+        match self {
+            FitAlgorithm::FuzzyQIteration(s) => {
+                (s.stopping == crate::dp::StoppingRule::Residual).then_some(s.tolerance)
+            }
+            FitAlgorithm::FittedQIteration(s) => Some(s.tolerance),
+            FitAlgorithm::Lspi(_) | FitAlgorithm::CrossEntropy(_) => None,
+        }
+    }
+
     /// The settings, checked.
     pub fn check(&self) -> Result<()> {
         match self {
