@@ -3,13 +3,16 @@
 use std::ops::Range;
 
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
+
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::HeatMap;
 use crate::axes::{Bounds, tick, tight_range};
 use crate::error::{Result, drawing, invalid, one_line};
 use crate::output::Figure;
-use crate::style::{DESC_SIZE, HEAT_MAP_SIZE, TICK_SIZE, font, start};
+use crate::style::{DESC_SIZE, HEAT_MAP_SIZE, TICK_SIZE, draw_upward_text, font, start};
 
 /// Viridis sampled at nine evenly spaced points; the colour map interpolates between them.
 const COLOR_MAP: [(u8, u8, u8); 9] = [
@@ -25,7 +28,12 @@ const COLOR_MAP: [(u8, u8, u8); 9] = [
 ];
 
 /// The colour of missing (non-finite) heat-map cells.
-const MISSING_COLOR: RGBColor = RGBColor(200, 200, 200);
+pub(crate) const MISSING_COLOR: RGBColor = RGBColor(200, 200, 200);
+
+/// The colour bar's pixels right of its plotting area: the tick labels, then the label.
+const BAR_LABEL_AREA: u32 = 75;
+/// The margin right of the colour bar's label.
+const BAR_MARGIN_RIGHT: u32 = 8;
 
 /// A validated heat map: the cells' edges and the colour scale.
 pub(crate) struct HeatPlan<'a> {
@@ -78,7 +86,23 @@ fn cell_edges(centres: &[f64], axis: &str) -> Result<Vec<f64>> {
 /// the cells' edges.
 pub(crate) fn plan_heat_map(map: &HeatMap) -> Result<HeatPlan<'_>> {
     let x_edges = cell_edges(&map.x, "x")?;
-    let y_edges = cell_edges(&map.y, "y")?;
+    let mut y_edges = cell_edges(&map.y, "y")?;
+    if map.y_downward {
+        // Drawn on an upward axis of −y, labelled with y.
+        y_edges.iter_mut().for_each(|edge| *edge = -*edge);
+    }
+    for mark in &map.marks {
+        if mark.row >= map.y.len() || mark.column >= map.x.len() {
+            invalid!(
+                "heat map: the mark {:?} is in cell (row {}, column {}) of a {} × {} grid",
+                mark.text,
+                mark.row,
+                mark.column,
+                map.y.len(),
+                map.x.len()
+            );
+        }
+    }
     if map.values.len() != map.y.len() {
         invalid!(
             "heat map: values has {} rows but y has {} centres",
@@ -153,13 +177,15 @@ impl Figure for HeatPlan<'_> {
             .y_label_area_size(80)
             .build_cartesian_2d(span_of(&self.x_edges), span_of(&self.y_edges))
             .map_err(drawing)?;
+        let y_sign = if self.map.y_downward { -1.0 } else { 1.0 };
+        let y_tick = |v: &f64| tick(y_sign * *v);
         chart
             .configure_mesh()
             .disable_mesh()
             .x_desc(one_line(&self.map.x_label))
             .y_desc(one_line(&self.map.y_label))
             .x_label_formatter(&|v| tick(*v))
-            .y_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&y_tick)
             .label_style(font(TICK_SIZE))
             .axis_desc_style(font(DESC_SIZE))
             .draw()
@@ -182,6 +208,7 @@ impl Figure for HeatPlan<'_> {
             })
         });
         chart.draw_series(cells).map_err(drawing)?;
+        self.draw_marks(&chart)?;
 
         // The colour bar: the map's gradient over the values' range, labelled on the right.
         let bar_range = self.bar_range.clone();
@@ -189,14 +216,26 @@ impl Figure for HeatPlan<'_> {
             .margin_top(15)
             .margin_bottom(15 + 55)
             .margin_left(15)
-            .margin_right(8)
-            .right_y_label_area_size(75)
+            .margin_right(BAR_MARGIN_RIGHT)
+            .right_y_label_area_size(BAR_LABEL_AREA)
             .build_cartesian_2d(0.0..1.0, bar_range.clone())
             .map_err(drawing)?;
+        // plotters turns a right-hand axis label clockwise (read top to bottom, upside down
+        // beside the map's own y label); it is drawn here turned the other way.
+        let (_, bar_rows) = bar.plotting_area().get_pixel_range();
+        let (_, area_top) = bar_area.get_base_pixel();
+        let label_x =
+            bar_area.dim_in_pixel().0 as i32 - BAR_MARGIN_RIGHT as i32 - (DESC_SIZE as i32 * 3) / 4;
+        let label_y = (bar_rows.start + bar_rows.end) / 2 - area_top;
+        draw_upward_text(
+            &bar_area,
+            &one_line(&self.map.colorbar_label),
+            font(DESC_SIZE),
+            (label_x, label_y),
+        )?;
         bar.configure_mesh()
             .disable_mesh()
             .disable_x_axis()
-            .y_desc(one_line(&self.map.colorbar_label))
             .y_label_formatter(&|v| tick(*v))
             .label_style(font(TICK_SIZE))
             .axis_desc_style(font(DESC_SIZE))
@@ -222,6 +261,52 @@ impl Figure for HeatPlan<'_> {
         .map_err(drawing)?;
         Ok(())
     }
+}
+
+impl HeatPlan<'_> {
+    /// The marks' texts, centred in their cells, in black or white against the cell's colour,
+    /// sized to the cell.
+    fn draw_marks<DB: DrawingBackend>(
+        &self,
+        chart: &ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    ) -> Result<()> {
+        let Bounds { lo, hi } = self.values;
+        for mark in &self.map.marks {
+            let (r, c) = (mark.row, mark.column);
+            let corner = chart.backend_coord(&(self.x_edges[c], self.y_edges[r]));
+            let opposite = chart.backend_coord(&(self.x_edges[c + 1], self.y_edges[r + 1]));
+            let cell = (corner.0 - opposite.0)
+                .abs()
+                .min((corner.1 - opposite.1).abs());
+            let size = (cell as f64 * 0.7).clamp(8.0, 32.0);
+            let value = self.map.values[r][c];
+            let background = if value.is_finite() {
+                color_map(fraction(value, lo, hi))
+            } else {
+                MISSING_COLOR
+            };
+            let centre = (
+                (self.x_edges[c] + self.x_edges[c + 1]) / 2.0,
+                (self.y_edges[r] + self.y_edges[r + 1]) / 2.0,
+            );
+            let color = contrasting(background);
+            let style = TextStyle::from((crate::style::FONT_FAMILY, size).into_font())
+                .color(&color)
+                .pos(Pos::new(HPos::Center, VPos::Center));
+            chart
+                .plotting_area()
+                .draw(&Text::new(one_line(&mark.text), centre, style))
+                .map_err(drawing)?;
+        }
+        Ok(())
+    }
+}
+
+/// Black on light colours, white on dark ones.
+fn contrasting(background: RGBColor) -> RGBColor {
+    let RGBColor(r, g, b) = background;
+    let luminance = 0.299 * f64::from(r) + 0.587 * f64::from(g) + 0.114 * f64::from(b);
+    if luminance > 140.0 { BLACK } else { WHITE }
 }
 
 #[cfg(test)]

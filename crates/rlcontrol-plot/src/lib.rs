@@ -33,6 +33,7 @@
 //!         mean: x.iter().map(|e| 1.0 - (-e / 5.0).exp()).collect(),
 //!         band: None,
 //!         x,
+//!         ..Default::default()
 //!     }],
 //!     log_y: false,
 //! };
@@ -58,6 +59,8 @@ mod style;
 mod time_series;
 
 #[cfg(test)]
+mod picture_tests;
+#[cfg(test)]
 mod test_support;
 
 use std::path::Path;
@@ -70,8 +73,21 @@ use line_chart::plan_line_chart;
 use output::{format_of, render_svg, write_figure};
 use time_series::plan_time_series;
 
+/// How a series is drawn.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum SeriesStyle {
+    /// A solid line through the points, the band shaded around it.
+    #[default]
+    Line,
+    /// A dashed line through the points (e.g. a reference level), the band shaded around it.
+    Dashed,
+    /// A marker at each point and the band as error bars, no line between the points: for
+    /// discrete settings (a sweep's values), where a line would suggest values in between.
+    Markers,
+}
+
 /// One curve: mean over runs with an optional confidence band.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct Series {
     /// The legend entry (no entry when empty).
     pub label: String,
@@ -81,10 +97,12 @@ pub struct Series {
     pub mean: Vec<f64>,
     /// The band's lower and upper bounds at each x (e.g. a 95 % confidence interval).
     pub band: Option<(Vec<f64>, Vec<f64>)>,
+    /// How the series is drawn.
+    pub style: SeriesStyle,
 }
 
 /// A line chart.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct LineChart {
     /// The title above the chart.
     pub title: String,
@@ -98,8 +116,20 @@ pub struct LineChart {
     pub log_y: bool,
 }
 
-/// A heat map of values on a grid (for 2-D state spaces: policy h(α, α̇) or Q slices).
+/// Text drawn centred in one cell of a [`HeatMap`]: a start or goal marker, an arrow.
 #[derive(Debug, Clone, PartialEq)]
+pub struct CellMark {
+    /// The cell's row, an index into [`HeatMap::y`].
+    pub row: usize,
+    /// The cell's column, an index into [`HeatMap::x`].
+    pub column: usize,
+    /// The text (a letter or a symbol such as `→`), black or white, whichever stands out.
+    pub text: String,
+}
+
+/// A heat map of values on a grid (for 2-D state spaces: policy h(α, α̇) or Q slices; for
+/// mazes, with walls as missing cells, rows counted from the top and marks in the cells).
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct HeatMap {
     /// The title above the map.
     pub title: String,
@@ -113,12 +143,16 @@ pub struct HeatMap {
     pub y: Vec<f64>,
     /// The values, `values[row][column]`; non-finite cells are drawn grey.
     pub values: Vec<Vec<f64>>,
-    /// The label of the colour bar.
+    /// The label of the colour bar, read from bottom to top like the y axis label.
     pub colorbar_label: String,
+    /// The y axis points down: the first row at the top, as a maze's map or a matrix is read.
+    pub y_downward: bool,
+    /// Text drawn in single cells, after the colours.
+    pub marks: Vec<CellMark>,
 }
 
 /// Stacked time series sharing one time axis (e.g. α, α̇, u, r against time).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct TimeSeries {
     /// The title above the panels.
     pub title: String,
@@ -128,6 +162,21 @@ pub struct TimeSeries {
     pub time_label: String,
     /// One panel per entry, top to bottom: its y label and one value per sample.
     pub panels: Vec<(String, Vec<f64>)>,
+    /// The panels (indices into `panels`) that hold an angle in radians wrapped into one turn
+    /// (the pendulum's α in [−π, π)): their line breaks where consecutive values jump by more
+    /// than π, instead of crossing the panel. [`angle_panels`] finds them by their unit.
+    pub angles: Vec<usize>,
+}
+
+/// The panels whose label gives the unit `(rad)`: the angles, for [`TimeSeries::angles`]
+/// (angular velocities, `(rad/s)`, are not angles).
+pub fn angle_panels(panels: &[(String, Vec<f64>)]) -> Vec<usize> {
+    panels
+        .iter()
+        .enumerate()
+        .filter(|(_, (label, _))| label.trim_end().ends_with("(rad)"))
+        .map(|(k, _)| k)
+        .collect()
 }
 
 /// Writes a line chart to `path` (`.svg` or `.png`), atomically, replacing an existing file.
@@ -253,6 +302,7 @@ mod tests {
                 x: vec![0.0, 1.0, 2.0],
                 mean: vec![f64::NAN; 3],
                 band: Some((vec![f64::NAN; 3], vec![f64::INFINITY; 3])),
+                ..Default::default()
             }],
             ..line_chart()
         };
@@ -264,6 +314,7 @@ mod tests {
                 x: vec![],
                 mean: vec![],
                 band: None,
+                ..Default::default()
             }],
             ..line_chart()
         };

@@ -8,20 +8,29 @@ use plotters::coord::ranged1d::ValueFormatter;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
-use crate::LineChart;
 use crate::axes::{Bounds, pad_linear, pad_log, tick};
 use crate::error::{Result, drawing, invalid, one_line};
 use crate::lines::{draw_runs, runs};
 use crate::output::Figure;
 use crate::style::{DESC_SIZE, LEGEND_SIZE, LINE_CHART_SIZE, PALETTE, TICK_SIZE, font, start};
+use crate::{LineChart, SeriesStyle};
 
 /// A series reduced to what is drawn.
 struct SeriesPlan {
     label: String,
+    style: SeriesStyle,
     lines: Vec<Vec<(f64, f64)>>,
-    /// Closed outlines: the upper bound left to right, then the lower bound back.
+    /// Closed outlines: the upper bound left to right, then the lower bound back (not for
+    /// markers).
     bands: Vec<Vec<(f64, f64)>>,
+    /// The band at each point as `(x, lower, mean, upper)`, for markers' error bars.
+    error_bars: Vec<(f64, f64, f64, f64)>,
 }
+
+/// The radius of a marker (pixels).
+const MARKER_RADIUS: i32 = 5;
+/// The dashes of a dashed line and the gaps between them (pixels).
+const DASH: (u32, u32) = (10, 6);
 
 /// A validated line chart: its curves split at missing values, the axes' ranges and the
 /// legend's corner.
@@ -57,6 +66,7 @@ pub(crate) fn plan_line_chart(chart: &LineChart) -> Result<LinePlan<'_>> {
                 .map(|i| (s.x[i].is_finite() && usable(s.mean[i])).then_some((s.x[i], s.mean[i]))),
         );
         let mut bands = Vec::new();
+        let mut error_bars = Vec::new();
         if let Some((lower, upper)) = &s.band {
             for (bound, values) in [("lower", lower), ("upper", upper)] {
                 if values.len() != n {
@@ -77,12 +87,20 @@ pub(crate) fn plan_line_chart(chart: &LineChart) -> Result<LinePlan<'_>> {
                     y_bounds.add(lo);
                     y_bounds.add(hi);
                 }
-                if run.len() >= 2 {
+                if run.len() >= 2 && s.style != SeriesStyle::Markers {
                     let mut outline: Vec<(f64, f64)> =
                         run.iter().map(|&(x, _, hi)| (x, hi)).collect();
                     outline.extend(run.iter().rev().map(|&(x, lo, _)| (x, lo)));
                     bands.push(outline);
                 }
+            }
+            if s.style == SeriesStyle::Markers {
+                error_bars = (0..n)
+                    .map(|i| (s.x[i], lower[i], s.mean[i], upper[i]))
+                    .filter(|&(x, lo, mean, hi)| {
+                        x.is_finite() && [lo, mean, hi].into_iter().all(usable)
+                    })
+                    .collect();
             }
         }
         for &(x, y) in lines.iter().flatten() {
@@ -91,8 +109,10 @@ pub(crate) fn plan_line_chart(chart: &LineChart) -> Result<LinePlan<'_>> {
         }
         series.push(SeriesPlan {
             label: one_line(&s.label),
+            style: s.style,
             lines,
             bands,
+            error_bars,
         });
     }
     if x_bounds.is_empty() {
@@ -217,24 +237,42 @@ impl LinePlan<'_> {
         let mut any_label = false;
         for (i, series) in self.series.iter().enumerate() {
             let color = PALETTE[i % PALETTE.len()];
-            draw_runs(chart, &series.lines, color)?;
+            match series.style {
+                SeriesStyle::Line => draw_runs(chart, &series.lines, color)?,
+                SeriesStyle::Dashed => draw_dashed(chart, &series.lines, color)?,
+                SeriesStyle::Markers => draw_markers(chart, series, color)?,
+            }
             if !series.label.is_empty() {
                 any_label = true;
                 let has_band = !series.bands.is_empty();
+                let style = series.style;
                 // An empty series that only carries the legend entry.
                 chart
                     .draw_series(LineSeries::new(std::iter::empty(), color.stroke_width(2)))
                     .map_err(drawing)?
                     .label(series.label.clone())
-                    .legend(move |(x, y)| {
+                    .legend(move |point| {
+                        // The series' line (solid or dashed) over its band's colour, or a
+                        // marker with an error bar; unused parts are transparent.
                         let band = if has_band {
                             color.mix(0.2)
                         } else {
                             TRANSPARENT
                         };
-                        EmptyElement::at((x, y))
+                        let (first, second, marker) = match style {
+                            SeriesStyle::Line => (vec![(0, 0), (24, 0)], vec![], TRANSPARENT),
+                            SeriesStyle::Dashed => {
+                                (vec![(0, 0), (9, 0)], vec![(15, 0), (24, 0)], TRANSPARENT)
+                            }
+                            SeriesStyle::Markers => {
+                                (vec![(12, -8), (12, 8)], vec![], color.to_rgba())
+                            }
+                        };
+                        EmptyElement::at(point)
                             + Rectangle::new([(0, -6), (24, 6)], band.filled())
-                            + PathElement::new(vec![(0, 0), (24, 0)], color.stroke_width(2))
+                            + PathElement::new(first, color.stroke_width(2))
+                            + PathElement::new(second, color.stroke_width(2))
+                            + Circle::new((12, 0), MARKER_RADIUS, marker.filled())
                     });
             }
         }
@@ -252,6 +290,63 @@ impl LinePlan<'_> {
         }
         Ok(())
     }
+}
+
+/// Draws runs as dashed lines and isolated points as dots.
+fn draw_dashed<DB, Y>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, Y>>,
+    runs: &[Vec<(f64, f64)>],
+    color: RGBColor,
+) -> Result<()>
+where
+    DB: DrawingBackend,
+    Y: Ranged<ValueType = f64>,
+{
+    for run in runs {
+        if run.len() == 1 {
+            draw_runs(chart, std::slice::from_ref(run), color)?;
+        } else {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    run.iter().copied(),
+                    DASH.0,
+                    DASH.1,
+                    color.stroke_width(2),
+                ))
+                .map_err(drawing)?;
+        }
+    }
+    Ok(())
+}
+
+/// Draws a marker at every point and the band as error bars.
+fn draw_markers<DB, Y>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, Y>>,
+    series: &SeriesPlan,
+    color: RGBColor,
+) -> Result<()>
+where
+    DB: DrawingBackend,
+    Y: Ranged<ValueType = f64>,
+{
+    let stroke = color.stroke_width(2);
+    for &(x, lo, _, hi) in &series.error_bars {
+        let cap = |y| EmptyElement::at((x, y)) + PathElement::new(vec![(-6, 0), (6, 0)], stroke);
+        chart
+            .draw_series([PathElement::new(vec![(x, lo), (x, hi)], stroke)])
+            .map_err(drawing)?;
+        chart.draw_series([cap(lo), cap(hi)]).map_err(drawing)?;
+    }
+    chart
+        .draw_series(
+            series
+                .lines
+                .iter()
+                .flatten()
+                .map(|&point| Circle::new(point, MARKER_RADIUS, color.filled())),
+        )
+        .map_err(drawing)?;
+    Ok(())
 }
 
 #[cfg(test)]
@@ -296,6 +391,7 @@ mod tests {
             x: vec![0.0, 1.0],
             mean: vec![-1.0, 0.0],
             band: None,
+            ..Default::default()
         }];
         let message = error(write_line_chart(&chart, &dir.path("none.svg")));
         assert!(message.contains("no positive finite values"), "{message}");
@@ -320,6 +416,7 @@ mod tests {
                     x: vec![x],
                     mean: vec![y],
                     band: None,
+                    ..Default::default()
                 }],
                 ..line_chart()
             };
@@ -342,6 +439,7 @@ mod tests {
                     x,
                     mean,
                     band: None,
+                    ..Default::default()
                 }],
                 log_y,
                 ..line_chart()
@@ -356,6 +454,7 @@ mod tests {
                 x: vec![0.0, 1.0],
                 mean: vec![-f64::MAX, f64::MAX],
                 band: None,
+                ..Default::default()
             }],
             ..line_chart()
         };
@@ -367,6 +466,7 @@ mod tests {
                 x: vec![0.0, 1.0],
                 mean: vec![1e-320, 1e300],
                 band: None,
+                ..Default::default()
             }],
             log_y: true,
             ..line_chart()

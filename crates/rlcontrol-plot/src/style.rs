@@ -2,6 +2,7 @@
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::error::{Result, drawing, one_line};
 
@@ -39,6 +40,21 @@ pub(crate) const PALETTE: [RGBColor; 10] = [
 /// Black text of `size` pixels in the bundled font.
 pub(crate) fn font(size: u32) -> TextStyle<'static> {
     TextStyle::from((FONT_FAMILY, size).into_font()).color(&BLACK)
+}
+
+/// Draws `text` in `style` turned a quarter turn anticlockwise, read from bottom to top (as
+/// plotters draws the left y axis label), centred on `(x, y)` of `area`.
+pub(crate) fn draw_upward_text<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    text: &str,
+    style: TextStyle<'_>,
+    (x, y): (i32, i32),
+) -> Result<()> {
+    let style = style
+        .transform(FontTransform::Rotate270)
+        .pos(Pos::new(HPos::Center, VPos::Center));
+    area.draw(&Text::new(text.to_string(), (x, y), style))
+        .map_err(drawing)
 }
 
 /// Fills `root` white and draws `title` at its top; returns the area below the title.

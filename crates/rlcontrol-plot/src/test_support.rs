@@ -3,7 +3,7 @@
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
-use crate::{HeatMap, LineChart, Result, Series, TimeSeries};
+use crate::{HeatMap, LineChart, Result, Series, SeriesStyle, TimeSeries};
 
 const PNG_SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a];
 
@@ -50,6 +50,7 @@ pub(crate) fn series(label: &str, offset: f64, band: bool) -> Series {
         x,
         mean,
         band,
+        style: SeriesStyle::Line,
     }
 }
 
@@ -80,6 +81,8 @@ pub(crate) fn heat_map() -> HeatMap {
         y,
         values,
         colorbar_label: "action".into(),
+        y_downward: false,
+        marks: Vec::new(),
     }
 }
 
@@ -99,6 +102,7 @@ pub(crate) fn time_series() -> TimeSeries {
         time,
         time_label: "time [s]".into(),
         panels,
+        angles: vec![0],
     }
 }
 

@@ -50,18 +50,28 @@ pub(crate) fn plan_time_series(series: &TimeSeries) -> Result<TimePlan<'_>> {
         .iter()
         .filter(|t| t.is_finite())
         .for_each(|&t| time_bounds.add(t));
+    if let Some(&k) = series.angles.iter().find(|&&k| k >= series.panels.len()) {
+        invalid!(
+            "time series {:?}: angle panel {k} of {} panels",
+            series.title,
+            series.panels.len()
+        );
+    }
     let mut panels = Vec::with_capacity(series.panels.len());
-    for (label, values) in &series.panels {
+    for (index, (label, values)) in series.panels.iter().enumerate() {
         if values.len() != n {
             invalid!(
                 "panel {label:?} has {} values but time has {n}",
                 values.len()
             );
         }
-        let runs = runs((0..n).map(|i| {
+        let mut runs = runs((0..n).map(|i| {
             let (t, v) = (series.time[i], values[i]);
             (t.is_finite() && v.is_finite()).then_some((t, v))
         }));
+        if series.angles.contains(&index) {
+            runs = split_at_wraps(runs);
+        }
         let mut bounds = Bounds::EMPTY;
         runs.iter().flatten().for_each(|&(_, v)| bounds.add(v));
         if bounds.is_empty() {
@@ -80,6 +90,25 @@ pub(crate) fn plan_time_series(series: &TimeSeries) -> Result<TimePlan<'_>> {
         panels,
         time_range,
     })
+}
+
+/// Runs split where consecutive values jump by more than π: where a wrapped angle passes
+/// from one end of its turn to the other (a line there would cross the whole panel).
+fn split_at_wraps(runs: Vec<Vec<(f64, f64)>>) -> Vec<Vec<(f64, f64)>> {
+    let mut split = Vec::with_capacity(runs.len());
+    for run in runs {
+        let mut current: Vec<(f64, f64)> = Vec::with_capacity(run.len());
+        for point in run {
+            if let Some(&(_, last)) = current.last() {
+                if (point.1 - last).abs() > std::f64::consts::PI {
+                    split.push(std::mem::take(&mut current));
+                }
+            }
+            current.push(point);
+        }
+        split.push(current);
+    }
+    split
 }
 
 impl Figure for TimePlan<'_> {

@@ -3,7 +3,8 @@
 
 use rlcontrol::eval::MeanInterval;
 use rlcontrol::experiment::{ControlExperiment, ControlResult};
-use rlcontrol_plot::{LineChart, Series, TimeSeries};
+use rlcontrol::numeric::compact;
+use rlcontrol_plot::{LineChart, Series, SeriesStyle, TimeSeries, angle_panels};
 
 /// One learning curve (mean per trial) with its 95% band, labelled `label`.
 pub fn curve_series(label: String, curve: &[MeanInterval]) -> Series {
@@ -15,6 +16,22 @@ pub fn curve_series(label: String, curve: &[MeanInterval]) -> Series {
             curve.iter().map(|m| m.lower).collect(),
             curve.iter().map(|m| m.upper).collect(),
         )),
+        style: SeriesStyle::Line,
+    }
+}
+
+/// The reference return (of fuzzy Q-iteration's policy) as a dashed horizontal line over
+/// the trials `x`, labelled with its value.
+pub fn reference_series(reference: f64, x: Vec<f64>) -> Series {
+    Series {
+        label: format!(
+            "reference return (fuzzy Q-iteration) {}",
+            compact(reference)
+        ),
+        mean: vec![reference; x.len()],
+        x,
+        band: None,
+        style: SeriesStyle::Dashed,
     }
 }
 
@@ -30,12 +47,7 @@ pub fn curve_chart(
     let mut series = vec![curve_series(label, curve)];
     if let Some(reference) = reference {
         let x = series[0].x.clone();
-        series.push(Series {
-            label: "reference (fuzzy Q-iteration)".into(),
-            mean: vec![reference; x.len()],
-            x,
-            band: None,
-        });
+        series.push(reference_series(reference, x));
     }
     LineChart {
         title,
@@ -61,6 +73,14 @@ pub fn trajectory(experiment: &ControlExperiment, result: &ControlResult) -> Opt
             .map(|t| record.states[t * d + k])
             .collect::<Vec<f64>>()
     };
+    let panels: Vec<(String, Vec<f64>)> = (0..d)
+        .map(|k| {
+            let label = preset.state_labels.get(k).copied().unwrap_or("x");
+            (label.to_string(), state(k))
+        })
+        .chain(record.action_series())
+        .chain([("r".into(), record.rewards.clone())])
+        .collect();
     Some(TimeSeries {
         title: format!(
             "{}: learned policy from the test state (run 0)",
@@ -70,13 +90,7 @@ pub fn trajectory(experiment: &ControlExperiment, result: &ControlResult) -> Opt
             .map(|t| t as f64 * preset.sampling_time)
             .collect(),
         time_label: "t (s)".into(),
-        panels: (0..d)
-            .map(|k| {
-                let label = preset.state_labels.get(k).copied().unwrap_or("x");
-                (label.to_string(), state(k))
-            })
-            .chain(record.action_series())
-            .chain([("r".into(), record.rewards.clone())])
-            .collect(),
+        angles: angle_panels(&panels),
+        panels,
     })
 }

@@ -27,7 +27,7 @@ use rlcontrol_plot::{LineChart, Series, write_line_chart, write_time_series};
 use serde_json::{Value, json};
 
 use crate::Result;
-use crate::charts::{curve_chart, curve_series, trajectory};
+use crate::charts::{curve_chart, curve_series, reference_series, trajectory};
 
 /// A finished experiment with its settings, as the writers need it.
 #[derive(Debug, Clone, Copy)]
@@ -244,10 +244,30 @@ pub fn write_comparisons(directory: &Path, outcomes: &[Outcome<'_>]) -> Result<(
         }
     }
     if control.len() > 1 {
-        let series = control
+        let mut series: Vec<Series> = control
             .iter()
             .map(|(title, r)| curve_series(title.clone(), &r.greedy_return))
             .collect();
+        // Each distinct reference return (one per system) as a dashed line over the longest
+        // curve's trials.
+        let trials = control
+            .iter()
+            .map(|(_, r)| r.greedy_return.len())
+            .max()
+            .unwrap_or(0);
+        let mut references: Vec<f64> = Vec::new();
+        for (_, r) in &control {
+            let known = references
+                .iter()
+                .any(|&v| (v - r.reference).abs() <= 1e-9 * v.abs().max(1.0));
+            if r.reference.is_finite() && !known {
+                references.push(r.reference);
+            }
+        }
+        for reference in references {
+            let x = (1..=trials).map(|t| t as f64).collect();
+            series.push(reference_series(reference, x));
+        }
         write("greedy_return", "greedy return from the test state", series)?;
     }
     Ok(())

@@ -34,7 +34,8 @@ use std::path::{Path, PathBuf};
 use rlcontrol::files::{check_new_file, write_atomically};
 use rlcontrol::reference::{Check, Content, Curve, Figure, Outcome, Summary, Verdict};
 use rlcontrol_plot::{
-    HeatMap, LineChart, Series, TimeSeries, heat_map_svg, line_chart_svg, time_series_svg,
+    HeatMap, LineChart, Series, TimeSeries, angle_panels, heat_map_svg, line_chart_svg,
+    time_series_svg,
 };
 
 use crate::Result;
@@ -183,6 +184,7 @@ fn svg(figure: &Figure) -> Result<String> {
             y: y.clone(),
             values: values.clone(),
             colorbar_label: colorbar_label.clone(),
+            ..Default::default()
         })?,
         Content::Trajectory {
             time_label,
@@ -192,6 +194,7 @@ fn svg(figure: &Figure) -> Result<String> {
             title,
             time: time.clone(),
             time_label: time_label.clone(),
+            angles: angle_panels(panels),
             panels: panels.clone(),
         })?,
     })
@@ -203,6 +206,7 @@ fn series_of(curve: &Curve) -> Series {
         x: curve.x.clone(),
         mean: curve.mean.clone(),
         band: curve.band.clone(),
+        ..Default::default()
     }
 }
 

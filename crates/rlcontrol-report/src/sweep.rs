@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use rlcontrol::eval::MeanInterval;
 use rlcontrol::experiment::{Experiment, ExperimentResult, Metric, PlotFormat, Sweep, SweepResult};
 use rlcontrol::files::write_atomically;
-use rlcontrol_plot::{LineChart, Series, write_line_chart};
+use rlcontrol_plot::{LineChart, Series, SeriesStyle, write_line_chart};
 use serde_json::{Value, json};
 
 use crate::Result;
@@ -104,6 +104,14 @@ pub fn metric_label(metric: &str) -> String {
     )
 }
 
+/// A metric named in words, for legends: `q_error` is the largest error of Q.
+pub fn metric_words(metric: &str) -> String {
+    match Metric::ALL.iter().find(|m| m.name() == metric) {
+        Some(Metric::QError) => "largest error of Q against Q*, ‖Q − Q*‖∞".into(),
+        _ => metric_label(metric),
+    }
+}
+
 fn write_plots(sweep: &Sweep, result: &SweepResult, directory: &Path, ext: &str) -> Result<()> {
     let Some(first) = result.paths.first() else {
         return Ok(());
@@ -123,7 +131,7 @@ fn write_plots(sweep: &Sweep, result: &SweepResult, directory: &Path, ext: &str)
                 .map(|(p, v)| format!("{p} = {v}"))
                 .collect();
             let label = if rest.is_empty() {
-                metric.to_string()
+                metric_words(metric)
             } else {
                 rest.join(", ")
             };
@@ -139,6 +147,8 @@ fn write_plots(sweep: &Sweep, result: &SweepResult, directory: &Path, ext: &str)
                         x: vec![],
                         mean: vec![],
                         band: Some((vec![], vec![])),
+                        // The swept values are discrete: markers, no line between them.
+                        style: SeriesStyle::Markers,
                     };
                     groups.push((label, series));
                     groups.len() - 1
@@ -185,6 +195,7 @@ fn write_plots(sweep: &Sweep, result: &SweepResult, directory: &Path, ext: &str)
                         x: (1..=curve.len()).map(|t| t as f64).collect(),
                         mean: curve.iter().map(|m| m.mean).collect(),
                         band: None,
+                        style: SeriesStyle::Line,
                     })
                 })
                 .collect();

@@ -14,7 +14,7 @@ use rlcontrol::experiment::{
 use rlcontrol::mdp::ActionList;
 use rlcontrol::numeric::first_argmax;
 use rlcontrol::systems::{ContinuousPreset, build_system};
-use rlcontrol_plot::{HeatMap, TimeSeries, write_heat_map, write_time_series};
+use rlcontrol_plot::{HeatMap, TimeSeries, angle_panels, write_heat_map, write_time_series};
 
 use crate::actions::{ActionArg, action_list};
 use crate::format::number;
@@ -542,6 +542,8 @@ fn write_plots(dir: &Path, experiment: &FitExperiment, result: &FitResult) -> Re
         y: velocity.clone(),
         values,
         colorbar_label: label.into(),
+        y_downward: false,
+        marks: Vec::new(),
     };
     let trajectory = &result.test_trajectory;
     let steps = trajectory.steps();
@@ -564,6 +566,11 @@ fn write_plots(dir: &Path, experiment: &FitExperiment, result: &FitResult) -> Re
             .chain(trajectory.action_series())
             .chain([("r".into(), trajectory.rewards.clone())])
             .collect(),
+        angles: Vec::new(),
+    };
+    let series = TimeSeries {
+        angles: angle_panels(&series.panels),
+        ..series
     };
     for extension in ["svg", "png"] {
         for (i, map) in policy.iter().enumerate() {

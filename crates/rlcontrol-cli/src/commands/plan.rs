@@ -14,7 +14,7 @@ use rlcontrol::dp::{
 use rlcontrol::mdp::FiniteMdp;
 use rlcontrol::mdp::{ActionValue, DiscreteActions, System};
 use rlcontrol::systems::{BuiltSystem, ContinuousPreset};
-use rlcontrol_plot::{TimeSeries, write_time_series};
+use rlcontrol_plot::{TimeSeries, angle_panels, write_time_series};
 use serde_json::{Value, json};
 
 use crate::format::{Table, action_json, number};
@@ -450,6 +450,7 @@ fn trajectory_plot<X, D>(
     }
     panels.push(("r".into(), trajectory.iter().map(|s| s.reward).collect()));
     TimeSeries {
+        angles: angle_panels(&panels),
         title: format!("optimistic planning on {name}"),
         time,
         time_label: if view.sampling_time == 1.0 {

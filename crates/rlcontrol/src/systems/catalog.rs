@@ -374,6 +374,41 @@ fn parse(spec: &str) -> Result<Values> {
     })
 }
 
+/// The map of a `gridworld` specification, `None` for any other system: its size and walls
+/// for drawing the maze (the MDP knows only the free cells).
+///
+/// ```
+/// let world = rlcontrol::systems::gridworld_map("gridworld:size=4").unwrap().unwrap();
+/// assert_eq!((world.height(), world.width()), (4, 4));
+/// assert!(rlcontrol::systems::gridworld_map("forest").unwrap().is_none());
+/// ```
+pub fn gridworld_map(spec: &str) -> Result<Option<Gridworld>> {
+    let v = parse(spec)?;
+    if v.system == "gridworld" {
+        Ok(Some(gridworld(&v)?))
+    } else {
+        Ok(None)
+    }
+}
+
+/// The map of a `gridworld` specification: an open room of `size`, the Dyna maze or a file.
+fn gridworld(v: &Values) -> Result<Gridworld> {
+    let size = v.count("size")?;
+    if size > 0 {
+        Gridworld::open_room(size)
+    } else if v.text("map") == "dyna-maze" {
+        Gridworld::parse(DYNA_MAZE)
+    } else if v.text("map").trim().is_empty() {
+        Err(Error::setting(
+            "gridworld: map",
+            "\"\"",
+            "the path of a map file, or dyna-maze for the built-in maze (the path is empty)",
+        ))
+    } else {
+        Gridworld::from_file(v.text("map"))
+    }
+}
+
 /// Builds the system that `spec` (`name` or `name:key=value,...`) names.
 ///
 /// ```
@@ -395,23 +430,7 @@ pub fn build_system(spec: &str) -> Result<BuiltSystem> {
             v.number("stay")?,
             v.number("gamma")?,
         )?),
-        "gridworld" => {
-            let size = v.count("size")?;
-            let world = if size > 0 {
-                Gridworld::open_room(size)?
-            } else if v.text("map") == "dyna-maze" {
-                Gridworld::parse(DYNA_MAZE)?
-            } else if v.text("map").trim().is_empty() {
-                return Err(Error::setting(
-                    "gridworld: map",
-                    "\"\"",
-                    "the path of a map file, or dyna-maze for the built-in maze (the path is empty)",
-                ));
-            } else {
-                Gridworld::from_file(v.text("map"))?
-            };
-            finite(world.to_mdp(v.number("reward")?, v.number("gamma")?)?)
-        }
+        "gridworld" => finite(gridworld(&v)?.to_mdp(v.number("reward")?, v.number("gamma")?)?),
         "forest" => finite(forest(
             v.count("states")?,
             v.number("r1")?,

@@ -35,7 +35,7 @@ pub use car_on_hill::{CarOnHill, CarState, OptimalReturn};
 pub use cart_pole::{CartPole, CartPoleIntegrator, CartPoleState};
 pub use catalog::{
     BuiltSystem, Parameter, SYSTEMS, SystemInfo, SystemKind, build_system, continuous_names,
-    system_info,
+    gridworld_map, system_info,
 };
 pub use cleaning_robot::{
     CLEANING_ROBOT_GAMMA, cleaning_robot, stochastic_cleaning_robot, stochastic_cleaning_robot_with,

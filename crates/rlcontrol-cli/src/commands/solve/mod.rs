@@ -12,7 +12,7 @@ use rlcontrol::dp::{
 use rlcontrol::mdp::FiniteMdp;
 use rlcontrol::tabular::QTable;
 use rlcontrol::{Solver, Termination};
-use rlcontrol_plot::{HeatMap, LineChart, Series, write_heat_map, write_line_chart};
+use rlcontrol_plot::{LineChart, Series, SeriesStyle, write_heat_map, write_line_chart};
 use serde_json::{Map, Value, json};
 
 use crate::Algorithm;
@@ -22,6 +22,7 @@ use crate::format::{
 use crate::progress::Spinner;
 use crate::target::{FiniteTarget, finite_target};
 
+mod maze_plot;
 mod q_methods;
 mod report;
 mod value_methods;
@@ -262,42 +263,11 @@ fn solve_timed<S: Solver<FiniteMdp>>(
     Ok((result, start.elapsed().as_secs_f64()))
 }
 
-/// Grid coordinates `(row, column)` of every state when all state names have that form.
-fn grid_cells(mdp: &FiniteMdp) -> Option<Vec<(usize, usize)>> {
-    let names = mdp.state_names()?;
-    names
-        .iter()
-        .map(|name| {
-            let inner = name.strip_prefix('(')?.strip_suffix(')')?;
-            let (row, column) = inner.split_once(',')?;
-            Some((row.trim().parse().ok()?, column.trim().parse().ok()?))
-        })
-        .collect()
-}
-
-/// Plots V: on the grid for mazes (cells without a state are left empty), else against x.
+/// Plots V: on the map for mazes (walls grey, the greedy action as arrows), else against x.
 fn write_value_plot(target: &FiniteTarget, values: &[f64], path: &std::path::Path) -> Result<()> {
-    let mdp = &target.mdp;
     let title = format!("V of {}", target.name);
-    if let Some(cells) = grid_cells(mdp) {
-        let rows = cells.iter().map(|c| c.0).max().unwrap_or(0) + 1;
-        let columns = cells.iter().map(|c| c.1).max().unwrap_or(0) + 1;
-        let mut grid = vec![vec![f64::NAN; columns]; rows];
-        for (&(r, c), &v) in cells.iter().zip(values) {
-            grid[rows - 1 - r][c] = v;
-        }
-        write_heat_map(
-            &HeatMap {
-                title,
-                x_label: "column".into(),
-                y_label: "row (from the bottom)".into(),
-                x: (0..columns).map(|c| c as f64).collect(),
-                y: (0..rows).map(|r| r as f64).collect(),
-                values: grid,
-                colorbar_label: "V(x)".into(),
-            },
-            path,
-        )?;
+    if let Some(map) = maze_plot::maze_map(target, values) {
+        write_heat_map(&map, path)?;
         return Ok(());
     }
     write_line_chart(
@@ -310,6 +280,7 @@ fn write_value_plot(target: &FiniteTarget, values: &[f64], path: &std::path::Pat
                 x: (0..values.len()).map(|x| x as f64).collect(),
                 mean: values.to_vec(),
                 band: None,
+                style: SeriesStyle::Line,
             }],
             log_y: false,
         },
