@@ -26,7 +26,7 @@ use rlcontrol_report::experiment::{
 };
 use serde_json::{Value, json};
 
-use crate::format::{Table, number};
+use crate::format::{Table, WIDTH, number};
 use crate::progress::Bar;
 use crate::staging::Staging;
 
@@ -294,8 +294,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
                 p.trials()
             );
         }
-        let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
-        println!("would write: {}", names.join(" "));
+        print!("{}", file_list("would write", &files));
         return Ok(ExitCode::SUCCESS);
     }
     if !args.overwrite {
@@ -372,9 +371,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
             };
             print!("{text}");
             if *written {
-                let files: Vec<String> =
-                    p.files().iter().map(|f| f.display().to_string()).collect();
-                println!("wrote: {}", files.join(" "));
+                print!("{}", file_list("wrote", &p.files()));
             } else {
                 println!(
                     "wrote nothing: the earlier results in {} are kept",
@@ -387,6 +384,50 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// `files` grouped by directory, each directory named once (`wrote into DIR:`) and its file
+/// names wrapped below it, indented, so that every line fits [`WIDTH`] columns (a name longer
+/// than a line gets a line of its own).
+pub(super) fn file_list(verb: &str, files: &[PathBuf]) -> String {
+    const INDENT: &str = "    ";
+    let mut text = String::new();
+    let mut groups: Vec<(PathBuf, Vec<String>)> = Vec::new();
+    for file in files {
+        let directory = file.parent().map(Path::to_path_buf).unwrap_or_default();
+        let name = file.file_name().map_or_else(
+            || file.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        match groups.last_mut() {
+            Some((last, names)) if *last == directory => names.push(name),
+            _ => groups.push((directory, vec![name])),
+        }
+    }
+    for (directory, names) in groups {
+        let shown = if directory.as_os_str().is_empty() {
+            ".".to_string()
+        } else {
+            directory.display().to_string()
+        };
+        text.push_str(&format!("{verb} into {shown}:\n"));
+        let mut line = String::from(INDENT);
+        for name in names {
+            let width = line.chars().count();
+            if width > INDENT.len() && width + 1 + name.chars().count() > WIDTH {
+                text.push_str(&line);
+                text.push('\n');
+                line = String::from(INDENT);
+            }
+            if line.len() > INDENT.len() {
+                line.push(' ');
+            }
+            line.push_str(&name);
+        }
+        text.push_str(&line);
+        text.push('\n');
+    }
+    text
 }
 
 fn optional(v: Option<usize>) -> String {
@@ -502,4 +543,50 @@ fn control_text(config: &ControlExperiment, result: &ControlResult, seconds: f64
     };
     out.push_str(&format!("secondary: {touched}\n"));
     crate::format::fit_width(&out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn written_files_fit_the_width_with_each_directory_named_once() {
+        let directory = PathBuf::from("out/online_dc_motor_approx_sarsa_lambda_with_a_long_name");
+        let names = [
+            "runs.csv",
+            "aggregate.csv",
+            "summary.json",
+            "finals.csv",
+            "greedy_return.svg",
+            "greedy_return.png",
+            "trajectory.svg",
+            "trajectory.png",
+        ];
+        let mut files: Vec<PathBuf> = (0..3)
+            .flat_map(|_| names.iter().map(|n| directory.join(n)))
+            .collect();
+        files.push(PathBuf::from("out/comparison-greedy_return.svg"));
+        let text = file_list("wrote", &files);
+        assert!(text.lines().all(|l| l.chars().count() <= WIDTH), "{text}");
+        assert_eq!(
+            text.matches(directory.to_str().unwrap()).count(),
+            1,
+            "{text}"
+        );
+        assert!(text.starts_with(&format!(
+            "wrote into {}:\n    runs.csv ",
+            directory.display()
+        )));
+        assert!(
+            text.ends_with("wrote into out:\n    comparison-greedy_return.svg\n"),
+            "{text}"
+        );
+        // Every file name is listed, whole.
+        let listed: Vec<&str> = text
+            .lines()
+            .filter(|l| l.starts_with("    "))
+            .flat_map(str::split_whitespace)
+            .collect();
+        assert_eq!(listed.len(), files.len());
+    }
 }

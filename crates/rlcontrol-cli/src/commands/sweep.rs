@@ -41,15 +41,11 @@ pub fn run(
         }
         print!("{}", table.render());
         println!(
-            "{} cells, {} trials; would write: {}",
+            "{} cells, {} trials",
             sweep.cells().len(),
-            sweep.total_trials(),
-            outputs
-                .iter()
-                .map(|f| f.display().to_string())
-                .collect::<Vec<_>>()
-                .join(" ")
+            sweep.total_trials()
         );
+        print!("{}", super::run::file_list("would write", &outputs));
         return Ok(ExitCode::SUCCESS);
     }
     if !args.overwrite {
