@@ -14,7 +14,7 @@ min_samples_split=5, min_samples_leaf=2, all features tried (max_features=1.0), 
    Bellman targets r + gamma max_u Q(x', u) of the result on those samples and on 5000 other
    uniform samples, fitted per action by both (held-out R^2, times).
 
-The rlcontrol side runs in the offline benchmark binary (`cargo bench -p rlcontrol --bench
+The rlcontrol side runs in the offline benchmark binary (`cargo bench -p rlcontrol --features bench --bench
 offline` with RLCONTROL_PEER_DIR set, a release build): the Python package's approximator
 dicts have no minimum leaf size and no scalar regression. scikit-learn and numpy are installed
 into benchmarks/peers/.venv (or the one RLCONTROL_PEERS_VENV names) on the first run.
@@ -144,9 +144,9 @@ def main() -> None:
         out = Path(tmp)
         for name, x, y in (("train", x_train, y_train), ("test", x_test, y_test)):
             np.savetxt(out / f"rosenbrock_{name}.csv", np.column_stack([x, y]), delimiter=",", fmt="%.17g")
-        print("running the rlcontrol side (cargo bench --bench offline, release build) ...", file=sys.stderr)
+        print("running the rlcontrol side (cargo bench --features bench --bench offline, release build) ...", file=sys.stderr)
         run = subprocess.run(
-            ["cargo", "bench", "-q", "-p", "rlcontrol", "--bench", "offline"],
+            ["cargo", "bench", "-q", "-p", "rlcontrol", "--features", "bench", "--bench", "offline"],
             cwd=ROOT,
             env={**os.environ, "RLCONTROL_PEER_DIR": str(out),
                  "RLCONTROL_PEER_FQI_SEEDS": str(args.fqi_seeds)},

@@ -8,7 +8,7 @@
 //!   warm-started), γ = 0.95; `policy_iteration/rayon-krylov/S` the same with the BiCGSTAB
 //!   evaluation to 1e-6.
 //!
-//! Run with `cargo bench -p rlcontrol --bench dynamic_programming`; a filter such as
+//! Run with `cargo bench -p rlcontrol --features bench --bench dynamic_programming`; a filter such as
 //! `-- q_iteration/rayon` selects a group.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};

@@ -6,7 +6,7 @@
 //! - `experiment/*`: a whole 30-run experiment — Ex. 5.1 (Q-learning on the cleaning robot,
 //!   50 trials) and Q(λ) on the Dyna maze (50 trials of at most 2000 steps).
 //!
-//! Run with `cargo bench -p rlcontrol --bench learning`.
+//! Run with `cargo bench -p rlcontrol --features bench --bench learning`.
 
 use std::ops::ControlFlow;
 

@@ -12,7 +12,7 @@
 //! - `online_solve_363`: the solve alternatives of online LSPI (see [`online_solve`]).
 //!
 //! Throughputs are in flops (criterion's "elem/s"), so the reports read as GFLOP/s.
-//! Run with `cargo bench -p rlcontrol --bench lstdq`.
+//! Run with `cargo bench -p rlcontrol --features bench --bench lstdq`.
 
 use std::f64::consts::PI;
 

@@ -11,7 +11,7 @@
 //!   `min_samples_split = 5`, `min_samples_leaf = 2`) fitted to the rewards, point by point
 //!   and tree-major.
 //!
-//! Run with `cargo bench -p rlcontrol --bench offline`. With `RLCONTROL_PEER_DIR=DIR` set it
+//! Run with `cargo bench -p rlcontrol --features bench --bench offline`. With `RLCONTROL_PEER_DIR=DIR` set it
 //! runs no benchmark but the extra-trees side of `benchmarks/peers/extra_trees_sklearn.py`
 //! (see [`peer`]).
 

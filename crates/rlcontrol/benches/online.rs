@@ -4,7 +4,7 @@
 //! policy improvement every 600 steps (as in `experiments/online_pendulum_online_lspi.toml`);
 //! 20 trials of 600 steps each.
 //!
-//! Run with `cargo bench -p rlcontrol --bench online`.
+//! Run with `cargo bench -p rlcontrol --features bench --bench online`.
 
 use std::f64::consts::PI;
 use std::ops::ControlFlow;
