@@ -2,7 +2,8 @@
 //!
 //! Figures for experiments in reinforcement learning and control: learning curves (line charts
 //! with confidence bands), heat maps over 2-D grids (policies, value functions) and stacked
-//! time series (trajectories), drawn from plain numbers and written as SVG or PNG.
+//! time series (trajectories), and mazes with paths and arrows (the notes' pictures of traces and
+//! replay), drawn from plain numbers and written as SVG or PNG.
 //!
 //! A figure is a plain struct ([`LineChart`], [`HeatMap`], [`TimeSeries`]); `write_*` draws it
 //! to a file whose extension chooses the format (`.svg` or `.png`, in any case), and `*_svg`
@@ -54,6 +55,7 @@ mod error;
 mod heat_map;
 mod line_chart;
 mod lines;
+mod maze;
 mod output;
 mod style;
 mod time_series;
@@ -70,6 +72,7 @@ pub use output::EXTENSIONS;
 
 use heat_map::plan_heat_map;
 use line_chart::plan_line_chart;
+use maze::plan_maze;
 use output::{format_of, render_svg, write_figure};
 use time_series::plan_time_series;
 
@@ -179,6 +182,62 @@ pub fn angle_panels(panels: &[(String, Vec<f64>)]) -> Vec<usize> {
         .collect()
 }
 
+/// A maze drawn as panels side by side (the lecture notes' pictures of eligibility traces
+/// and experience replay): walls, start `S` and goal `G`, and per panel shaded cells, paths and
+/// arrows.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Maze {
+    /// The title above the panels.
+    pub title: String,
+    /// Rows of cells (row 0 at the top).
+    pub rows: usize,
+    /// Columns of cells (column 0 at the left).
+    pub columns: usize,
+    /// `walls[row][column]`: whether the cell is a wall (drawn dark).
+    pub walls: Vec<Vec<bool>>,
+    /// The start cell `(row, column)`, marked `S`.
+    pub start: (usize, usize),
+    /// The goal cell `(row, column)`, marked `G`.
+    pub goal: (usize, usize),
+    /// The panels, left to right.
+    pub panels: Vec<MazePanel>,
+}
+
+/// One panel of a [`Maze`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct MazePanel {
+    /// The label under the panel (`(b) normal update`).
+    pub label: String,
+    /// Cells drawn grey.
+    pub shaded: Vec<(usize, usize)>,
+    /// Paths through cell centres, in palette colours in this order.
+    pub paths: Vec<MazePath>,
+    /// Arrows from a cell towards another.
+    pub arrows: Vec<MazeArrow>,
+}
+
+/// A path of a [`MazePanel`] through the centres of its cells.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MazePath {
+    /// The cells `(row, column)` in order.
+    pub cells: Vec<(usize, usize)>,
+    /// Drawn dashed.
+    pub dashed: bool,
+    /// Drawn thick.
+    pub thick: bool,
+}
+
+/// An arrow of a [`MazePanel`]: from the centre of `from` towards the centre of `to`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MazeArrow {
+    /// The cell it starts in.
+    pub from: (usize, usize),
+    /// The cell it points to.
+    pub to: (usize, usize),
+    /// Its length as a fraction of a cell, in `[0, 1]` (0 draws nothing).
+    pub length: f64,
+}
+
 /// Writes a line chart to `path` (`.svg` or `.png`), atomically, replacing an existing file.
 pub fn write_line_chart(chart: &LineChart, path: &Path) -> Result<()> {
     let format = format_of(path)?;
@@ -200,6 +259,18 @@ pub fn write_time_series(series: &TimeSeries, path: &Path) -> Result<()> {
     let format = format_of(path)?;
     let plan = plan_time_series(series)?;
     write_figure(&plan, format, path)
+}
+
+/// Writes a maze picture to `path` (`.svg` or `.png`), atomically, replacing an existing file.
+pub fn write_maze(maze: &Maze, path: &Path) -> Result<()> {
+    let format = format_of(path)?;
+    let plan = plan_maze(maze)?;
+    write_figure(&plan, format, path)
+}
+
+/// A maze picture as an SVG document: the text [`write_maze`] writes to a `.svg` file.
+pub fn maze_svg(maze: &Maze) -> Result<String> {
+    render_svg(&plan_maze(maze)?)
 }
 
 /// A line chart as an SVG document: the text [`write_line_chart`] writes to a `.svg` file.

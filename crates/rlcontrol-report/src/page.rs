@@ -34,8 +34,8 @@ use std::path::{Path, PathBuf};
 use rlcontrol::files::{check_new_file, write_atomically};
 use rlcontrol::reference::{Check, Content, Curve, Figure, Outcome, Summary, Verdict};
 use rlcontrol_plot::{
-    HeatMap, LineChart, Series, TimeSeries, angle_panels, heat_map_svg, line_chart_svg,
-    time_series_svg,
+    HeatMap, LineChart, Maze, MazeArrow, MazePanel, MazePath, Series, TimeSeries, angle_panels,
+    heat_map_svg, line_chart_svg, maze_svg, time_series_svg,
 };
 
 use crate::Result;
@@ -197,7 +197,49 @@ fn svg(figure: &Figure) -> Result<String> {
             angles: angle_panels(panels),
             panels: panels.clone(),
         })?,
+        Content::Maze {
+            rows,
+            columns,
+            walls,
+            start,
+            goal,
+            panels,
+        } => maze_svg(&Maze {
+            title,
+            rows: *rows,
+            columns: *columns,
+            walls: walls.clone(),
+            start: *start,
+            goal: *goal,
+            panels: panels.iter().map(maze_panel_of).collect(),
+        })?,
     })
+}
+
+/// A maze panel of the library's figure as the plotting crate draws it.
+fn maze_panel_of(panel: &rlcontrol::reference::MazePanel) -> MazePanel {
+    MazePanel {
+        label: panel.label.clone(),
+        shaded: panel.shaded.clone(),
+        paths: panel
+            .paths
+            .iter()
+            .map(|p| MazePath {
+                cells: p.cells.clone(),
+                dashed: p.dashed,
+                thick: p.thick,
+            })
+            .collect(),
+        arrows: panel
+            .arrows
+            .iter()
+            .map(|a| MazeArrow {
+                from: a.from,
+                to: a.to,
+                length: a.length,
+            })
+            .collect(),
+    }
 }
 
 fn series_of(curve: &Curve) -> Series {

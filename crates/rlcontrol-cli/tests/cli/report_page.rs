@@ -246,11 +246,20 @@ fn the_report_page_opens_in_a_headless_browser_with_every_image() {
     let index = report.join(INDEX);
     let html = std::fs::read_to_string(&index).unwrap();
     for text in [
+        "Fig. 1.2",
+        "Fig. 1.3",
+        "Fig. 2.2",
+        "Fig. 2.3",
+        "Table 2.1",
         "Table 3.1",
-        "Table 3.2",
+        "Table 3.2: policy iteration",
+        "Table 3.2: policy iteration on the cleaning robot, every evaluation iterate",
         "Table 4.1",
         "Fig. 5.1",
+        "Fig. 6.1",
         "Fig. 6.2",
+        "Fig. 6.3",
+        "Fig. 6.4",
         "Fig. 6.5",
     ] {
         assert!(html.contains(text), "{text} is not on the page");
@@ -268,13 +277,22 @@ fn the_report_page_opens_in_a_headless_browser_with_every_image() {
 
     // The library's page with the other kinds of figures.
     let other = work.join("other");
-    let outcome = other_kinds();
+    let mut outcome = other_kinds();
+    // Chapter 7's basis shapes (Figs. 7.2, 7.4), which the section of chapters 7-8 draws after
+    // fits too slow for a debug build.
+    outcome
+        .figures
+        .extend(rlcontrol::reference::notes_figures::basis_shapes().unwrap());
     let section = PageSection {
         title: "§8 every kind of figure".into(),
         outcome: &outcome,
         seconds: 0.0,
     };
-    assert_eq!(write_page(&other, &[section], false).unwrap().len(), 3);
+    assert_eq!(write_page(&other, &[section], false).unwrap().len(), 6);
+    let other_html = std::fs::read_to_string(other.join(INDEX)).unwrap();
+    for text in ["Fig. 7.2(a)", "Fig. 7.2(b)", "Fig. 7.4"] {
+        assert!(other_html.contains(text), "{text} is not on the page");
+    }
 
     for page in [&report, &other] {
         let index = page.join(INDEX);

@@ -55,9 +55,15 @@ fn robot_policy(mdp: &FiniteMdp, policy: &[usize]) -> String {
 /// The checks of chapters 1 and 3 (and the notes' Tables 3.1 and 3.2 when figures are
 /// wanted), pushed into `report` one by one.
 pub fn checks(report: &mut Report<'_>) -> Result<()> {
+    if report.wants_figures() {
+        super::notes_figures::introduction_figures(report)?;
+    }
     horizon_checks(report)?;
     q_iteration_checks(report)?;
     policy_iteration_checks(report)?;
+    if report.wants_figures() {
+        super::notes_figures::policy_evaluation_figures(report)?;
+    }
     policy_search_checks(report)?;
     stochastic_checks(report)?;
     planning_checks(report)?;

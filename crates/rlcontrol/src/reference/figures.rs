@@ -71,6 +71,58 @@ pub enum Content {
         /// One panel per signal: its label and one value per sample.
         panels: Vec<(String, Vec<f64>)>,
     },
+    /// A maze drawn as panels side by side (the notes' pictures of eligibility traces and
+    /// experience replay, Figs. 6.1, 6.3 and 6.4, and the navigation example of Fig. 1.2).
+    Maze {
+        /// Rows of cells (row 0 at the top).
+        rows: usize,
+        /// Columns of cells.
+        columns: usize,
+        /// `walls[row][column]`: whether the cell is a wall or an obstacle.
+        walls: Vec<Vec<bool>>,
+        /// The start cell `(row, column)`.
+        start: (usize, usize),
+        /// The goal cell `(row, column)`.
+        goal: (usize, usize),
+        /// The panels, left to right.
+        panels: Vec<MazePanel>,
+    },
+}
+
+/// One panel of [`Content::Maze`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MazePanel {
+    /// The label under the panel (`(b) normal update`).
+    pub label: String,
+    /// Cells drawn grey (Fig. 6.4's gray square).
+    pub shaded: Vec<(usize, usize)>,
+    /// Paths through cell centres (trajectories).
+    pub paths: Vec<MazePath>,
+    /// Arrows from a cell towards a neighbour, of a length in `[0, 1]` cells (how much
+    /// information the state-action pair has received).
+    pub arrows: Vec<MazeArrow>,
+}
+
+/// A path of a [`MazePanel`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MazePath {
+    /// The cells `(row, column)` in order.
+    pub cells: Vec<(usize, usize)>,
+    /// Drawn dashed.
+    pub dashed: bool,
+    /// Drawn thick.
+    pub thick: bool,
+}
+
+/// An arrow of a [`MazePanel`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MazeArrow {
+    /// The cell it starts in.
+    pub from: (usize, usize),
+    /// The cell it points to.
+    pub to: (usize, usize),
+    /// Its length as a fraction of a cell, in `[0, 1]`.
+    pub length: f64,
 }
 
 /// One curve of [`Content::Curves`].

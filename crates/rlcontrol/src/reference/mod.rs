@@ -41,9 +41,10 @@ pub mod beyond;
 pub mod classical_rl;
 pub mod exact_dp;
 pub mod figures;
+pub mod notes_figures;
 pub mod online;
 
-pub use figures::{Content, Curve, Figure};
+pub use figures::{Content, Curve, Figure, MazeArrow, MazePanel, MazePath};
 
 use std::fmt;
 

@@ -211,6 +211,15 @@ pub fn checks(report: &mut Report<'_>) -> Result<()> {
     ));
     if report.wants_figures() {
         dc_motor::figures(report, &reference, &llr, &lspi)?;
+        super::notes_figures::basis_shape_figures(report)?;
+        let Experiment::Fit(fuzzy) = experiment(FUZZY_FILE)? else {
+            return Err(wrong_kind(FUZZY_FILE.0, "a fit experiment"));
+        };
+        let times = super::notes_figures::FitTimes {
+            fitted: (llr.result.fit_seconds, llr.result.iterations),
+            lspi: (lspi.result.fit_seconds, lspi.result.iterations),
+        };
+        super::notes_figures::offline_cost_figures(report, times, &fuzzy, &reference.result)?;
     }
     Ok(())
 }

@@ -38,7 +38,11 @@ fn tabular(file: (&str, &str)) -> Result<TabularExperiment> {
 /// into `report` one by one.
 pub fn checks(report: &mut Report<'_>) -> Result<()> {
     monte_carlo::checks(report)?;
-    temporal_difference::checks(report)
+    temporal_difference::checks(report)?;
+    if report.wants_figures() {
+        super::notes_figures::maze_figures(report)?;
+    }
+    Ok(())
 }
 
 #[cfg(test)]
