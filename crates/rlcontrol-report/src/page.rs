@@ -12,7 +12,7 @@
 //! checks every file it would write before writing any.
 //!
 //! ```
-//! use rlcontrol::reference::select;
+//! use rlcontrol::reference::{Content, select};
 //! use rlcontrol_report::page::{PageSection, write_page};
 //!
 //! let section = select(Some("3"))?[0];
@@ -21,7 +21,10 @@
 //! let page = [PageSection { title: section.title(), outcome: &outcome, seconds: 0.1 }];
 //! let files = write_page(&dir, &page, false)?;
 //! let html = std::fs::read_to_string(dir.join("index.html"))?;
-//! assert!(html.contains("Table 3.1") && files.is_empty()); // tables are HTML, not SVG files
+//! assert!(html.contains("Table 3.1") && html.contains("Fig. 1.2"));
+//! // Tables are HTML; every other figure is an SVG file beside the page.
+//! let drawn = outcome.figures.iter().filter(|f| !matches!(f.content, Content::Table { .. }));
+//! assert_eq!(files.len(), drawn.count());
 //! assert!(write_page(&dir, &page, false).is_err()); // never overwritten without asking
 //! std::fs::remove_dir_all(&dir)?;
 //! # Ok::<(), Box<dyn std::error::Error>>(())
