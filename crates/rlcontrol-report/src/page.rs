@@ -12,7 +12,7 @@
 //! checks every file it would write before writing any.
 //!
 //! ```
-//! use rlcontrol::reference::select;
+//! use rlcontrol::reference::{Content, select};
 //! use rlcontrol_report::page::{PageSection, write_page};
 //!
 //! let section = select(Some("3"))?[0];
@@ -21,7 +21,10 @@
 //! let page = [PageSection { title: section.title(), outcome: &outcome, seconds: 0.1 }];
 //! let files = write_page(&dir, &page, false)?;
 //! let html = std::fs::read_to_string(dir.join("index.html"))?;
-//! assert!(html.contains("Table 3.1") && files.is_empty()); // tables are HTML, not SVG files
+//! assert!(html.contains("Table 3.1") && html.contains("Fig. 1.2"));
+//! // Tables are HTML; every other figure is an SVG file beside the page.
+//! let drawn = outcome.figures.iter().filter(|f| !matches!(f.content, Content::Table { .. }));
+//! assert_eq!(files.len(), drawn.count());
 //! assert!(write_page(&dir, &page, false).is_err()); // never overwritten without asking
 //! std::fs::remove_dir_all(&dir)?;
 //! # Ok::<(), Box<dyn std::error::Error>>(())
@@ -34,8 +37,8 @@ use std::path::{Path, PathBuf};
 use rlcontrol::files::{check_new_file, write_atomically};
 use rlcontrol::reference::{Check, Content, Curve, Figure, Outcome, Summary, Verdict};
 use rlcontrol_plot::{
-    HeatMap, LineChart, Series, TimeSeries, angle_panels, heat_map_svg, line_chart_svg,
-    time_series_svg,
+    HeatMap, LineChart, Maze, MazeArrow, MazePanel, MazePath, Series, TimeSeries, angle_panels,
+    heat_map_svg, line_chart_svg, maze_svg, time_series_svg,
 };
 
 use crate::Result;
@@ -197,7 +200,49 @@ fn svg(figure: &Figure) -> Result<String> {
             angles: angle_panels(panels),
             panels: panels.clone(),
         })?,
+        Content::Maze {
+            rows,
+            columns,
+            walls,
+            start,
+            goal,
+            panels,
+        } => maze_svg(&Maze {
+            title,
+            rows: *rows,
+            columns: *columns,
+            walls: walls.clone(),
+            start: *start,
+            goal: *goal,
+            panels: panels.iter().map(maze_panel_of).collect(),
+        })?,
     })
+}
+
+/// A maze panel of the library's figure as the plotting crate draws it.
+fn maze_panel_of(panel: &rlcontrol::reference::MazePanel) -> MazePanel {
+    MazePanel {
+        label: panel.label.clone(),
+        shaded: panel.shaded.clone(),
+        paths: panel
+            .paths
+            .iter()
+            .map(|p| MazePath {
+                cells: p.cells.clone(),
+                dashed: p.dashed,
+                thick: p.thick,
+            })
+            .collect(),
+        arrows: panel
+            .arrows
+            .iter()
+            .map(|a| MazeArrow {
+                from: a.from,
+                to: a.to,
+                length: a.length,
+            })
+            .collect(),
+    }
 }
 
 fn series_of(curve: &Curve) -> Series {
