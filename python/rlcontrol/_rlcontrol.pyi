@@ -1065,11 +1065,12 @@ def reproduce(
     report: Optional[_Path] = None,
     overwrite: bool = False,
     progress: Optional[Callable[[str], Any]] = None,
+    thorough: bool = False,
 ) -> str:
     """Runs the literature's reference sections (``rlcontrol reproduce``; ``section`` as its
     ``--section``, all when None) and, with ``report`` a directory, writes the report page
     there (an existing page is refused unless ``overwrite``). ``progress`` is called with each
-    finished check as a JSON object. Returns the summary of ``rlcontrol reproduce --json`` as
+    finished check as a JSON object; ``thorough`` adds the slow distributions (``--thorough``). Returns the summary of ``rlcontrol reproduce --json`` as
     JSON, with ``report`` and ``figures`` added; ``rlcontrol.reproduce`` wraps it."""
 
 def write_q_table(q: npt.ArrayLike, path: _Path, overwrite: bool = False) -> None:

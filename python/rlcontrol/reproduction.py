@@ -26,10 +26,15 @@ __all__ = ["Check", "Reproduction", "reproduce"]
 
 @dataclass(frozen=True)
 class Check:
-    """One compared result: what the toolbox computes beside what the literature reports.
+    """One compared result: what the toolbox computes beside what its source reports.
 
-    ``exact`` checks (an exact reference: a mismatch is an error) ``pass`` or fail;
-    statistical ones (a figure of a stochastic experiment) match or differ.
+    ``source`` says what it is compared with: ``{"kind": "notes", "at": "Ex. 5.1"}`` (a place
+    in the lecture notes), ``book``, ``paper``, ``software`` (another toolbox) or ``toolbox``
+    (the toolbox's own threshold). ``exact`` checks (a mismatch is an error) ``pass`` or
+    ``FAIL``; a statistical figure of the literature located in the toolbox's distribution of
+    seeded replications (``distribution``: its percentile, quantiles and replications) is
+    ``typical`` or ``ATYPICAL``; a claim of the literature ``agrees`` or ``differs``; an own
+    threshold ``meets`` or ``misses``.
     """
 
     section: str
@@ -38,13 +43,9 @@ class Check:
     reference: str
     exact: bool
     passed: bool
-
-    @property
-    def verdict(self) -> str:
-        """``pass``/``FAIL`` for an exact check, ``matches``/``differs`` for a statistical one."""
-        if self.exact:
-            return "pass" if self.passed else "FAIL"
-        return "matches" if self.passed else "differs"
+    source: dict = field(default_factory=dict)
+    verdict: str = ""
+    distribution: Optional[dict] = None
 
     @classmethod
     def _from_json(cls, item: dict) -> "Check":
@@ -55,6 +56,9 @@ class Check:
             reference=item["reference"],
             exact=item["exact"],
             passed=item["pass"],
+            source=item["source"],
+            verdict=item["verdict"],
+            distribution=item.get("distribution"),
         )
 
 
@@ -91,8 +95,26 @@ class Reproduction:
 
     @property
     def matching(self) -> int:
-        """The number of statistical comparisons that match the literature's figures."""
+        """The number of statistical checks that agree with their source (typical, agrees,
+        meets)."""
         return sum((not c.exact) and c.passed for c in self.checks)
+
+    @property
+    def literature(self) -> int:
+        """The number of statistical comparisons with the literature (not own thresholds)."""
+        return sum((not c.exact) and c.source.get("kind") != "toolbox" for c in self.checks)
+
+    @property
+    def typical(self) -> int:
+        """The statistical comparisons with the literature that are typical or agree."""
+        return sum(
+            (not c.exact) and c.source.get("kind") != "toolbox" and c.passed for c in self.checks
+        )
+
+    @property
+    def own(self) -> int:
+        """The number of statistical checks against the toolbox's own thresholds."""
+        return sum((not c.exact) and c.source.get("kind") == "toolbox" for c in self.checks)
 
     @property
     def all_exact_pass(self) -> bool:
@@ -125,6 +147,7 @@ def reproduce(
     report: Union[str, Path, None] = None,
     overwrite: bool = False,
     progress: Union[bool, Callable[[Check], object]] = False,
+    thorough: bool = False,
 ) -> Reproduction:
     """Computes the literature's reference results and compares them (``rlcontrol reproduce``).
 
@@ -139,6 +162,8 @@ def reproduce(
         overwrite: replace an existing page in ``report`` (refused otherwise, before any work).
         progress: ``True`` prints a line per finished check to standard error; a callable is
             called with each finished :class:`Check`.
+        thorough: also the distributions that take minutes (``--thorough``): Ex. 8.1 and
+            8.2 replicated over fresh sample sets.
 
     Returns:
         A :class:`Reproduction` with every check and the counts; ``report`` is the page's path.
@@ -166,6 +191,7 @@ def reproduce(
             report=directory,
             overwrite=overwrite,
             progress=on_check if callback is not None else None,
+            thorough=thorough,
         )
     )
     return Reproduction(

@@ -13,13 +13,26 @@ def test_exact_dp_section_is_the_clis(cli):
     report = cli("reproduce", "--section", "3")
     assert report["failed"] == 0
     assert [
-        (c.section, c.name, c.computed, c.reference, c.exact, c.passed) for c in result.checks
+        (c.section, c.name, c.computed, c.reference, c.exact, c.passed, c.source, c.verdict)
+        for c in result.checks
     ] == [
-        (c["section"], c["name"], c["computed"], c["reference"], c["exact"], c["pass"])
+        (
+            c["section"],
+            c["name"],
+            c["computed"],
+            c["reference"],
+            c["exact"],
+            c["pass"],
+            c["source"],
+            c["verdict"],
+        )
         for c in report["checks"]
     ]
+    # Every check names its source: the notes' place, another toolbox or the toolbox's own.
+    assert {c.source["kind"] for c in result.checks} <= {"notes", "software", "toolbox"}
+    assert any(c.source.get("at") == "Ex. 3.1, Table 3.1" for c in result.checks)
     text = str(result)
-    assert f"{result.passed} of {result.exact} exact checks pass" in text
+    assert f"exact checks {result.passed}/{result.exact} pass" in text
     # The CLI's text: short by default, every check with verbose, within 100 columns.
     import subprocess
     from conftest import ROOT, cli_command
@@ -38,7 +51,16 @@ def test_progress_sees_every_check_in_order():
     result = rlcontrol.reproduce(section="1", progress=seen.append)
     assert seen == result.checks
     assert all(isinstance(c, rlcontrol.reproduction.Check) for c in seen)
-    assert {c.verdict for c in seen} <= {"pass", "FAIL", "matches", "differs"}
+    assert {c.verdict for c in seen} <= {
+        "pass",
+        "FAIL",
+        "typical",
+        "ATYPICAL",
+        "agrees",
+        "differs",
+        "meets",
+        "misses",
+    }
 
 
 def test_a_progress_error_stops_the_run():

@@ -8,7 +8,7 @@
 use std::path::PathBuf;
 
 use pyo3::prelude::*;
-use rlcontrol::reference::{Check, select};
+use rlcontrol::reference::{Check, Options, select};
 use rlcontrol_report::page::check_page;
 use rlcontrol_report::reproduction::{SectionRun, summary_json, write_report};
 use rlcontrol_report::text::reproduction_text;
@@ -17,31 +17,25 @@ use crate::errors::{IntoPy, report_error};
 
 /// A check as the callback and the result see it: a JSON object.
 fn check_json(check: &Check) -> String {
-    serde_json::json!({
-        "section": check.section,
-        "name": check.name,
-        "computed": check.computed,
-        "reference": check.literature,
-        "exact": check.exact,
-        "pass": check.pass,
-    })
-    .to_string()
+    rlcontrol_report::reproduction::check_json(check).to_string()
 }
 
 /// Runs the reference sections named by `section` (as `rlcontrol reproduce --section`; all
 /// when `None`) and, when `report` is a directory, writes the report page there (never
 /// replacing an existing page unless `overwrite`). `progress(check_json)` is called after
-/// every check. Returns the summary of `rlcontrol reproduce --json` as a JSON string, with
+/// every check; `thorough` adds the distributions that take minutes (`--thorough`). Returns
+/// the summary of `rlcontrol reproduce --json` as a JSON string, with
 /// `report` (the page's path or null), `figures` (its SVG files) and the CLI's text (`text`,
 /// `text_verbose`) added.
 #[pyfunction]
-#[pyo3(signature = (section=None, report=None, overwrite=false, progress=None))]
+#[pyo3(signature = (section=None, report=None, overwrite=false, progress=None, thorough=false))]
 pub(crate) fn reproduce(
     py: Python<'_>,
     section: Option<String>,
     report: Option<PathBuf>,
     overwrite: bool,
     progress: Option<Py<PyAny>>,
+    thorough: bool,
 ) -> PyResult<String> {
     let begun = std::time::Instant::now();
     let sections = select(section.as_deref()).py_err(py)?;
@@ -67,7 +61,11 @@ pub(crate) fn reproduce(
                     }
                 });
             };
-            SectionRun::run(section, report.is_some(), &mut on_check)
+            let options = Options {
+                figures: report.is_some(),
+                thorough,
+            };
+            SectionRun::run_with(section, options, &mut on_check)
         });
         if let Some(error) = stopped {
             return Err(error);

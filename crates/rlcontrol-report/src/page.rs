@@ -269,23 +269,28 @@ fn html(sections: &[PageSection<'_>], planned: &[Vec<Drawn<'_>>]) -> String {
          <code>rlcontrol reproduce</code> with the library's solvers on the files of \
          <code>experiments/</code>. <b>Exact</b> checks (tables, cost counts, policies) pass or \
          FAIL; <b>statistical</b> ones compare a figure of a stochastic experiment, which \
-         depends on the random numbers of the notes' own runs, and <i>match</i> or \
-         <i>differ</i>.</p>\n",
+         depends on the random numbers of the notes' own runs. A statistical figure of the \
+         literature is located in the toolbox's distribution of seeded replications: \
+         <i>typical</i> when at least 2.5% of them lie on either side of it; a claim \
+         without a distribution <i>agrees</i> or <i>differs</i>; the toolbox's own \
+         thresholds are <i>met</i> or <i>missed</i>. Every check names its source.</p>\n",
         escape(env!("CARGO_PKG_VERSION"))
     );
+    let lines = summary.lines();
     let _ = write!(
         out,
-        "<table class=\"summary\"><tr><th>exact checks</th><th>statistical comparisons</th>\
-         <th>seconds</th></tr><tr><td>{} of {} pass</td><td>{} of {} match</td><td>{seconds:.1}\
-         </td></tr></table>\n<nav><ul>\n",
-        summary.passed, summary.exact, summary.matching, summary.statistical
+        "<table class=\"summary\"><tr><td>{}</td></tr><tr><td>{}</td></tr><tr><td>{}</td></tr>\
+         <tr><td>{seconds:.1} s</td></tr></table>\n<nav><ul>\n",
+        escape(&lines[0]),
+        escape(&lines[1]),
+        escape(&lines[2]),
     );
     for (i, s) in sections.iter().enumerate() {
         let part = Summary::of(&s.outcome.checks);
         let _ = writeln!(
             out,
-            "<li><a href=\"#{}\">{}</a>: {} of {} exact pass, {} of {} statistical match, {} \
-             figures and tables</li>",
+            "<li><a href=\"#{}\">{}</a>: {} of {} exact pass, {} of {} statistical agree \
+             with their source, {} figures and tables</li>",
             anchor(i),
             escape(&s.title),
             part.passed,
@@ -333,7 +338,11 @@ fn checks_table(out: &mut String, checks: &[Check]) {
             escape(&c.name),
             escape(&c.computed),
             escape(&c.literature),
-            if c.exact { "exact" } else { "statistical" },
+            escape(&format!(
+                "{}, {}",
+                if c.exact { "exact" } else { "statistical" },
+                c.source
+            )),
             verdict.as_str(),
             verdict_text(verdict)
         );
@@ -342,12 +351,7 @@ fn checks_table(out: &mut String, checks: &[Check]) {
 }
 
 fn verdict_text(verdict: Verdict) -> &'static str {
-    match verdict {
-        Verdict::Pass => "pass",
-        Verdict::Fail => "FAIL",
-        Verdict::Matches => "matches",
-        Verdict::Differs => "differs",
-    }
+    verdict.as_str()
 }
 
 fn figure(out: &mut String, drawn: &Drawn<'_>) {
@@ -423,8 +427,15 @@ mod tests {
         };
         Outcome {
             checks: vec![
-                Check::equal("§1", "a", "1", "1"),
-                Check::statistical("§5", "b < c", "9", "about 3", false),
+                Check::equal("§1", rlcontrol::reference::Source::Toolbox, "a", "1", "1"),
+                Check::claim(
+                    "§5",
+                    rlcontrol::reference::Source::notes("Ex. 5.1"),
+                    "b < c",
+                    "9",
+                    "about 3",
+                    false,
+                ),
             ],
             figures: vec![
                 figure("fig/1"),

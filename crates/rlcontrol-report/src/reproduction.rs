@@ -19,7 +19,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use rlcontrol::reference::{Check, Content, Outcome, Section, Summary};
+use rlcontrol::reference::{Check, Content, Options, Outcome, Section, Summary};
 
 use crate::Result;
 use crate::page::{INDEX, PageSection, write_page};
@@ -44,15 +44,22 @@ impl SectionRun {
         figures: bool,
         progress: &mut dyn FnMut(&Check),
     ) -> rlcontrol::Result<Self> {
-        let begun = Instant::now();
-        let outcome = if figures {
-            section.run_with_figures(progress)?
-        } else {
-            Outcome {
-                checks: section.run(progress)?,
-                figures: Vec::new(),
-            }
+        let options = Options {
+            figures,
+            thorough: false,
         };
+        SectionRun::run_with(section, options, progress)
+    }
+
+    /// Runs `section` as `options` ask (figures; the slow distributions of `--thorough`),
+    /// calling `progress` once per finished check.
+    pub fn run_with(
+        section: &'static Section,
+        options: Options,
+        progress: &mut dyn FnMut(&Check),
+    ) -> rlcontrol::Result<Self> {
+        let begun = Instant::now();
+        let outcome = section.run_with(options, progress)?;
         Ok(SectionRun {
             section,
             outcome,
@@ -109,18 +116,30 @@ pub fn checks(runs: &[SectionRun]) -> Vec<Check> {
         .collect()
 }
 
-/// The machine-readable summary (`rlcontrol reproduce --json`): every check, the counts of
-/// exact checks passed and failed and of statistical figures matching and differing, and the
-/// total seconds.
+/// A check as JSON: its fields (`reference` for what the source reports) and its `verdict`.
+pub fn check_json(check: &Check) -> serde_json::Value {
+    let mut json = serde_json::to_value(check).unwrap_or_default();
+    json["verdict"] = serde_json::json!(check.verdict().as_str());
+    json
+}
+
+/// The machine-readable summary (`rlcontrol reproduce --json`): every check ([`check_json`],
+/// with its `source` and, for a distribution, its `distribution`), the counts of exact checks passed
+/// and failed, of statistical checks agreeing with their source and not, the full
+/// [`Summary`] (`summary`: by source, the literature's apart from the toolbox's own
+/// thresholds), its three lines (`lines`) and the total seconds.
 pub fn summary_json(runs: &[SectionRun], seconds: f64) -> serde_json::Value {
     let checks = checks(runs);
     let summary = Summary::of(&checks);
+    let listed: Vec<serde_json::Value> = checks.iter().map(check_json).collect();
     serde_json::json!({
-        "checks": checks,
+        "checks": listed,
         "passed": summary.passed,
         "failed": summary.failed(),
         "statistical_matching": summary.matching,
         "statistical_differing": summary.differing(),
+        "summary": summary,
+        "lines": summary.lines(),
         "seconds": seconds,
     })
 }

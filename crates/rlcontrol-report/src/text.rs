@@ -133,30 +133,57 @@ pub fn wrap(text: &str, width: usize) -> Vec<String> {
     lines
 }
 
-/// The counts of `checks` as one line: `29 of 29 exact checks pass; 3 of 4 statistical
-/// comparisons match`.
+/// The counts of `checks` as one line: `exact 29/29; literature 2/6 typical; own 1/3 met`.
 fn counts(checks: &[Check]) -> String {
     let s = Summary::of(checks);
-    let mut text = format!("{} of {} exact checks pass", s.passed, s.exact);
-    if s.statistical > 0 {
-        text.push_str(&format!(
-            "; {} of {} statistical comparisons match",
-            s.matching, s.statistical
+    let mut parts = vec![format!("exact {}/{}", s.passed, s.exact)];
+    if s.literature.checks > 0 {
+        parts.push(format!(
+            "literature {}/{} typical",
+            s.literature.agreeing, s.literature.checks
         ));
     }
-    text
+    if s.own.checks > 0 {
+        parts.push(format!("own {}/{} met", s.own.agreeing, s.own.checks));
+    }
+    parts.join("; ")
+}
+
+/// The verdict rule of the statistical comparisons, as printed under the totals.
+pub const VERDICT_RULE: &str = "typical: the literature's value has at least 2.5% of the \
+     toolbox's seeded replications on either side (inside the central 95%); a claim without a \
+     distribution agrees or differs on the toolbox's run; own thresholds are the toolbox's, not \
+     the literature's. Statistical results do not change the exit status.";
+
+/// `text` wrapped to [`WIDTH`], its first line indented by `indent` spaces, the following
+/// ones by 4 more.
+fn wrapped(out: &mut String, indent: usize, text: &str) {
+    let lines = wrap(text, WIDTH - indent);
+    let (head, rest) = lines.split_first().expect("wrap gives a line");
+    out.push_str(&" ".repeat(indent));
+    out.push_str(head);
+    out.push('\n');
+    let rest = rest.join(" ");
+    if !rest.is_empty() {
+        for line in wrap(&rest, WIDTH - indent - 4) {
+            out.push_str(&" ".repeat(indent + 4));
+            out.push_str(&line);
+            out.push('\n');
+        }
+    }
 }
 
 /// The text of a reproduction: by default a line per section (its counts and seconds)
-/// followed by its failures and statistical comparisons, then the totals; with `verbose`
-/// the table of every check instead of the selection. Fits [`WIDTH`] columns.
+/// followed by its failures and statistical comparisons, then the totals (exact checks,
+/// comparisons with the literature by source, own thresholds) and every literature value the
+/// toolbox's distribution does not reproduce; with `verbose` the table of every check instead
+/// of the selection. Fits [`WIDTH`] columns.
 pub fn reproduction_text(runs: &[SectionRun], seconds: f64, verbose: bool) -> String {
     let mut out = String::new();
     for run in runs {
         let checks = &run.outcome.checks;
-        let heading = format!("{}: {} ({:.1} s)", run.section, counts(checks), run.seconds);
-        out.push_str(&wrap(&heading, WIDTH).join("\n    "));
-        out.push('\n');
+        let heading = format!("{} ({:.1} s): {}", run.section, run.seconds, counts(checks));
+        wrapped(&mut out, 0, &heading);
         let shown: Vec<&Check> = checks
             .iter()
             .filter(|c| verbose || c.verdict() != Verdict::Pass)
@@ -165,10 +192,11 @@ pub fn reproduction_text(runs: &[SectionRun], seconds: f64, verbose: bool) -> St
             continue;
         }
         let mut table =
-            WrappedTable::new(&["check", "computed", "literature", "result"]).within(WIDTH - 2);
+            WrappedTable::new(&["check", "computed", "compared with", "result"]).within(WIDTH - 2);
         for c in shown {
             let name = format!("{}: {}", c.section, c.name);
-            table.row(&[&name, &c.computed, &c.literature, c.verdict().as_str()]);
+            let against = format!("{}: {}", c.source, c.literature);
+            table.row(&[&name, &c.computed, &against, c.verdict().as_str()]);
         }
         for line in table.render().lines() {
             out.push_str("  ");
@@ -181,13 +209,20 @@ pub fn reproduction_text(runs: &[SectionRun], seconds: f64, verbose: bool) -> St
         .flat_map(|r| r.outcome.checks.iter().cloned())
         .collect();
     let summary = Summary::of(&all);
-    let total = format!("{} ({seconds:.1} s)", counts(&all));
-    out.push_str(&wrap(&total, WIDTH).join("\n    "));
-    out.push('\n');
-    if summary.statistical > 0 {
-        out.push_str(
-            "(statistical comparisons of stochastic experiments do not change the exit status)\n",
+    out.push_str(&format!("totals ({seconds:.1} s):\n"));
+    for line in summary.lines() {
+        wrapped(&mut out, 2, &line);
+    }
+    for c in all.iter().filter(|c| c.verdict() == Verdict::Atypical) {
+        let Some(d) = &c.distribution else { continue };
+        wrapped(
+            &mut out,
+            2,
+            &format!("not reproduced, {} ({}): {}", c.source, c.name, d.located()),
         );
+    }
+    if summary.statistical > 0 {
+        wrapped(&mut out, 0, VERDICT_RULE);
     }
     if !verbose {
         out.push_str(

@@ -7,7 +7,9 @@
 //! also writes the report page (`DIR/index.html` with the regenerated figures as SVGs beside
 //! it, `rlcontrol_report::reproduction`), refusing an existing page unless `--overwrite`. The exit
 //! status is non-zero when an exact check fails (statistical figures of stochastic
-//! experiments are reported as matches/differs and do not change it).
+//! experiments — typical/atypical in the toolbox's distribution, claims that agree or differ,
+//! the toolbox's own thresholds met or missed — are reported and do not change it).
+//! `--thorough` adds the distributions that take minutes (Ex. 8.1, 8.2 over sample sets).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -15,7 +17,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use rlcontrol::reference::{Check, Summary, select};
+use rlcontrol::reference::{Check, Options, Summary, select};
 use rlcontrol_report::page::check_page;
 use rlcontrol_report::reproduction::{SectionRun, checks, summary_json, write_report};
 use rlcontrol_report::text::reproduction_text;
@@ -32,6 +34,10 @@ pub struct ReproduceArgs {
     /// comparisons).
     #[arg(long)]
     pub verbose: bool,
+    /// Also run the distributions that take minutes: fitted Q-iteration (Ex. 8.1) and LSPI
+    /// (Ex. 8.2) replicated over 20 fresh sample sets each (sections 7-8).
+    #[arg(long)]
+    pub thorough: bool,
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -55,7 +61,11 @@ pub fn run(args: &ReproduceArgs) -> Result<ExitCode> {
         eprintln!("{section} ...");
         let mut progress =
             |c: &Check| eprintln!("  {:<7} {}: {}", c.verdict().as_str(), c.section, c.name);
-        let run = SectionRun::run(section, args.report.is_some(), &mut progress)
+        let options = Options {
+            figures: args.report.is_some(),
+            thorough: args.thorough,
+        };
+        let run = SectionRun::run_with(section, options, &mut progress)
             .with_context(|| format!("section {section}"))?;
         eprintln!(
             "{section}: {} checks in {:.1} s",

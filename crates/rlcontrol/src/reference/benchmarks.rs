@@ -4,7 +4,7 @@
 //! (`Σ_{k<K} γ^k = (1 − γ^K)/(1 − γ)`), and the book's two-link robot arm over its 9 torque
 //! pairs.
 
-use super::{Check, Report, experiment, wrong_kind};
+use super::{Check, Report, Source, experiment, wrong_kind};
 use crate::experiment::{Experiment, FitResult};
 use crate::observe::NoObserver;
 use crate::systems::RobotArm;
@@ -36,6 +36,7 @@ pub(super) fn checks(report: &mut Report<'_>) -> crate::Result<()> {
     let balanced = (1.0 - gamma.powi(500)) / (1.0 - gamma);
     report.push(Check::new(
         SECTION,
+        Source::Toolbox,
         "cart-pole (Gymnasium), fuzzy QI 9^4: return from rest over the 500-step limit",
         format!("{:.6}", pole.return_from_x0),
         format!("{balanced:.6} (balanced all 500 steps)"),
@@ -57,6 +58,7 @@ pub(super) fn checks(report: &mut Report<'_>) -> crate::Result<()> {
         let steps = steps_of(result.return_from_x0, -1.0, gamma);
         report.push(Check::new(
             SECTION,
+            Source::Toolbox,
             name,
             format!("{steps:.0} (return {:.6})", result.return_from_x0),
             format!("fewer than Gymnasium's limit of {limit}"),
@@ -73,6 +75,7 @@ fn arm_checks(report: &mut Report<'_>) -> crate::Result<()> {
     let held = -2.0 * std::f64::consts::PI.powi(2) * (1.0 - gamma.powi(300)) / (1.0 - gamma);
     report.push(Check::new(
         SECTION,
+        Source::Toolbox,
         "two-link robot arm, fuzzy QI 11^4: return from (-pi, 0, -pi, 0) over 300 steps",
         format!("{:.4}", fuzzy.return_from_x0),
         format!("above {held:.4} (held at the start)"),

@@ -6,7 +6,7 @@
 //! replay-only ER with N = 0, approximate Dyna-Q with N = 0) — and the further benchmark
 //! systems: fuzzy Q-iteration on the cart-pole, mountain car, acrobot and robot arm.
 
-use super::{Check, Report, experiment, wrong_kind};
+use super::{Check, Report, Source, experiment, wrong_kind};
 use crate::eval::greedy_return;
 use crate::experiment::{Experiment, ExperimentResult, FitAlgorithm};
 use crate::mdp::{DiscreteActions, System};
@@ -41,6 +41,7 @@ fn car_checks(report: &mut Report<'_>) -> crate::Result<()> {
     };
     report.push(Check::new(
         CAR,
+        Source::Toolbox,
         "fewest steps from (-0.5, 0) to the top, breadth-first search (optimal return 0.95^(k-1))",
         format!("{steps} steps, {value:.6}"),
         "a finite number of steps",
@@ -53,6 +54,7 @@ fn car_checks(report: &mut Report<'_>) -> crate::Result<()> {
     let result = fit.run(&mut NoObserver)?;
     report.push(Check::new(
         CAR,
+        Source::Toolbox,
         "fuzzy Q-iteration, 41 x 41 grid: greedy return from (-0.5, 0)",
         format!("{:.6}", result.return_from_x0),
         format!("{value:.6} (the optimum)"),
@@ -63,6 +65,7 @@ fn car_checks(report: &mut Report<'_>) -> crate::Result<()> {
     let ce = greedy_return(&system, &search.policy, system.test_state(), 100);
     report.push(Check::new(
         CAR,
+        Source::Toolbox,
         "cross-entropy policy search, 9 RBFs: return from (-0.5, 0)",
         format!("{ce:.6}"),
         format!("{value:.6} (the optimum)"),
@@ -95,6 +98,7 @@ fn cross_entropy_checks(report: &mut Report<'_>) -> crate::Result<()> {
     let gap = (value - reference_return).abs() / reference_return.abs();
     report.push(Check::new(
         CE,
+        Source::Toolbox,
         "DC motor, 9 RBFs, X0 = {[-pi, 0]}: return from [-pi, 0] against fuzzy QI 201 x 101",
         format!(
             "{value:.4} vs {reference_return:.4} ({:.2}% below, {} rollouts)",
@@ -127,6 +131,7 @@ fn online_checks(report: &mut Report<'_>) -> crate::Result<()> {
     let zero = online("kind = \"approx-sarsa-lambda\"\nlambda = 0.0")?;
     report.push(Check::new(
         ONLINE,
+        Source::Toolbox,
         "approximate SARSA(lambda) with lambda = 0: greedy returns of 2 runs x 20 trials",
         if sarsa == zero {
             "identical"
@@ -142,6 +147,7 @@ fn online_checks(report: &mut Report<'_>) -> crate::Result<()> {
     let flat = none.iter().all(|run| run.iter().all(|&v| v == run[0]));
     report.push(Check::new(
         ONLINE,
+        Source::Toolbox,
         "replay-only ER-SARSA with N = 0: greedy return over 20 trials",
         if flat { "constant" } else { "changing" },
         "constant (nothing is learned)",
@@ -151,6 +157,7 @@ fn online_checks(report: &mut Report<'_>) -> crate::Result<()> {
     let no_planning = online("kind = \"approx-dyna\"\nplanning_steps = 0\nmodel = \"llr\"")?;
     report.push(Check::new(
         ONLINE,
+        Source::Toolbox,
         "approximate Dyna-Q with N = 0: greedy returns of 2 runs x 20 trials",
         if q_learning == no_planning {
             "identical"

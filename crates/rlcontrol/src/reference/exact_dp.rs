@@ -5,7 +5,7 @@
 //! solvers against another toolbox. Every check is exact, and the section runs in well under a
 //! second.
 
-use super::{Check, Figure, Report, numbers, q_cell};
+use super::{Check, Figure, Report, Source, numbers, q_cell};
 use crate::dp::{
     EvaluationMethod, Lookahead, OptimisticPlanning, PolicyIteration, PolicySearch, QIteration,
     StochasticPlanning,
@@ -78,12 +78,14 @@ fn agrees(same: bool) -> String {
 fn horizon_checks(report: &mut Report<'_>) -> Result<()> {
     report.push(Check::equal(
         HORIZON,
+        Source::notes("Ex. 3.3, Eq. (3.11)"),
         "K for eps_MC = 0.01, ||rho|| = 5, gamma = 0.5",
         horizon(0.5, 0.01, 5.0)?.to_string(),
         "10",
     ));
     report.push(Check::equal(
         HORIZON,
+        Source::notes("Ex. 2.2"),
         "gamma for k* = 60 (15 s / 0.25 s), w = 0.05",
         format!("{:.4}", gamma_for_settling(0.05, 60)?),
         "0.9513",
@@ -112,23 +114,38 @@ fn q_iteration_checks(report: &mut Report<'_>) -> Result<()> {
         } else {
             format!("Q{}", l + 1)
         };
-        report.push(Check::equal(QI, name, computed, *literature));
+        report.push(Check::equal(
+            QI,
+            Source::notes("Ex. 3.1, Table 3.1"),
+            name,
+            computed,
+            *literature,
+        ));
     }
     report.push(Check::equal(
         QI,
+        Source::notes("Ex. 3.1, Table 3.1"),
         "iterations",
         qi.iterations.to_string(),
         "5",
     ));
-    report.push(Check::equal(QI, "cost", qi.evaluations.to_string(), "240"));
     report.push(Check::equal(
         QI,
+        Source::notes("Ex. 3.1, Table 3.1"),
+        "cost",
+        qi.evaluations.to_string(),
+        "240",
+    ));
+    report.push(Check::equal(
+        QI,
+        Source::notes("Ex. 3.1, Table 3.1"),
         "h* on states 1-4",
         robot_policy(&robot, &qi.q.greedy_policy()),
         "-1 +1 +1 +1",
     ));
     report.push(Check::equal(
         QI,
+        Source::notes("Ex. 3.1, Table 3.1"),
         "V*",
         numbers(&qi.q.state_values()),
         "0 1 1.25 2.5 5 0",
@@ -198,6 +215,7 @@ fn policy_iteration_checks(report: &mut Report<'_>) -> Result<()> {
     .solve(&robot)?;
     report.push(Check::equal(
         PI,
+        Source::notes("Ex. 3.2, Table 3.2"),
         "evaluation sweeps",
         pi.evaluation_sweeps
             .iter()
@@ -208,6 +226,7 @@ fn policy_iteration_checks(report: &mut Report<'_>) -> Result<()> {
     ));
     report.push(Check::equal(
         PI,
+        Source::notes("Ex. 3.2, Table 3.2"),
         "Q^h0",
         pi.q_history.first().map(cells).unwrap_or_default(),
         "0;0 1;0.25 0.5;0.125 0.25;0.0625 0.125;5 0;0",
@@ -223,6 +242,7 @@ fn policy_iteration_checks(report: &mut Report<'_>) -> Result<()> {
             .unwrap_or_else(|| "missing".into());
         report.push(Check::equal(
             PI,
+            Source::notes("Ex. 3.2, Table 3.2"),
             format!("h{} on states 1-4", k + 1),
             computed,
             *literature,
@@ -230,11 +250,18 @@ fn policy_iteration_checks(report: &mut Report<'_>) -> Result<()> {
     }
     report.push(Check::equal(
         PI,
+        Source::notes("Ex. 3.2, Table 3.2"),
         "h4 = h3 ends it",
         format!("{} after {} policies", pi.termination, pi.iterations),
         "converged after 4 policies",
     ));
-    report.push(Check::equal(PI, "cost", pi.evaluations.to_string(), "1008"));
+    report.push(Check::equal(
+        PI,
+        Source::notes("Ex. 3.2, Table 3.2"),
+        "cost",
+        pi.evaluations.to_string(),
+        "1008",
+    ));
     let notes_policies = ["-1 -1 -1 -1", "-1 -1 -1 +1", "-1 -1 +1 +1", "-1 +1 +1 +1"];
     let rows: Vec<Vec<String>> = pi
         .policies
@@ -284,15 +311,23 @@ fn policy_iteration_checks(report: &mut Report<'_>) -> Result<()> {
 fn policy_search_checks(report: &mut Report<'_>) -> Result<()> {
     let robot = cleaning_robot();
     let ps = PolicySearch::default().solve(&robot)?;
-    report.push(Check::equal(PS, "horizon K", ps.horizon.to_string(), "10"));
     report.push(Check::equal(
         PS,
+        Source::notes("Ex. 3.3, Eq. (3.11)"),
+        "horizon K",
+        ps.horizon.to_string(),
+        "10",
+    ));
+    report.push(Check::equal(
+        PS,
+        Source::notes("Ex. 3.3, Eq. (3.11)"),
         "cost",
         ps.evaluations.to_string(),
         "11520",
     ));
     report.push(Check::equal(
         PS,
+        Source::notes("Ex. 3.3, Eq. (3.11)"),
         "best policy on states 1-4",
         robot_policy(&robot, &ps.policy),
         "-1 +1 +1 +1",
@@ -317,6 +352,7 @@ fn stochastic_checks(report: &mut Report<'_>) -> Result<()> {
     let distance = qi.q.max_distance(&pi.q);
     report.push(Check::new(
         STOCHASTIC,
+        Source::Toolbox,
         "||Q*_QI - Q*_PI||",
         format!("{distance:.1e}"),
         "<= 1e-9",
@@ -324,12 +360,14 @@ fn stochastic_checks(report: &mut Report<'_>) -> Result<()> {
     ));
     report.push(Check::equal(
         STOCHASTIC,
+        Source::Toolbox,
         "h* (Q-iteration) on states 1-4",
         robot_policy(&stochastic, &qi.q.greedy_policy()),
         "-1 +1 +1 +1",
     ));
     report.push(Check::equal(
         STOCHASTIC,
+        Source::Toolbox,
         "h* (policy iteration) on states 1-4",
         robot_policy(&stochastic, &pi.policy),
         "-1 +1 +1 +1",
@@ -349,6 +387,7 @@ fn planning_checks(report: &mut Report<'_>) -> Result<()> {
         .collect::<Result<_>>()?;
     report.push(Check::equal(
         OP,
+        Source::Toolbox,
         "action in states 1-4, n = 10",
         robot_policy(&robot, &actions),
         "-1 +1 +1 +1",
@@ -370,6 +409,7 @@ fn planning_checks(report: &mut Report<'_>) -> Result<()> {
             .collect::<Result<_>>()?;
         report.push(Check::equal(
             OP,
+            Source::Toolbox,
             format!("stochastic robot, {name}, n = {expansions}: action in states 1-4 (h*)"),
             robot_policy(&stochastic, &actions),
             "-1 +1 +1 +1",
@@ -391,6 +431,7 @@ fn mdptoolbox_checks(report: &mut Report<'_>) -> Result<()> {
     let close = v.iter().zip(expected).all(|(a, b)| (a - b).abs() < 1e-9);
     report.push(Check::new(
         MDPTOOLBOX,
+        Source::Software { name: "MDPToolbox" },
         "forest() policy iteration, gamma 0.9: V",
         numbers(&v),
         "26.244 29.484 33.484",
@@ -398,6 +439,7 @@ fn mdptoolbox_checks(report: &mut Report<'_>) -> Result<()> {
     ));
     report.push(Check::equal(
         MDPTOOLBOX,
+        Source::Software { name: "MDPToolbox" },
         "forest() policy iteration, gamma 0.9: policy",
         format!("{:?}", pi.policy),
         "[0, 0, 0]",

@@ -38,11 +38,16 @@ macro_rules! experiment_file {
 pub mod approximation;
 mod benchmarks;
 pub mod beyond;
+mod check;
 pub mod classical_rl;
+pub mod distribution;
 pub mod exact_dp;
 pub mod figures;
+pub mod notes;
 pub mod online;
 
+pub use check::{BySource, Check, Source, Summary, Tally, Verdict};
+pub use distribution::Distribution;
 pub use figures::{Content, Curve, Figure};
 
 use std::fmt;
@@ -53,163 +58,6 @@ use crate::error::{Error, Result};
 use crate::experiment::Experiment;
 use crate::numeric::compact as number;
 use crate::tabular::QTable;
-
-/// One compared result.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Check {
-    /// The group of results it belongs to, with its chapter (`§3 Q-iteration`).
-    pub section: &'static str,
-    /// What is compared.
-    pub name: String,
-    /// What this toolbox computes.
-    pub computed: String,
-    /// What the literature reports (`reference` in JSON output, as before).
-    #[serde(rename = "reference")]
-    pub literature: String,
-    /// An exact reference (a mismatch is an error) or a statistical figure of the literature
-    /// (a stochastic experiment whose exact outcome depends on the random numbers).
-    pub exact: bool,
-    /// Whether the computed result agrees with the literature.
-    pub pass: bool,
-}
-
-impl Check {
-    /// An exact check that passes when `computed == literature` as text.
-    pub fn equal(
-        section: &'static str,
-        name: impl Into<String>,
-        computed: impl Into<String>,
-        literature: impl Into<String>,
-    ) -> Self {
-        let (computed, literature) = (computed.into(), literature.into());
-        Check {
-            section,
-            name: name.into(),
-            pass: computed == literature,
-            computed,
-            literature,
-            exact: true,
-        }
-    }
-
-    /// An exact check with its own verdict.
-    pub fn new(
-        section: &'static str,
-        name: impl Into<String>,
-        computed: impl Into<String>,
-        literature: impl Into<String>,
-        pass: bool,
-    ) -> Self {
-        Check {
-            section,
-            name: name.into(),
-            computed: computed.into(),
-            literature: literature.into(),
-            exact: true,
-            pass,
-        }
-    }
-
-    /// A comparison with a statistical figure of the literature; `matches` says whether the
-    /// computed figure is in the range the literature's suggests.
-    pub fn statistical(
-        section: &'static str,
-        name: impl Into<String>,
-        computed: impl Into<String>,
-        literature: impl Into<String>,
-        matches: bool,
-    ) -> Self {
-        Check {
-            exact: false,
-            ..Check::new(section, name, computed, literature, matches)
-        }
-    }
-
-    /// The outcome: [`Verdict::Pass`] or [`Verdict::Fail`] for an exact check,
-    /// [`Verdict::Matches`] or [`Verdict::Differs`] for a statistical one.
-    pub fn verdict(&self) -> Verdict {
-        match (self.exact, self.pass) {
-            (true, true) => Verdict::Pass,
-            (true, false) => Verdict::Fail,
-            (false, true) => Verdict::Matches,
-            (false, false) => Verdict::Differs,
-        }
-    }
-}
-
-/// The outcome of a [`Check`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Verdict {
-    /// An exact reference, reproduced.
-    Pass,
-    /// An exact reference, not reproduced: an error.
-    Fail,
-    /// A statistical figure within the literature's range.
-    Matches,
-    /// A statistical figure outside the literature's range (reported, not an error).
-    Differs,
-}
-
-impl Verdict {
-    /// As printed in the table: `pass`, `FAIL`, `matches` or `differs`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Verdict::Pass => "pass",
-            Verdict::Fail => "FAIL",
-            Verdict::Matches => "matches",
-            Verdict::Differs => "differs",
-        }
-    }
-}
-
-impl fmt::Display for Verdict {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
-
-/// The counts of a list of checks.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
-pub struct Summary {
-    /// Exact checks.
-    pub exact: usize,
-    /// Exact checks that pass.
-    pub passed: usize,
-    /// Statistical comparisons.
-    pub statistical: usize,
-    /// Statistical comparisons that match the literature's figures.
-    pub matching: usize,
-}
-
-impl Summary {
-    /// Counts `checks`.
-    pub fn of(checks: &[Check]) -> Self {
-        let count = |verdict: Verdict| checks.iter().filter(|c| c.verdict() == verdict).count();
-        let (passed, matching) = (count(Verdict::Pass), count(Verdict::Matches));
-        Summary {
-            exact: passed + count(Verdict::Fail),
-            passed,
-            statistical: matching + count(Verdict::Differs),
-            matching,
-        }
-    }
-
-    /// Exact checks that fail.
-    pub fn failed(&self) -> usize {
-        self.exact - self.passed
-    }
-
-    /// Statistical comparisons that differ from the literature's figures.
-    pub fn differing(&self) -> usize {
-        self.statistical - self.matching
-    }
-
-    /// Whether every exact check passes (what decides the exit status of `reproduce`).
-    pub fn all_exact_pass(&self) -> bool {
-        self.passed == self.exact
-    }
-}
 
 /// What computes a section's checks (and, when the [`Report`] wants them, its figures): it
 /// pushes every check into the report as soon as it is finished.
@@ -248,7 +96,23 @@ impl Section {
     /// Computes the section's checks and regenerates its figures and tables, calling
     /// `progress` once per finished check.
     pub fn run_with_figures(&self, progress: &mut dyn FnMut(&Check)) -> Result<Outcome> {
-        let mut report = Report::with_figures(progress);
+        self.run_with(
+            Options {
+                figures: true,
+                thorough: false,
+            },
+            progress,
+        )
+    }
+
+    /// Computes the section's checks as `options` ask (figures, the slow distributions),
+    /// calling `progress` once per finished check.
+    pub fn run_with(&self, options: Options, progress: &mut dyn FnMut(&Check)) -> Result<Outcome> {
+        let mut report = Report::new(progress);
+        if options.figures {
+            report.figures = Some(Vec::new());
+        }
+        report.thorough = options.thorough;
         (self.checks)(&mut report)?;
         Ok(report.outcome())
     }
@@ -388,11 +252,22 @@ fn known_sections() -> String {
         .join("; ")
 }
 
+/// What a section computes beyond its default checks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Options {
+    /// Regenerate the figures and tables (a report page needs them).
+    pub figures: bool,
+    /// Also the distributions that take minutes in an optimized build (`reproduce
+    /// --thorough`): the fits of Ex. 8.1 and 8.2 replicated over fresh sample sets.
+    pub thorough: bool,
+}
+
 /// Collects a section's checks, reporting each one to a progress callback as it is finished,
 /// and, when asked for, its figures.
 pub struct Report<'a> {
     checks: Vec<Check>,
     figures: Option<Vec<Figure>>,
+    thorough: bool,
     progress: &'a mut dyn FnMut(&Check),
 }
 
@@ -402,6 +277,7 @@ impl<'a> Report<'a> {
         Report {
             checks: Vec::new(),
             figures: None,
+            thorough: false,
             progress,
         }
     }
@@ -423,6 +299,11 @@ impl<'a> Report<'a> {
     /// Whether figures are wanted (sections skip the work of those that are not).
     pub fn wants_figures(&self) -> bool {
         self.figures.is_some()
+    }
+
+    /// Whether the slow distributions are wanted ([`Options::thorough`]).
+    pub fn thorough(&self) -> bool {
+        self.thorough
     }
 
     /// Records a figure (dropped unless figures are wanted).
@@ -554,21 +435,65 @@ mod tests {
 
     #[test]
     fn verdicts_and_summaries() {
+        let notes = Source::notes("Ex. 5.1");
+        let typical = Distribution::of(&[1.0, 2.0, 3.0], 0, 2.0);
+        let atypical = Distribution::of(&[1.0, 2.0, 3.0], 0, 9.0);
         let checks = [
-            Check::equal("s", "a", "1", "1"),
-            Check::equal("s", "b", "1", "2"),
-            Check::statistical("s", "c", "3", "about 3", true),
-            Check::statistical("s", "d", "9", "about 3", false),
+            Check::equal("s", notes, "a", "1", "1"),
+            Check::equal("s", Source::Toolbox, "b", "1", "2"),
+            Check::distribution("s", notes, "c", "", "about 2", typical),
+            Check::distribution("s", notes, "d", "", "about 9", atypical),
+            Check::claim("s", notes, "e", "3", "about 3", true),
+            Check::claim("s", Source::Toolbox, "f", "9", "below 3", false),
         ];
         let verdicts: Vec<&str> = checks.iter().map(|c| c.verdict().as_str()).collect();
-        assert_eq!(verdicts, ["pass", "FAIL", "matches", "differs"]);
+        assert_eq!(
+            verdicts,
+            ["pass", "FAIL", "typical", "ATYPICAL", "agrees", "misses"]
+        );
         let summary = Summary::of(&checks);
         assert_eq!((summary.exact, summary.passed, summary.failed()), (2, 1, 1));
         assert_eq!(
-            (summary.statistical, summary.matching, summary.differing()),
-            (2, 1, 1)
+            summary.literature,
+            Tally {
+                checks: 3,
+                agreeing: 2
+            }
         );
+        assert_eq!(
+            summary.distributions,
+            Tally {
+                checks: 2,
+                agreeing: 1
+            }
+        );
+        assert_eq!(
+            summary.own,
+            Tally {
+                checks: 1,
+                agreeing: 0
+            }
+        );
+        assert_eq!((summary.statistical, summary.matching), (4, 2));
         assert!(!summary.all_exact_pass());
+        assert_eq!(
+            summary.lines(),
+            [
+                "exact checks 1/2 pass (notes 1/1, own 0/1)",
+                "comparisons with the literature 2/3 typical (notes 2/3; in distributions 1/2)",
+                "own thresholds 0/1 met",
+            ]
+        );
+        let json = serde_json::to_value(&checks[2]).unwrap();
+        assert_eq!(json["source"]["kind"], "notes");
+        assert_eq!(json["source"]["at"], "Ex. 5.1");
+        assert_eq!(json["distribution"]["percentile"], 50.0);
+        assert!(
+            serde_json::to_value(&checks[0])
+                .unwrap()
+                .get("distribution")
+                .is_none()
+        );
     }
 
     #[test]

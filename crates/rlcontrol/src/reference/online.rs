@@ -11,7 +11,7 @@
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-use super::{Check, Content, Curve, Figure, Report, experiment, number, wrong_kind};
+use super::{Check, Content, Curve, Figure, Report, Source, experiment, number, wrong_kind};
 use crate::approx::basis::TriangularGrid;
 use crate::dp::{ClosedLoop, OptimisticPlanning};
 use crate::error::Result;
@@ -77,8 +77,9 @@ fn return_check(config: &ControlExperiment, result: &ControlResult, name: &str) 
         None => format!("never touched the {margin} band"),
     };
     let f = &result.final_return;
-    Check::statistical(
+    Check::claim(
         SECTION,
+        Source::Toolbox,
         format!("{name}: final greedy return"),
         format!(
             "{} [{}, {}] ({gap:+.1}%); task criterion {}/{runs}; within {margin} at the end \
@@ -133,8 +134,9 @@ fn swing_up_check(result: &ControlResult, name: &str, sampling_time: f64) -> Che
             }
         )
     };
-    Check::statistical(
+    Check::claim(
         SECTION,
+        Source::Toolbox,
         format!("{name}: swing-up"),
         computed,
         "swings up and stabilizes (|alpha| < 0.2 rad to the end, every run)",
@@ -156,8 +158,9 @@ fn degradation_check(config: &ControlExperiment, result: &ControlResult, name: &
             });
     let last = curve.last().copied().unwrap_or(f64::NAN);
     let loss = (best - last) / best.abs() * 100.0;
-    Check::statistical(
+    Check::claim(
         SECTION,
+        Source::Toolbox,
         format!("{name}: final policy against the best of its curve"),
         format!(
             "best mean {} at trial {}, final {} ({loss:.1}% below the best, {:+.1}% from the reference)",
@@ -208,6 +211,7 @@ fn pendulum_reference_check(report: &mut Report<'_>) -> Result<()> {
     let end = planned.final_state;
     report.push(Check::new(
         SECTION,
+        Source::Toolbox,
         "pendulum references: OP (hold 10, n = 1000) vs fuzzy QI 101x101",
         format!(
             "OP {} (ends at ({}, {})), fuzzy QI {}",
@@ -274,12 +278,11 @@ fn figures(
     let id = name.replace('_', "-");
     let curve = Curve::learning(config.title(), &result.greedy_return);
     let level = Curve::level("reference (fuzzy Q-iteration)", &curve.x, result.reference);
-    let task = if pendulum {
-        "The notes: the online learners swing the pendulum up and stabilize it, near the \
-         fuzzy-Q-iteration reference."
-    } else {
-        "The notes: the online learners approach the near-optimal fuzzy-Q-iteration reference."
-    };
+    // The notes have no experiments in chapters 9-10: the reference line and the bands are
+    // the toolbox's own.
+    let task = "Not a figure of the notes: chapters 9-10 give the online algorithms without \
+                an experiment. The reference line is the greedy return of the toolbox's \
+                fuzzy-Q-iteration policy from the same state, the band its own margin.";
     report.figure(Figure::curves(
         format!("online-{id}-curve"),
         format!("{}: greedy return from [-π, 0] per trial", config.title()),

@@ -4,7 +4,10 @@
 //! checks of the near-optimal references of chapters 8 and 9. The statistical experiments of
 //! chapters 4–9 take minutes and run with `rlcontrol reproduce`.
 
-use rlcontrol::reference::{Check, SECTIONS, Summary, Verdict, approximation, online, select};
+use rlcontrol::reference::distribution::replications;
+use rlcontrol::reference::{
+    Check, SECTIONS, Source, Summary, Verdict, approximation, online, select,
+};
 
 /// Asserts that every check is exact and passes, naming the ones that fail.
 fn assert_all_exact_pass(checks: &[Check]) {
@@ -61,11 +64,25 @@ fn the_sections_cover_the_chapters_in_order() {
     assert_eq!(select(Some("beyond")).unwrap()[0].numbers, &[] as &[u32]);
 }
 
+/// The notes' three MSEs are located in the toolbox's distribution over 300 draws of the
+/// samples, each check citing its example and figure.
 #[test]
-fn rosenbrock_fits_are_statistical() {
+fn rosenbrock_fits_are_distributions() {
     let checks = approximation::rosenbrock_checks(&mut |_| {}).unwrap();
     assert_eq!(checks.len(), 3);
-    assert!(checks.iter().all(|c| !c.exact));
+    for (check, at) in checks.iter().zip([
+        "Ex. 7.1, Fig. 7.3",
+        "Ex. 7.1, Fig. 7.5",
+        "Ex. 7.2, Fig. 7.6",
+    ]) {
+        assert!(!check.exact);
+        assert_eq!(check.source, Source::notes(at));
+        let d = check.distribution.as_ref().unwrap();
+        assert_eq!(d.replications, replications(300));
+        assert!(d.low < d.median && d.median < d.high, "{d:?}");
+        assert!((0.0..=100.0).contains(&d.percentile));
+        assert_eq!(check.pass, d.typical());
+    }
 }
 
 #[test]
@@ -82,9 +99,10 @@ fn the_pendulum_references_agree() {
     assert_all_exact_pass(&checks);
 }
 
-/// Chapters 4–6 in a debug build take a few seconds: the MC distribution and the all-runs
-/// statistic of the TD experiments are statistical, the replay of the Table 4.1 run is exact
-/// and passes, and the section regenerates Table 4.1 and Fig. 5.1, 6.2 and 6.5 when asked.
+/// Chapters 4–6: the MC distributions (two readings of the exploring starts) and the all-runs
+/// statistic of the TD experiments are distributions over seeded replications with the
+/// notes' value located in them, the replay of the Table 4.1 run is exact and passes, and the
+/// section regenerates Table 4.1 and Fig. 5.1, 6.2 and 6.5 when asked.
 #[test]
 fn classical_rl_compares_distributions_and_regenerates_its_figures() {
     let section = select(Some("4")).unwrap()[0];
@@ -104,21 +122,30 @@ fn classical_rl_compares_distributions_and_regenerates_its_figures() {
         .iter()
         .filter(|c| c.section.starts_with("§4") && !c.exact)
         .collect();
-    assert_eq!(mc.len(), 2, "non-terminal and all-state exploring starts");
+    assert_eq!(
+        mc.len(),
+        4,
+        "two readings of the exploring starts, two figures each"
+    );
     assert!(
         mc.iter()
-            .all(|c| c.computed.contains("5000 runs, seeds 1-5"))
+            .all(|c| c.distribution.as_ref().unwrap().replications == replications(5000))
     );
     let td: Vec<&Check> = outcome
         .checks
         .iter()
-        .filter(|c| c.name == "trial at which the policy is optimal in all runs")
+        .filter(|c| c.section.starts_with("§5 Q-l") || c.section.starts_with("§6"))
+        .filter(|c| !c.exact)
         .collect();
-    assert_eq!(td.len(), 3);
-    assert!(
-        td.iter().all(|c| c.computed.contains("seeds 1-5")),
-        "{td:?}"
-    );
+    // Ex. 5.1; Ex. 6.2 and its ratio; Ex. 6.4's two readings, each a ratio and a claim.
+    assert_eq!(td.len(), 7, "{td:?}");
+    for c in &td {
+        assert!(matches!(c.source, Source::Notes { .. }), "{c:?}");
+        if let Some(d) = &c.distribution {
+            assert_eq!(d.replications, replications(1000), "{c:?}");
+        }
+    }
+    assert_eq!(td.iter().filter(|c| c.distribution.is_some()).count(), 5);
     let ids: Vec<&str> = outcome.figures.iter().map(|f| f.id.as_str()).collect();
     for id in [
         "table-4-1-mc-policy-iteration",

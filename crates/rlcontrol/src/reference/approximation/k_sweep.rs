@@ -9,15 +9,16 @@
 
 use super::{FITTED, LLR_FILE};
 use crate::approx::nonparametric::{Llr, LlrSettings};
+use crate::data::Samples;
 use crate::error::{Error, Result};
 use crate::eval::greedy_return;
 use crate::experiment::{Experiment, FitAlgorithm, FitExperiment};
 use crate::mdp::{DiscreteActions, System, state_box};
 use crate::numeric::compact as number;
 use crate::offline::{Batch, FittedQIteration, FittedQResult};
-use crate::reference::{Check, Content, Curve, Figure, Report, experiment, wrong_kind};
+use crate::reference::{Check, Content, Curve, Figure, Report, Source, experiment, wrong_kind};
 use crate::solver::{Solver, Termination};
-use crate::systems::{BuiltSystem, ContinuousSystem, build_system};
+use crate::systems::{BuiltSystem, ContinuousSystem, DcMotor, build_system};
 
 /// The numbers of neighbours swept.
 const NEIGHBOURS: [usize; 9] = [3, 4, 5, 6, 8, 10, 12, 15, 20];
@@ -41,34 +42,72 @@ fn setup() -> Result<(FitExperiment, FittedQIteration)> {
     Ok((config, settings))
 }
 
+/// The fit of Ex. 8.1 on one sample set: the DC motor with its actions, the file's
+/// settings, the samples and the distance weights.
+pub(super) struct LlrFits {
+    config: FitExperiment,
+    settings: FittedQIteration,
+    system: DiscreteActions<DcMotor>,
+    samples: Samples,
+    weights: Vec<f64>,
+}
+
+impl LlrFits {
+    /// The file's fit on its samples, or on fresh ones from `seed` (same count).
+    pub(super) fn new(seed: Option<u64>) -> Result<Self> {
+        let (mut config, settings) = setup()?;
+        if let Some(seed) = seed {
+            config.samples = super::gaussian::with_seed(&config.samples, seed);
+        }
+        let BuiltSystem::Continuous(ContinuousSystem::DcMotor(motor)) =
+            build_system(&config.system)?
+        else {
+            return Err(Error::Unsupported(format!(
+                "experiments/{} is not on the DC motor",
+                LLR_FILE.0
+            )));
+        };
+        let system = DiscreteActions::from_list(motor, &config.actions)?;
+        let samples = config.samples.collect(&system, &config.actions)?;
+        let (low, high) = state_box(&system)?;
+        // The experiment's distance: the state box scaled to [−1, 1]^D.
+        let weights: Vec<f64> = low.iter().zip(&high).map(|(l, h)| 2.0 / (h - l)).collect();
+        Ok(LlrFits {
+            config,
+            settings,
+            system,
+            samples,
+            weights,
+        })
+    }
+
+    /// Fitted Q-iteration with LLR of `neighbours` neighbours, `clip`ped or plain (both with
+    /// the mean of the neighbours as the fallback of an ill-conditioned local fit), and the
+    /// greedy return of its policy from `[−π, 0]`.
+    pub(super) fn fit(&self, neighbours: usize, clip: bool) -> Result<(FittedQResult<Llr>, f64)> {
+        let llr = Llr::new(
+            LlrSettings::new(neighbours, self.weights.clone(), self.config.actions.len())
+                .with_clip(clip),
+        )?;
+        let batch = Batch::new(&self.samples, self.system.gamma(), llr);
+        let result = self.settings.solve(&batch)?;
+        let value = greedy_return(
+            &self.system,
+            &result.q,
+            self.system.test_state(),
+            self.config.evaluation_steps,
+        );
+        Ok((result, value))
+    }
+}
+
 /// Runs fitted Q-iteration with LLR for every K, clipped and plain.
 fn sweep() -> Result<Vec<Point>> {
-    let (config, settings) = setup()?;
-    let BuiltSystem::Continuous(ContinuousSystem::DcMotor(motor)) = build_system(&config.system)?
-    else {
-        return Err(Error::Unsupported(format!(
-            "experiments/{} is not on the DC motor",
-            LLR_FILE.0
-        )));
-    };
-    let system = DiscreteActions::from_list(motor, &config.actions)?;
-    let samples = config.samples.collect(&system, &config.actions)?;
-    let (low, high) = state_box(&system)?;
-    // The experiment's distance: the state box scaled to [−1, 1]^D.
-    let weights: Vec<f64> = low.iter().zip(&high).map(|(l, h)| 2.0 / (h - l)).collect();
+    let fits = LlrFits::new(None)?;
     let mut points = Vec::new();
     for neighbours in NEIGHBOURS {
         for clip in [true, false] {
-            let llr = Llr::new(
-                LlrSettings::new(neighbours, weights.clone(), config.actions.len()).with_clip(clip),
-            )?;
-            let result = settings.solve(&Batch::new(&samples, system.gamma(), llr))?;
-            let value = greedy_return(
-                &system,
-                &result.q,
-                system.test_state(),
-                config.evaluation_steps,
-            );
+            let (result, value) = fits.fit(neighbours, clip)?;
             points.push(Point {
                 neighbours,
                 clip,
@@ -116,6 +155,7 @@ pub fn k_sweep_checks(report: &mut Report<'_>) -> Result<()> {
     let ks = NEIGHBOURS.map(|k| k.to_string()).join(", ");
     report.push(Check::new(
         FITTED,
+        Source::Toolbox,
         format!("K = {ks}, clipped to the neighbours' values: bounded"),
         format!("diverged: {}", which(&points, true, diverged)),
         "no K diverges (a clipped target stays within max|r|/(1 - gamma))",
@@ -127,8 +167,9 @@ pub fn k_sweep_checks(report: &mut Report<'_>) -> Result<()> {
         } else {
             "plain affine LLR"
         };
-        report.push(Check::statistical(
+        report.push(Check::claim(
             FITTED,
+            Source::notes("Ex. 8.1"),
             format!("{kind}: where the notes' regime appears"),
             format!(
                 "period-2 oscillation: {}; by K: {}",

@@ -8,12 +8,14 @@
 //! ([`k_sweep_checks`], in `k_sweep.rs`): it takes too long for a debug build.
 
 mod dc_motor;
+mod gaussian;
 mod k_sweep;
 mod rosenbrock;
+mod thorough;
 
 pub use k_sweep::k_sweep_checks;
 
-use super::{Check, Report, experiment, number, wrong_kind};
+use super::{Check, Report, Source, experiment, number, wrong_kind};
 use crate::error::{Error, Result};
 use crate::experiment::{Experiment, FitResult};
 use crate::observe::NoObserver;
@@ -28,8 +30,11 @@ const FUZZY_FILE: (&str, &str) = experiment_file!("dc_motor_fuzzy_q_iteration.to
 const LSPI_FILE: (&str, &str) = experiment_file!("dc_motor_lspi.toml");
 const LLR_FILE: (&str, &str) = experiment_file!("dc_motor_fitted_llr.toml");
 
-/// Learned policies must have a return within this fraction of the reference's.
+/// Learned policies must have a return within this fraction of the reference's (the
+/// toolbox's own margin).
 const RETURN_MARGIN: f64 = 0.02;
+/// LLR's neighbours in the experiment file of Ex. 8.1 (the notes do not give K).
+const LLR_NEIGHBOURS: usize = 10;
 
 /// Ex. 7.1–7.2: 200 uniform samples of the Rosenbrock function fitted by 6 × 6 pyramidal BFs,
 /// 6 × 6 normalized RBFs and LLR (K = 5). Statistical (the MSE depends on the samples); runs
@@ -103,6 +108,7 @@ fn fuzzy_reference(report: &mut Report<'_>) -> Result<Evaluated> {
     let residual = r.residuals.last().copied().unwrap_or(f64::NAN);
     report.push(Check::new(
         FUZZY,
+        Source::notes("§8.3"),
         "201x101 pyramidal grid, 5 actions",
         format!(
             "{} after {} iterations, residual {:.1e}",
@@ -113,9 +119,10 @@ fn fuzzy_reference(report: &mut Report<'_>) -> Result<Evaluated> {
     ));
     report.push(Check::new(
         FUZZY,
+        Source::Toolbox,
         "reference return from [-pi, 0] (300 steps)",
         number(reference.value()),
-        "its state after 0.8 s is near 0",
+        "its state after 0.8 s is near 0 (|alpha| < 0.2, |alpha'| < 0.5)",
         near_zero(reference.end),
     ));
     Ok(reference)
@@ -125,6 +132,7 @@ fn fuzzy_reference(report: &mut Report<'_>) -> Result<Evaluated> {
 fn policy_checks(report: &mut Report<'_>, section: &'static str, run: &Evaluated, reference: f64) {
     report.push(Check::new(
         section,
+        Source::Toolbox,
         "return from [-pi, 0] (300 steps)",
         number(run.value()),
         format!(
@@ -136,6 +144,7 @@ fn policy_checks(report: &mut Report<'_>, section: &'static str, run: &Evaluated
     ));
     report.push(Check::new(
         section,
+        Source::Toolbox,
         "state after 0.8 s from [-pi, 0]",
         format!("({}, {})", number(run.end[0]), number(run.end[1])),
         "near 0 (|alpha| < 0.2, |alpha'| < 0.5)",
@@ -167,39 +176,101 @@ pub(super) fn ending(result: &FitResult) -> String {
 }
 
 /// The checks of chapters 7–8 (and, when wanted, the Rosenbrock fits, the policies, Q slices
-/// and controlled trajectories of the DC motor), pushed into `report` one by one.
+/// and controlled trajectories of the DC motor), pushed into `report` one by one; with
+/// [`Report::thorough`] also the distributions over fresh sample sets (`thorough.rs`).
 pub fn checks(report: &mut Report<'_>) -> Result<()> {
     rosenbrock::fits(report)?;
     let reference = fuzzy_reference(report)?;
 
-    // Ex. 8.1: fitted Q-iteration with LLR ends in a limit cycle.
+    // Ex. 8.1: fitted Q-iteration with LLR ends in a limit cycle; the file's LLR is clipped
+    // (the toolbox's default), the notes' is plain; both fall back to the neighbours' mean
+    // where the local fit is ill-conditioned (not in the notes).
     let llr = run_fit(LLR_FILE)?;
-    report.push(Check::statistical(
-        FITTED,
-        "15000 samples, precision 0.001",
-        ending(&llr.result),
-        "oscillation between two nearby solutions after 63 iterations",
-        llr.result.termination.period() == Some(2),
-    ));
+    let (plain, plain_value) = k_sweep::LlrFits::new(None)?.fit(LLR_NEIGHBOURS, false)?;
+    for (reading, termination, iterations) in [
+        (
+            "clipped LLR (the toolbox's default)",
+            llr.result.termination,
+            llr.result.iterations,
+        ),
+        (
+            "plain LLR (the notes')",
+            plain.termination,
+            plain.iterations,
+        ),
+    ] {
+        report.push(Check::claim(
+            FITTED,
+            Source::notes("Ex. 8.1"),
+            format!("{reading}, K = {LLR_NEIGHBOURS}, 15000 samples, precision 0.001"),
+            termination_text(termination, iterations),
+            "an oscillation between two nearby solutions (after 63 iterations, one draw)",
+            termination.period() == Some(2),
+        ));
+    }
     policy_checks(report, FITTED, &llr, reference.value());
-
-    // Ex. 8.2: LSPI converges in about 12 iterations.
-    let lspi = run_fit(LSPI_FILE)?;
-    let o = &lspi.result;
-    report.push(Check::statistical(
-        LSPI,
-        "15x9 RBFs, 15000 samples: iterations",
-        format!("{} after {}", o.termination, o.iterations),
-        "converges in 12 iterations",
-        o.termination == Termination::Converged && o.iterations.abs_diff(12) <= 2,
+    // The other readings are reported, not required: a claim, not an exact check.
+    report.push(Check::claim(
+        FITTED,
+        Source::Toolbox,
+        "plain LLR: return from [-pi, 0] (300 steps)",
+        number(plain_value),
+        format!(
+            "within {:.0}% of the reference {}",
+            RETURN_MARGIN * 100.0,
+            number(reference.value())
+        ),
+        plain_value >= reference.value() * (1.0 + RETURN_MARGIN),
     ));
-    policy_checks(report, LSPI, &lspi, reference.value());
 
-    // Ex. 8.1: fitted QI's policy chatters where LSPI's is smooth.
+    // Ex. 8.2: LSPI converges, in fewer iterations than fitted QI needs to reach its regime.
+    let lspi = run_fit(LSPI_FILE)?;
+    let (gaussian, gaussian_value) = gaussian::lspi_with_gaussian_rbfs(None)?;
+    for (reading, termination, iterations) in [
+        (
+            "normalized RBFs (the file's)",
+            lspi.result.termination,
+            lspi.result.iterations,
+        ),
+        (
+            "Gaussian RBFs (the notes' words)",
+            gaussian.termination,
+            gaussian.iterations,
+        ),
+    ] {
+        report.push(Check::claim(
+            LSPI,
+            Source::notes("Ex. 8.2"),
+            format!("{reading}, 15x9, 15000 samples: converges, faster than fitted QI"),
+            format!(
+                "{}; fitted QI (clipped) {}",
+                termination_text(termination, iterations),
+                termination_text(llr.result.termination, llr.result.iterations)
+            ),
+            "fully converges (12 iterations, one draw), fewer than fitted QI's 63",
+            termination == Termination::Converged && iterations < llr.result.iterations,
+        ));
+    }
+    policy_checks(report, LSPI, &lspi, reference.value());
+    report.push(Check::claim(
+        LSPI,
+        Source::Toolbox,
+        "Gaussian RBFs: return from [-pi, 0] (300 steps)",
+        number(gaussian_value),
+        format!(
+            "within {:.0}% of the reference {}",
+            RETURN_MARGIN * 100.0,
+            number(reference.value())
+        ),
+        gaussian_value >= reference.value() * (1.0 + RETURN_MARGIN),
+    ));
+
+    // Ex. 8.2: fitted QI's policy chatters where LSPI's is smooth.
     let (fitted_variation, fitted_switches) = chattering(&llr.result.test_trajectory.actions);
     let (lspi_variation, lspi_switches) = chattering(&lspi.result.test_trajectory.actions);
-    report.push(Check::statistical(
+    report.push(Check::claim(
         FITTED,
+        Source::notes("Ex. 8.2, Fig. 8.2"),
         "chattering from [-pi, 0] (0.8 s): total variation of u",
         format!(
             "fitted QI {} V ({fitted_switches} switches), LSPI {} V ({lspi_switches} switches)",
@@ -209,10 +280,21 @@ pub fn checks(report: &mut Report<'_>) -> Result<()> {
         "fitted QI's control chatters, LSPI's is smooth (larger variation for fitted QI)",
         fitted_variation > lspi_variation,
     ));
+    if report.thorough() {
+        thorough::checks(report)?;
+    }
     if report.wants_figures() {
         dc_motor::figures(report, &reference, &llr, &lspi)?;
     }
     Ok(())
+}
+
+/// `oscillating (period 2) after 63 iterations`, `converged after 12 iterations`.
+fn termination_text(termination: Termination, iterations: usize) -> String {
+    match termination.period() {
+        Some(p) => format!("oscillating (period {p}) after {iterations} iterations"),
+        None => format!("{termination} after {iterations} iterations"),
+    }
 }
 
 #[cfg(test)]
@@ -231,10 +313,9 @@ mod tests {
 
     #[test]
     fn the_rosenbrock_function_is_modified_as_in_ex_7_1() {
-        use rosenbrock::{rosenbrock, same_order};
+        use rosenbrock::rosenbrock;
         assert_eq!(rosenbrock(&[1.0, -0.5]), 0.0);
         assert_eq!(rosenbrock(&[0.0, -1.5]), 1.0);
-        assert!(same_order(4035.0 * 2.9, 4035.0) && !same_order(4035.0 / 3.1, 4035.0));
     }
 
     #[test]

@@ -1,8 +1,9 @@
 //! Ex. 7.1–7.2: 200 uniform samples of the slightly modified Rosenbrock function fitted by
 //! 6 × 6 pyramidal BFs, 6 × 6 normalized RBFs and LLR (K = 5, `W = diag(1/2, 1/1.5)`), the
-//! mean squared errors on the 31 × 31 grid next to the notes' Matlab figures, and the fits as
-//! heat maps. The notes' LLR is the plain affine fit; the toolbox's default clips each
-//! prediction to its neighbours' values, whose MSE is reported beside it.
+//! mean squared errors on the 31 × 31 grid, and the fits as heat maps. The notes' MSEs are one
+//! draw of the samples each (Matlab), so the checks locate them in the toolbox's distribution
+//! over 300 draws. The notes' LLR is the plain affine fit; the toolbox's default clips each
+//! prediction to its neighbours' values, whose distribution is reported beside it.
 
 use rand::RngExt;
 
@@ -13,7 +14,8 @@ use crate::approx::nonparametric::{LlrRegressor, LlrScratch, LlrSettings};
 use crate::approx::{Features, SparseFeatures};
 use crate::error::Result;
 use crate::random::seeded;
-use crate::reference::{Check, Content, Figure, Report};
+use crate::reference::distribution::{replicate, replications};
+use crate::reference::{Check, Content, Distribution, Figure, Report, Source};
 
 /// The slightly modified Rosenbrock function of Ex. 7.1,
 /// `g(x) = (1 − x1)² + 100 ((x2 + 1.5) − x1²)²`.
@@ -68,64 +70,96 @@ fn llr_fit(states: &[f64], targets: &[f64], clip: bool) -> Result<Vec<Vec<f64>>>
     Ok(on_grid(&mut |x| llr.predict(x, &mut scratch)))
 }
 
-/// "Same order as the literature": within a factor of 3 either way.
-pub(super) fn same_order(computed: f64, literature: f64) -> bool {
-    (literature / 3.0..=literature * 3.0).contains(&computed)
-}
+/// Replications of the 200-sample draw (each from `derive_seed(SEED, i)`): a fraction of a
+/// second in an optimized build (a tenth of them in a debug one).
+const REPLICATIONS: usize = replications(300);
+/// The seed of the draw the figures show.
+const SEED: u64 = 7;
 
-/// Pushes the three MSE checks and, when wanted, the heat maps of the function and the fits.
-pub(super) fn fits(report: &mut Report<'_>) -> Result<()> {
-    let mut rng = seeded(7);
+/// 200 uniform samples of the function over `[−2, 2] × [−1.5, 1.5]` from `seed`.
+fn draw(seed: u64) -> (Vec<f64>, Vec<f64>) {
+    let mut rng = seeded(seed);
     let mut states = Vec::with_capacity(400);
     for _ in 0..200 {
         states.push(rng.random_range(-2.0..2.0));
         states.push(rng.random_range(-1.5..1.5));
     }
     let targets: Vec<f64> = states.chunks(2).map(rosenbrock).collect();
+    (states, targets)
+}
+
+/// The four fits of one draw on the grid: pyramidal, normalized RBFs, plain LLR, clipped LLR.
+fn fits_of(seed: u64) -> Result<[Vec<Vec<f64>>; 4]> {
+    let (states, targets) = draw(seed);
     let (low, high) = ([-2.0, -1.5], [2.0, 1.5]);
-    let pyramidal = linear_fit(
-        &TriangularGrid::uniform(&low, &high, &[6, 6])?,
-        &states,
-        &targets,
-    )?;
-    let rbf = linear_fit(
-        &RbfGrid::uniform(&low, &high, &[6, 6], 1.0)?,
-        &states,
-        &targets,
-    )?;
-    let local = llr_fit(&states, &targets, false)?;
-    let clipped = llr_fit(&states, &targets, true)?;
-    let clipped_mse = grid_mse(&clipped);
-    let fits = [
-        (
-            "MSE, 6x6 pyramidal BFs, 200 samples",
-            &pyramidal,
-            4035.0,
-            String::new(),
-        ),
-        (
-            "MSE, 6x6 normalized RBFs, 200 samples",
-            &rbf,
-            4263.0,
-            String::new(),
-        ),
-        (
-            "MSE, LLR K = 5, W = diag(1/2, 1/1.5)",
-            &local,
-            4018.0,
-            format!(" (clipped to the neighbours' values: {clipped_mse:.0})"),
-        ),
-    ];
-    for (name, values, literature, note) in &fits {
-        let mse = grid_mse(values);
-        report.push(Check::statistical(
+    Ok([
+        linear_fit(
+            &TriangularGrid::uniform(&low, &high, &[6, 6])?,
+            &states,
+            &targets,
+        )?,
+        linear_fit(
+            &RbfGrid::uniform(&low, &high, &[6, 6], 1.0)?,
+            &states,
+            &targets,
+        )?,
+        llr_fit(&states, &targets, false)?,
+        llr_fit(&states, &targets, true)?,
+    ])
+}
+
+/// The notes' fits: name, place, MSE.
+const NOTES: [(&str, Source, f64); 3] = [
+    (
+        "MSE, 6x6 pyramidal BFs, 200 samples",
+        Source::notes("Ex. 7.1, Fig. 7.3"),
+        4035.0,
+    ),
+    (
+        "MSE, 6x6 normalized RBFs, 200 samples",
+        Source::notes("Ex. 7.1, Fig. 7.5"),
+        4263.0,
+    ),
+    (
+        "MSE, plain LLR K = 5, W = diag(1/2, 1/1.5)",
+        Source::notes("Ex. 7.2, Fig. 7.6"),
+        4018.0,
+    ),
+];
+
+/// Pushes the three MSE checks (the notes' MSE located in the distribution over fresh
+/// draws of the 200 samples) and, when wanted, the heat maps of the function and the fits.
+pub(super) fn fits(report: &mut Report<'_>) -> Result<()> {
+    let mse = replicate(REPLICATIONS, SEED, |_, seed| {
+        Ok(fits_of(seed)?.map(|values| grid_mse(&values)))
+    })?;
+    let column = |k: usize| -> Vec<f64> { mse.iter().map(|m| m[k]).collect() };
+    let clipped = Distribution::of(&column(3), SEED, 4018.0);
+    let shown = fits_of(SEED)?;
+    for (k, (name, source, literature)) in NOTES.iter().enumerate() {
+        let note = match k {
+            2 => format!(
+                "; clipped to the neighbours' values (the toolbox's default, not the notes'): \
+                 median {:.0}, the notes' 4018 at percentile {:.1}",
+                clipped.median, clipped.percentile
+            ),
+            _ => String::new(),
+        };
+        report.push(Check::distribution(
             ROSENBROCK,
+            *source,
             *name,
-            format!("{mse:.0}{note}"),
-            format!("about {literature:.0} (depends on the samples)"),
-            same_order(mse, *literature),
+            format!("seed {SEED}: {:.0}{note}", grid_mse(&shown[k])),
+            format!("{literature:.0} (one draw of the samples)"),
+            Distribution::of(&column(k), SEED, *literature),
         ));
     }
+    let [pyramidal, rbf, local, _] = &shown;
+    let fits = [
+        (&pyramidal, NOTES[0].2),
+        (&rbf, NOTES[1].2),
+        (&local, NOTES[2].2),
+    ];
     if !report.wants_figures() {
         return Ok(());
     }
@@ -168,16 +202,17 @@ pub(super) fn fits(report: &mut Report<'_>) -> Result<()> {
             "the plain affine fit of the 5 nearest samples under W = diag(1/2, 1/1.5)",
         ),
     ];
-    for ((id, title, how), (_, values, literature, _)) in captions.iter().zip(fits) {
+    for ((id, title, how), (values, literature)) in captions.iter().zip(fits) {
         report.figure(map(
             id,
             title.to_string(),
             format!(
-                "{how}. The notes (Matlab): MSE about {literature:.0}; regenerated: {:.0} \
-                 (the MSE depends on the samples; the same order is what to expect).",
+                "{how}. The notes (Matlab): MSE {literature:.0}, one draw of the samples; \
+                 regenerated from seed {SEED}: {:.0} (rlcontrol reproduce locates the notes' \
+                 MSE in the distribution over {REPLICATIONS} draws).",
                 grid_mse(values)
             ),
-            values.clone(),
+            (*values).clone(),
         ));
     }
     Ok(())

@@ -1,10 +1,10 @@
 //! Chapter 4: Monte Carlo policy iteration (Alg. 4.1) on the cleaning robot, compared with the
-//! notes' Table 4.1 as a distribution over many runs: the notes show one representative run
-//! that finds `h*` at iteration 7 and may leave it again, so the checks count how often a run
-//! first reaches `h*` at improvement 6 or later and how often it leaves `h*` again — with
-//! exploring starts over the non-terminal states (the robot's initial states) and over all
-//! states, each from five master seeds (1000 runs each). The Table 4.1 of the report is one
-//! such run, replayed with its seeds.
+//! notes' Ex. 4.1 and Table 4.1 as distributions over many runs: the notes show one
+//! representative run that finds `h*` at iteration 7 and leaves it again, so the checks locate
+//! that 7 in the toolbox's distribution of the improvement first giving `h*` and the leaving
+//! in the distribution of leaving — for both readings of the exploring starts (over the
+//! non-terminal states, the robot's initial states, and over all states), 5000 runs each. The
+//! Table 4.1 of the report is one such run, replayed with its seeds.
 
 use std::ops::ControlFlow;
 
@@ -16,20 +16,24 @@ use crate::mc::McPolicyIteration;
 use crate::mdp::{Environment, FiniteMdp};
 use crate::observe::NoObserver;
 use crate::random::derive_seed;
-use crate::reference::{Check, Figure, Report, q_cell};
+use crate::reference::distribution::replications;
+use crate::reference::{Check, Distribution, Figure, Report, Source, q_cell};
 use crate::solver::Solver;
 use crate::systems::cleaning_robot;
 use crate::tabular::QTable;
 
-/// Master seeds: the experiment file's and this many more after it.
-const SEEDS: u64 = 5;
-/// The improvement from which a first `h*` counts as late as the notes' run (found at 7).
+/// Runs of each reading: the replications of the notes' one representative run (each from
+/// its own seed, `derive_seed(master, i)`; a few seconds in an optimized build, a tenth in a
+/// debug one).
+const REPLICATIONS: usize = replications(5000);
+/// The improvement from which a first `h*` counts as late as the notes' run (found at 7), for
+/// the table.
 const LATE: usize = 6;
-/// A run like the notes' is representative when at least this fraction of runs is as late.
-const REPRESENTATIVE: f64 = 0.25;
+/// The notes' place of the representative run.
+const NOTES: Source = Source::notes("Ex. 4.1, Table 4.1");
 
 /// When each run first reached `h*` and whether it left it again.
-struct Distribution {
+struct RunsToOptimal {
     /// Per run: the improvement `ℓ` (from 1) whose policy `h_ℓ` is first optimal.
     first: Vec<Option<usize>>,
     /// Per run: whether a later improvement left `h*` again.
@@ -38,7 +42,7 @@ struct Distribution {
     improvements: usize,
 }
 
-impl Distribution {
+impl RunsToOptimal {
     /// Reads the policies after each improvement from the wrong-action curves: trial
     /// `ℓ · N_MC` is the first with `h_ℓ`.
     fn of(result: &TabularResult, per_evaluation: usize) -> Self {
@@ -55,18 +59,11 @@ impl Distribution {
             );
             first.push(found);
         }
-        Distribution {
+        RunsToOptimal {
             first,
             left,
             improvements,
         }
-    }
-
-    /// The runs of `self` and `other` together.
-    fn merged(mut self, other: &Distribution) -> Self {
-        self.first.extend_from_slice(&other.first);
-        self.left.extend_from_slice(&other.left);
-        self
     }
 
     fn fraction(&self, count: usize) -> f64 {
@@ -105,6 +102,10 @@ impl Distribution {
 }
 
 /// The checks of chapter 4 and, when figures are wanted, Table 4.1 and the distribution.
+///
+/// Ex. 4.1 says the initial state and action of a trial "are chosen fully randomly among the
+/// possible states and actions": read literally, all states 0-5; read as the robot's initial
+/// states, the non-terminal states 1-4. Both readings run, each over [`REPLICATIONS`] runs.
 pub(super) fn checks(report: &mut Report<'_>) -> Result<()> {
     let config = tabular(MC_FILE)?;
     let TabularAlgorithm::McPolicyIteration(settings) = &config.algorithm else {
@@ -118,56 +119,49 @@ pub(super) fn checks(report: &mut Report<'_>) -> Result<()> {
     let everywhere = robot
         .clone()
         .with_initial_states((0..robot.num_states()).collect())?;
+    let replicated = TabularExperiment {
+        runs: REPLICATIONS,
+        ..config.clone()
+    };
     let mut rows = Vec::new();
     for (starts, mdp) in [
-        ("exploring starts in states 1-4", &robot),
-        ("exploring starts in all states 0-5", &everywhere),
+        ("reading 1, exploring starts in states 1-4", &robot),
+        ("reading 2, exploring starts in all states 0-5", &everywhere),
     ] {
-        // The file's master seed and the next ones.
-        let mut per_seed = Vec::new();
-        let mut first_result = None;
-        for k in 0..SEEDS {
-            let seeded = TabularExperiment {
-                seed: config.seed + k,
-                ..config.clone()
-            };
-            let result = seeded.solve(mdp)?;
-            per_seed.push(Distribution::of(&result, per));
-            first_result.get_or_insert(result);
-        }
-        let result = first_result.expect("at least one seed");
-        let d = per_seed[1..]
-            .iter()
-            .fold(Distribution::of(&result, per), |all, d| all.merged(d));
-        let seeds = per_seed
-            .iter()
-            .map(|d| format!("{:.0}/{:.0}", 100.0 * d.late(), 100.0 * d.leaving()))
-            .collect::<Vec<_>>()
-            .join(", ");
+        let result = replicated.solve(mdp)?;
+        let d = RunsToOptimal::of(&result, per);
         let (counts, never) = d.histogram();
         let histogram = counts
             .iter()
             .map(usize::to_string)
             .collect::<Vec<_>>()
             .join(" ");
-        report.push(Check::statistical(
+        // A run that never reaches h* counts as reaching it after the last improvement.
+        let first: Vec<f64> = d
+            .first
+            .iter()
+            .map(|f| f.unwrap_or(d.improvements + 1) as f64)
+            .collect();
+        report.push(Check::distribution(
             MC,
-            format!("{starts}: first h* at improvement >= {LATE}, h* left again"),
+            NOTES,
+            format!("{starts}: improvement first giving h*"),
             format!(
-                "{:.0}% first at >= {LATE}, {:.0}% leave it ({} runs, seeds {}-{}; per seed % \
-                 late/leaving: {seeds}; first h* at 1..{}: {histogram}; never {never})",
-                100.0 * d.late(),
-                100.0 * d.leaving(),
-                d.first.len(),
-                config.seed,
-                config.seed + SEEDS - 1,
+                "runs first at 1..{}: {histogram}; never {never} (counted as {})",
                 d.improvements,
+                d.improvements + 1
             ),
-            format!(
-                "a representative run finds h* at 7 and may leave it (>= {:.0}% as late, some leave)",
-                100.0 * REPRESENTATIVE
-            ),
-            d.late() >= REPRESENTATIVE && d.leaving() > 0.0,
+            "7 in the notes' representative run",
+            Distribution::of(&first, replicated.seed, 7.0),
+        ));
+        let left: Vec<f64> = d.left.iter().map(|&l| f64::from(u8::from(l))).collect();
+        report.push(Check::distribution(
+            MC,
+            NOTES,
+            format!("{starts}: h* left again after it was found (1 = yes)"),
+            format!("{:.1}% of the runs leave it", 100.0 * d.leaving()),
+            "1: the notes' run leaves h* (x = 1 turns to +1) and returns",
+            Distribution::of(&left, replicated.seed, 1.0),
         ));
         let mut row = vec![starts.to_string()];
         row.extend(counts.iter().map(usize::to_string));
@@ -178,7 +172,7 @@ pub(super) fn checks(report: &mut Report<'_>) -> Result<()> {
         ]);
         rows.push(row);
         if rows.len() == 1 {
-            if let Some(run) = per_seed[0].representative() {
+            if let Some(run) = d.representative() {
                 table_4_1(report, &config, settings, mdp, &result, run)?;
             }
         }
@@ -192,13 +186,11 @@ pub(super) fn checks(report: &mut Report<'_>) -> Result<()> {
             "mc-distribution",
             "MC policy iteration: when runs first reach h*",
             format!(
-                "{} runs of {} trials from each of the master seeds {}-{}, N_MC = {per}, h0 = -1 \
-                 everywhere, first-visit, unvisited pairs at Q = 0 (Alg. 4.1). The notes show \
-                 one representative run that finds h* at iteration 7 and may leave it again.",
-                config.runs,
-                config.trials,
-                config.seed,
-                config.seed + SEEDS - 1
+                "{REPLICATIONS} runs of {} trials from the master seed {}, N_MC = {per}, h0 = -1 \
+                 everywhere, first-visit, unvisited pairs at Q = 0 (Alg. 4.1), for both readings \
+                 of the exploring starts. The notes (Ex. 4.1, Table 4.1) show one \
+                 representative run that finds h* at iteration 7 and leaves it again.",
+                config.trials, config.seed,
             ),
             &header,
             rows,
@@ -240,6 +232,7 @@ fn table_4_1(
     let same = estimates.last() == Some(&result.runs[run].final_q);
     report.push(Check::new(
         MC,
+        Source::Toolbox,
         format!("Table 4.1 run (run {run}) replayed from its seeds"),
         if same {
             "same final Q-table".to_string()

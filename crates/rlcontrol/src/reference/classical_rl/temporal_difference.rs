@@ -1,16 +1,20 @@
 //! Chapters 5–6: Q-learning (Ex. 5.1), Q(λ) (Ex. 6.2) and experience replay (Ex. 6.4) on the
 //! cleaning robot, compared with the notes by the statistic the notes quote: the trial at
 //! which the *mean curve* of the number of non-optimal greedy actions reaches 0 with its 95%
-//! interval collapsed — the greedy policy optimal in all 30 runs at once. Thirty runs are
-//! few, so each experiment runs from five master seeds (the file's seed and the next four)
-//! and the checks give the statistic of every seed and their median. Also the learning curves
-//! of Fig. 5.1, 6.2 and 6.5 (from the file's seed), and the notes' cost of a step of
-//! Q-learning and SARSA in Q-function evaluations.
+//! interval collapsed — the greedy policy optimal in all 30 runs at once. The notes' figure is
+//! one draw of that statistic, so each experiment is replicated 1000 times (each replication
+//! the notes' 30 runs) and the checks locate the notes' number in the toolbox's distribution
+//! (`reference::distribution`), with the ratios where the notes make a relative claim: Q(λ)
+//! against Q-learning (Ex. 6.2: 22 against 42 trials) and replay against Q(λ) (Ex. 6.4:
+//! slightly better, not by much). Ex. 6.4 in both readings: 10 whole trials replayed backward
+//! at each trial's end (the file's) and Alg. 6.3's `N = 10` samples after every step. Also the
+//! learning curves of Fig. 5.1, 6.2 and 6.5 (from the files' seeds), and the notes' cost of a
+//! step of Q-learning and SARSA in Q-function evaluations.
 
 use std::ops::ControlFlow;
 
 use super::{Q_LAMBDA_FILE, Q_LEARNING_FILE, QL, QLAMBDA, REPLAY, REPLAY_FILE, tabular};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::experiment::{Metric, TabularAlgorithm, TabularExperiment, TabularResult};
 use crate::explore::{Exploration, Schedule};
 use crate::learning::{Agent, run_trials};
@@ -18,103 +22,80 @@ use crate::mdp::Environment;
 use crate::numeric::compact as number;
 use crate::observe::NoObserver;
 use crate::random::derive_seed;
-use crate::reference::{Check, Curve, Figure, Report};
+use crate::reference::distribution::{replicate, replications};
+use crate::reference::{Check, Curve, Distribution, Figure, Report, Source};
 use crate::solver::Solver;
 use crate::systems::{cleaning_robot, random_mdp};
-use crate::td::{QLearning, Sarsa};
+use crate::td::{ExperienceReplay, QLearning, ReplayOrder, ReplayUnit, ReplayWhen, Sarsa};
 
-/// Master seeds: the experiment file's and this many more after it.
-const SEEDS: u64 = 5;
+/// Replications of each experiment: each is the notes' experiment of 30 runs, from the seed
+/// `derive_seed(file seed, i)` — the same seeds for every learner, so ratios pair
+/// replications that share a seed. Seconds in all in an optimized build (a tenth of them in
+/// a debug one).
+const REPLICATIONS: usize = replications(1000);
 
-/// When the policy was optimal in every run of one experiment.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct AllRuns {
-    /// The first trial at which every run's greedy policy is optimal (the mean curve of
-    /// wrong actions is 0 and its interval a line).
-    reached: Option<usize>,
-    /// The trial from which every run stays optimal to the end.
-    stays: Option<usize>,
-}
+/// The notes' places of each experiment.
+const QL_NOTES: Source = Source::notes("Ex. 5.1, Fig. 5.1");
+const QLAMBDA_NOTES: Source = Source::notes("Ex. 6.2, Fig. 6.2");
+const REPLAY_NOTES: Source = Source::notes("Ex. 6.4, Fig. 6.5");
 
-impl AllRuns {
-    fn of(result: &TabularResult) -> Self {
-        let o = &result.optimality;
-        AllRuns {
-            reached: o.mean_curve_optimal_at,
-            stays: o
-                .optimal_from
-                .iter()
-                .copied()
-                .collect::<Option<Vec<usize>>>()
-                .and_then(|from| from.into_iter().max()),
-        }
-    }
-}
-
-/// One experiment run from every master seed.
-struct Seeded {
+/// One experiment, from the file's own seed (for the figures) and replicated.
+struct Replicated {
     config: TabularExperiment,
     /// The result of the file's own seed.
     first: TabularResult,
-    /// The statistic of every seed, in seed order.
-    all_runs: Vec<AllRuns>,
+    /// Per replication: the first trial at which every run's greedy policy is optimal (the
+    /// mean curve of wrong actions is 0 and its interval a line); a replication whose runs
+    /// are never all optimal counts as the trial after the last.
+    reached: Vec<f64>,
 }
 
-impl Seeded {
-    fn run(file: (&str, &str)) -> Result<Self> {
-        let config = tabular(file)?;
+impl Replicated {
+    /// Runs `config` from its seed and [`REPLICATIONS`] times from derived seeds.
+    fn run(config: TabularExperiment) -> Result<Self> {
         let robot = cleaning_robot();
-        let mut first = None;
-        let mut all_runs = Vec::new();
-        for k in 0..SEEDS {
-            let seeded = TabularExperiment {
-                seed: config.seed + k,
+        let first = config.solve(&robot)?;
+        let never = (config.trials + 1) as f64;
+        let reached = replicate(REPLICATIONS, config.seed, |_, seed| {
+            let replication = TabularExperiment {
+                seed,
                 ..config.clone()
             };
-            let result = seeded.solve(&robot)?;
-            all_runs.push(AllRuns::of(&result));
-            first.get_or_insert(result);
-        }
-        Ok(Seeded {
-            first: first.expect("at least one seed"),
+            let result = replication.solve(&robot)?;
+            Ok(result
+                .optimality
+                .mean_curve_optimal_at
+                .map_or(never, |t| t as f64))
+        })?;
+        Ok(Replicated {
             config,
-            all_runs,
+            first,
+            reached,
         })
     }
 
-    /// The median over the seeds of the trial at which all runs are optimal (a seed whose
-    /// runs never are all optimal counts as after the last trial); `None` when that median is
-    /// such a seed.
-    fn median_reached(&self) -> Option<usize> {
-        let mut values: Vec<usize> = self
-            .all_runs
-            .iter()
-            .map(|a| a.reached.unwrap_or(usize::MAX))
-            .collect();
-        values.sort_unstable();
-        let median = values[values.len() / 2];
-        (median != usize::MAX).then_some(median)
+    /// The experiment of `file`, replicated.
+    fn of_file(file: (&str, &str)) -> Result<Self> {
+        Replicated::run(tabular(file)?)
     }
 
-    /// `trial 23, 31, 19, 40, 28 (seeds 1-5), median 28; stays from 23, ...`.
-    fn describe(&self) -> String {
-        let list = |pick: fn(&AllRuns) -> Option<usize>| {
-            self.all_runs
-                .iter()
-                .map(|a| pick(a).map_or("never".to_string(), |t| t.to_string()))
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
+    /// The replications that are never all optimal, counted as the trial after the last.
+    fn never(&self) -> String {
+        let never = (self.config.trials + 1) as f64;
+        let count = self.reached.iter().filter(|&&t| t == never).count();
         format!(
-            "all {} runs optimal at trial {} (seeds {}-{}; median {}); staying so from {}",
-            self.config.runs,
-            list(|a| a.reached),
-            self.config.seed,
-            self.config.seed + SEEDS - 1,
-            self.median_reached()
-                .map_or("never".to_string(), |t| t.to_string()),
-            list(|a| a.stays),
+            "{count} of {} replications never all optimal (counted as {never})",
+            self.reached.len()
         )
+    }
+
+    /// Per replication, this experiment's trial over `other`'s (the same seed).
+    fn ratios(&self, other: &Replicated) -> Vec<f64> {
+        self.reached
+            .iter()
+            .zip(&other.reached)
+            .map(|(a, b)| a / b)
+            .collect()
     }
 
     /// The mean curve of `metric` with its band, for a figure.
@@ -123,44 +104,105 @@ impl Seeded {
     }
 }
 
+/// The median of `values`.
+fn median(values: &[f64]) -> f64 {
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    sorted.get(sorted.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
+/// The experience-replay experiment in the reading of Alg. 6.3: `N = 10` samples replayed
+/// after every step (the 10 most recent, newest first), instead of the file's 10 whole
+/// trials at each trial's end.
+fn per_step_replay(file: &TabularExperiment) -> Result<TabularExperiment> {
+    let TabularAlgorithm::Replay(settings) = &file.algorithm else {
+        return Err(Error::Unsupported(format!(
+            "experiments/{} is not experience replay",
+            REPLAY_FILE.0
+        )));
+    };
+    Ok(TabularExperiment {
+        algorithm: TabularAlgorithm::Replay(ExperienceReplay {
+            unit: ReplayUnit::Samples,
+            when: ReplayWhen::EveryStep,
+            order: ReplayOrder::Backward,
+            ..*settings
+        }),
+        ..file.clone()
+    })
+}
+
 /// The checks of Ex. 5.1, 6.2 and 6.4 and, when wanted, Fig. 5.1, 6.2 and 6.5.
 pub(super) fn checks(report: &mut Report<'_>) -> Result<()> {
-    let q_learning = Seeded::run(Q_LEARNING_FILE)?;
-    let median = q_learning.median_reached();
-    report.push(Check::statistical(
+    let q_learning = Replicated::of_file(Q_LEARNING_FILE)?;
+    let seed = q_learning.config.seed;
+    report.push(Check::distribution(
         QL,
-        "trial at which the policy is optimal in all runs",
-        q_learning.describe(),
+        QL_NOTES,
+        "trial at which the policy is optimal in all 30 runs",
+        q_learning.never(),
         "about 42 (the mean curve of wrong actions reaches 0, its interval collapsed)",
-        median.is_some_and(|t| (34..=50).contains(&t)),
+        Distribution::of(&q_learning.reached, seed, 42.0),
     ));
 
-    let q_lambda = Seeded::run(Q_LAMBDA_FILE)?;
-    let lambda_median = q_lambda.median_reached();
-    report.push(Check::statistical(
+    let q_lambda = Replicated::of_file(Q_LAMBDA_FILE)?;
+    report.push(Check::distribution(
         QLAMBDA,
-        "trial at which the policy is optimal in all runs",
-        q_lambda.describe(),
-        "at most 22 (a fully optimal policy within 22 trials in all 30 runs)",
-        lambda_median.is_some_and(|t| t <= 22),
+        QLAMBDA_NOTES,
+        "trial at which the policy is optimal in all 30 runs",
+        q_lambda.never(),
+        "at most 22 (a fully optimal policy after at most 22 trials in all 30 runs)",
+        Distribution::of(&q_lambda.reached, seed, 22.0),
+    ));
+    report.push(Check::distribution(
+        QLAMBDA,
+        QLAMBDA_NOTES,
+        "that trial, Q(lambda) over Q-learning (same seed)",
+        "",
+        "22/42 = 0.52 (illustrative; the notes: not statistically significant)",
+        Distribution::of(&q_lambda.ratios(&q_learning), seed, 22.0 / 42.0),
     ));
 
-    let replay = Seeded::run(REPLAY_FILE)?;
-    let replay_median = replay.median_reached();
-    report.push(Check::statistical(
-        REPLAY,
-        "trial at which the policy is optimal in all runs",
-        replay.describe(),
-        "a little better than Q(lambda) (median over the seeds at most Q(lambda)'s)",
-        match (replay_median, lambda_median) {
-            (Some(r), Some(l)) => r <= l,
-            _ => false,
-        },
-    ));
+    let whole_trials = Replicated::of_file(REPLAY_FILE)?;
+    let per_step = Replicated::run(per_step_replay(&whole_trials.config)?)?;
+    for (reading, replay) in [
+        (
+            "reading 1, 10 whole trials at each trial's end",
+            &whole_trials,
+        ),
+        (
+            "reading 2 (Alg. 6.3), 10 samples after every step",
+            &per_step,
+        ),
+    ] {
+        let ratios = replay.ratios(&q_lambda);
+        let middle = median(&ratios);
+        report.push(Check::distribution(
+            REPLAY,
+            REPLAY_NOTES,
+            format!("{reading}: all-runs-optimal trial, replay over Q(lambda)"),
+            replay.never(),
+            "not by much: no difference (ratio 1) typical",
+            Distribution::of(&ratios, seed, 1.0),
+        ));
+        report.push(Check::claim(
+            REPLAY,
+            REPLAY_NOTES,
+            format!("{reading}: replay better than Q(lambda)"),
+            format!(
+                "median ratio {} (median trial {} against {})",
+                number((middle * 1000.0).round() / 1000.0),
+                number(median(&replay.reached)),
+                number(median(&q_lambda.reached))
+            ),
+            "slightly better than Q(lambda): median ratio below 1",
+            middle < 1.0,
+        ));
+    }
 
     cost_checks(report, &q_learning)?;
     if report.wants_figures() {
-        figures(report, &q_learning, &q_lambda, &replay);
+        figures(report, &q_learning, &q_lambda, &whole_trials);
     }
     Ok(())
 }
@@ -192,7 +234,7 @@ fn per_step<A: Agent<usize, usize>>(
 
 /// The notes' cost model of TD (Q-function evaluations per step): Q-learning `1 + 2|U|`
 /// greedy, `1 + |U|` exploring; SARSA `2 + |U|` and `2`, counted by the learners themselves.
-fn cost_checks(report: &mut Report<'_>, q_learning: &Seeded) -> Result<()> {
+fn cost_checks(report: &mut Report<'_>, q_learning: &Replicated) -> Result<()> {
     let actions = 3u64;
     let exploration = |epsilon| Exploration::epsilon_greedy(Schedule::constant(epsilon));
     let alpha = Schedule::constant(0.5);
@@ -234,6 +276,7 @@ fn cost_checks(report: &mut Report<'_>, q_learning: &Seeded) -> Result<()> {
     let expected = [1 + 2 * actions, 1 + actions].map(|c| c as f64);
     report.push(Check::new(
         QL,
+        Source::notes("§5.2"),
         "cost per step, |U| = 3: greedy, exploring",
         format!("{}, {}{run}", number(q[0]), number(q[1])),
         format!("1+2|U| = {}, 1+|U| = {}", expected[0], expected[1]),
@@ -255,6 +298,7 @@ fn cost_checks(report: &mut Report<'_>, q_learning: &Seeded) -> Result<()> {
     let expected = [2 + actions, 2].map(|c| c as f64);
     report.push(Check::new(
         "§5 SARSA (Alg. 5.2)",
+        Source::notes("§5.2"),
         "cost per step, |U| = 3: greedy, exploring",
         format!("{}, {}", number(sarsa[0]), number(sarsa[1])),
         format!("2+|U| = {}, 2", expected[0]),
@@ -264,8 +308,8 @@ fn cost_checks(report: &mut Report<'_>, q_learning: &Seeded) -> Result<()> {
 }
 
 /// `, all runs optimal at trial t` of the file's seed, for captions.
-fn regenerated(seeded: &Seeded) -> String {
-    match seeded.all_runs[0].reached {
+fn regenerated(seeded: &Replicated) -> String {
+    match seeded.first.optimality.mean_curve_optimal_at {
         Some(t) => format!(
             "Regenerated (seed {}): all {} runs optimal at trial {t}.",
             seeded.config.seed, seeded.config.runs
@@ -277,7 +321,12 @@ fn regenerated(seeded: &Seeded) -> String {
     }
 }
 
-fn figures(report: &mut Report<'_>, q_learning: &Seeded, q_lambda: &Seeded, replay: &Seeded) {
+fn figures(
+    report: &mut Report<'_>,
+    q_learning: &Replicated,
+    q_lambda: &Replicated,
+    replay: &Replicated,
+) {
     let setup = "Cleaning robot, gamma = 0.5, alpha = epsilon = 1 at first, both multiplied by \
                  0.99 after every trial, trials from a uniformly random non-terminal state; mean \
                  over 30 runs with its 95% confidence interval.";
