@@ -151,7 +151,13 @@ fn other_kinds() -> Outcome {
         .collect();
     let time: Vec<f64> = (0..50).map(|k| k as f64 * 0.005).collect();
     Outcome {
-        checks: vec![Check::equal("§8 page", "a check", "1", "1")],
+        checks: vec![Check::equal(
+            "§8 page",
+            rlcontrol::reference::Source::Toolbox,
+            "a check",
+            "1",
+            "1",
+        )],
         figures: vec![
             Figure {
                 id: "heat-map".into(),

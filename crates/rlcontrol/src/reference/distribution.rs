@@ -116,7 +116,7 @@ impl Distribution {
 /// A fraction as a percentage: `0.2%`, `37%`, `<0.1%`.
 fn percent(fraction: f64) -> String {
     match fraction {
-        f if f == 0.0 => "0%".into(),
+        0.0 => "0%".into(),
         f if f < 0.001 => "<0.1%".into(),
         f if f < 0.1 => format!("{:.1}%", 100.0 * f),
         f => format!("{:.0}%", 100.0 * f),
