@@ -1,6 +1,6 @@
 //! The text of `rlcontrol reproduce` and of `str()` of the Python package's `Reproduction`,
 //! within [`WIDTH`] columns: by default one line per section with its counts and the checks
-//! worth reading (every failure and every statistical comparison), with `verbose` the table
+//! worth reading (every failure and every comparison with the literature), with `verbose` the table
 //! of every check. Cells wrap at spaces, never inside a word ([`WrappedTable`]).
 
 use rlcontrol::reference::{Check, Summary, Verdict};
@@ -174,7 +174,7 @@ fn wrapped(out: &mut String, indent: usize, text: &str) {
 }
 
 /// The text of a reproduction: by default a line per section (its counts and seconds)
-/// followed by its failures and statistical comparisons, then the totals (exact checks,
+/// followed by its failures and its comparisons with the literature, then the totals (exact checks,
 /// comparisons with the literature by source, own thresholds) and every literature value the
 /// toolbox's distribution does not reproduce; with `verbose` the table of every check instead
 /// of the selection. Fits [`WIDTH`] columns.
@@ -184,9 +184,13 @@ pub fn reproduction_text(runs: &[SectionRun], seconds: f64, verbose: bool) -> St
         let checks = &run.outcome.checks;
         let heading = format!("{} ({:.1} s): {}", run.section, run.seconds, counts(checks));
         wrapped(&mut out, 0, &heading);
+        // By default: failures and the comparisons with the literature (the toolbox's own
+        // thresholds are counted in the heading, listed with --verbose).
         let shown: Vec<&Check> = checks
             .iter()
-            .filter(|c| verbose || c.verdict() != Verdict::Pass)
+            .filter(|c| {
+                verbose || c.verdict() == Verdict::Fail || (!c.exact && c.source.is_literature())
+            })
             .collect();
         if shown.is_empty() {
             continue;
@@ -226,7 +230,8 @@ pub fn reproduction_text(runs: &[SectionRun], seconds: f64, verbose: bool) -> St
     }
     if !verbose {
         out.push_str(
-            "every check: --verbose (Python: r.text(verbose=True)); figures: --report DIR\n",
+            "every check, the own thresholds too: --verbose (Python: r.text(verbose=True)); \
+             figures: --report DIR\n",
         );
     }
     out
