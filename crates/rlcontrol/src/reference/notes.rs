@@ -32,15 +32,16 @@ pub const ALGORITHMS: &[&str] = &[
 /// The notes' chapters and sections.
 pub const SECTIONS: &[&str] = &[
     "1", "1.1", "1.2", "1.3", "1.4", "1.5", "2", "2.1", "2.2", "2.3", "2.4", "3", "3.1", "3.2",
-    "3.3", "4", "4.1", "4.2", "4.3", "5", "5.1", "5.2", "6", "6.1", "6.2", "6.3", "7", "7.1",
-    "7.2", "7.3", "8", "8.1", "8.2", "8.3", "9", "9.1", "9.2", "9.3", "9.4", "10", "10.1", "10.2",
+    "3.3", "3.4", "3.5", "3.6", "4", "4.1", "4.2", "4.3", "5", "5.1", "5.2", "6", "6.1", "6.2",
+    "6.3", "6.4", "7", "7.1", "7.2", "7.3", "8", "8.1", "8.2", "8.3", "8.4", "9", "9.1", "9.2",
+    "9.3", "9.4", "10", "10.1", "10.2",
 ];
 
 /// The notes' equations that the toolbox cites.
 pub const EQUATIONS: &[&str] = &["2.1", "3.11", "7.5", "8.4", "8.5"];
 
 /// The kind of a numbered place of the notes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Kind {
     /// `Ex. N.M` (`Example N.M` in the notes).
     Example,
@@ -253,7 +254,8 @@ mod tests {
             ] {
                 for prefix in prefixes {
                     for number in numbers_after(text, prefix) {
-                        if path.ends_with("notes.rs") {
+                        // The citation checkers' own tests cite places that do not exist.
+                        if path.ends_with("notes.rs") || path.ends_with("caption_numbers.rs") {
                             continue;
                         }
                         assert!(

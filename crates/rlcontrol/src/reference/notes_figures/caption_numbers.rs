@@ -1,49 +1,15 @@
 //! Every figure and table whose title or caption names the notes cites only figure, table,
-//! example, algorithm and section numbers that the notes have. The numbers are read from the
-//! notes' text (`../shared/notes/*.txt` beside the repository, or `RLCONTROL_NOTES_DIR`) when it
-//! is there, and from [`NOTES_NUMBERS`] otherwise (as in CI), which the first case checks
-//! against the text. Captions are taken from the figures of the fast sections as computed and,
-//! for the slow ones, from the string literals of `src/reference/` that mention the notes.
+//! example, algorithm and section numbers that the notes have: those of
+//! [`crate::reference::notes`], whose own test holds them to the notes' text when it is at
+//! hand. Captions are taken from the figures of the fast sections as computed (ranges such as
+//! `Figs. 6.3-6.4` included) and, for the slow ones, from the string literals of
+//! `src/reference/` that mention the notes.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
+use crate::reference::notes::Kind;
 use crate::reference::{Figure, select};
-
-/// The notes' numbers, extracted from their text: captions (`Figure 6.2:`), `Table`,
-/// `Example`, `Algorithm` headings, and section headings (`8.3 Theoretical …`).
-const NOTES_NUMBERS: [(Kind, &str); 5] = [
-    (
-        Kind::Figure,
-        "1.1 1.2 1.3 1.4 1.5 2.1 2.2 2.3 2.4 2.5 3.1 3.2 5.1 6.1 6.2 6.3 6.4 6.5 6.6 6.7 7.1 7.2 \
-         7.3 7.4 7.5 7.6 8.1 8.2 8.3 8.4",
-    ),
-    (Kind::Table, "2.1 3.1 3.2 4.1"),
-    (
-        Kind::Example,
-        "2.1 2.2 2.3 3.1 3.2 3.3 4.1 5.1 6.1 6.2 6.3 6.4 7.1 7.2 7.3 8.1 8.2",
-    ),
-    (
-        Kind::Algorithm,
-        "3.1 3.2 3.3 3.4 3.5 3.6 4.1 4.2 5.1 5.2 6.1 6.2 6.3 6.4 8.1 8.2 8.3 8.4 9.1 9.2 9.3 \
-         10.1 10.2",
-    ),
-    (
-        Kind::Section,
-        "1.1 1.2 1.3 1.4 1.5 2.1 2.2 2.3 2.4 3.1 3.2 3.3 3.4 3.5 3.6 4.1 4.2 4.3 5.1 5.2 6.1 6.2 \
-         6.3 6.4 7.1 7.2 7.3 8.1 8.2 8.3 8.4 9.1 9.2 9.3 9.4 10.1 10.2",
-    ),
-];
-
-/// What a number cites.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-enum Kind {
-    Figure,
-    Table,
-    Example,
-    Algorithm,
-    Section,
-}
 
 /// The words that introduce a citation, longest first.
 const WORDS: [(&str, Kind); 11] = [
@@ -101,62 +67,19 @@ fn citations(text: &str) -> Vec<(Kind, String)> {
     out
 }
 
-/// The notes' text, when it is beside the repository (or in `RLCONTROL_NOTES_DIR`).
-fn notes_text() -> Option<String> {
-    let dir = std::env::var_os("RLCONTROL_NOTES_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/notes"));
-    let mut text = String::new();
-    for entry in std::fs::read_dir(dir).ok()?.flatten() {
-        if entry.path().extension().is_some_and(|e| e == "txt") {
-            text.push_str(&std::fs::read_to_string(entry.path()).ok()?);
-        }
-    }
-    (!text.is_empty()).then_some(text)
-}
-
-/// The numbers of the notes' text: `Figure c.n:` captions, `Table`, `Example`, `Algorithm`
-/// and section headings at the start of a line.
-fn numbers_of_text(text: &str) -> BTreeSet<(Kind, String)> {
-    let mut out = BTreeSet::new();
-    for line in text.lines() {
-        let number_after = |prefix: &str| -> Option<String> {
-            let rest = line.strip_prefix(prefix)?;
-            let n: String = rest
-                .chars()
-                .take_while(|c| c.is_ascii_digit() || *c == '.')
-                .collect();
-            let n = n.trim_end_matches('.').to_string();
-            n.contains('.').then_some(n)
-        };
-        for (prefix, kind) in [
-            ("Figure ", Kind::Figure),
-            ("Table ", Kind::Table),
-            ("Example ", Kind::Example),
-            ("Algorithm ", Kind::Algorithm),
-        ] {
-            if let Some(n) = number_after(prefix) {
-                let rest = &line[prefix.len() + n.len()..];
-                if kind != Kind::Figure || rest.starts_with(':') {
-                    out.insert((kind, n));
-                }
-            }
-        }
-        if let Some(n) = number_after("") {
-            let rest = &line[n.len()..];
-            if rest.starts_with(' ') && rest[1..].starts_with(|c: char| c.is_ascii_uppercase()) {
-                out.insert((Kind::Section, n));
-            }
-        }
-    }
-    out
-}
-
-fn table_numbers() -> BTreeSet<(Kind, String)> {
-    NOTES_NUMBERS
-        .iter()
-        .flat_map(|(kind, list)| list.split_whitespace().map(|n| (*kind, n.to_string())))
-        .collect()
+/// The places the notes have ([`crate::reference::notes`]'s lists, which its own test holds
+/// to the notes' text when it is at hand).
+fn known_places() -> BTreeSet<(Kind, String)> {
+    [
+        Kind::Figure,
+        Kind::Table,
+        Kind::Example,
+        Kind::Algorithm,
+        Kind::Section,
+    ]
+    .into_iter()
+    .flat_map(|kind| kind.known().iter().map(move |n| (kind, n.to_string())))
+    .collect()
 }
 
 /// The string literals of a Rust source (roughly: `"…"` with escapes and line continuations).
@@ -237,7 +160,7 @@ fn citations_are_read_and_unknown_numbers_are_caught() {
     ];
     let expected: Vec<(Kind, String)> = expected.iter().map(|(k, n)| (*k, n.to_string())).collect();
     assert_eq!(found, expected);
-    let known = table_numbers();
+    let known = known_places();
     assert!(unknown("Fig. 6.1 and Table 2.1 of the notes", &known).is_empty());
     assert_eq!(
         unknown("the notes' Fig. 6.9, Table 4.2 and Ex. 9.1", &known).len(),
@@ -251,24 +174,7 @@ fn citations_are_read_and_unknown_numbers_are_caught() {
 
 #[test]
 fn every_caption_naming_the_notes_cites_numbers_the_notes_have() {
-    let table = table_numbers();
-    let known = match notes_text() {
-        Some(text) => {
-            let extracted = numbers_of_text(&text);
-            assert_eq!(
-                table, extracted,
-                "NOTES_NUMBERS differs from the numbers of the notes' text"
-            );
-            extracted
-        }
-        None => {
-            eprintln!(
-                "the notes' text is not beside the repository: citations are checked against \
-                 the table of their numbers in this test"
-            );
-            table
-        }
-    };
+    let known = known_places();
     // The figures of the fast sections, as computed.
     let mut figures: Vec<Figure> = Vec::new();
     for spec in ["1", "4"] {
