@@ -20,7 +20,7 @@ use clap::Args;
 use rlcontrol::reference::{Check, Options, Summary, select};
 use rlcontrol_report::page::check_page;
 use rlcontrol_report::reproduction::{SectionRun, checks, summary_json, write_report};
-use rlcontrol_report::text::reproduction_text;
+use rlcontrol_report::text::{reproduction_text, wrap};
 
 /// Options of `reproduce`.
 #[derive(Debug, Args)]
@@ -59,8 +59,7 @@ pub fn run(args: &ReproduceArgs) -> Result<ExitCode> {
     let mut runs: Vec<SectionRun> = Vec::new();
     for &section in &sections {
         eprintln!("{section} ...");
-        let mut progress =
-            |c: &Check| eprintln!("  {:<7} {}: {}", c.verdict().as_str(), c.section, c.name);
+        let mut progress = |c: &Check| eprintln!("{}", progress_line(c));
         let options = Options {
             figures: args.report.is_some(),
             thorough: args.thorough,
@@ -98,4 +97,44 @@ pub fn run(args: &ReproduceArgs) -> Result<ExitCode> {
     } else {
         ExitCode::FAILURE
     })
+}
+
+/// The width of the progress lines, as of the summary.
+const WIDTH: usize = 100;
+
+/// A finished check as `reproduce` reports it on standard error: its verdict, then its
+/// section and name wrapped to [`WIDTH`] columns under the name.
+fn progress_line(check: &Check) -> String {
+    let indent = 2 + 8 + 1;
+    let lines = wrap(
+        &format!("{}: {}", check.section, check.name),
+        WIDTH - indent,
+    );
+    let mut out = format!("  {:<8} {}", check.verdict().as_str(), lines[0]);
+    for line in &lines[1..] {
+        out.push('\n');
+        out.push_str(&" ".repeat(indent));
+        out.push_str(line);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rlcontrol::reference::Source;
+
+    #[test]
+    fn progress_lines_fit_the_width() {
+        let sections = select(Some("4")).unwrap();
+        let name = "reading 2 (Alg. 6.3), 10 samples after every step: all-runs-optimal trial, \
+                    replay over Q(lambda), a name long enough to need a third line of its own";
+        let check = Check::equal(sections[0].name, Source::Toolbox, name, "1", "1");
+        let text = progress_line(&check);
+        assert!(text.lines().count() >= 2, "{text}");
+        assert!(text.lines().all(|l| l.chars().count() <= WIDTH), "{text}");
+        assert!(text.starts_with("  pass     "), "{text}");
+        let words: Vec<&str> = text.split_whitespace().skip(1).collect();
+        assert_eq!(words.join(" "), format!("{}: {name}", sections[0].name));
+    }
 }
