@@ -2,16 +2,10 @@
 //! one-line errors of bad input.
 
 use std::path::Path;
-use std::process::{Command, Output};
 
 use serde_json::Value;
 
-fn rlcontrol(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rlcontrol"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
+use crate::support::rlcontrol;
 
 fn json(args: &[&str]) -> Value {
     let out = rlcontrol(args);

@@ -1,16 +1,10 @@
 //! End-to-end tests of `run` and `learn`.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use serde_json::Value;
 
-fn rlcontrol(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rlcontrol"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
+use crate::support::rlcontrol;
 
 fn success(args: &[&str]) -> String {
     let out = rlcontrol(args);

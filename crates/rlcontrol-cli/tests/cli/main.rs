@@ -2,6 +2,8 @@
 //! module (`cargo test -p rlcontrol-cli --test cli robustness_cli::` runs one). One binary
 //! links the CLI's dependencies once instead of once per file.
 
+mod support;
+
 mod cli;
 mod interrupt_cli;
 mod learning_cli;

@@ -2,14 +2,9 @@
 //! `neural` it fits, is reproducible from its seed and refuses its flags elsewhere; without the
 //! feature it says which build has it, in one line.
 
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn rlcontrol(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rlcontrol"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
+use crate::support::rlcontrol;
 
 /// A small neural fit of the DC motor: 400 samples, 2 iterations of 20 epochs.
 const SMALL: &[&str] = &[

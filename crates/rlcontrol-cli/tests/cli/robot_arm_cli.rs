@@ -2,16 +2,11 @@
 //! greedy policy per torque, planning and online learning, and one-line errors for what a
 //! system with two inputs cannot take.
 
-use std::process::{Command, Output};
+use std::process::Output;
 
 use serde_json::Value;
 
-fn rlcontrol(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rlcontrol"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
+use crate::support::rlcontrol;
 
 fn succeeded(args: &[&str]) -> Output {
     let out = rlcontrol(args);

@@ -1,14 +1,7 @@
 //! `rlcontrol run` on a sweep file: the dry run lists cells and writes nothing; the run writes
 //! the tidy table, the summary and the plots, and refuses to overwrite them unasked.
 
-use std::process::{Command, Output};
-
-fn rlcontrol(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rlcontrol"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
+use crate::support::rlcontrol;
 
 const SWEEP: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
