@@ -2331,7 +2331,9 @@ class FittedQIteration(_SampleMethod):
 
 @final
 class Lspi(_SampleMethod):
-    """Least-squares policy iteration (Alg. 8.4) with a linear basis (default 15 × 9 RBFs)."""
+    """Least-squares policy iteration (Alg. 8.4) with a linear basis (default: the system's
+    RBFs, 15 × 9 on the DC motor). ``fit(..., system=...)`` without ``ridge`` uses the
+    system's ridge: 1e-6 on the double integrator, 0 elsewhere."""
 
     def __new__(
         cls,

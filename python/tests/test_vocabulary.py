@@ -136,6 +136,25 @@ def test_system_presets_reach_every_front_end(cli):
     assert arm["algorithm"]["steps"] == 300
     assert rlcontrol.preset("robot-arm", "cross-entropy")["algorithm"]["steps"] == 300
     assert rlcontrol.preset("dc-motor", "cross-entropy")["algorithm"].get("steps") is None
+    # LSPI on the double integrator: 9 x 9 RBFs and the ridge 1e-6 of the search in
+    # docs/algorithms.md; every other system solves without a ridge, as Alg. 8.4 does.
+    integrator = cli("fit", "double-integrator", "--algorithm", "lspi", "--show-settings")
+    assert integrator["approximator"]["centres"] == [9, 9]
+    assert integrator["algorithm"]["ridge"] == 1e-6
+    assert integrator == rlcontrol.preset("double-integrator", "lspi")
+    assert cli("fit", "dc-motor", "--algorithm", "lspi", "--show-settings")["algorithm"]["ridge"] == 0.0
+    given = cli("fit", "double-integrator", "--algorithm", "lspi", "--ridge", "0", "--show-settings")
+    assert given["algorithm"]["ridge"] == 0.0
+
+
+def test_python_lspi_takes_the_systems_ridge_unless_given():
+    integrator = rlcontrol.systems.build("double-integrator")
+    samples = rlcontrol.collect_samples(integrator, 2000)
+    preset = rlcontrol.Lspi(max_iterations=3).fit(samples, system=integrator)
+    assert preset.ridge == 1e-6
+    assert rlcontrol.Lspi(max_iterations=3, ridge=0.0).fit(samples, system=integrator).ridge == 0.0
+    # Without a system (arrays only) the struct's default, 0.
+    assert rlcontrol.Lspi(max_iterations=3).fit(samples, gamma=0.9).ridge == 0.0
 
 
 @pytest.mark.parametrize(

@@ -76,9 +76,10 @@ settings_class! {
     /// Least-squares policy iteration (Alg. 8.4): `θ_{k+1} = LSTD-Q(h_k)`, `h_{k+1}` greedy,
     /// until θ or the policy on the samples stops changing.
     Lspi(rlcontrol::offline::Lspi) {
-        /// Fits a linear `approximator` (default: 15 × 9 normalized RBFs) to `samples`; the
-        /// other arguments as `FittedQIteration.fit`. `observer(iteration, residual)` sees
-        /// `‖θ_{k+1} − θ_k‖∞`.
+        /// Fits a linear `approximator` (default: the system's normalized RBFs, 15 × 9 on the
+        /// DC motor) to `samples`; the other arguments as `FittedQIteration.fit`. With a
+        /// `system` and no `ridge` keyword, the system's ridge (1e-6 on the double integrator,
+        /// 0 elsewhere). `observer(iteration, residual)` sees `‖θ_{k+1} − θ_k‖∞`.
         #[pyo3(signature = (samples, *, approximator=None, actions=None, system=None, gamma=None, bounds=None, observer=None))]
         #[allow(clippy::too_many_arguments)]
         fn fit(
@@ -92,8 +93,16 @@ settings_class! {
             bounds: Option<(Vec<f64>, Vec<f64>)>,
             observer: Option<Py<PyAny>>,
         ) -> PyResult<FitResult> {
+            // The system's ridge (the double integrator's) unless `ridge` was given.
+            let settings = match system.and_then(|s| s.cast::<crate::systems::PySystem>().ok()) {
+                Some(system) => {
+                    let given: Vec<&str> = self.given.iter().map(String::as_str).collect();
+                    rlcontrol::experiment::presets::lspi_ridge(self.inner.clone(), &system.get().system.preset(), &given)
+                }
+                None => self.inner.clone(),
+            };
             let (p, spec) = prepare(py, samples, actions, approximator, "lspi", system, gamma.map(|g| g.0), bounds)?;
-            super::fit_samples(py, SampleMethod::Lspi(self.inner.clone()), &p, &spec, observer)
+            super::fit_samples(py, SampleMethod::Lspi(settings), &p, &spec, observer)
         }
     }
 }

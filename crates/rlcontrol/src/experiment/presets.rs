@@ -295,6 +295,28 @@ pub fn search_steps(
     settings
 }
 
+/// LSPI's ridge term on a system with `preset`, where the user gave none (`ridge` not among
+/// `given`): the preset's [`fit_ridge`](ContinuousPreset::fit_ridge), 0 but on the double
+/// integrator.
+///
+/// ```
+/// use rlcontrol::experiment::presets::lspi_ridge;
+/// use rlcontrol::offline::Lspi;
+/// use rlcontrol::systems::{LSPI_RIDGE, build_system};
+/// let integrator = build_system("double-integrator").unwrap().into_continuous("").unwrap().preset();
+/// assert_eq!(lspi_ridge(Lspi::default(), &integrator, &[]).ridge, LSPI_RIDGE);
+/// let given = Lspi { ridge: 0.0, ..Default::default() };
+/// assert_eq!(lspi_ridge(given, &integrator, &["ridge"]).ridge, 0.0);
+/// let motor = build_system("dc-motor").unwrap().into_continuous("").unwrap().preset();
+/// assert_eq!(lspi_ridge(Lspi::default(), &motor, &[]).ridge, 0.0);
+/// ```
+pub fn lspi_ridge(mut settings: Lspi, preset: &ContinuousPreset, given: &[&str]) -> Lspi {
+    if !given.contains(&"ridge") {
+        settings.ridge = preset.fit_ridge;
+    }
+    settings
+}
+
 /// [`fitted_q_stopping`] on a fit experiment as JSON (an experiment file merged over its
 /// preset, the command line's resolved settings): `given` are the `[algorithm]` keys the user
 /// gave.
@@ -454,6 +476,7 @@ impl FitExperiment {
             FitAlgorithm::CrossEntropy(search) => {
                 FitAlgorithm::CrossEntropy(search_steps(search, &preset, &[]))
             }
+            FitAlgorithm::Lspi(lspi) => FitAlgorithm::Lspi(lspi_ridge(lspi, &preset, &[])),
             other => other,
         };
         Ok(FitExperiment {

@@ -36,7 +36,7 @@ fn interval() -> usize {
 }
 
 fn ridge() -> f64 {
-    1e-6
+    crate::systems::LSPI_RIDGE
 }
 
 /// Settings of online LSPI.

@@ -49,7 +49,7 @@ pub use gridworld::{DYNA_MAZE, GRIDWORLD_GAMMA, Gridworld};
 pub use initial_choice::{InitialChoice, UnknownInitialChoice};
 pub use mountain_car::{MountainCar, MountainCarState};
 pub use pendulum::{Pendulum, PendulumState, wrap_angle};
-pub use presets::{ContinuousPreset, EPSILON_DECAY, GREEDY_EPSILON_DECAY};
+pub use presets::{ContinuousPreset, EPSILON_DECAY, GREEDY_EPSILON_DECAY, LSPI_RIDGE};
 pub use random_mdp::{BLOCK, random_mdp};
 pub use robot_arm::{ArmState, RobotArm};
 pub use task::{Goal, StateBound, TaskCriterion, TaskOutcome, TaskRule};

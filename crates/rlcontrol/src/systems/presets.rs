@@ -54,11 +54,22 @@ pub struct ContinuousPreset {
     /// number where that `K` costs more than it brings (the robot arm: 300, the horizon its
     /// fits are judged on; docs/algorithms.md, "Cross-entropy on the robot arm").
     pub search_steps: Option<usize>,
+    /// The ridge term of LSPI's LSTD-Q solves (`fit`) when the settings give none: 0, as
+    /// Alg. 8.4 solves them, or [`LSPI_RIDGE`] where LSPI on the preset's RBFs oscillated
+    /// without it (the double integrator; docs/algorithms.md, "LSPI on the double
+    /// integrator").
+    pub fit_ridge: f64,
 }
 
 /// The online learners' `ε` factor per trial on most systems: `ε = 0.995^100 ≈ 0.61` after
 /// the default 100 trials, still mostly exploring.
 pub const EPSILON_DECAY: f64 = 0.995;
+
+/// The ridge term of LSPI's solves on the double integrator, and online LSPI's default (where
+/// it keeps the early solves, with few samples, well posed). With ridge 0 offline
+/// LSPI on the double integrator converged in 9 of 10 seeds on 9 × 9 RBFs and in none on
+/// 15 × 9; with this ridge and 9 × 9 RBFs in 9 of 10 and 10 of 10 (seeds 0–9 and 100–109).
+pub const LSPI_RIDGE: f64 = 1e-6;
 
 /// The online learners' `ε` factor per trial on the pendulum and the mountain car:
 /// `0.977^100 ≈ 0.097` after the default 100 trials, so the last trials act mostly greedily.
@@ -106,6 +117,7 @@ impl DcMotor {
             planning_actions: ActionList::scalars(vec![-self.max_voltage, 0.0, self.max_voltage]),
             epsilon_decay: EPSILON_DECAY,
             search_steps: None,
+            fit_ridge: 0.0,
             state_labels: vec!["α (rad)", "α̇ (rad/s)"],
             // Settled near 0 at the end of the 1.5 s rollout; the fuzzy-QI reference ends at
             // (0.10, 0.007).
@@ -139,6 +151,7 @@ impl Pendulum {
             planning_actions: ActionList::scalars(vec![-self.max_voltage, 0.0, self.max_voltage]),
             epsilon_decay: GREEDY_EPSILON_DECAY,
             search_steps: None,
+            fit_ridge: 0.0,
             state_labels: vec!["α (rad)", "α̇ (rad/s)"],
             // Upright (α = 0) and slow at every step of the last second of the 3 s rollout; the
             // fuzzy-QI reference ends at (−0.22, 0.05).
@@ -178,6 +191,7 @@ impl CarOnHill {
             planning_actions: ActionList::scalars(vec![-self.max_force, self.max_force]),
             epsilon_decay: EPSILON_DECAY,
             search_steps: None,
+            fit_ridge: 0.0,
             state_labels: vec!["p (m)", "s (m/s)"],
             task: TaskCriterion::new(
                 "reaches the top",
@@ -228,6 +242,7 @@ impl MountainCar {
             planning_actions: ActionList::scalars(MountainCar::ACTIONS.to_vec()),
             epsilon_decay: GREEDY_EPSILON_DECAY,
             search_steps: None,
+            fit_ridge: 0.0,
             state_labels: vec!["p", "v"],
             task: TaskCriterion::new(
                 "reaches the goal",
@@ -267,6 +282,7 @@ impl CartPole {
             planning_actions: ActionList::scalars(self.gymnasium_actions()),
             epsilon_decay: EPSILON_DECAY,
             search_steps: None,
+            fit_ridge: 0.0,
             state_labels: vec!["x (m)", "ẋ (m/s)", "θ (rad)", "θ̇ (rad/s)"],
             task: TaskCriterion::new(
                 "balances 500 steps",
@@ -306,6 +322,7 @@ impl Acrobot {
             planning_actions: ActionList::scalars(Acrobot::ACTIONS.to_vec()),
             epsilon_decay: EPSILON_DECAY,
             search_steps: None,
+            fit_ridge: 0.0,
             state_labels: vec!["θ₁ (rad)", "θ₂ (rad)", "θ̇₁ (rad/s)", "θ̇₂ (rad/s)"],
             task: TaskCriterion::new(
                 "swings the tip above the bar",
@@ -321,7 +338,9 @@ impl Acrobot {
 
 impl DoubleIntegrator {
     /// The double integrator's defaults: the inputs `{−u_max, 0, u_max}`, 10 s trajectories
-    /// and trials (100 steps), its 25-state evaluation grid, 15 × 15 triangles and 9 × 9 RBFs.
+    /// and trials (100 steps), its 25-state evaluation grid, 15 × 15 triangles and 9 × 9 RBFs,
+    /// and for LSPI 9 × 9 RBFs with the ridge [`LSPI_RIDGE`] (a documented search: with 15 × 9
+    /// and no ridge it never converged).
     pub fn preset(&self) -> ContinuousPreset {
         let bang = vec![-self.max_input, 0.0, self.max_input];
         ContinuousPreset {
@@ -334,10 +353,11 @@ impl DoubleIntegrator {
             triangular_centres: vec![15, 15],
             rbf_centres: vec![9, 9],
             fit_triangular_centres: vec![41, 21],
-            fit_rbf_centres: vec![15, 9],
+            fit_rbf_centres: vec![9, 9],
             planning_actions: ActionList::scalars(bang),
             epsilon_decay: EPSILON_DECAY,
             search_steps: None,
+            fit_ridge: LSPI_RIDGE,
             state_labels: vec!["p", "v"],
             // 10% of the position range; half the velocity change of one full input step.
             task: settled(
@@ -378,6 +398,7 @@ impl RobotArm {
             planning_actions: ActionList::of(&pairs),
             epsilon_decay: EPSILON_DECAY,
             search_steps: Some(300),
+            fit_ridge: 0.0,
             state_labels: vec!["α₁ (rad)", "α̇₁ (rad/s)", "α₂ (rad)", "α̇₂ (rad/s)"],
             // The motor's bounds per joint, at the end of the 5 s rollout.
             task: settled(
